@@ -1,0 +1,255 @@
+//! Bulk construction: Biased Randomized Insertion Order with Hilbert-sorted rounds.
+//!
+//! BRIO (Amenta, Choi, Rote, "Incremental constructions con BRIO", SoCG 2003): shuffle the
+//! points, split them into rounds of geometrically growing size (the last round holds half of
+//! the points, the one before a quarter, ...), and sort each round along a space-filling
+//! curve. Randomness between rounds keeps the expected work of randomized incremental
+//! construction; the curve order inside a round makes consecutive points close, so the
+//! location walk is short and memory access is local.
+
+use super::*;
+use crate::rng::Rng;
+
+/// Position of `(x, y, z)` (each `bits` bits) along the 3D Hilbert curve (Skilling,
+/// "Programming the Hilbert curve", 2004).
+#[inline]
+fn hilbert_index(mut x: [u32; 3], bits: u32) -> u64 {
+    let m = 1u32 << (bits - 1);
+    // Inverse undo excess work.
+    let mut q = m;
+    while q > 1 {
+        let p = q - 1;
+        for i in 0..3 {
+            if x[i] & q != 0 {
+                x[0] ^= p;
+            } else {
+                let t = (x[0] ^ x[i]) & p;
+                x[0] ^= t;
+                x[i] ^= t;
+            }
+        }
+        q >>= 1;
+    }
+    // Gray encode.
+    x[1] ^= x[0];
+    x[2] ^= x[1];
+    let mut t = 0;
+    q = m;
+    while q > 1 {
+        if x[2] & q != 0 {
+            t ^= q - 1;
+        }
+        q >>= 1;
+    }
+    for xi in &mut x {
+        *xi ^= t;
+    }
+    // Interleave the transposed form, most significant bits first.
+    let mut h = 0u64;
+    for b in (0..bits).rev() {
+        for xi in &x {
+            h = (h << 1) | ((xi >> b) & 1) as u64;
+        }
+    }
+    h
+}
+
+/// Sorts `idx` (indices into `points`) along a Hilbert curve over the points' bounding box.
+pub fn hilbert_sort(points: &[DVec3], idx: &mut [u32]) {
+    if idx.len() < 2 {
+        return;
+    }
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for &i in idx.iter() {
+        lo = lo.min(points[i as usize]);
+        hi = hi.max(points[i as usize]);
+    }
+    const BITS: u32 = 21;
+    let ext = (hi - lo).max_element();
+    let scale = if ext > 0.0 {
+        ((1u32 << BITS) - 1) as f64 / ext
+    } else {
+        0.0
+    };
+    let mut keyed: Vec<(u64, u32)> = idx
+        .iter()
+        .map(|&i| {
+            let p = (points[i as usize] - lo) * scale;
+            let c = [p.x as u32, p.y as u32, p.z as u32];
+            (hilbert_index(c, BITS), i)
+        })
+        .collect();
+    keyed.sort_unstable();
+    for (dst, (_, i)) in idx.iter_mut().zip(keyed) {
+        *dst = i;
+    }
+}
+
+/// The BRIO insertion order of `points`: a permutation of `0..points.len()`.
+pub fn brio_order(points: &[DVec3], seed: u64) -> Vec<u32> {
+    let n = points.len();
+    let mut idx: Vec<u32> = (0..n as u32).collect();
+    let mut rng = Rng::new(seed);
+    rng.shuffle(&mut idx);
+    // Round boundaries from the end: [n/2, n), [n/4, n/2), ... down to a first small round.
+    const FIRST_ROUND: usize = 64;
+    let mut ends = vec![n];
+    let mut m = n;
+    while m > FIRST_ROUND {
+        m /= 2;
+        ends.push(m);
+    }
+    ends.push(0);
+    ends.reverse();
+    for w in ends.windows(2) {
+        hilbert_sort(points, &mut idx[w[0]..w[1]]);
+    }
+    idx
+}
+
+impl Triangulation {
+    /// The Delaunay triangulation of `points` (vertex `i` is `points[i]`), built in BRIO
+    /// order.
+    ///
+    /// # Errors
+    /// [`TriangulationError::InvalidPoint`] for the first invalid point.
+    pub fn from_points(points: &[DVec3]) -> Result<Self, TriangulationError> {
+        Self::bulk(points, None, 0)
+    }
+
+    /// The regular triangulation of weighted `points`.
+    ///
+    /// # Errors
+    /// [`TriangulationError::InvalidPoint`], [`TriangulationError::InvalidWeight`],
+    /// or a length mismatch reported as an invalid weight at the first missing index.
+    pub fn from_weighted_points(points: &[DVec3], weights: &[f64]) -> Result<Self, TriangulationError> {
+        if weights.len() != points.len() {
+            return Err(TriangulationError::InvalidWeight {
+                index: weights.len().min(points.len()),
+                weight: f64::NAN,
+            });
+        }
+        Self::bulk(points, Some(weights), 0)
+    }
+
+    /// Bulk construction with an explicit seed for the BRIO shuffle. The triangulation does
+    /// not depend on the seed (the perturbed Delaunay triangulation is unique); only the
+    /// running time does.
+    pub fn bulk(points: &[DVec3], weights: Option<&[f64]>, seed: u64) -> Result<Self, TriangulationError> {
+        let mut t = Triangulation::with_capacity(points.len());
+        for (i, &p) in points.iter().enumerate() {
+            let w = weights.map(|w| w[i]).unwrap_or(0.0);
+            t.push_point(p, w)?;
+        }
+        t.insert_all(&brio_order(points, seed))?;
+        Ok(t)
+    }
+
+    /// Builds the triangulation by inserting the points one at a time in `order` (a
+    /// permutation of `0..points.len()`), each located from the cell created by the previous
+    /// insertion. Vertex `i` is still `points[i]`.
+    ///
+    /// # Errors
+    /// As [`Triangulation::from_points`]; an `order` that is not a permutation is reported as
+    /// an invalid point at the first bad index.
+    pub fn build_in_order(points: &[DVec3], weights: Option<&[f64]>, order: &[u32]) -> Result<Self, TriangulationError> {
+        let mut seen = vec![false; points.len()];
+        for &i in order {
+            if (i as usize) >= points.len() || std::mem::replace(&mut seen[i as usize], true) {
+                return Err(TriangulationError::InvalidPoint { index: i as usize, point: [f64::NAN; 3] });
+            }
+        }
+        if order.len() != points.len() {
+            return Err(TriangulationError::InvalidPoint { index: order.len(), point: [f64::NAN; 3] });
+        }
+        let mut t = Triangulation::with_capacity(points.len());
+        for (i, &p) in points.iter().enumerate() {
+            let w = match weights {
+                Some(w) => w.get(i).copied().unwrap_or(f64::NAN),
+                None => 0.0,
+            };
+            t.push_point(p, w)?;
+        }
+        t.insert_all(order)?;
+        Ok(t)
+    }
+
+    /// Inserts stored pending points in the given order.
+    fn insert_all(&mut self, order: &[u32]) -> Result<(), TriangulationError> {
+        let mut hint = NO_CELL;
+        for &i in order {
+            self.insert_stored(i, hint)?;
+            hint = self.last_cell;
+        }
+        Ok(())
+    }
+
+    /// Appends many points (unweighted or weighted) and inserts them in BRIO order. Returns
+    /// the id of the first point; the others follow consecutively.
+    ///
+    /// # Errors
+    /// As [`Triangulation::from_points`]; nothing is inserted when a point is invalid.
+    pub fn insert_many(&mut self, points: &[DVec3], weights: Option<&[f64]>, seed: u64) -> Result<VertexId, TriangulationError> {
+        for (i, &p) in points.iter().enumerate() {
+            let w = weights.map(|w| w.get(i).copied().unwrap_or(f64::NAN)).unwrap_or(0.0);
+            if !crate::geometry::is_valid_point(p) {
+                return Err(TriangulationError::InvalidPoint {
+                    index: self.pts.len() + i,
+                    point: p.to_array(),
+                });
+            }
+            if !(w.is_finite() && (0.0..=1e60).contains(&w)) {
+                return Err(TriangulationError::InvalidWeight {
+                    index: self.pts.len() + i,
+                    weight: w,
+                });
+            }
+        }
+        let first = self.pts.len() as u32;
+        self.reserve(points.len());
+        for (i, &p) in points.iter().enumerate() {
+            let w = weights.map(|w| w[i]).unwrap_or(0.0);
+            self.push_point(p, w)?;
+        }
+        let order: Vec<u32> = brio_order(points, seed).into_iter().map(|i| i + first).collect();
+        self.insert_all(&order)?;
+        Ok(VertexId(first))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hilbert_index_is_a_bijection_with_unit_steps() {
+        // On a 8x8x8 grid, consecutive curve positions are grid neighbours.
+        let bits = 3;
+        let mut by_index = vec![[0u32; 3]; 512];
+        let mut seen = vec![false; 512];
+        for x in 0..8 {
+            for y in 0..8 {
+                for z in 0..8 {
+                    let h = hilbert_index([x, y, z], bits) as usize;
+                    assert!(!seen[h]);
+                    seen[h] = true;
+                    by_index[h] = [x, y, z];
+                }
+            }
+        }
+        for w in by_index.windows(2) {
+            let d: u32 = (0..3).map(|i| w[0][i].abs_diff(w[1][i])).sum();
+            assert_eq!(d, 1, "{:?} -> {:?}", w[0], w[1]);
+        }
+    }
+
+    #[test]
+    fn brio_is_a_permutation() {
+        let mut r = Rng::new(5);
+        let pts: Vec<DVec3> = (0..1000).map(|_| DVec3::new(r.next_f64(), r.next_f64(), r.next_f64())).collect();
+        let mut o = brio_order(&pts, 1);
+        o.sort_unstable();
+        assert_eq!(o, (0..1000).collect::<Vec<u32>>());
+    }
+}

@@ -1,0 +1,698 @@
+//! Three-dimensional Delaunay and regular (weighted Delaunay) triangulations.
+//!
+//! * Storage: flat arrays, four vertex ids and four neighbour links per cell, one infinite
+//!   vertex ([`INFINITE`]) so that the convex hull is covered by infinite cells and needs no
+//!   special case, a free list of dead cells, and visit stamps instead of clearing marks.
+//!   Cell `c` has vertices `cv[c] = [v0, v1, v2, v3]`; face `i` is the face opposite `v_i`; the
+//!   neighbour across face `i` is stored as `(cell << 2) | j`, where `j` is the index of the
+//!   same face in the neighbour ("mirror index"), so crossing a face costs no search.
+//!   Finite cells are positively oriented ([`crate::geometry::predicates::orient3d`]); an
+//!   infinite cell is positively oriented when any point strictly beyond its hull facet, put in
+//!   place of the infinite vertex, gives a positive finite cell.
+//! * Insertion: Bowyer-Watson (Bowyer 1981, Watson 1981): locate by a remembering stochastic
+//!   visibility walk (Devillers, Pion, Teillaud, "Walking in a triangulation", 2002), grow the
+//!   conflict zone from the located cell, star it from the new point. For weighted points the
+//!   cells are those of the regular triangulation (power diagram dual); a point whose power
+//!   cell is empty is *hidden* (kept aside, not a vertex), and vertices swallowed by a new
+//!   point become hidden.
+//! * Degeneracies: exact predicates with Simulation of Simplicity by vertex id (see
+//!   [`crate::geometry::predicates`]), so regular grids, cospherical and coplanar sets are
+//!   triangulated like generic ones and the result does not depend on insertion order.
+//!   Duplicates are reported and not inserted.
+//! * Removal: the hole left by a vertex is filled with the cells of the triangulation of its
+//!   link that lie inside the hole (Devillers and Teillaud, "Perturbations and vertex removal in
+//!   a 3D Delaunay triangulation", SODA 2003); the same perturbation makes the fill unique.
+//! * Bulk construction: Biased Randomized Insertion Order (Amenta, Choi, Rote 2003) with each
+//!   round sorted along a Hilbert curve.
+//!
+//! Cell and vertex ids are `u32`. Cell ids are invalidated by any modification (cells are
+//! recycled); vertex ids are stable: vertex `i` is the `i`-th point given.
+
+mod bulk;
+mod check;
+mod insert;
+mod remove;
+
+pub use bulk::{brio_order, hilbert_sort};
+
+use crate::error::TriangulationError;
+use crate::geometry::{construct, DVec3};
+
+/// The infinite vertex, shared by all infinite cells.
+pub const INFINITE: u32 = u32::MAX;
+/// "No cell".
+pub const NO_CELL: u32 = u32::MAX;
+
+/// Marks a dead cell in `cv[c][0]`; its `cn[c][0]` then links the free list.
+const DEAD: u32 = u32::MAX - 1;
+
+// Vertex states stored in `vcell` in place of an incident cell.
+const V_PENDING: u32 = u32::MAX;
+const V_HIDDEN: u32 = u32::MAX - 1;
+const V_DUPLICATE: u32 = u32::MAX - 2;
+const V_REMOVED: u32 = u32::MAX - 3;
+/// Cell ids stay below this so they never collide with the states above.
+const MAX_CELLS: usize = 1 << 30;
+
+/// A vertex id: the index of the point in the order it was given.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct VertexId(pub u32);
+
+impl VertexId {
+    /// The infinite vertex.
+    pub const INFINITE: VertexId = VertexId(INFINITE);
+
+    /// Is this the infinite vertex?
+    #[inline]
+    pub fn is_infinite(self) -> bool {
+        self.0 == INFINITE
+    }
+}
+
+/// A cell id. Invalidated by any modification of the triangulation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct CellId(pub u32);
+
+/// What became of a point given to the triangulation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VertexState {
+    /// A vertex of the triangulation.
+    Vertex,
+    /// Stored, waiting until four non-coplanar points make the triangulation 3D.
+    Pending,
+    /// A weighted point whose power cell is empty: not a vertex, kept aside.
+    Hidden,
+    /// Exactly equal (position and weight) to an earlier vertex; not inserted.
+    Duplicate,
+    /// Removed by [`Triangulation::remove`].
+    Removed,
+}
+
+/// The result of inserting one point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Insertion {
+    /// The point is the new vertex with this id.
+    Inserted(VertexId),
+    /// The point equals the existing vertex `existing`; it got the id `id` but is not a
+    /// vertex.
+    Duplicate {
+        /// The id the point was given.
+        id: VertexId,
+        /// The vertex at the same position.
+        existing: VertexId,
+    },
+    /// The weighted point is hidden (redundant): kept aside under this id.
+    Hidden(VertexId),
+    /// The triangulation is not yet 3D; the point is kept and inserted as soon as it is.
+    Pending(VertexId),
+}
+
+impl Insertion {
+    /// The id the point was given, whatever its state.
+    pub fn id(self) -> VertexId {
+        match self {
+            Insertion::Inserted(v) | Insertion::Hidden(v) | Insertion::Pending(v) => v,
+            Insertion::Duplicate { id, .. } => id,
+        }
+    }
+}
+
+/// The dual (Voronoi / power diagram) of a facet.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Dual {
+    /// Between the orthocenters of two finite cells.
+    Segment(DVec3, DVec3),
+    /// From the orthocenter of the finite cell, away from the hull facet (unit direction).
+    Ray(DVec3, DVec3),
+    /// Degenerate (the construction overflowed); never produced for well-shaped cells.
+    None,
+}
+
+/// The cells a point would destroy and the facets bounding them.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ConflictZone {
+    /// Cells in conflict.
+    pub cells: Vec<CellId>,
+    /// Boundary facets as (conflicting cell, face index); the cell across is not in conflict.
+    pub boundary: Vec<(CellId, u8)>,
+    /// Vertices that the point would hide (weighted triangulations only).
+    pub hidden_vertices: Vec<VertexId>,
+}
+
+/// Where a point lies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Location {
+    /// In the closure of this finite cell.
+    Cell(CellId),
+    /// Strictly outside the convex hull, beyond the hull facet of this infinite cell.
+    OutsideHull(CellId),
+    /// The triangulation is not 3D yet.
+    NotThreeDimensional,
+}
+
+/// A boundary facet of a cavity while it is being starred.
+#[derive(Clone, Copy, Debug)]
+struct Bnd {
+    /// The new cell's vertices: the old cell's with the new point at index `j`.
+    verts: [u32; 4],
+    /// Link to the outer cell, `(cell << 2) | mirror`.
+    outer: u32,
+    j: u8,
+}
+
+/// A tiny open-addressing map from an (unordered) edge to a new cell's face, cleared by
+/// generation counting. Used to link the new cells of a cavity to each other.
+#[derive(Clone, Debug)]
+struct EdgeMap {
+    keys: Vec<u64>,
+    vals: Vec<u32>,
+    gen: Vec<u32>,
+    cur: u32,
+}
+
+impl EdgeMap {
+    fn new() -> Self {
+        let n = 256;
+        EdgeMap {
+            keys: vec![0; n],
+            vals: vec![0; n],
+            gen: vec![0; n],
+            cur: 1,
+        }
+    }
+
+    /// Starts a new cavity of at most `entries` edges.
+    #[inline]
+    fn reset(&mut self, entries: usize) {
+        if entries * 2 > self.keys.len() {
+            let n = (entries * 2).next_power_of_two();
+            self.keys = vec![0; n];
+            self.vals = vec![0; n];
+            self.gen = vec![0; n];
+            self.cur = 0;
+        }
+        self.cur = self.cur.wrapping_add(1);
+        if self.cur == 0 {
+            self.gen.iter_mut().for_each(|g| *g = 0);
+            self.cur = 1;
+        }
+    }
+
+    /// Returns the value stored for `key` (and removes it) or stores `val`.
+    #[inline]
+    fn take_or_put(&mut self, key: u64, val: u32) -> Option<u32> {
+        let mask = self.keys.len() - 1;
+        let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
+        loop {
+            if self.gen[h] != self.cur {
+                self.gen[h] = self.cur;
+                self.keys[h] = key;
+                self.vals[h] = val;
+                return None;
+            }
+            if self.keys[h] == key {
+                // Each boundary edge is shared by exactly two new cells: the slot is done.
+                self.keys[h] = u64::MAX;
+                return Some(self.vals[h]);
+            }
+            h = (h + 1) & mask;
+        }
+    }
+}
+
+#[inline]
+fn edge_key(a: u32, b: u32) -> u64 {
+    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+    ((hi as u64) << 32) | lo as u64
+}
+
+/// A 3D Delaunay / regular triangulation. See the module documentation.
+#[derive(Clone, Debug)]
+pub struct Triangulation {
+    pts: Vec<DVec3>,
+    wts: Vec<f64>,
+    /// Per vertex: an incident cell, or one of the `V_*` states.
+    vcell: Vec<u32>,
+    cv: Vec<[u32; 4]>,
+    cn: Vec<[u32; 4]>,
+    mark: Vec<u32>,
+    stamp: u32,
+    free_head: u32,
+    live_cells: usize,
+    finite_cells: usize,
+    live_vertices: usize,
+    weighted: bool,
+    pending: Vec<u32>,
+    hidden: Vec<u32>,
+    duplicates: Vec<(u32, u32)>,
+    walk_rng: u32,
+    last_cell: u32,
+    // Scratch buffers, kept to avoid allocation per insertion.
+    stack: Vec<u32>,
+    cavity: Vec<u32>,
+    bnd: Vec<Bnd>,
+    new_cells: Vec<u32>,
+    edges: EdgeMap,
+    vmark: Vec<u32>,
+    vstamp: u32,
+    newly_hidden: Vec<u32>,
+}
+
+impl Default for Triangulation {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Triangulation {
+    /// An empty triangulation.
+    pub fn new() -> Self {
+        Triangulation {
+            pts: Vec::new(),
+            wts: Vec::new(),
+            vcell: Vec::new(),
+            cv: Vec::new(),
+            cn: Vec::new(),
+            mark: Vec::new(),
+            stamp: 0,
+            free_head: NO_CELL,
+            live_cells: 0,
+            finite_cells: 0,
+            live_vertices: 0,
+            weighted: false,
+            pending: Vec::new(),
+            hidden: Vec::new(),
+            duplicates: Vec::new(),
+            walk_rng: 0x2545_F491,
+            last_cell: NO_CELL,
+            stack: Vec::new(),
+            cavity: Vec::new(),
+            bnd: Vec::new(),
+            new_cells: Vec::new(),
+            edges: EdgeMap::new(),
+            vmark: Vec::new(),
+            vstamp: 0,
+            newly_hidden: Vec::new(),
+        }
+    }
+
+    /// An empty triangulation with room for about `n` vertices.
+    pub fn with_capacity(n: usize) -> Self {
+        let mut t = Self::new();
+        t.reserve(n);
+        t
+    }
+
+    /// Reserves room for `n` more vertices (and the ~6.7 cells per vertex of a typical
+    /// Delaunay triangulation).
+    pub fn reserve(&mut self, n: usize) {
+        self.pts.reserve(n);
+        self.wts.reserve(n);
+        self.vcell.reserve(n);
+        let cells = n * 27 / 4 + 64;
+        self.cv.reserve(cells);
+        self.cn.reserve(cells);
+        self.mark.reserve(cells);
+    }
+
+    // ----- accessors -------------------------------------------------------------------
+
+    /// Number of point ids handed out (vertices, hidden, duplicate, pending, removed).
+    #[inline]
+    pub fn num_points(&self) -> usize {
+        self.pts.len()
+    }
+
+    /// Number of (finite) vertices of the triangulation.
+    #[inline]
+    pub fn num_vertices(&self) -> usize {
+        self.live_vertices
+    }
+
+    /// Number of finite cells (tetrahedra).
+    #[inline]
+    pub fn num_finite_cells(&self) -> usize {
+        self.finite_cells
+    }
+
+    /// Number of cells including infinite ones.
+    #[inline]
+    pub fn num_cells(&self) -> usize {
+        self.live_cells
+    }
+
+    /// Is the triangulation three-dimensional (does it have cells)?
+    #[inline]
+    pub fn is_3d(&self) -> bool {
+        self.live_cells > 0
+    }
+
+    /// Does the triangulation hold weighted points (is it a regular triangulation)?
+    #[inline]
+    pub fn is_weighted(&self) -> bool {
+        self.weighted
+    }
+
+    /// Position of point `v` (any state).
+    #[inline]
+    pub fn point(&self, v: VertexId) -> DVec3 {
+        self.pts[v.0 as usize]
+    }
+
+    /// Weight of point `v` (0 for unweighted points).
+    #[inline]
+    pub fn weight(&self, v: VertexId) -> f64 {
+        self.wts[v.0 as usize]
+    }
+
+    /// All point positions, indexed by vertex id.
+    #[inline]
+    pub fn points(&self) -> &[DVec3] {
+        &self.pts
+    }
+
+    /// All weights, indexed by vertex id.
+    #[inline]
+    pub fn weights(&self) -> &[f64] {
+        &self.wts
+    }
+
+    /// What became of point `v`.
+    pub fn vertex_state(&self, v: VertexId) -> VertexState {
+        match self.vcell[v.0 as usize] {
+            V_PENDING => VertexState::Pending,
+            V_HIDDEN => VertexState::Hidden,
+            V_DUPLICATE => VertexState::Duplicate,
+            V_REMOVED => VertexState::Removed,
+            _ => VertexState::Vertex,
+        }
+    }
+
+    /// Is `v` a vertex of the triangulation?
+    #[inline]
+    pub fn is_vertex(&self, v: VertexId) -> bool {
+        (v.0 as usize) < self.vcell.len() && self.vcell[v.0 as usize] < V_REMOVED
+    }
+
+    /// Ids of the currently hidden points.
+    pub fn hidden_points(&self) -> Vec<VertexId> {
+        self.hidden
+            .iter()
+            .filter(|&&v| self.vcell[v as usize] == V_HIDDEN)
+            .map(|&v| VertexId(v))
+            .collect()
+    }
+
+    /// Number of currently hidden points.
+    pub fn num_hidden(&self) -> usize {
+        self.hidden.iter().filter(|&&v| self.vcell[v as usize] == V_HIDDEN).count()
+    }
+
+    /// Pairs (duplicate point, vertex it equals), in the order they were found.
+    pub fn duplicates(&self) -> impl Iterator<Item = (VertexId, VertexId)> + '_ {
+        self.duplicates.iter().map(|&(d, v)| (VertexId(d), VertexId(v)))
+    }
+
+    /// Number of duplicate points found.
+    pub fn num_duplicates(&self) -> usize {
+        self.duplicates.len()
+    }
+
+    /// The four vertices of cell `c` (one may be [`VertexId::INFINITE`]).
+    #[inline]
+    pub fn cell_vertices(&self, c: CellId) -> [VertexId; 4] {
+        let v = self.cv[c.0 as usize];
+        [VertexId(v[0]), VertexId(v[1]), VertexId(v[2]), VertexId(v[3])]
+    }
+
+    /// Raw vertex ids of cell `c`.
+    #[inline]
+    pub fn cell_raw(&self, c: u32) -> [u32; 4] {
+        self.cv[c as usize]
+    }
+
+    /// The cell across face `i` of `c`, and the index of that face in it.
+    #[inline]
+    pub fn neighbor(&self, c: CellId, i: usize) -> (CellId, usize) {
+        let n = self.cn[c.0 as usize][i];
+        (CellId(n >> 2), (n & 3) as usize)
+    }
+
+    /// Is cell `c` alive (not recycled)?
+    #[inline]
+    pub fn is_cell(&self, c: CellId) -> bool {
+        (c.0 as usize) < self.cv.len() && self.cv[c.0 as usize][0] != DEAD
+    }
+
+    /// Is cell `c` infinite?
+    #[inline]
+    pub fn is_infinite(&self, c: CellId) -> bool {
+        self.cv[c.0 as usize].contains(&INFINITE)
+    }
+
+    /// One cell incident to vertex `v`, if `v` is a vertex.
+    #[inline]
+    pub fn incident_cell(&self, v: VertexId) -> Option<CellId> {
+        if self.is_vertex(v) {
+            Some(CellId(self.vcell[v.0 as usize]))
+        } else {
+            None
+        }
+    }
+
+    /// Upper bound (exclusive) on cell ids, for per-cell side arrays.
+    #[inline]
+    pub fn cell_capacity(&self) -> usize {
+        self.cv.len()
+    }
+
+    /// Iterates over the live cells (finite and infinite).
+    pub fn cells(&self) -> impl Iterator<Item = CellId> + '_ {
+        self.cv
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v[0] != DEAD)
+            .map(|(i, _)| CellId(i as u32))
+    }
+
+    /// Iterates over the finite cells with their vertices.
+    pub fn finite_cells(&self) -> impl Iterator<Item = (CellId, [u32; 4])> + '_ {
+        self.cv
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v[0] != DEAD && !v.contains(&INFINITE))
+            .map(|(i, v)| (CellId(i as u32), *v))
+    }
+
+    /// Iterates over the vertices of the triangulation.
+    pub fn vertices(&self) -> impl Iterator<Item = VertexId> + '_ {
+        self.vcell
+            .iter()
+            .enumerate()
+            .filter(|(_, &c)| c < V_REMOVED)
+            .map(|(i, _)| VertexId(i as u32))
+    }
+
+    /// The cells incident to vertex `v` (finite and infinite).
+    pub fn incident_cells(&mut self, v: VertexId) -> Result<Vec<CellId>, TriangulationError> {
+        let star = self.star(v.0)?;
+        Ok(star.into_iter().map(CellId).collect())
+    }
+
+    /// The vertices adjacent to `v` (its link), excluding the infinite vertex.
+    pub fn adjacent_vertices(&mut self, v: VertexId) -> Result<Vec<VertexId>, TriangulationError> {
+        let star = self.star(v.0)?;
+        let mut out: Vec<u32> = star
+            .iter()
+            .flat_map(|&c| self.cv[c as usize])
+            .filter(|&u| u != v.0 && u != INFINITE)
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        Ok(out.into_iter().map(VertexId).collect())
+    }
+
+    /// Cells incident to vertex `v`, by a flood fill across faces containing `v`.
+    fn star(&mut self, v: u32) -> Result<Vec<u32>, TriangulationError> {
+        if !self.is_vertex(VertexId(v)) {
+            return Err(TriangulationError::NotAVertex { vertex: v });
+        }
+        let start = self.vcell[v as usize];
+        let s = self.next_stamp();
+        let mut out = vec![start];
+        self.mark[start as usize] = s;
+        let mut k = 0;
+        while k < out.len() {
+            let c = out[k] as usize;
+            k += 1;
+            let vs = self.cv[c];
+            for i in 0..4 {
+                if vs[i] == v {
+                    continue;
+                }
+                let n = (self.cn[c][i] >> 2) as usize;
+                if self.mark[n] != s {
+                    self.mark[n] = s;
+                    out.push(n as u32);
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// The dual of face `i` of cell `c`: a Voronoi (power diagram) segment or ray.
+    pub fn dual(&self, c: CellId, i: usize) -> Dual {
+        let (n, _) = self.neighbor(c, i);
+        let fc = !self.is_infinite(c);
+        let fnb = !self.is_infinite(n);
+        match (fc, fnb) {
+            (true, true) => match (self.orthocenter(c), self.orthocenter(n)) {
+                (Some(a), Some(b)) => Dual::Segment(a, b),
+                _ => Dual::None,
+            },
+            (true, false) | (false, true) => {
+                let (fin, inf) = if fc { (c, n) } else { (n, c) };
+                let Some(o) = self.orthocenter(fin) else {
+                    return Dual::None;
+                };
+                // The hull facet is the finite face of the infinite cell; the ray points to
+                // where a point would be in conflict with the infinite cell.
+                let v = self.cv[inf.0 as usize];
+                let k = v.iter().position(|&x| x == INFINITE).unwrap();
+                let f: Vec<DVec3> = (0..4).filter(|&j| j != k).map(|j| self.pts[v[j] as usize]).collect();
+                let mut nrm = (f[1] - f[0]).cross(f[2] - f[0]).normalize_or_zero();
+                // Orientation: the cell with a point beyond put at k is positive.
+                let mut t = [DVec3::ZERO; 4];
+                for j in 0..4 {
+                    t[j] = if j == k { f[0] + nrm } else { self.pts[v[j] as usize] };
+                }
+                if construct::tet_volume(t[0], t[1], t[2], t[3]) < 0.0 {
+                    nrm = -nrm;
+                }
+                Dual::Ray(o, nrm)
+            }
+            (false, false) => Dual::None,
+        }
+    }
+
+    /// Orthocenter (circumcenter when unweighted) of a finite cell.
+    pub fn orthocenter(&self, c: CellId) -> Option<DVec3> {
+        let v = self.cv[c.0 as usize];
+        if v.contains(&INFINITE) {
+            return None;
+        }
+        let p = |i: usize| self.pts[v[i] as usize];
+        let w = |i: usize| self.wts[v[i] as usize];
+        construct::orthocenter(p(0), w(0), p(1), w(1), p(2), w(2), p(3), w(3))
+    }
+
+    // ----- internal helpers ------------------------------------------------------------
+
+    /// A fresh visit stamp: two consecutive values (s, s + 1) are free to use.
+    #[inline]
+    fn next_stamp(&mut self) -> u32 {
+        if self.stamp >= u32::MAX - 4 {
+            self.mark.iter_mut().for_each(|m| *m = 0);
+            self.stamp = 0;
+        }
+        self.stamp += 2;
+        self.stamp
+    }
+
+    #[inline]
+    fn next_vstamp(&mut self) -> u32 {
+        if self.vmark.len() < self.pts.len() {
+            self.vmark.resize(self.pts.len(), 0);
+        }
+        if self.vstamp == u32::MAX {
+            self.vmark.iter_mut().for_each(|m| *m = 0);
+            self.vstamp = 0;
+        }
+        self.vstamp += 1;
+        self.vstamp
+    }
+
+    #[inline]
+    fn alloc_cell(&mut self) -> Result<u32, TriangulationError> {
+        if self.free_head != NO_CELL {
+            let c = self.free_head;
+            self.free_head = self.cn[c as usize][0];
+            self.live_cells += 1;
+            return Ok(c);
+        }
+        let c = self.cv.len();
+        if c >= MAX_CELLS {
+            return Err(TriangulationError::TooLarge);
+        }
+        self.cv.push([DEAD; 4]);
+        self.cn.push([NO_CELL; 4]);
+        self.mark.push(0);
+        self.live_cells += 1;
+        Ok(c as u32)
+    }
+
+    #[inline]
+    fn free_cell(&mut self, c: u32) {
+        if !self.cv[c as usize].contains(&INFINITE) {
+            self.finite_cells -= 1;
+        }
+        self.cv[c as usize] = [DEAD; 4];
+        self.cn[c as usize][0] = self.free_head;
+        self.free_head = c;
+        self.live_cells -= 1;
+    }
+
+    /// Sets the vertices of a freshly allocated cell.
+    #[inline]
+    fn set_cell(&mut self, c: u32, v: [u32; 4]) {
+        if !v.contains(&INFINITE) {
+            self.finite_cells += 1;
+        }
+        self.cv[c as usize] = v;
+    }
+
+    #[inline]
+    fn link(&mut self, a: u32, i: usize, b: u32, j: usize) {
+        self.cn[a as usize][i] = (b << 2) | j as u32;
+        self.cn[b as usize][j] = (a << 2) | i as u32;
+    }
+
+    /// Any live cell, used when no hint is given.
+    fn any_cell(&self) -> u32 {
+        if self.last_cell != NO_CELL
+            && (self.last_cell as usize) < self.cv.len()
+            && self.cv[self.last_cell as usize][0] != DEAD
+        {
+            return self.last_cell;
+        }
+        self.cv
+            .iter()
+            .position(|v| v[0] != DEAD)
+            .map(|i| i as u32)
+            .unwrap_or(NO_CELL)
+    }
+
+    /// Stores a new point and returns its id.
+    fn push_point(&mut self, p: DVec3, w: f64) -> Result<u32, TriangulationError> {
+        let id = self.pts.len();
+        if id >= V_REMOVED as usize {
+            return Err(TriangulationError::TooLarge);
+        }
+        if !crate::geometry::is_valid_point(p) {
+            return Err(TriangulationError::InvalidPoint {
+                index: id,
+                point: p.to_array(),
+            });
+        }
+        if !(w.is_finite() && (0.0..=1e60).contains(&w)) {
+            return Err(TriangulationError::InvalidWeight { index: id, weight: w });
+        }
+        if w != 0.0 {
+            self.weighted = true;
+        }
+        self.pts.push(p);
+        self.wts.push(w);
+        self.vcell.push(V_PENDING);
+        Ok(id as u32)
+    }
+}

@@ -1,0 +1,82 @@
+//! Errors at delmesh's public boundaries. Each variant says what was wrong and how to fix it.
+
+use std::fmt;
+
+/// Errors of the triangulation API ([`crate::delaunay::Triangulation`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum TriangulationError {
+    /// A coordinate is NaN, infinite or larger than [`crate::geometry::MAX_COORDINATE`].
+    InvalidPoint {
+        /// Index of the point in the caller's input.
+        index: usize,
+        /// The offending coordinates.
+        point: [f64; 3],
+    },
+    /// A weight is NaN, infinite, negative or larger than `MAX_COORDINATE^2`.
+    InvalidWeight {
+        /// Index of the point in the caller's input.
+        index: usize,
+        /// The offending weight.
+        weight: f64,
+    },
+    /// The operation needs a three-dimensional triangulation (at least four points that are
+    /// not coplanar), which this point set does not (or would no longer) have.
+    NotThreeDimensional {
+        /// What was attempted.
+        operation: &'static str,
+    },
+    /// The vertex id does not name a vertex of the triangulation (never inserted, hidden,
+    /// duplicate or removed).
+    NotAVertex {
+        /// The id given.
+        vertex: u32,
+    },
+    /// Moving the vertex would put it exactly onto another vertex.
+    MoveOntoVertex {
+        /// The vertex being moved.
+        vertex: u32,
+        /// The vertex already at the target position.
+        other: u32,
+    },
+    /// The triangulation cannot hold more vertices or cells (ids are 32-bit).
+    TooLarge,
+}
+
+impl fmt::Display for TriangulationError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TriangulationError::InvalidPoint { index, point } => write!(
+                f,
+                "point {index} ({} {} {}) is not finite or exceeds 1e30 in absolute value: \
+                 remove it or rescale the input",
+                point[0], point[1], point[2]
+            ),
+            TriangulationError::InvalidWeight { index, weight } => write!(
+                f,
+                "weight {weight} of point {index} is not a finite number in [0, 1e60]: a weight \
+                 is the squared radius of the point's ball"
+            ),
+            TriangulationError::NotThreeDimensional { operation } => write!(
+                f,
+                "cannot {operation}: a 3D triangulation needs at least 4 points that are not all \
+                 coplanar"
+            ),
+            TriangulationError::NotAVertex { vertex } => write!(
+                f,
+                "{vertex} is not a vertex of the triangulation (it was never inserted, is hidden, \
+                 a duplicate, or was removed)"
+            ),
+            TriangulationError::MoveOntoVertex { vertex, other } => write!(
+                f,
+                "cannot move vertex {vertex} onto the position of vertex {other}: remove one of \
+                 them instead"
+            ),
+            TriangulationError::TooLarge => write!(
+                f,
+                "the triangulation would exceed 2^30 cells or 2^32 vertices: split the input"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for TriangulationError {}

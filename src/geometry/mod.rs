@@ -1,0 +1,20 @@
+//! Geometry kernel: exact predicates (the only place topological decisions are made) and
+//! approximate constructions.
+
+pub mod construct;
+pub(crate) mod expansion;
+pub mod predicates;
+
+pub use glam::DVec3;
+pub use predicates::Sign;
+
+/// The largest absolute coordinate (and square root of the largest weight) accepted at the
+/// library's boundaries. Keeping inputs below it keeps every exact predicate free of
+/// overflow.
+pub const MAX_COORDINATE: f64 = 1e30;
+
+/// Is `p` a valid input point: finite and within [`MAX_COORDINATE`]?
+#[inline]
+pub fn is_valid_point(p: DVec3) -> bool {
+    p.is_finite() && p.abs().max_element() <= MAX_COORDINATE
+}

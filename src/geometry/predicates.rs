@@ -1,0 +1,434 @@
+//! Exact geometric predicates: the only place where a topological decision is made.
+//!
+//! * [`orient3d`]: the sign of the volume of a tetrahedron.
+//! * [`power_conflict`]: does a (weighted) point lie strictly inside the circumsphere
+//!   (orthosphere) of a positively oriented tetrahedron, with ties broken by Simulation of
+//!   Simplicity (Edelsbrunner and Mücke, 1990), the lifted formulation of Devillers and
+//!   Teillaud ("Perturbations for Delaunay and weighted Delaunay 3D triangulations", 2011).
+//! * [`hull_conflict`]: the same test against an infinite cell (a convex-hull facet and the
+//!   infinite vertex).
+//!
+//! Unweighted tests use Shewchuk's adaptive predicates from the `robust` crate (floating-point
+//! filter, then exact expansion arithmetic). The weighted power test has its own filter and an
+//! exact fallback in [`super::expansion`]. Neither changes the FPU rounding mode, so they work
+//! unchanged in WebAssembly.
+//!
+//! # Simulation of Simplicity
+//! Every point `i` gets a lifted height `h_i = |p_i|^2 - w_i` perturbed by `+eps_i`, with
+//! `eps_i` infinitesimal and larger for larger ranks (vertex ids): `eps_j << eps_i` when
+//! `rank_j < rank_i`. The lifted determinant is linear in every height, so when it is exactly
+//! zero its perturbed sign is the sign of the first non-zero cofactor, taken in decreasing rank
+//! order; each cofactor is an orientation of four of the points. A tie therefore never
+//! reaches the triangulation, as long as the four points of the cell are not coplanar.
+//! Because the perturbation depends only on a point's rank, all decisions of one triangulation
+//! are consistent with one perturbed (generic) point set.
+
+use super::expansion::Expansion;
+use glam::DVec3;
+use robust::Coord3D;
+
+/// The sign of a determinant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Sign {
+    /// Strictly negative.
+    Negative = -1,
+    /// Exactly zero.
+    Zero = 0,
+    /// Strictly positive.
+    Positive = 1,
+}
+
+impl Sign {
+    /// The sign of a double (its exact sign, not a tolerance test).
+    #[inline]
+    pub fn of(x: f64) -> Sign {
+        if x > 0.0 {
+            Sign::Positive
+        } else if x < 0.0 {
+            Sign::Negative
+        } else {
+            Sign::Zero
+        }
+    }
+
+    /// The opposite sign.
+    #[inline]
+    pub fn flip(self) -> Sign {
+        match self {
+            Sign::Negative => Sign::Positive,
+            Sign::Zero => Sign::Zero,
+            Sign::Positive => Sign::Negative,
+        }
+    }
+
+    #[inline]
+    fn as_i32(self) -> i32 {
+        self as i32
+    }
+
+    fn from_i32(x: i32) -> Sign {
+        Sign::of(x as f64)
+    }
+}
+
+#[inline]
+fn c3(p: DVec3) -> Coord3D<f64> {
+    Coord3D { x: p.x, y: p.y, z: p.z }
+}
+
+/// The exact sign of the signed volume `(b - a) . ((c - a) x (d - a))`.
+///
+/// Positive when `d` lies on the side of the plane `abc` from which `a, b, c` appear in
+/// clockwise order... equivalently, when `(a, b, c, d)` has the orientation of the unit
+/// tetrahedron `((0,0,0), (1,0,0), (0,1,0), (0,0,1))`.
+#[inline]
+pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
+    // robust (Shewchuk) computes det[a-d; b-d; c-d] = -(signed volume above).
+    Sign::of(robust::orient3d(c3(a), c3(b), c3(c), c3(d))).flip()
+}
+
+/// Exact sign of the lifted determinant `D = det[[p_i - p_4, h_i - h_4]]` for the unweighted
+/// heights `h = |p|^2`; `D < 0` means `p[4]` is inside the sphere of a positively oriented
+/// `p[0..4]`.
+#[inline]
+fn lifted_det_unweighted(p: &[DVec3; 5]) -> Sign {
+    // robust's insphere is exactly this determinant (with |p_i - p_4|^2 in the last column,
+    // which differs from h_i - h_4 by a combination of the first three columns).
+    Sign::of(robust::insphere(c3(p[0]), c3(p[1]), c3(p[2]), c3(p[3]), c3(p[4])))
+}
+
+const EPS: f64 = f64::EPSILON * 0.5; // 2^-53, the unit roundoff
+
+/// Exact sign of the lifted determinant with heights `h = |p|^2 - w`.
+fn lifted_det_weighted(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
+    let e = p[4];
+    let d: [DVec3; 4] = [p[0] - e, p[1] - e, p[2] - e, p[3] - e];
+    let dw: [f64; 4] = [w[0] - w[4], w[1] - w[4], w[2] - w[4], w[3] - w[4]];
+    let lift = |i: usize| d[i].length_squared() - dw[i];
+    let (a, b, c, dd) = (d[0], d[1], d[2], d[3]);
+    let ab = a.x * b.y - b.x * a.y;
+    let bc = b.x * c.y - c.x * b.y;
+    let cd = c.x * dd.y - dd.x * c.y;
+    let da = dd.x * a.y - a.x * dd.y;
+    let ac = a.x * c.y - c.x * a.y;
+    let bd = b.x * dd.y - dd.x * b.y;
+    let abc = a.z * bc - b.z * ac + c.z * ab;
+    let bcd = b.z * cd - c.z * bd + dd.z * bc;
+    let cda = c.z * da + dd.z * ac + a.z * cd;
+    let dab = dd.z * ab + a.z * bd + b.z * da;
+    let det = (lift(3) * abc - lift(2) * dab) + (lift(1) * cda - lift(0) * bcd);
+
+    // Permanent: the same formula on absolute values; a bound on the rounding error of
+    // every intermediate term (Higham's gamma_k bound, depth well under 20 operations).
+    let abp = (a.x * b.y).abs() + (b.x * a.y).abs();
+    let bcp = (b.x * c.y).abs() + (c.x * b.y).abs();
+    let cdp = (c.x * dd.y).abs() + (dd.x * c.y).abs();
+    let dap = (dd.x * a.y).abs() + (a.x * dd.y).abs();
+    let acp = (a.x * c.y).abs() + (c.x * a.y).abs();
+    let bdp = (b.x * dd.y).abs() + (dd.x * b.y).abs();
+    let abcp = a.z.abs() * bcp + b.z.abs() * acp + c.z.abs() * abp;
+    let bcdp = b.z.abs() * cdp + c.z.abs() * bdp + dd.z.abs() * bcp;
+    let cdap = c.z.abs() * dap + dd.z.abs() * acp + a.z.abs() * cdp;
+    let dabp = dd.z.abs() * abp + a.z.abs() * bdp + b.z.abs() * dap;
+    let liftp = |i: usize| d[i].length_squared() + dw[i].abs();
+    let permanent = liftp(3) * abcp + liftp(2) * dabp + liftp(1) * cdap + liftp(0) * bcdp;
+    let bound = 40.0 * EPS * permanent;
+    if det > bound {
+        return Sign::Positive;
+    }
+    if -det > bound {
+        return Sign::Negative;
+    }
+    lifted_det_weighted_exact(p, w)
+}
+
+fn lifted_det_weighted_exact(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
+    let e = p[4];
+    let dx: Vec<Expansion> = (0..4).map(|i| Expansion::diff(p[i].x, e.x)).collect();
+    let dy: Vec<Expansion> = (0..4).map(|i| Expansion::diff(p[i].y, e.y)).collect();
+    let dz: Vec<Expansion> = (0..4).map(|i| Expansion::diff(p[i].z, e.z)).collect();
+    let lift: Vec<Expansion> = (0..4)
+        .map(|i| {
+            dx[i]
+                .mul(&dx[i])
+                .add(&dy[i].mul(&dy[i]))
+                .add(&dz[i].mul(&dz[i]))
+                .sub(&Expansion::diff(w[i], w[4]))
+        })
+        .collect();
+    let det3 = |i: usize, j: usize, k: usize| -> Expansion {
+        let m1 = dy[j].mul(&dz[k]).sub(&dz[j].mul(&dy[k]));
+        let m2 = dx[j].mul(&dz[k]).sub(&dz[j].mul(&dx[k]));
+        let m3 = dx[j].mul(&dy[k]).sub(&dy[j].mul(&dx[k]));
+        dx[i].mul(&m1).sub(&dy[i].mul(&m2)).add(&dz[i].mul(&m3))
+    };
+    // Cofactor expansion along the lift column: signs -, +, -, + for rows 0..3.
+    let det = lift[1]
+        .mul(&det3(0, 2, 3))
+        .sub(&lift[0].mul(&det3(1, 2, 3)))
+        .add(&lift[3].mul(&det3(0, 1, 2)))
+        .sub(&lift[2].mul(&det3(0, 1, 3)));
+    Sign::from_i32(det.sign())
+}
+
+/// The exact sign of the lifted determinant of five weighted points (unperturbed).
+#[inline]
+fn lifted_det(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
+    if w.iter().all(|&x| x == 0.0) {
+        lifted_det_unweighted(p)
+    } else {
+        lifted_det_weighted(p, w)
+    }
+}
+
+/// The perturbed sign of the lifted determinant; never zero unless every four of the points
+/// are coplanar.
+fn lifted_det_sos(p: &[DVec3; 5], w: &[f64; 5], rank: &[u32; 5]) -> Sign {
+    let s = lifted_det(p, w);
+    if s != Sign::Zero {
+        return s;
+    }
+    // Positions sorted by decreasing rank: the largest rank has the dominant perturbation.
+    let mut order = [0usize, 1, 2, 3, 4];
+    order.sort_unstable_by(|&i, &j| rank[j].cmp(&rank[i]));
+    for &i in &order {
+        // Cofactor of h_i: (-1)^i * orient3d(the other four, in order).
+        let mut q = [DVec3::ZERO; 4];
+        let mut k = 0;
+        for (j, &pj) in p.iter().enumerate() {
+            if j != i {
+                q[k] = pj;
+                k += 1;
+            }
+        }
+        let o = orient3d(q[0], q[1], q[2], q[3]);
+        if o != Sign::Zero {
+            return if i % 2 == 0 { o } else { o.flip() };
+        }
+    }
+    Sign::Zero
+}
+
+/// Is the weighted point `e` in conflict with the positively oriented cell `abcd`: does it lie
+/// strictly inside its orthosphere (circumsphere when all weights are zero), ties broken
+/// symbolically by rank?
+///
+/// `p[4]`, `w[4]`, `rank[4]` describe the query point. Ranks must be distinct.
+///
+/// # Panics
+/// Debug builds check that the cell is positively oriented.
+#[inline]
+pub fn power_conflict(p: &[DVec3; 5], w: &[f64; 5], rank: &[u32; 5]) -> bool {
+    debug_assert_eq!(orient3d(p[0], p[1], p[2], p[3]), Sign::Positive);
+    lifted_det_sos(p, w, rank) == Sign::Negative
+}
+
+/// [`power_conflict`] for unweighted points: is `p[4]` strictly inside the circumsphere of
+/// the positively oriented `p[0..4]`, ties broken by rank?
+#[inline]
+pub fn insphere_conflict(p: &[DVec3; 5], rank: &[u32; 5]) -> bool {
+    debug_assert_eq!(orient3d(p[0], p[1], p[2], p[3]), Sign::Positive);
+    let d = robust::insphere(c3(p[0]), c3(p[1]), c3(p[2]), c3(p[3]), c3(p[4]));
+    if d != 0.0 {
+        return d < 0.0;
+    }
+    lifted_det_sos(p, &[0.0; 5], rank) == Sign::Negative
+}
+
+/// Unperturbed version of [`power_conflict`] for diagnostics: `Zero` on the sphere,
+/// `Positive` strictly inside, `Negative` strictly outside.
+pub fn power_side_exact(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
+    let o = orient3d(p[0], p[1], p[2], p[3]);
+    let s = lifted_det(p, w);
+    Sign::from_i32(-(s.as_i32() * o.as_i32()))
+}
+
+/// A point off the plane of `a, b, c` (not coplanar, checked exactly).
+fn off_plane_point(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
+    let n = (b - a).cross(c - a);
+    let len = n.length();
+    let scale = (b - a).length().max((c - a).length()).max((c - b).length());
+    let unit = if len > 0.0 && len.is_finite() { n / len } else { DVec3::Z };
+    for k in 1..=8 {
+        let q = a + unit * (scale * k as f64);
+        if orient3d(a, b, c, q) != Sign::Zero {
+            return q;
+        }
+    }
+    for dir in [DVec3::X, DVec3::Y, DVec3::Z] {
+        let q = a + dir * scale.max(1.0);
+        if orient3d(a, b, c, q) != Sign::Zero {
+            return q;
+        }
+    }
+    unreachable!("three non-collinear points have an off-plane point")
+}
+
+/// Is the weighted point `p[inf]`... the conflict test of an infinite cell.
+///
+/// `cell` holds the four positions of an infinite cell with `pos[inf]` ignored (the infinite
+/// vertex); the query `(q, wq, rq)` is in conflict when it lies strictly beyond the hull facet
+/// (the cell with `q` in place of the infinite vertex is positively oriented), or exactly on
+/// its plane and inside the (perturbed) circumcircle (orthocircle) of the facet.
+pub fn hull_conflict(
+    pos: &[DVec3; 4],
+    w: &[f64; 4],
+    rank: &[u32; 4],
+    inf: usize,
+    q: DVec3,
+    wq: f64,
+    rq: u32,
+) -> bool {
+    let mut t = *pos;
+    t[inf] = q;
+    match orient3d(t[0], t[1], t[2], t[3]) {
+        Sign::Positive => true,
+        Sign::Negative => false,
+        Sign::Zero => {
+            let f: Vec<DVec3> = (0..4).filter(|&i| i != inf).map(|i| pos[i]).collect();
+            let off = off_plane_point(f[0], f[1], f[2]);
+            let mut cell = *pos;
+            cell[inf] = off;
+            let v = orient3d(cell[0], cell[1], cell[2], cell[3]);
+            let p5 = [cell[0], cell[1], cell[2], cell[3], q];
+            let mut w5 = [w[0], w[1], w[2], w[3], wq];
+            w5[inf] = 0.0;
+            let mut r5 = [rank[0], rank[1], rank[2], rank[3], rq];
+            // The auxiliary point's cofactor is orient3d(facet, q) = 0: its rank never decides.
+            r5[inf] = u32::MAX;
+            let s = lifted_det_sos(&p5, &w5, &r5);
+            s != Sign::Zero && s.as_i32() == -v.as_i32()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rnd(s: &mut u64) -> f64 {
+        *s ^= *s << 13;
+        *s ^= *s >> 7;
+        *s ^= *s << 17;
+        (*s >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn rp(s: &mut u64) -> DVec3 {
+        DVec3::new(rnd(s), rnd(s), rnd(s))
+    }
+
+    #[test]
+    fn orientation_convention() {
+        let o = DVec3::ZERO;
+        assert_eq!(orient3d(o, DVec3::X, DVec3::Y, DVec3::Z), Sign::Positive);
+        assert_eq!(orient3d(o, DVec3::Y, DVec3::X, DVec3::Z), Sign::Negative);
+        assert_eq!(orient3d(o, DVec3::X, DVec3::Y, DVec3::new(1.0, 1.0, 0.0)), Sign::Zero);
+    }
+
+    #[test]
+    fn weighted_filter_and_exact_agree_with_unweighted_insphere() {
+        let mut s = 0x9e3779b97f4a7c15u64;
+        for _ in 0..20000 {
+            let mut p = [rp(&mut s), rp(&mut s), rp(&mut s), rp(&mut s), rp(&mut s)];
+            if orient3d(p[0], p[1], p[2], p[3]) == Sign::Negative {
+                p.swap(0, 1);
+            }
+            let w0 = [0.0; 5];
+            let u = lifted_det_unweighted(&p);
+            // A tiny non-zero weight on an unrelated scale forces the weighted code path.
+            let wt = [1e-300, 0.0, 0.0, 0.0, 1e-300];
+            assert_eq!(lifted_det_weighted_exact(&p, &w0), u);
+            assert_eq!(lifted_det_weighted(&p, &wt), u);
+        }
+    }
+
+    #[test]
+    fn cospherical_points_are_exact_zero_then_perturbed() {
+        // Eight cube corners are cospherical.
+        let c = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
+        let p = [c(0., 0., 0.), c(1., 0., 0.), c(0., 1., 0.), c(0., 0., 1.), c(1., 1., 1.)];
+        assert_eq!(orient3d(p[0], p[1], p[2], p[3]), Sign::Positive);
+        assert_eq!(lifted_det(&p, &[0.0; 5]), Sign::Zero);
+        assert_eq!(lifted_det_weighted_exact(&p, &[0.0; 5]), Sign::Zero);
+        // With the query ranked highest, its own cofactor orient3d(abcd) > 0 decides: D' > 0,
+        // not in conflict.
+        assert!(!power_conflict(&p, &[0.0; 5], &[0, 1, 2, 3, 4]));
+        // Weighting the query point by a tiny amount puts it inside.
+        assert!(power_conflict(&p, &[0., 0., 0., 0., 1e-9], &[0, 1, 2, 3, 4]));
+    }
+
+    fn positive(mut p: [DVec3; 5], mut r: [u32; 5]) -> ([DVec3; 5], [u32; 5]) {
+        if orient3d(p[0], p[1], p[2], p[3]) == Sign::Negative {
+            p.swap(0, 1);
+            r.swap(0, 1);
+        }
+        (p, r)
+    }
+
+    fn permutation(perm: u32) -> [u32; 5] {
+        let mut r = [0u32, 1, 2, 3, 4];
+        let mut k = perm;
+        for i in (1..5).rev() {
+            r.swap(i, (k % (i as u32 + 1)) as usize);
+            k /= i as u32 + 1;
+        }
+        r
+    }
+
+    #[test]
+    fn perturbation_is_consistent_on_both_sides_of_a_facet() {
+        // Five cospherical points, d and e on either side of the plane of abc. In the
+        // perturbed (generic) configuration exactly one of "two tets abcd + abce" and "three
+        // tets around de" is Delaunay, so "e conflicts with abcd" and "d conflicts with abce"
+        // must agree, whatever the ranks.
+        let c = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
+        let (a, b, cc) = (c(5., 0., 0.), c(0., 5., 0.), c(0., 0., 5.));
+        let (d, e) = (c(-5., 0., 0.), c(3., 4., 0.));
+        let mut seen = [false; 2];
+        for perm in 0..120u32 {
+            let r = permutation(perm);
+            let (p1, r1) = positive([a, b, cc, d, e], [r[0], r[1], r[2], r[3], r[4]]);
+            let (p2, r2) = positive([a, b, cc, e, d], [r[0], r[1], r[2], r[4], r[3]]);
+            assert_eq!(lifted_det(&p1, &[0.0; 5]), Sign::Zero);
+            let c1 = power_conflict(&p1, &[0.0; 5], &r1);
+            let c2 = power_conflict(&p2, &[0.0; 5], &r2);
+            assert_eq!(c1, c2, "ranks {r:?}");
+            seen[c1 as usize] = true;
+        }
+        // Both outcomes occur for some ranking: the perturbation really depends on ranks.
+        assert_eq!(seen, [true, true]);
+    }
+
+    #[test]
+    fn hull_conflict_coplanar_uses_circumcircle() {
+        let c = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
+        // Hull facet in the plane z = 0; interior above (z > 0). An infinite cell with the
+        // infinite vertex at index 3 is positive when q is below.
+        let (a, b, cc) = (c(0., 0., 0.), c(0., 1., 0.), c(1., 0., 0.));
+        assert_eq!(orient3d(a, b, cc, c(0., 0., -1.)), Sign::Positive);
+        let pos = [a, b, cc, DVec3::ZERO];
+        let w = [0.0; 4];
+        let r = [0, 1, 2, u32::MAX];
+        assert!(hull_conflict(&pos, &w, &r, 3, c(0.2, 0.2, -1.0), 0.0, 7));
+        assert!(!hull_conflict(&pos, &w, &r, 3, c(0.2, 0.2, 1.0), 0.0, 7));
+        // Coplanar, inside the circumcircle (center (0.5,0.5), radius sqrt(0.5)) but outside
+        // the triangle.
+        assert!(hull_conflict(&pos, &w, &r, 3, c(0.9, 0.9, 0.0), 0.0, 7));
+        // Coplanar, outside the circumcircle.
+        assert!(!hull_conflict(&pos, &w, &r, 3, c(2.0, 2.0, 0.0), 0.0, 7));
+        // Coplanar, exactly on the circumcircle: the perturbed decision must match the one
+        // for any finite cell on the facet (the tet on the interior side), for every ranking.
+        let on = c(1.0, 1.0, 0.0);
+        let mut seen = [false; 2];
+        for d in [c(0.3, 0.2, 0.7), c(0.5, 0.5, 3.0), c(-1.0, 2.0, 0.1)] {
+            for perm in 0..120u32 {
+                let r = permutation(perm);
+                let x = hull_conflict(&pos, &w, &[r[0], r[1], r[2], u32::MAX], 3, on, 0.0, r[4]);
+                let (p, rr) = positive([a, b, cc, d, on], [r[0], r[1], r[2], r[3], r[4]]);
+                assert_eq!(power_conflict(&p, &[0.0; 5], &rr), x, "ranks {r:?} d {d:?}");
+                seen[x as usize] = true;
+            }
+        }
+        assert_eq!(seen, [true, true]);
+    }
+}

@@ -1,0 +1,27 @@
+//! # delmesh
+//!
+//! Tetrahedral and surface mesh generation by restricted Delaunay refinement, in the style of
+//! CGAL's Mesh_3 (Alliez, Jamin, Rineau, Tayeb, Tournois, Yvinec: "CGALmesh: a Generic
+//! Framework for Delaunay Mesh Generation"), for native code and WebAssembly.
+//!
+//! The crate is layered so that algorithms know nothing about JavaScript and topology knows
+//! nothing about coordinates:
+//!
+//! * [`geometry`]: exact predicates (the only place a topological decision is made) and
+//!   approximate constructions;
+//! * [`delaunay`]: the 3D Delaunay / regular triangulation;
+//! * [`io`]: readers and writers.
+
+pub mod delaunay;
+pub mod error;
+pub mod geometry;
+pub mod io;
+pub mod rng;
+
+pub use delaunay::{CellId, Triangulation, VertexId};
+pub use error::TriangulationError;
+
+/// The crate version.
+pub fn version() -> &'static str {
+    env!("CARGO_PKG_VERSION")
+}
