@@ -1,0 +1,141 @@
+#!/usr/bin/env bash
+# Installs what building and testing delmesh needs, and only what is missing: safe to run
+# again and again (scripts/test.sh and scripts/main.sh call it first). One line per step.
+#
+# Expects a Debian machine with rustup + cargo, node and npm, python3 and apt. Runs as root
+# as it is, or as a user with sudo for the apt step. The first run on a fresh machine takes
+# about 10 minutes (cargo builds wasm-pack and wasm-bindgen-cli); later runs take a second.
+#
+# Installers' own output goes to target/setup-logs/; on failure its tail is printed.
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+export PATH="$HOME/.cargo/bin:$PATH"
+
+# Debian packages: wasm-opt (binaryen) for the release wasm package, chromium and its
+# WebDriver for the browser tests.
+APT_PACKAGES=(binaryen chromium chromium-driver)
+
+LOG_DIR="target/setup-logs"
+START=$SECONDS
+
+say() { echo "[setup] $*"; }
+die() {
+    echo "[setup] error: $*" >&2
+    exit 1
+}
+
+# run_logged NAME CMD...: runs CMD with its output in $LOG_DIR/NAME.log; on failure prints
+# the log's tail and stops.
+run_logged() {
+    local name=$1
+    shift
+    mkdir -p "$LOG_DIR"
+    local log="$LOG_DIR/$name.log"
+    if ! "$@" >"$log" 2>&1; then
+        echo "[setup] error: '$*' failed; last lines of $log:" >&2
+        tail -n 40 "$log" >&2
+        exit 1
+    fi
+}
+
+# as_root CMD...: CMD as root (directly when root, else through sudo).
+as_root() {
+    if [ "$(id -u)" -eq 0 ]; then
+        "$@"
+    elif command -v sudo >/dev/null 2>&1; then
+        sudo "$@"
+    else
+        die "'$*' needs root: run this script as root or install sudo"
+    fi
+}
+
+# --- Rust toolchain -------------------------------------------------------------------------
+command -v cargo >/dev/null 2>&1 || die "cargo not found: install Rust with rustup first"
+command -v rustup >/dev/null 2>&1 || die "rustup not found: it is needed to add the wasm32 target"
+
+if rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+    say "rust target wasm32-unknown-unknown: present"
+else
+    say "adding rust target wasm32-unknown-unknown"
+    run_logged rustup-target rustup target add wasm32-unknown-unknown
+fi
+
+# --- Debian packages ------------------------------------------------------------------------
+missing=()
+for p in "${APT_PACKAGES[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+        missing+=("$p")
+    fi
+done
+if [ ${#missing[@]} -eq 0 ]; then
+    say "debian packages ${APT_PACKAGES[*]}: present"
+else
+    say "installing debian packages: ${missing[*]} (apt-get update first, ~1-2 min)"
+    run_logged apt-update as_root env DEBIAN_FRONTEND=noninteractive apt-get update
+    run_logged apt-install as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y "${missing[@]}"
+fi
+
+# --- wasm-pack ------------------------------------------------------------------------------
+if command -v wasm-pack >/dev/null 2>&1; then
+    say "wasm-pack: present ($(wasm-pack --version))"
+else
+    say "installing wasm-pack (first run only, ~4 min)"
+    run_logged wasm-pack cargo install wasm-pack --locked
+fi
+
+# --- wasm-bindgen-cli -----------------------------------------------------------------------
+# wasm-bindgen-cli must have exactly the version of the wasm-bindgen crate in Cargo.lock.
+# Installed here, on PATH, wasm-pack uses it instead of trying to download a prebuilt one.
+BINDGEN_VERSION=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
+[ -n "$BINDGEN_VERSION" ] || die "no wasm-bindgen entry in Cargo.lock"
+if [ "$(wasm-bindgen --version 2>/dev/null || true)" = "wasm-bindgen $BINDGEN_VERSION" ] \
+    && command -v wasm-bindgen-test-runner >/dev/null 2>&1; then
+    say "wasm-bindgen-cli $BINDGEN_VERSION: present"
+else
+    say "installing wasm-bindgen-cli $BINDGEN_VERSION (first run only, ~5 min)"
+    # Its own Cargo.lock first; if the registry lacks a version locked there, let cargo
+    # resolve (as wasm-pack itself would).
+    mkdir -p "$LOG_DIR"
+    if ! cargo install wasm-bindgen-cli --version "$BINDGEN_VERSION" --locked --force \
+        >"$LOG_DIR/wasm-bindgen-cli-locked.log" 2>&1; then
+        run_logged wasm-bindgen-cli cargo install wasm-bindgen-cli --version "$BINDGEN_VERSION" --force
+    fi
+fi
+
+# --- npm ------------------------------------------------------------------------------------
+command -v node >/dev/null 2>&1 || die "node not found: install Node.js 20 or later"
+if [ -f package.json ] && [ -f package-lock.json ]; then
+    has_deps=$(node -e '
+        const p = require("./package.json");
+        const n = ["dependencies", "devDependencies", "optionalDependencies"]
+            .reduce((s, k) => s + Object.keys(p[k] || {}).length, 0);
+        console.log(n > 0 ? "yes" : "no");')
+    if [ "$has_deps" = "no" ]; then
+        say "npm packages: none declared in package.json"
+    elif [ -f node_modules/.package-lock.json ] && [ ! package-lock.json -nt node_modules/.package-lock.json ]; then
+        say "npm packages: up to date"
+    else
+        say "installing npm packages (npm ci)"
+        run_logged npm-ci npm ci --no-audit --no-fund
+    fi
+fi
+
+# --- python ---------------------------------------------------------------------------------
+command -v python3 >/dev/null 2>&1 || die "python3 not found"
+if python3 -c 'import meshio' >/dev/null 2>&1; then
+    say "python meshio: present"
+else
+    say "installing python package meshio (pip)"
+    if ! python3 -m pip --version >/dev/null 2>&1; then
+        run_logged apt-pip as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y python3-pip
+    fi
+    # Debian's own python3 refuses pip installs outside a venv (PEP 668) unless told.
+    mkdir -p "$LOG_DIR"
+    if ! python3 -m pip install meshio >"$LOG_DIR/pip.log" 2>&1; then
+        run_logged pip python3 -m pip install --break-system-packages meshio
+    fi
+    python3 -c 'import meshio' || die "meshio installed but 'import meshio' fails"
+fi
+
+say "done in $((SECONDS - START)) s"
