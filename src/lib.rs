@@ -17,6 +17,7 @@ pub mod error;
 pub mod geometry;
 pub mod io;
 pub mod rng;
+pub mod sys;
 
 pub use delaunay::{CellId, Triangulation, VertexId};
 pub use error::TriangulationError;

@@ -108,6 +108,31 @@ pub fn brio_order(points: &[DVec3], seed: u64) -> Vec<u32> {
     idx
 }
 
+/// Checks points and weights before anything is stored; indices are reported from `first`.
+fn validate(points: &[DVec3], weights: Option<&[f64]>, first: usize) -> Result<(), TriangulationError> {
+    if let Some(w) = weights {
+        if w.len() != points.len() {
+            return Err(TriangulationError::InvalidWeight {
+                index: first + w.len().min(points.len()),
+                weight: f64::NAN,
+            });
+        }
+    }
+    for (i, &p) in points.iter().enumerate() {
+        if !crate::geometry::is_valid_point(p) {
+            return Err(TriangulationError::InvalidPoint {
+                index: first + i,
+                point: p.to_array(),
+            });
+        }
+        let w = weights.map(|w| w[i]).unwrap_or(0.0);
+        if !(w.is_finite() && (0.0..=1e60).contains(&w)) {
+            return Err(TriangulationError::InvalidWeight { index: first + i, weight: w });
+        }
+    }
+    Ok(())
+}
+
 impl Triangulation {
     /// The Delaunay triangulation of `points` (vertex `i` is `points[i]`), built in BRIO
     /// order.
@@ -121,29 +146,21 @@ impl Triangulation {
     /// The regular triangulation of weighted `points`.
     ///
     /// # Errors
-    /// [`TriangulationError::InvalidPoint`], [`TriangulationError::InvalidWeight`],
-    /// or a length mismatch reported as an invalid weight at the first missing index.
+    /// [`TriangulationError::InvalidPoint`], [`TriangulationError::InvalidWeight`] (also for
+    /// a length mismatch, at the first missing index).
     pub fn from_weighted_points(points: &[DVec3], weights: &[f64]) -> Result<Self, TriangulationError> {
-        if weights.len() != points.len() {
-            return Err(TriangulationError::InvalidWeight {
-                index: weights.len().min(points.len()),
-                weight: f64::NAN,
-            });
-        }
         Self::bulk(points, Some(weights), 0)
     }
 
     /// Bulk construction with an explicit seed for the BRIO shuffle. The triangulation does
     /// not depend on the seed (the perturbed Delaunay triangulation is unique); only the
     /// running time does.
+    ///
+    /// # Errors
+    /// As [`Triangulation::from_weighted_points`].
     pub fn bulk(points: &[DVec3], weights: Option<&[f64]>, seed: u64) -> Result<Self, TriangulationError> {
-        let mut t = Triangulation::with_capacity(points.len());
-        for (i, &p) in points.iter().enumerate() {
-            let w = weights.map(|w| w[i]).unwrap_or(0.0);
-            t.push_point(p, w)?;
-        }
-        t.insert_all(&brio_order(points, seed))?;
-        Ok(t)
+        validate(points, weights, 0)?;
+        Self::build_validated(points, weights, &brio_order(points, seed), false)
     }
 
     /// Builds the triangulation by inserting the points one at a time in `order` (a
@@ -154,6 +171,7 @@ impl Triangulation {
     /// As [`Triangulation::from_points`]; an `order` that is not a permutation is reported as
     /// an invalid point at the first bad index.
     pub fn build_in_order(points: &[DVec3], weights: Option<&[f64]>, order: &[u32]) -> Result<Self, TriangulationError> {
+        validate(points, weights, 0)?;
         let mut seen = vec![false; points.len()];
         for &i in order {
             if (i as usize) >= points.len() || std::mem::replace(&mut seen[i as usize], true) {
@@ -163,26 +181,77 @@ impl Triangulation {
         if order.len() != points.len() {
             return Err(TriangulationError::InvalidPoint { index: order.len(), point: [f64::NAN; 3] });
         }
-        let mut t = Triangulation::with_capacity(points.len());
-        for (i, &p) in points.iter().enumerate() {
-            let w = match weights {
-                Some(w) => w.get(i).copied().unwrap_or(f64::NAN),
-                None => 0.0,
-            };
-            t.push_point(p, w)?;
-        }
-        t.insert_all(order)?;
+        let mut t = Self::build_validated(points, weights, order, true)?;
+        t.grid = None;
         Ok(t)
     }
 
-    /// Inserts stored pending points in the given order.
-    fn insert_all(&mut self, order: &[u32]) -> Result<(), TriangulationError> {
-        let mut hint = NO_CELL;
+    /// Inserts the points in `order`. Internally the points are stored in insertion order, so
+    /// that consecutive insertions touch nearby memory, with their input ids as perturbation
+    /// ranks; at the end every id is relabelled to the input index.
+    ///
+    /// `grid`: locate through a grid of recent vertices (for orders without spatial
+    /// coherence) instead of from the previous insertion.
+    fn build_validated(points: &[DVec3], weights: Option<&[f64]>, order: &[u32], grid: bool) -> Result<Self, TriangulationError> {
+        let n = points.len();
+        let mut t = Triangulation::with_capacity(n);
+        t.ranks = order.to_vec();
+        // Incident cells are restored on demand (ensure_incident_cells), not kept up to date.
+        t.vcell_fresh = false;
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
         for &i in order {
-            self.insert_stored(i, hint)?;
-            hint = self.last_cell;
+            let w = weights.map(|w| w[i as usize]).unwrap_or(0.0);
+            let p = points[i as usize];
+            lo = lo.min(p);
+            hi = hi.max(p);
+            t.push_point(p, w)?;
         }
-        Ok(())
+        if grid && n > 0 {
+            t.enable_locate_grid(lo, hi);
+        }
+        for k in 0..n as u32 {
+            let hint = if grid { NO_CELL } else { t.last_cell };
+            t.insert_stored(k, hint)?;
+        }
+        t.relabel(order);
+        Ok(t)
+    }
+
+    /// Renames every vertex `k` to `new_id[k]` (a permutation of all point ids) and drops
+    /// the rank table.
+    fn relabel(&mut self, new_id: &[u32]) {
+        let map = |v: u32| if v == INFINITE { INFINITE } else { new_id[v as usize] };
+        for c in self.cv.iter_mut() {
+            if c[0] == DEAD {
+                continue;
+            }
+            *c = [map(c[0]), map(c[1]), map(c[2]), map(c[3])];
+        }
+        let n = new_id.len();
+        let mut pts = vec![DVec3::ZERO; n];
+        let mut wts = vec![0.0; n];
+        let mut vcell = vec![V_PENDING; n];
+        for k in 0..n {
+            let j = new_id[k] as usize;
+            pts[j] = self.pts[k];
+            wts[j] = self.wts[k];
+            vcell[j] = self.vcell[k];
+        }
+        self.pts = pts;
+        self.wts = wts;
+        self.vcell = vcell;
+        for h in self.hidden.iter_mut() {
+            *h = new_id[*h as usize];
+        }
+        for (d, v) in self.duplicates.iter_mut() {
+            *d = new_id[*d as usize];
+            *v = new_id[*v as usize];
+        }
+        for p in self.pending.iter_mut() {
+            *p = new_id[*p as usize];
+        }
+        self.ranks = Vec::new();
+        self.vmark.clear();
     }
 
     /// Appends many points (unweighted or weighted) and inserts them in BRIO order. Returns
@@ -191,29 +260,18 @@ impl Triangulation {
     /// # Errors
     /// As [`Triangulation::from_points`]; nothing is inserted when a point is invalid.
     pub fn insert_many(&mut self, points: &[DVec3], weights: Option<&[f64]>, seed: u64) -> Result<VertexId, TriangulationError> {
-        for (i, &p) in points.iter().enumerate() {
-            let w = weights.map(|w| w.get(i).copied().unwrap_or(f64::NAN)).unwrap_or(0.0);
-            if !crate::geometry::is_valid_point(p) {
-                return Err(TriangulationError::InvalidPoint {
-                    index: self.pts.len() + i,
-                    point: p.to_array(),
-                });
-            }
-            if !(w.is_finite() && (0.0..=1e60).contains(&w)) {
-                return Err(TriangulationError::InvalidWeight {
-                    index: self.pts.len() + i,
-                    weight: w,
-                });
-            }
-        }
+        validate(points, weights, self.pts.len())?;
         let first = self.pts.len() as u32;
         self.reserve(points.len());
         for (i, &p) in points.iter().enumerate() {
             let w = weights.map(|w| w[i]).unwrap_or(0.0);
             self.push_point(p, w)?;
         }
-        let order: Vec<u32> = brio_order(points, seed).into_iter().map(|i| i + first).collect();
-        self.insert_all(&order)?;
+        let mut hint = NO_CELL;
+        for i in brio_order(points, seed) {
+            self.insert_stored(first + i, hint)?;
+            hint = self.last_cell;
+        }
         Ok(VertexId(first))
     }
 }

@@ -110,7 +110,7 @@ impl Triangulation {
             if !vseen[x] {
                 return Err(format!("vertex {x} is in no cell"));
             }
-            if self.cv[c as usize][0] == DEAD || !self.cv[c as usize].contains(&(x as u32)) {
+            if self.vcell_fresh && (self.cv[c as usize][0] == DEAD || !self.cv[c as usize].contains(&(x as u32))) {
                 return Err(format!("vertex {x}: incident cell {c} does not contain it"));
             }
         }

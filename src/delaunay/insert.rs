@@ -43,8 +43,33 @@ impl Triangulation {
         if !self.is_3d() {
             return self.insert_before_3d(v);
         }
+        let hint = if hint == NO_CELL { self.grid_hint(self.pts[v as usize]) } else { hint };
         let out = self.insert_vertex(v, hint)?;
+        if out == Outcome::Inserted {
+            self.grid_record(self.pts[v as usize]);
+        }
         Ok(self.record_outcome(v, out))
+    }
+
+    /// A start cell for locating `p` from the locate grid, or `NO_CELL`.
+    #[inline]
+    pub(super) fn grid_hint(&self, p: DVec3) -> u32 {
+        match &self.grid {
+            Some(g) => match g.near(p) {
+                Some(c) if (c as usize) < self.cv.len() && self.cv[c as usize][0] != DEAD => c,
+                _ => NO_CELL,
+            },
+            None => NO_CELL,
+        }
+    }
+
+    /// Records the last created cell (which contains the new vertex at `p`) in the grid.
+    #[inline]
+    fn grid_record(&mut self, p: DVec3) {
+        let c = self.last_cell;
+        if let Some(g) = self.grid.as_mut() {
+            g.record(c, p);
+        }
     }
 
     pub(super) fn record_outcome(&mut self, v: u32, out: Outcome) -> Insertion {
@@ -198,7 +223,11 @@ impl Triangulation {
         if !self.is_3d() {
             return Location::NotThreeDimensional;
         }
-        let c = self.locate_raw(p, hint.map(|c| c.0).unwrap_or(NO_CELL));
+        let h = match hint {
+            Some(c) => c.0,
+            None => self.grid_hint(p),
+        };
+        let c = self.locate_raw(p, h);
         if self.cv[c as usize].contains(&INFINITE) {
             Location::OutsideHull(CellId(c))
         } else {
@@ -218,6 +247,7 @@ impl Triangulation {
 
     /// Remembering stochastic walk. Returns a finite cell whose closure contains `p`, or an
     /// infinite cell whose hull facet has `p` strictly beyond it.
+    #[inline(never)]
     pub(super) fn locate_raw(&mut self, p: DVec3, hint: u32) -> u32 {
         let mut c = if hint != NO_CELL
             && (hint as usize) < self.cv.len()
@@ -269,33 +299,74 @@ impl Triangulation {
 
     // ----- conflict tests ----------------------------------------------------------------
 
-    /// Is the point (position `p`, weight `wp`, rank `rp`) in conflict with cell `c`?
+    /// The symbolic-perturbation rank of vertex `v` (its id, or its final id while a bulk
+    /// construction works on reordered points).
     #[inline]
+    pub(super) fn rank(&self, v: u32) -> u32 {
+        if self.ranks.is_empty() || v == INFINITE {
+            v
+        } else {
+            self.ranks[v as usize]
+        }
+    }
+
+    /// Is the point (position `p`, weight `wp`, vertex id `rp`) in conflict with cell `c`?
+    #[inline(always)]
     pub(super) fn conflict(&self, c: u32, p: DVec3, wp: f64, rp: u32) -> bool {
-        let v = self.cv[c as usize];
-        if v[0] == INFINITE || v[1] == INFINITE || v[2] == INFINITE || v[3] == INFINITE {
+        let v = self.cell_at(c);
+        if v[0].max(v[1]).max(v[2]).max(v[3]) == INFINITE {
             return self.hull_conflict(v, p, wp, rp);
         }
-        let q = [
-            self.pts[v[0] as usize],
-            self.pts[v[1] as usize],
-            self.pts[v[2] as usize],
-            self.pts[v[3] as usize],
-            p,
-        ];
-        let r = [v[0], v[1], v[2], v[3], rp];
-        if self.weighted {
-            let w = [
-                self.wts[v[0] as usize],
-                self.wts[v[1] as usize],
-                self.wts[v[2] as usize],
-                self.wts[v[3] as usize],
-                wp,
-            ];
-            predicates::power_conflict(&q, &w, &r)
-        } else {
-            predicates::insphere_conflict(&q, &r)
+        let q = [self.pt(v[0]), self.pt(v[1]), self.pt(v[2]), self.pt(v[3]), p];
+        if !self.weighted {
+            return match predicates::insphere_conflict_unperturbed(&q) {
+                Some(b) => b,
+                None => self.conflict_tie(v, &q, &[0.0; 5], rp),
+            };
         }
+        let w = [
+            self.wts[v[0] as usize],
+            self.wts[v[1] as usize],
+            self.wts[v[2] as usize],
+            self.wts[v[3] as usize],
+            wp,
+        ];
+        match predicates::power_conflict_unperturbed(&q, &w) {
+            Some(b) => b,
+            None => self.conflict_tie(v, &q, &w, rp),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn conflict_tie(&self, v: [u32; 4], q: &[DVec3; 5], w: &[f64; 5], rp: u32) -> bool {
+        let r = [self.rank(v[0]), self.rank(v[1]), self.rank(v[2]), self.rank(v[3]), self.rank(rp)];
+        predicates::conflict_sos(q, w, &r)
+    }
+
+    /// Position of vertex `v` (finite, valid: an invariant of every live cell).
+    #[inline(always)]
+    pub(super) fn pt(&self, v: u32) -> DVec3 {
+        debug_assert!((v as usize) < self.pts.len());
+        // SAFETY: live cells only hold ids of stored points (checked by sanity_check and by
+        // the debug assertion above in tests); callers pass finite vertex ids.
+        unsafe { *self.pts.get_unchecked(v as usize) }
+    }
+
+    /// Vertices of live cell `c`.
+    #[inline(always)]
+    pub(super) fn cell_at(&self, c: u32) -> [u32; 4] {
+        debug_assert!((c as usize) < self.cv.len());
+        // SAFETY: neighbour links and cavity lists only hold ids of allocated cells.
+        unsafe { *self.cv.get_unchecked(c as usize) }
+    }
+
+    /// Neighbour links of live cell `c`.
+    #[inline(always)]
+    pub(super) fn links_at(&self, c: u32) -> [u32; 4] {
+        debug_assert!((c as usize) < self.cn.len());
+        // SAFETY: as for `cell_at`.
+        unsafe { *self.cn.get_unchecked(c as usize) }
     }
 
     #[cold]
@@ -308,10 +379,10 @@ impl Triangulation {
             if j != k {
                 pos[j] = self.pts[v[j] as usize];
                 w[j] = self.wts[v[j] as usize];
-                r[j] = v[j];
+                r[j] = self.rank(v[j]);
             }
         }
-        predicates::hull_conflict(&pos, &w, &r, k, p, wp, rp)
+        predicates::hull_conflict(&pos, &w, &r, k, p, wp, self.rank(rp))
     }
 
     // ----- insertion ---------------------------------------------------------------------
@@ -346,40 +417,50 @@ impl Triangulation {
     /// Grows the conflict zone of the point from `c` (which must be in conflict): fills
     /// `self.cavity` (cells) and `self.bnd` (boundary facets). Cells of the zone are marked
     /// with the returned stamp, tested non-conflicting neighbours with stamp + 1.
+    #[inline(never)]
     pub(super) fn find_cavity(&mut self, c: u32, p: DVec3, wp: f64, rp: u32) -> u32 {
         let s = self.next_stamp();
-        self.cavity.clear();
-        self.bnd.clear();
-        self.stack.clear();
-        self.mark[c as usize] = s;
-        self.cavity.push(c);
-        self.stack.push(c);
-        while let Some(c) = self.stack.pop() {
-            for j in 0..4 {
-                let nb = self.cn[c as usize][j];
+        let mut cavity = std::mem::take(&mut self.cavity);
+        let mut bnd = std::mem::take(&mut self.bnd);
+        let mut mark = std::mem::take(&mut self.mark);
+        cavity.clear();
+        bnd.clear();
+        debug_assert!((c as usize) < mark.len());
+        mark[c as usize] = s;
+        cavity.push(c);
+        let mut k = 0;
+        while k < cavity.len() {
+            let c = cavity[k];
+            k += 1;
+            let links = self.links_at(c);
+            for (j, &nb) in links.iter().enumerate() {
                 let n = nb >> 2;
-                let m = self.mark[n as usize];
-                if m == s {
+                debug_assert!((n as usize) < mark.len());
+                // SAFETY: n is a live cell id (neighbour link), and mark.len() == cv.len().
+                let m = unsafe { mark.get_unchecked_mut(n as usize) };
+                if *m == s {
                     continue;
                 }
-                if m != s + 1 {
+                if *m != s + 1 {
                     if self.conflict(n, p, wp, rp) {
-                        self.mark[n as usize] = s;
-                        self.cavity.push(n);
-                        self.stack.push(n);
+                        *m = s;
+                        cavity.push(n);
                         continue;
                     }
-                    self.mark[n as usize] = s + 1;
+                    *m = s + 1;
                 }
-                let mut verts = self.cv[c as usize];
+                let mut verts = self.cell_at(c);
                 verts[j] = rp;
-                self.bnd.push(Bnd {
+                bnd.push(Bnd {
                     verts,
                     outer: nb,
                     j: j as u8,
                 });
             }
         }
+        self.cavity = cavity;
+        self.bnd = bnd;
+        self.mark = mark;
         s
     }
 
@@ -409,42 +490,72 @@ impl Triangulation {
     }
 
     /// Replaces the cavity by the cells joining the new vertex `v` to the boundary facets.
+    /// The cavity's cells are recycled for the first new cells.
+    #[inline(never)]
     fn star_cavity(&mut self, v: u32) -> Result<(), TriangulationError> {
         self.swallowed_vertices(v);
         let nb = self.bnd.len();
+        let ncav = self.cavity.len();
         self.edges.reset(nb * 3 / 2 + 4);
         self.new_cells.clear();
-        // Recycle the cavity cells first.
-        let mut reuse = std::mem::take(&mut self.cavity);
-        for &c in &reuse {
-            self.free_cell(c);
+        for k in 0..ncav {
+            let c = self.cavity[k] as usize;
+            if !self.cv[c].contains(&INFINITE) {
+                self.finite_cells -= 1;
+            }
         }
-        // free_cell pushed them on the free list in order; alloc pops them back.
-        reuse.clear();
-        self.cavity = reuse;
         let bnd = std::mem::take(&mut self.bnd);
-        for b in &bnd {
-            let nc = self.alloc_cell()?;
-            self.set_cell(nc, b.verts);
+        let mut edges = std::mem::take(&mut self.edges);
+        for (k, b) in bnd.iter().enumerate() {
+            let nc = if k < ncav {
+                self.cavity[k]
+            } else {
+                self.alloc_cell()?
+            };
+            let vs = b.verts;
+            if vs[0].max(vs[1]).max(vs[2]).max(vs[3]) != INFINITE {
+                self.finite_cells += 1;
+            }
             let j = b.j as usize;
-            self.link(nc, j, b.outer >> 2, (b.outer & 3) as usize);
-            for i in 0..4 {
-                if i == j {
-                    continue;
-                }
-                // Face i holds v and the two facet vertices other than verts[i].
-                let (x, y) = other_two(i, j);
-                let key = edge_key(b.verts[x], b.verts[y]);
-                if let Some(o) = self.edges.take_or_put(key, (nc << 2) | i as u32) {
-                    self.link(nc, i, o >> 2, (o & 3) as usize);
+            let (o, m) = (b.outer >> 2, (b.outer & 3) as usize);
+            debug_assert!((nc as usize) < self.cv.len() && (o as usize) < self.cv.len());
+            // SAFETY: nc was just allocated or recycled, o is a live neighbour; both index
+            // cv and cn (same length).
+            unsafe {
+                *self.cv.get_unchecked_mut(nc as usize) = vs;
+                self.cn.get_unchecked_mut(nc as usize)[j] = b.outer;
+                self.cn.get_unchecked_mut(o as usize)[m] = (nc << 2) | j as u32;
+            }
+            for &(i, x, y) in &FACES_WITH[j] {
+                let key = edge_key(vs[x as usize], vs[y as usize]);
+                if let Some(l) = edges.take_or_put(key, (nc << 2) | i as u32) {
+                    let (oc, oi) = (l >> 2, (l & 3) as usize);
+                    // SAFETY: oc is a new cell of this cavity.
+                    unsafe {
+                        self.cn.get_unchecked_mut(nc as usize)[i as usize] = l;
+                        self.cn.get_unchecked_mut(oc as usize)[oi] = (nc << 2) | i as u32;
+                    }
                 }
             }
-            for &x in &b.verts {
-                if x != INFINITE {
-                    self.vcell[x as usize] = nc;
+            if self.vcell_fresh {
+                for &x in &vs {
+                    if x != INFINITE {
+                        debug_assert!((x as usize) < self.vcell.len());
+                        // SAFETY: finite ids of cell vertices are stored points.
+                        unsafe { *self.vcell.get_unchecked_mut(x as usize) = nc };
+                    }
                 }
             }
             self.new_cells.push(nc);
+        }
+        self.edges = edges;
+        // A weighted insertion can swallow more cells than it creates.
+        for k in nb..ncav {
+            let c = self.cavity[k];
+            self.cv[c as usize] = [DEAD; 4];
+            self.cn[c as usize][0] = self.free_head;
+            self.free_head = c;
+            self.live_cells -= 1;
         }
         self.bnd = bnd;
         for k in 0..self.newly_hidden.len() {
@@ -455,6 +566,7 @@ impl Triangulation {
         }
         self.live_vertices += 1;
         self.last_cell = *self.new_cells.last().unwrap();
+        self.vcell[v as usize] = self.last_cell;
         Ok(())
     }
 
@@ -526,19 +638,36 @@ impl Triangulation {
     }
 }
 
-/// The two indices in 0..4 other than `i` and `j` (i != j).
-#[inline]
-pub(super) fn other_two(i: usize, j: usize) -> (usize, usize) {
-    let mut r = [0usize; 2];
-    let mut k = 0;
-    for x in 0..4 {
-        if x != i && x != j {
-            r[k] = x;
-            k += 1;
+/// For a new cell whose boundary facet is opposite index `j` (the new vertex is at `j`): the
+/// three faces containing the new vertex, as (face index i, x, y) with x, y the two indices
+/// other than i and j (the face's edge on the cavity boundary).
+const FACES_WITH: [[(u8, u8, u8); 3]; 4] = {
+    let mut t = [[(0u8, 0u8, 0u8); 3]; 4];
+    let mut j = 0;
+    while j < 4 {
+        let mut n = 0;
+        let mut i = 0;
+        while i < 4 {
+            if i != j {
+                let mut o = [0u8; 2];
+                let mut m = 0;
+                let mut x = 0;
+                while x < 4 {
+                    if x != i && x != j {
+                        o[m] = x as u8;
+                        m += 1;
+                    }
+                    x += 1;
+                }
+                t[j][n] = (i as u8, o[0], o[1]);
+                n += 1;
+            }
+            i += 1;
         }
+        j += 1;
     }
-    (r[0], r[1])
-}
+    t
+};
 
 /// Are three points exactly collinear (in 3D)?
 pub(super) fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {

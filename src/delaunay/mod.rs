@@ -30,6 +30,7 @@
 
 mod bulk;
 mod check;
+mod grid;
 mod insert;
 mod remove;
 
@@ -161,22 +162,25 @@ struct Bnd {
 }
 
 /// A tiny open-addressing map from an (unordered) edge to a new cell's face, cleared by
-/// generation counting. Used to link the new cells of a cavity to each other.
-#[derive(Clone, Debug)]
+/// generation counting. Used to link the new cells of a cavity to each other. (`Default` is
+/// an empty placeholder, only used while the map is temporarily moved out.)
+#[derive(Clone, Debug, Default)]
 struct EdgeMap {
-    keys: Vec<u64>,
-    vals: Vec<u32>,
-    gen: Vec<u32>,
+    slots: Vec<EdgeSlot>,
     cur: u32,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct EdgeSlot {
+    key: u64,
+    val: u32,
+    gen: u32,
 }
 
 impl EdgeMap {
     fn new() -> Self {
-        let n = 256;
         EdgeMap {
-            keys: vec![0; n],
-            vals: vec![0; n],
-            gen: vec![0; n],
+            slots: vec![EdgeSlot::default(); 256],
             cur: 1,
         }
     }
@@ -184,36 +188,35 @@ impl EdgeMap {
     /// Starts a new cavity of at most `entries` edges.
     #[inline]
     fn reset(&mut self, entries: usize) {
-        if entries * 2 > self.keys.len() {
+        if entries * 2 > self.slots.len() {
             let n = (entries * 2).next_power_of_two();
-            self.keys = vec![0; n];
-            self.vals = vec![0; n];
-            self.gen = vec![0; n];
+            self.slots = vec![EdgeSlot::default(); n];
             self.cur = 0;
         }
         self.cur = self.cur.wrapping_add(1);
         if self.cur == 0 {
-            self.gen.iter_mut().for_each(|g| *g = 0);
+            self.slots.iter_mut().for_each(|s| s.gen = 0);
             self.cur = 1;
         }
     }
 
-    /// Returns the value stored for `key` (and removes it) or stores `val`.
+    /// Returns the value stored for `key` (and frees its slot) or stores `val`.
     #[inline]
     fn take_or_put(&mut self, key: u64, val: u32) -> Option<u32> {
-        let mask = self.keys.len() - 1;
-        let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
+        let mask = self.slots.len() - 1;
+        let mut h = ((key as u32) ^ ((key >> 32) as u32).wrapping_mul(0x9E37_79B1)) as usize & mask;
         loop {
-            if self.gen[h] != self.cur {
-                self.gen[h] = self.cur;
-                self.keys[h] = key;
-                self.vals[h] = val;
+            debug_assert!(h < self.slots.len());
+            // SAFETY: h is masked to the (power of two) table size.
+            let s = unsafe { self.slots.get_unchecked_mut(h) };
+            if s.gen != self.cur {
+                *s = EdgeSlot { key, val, gen: self.cur };
                 return None;
             }
-            if self.keys[h] == key {
+            if s.key == key {
                 // Each boundary edge is shared by exactly two new cells: the slot is done.
-                self.keys[h] = u64::MAX;
-                return Some(self.vals[h]);
+                s.key = u64::MAX;
+                return Some(s.val);
             }
             h = (h + 1) & mask;
         }
@@ -231,8 +234,11 @@ fn edge_key(a: u32, b: u32) -> u64 {
 pub struct Triangulation {
     pts: Vec<DVec3>,
     wts: Vec<f64>,
-    /// Per vertex: an incident cell, or one of the `V_*` states.
+    /// Per vertex: an incident cell, or one of the `V_*` states. The cells are only
+    /// guaranteed when `vcell_fresh`; bulk construction skips their upkeep and
+    /// [`Triangulation::ensure_incident_cells`] restores them.
     vcell: Vec<u32>,
+    vcell_fresh: bool,
     cv: Vec<[u32; 4]>,
     cn: Vec<[u32; 4]>,
     mark: Vec<u32>,
@@ -242,13 +248,17 @@ pub struct Triangulation {
     finite_cells: usize,
     live_vertices: usize,
     weighted: bool,
+    /// Symbolic-perturbation rank per vertex while a bulk construction works on reordered
+    /// points; empty when the rank is the id.
+    ranks: Vec<u32>,
     pending: Vec<u32>,
     hidden: Vec<u32>,
     duplicates: Vec<(u32, u32)>,
     walk_rng: u32,
     last_cell: u32,
+    /// Point-location accelerator used when no hint is given (see [`Triangulation::enable_locate_grid`]).
+    grid: Option<grid::LocateGrid>,
     // Scratch buffers, kept to avoid allocation per insertion.
-    stack: Vec<u32>,
     cavity: Vec<u32>,
     bnd: Vec<Bnd>,
     new_cells: Vec<u32>,
@@ -271,6 +281,7 @@ impl Triangulation {
             pts: Vec::new(),
             wts: Vec::new(),
             vcell: Vec::new(),
+            vcell_fresh: true,
             cv: Vec::new(),
             cn: Vec::new(),
             mark: Vec::new(),
@@ -280,12 +291,13 @@ impl Triangulation {
             finite_cells: 0,
             live_vertices: 0,
             weighted: false,
+            ranks: Vec::new(),
             pending: Vec::new(),
             hidden: Vec::new(),
             duplicates: Vec::new(),
             walk_rng: 0x2545_F491,
             last_cell: NO_CELL,
-            stack: Vec::new(),
+            grid: None,
             cavity: Vec::new(),
             bnd: Vec::new(),
             new_cells: Vec::new(),
@@ -313,6 +325,16 @@ impl Triangulation {
         self.cv.reserve(cells);
         self.cn.reserve(cells);
         self.mark.reserve(cells);
+    }
+
+    /// Speeds up insertions and locations that get no hint (e.g. points in random order) with
+    /// a grid of recent vertices over the box `[lo, hi]` (points outside it still work).
+    pub fn enable_locate_grid(&mut self, lo: DVec3, hi: DVec3) {
+        let mut g = grid::LocateGrid::new(lo, hi);
+        if let Some(c) = self.cells().next() {
+            g.record(c.0, lo);
+        }
+        self.grid = Some(g);
     }
 
     // ----- accessors -------------------------------------------------------------------
@@ -452,8 +474,9 @@ impl Triangulation {
 
     /// One cell incident to vertex `v`, if `v` is a vertex.
     #[inline]
-    pub fn incident_cell(&self, v: VertexId) -> Option<CellId> {
+    pub fn incident_cell(&mut self, v: VertexId) -> Option<CellId> {
         if self.is_vertex(v) {
+            self.ensure_incident_cells();
             Some(CellId(self.vcell[v.0 as usize]))
         } else {
             None
@@ -512,11 +535,31 @@ impl Triangulation {
         Ok(out.into_iter().map(VertexId).collect())
     }
 
+    /// Restores the incident cell of every vertex after a bulk construction (one pass over
+    /// the cells); later insertions keep them up to date.
+    pub fn ensure_incident_cells(&mut self) {
+        if self.vcell_fresh {
+            return;
+        }
+        for (c, t) in self.cv.iter().enumerate() {
+            if t[0] == DEAD {
+                continue;
+            }
+            for &x in t {
+                if x != INFINITE {
+                    self.vcell[x as usize] = c as u32;
+                }
+            }
+        }
+        self.vcell_fresh = true;
+    }
+
     /// Cells incident to vertex `v`, by a flood fill across faces containing `v`.
     fn star(&mut self, v: u32) -> Result<Vec<u32>, TriangulationError> {
         if !self.is_vertex(VertexId(v)) {
             return Err(TriangulationError::NotAVertex { vertex: v });
         }
+        self.ensure_incident_cells();
         let start = self.vcell[v as usize];
         let s = self.next_stamp();
         let mut out = vec![start];

@@ -63,6 +63,7 @@ impl Expansion {
     }
 
     /// The exact product `a * b` of two doubles.
+    #[cfg(test)]
     pub fn product(a: f64, b: f64) -> Self {
         let (x, y) = two_product(a, b);
         Self::from_pair(x, y)
@@ -89,6 +90,7 @@ impl Expansion {
     }
 
     /// An approximation of the value (the sum of the components).
+    #[cfg(test)]
     pub fn estimate(&self) -> f64 {
         self.0.iter().sum()
     }

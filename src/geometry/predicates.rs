@@ -71,6 +71,17 @@ impl Sign {
     }
 }
 
+/// Maximum of two non-NaN doubles (one `maxsd`; `f64::max` also handles NaN, which the
+/// validated inputs never are).
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
 #[inline]
 fn c3(p: DVec3) -> Coord3D<f64> {
     Coord3D { x: p.x, y: p.y, z: p.z }
@@ -83,6 +94,29 @@ fn c3(p: DVec3) -> Coord3D<f64> {
 /// tetrahedron `((0,0,0), (1,0,0), (0,1,0), (0,0,1))`.
 #[inline]
 pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
+    // Semi-static filter: Shewchuk's stage-A bound (7 + 56 eps) eps * permanent, with the
+    // permanent bounded by 6 * max|dx| * max|dy| * max|dz| (each of its three terms is at
+    // most 2 mx my mz). 5e-15 > 6 * 7.77e-16 leaves margin for rounding the bound itself.
+    let (u, v, w) = (b - a, c - a, d - a);
+    let det = u.x * (v.y * w.z - v.z * w.y) - u.y * (v.x * w.z - v.z * w.x) + u.z * (v.x * w.y - v.y * w.x);
+    let mx = fmax(fmax(u.x.abs(), v.x.abs()), w.x.abs());
+    let my = fmax(fmax(u.y.abs(), v.y.abs()), w.y.abs());
+    let mz = fmax(fmax(u.z.abs(), v.z.abs()), w.z.abs());
+    let bound = 5e-15 * (mx * my * mz);
+    if bound > 1e-280 {
+        if det > bound {
+            return Sign::Positive;
+        }
+        if det < -bound {
+            return Sign::Negative;
+        }
+    }
+    orient3d_exact(a, b, c, d)
+}
+
+#[cold]
+#[inline(never)]
+fn orient3d_exact(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
     // robust (Shewchuk) computes det[a-d; b-d; c-d] = -(signed volume above).
     Sign::of(robust::orient3d(c3(a), c3(b), c3(c), c3(d))).flip()
 }
@@ -92,9 +126,9 @@ pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
 /// `p[0..4]`.
 #[inline]
 fn lifted_det_unweighted(p: &[DVec3; 5]) -> Sign {
-    // robust's insphere is exactly this determinant (with |p_i - p_4|^2 in the last column,
+    // Shewchuk's insphere is exactly this determinant (with |p_i - p_4|^2 in the last column,
     // which differs from h_i - h_4 by a combination of the first three columns).
-    Sign::of(robust::insphere(c3(p[0]), c3(p[1]), c3(p[2]), c3(p[3]), c3(p[4])))
+    Sign::of(insphere_det(p))
 }
 
 const EPS: f64 = f64::EPSILON * 0.5; // 2^-53, the unit roundoff
@@ -227,12 +261,83 @@ pub fn power_conflict(p: &[DVec3; 5], w: &[f64; 5], rank: &[u32; 5]) -> bool {
 /// the positively oriented `p[0..4]`, ties broken by rank?
 #[inline]
 pub fn insphere_conflict(p: &[DVec3; 5], rank: &[u32; 5]) -> bool {
-    debug_assert_eq!(orient3d(p[0], p[1], p[2], p[3]), Sign::Positive);
-    let d = robust::insphere(c3(p[0]), c3(p[1]), c3(p[2]), c3(p[3]), c3(p[4]));
-    if d != 0.0 {
-        return d < 0.0;
+    match insphere_conflict_unperturbed(p) {
+        Some(b) => b,
+        None => conflict_sos(p, &[0.0; 5], rank),
     }
-    lifted_det_sos(p, &[0.0; 5], rank) == Sign::Negative
+}
+
+/// The unperturbed conflict test for unweighted points: `Some(inside)`, or `None` when the
+/// five points are exactly cospherical (then call [`conflict_sos`]).
+#[inline(always)]
+pub fn insphere_conflict_unperturbed(p: &[DVec3; 5]) -> Option<bool> {
+    debug_assert_eq!(orient3d(p[0], p[1], p[2], p[3]), Sign::Positive);
+    let d = insphere_det(p);
+    if d != 0.0 {
+        Some(d < 0.0)
+    } else {
+        None
+    }
+}
+
+/// Shewchuk's insphere determinant with an exact sign: a semi-static filter first, then
+/// `robust`'s adaptive evaluation.
+#[inline(always)]
+fn insphere_det(p: &[DVec3; 5]) -> f64 {
+    let e = p[4];
+    let (a, b, c, d) = (p[0] - e, p[1] - e, p[2] - e, p[3] - e);
+    let ab = a.x * b.y - b.x * a.y;
+    let bc = b.x * c.y - c.x * b.y;
+    let cd = c.x * d.y - d.x * c.y;
+    let da = d.x * a.y - a.x * d.y;
+    let ac = a.x * c.y - c.x * a.y;
+    let bd = b.x * d.y - d.x * b.y;
+    let abc = a.z * bc - b.z * ac + c.z * ab;
+    let bcd = b.z * cd - c.z * bd + d.z * bc;
+    let cda = c.z * da + d.z * ac + a.z * cd;
+    let dab = d.z * ab + a.z * bd + b.z * da;
+    let alift = a.length_squared();
+    let blift = b.length_squared();
+    let clift = c.length_squared();
+    let dlift = d.length_squared();
+    let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
+    // Shewchuk's stage-A bound (16 + 224 eps) eps * permanent, with the permanent bounded by
+    // 72 * mx * my * mz * m^2 (four terms, each a lift <= 3 m^2 times a 3x3 permanent
+    // <= 6 mx my mz): 72 * 1.776e-15 = 1.279e-13 < 1.3e-13.
+    let mx = fmax(fmax(a.x.abs(), b.x.abs()), fmax(c.x.abs(), d.x.abs()));
+    let my = fmax(fmax(a.y.abs(), b.y.abs()), fmax(c.y.abs(), d.y.abs()));
+    let mz = fmax(fmax(a.z.abs(), b.z.abs()), fmax(c.z.abs(), d.z.abs()));
+    let m = fmax(fmax(mx, my), mz);
+    let bound = 1.3e-13 * (mx * my * mz) * (m * m);
+    if bound > 1e-280 && (det > bound || det < -bound) {
+        return det;
+    }
+    insphere_exact(p)
+}
+
+#[cold]
+#[inline(never)]
+fn insphere_exact(p: &[DVec3; 5]) -> f64 {
+    robust::insphere(c3(p[0]), c3(p[1]), c3(p[2]), c3(p[3]), c3(p[4]))
+}
+
+/// The unperturbed conflict test for weighted points: `Some(in conflict)`, or `None` on an
+/// exact tie (then call [`conflict_sos`]).
+#[inline]
+pub fn power_conflict_unperturbed(p: &[DVec3; 5], w: &[f64; 5]) -> Option<bool> {
+    debug_assert_eq!(orient3d(p[0], p[1], p[2], p[3]), Sign::Positive);
+    match lifted_det(p, w) {
+        Sign::Negative => Some(true),
+        Sign::Positive => Some(false),
+        Sign::Zero => None,
+    }
+}
+
+/// The perturbed conflict test, for the tie case of the unperturbed tests (it also works
+/// without a tie, only slower).
+#[cold]
+pub fn conflict_sos(p: &[DVec3; 5], w: &[f64; 5], rank: &[u32; 5]) -> bool {
+    lifted_det_sos(p, w, rank) == Sign::Negative
 }
 
 /// Unperturbed version of [`power_conflict`] for diagnostics: `Zero` on the sphere,
@@ -323,6 +428,45 @@ mod tests {
         assert_eq!(orient3d(o, DVec3::X, DVec3::Y, DVec3::Z), Sign::Positive);
         assert_eq!(orient3d(o, DVec3::Y, DVec3::X, DVec3::Z), Sign::Negative);
         assert_eq!(orient3d(o, DVec3::X, DVec3::Y, DVec3::new(1.0, 1.0, 0.0)), Sign::Zero);
+    }
+
+    /// Points near a degenerate configuration, where filters must hand over to exact
+    /// arithmetic: the filtered signs must equal the exact ones.
+    #[test]
+    fn semi_static_filters_agree_with_exact_near_degeneracy() {
+        let mut s = 0x1234_5678_9abc_def1u64;
+        let mut near_zero = 0;
+        for k in 0..200_000 {
+            let scale = [1.0, 1e-6, 1e6, 3.7e-3][k % 4];
+            let base = rp(&mut s) * scale;
+            let u = rp(&mut s) * scale;
+            let v = rp(&mut s) * scale;
+            // d and e close to the plane of (base, base+u, base+v), at ulp-level offsets.
+            let t = [rnd(&mut s), rnd(&mut s), rnd(&mut s), rnd(&mut s)];
+            let eps = [0.0, 1e-17, -1e-16, 1e-15][k % 4] * scale;
+            let d = base + u * t[0] + v * t[1] + DVec3::splat(eps);
+            let a = base;
+            let b = base + u;
+            let c = base + v;
+            let o = orient3d(a, b, c, d);
+            assert_eq!(o, orient3d_exact(a, b, c, d));
+            if o == Sign::Zero || orient3d_exact(a, b, c, d) == Sign::Zero {
+                near_zero += 1;
+            }
+            // Cospherical-ish: e on the sphere of a regular-ish tet, perturbed.
+            let p = [a, b, c, base + u.cross(v).normalize_or_zero() * scale, d];
+            let f = insphere_det(&p);
+            let x = insphere_exact(&p);
+            assert_eq!(Sign::of(f), Sign::of(x), "case {k}");
+        }
+        // Exactly coplanar points (equal z) must come out exactly zero through the filter.
+        for _ in 0..1000 {
+            let z = rnd(&mut s);
+            let q = |s: &mut u64| DVec3::new(rnd(s), rnd(s), z);
+            let (a, b, c, d) = (q(&mut s), q(&mut s), q(&mut s), q(&mut s));
+            assert_eq!(orient3d(a, b, c, d), Sign::Zero);
+        }
+        let _ = near_zero;
     }
 
     #[test]

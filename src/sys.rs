@@ -1,0 +1,17 @@
+//! Small platform helpers (process statistics).
+
+/// Peak resident set size of this process in MiB (Linux: `VmHWM`), or `None` where unknown
+/// (other systems, WebAssembly).
+pub fn peak_rss_mb() -> Option<f64> {
+    #[cfg(target_os = "linux")]
+    {
+        let s = std::fs::read_to_string("/proc/self/status").ok()?;
+        let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+        let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+        Some(kb / 1024.0)
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        None
+    }
+}
