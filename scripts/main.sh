@@ -20,6 +20,13 @@ cargo build --release --bin delmesh
 echo "[main] delmesh delaunay --random $N --stats"
 json=$(target/release/delmesh delaunay --random "$N" --stats)
 echo "$json"
+case "$json" in
+    "{"*"}") ;;
+    *)
+        echo "[main] error: 'delmesh delaunay --stats' printed no JSON summary" >&2
+        exit 1
+        ;;
+esac
 
 python3 - "$json" <<'EOF'
 import json, sys
