@@ -221,7 +221,8 @@ impl Triangulation {
     /// the rank table.
     fn relabel(&mut self, new_id: &[u32]) {
         let map = |v: u32| if v == INFINITE { INFINITE } else { new_id[v as usize] };
-        for c in self.cv.iter_mut() {
+        for cell in self.cells.iter_mut() {
+            let c = &mut cell.v;
             if c[0] == DEAD {
                 continue;
             }

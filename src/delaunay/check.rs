@@ -22,8 +22,8 @@ impl Triangulation {
         let mut live = 0usize;
         let mut finite = 0usize;
         let mut vseen = vec![false; self.pts.len()];
-        for c in 0..self.cv.len() {
-            let t = self.cv[c];
+        for c in 0..self.cells.len() {
+            let t = self.cells[c].v;
             if t[0] == DEAD {
                 continue;
             }
@@ -50,15 +50,15 @@ impl Triangulation {
                 }
             }
             for i in 0..4 {
-                let l = self.cn[c][i];
+                let l = self.cells[c].n[i];
                 let (n, m) = ((l >> 2) as usize, (l & 3) as usize);
-                if n >= self.cv.len() || self.cv[n][0] == DEAD {
+                if n >= self.cells.len() || self.cells[n].v[0] == DEAD {
                     return Err(format!("cell {c} face {i}: neighbour {n} is dead"));
                 }
-                if self.cn[n][m] != ((c as u32) << 2 | i as u32) {
+                if self.cells[n].n[m] != ((c as u32) << 2 | i as u32) {
                     return Err(format!("cell {c} face {i}: neighbour {n} does not link back"));
                 }
-                let tn = self.cv[n];
+                let tn = self.cells[n].v;
                 for k in 0..4 {
                     if k != i && !tn.contains(&t[k]) {
                         return Err(format!("cell {c} face {i}: neighbour {n} {tn:?} lacks vertex {}", t[k]));
@@ -78,9 +78,9 @@ impl Triangulation {
             // opposite vertex of the neighbour (each facet is checked from both sides; both
             // must agree).
             for i in 0..4 {
-                let l = self.cn[c][i];
+                let l = self.cells[c].n[i];
                 let (n, m) = ((l >> 2) as usize, (l & 3) as usize);
-                let o = self.cv[n][m];
+                let o = self.cells[n].v[m];
                 if o == INFINITE {
                     continue;
                 }
@@ -110,7 +110,7 @@ impl Triangulation {
             if !vseen[x] {
                 return Err(format!("vertex {x} is in no cell"));
             }
-            if self.vcell_fresh && (self.cv[c as usize][0] == DEAD || !self.cv[c as usize].contains(&(x as u32))) {
+            if self.vcell_fresh && (self.cells[c as usize].v[0] == DEAD || !self.cells[c as usize].v.contains(&(x as u32))) {
                 return Err(format!("vertex {x}: incident cell {c} does not contain it"));
             }
         }
@@ -122,7 +122,7 @@ impl Triangulation {
         let c = live as i64;
         let f = 2 * c;
         let mut edges: Vec<u64> = Vec::with_capacity(live * 6);
-        for t in self.cv.iter().filter(|t| t[0] != DEAD) {
+        for t in self.cells.iter().map(|c| &c.v).filter(|t| t[0] != DEAD) {
             for i in 0..4 {
                 for j in i + 1..4 {
                     edges.push(edge_key(t[i], t[j]));

@@ -56,7 +56,7 @@ impl Triangulation {
     pub(super) fn grid_hint(&self, p: DVec3) -> u32 {
         match &self.grid {
             Some(g) => match g.near(p) {
-                Some(c) if (c as usize) < self.cv.len() && self.cv[c as usize][0] != DEAD => c,
+                Some(c) if (c as usize) < self.cells.len() && self.cells[c as usize].v[0] != DEAD => c,
                 _ => NO_CELL,
             },
             None => NO_CELL,
@@ -188,23 +188,23 @@ impl Triangulation {
         // Link every pair of cells sharing a face (five cells: brute force).
         for a in 0..cells.len() {
             for i in 0..4 {
-                let va = self.cv[cells[a] as usize];
+                let va = self.cells[cells[a] as usize].v;
                 for b in 0..cells.len() {
                     if a == b {
                         continue;
                     }
-                    let vb = self.cv[cells[b] as usize];
+                    let vb = self.cells[cells[b] as usize].v;
                     // Face i of a is shared with b if b contains the three other vertices.
                     let shared = (0..4).filter(|&k| k != i).all(|k| vb.contains(&va[k]));
                     if shared {
                         let j = (0..4).find(|&k| !va.contains(&vb[k])).unwrap();
-                        self.cn[cells[a] as usize][i] = (cells[b] << 2) | j as u32;
+                        self.cells[cells[a] as usize].n[i] = (cells[b] << 2) | j as u32;
                     }
                 }
             }
         }
         for &c in &cells {
-            let v = self.cv[c as usize];
+            let v = self.cells[c as usize].v;
             for x in v {
                 if x != INFINITE {
                     self.vcell[x as usize] = c;
@@ -228,7 +228,7 @@ impl Triangulation {
             None => self.grid_hint(p),
         };
         let c = self.locate_raw(p, h);
-        if self.cv[c as usize].contains(&INFINITE) {
+        if self.cells[c as usize].v.contains(&INFINITE) {
             Location::OutsideHull(CellId(c))
         } else {
             Location::Cell(CellId(c))
@@ -250,8 +250,8 @@ impl Triangulation {
     #[inline(never)]
     pub(super) fn locate_raw(&mut self, p: DVec3, hint: u32) -> u32 {
         let mut c = if hint != NO_CELL
-            && (hint as usize) < self.cv.len()
-            && self.cv[hint as usize][0] != DEAD
+            && (hint as usize) < self.cells.len()
+            && self.cells[hint as usize].v[0] != DEAD
         {
             hint
         } else {
@@ -259,7 +259,7 @@ impl Triangulation {
         };
         let mut prev = NO_CELL;
         'walk: loop {
-            let v = self.cv[c as usize];
+            let v = self.cells[c as usize].v;
             if let Some(k) = v.iter().position(|&x| x == INFINITE) {
                 let mut t = [DVec3::ZERO; 4];
                 for j in 0..4 {
@@ -269,7 +269,7 @@ impl Triangulation {
                     return c;
                 }
                 prev = c;
-                c = self.cn[c as usize][k] >> 2;
+                c = self.cells[c as usize].n[k] >> 2;
                 continue 'walk;
             }
             let q = [
@@ -281,7 +281,7 @@ impl Triangulation {
             let r = self.walk_random();
             for k in 0..4 {
                 let i = (r + k) & 3;
-                let n = self.cn[c as usize][i] >> 2;
+                let n = self.cells[c as usize].n[i] >> 2;
                 if n == prev {
                     continue;
                 }
@@ -356,17 +356,17 @@ impl Triangulation {
     /// Vertices of live cell `c`.
     #[inline(always)]
     pub(super) fn cell_at(&self, c: u32) -> [u32; 4] {
-        debug_assert!((c as usize) < self.cv.len());
+        debug_assert!((c as usize) < self.cells.len());
         // SAFETY: neighbour links and cavity lists only hold ids of allocated cells.
-        unsafe { *self.cv.get_unchecked(c as usize) }
+        unsafe { self.cells.get_unchecked(c as usize).v }
     }
 
     /// Neighbour links of live cell `c`.
     #[inline(always)]
     pub(super) fn links_at(&self, c: u32) -> [u32; 4] {
-        debug_assert!((c as usize) < self.cn.len());
+        debug_assert!((c as usize) < self.cells.len());
         // SAFETY: as for `cell_at`.
-        unsafe { *self.cn.get_unchecked(c as usize) }
+        unsafe { self.cells.get_unchecked(c as usize).n }
     }
 
     #[cold]
@@ -392,7 +392,7 @@ impl Triangulation {
         let p = self.pts[v as usize];
         let wp = self.wts[v as usize];
         let c = self.locate_raw(p, hint);
-        let cvs = self.cv[c as usize];
+        let cvs = self.cells[c as usize].v;
         if !cvs.contains(&INFINITE) {
             for &u in &cvs {
                 if self.pts[u as usize] == p {
@@ -480,7 +480,7 @@ impl Triangulation {
             }
         }
         for &c in &self.cavity {
-            for x in self.cv[c as usize] {
+            for x in self.cells[c as usize].v {
                 if x != INFINITE && self.vmark[x as usize] != s {
                     self.vmark[x as usize] = s;
                     self.newly_hidden.push(x);
@@ -500,7 +500,7 @@ impl Triangulation {
         self.new_cells.clear();
         for k in 0..ncav {
             let c = self.cavity[k] as usize;
-            if !self.cv[c].contains(&INFINITE) {
+            if !self.cells[c].v.contains(&INFINITE) {
                 self.finite_cells -= 1;
             }
         }
@@ -518,13 +518,14 @@ impl Triangulation {
             }
             let j = b.j as usize;
             let (o, m) = (b.outer >> 2, (b.outer & 3) as usize);
-            debug_assert!((nc as usize) < self.cv.len() && (o as usize) < self.cv.len());
+            debug_assert!((nc as usize) < self.cells.len() && (o as usize) < self.cells.len());
             // SAFETY: nc was just allocated or recycled, o is a live neighbour; both index
             // cv and cn (same length).
             unsafe {
-                *self.cv.get_unchecked_mut(nc as usize) = vs;
-                self.cn.get_unchecked_mut(nc as usize)[j] = b.outer;
-                self.cn.get_unchecked_mut(o as usize)[m] = (nc << 2) | j as u32;
+                let cell = self.cells.get_unchecked_mut(nc as usize);
+                cell.v = vs;
+                cell.n[j] = b.outer;
+                self.cells.get_unchecked_mut(o as usize).n[m] = (nc << 2) | j as u32;
             }
             for &(i, x, y) in &FACES_WITH[j] {
                 let key = edge_key(vs[x as usize], vs[y as usize]);
@@ -532,8 +533,8 @@ impl Triangulation {
                     let (oc, oi) = (l >> 2, (l & 3) as usize);
                     // SAFETY: oc is a new cell of this cavity.
                     unsafe {
-                        self.cn.get_unchecked_mut(nc as usize)[i as usize] = l;
-                        self.cn.get_unchecked_mut(oc as usize)[oi] = (nc << 2) | i as u32;
+                        self.cells.get_unchecked_mut(nc as usize).n[i as usize] = l;
+                        self.cells.get_unchecked_mut(oc as usize).n[oi] = (nc << 2) | i as u32;
                     }
                 }
             }
@@ -552,8 +553,8 @@ impl Triangulation {
         // A weighted insertion can swallow more cells than it creates.
         for k in nb..ncav {
             let c = self.cavity[k];
-            self.cv[c as usize] = [DEAD; 4];
-            self.cn[c as usize][0] = self.free_head;
+            self.cells[c as usize].v = [DEAD; 4];
+            self.cells[c as usize].n[0] = self.free_head;
             self.free_head = c;
             self.live_cells -= 1;
         }
@@ -601,7 +602,7 @@ impl Triangulation {
         }
         let rank = self.pts.len() as u32; // the rank the point would get if inserted
         let c = self.locate_raw(p, hint.map(|c| c.0).unwrap_or(NO_CELL));
-        let cvs = self.cv[c as usize];
+        let cvs = self.cells[c as usize].v;
         if !cvs.contains(&INFINITE) {
             if cvs.iter().any(|&u| self.pts[u as usize] == p && (w <= self.wts[u as usize] || !self.weighted)) {
                 return Ok(None);
@@ -629,7 +630,7 @@ impl Triangulation {
                     let outer = b.outer;
                     let n = (outer >> 2) as usize;
                     let m = (outer & 3) as usize;
-                    let back = self.cn[n][m];
+                    let back = self.cells[n].n[m];
                     (CellId(back >> 2), (back & 3) as u8)
                 })
                 .collect(),

@@ -151,6 +151,18 @@ pub enum Location {
     NotThreeDimensional,
 }
 
+/// One cell: its vertices and its neighbour links, in one 32-byte block so that a visit costs
+/// one cache access.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(32))]
+struct Cell {
+    /// Vertex ids; `v[0] == DEAD` for a cell on the free list.
+    v: [u32; 4],
+    /// `n[i] = (neighbour << 2) | mirror index` across face `i`; on the free list `n[0]`
+    /// links the next free cell.
+    n: [u32; 4],
+}
+
 /// A boundary facet of a cavity while it is being starred.
 #[derive(Clone, Copy, Debug)]
 struct Bnd {
@@ -239,8 +251,7 @@ pub struct Triangulation {
     /// [`Triangulation::ensure_incident_cells`] restores them.
     vcell: Vec<u32>,
     vcell_fresh: bool,
-    cv: Vec<[u32; 4]>,
-    cn: Vec<[u32; 4]>,
+    cells: Vec<Cell>,
     mark: Vec<u32>,
     stamp: u32,
     free_head: u32,
@@ -282,8 +293,7 @@ impl Triangulation {
             wts: Vec::new(),
             vcell: Vec::new(),
             vcell_fresh: true,
-            cv: Vec::new(),
-            cn: Vec::new(),
+            cells: Vec::new(),
             mark: Vec::new(),
             stamp: 0,
             free_head: NO_CELL,
@@ -322,8 +332,7 @@ impl Triangulation {
         self.wts.reserve(n);
         self.vcell.reserve(n);
         let cells = n * 27 / 4 + 64;
-        self.cv.reserve(cells);
-        self.cn.reserve(cells);
+        self.cells.reserve(cells);
         self.mark.reserve(cells);
     }
 
@@ -443,33 +452,33 @@ impl Triangulation {
     /// The four vertices of cell `c` (one may be [`VertexId::INFINITE`]).
     #[inline]
     pub fn cell_vertices(&self, c: CellId) -> [VertexId; 4] {
-        let v = self.cv[c.0 as usize];
+        let v = self.cells[c.0 as usize].v;
         [VertexId(v[0]), VertexId(v[1]), VertexId(v[2]), VertexId(v[3])]
     }
 
     /// Raw vertex ids of cell `c`.
     #[inline]
     pub fn cell_raw(&self, c: u32) -> [u32; 4] {
-        self.cv[c as usize]
+        self.cells[c as usize].v
     }
 
     /// The cell across face `i` of `c`, and the index of that face in it.
     #[inline]
     pub fn neighbor(&self, c: CellId, i: usize) -> (CellId, usize) {
-        let n = self.cn[c.0 as usize][i];
+        let n = self.cells[c.0 as usize].n[i];
         (CellId(n >> 2), (n & 3) as usize)
     }
 
     /// Is cell `c` alive (not recycled)?
     #[inline]
     pub fn is_cell(&self, c: CellId) -> bool {
-        (c.0 as usize) < self.cv.len() && self.cv[c.0 as usize][0] != DEAD
+        (c.0 as usize) < self.cells.len() && self.cells[c.0 as usize].v[0] != DEAD
     }
 
     /// Is cell `c` infinite?
     #[inline]
     pub fn is_infinite(&self, c: CellId) -> bool {
-        self.cv[c.0 as usize].contains(&INFINITE)
+        self.cells[c.0 as usize].v.contains(&INFINITE)
     }
 
     /// One cell incident to vertex `v`, if `v` is a vertex.
@@ -486,13 +495,14 @@ impl Triangulation {
     /// Upper bound (exclusive) on cell ids, for per-cell side arrays.
     #[inline]
     pub fn cell_capacity(&self) -> usize {
-        self.cv.len()
+        self.cells.len()
     }
 
     /// Iterates over the live cells (finite and infinite).
     pub fn cells(&self) -> impl Iterator<Item = CellId> + '_ {
-        self.cv
+        self.cells
             .iter()
+            .map(|c| &c.v)
             .enumerate()
             .filter(|(_, v)| v[0] != DEAD)
             .map(|(i, _)| CellId(i as u32))
@@ -500,8 +510,9 @@ impl Triangulation {
 
     /// Iterates over the finite cells with their vertices.
     pub fn finite_cells(&self) -> impl Iterator<Item = (CellId, [u32; 4])> + '_ {
-        self.cv
+        self.cells
             .iter()
+            .map(|c| &c.v)
             .enumerate()
             .filter(|(_, v)| v[0] != DEAD && !v.contains(&INFINITE))
             .map(|(i, v)| (CellId(i as u32), *v))
@@ -527,7 +538,7 @@ impl Triangulation {
         let star = self.star(v.0)?;
         let mut out: Vec<u32> = star
             .iter()
-            .flat_map(|&c| self.cv[c as usize])
+            .flat_map(|&c| self.cells[c as usize].v)
             .filter(|&u| u != v.0 && u != INFINITE)
             .collect();
         out.sort_unstable();
@@ -541,7 +552,7 @@ impl Triangulation {
         if self.vcell_fresh {
             return;
         }
-        for (c, t) in self.cv.iter().enumerate() {
+        for (c, t) in self.cells.iter().map(|c| &c.v).enumerate() {
             if t[0] == DEAD {
                 continue;
             }
@@ -568,12 +579,12 @@ impl Triangulation {
         while k < out.len() {
             let c = out[k] as usize;
             k += 1;
-            let vs = self.cv[c];
+            let vs = self.cells[c].v;
             for i in 0..4 {
                 if vs[i] == v {
                     continue;
                 }
-                let n = (self.cn[c][i] >> 2) as usize;
+                let n = (self.cells[c].n[i] >> 2) as usize;
                 if self.mark[n] != s {
                     self.mark[n] = s;
                     out.push(n as u32);
@@ -600,7 +611,7 @@ impl Triangulation {
                 };
                 // The hull facet is the finite face of the infinite cell; the ray points to
                 // where a point would be in conflict with the infinite cell.
-                let v = self.cv[inf.0 as usize];
+                let v = self.cells[inf.0 as usize].v;
                 let k = v.iter().position(|&x| x == INFINITE).unwrap();
                 let f: Vec<DVec3> = (0..4).filter(|&j| j != k).map(|j| self.pts[v[j] as usize]).collect();
                 let mut nrm = (f[1] - f[0]).cross(f[2] - f[0]).normalize_or_zero();
@@ -620,7 +631,7 @@ impl Triangulation {
 
     /// Orthocenter (circumcenter when unweighted) of a finite cell.
     pub fn orthocenter(&self, c: CellId) -> Option<DVec3> {
-        let v = self.cv[c.0 as usize];
+        let v = self.cells[c.0 as usize].v;
         if v.contains(&INFINITE) {
             return None;
         }
@@ -659,16 +670,18 @@ impl Triangulation {
     fn alloc_cell(&mut self) -> Result<u32, TriangulationError> {
         if self.free_head != NO_CELL {
             let c = self.free_head;
-            self.free_head = self.cn[c as usize][0];
+            self.free_head = self.cells[c as usize].n[0];
             self.live_cells += 1;
             return Ok(c);
         }
-        let c = self.cv.len();
+        let c = self.cells.len();
         if c >= MAX_CELLS {
             return Err(TriangulationError::TooLarge);
         }
-        self.cv.push([DEAD; 4]);
-        self.cn.push([NO_CELL; 4]);
+        self.cells.push(Cell {
+            v: [DEAD; 4],
+            n: [NO_CELL; 4],
+        });
         self.mark.push(0);
         self.live_cells += 1;
         Ok(c as u32)
@@ -676,11 +689,11 @@ impl Triangulation {
 
     #[inline]
     fn free_cell(&mut self, c: u32) {
-        if !self.cv[c as usize].contains(&INFINITE) {
+        if !self.cells[c as usize].v.contains(&INFINITE) {
             self.finite_cells -= 1;
         }
-        self.cv[c as usize] = [DEAD; 4];
-        self.cn[c as usize][0] = self.free_head;
+        self.cells[c as usize].v = [DEAD; 4];
+        self.cells[c as usize].n[0] = self.free_head;
         self.free_head = c;
         self.live_cells -= 1;
     }
@@ -691,25 +704,26 @@ impl Triangulation {
         if !v.contains(&INFINITE) {
             self.finite_cells += 1;
         }
-        self.cv[c as usize] = v;
+        self.cells[c as usize].v = v;
     }
 
     #[inline]
     fn link(&mut self, a: u32, i: usize, b: u32, j: usize) {
-        self.cn[a as usize][i] = (b << 2) | j as u32;
-        self.cn[b as usize][j] = (a << 2) | i as u32;
+        self.cells[a as usize].n[i] = (b << 2) | j as u32;
+        self.cells[b as usize].n[j] = (a << 2) | i as u32;
     }
 
     /// Any live cell, used when no hint is given.
     fn any_cell(&self) -> u32 {
         if self.last_cell != NO_CELL
-            && (self.last_cell as usize) < self.cv.len()
-            && self.cv[self.last_cell as usize][0] != DEAD
+            && (self.last_cell as usize) < self.cells.len()
+            && self.cells[self.last_cell as usize].v[0] != DEAD
         {
             return self.last_cell;
         }
-        self.cv
+        self.cells
             .iter()
+            .map(|c| &c.v)
             .position(|v| v[0] != DEAD)
             .map(|i| i as u32)
             .unwrap_or(NO_CELL)

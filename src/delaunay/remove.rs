@@ -60,7 +60,7 @@ impl Triangulation {
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
         let mut unbounded = false;
         for &c in star {
-            for x in self.cv[c as usize] {
+            for x in self.cells[c as usize].v {
                 if x == INFINITE {
                     unbounded = true;
                 } else {
@@ -122,7 +122,7 @@ impl Triangulation {
         // so its symbolic perturbation agrees with ours.
         let mut link: Vec<u32> = star
             .iter()
-            .flat_map(|&c| self.cv[c as usize])
+            .flat_map(|&c| self.cells[c as usize].v)
             .filter(|&x| x != v && x != INFINITE)
             .collect();
         link.sort_unstable();
@@ -146,8 +146,8 @@ impl Triangulation {
         let map = |s: u32| if s == INFINITE { INFINITE } else { link[s as usize] };
         // Index the small triangulation's faces.
         let mut faces: HashMap<([u32; 3], bool), (u32, usize)> = HashMap::new();
-        for c in 0..small.cv.len() {
-            let t = small.cv[c];
+        for c in 0..small.cells.len() {
+            let t = small.cells[c].v;
             if t[0] == DEAD {
                 continue;
             }
@@ -161,7 +161,7 @@ impl Triangulation {
         let mut in_hole: HashMap<u32, u32> = HashMap::new(); // small cell -> big cell
         let mut boundary: Vec<(u32, u32, usize)> = Vec::new(); // (outer link, small cell, face)
         for &c in star {
-            let t = self.cv[c as usize];
+            let t = self.cells[c as usize].v;
             let k = t.iter().position(|&x| x == v).unwrap();
             let key = oriented_face(t, k);
             let Some(&(sc, sk)) = faces.get(&key) else {
@@ -170,7 +170,7 @@ impl Triangulation {
                     operation: "remove a vertex (inconsistent link triangulation)",
                 });
             };
-            boundary.push((self.cn[c as usize][k], sc, sk));
+            boundary.push((self.cells[c as usize].n[k], sc, sk));
             in_hole.insert(sc, NO_CELL);
         }
         // Flood fill inside the hole across faces that are not hole boundary facets.
@@ -183,7 +183,7 @@ impl Triangulation {
                 if bset.contains(&(sc, k)) {
                     continue;
                 }
-                let n = small.cn[sc as usize][k] >> 2;
+                let n = small.cells[sc as usize].n[k] >> 2;
                 if let std::collections::hash_map::Entry::Vacant(e) = in_hole.entry(n) {
                     e.insert(NO_CELL);
                     stack.push(n);
@@ -199,7 +199,7 @@ impl Triangulation {
         self.new_cells.clear();
         for &sc in &small_cells {
             let nc = self.alloc_cell()?;
-            let t = small.cv[sc as usize];
+            let t = small.cells[sc as usize].v;
             let tb = [map(t[0]), map(t[1]), map(t[2]), map(t[3])];
             self.set_cell(nc, tb);
             in_hole.insert(sc, nc);
@@ -211,9 +211,9 @@ impl Triangulation {
                 if bset.contains(&(sc, k)) {
                     continue;
                 }
-                let l = small.cn[sc as usize][k];
+                let l = small.cells[sc as usize].n[k];
                 let nn = in_hole[&(l >> 2)];
-                self.cn[nc as usize][k] = (nn << 2) | (l & 3);
+                self.cells[nc as usize].n[k] = (nn << 2) | (l & 3);
             }
         }
         for &(outer, sc, sk) in &boundary {
@@ -221,7 +221,7 @@ impl Triangulation {
             self.link(nc, sk, outer >> 2, (outer & 3) as usize);
         }
         for &nc in &self.new_cells {
-            for x in self.cv[nc as usize] {
+            for x in self.cells[nc as usize].v {
                 if x != INFINITE {
                     self.vcell[x as usize] = nc;
                 }
@@ -251,8 +251,7 @@ impl Triangulation {
                 operation: "remove this vertex",
             });
         }
-        self.cv.clear();
-        self.cn.clear();
+        self.cells.clear();
         self.mark.clear();
         self.free_head = NO_CELL;
         self.live_cells = 0;
@@ -316,7 +315,7 @@ impl Triangulation {
         self.pts[id as usize] = p;
         self.vcell[id as usize] = V_PENDING;
         let c = self.locate_raw(p, hint);
-        let on_vertex = self.cv[c as usize]
+        let on_vertex = self.cells[c as usize].v
             .iter()
             .find(|&&u| u != INFINITE && self.pts[u as usize] == p)
             .copied();
@@ -342,7 +341,7 @@ impl Triangulation {
     /// other vertex, which the local tests imply.
     fn star_is_valid(&self, star: &[u32]) -> bool {
         for &c in star {
-            let t = self.cv[c as usize];
+            let t = self.cells[c as usize].v;
             if !t.contains(&INFINITE) {
                 let q = |i: usize| self.pts[t[i] as usize];
                 if orient3d(q(0), q(1), q(2), q(3)) != Sign::Positive {
@@ -351,11 +350,11 @@ impl Triangulation {
             }
         }
         for &c in star {
-            let t = self.cv[c as usize];
+            let t = self.cells[c as usize].v;
             for k in 0..4 {
-                let l = self.cn[c as usize][k];
+                let l = self.cells[c as usize].n[k];
                 let (n, m) = (l >> 2, (l & 3) as usize);
-                let opp_n = self.cv[n as usize][m];
+                let opp_n = self.cells[n as usize].v[m];
                 if opp_n != INFINITE {
                     if self.conflict(c, self.pts[opp_n as usize], self.wts[opp_n as usize], opp_n) {
                         return false;
