@@ -10,12 +10,20 @@
 //! * [`geometry`]: exact predicates (the only place a topological decision is made) and
 //!   approximate constructions;
 //! * [`delaunay`]: the 3D Delaunay / regular triangulation;
+//! * [`domain`]: the oracle describing what to mesh, and its models;
+//! * [`criteria`]: facet and cell criteria;
+//! * [`refine`]: restricted Delaunay refinement;
+//! * [`mesh`]: the output as flat buffers, with quality statistics;
 //! * [`io`]: readers and writers.
 
+pub mod criteria;
 pub mod delaunay;
+pub mod domain;
 pub mod error;
 pub mod geometry;
 pub mod io;
+pub mod mesh;
+pub mod refine;
 pub mod rng;
 pub mod sys;
 

@@ -15,3 +15,19 @@ pub fn peak_rss_mb() -> Option<f64> {
         None
     }
 }
+
+/// Seconds since an arbitrary origin, monotonic where the platform allows (native:
+/// `Instant`; WebAssembly: `performance.now()` or `Date.now()`).
+pub fn now_seconds() -> f64 {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        use std::sync::OnceLock;
+        use std::time::Instant;
+        static START: OnceLock<Instant> = OnceLock::new();
+        START.get_or_init(Instant::now).elapsed().as_secs_f64()
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        js_sys::Date::now() / 1000.0
+    }
+}

@@ -571,6 +571,74 @@ impl Triangulation {
         Ok(())
     }
 
+    /// First half of a two-phase insertion: locates `p`, and when it would become a vertex,
+    /// computes its conflict zone ([`Triangulation::cavity`]) without changing anything.
+    /// Follow with [`Triangulation::commit_insertion`] (or just drop the preparation); the
+    /// triangulation must not be modified in between.
+    ///
+    /// # Errors
+    /// [`TriangulationError::InvalidPoint`], [`TriangulationError::InvalidWeight`].
+    pub fn prepare_insertion(&mut self, p: DVec3, w: f64, hint: Option<CellId>) -> Result<Prepared, TriangulationError> {
+        self.prepared = None;
+        if !crate::geometry::is_valid_point(p) {
+            return Err(TriangulationError::InvalidPoint { index: self.pts.len(), point: p.to_array() });
+        }
+        if !(w.is_finite() && (0.0..=1e60).contains(&w)) {
+            return Err(TriangulationError::InvalidWeight { index: self.pts.len(), weight: w });
+        }
+        if !self.is_3d() {
+            return Ok(Prepared::NotThreeDimensional);
+        }
+        if w != 0.0 {
+            self.weighted = true;
+        }
+        let rank = self.pts.len() as u32;
+        let h = match hint {
+            Some(c) => c.0,
+            None => self.grid_hint(p),
+        };
+        let c = self.locate_raw(p, h);
+        let cvs = self.cells[c as usize].v;
+        if !cvs.contains(&INFINITE) {
+            for &u in &cvs {
+                if self.pts[u as usize] == p {
+                    let wu = self.wts[u as usize];
+                    if !self.weighted || wu == w {
+                        return Ok(Prepared::Duplicate(VertexId(u)));
+                    }
+                    if w < wu {
+                        return Ok(Prepared::Hidden);
+                    }
+                }
+            }
+            if self.weighted && !self.conflict(c, p, w, rank) {
+                return Ok(Prepared::Hidden);
+            }
+        }
+        self.find_cavity(c, p, w, rank);
+        self.prepared = Some((p, w, self.stamp));
+        Ok(Prepared::Cavity)
+    }
+
+    /// The cells of the prepared insertion's conflict zone.
+    pub fn cavity(&self) -> &[u32] {
+        &self.cavity
+    }
+
+    /// Second half of a two-phase insertion: inserts the prepared point, which gets the next
+    /// vertex id. The new cells are then in [`Triangulation::last_new_cells`].
+    ///
+    /// # Panics
+    /// When no insertion is prepared, or the triangulation changed since it was.
+    pub fn commit_insertion(&mut self) -> Result<VertexId, TriangulationError> {
+        let (p, w, stamp) = self.prepared.take().expect("commit_insertion without prepare_insertion");
+        assert_eq!(stamp, self.stamp, "the triangulation changed between prepare and commit");
+        let v = self.push_point(p, w)?;
+        self.star_cavity(v)?;
+        self.grid_record(p);
+        Ok(VertexId(v))
+    }
+
     /// The cells created by the last successful insertion (or removal).
     pub fn last_new_cells(&self) -> &[u32] {
         &self.new_cells

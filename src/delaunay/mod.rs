@@ -140,6 +140,19 @@ pub struct ConflictZone {
     pub hidden_vertices: Vec<VertexId>,
 }
 
+/// The outcome of [`Triangulation::prepare_insertion`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Prepared {
+    /// The point would be a new vertex; its conflict zone is ready.
+    Cavity,
+    /// The point equals this vertex.
+    Duplicate(VertexId),
+    /// The weighted point would be hidden.
+    Hidden,
+    /// The triangulation is not 3D yet (insert with [`Triangulation::insert`]).
+    NotThreeDimensional,
+}
+
 /// Where a point lies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Location {
@@ -277,6 +290,8 @@ pub struct Triangulation {
     vmark: Vec<u32>,
     vstamp: u32,
     newly_hidden: Vec<u32>,
+    /// A prepared insertion: point, weight and the stamp of its cavity.
+    prepared: Option<(DVec3, f64, u32)>,
 }
 
 impl Default for Triangulation {
@@ -315,6 +330,7 @@ impl Triangulation {
             vmark: Vec::new(),
             vstamp: 0,
             newly_hidden: Vec::new(),
+            prepared: None,
         }
     }
 

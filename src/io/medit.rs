@@ -31,3 +31,30 @@ pub fn triangulation_to_medit(t: &Triangulation) -> String {
     s.push_str("End\n");
     s
 }
+
+/// Writes a mesh as Medit `.mesh`: `Vertices` (reference = vertex dimension), `Triangles`
+/// (reference = patch id), `Tetrahedra` (reference = subdomain), 1-based.
+pub fn mesh_to_medit(m: &crate::mesh::Mesh) -> String {
+    let mut s = String::with_capacity(64 * m.num_vertices() + 40 * m.num_tetrahedra() + 32 * m.num_triangles());
+    s.push_str("MeshVersionFormatted 2\nDimension 3\nVertices\n");
+    let _ = writeln!(s, "{}", m.num_vertices());
+    for (i, p) in m.positions.chunks_exact(3).enumerate() {
+        let _ = writeln!(s, "{} {} {} {}", p[0], p[1], p[2], m.vertex_dimensions[i]);
+    }
+    if m.num_triangles() > 0 {
+        s.push_str("Triangles\n");
+        let _ = writeln!(s, "{}", m.num_triangles());
+        for (k, t) in m.triangles.chunks_exact(3).enumerate() {
+            let _ = writeln!(s, "{} {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1, m.triangle_labels[k]);
+        }
+    }
+    if m.num_tetrahedra() > 0 {
+        s.push_str("Tetrahedra\n");
+        let _ = writeln!(s, "{}", m.num_tetrahedra());
+        for (k, t) in m.tetrahedra.chunks_exact(4).enumerate() {
+            let _ = writeln!(s, "{} {} {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1, t[3] + 1, m.tetrahedron_labels[k]);
+        }
+    }
+    s.push_str("End\n");
+    s
+}

@@ -4,6 +4,8 @@
 //! (binary formats) of malformed input; none panics.
 
 pub mod medit;
+pub mod off;
+pub mod vtu;
 pub mod xyz;
 
 use std::fmt;

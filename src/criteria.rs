@@ -1,0 +1,364 @@
+//! Mesh criteria, with CGAL's names and meanings (CGALmesh section 2.3).
+//!
+//! * `facet_angle`: lower bound on the angles of surface triangles, in degrees.
+//! * `facet_size`: upper bound on the radius of surface Delaunay balls.
+//! * `facet_distance`: upper bound on the distance between a facet's circumcenter and the
+//!   center of its surface Delaunay ball.
+//! * `cell_radius_edge_ratio`: upper bound on circumradius / shortest edge of a tetrahedron.
+//! * `cell_size`: upper bound on the circumradius of a tetrahedron.
+//!
+//! A criterion that is not given is not used (CGAL's 0). Sizes are constants, per-subdomain
+//! constants or functions of the point. Each test returns `None` when the element is good and
+//! `Some(priority)` when it must be refined (the larger, the earlier).
+
+use crate::domain::{Aabb, Label};
+use crate::geometry::{construct, DVec3};
+use std::fmt;
+use std::sync::Arc;
+
+/// A size bound: a constant, one constant per subdomain, or a function of the point.
+#[derive(Clone)]
+pub enum SizingField {
+    /// The same bound everywhere.
+    Constant(f64),
+    /// `(subdomain, bound)` pairs; `default` for other subdomains. On a surface the bound is
+    /// the smaller of the two sides' bounds.
+    PerSubdomain {
+        /// Per-subdomain bounds.
+        values: Vec<(Label, f64)>,
+        /// Bound elsewhere.
+        default: f64,
+    },
+    /// A function of the point; values that are not positive and finite are errors at the
+    /// first evaluation that produces them.
+    Function(Arc<dyn Fn(DVec3) -> f64 + Send + Sync>),
+}
+
+impl fmt::Debug for SizingField {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SizingField::Constant(x) => write!(f, "{x}"),
+            SizingField::PerSubdomain { values, default } => write!(f, "per-subdomain {values:?} (default {default})"),
+            SizingField::Function(_) => write!(f, "function"),
+        }
+    }
+}
+
+impl From<f64> for SizingField {
+    fn from(x: f64) -> Self {
+        SizingField::Constant(x)
+    }
+}
+
+impl SizingField {
+    /// The bound at `p` in subdomain `label` (a cell's label; for facets use
+    /// [`SizingField::at_surface`]).
+    #[inline]
+    pub fn at(&self, p: DVec3, label: Label) -> f64 {
+        match self {
+            SizingField::Constant(x) => *x,
+            SizingField::PerSubdomain { values, default } => values
+                .iter()
+                .find(|(l, _)| *l == label)
+                .map(|(_, v)| *v)
+                .unwrap_or(*default),
+            SizingField::Function(f) => f(p),
+        }
+    }
+
+    /// The bound at surface point `p` between subdomains `sides`.
+    #[inline]
+    pub fn at_surface(&self, p: DVec3, sides: (Label, Label)) -> f64 {
+        match self {
+            SizingField::PerSubdomain { .. } => {
+                let a = if sides.0 != 0 { self.at(p, sides.0) } else { f64::INFINITY };
+                let b = if sides.1 != 0 { self.at(p, sides.1) } else { f64::INFINITY };
+                let m = a.min(b);
+                if m.is_finite() {
+                    m
+                } else {
+                    self.at(p, 0)
+                }
+            }
+            _ => self.at(p, sides.0),
+        }
+    }
+
+    /// The smallest constant value (for reports and defaults); `None` for functions.
+    pub fn min_constant(&self) -> Option<f64> {
+        match self {
+            SizingField::Constant(x) => Some(*x),
+            SizingField::PerSubdomain { values, default } => {
+                Some(values.iter().map(|(_, v)| *v).fold(*default, f64::min))
+            }
+            SizingField::Function(_) => None,
+        }
+    }
+
+    fn check(&self, name: &str) -> Result<(), CriteriaError> {
+        let bad = |v: f64| !(v.is_finite() && v > 0.0);
+        match self {
+            SizingField::Constant(x) if bad(*x) => Err(CriteriaError::new(name, *x, "a positive finite length")),
+            SizingField::PerSubdomain { values, default } => {
+                if bad(*default) {
+                    return Err(CriteriaError::new(name, *default, "a positive finite length"));
+                }
+                for (_, v) in values {
+                    if bad(*v) {
+                        return Err(CriteriaError::new(name, *v, "a positive finite length"));
+                    }
+                }
+                Ok(())
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// An invalid criterion value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CriteriaError {
+    /// The criterion (CGAL name).
+    pub criterion: String,
+    /// The value given.
+    pub value: f64,
+    /// What is expected.
+    pub expected: String,
+}
+
+impl CriteriaError {
+    fn new(criterion: &str, value: f64, expected: &str) -> Self {
+        CriteriaError {
+            criterion: criterion.into(),
+            value,
+            expected: expected.into(),
+        }
+    }
+}
+
+impl fmt::Display for CriteriaError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} = {} is invalid: expected {}", self.criterion, self.value, self.expected)
+    }
+}
+
+impl std::error::Error for CriteriaError {}
+
+/// The refinement criteria. `None` = not used.
+#[derive(Clone, Debug, Default)]
+pub struct Criteria {
+    /// Lower bound on surface triangle angles, degrees, in (0, 90).
+    pub facet_angle: Option<f64>,
+    /// Upper bound on surface Delaunay ball radii.
+    pub facet_size: Option<SizingField>,
+    /// Upper bound on the distance between facet circumcenter and surface Delaunay ball center.
+    pub facet_distance: Option<SizingField>,
+    /// Upper bound on circumradius / shortest edge of tetrahedra (> 0).
+    pub cell_radius_edge_ratio: Option<f64>,
+    /// Upper bound on tetrahedra circumradii.
+    pub cell_size: Option<SizingField>,
+}
+
+/// A facet's properties relevant to the criteria.
+#[derive(Clone, Copy, Debug)]
+pub struct FacetInfo {
+    /// Triangle vertices.
+    pub tri: [DVec3; 3],
+    /// Surface Delaunay ball center (on the surface).
+    pub center: DVec3,
+    /// Surface Delaunay ball radius.
+    pub radius: f64,
+    /// Labels on the two sides.
+    pub sides: (Label, Label),
+}
+
+/// Why a facet or cell fails the criteria (for statistics and tests).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Failure {
+    /// Angle / radius-edge bound.
+    Shape,
+    /// Size bound.
+    Size,
+    /// Distance bound.
+    Distance,
+}
+
+impl Criteria {
+    /// Checks values; returns warnings for criteria that may prevent termination.
+    ///
+    /// # Errors
+    /// A [`CriteriaError`] for NaN, non-positive sizes, an angle outside (0, 90) or a
+    /// non-positive radius-edge ratio.
+    pub fn validate(&self) -> Result<Vec<String>, CriteriaError> {
+        let mut warnings = Vec::new();
+        if let Some(a) = self.facet_angle {
+            if !(a.is_finite() && a > 0.0 && a < 90.0) {
+                return Err(CriteriaError::new("facet_angle", a, "an angle in degrees in (0, 90)"));
+            }
+            if a > 30.0 {
+                warnings.push(format!(
+                    "facet_angle = {a} > 30 degrees: refinement is only guaranteed to terminate up to 30; \
+                     it may stop at the vertex budget"
+                ));
+            }
+        }
+        if let Some(r) = self.cell_radius_edge_ratio {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(CriteriaError::new("cell_radius_edge_ratio", r, "a positive ratio (2 or more guarantees termination)"));
+            }
+            if r < 2.0 {
+                warnings.push(format!(
+                    "cell_radius_edge_ratio = {r} < 2: refinement is only guaranteed to terminate from 2; \
+                     it may stop at the vertex budget"
+                ));
+            }
+        }
+        for (name, f) in [
+            ("facet_size", &self.facet_size),
+            ("facet_distance", &self.facet_distance),
+            ("cell_size", &self.cell_size),
+        ] {
+            if let Some(f) = f {
+                f.check(name)?;
+            }
+        }
+        Ok(warnings)
+    }
+
+    /// Is any size criterion given?
+    pub fn has_size(&self) -> bool {
+        self.facet_size.is_some() || self.facet_distance.is_some() || self.cell_size.is_some()
+    }
+
+    /// Fills in default sizes scaled to `bbox` when no size criterion is given, and returns a
+    /// message saying which (for the caller to report), or `None` when nothing changed.
+    pub fn with_default_sizes(&mut self, bbox: &Aabb) -> Option<String> {
+        if self.has_size() {
+            return None;
+        }
+        let d = bbox.diagonal();
+        let size = d / 40.0;
+        let dist = d / 400.0;
+        self.facet_size = Some(SizingField::Constant(size));
+        self.facet_distance = Some(SizingField::Constant(dist));
+        self.cell_size = Some(SizingField::Constant(size));
+        Some(format!(
+            "no size criterion given: using facet_size = cell_size = {size:.4} and facet_distance = {dist:.4} \
+             (1/40 and 1/400 of the bounding box diagonal)"
+        ))
+    }
+
+    /// A typical target spacing for initial points: the smallest constant facet size, or a
+    /// fraction of the box.
+    pub fn spacing_hint(&self, bbox: &Aabb) -> f64 {
+        let c = [&self.facet_size, &self.cell_size]
+            .iter()
+            .filter_map(|f| f.as_ref().and_then(|f| f.min_constant()))
+            .fold(f64::INFINITY, f64::min);
+        if c.is_finite() {
+            c
+        } else {
+            bbox.diagonal() / 40.0
+        }
+    }
+
+    /// Tests a surface facet; `Some((priority, failure))` when it must be refined.
+    pub fn facet_is_bad(&self, f: &FacetInfo) -> Option<(f64, Failure)> {
+        if let Some(s) = &self.facet_size {
+            let b = s.at_surface(f.center, f.sides);
+            if f.radius > b {
+                return Some((f.radius, Failure::Size));
+            }
+        }
+        if let Some(a) = self.facet_angle {
+            let m = construct::triangle_min_angle_deg(f.tri[0], f.tri[1], f.tri[2]);
+            if m < a {
+                return Some((f.radius, Failure::Shape));
+            }
+        }
+        if let Some(dist) = &self.facet_distance {
+            let b = dist.at_surface(f.center, f.sides);
+            if let Some(cc) = construct::triangle_circumcenter(f.tri[0], f.tri[1], f.tri[2]) {
+                if (cc - f.center).length() > b {
+                    return Some((f.radius, Failure::Distance));
+                }
+            }
+        }
+        None
+    }
+
+    /// Tests a cell of subdomain `label` with circumcenter `cc` and circumradius `r`.
+    pub fn cell_is_bad(&self, tet: &[DVec3; 4], cc: DVec3, r: f64, label: Label) -> Option<(f64, Failure)> {
+        if let Some(s) = &self.cell_size {
+            if r > s.at(cc, label) {
+                return Some((r, Failure::Size));
+            }
+        }
+        if let Some(b) = self.cell_radius_edge_ratio {
+            let mut m = f64::INFINITY;
+            for i in 0..4 {
+                for j in i + 1..4 {
+                    m = m.min((tet[i] - tet[j]).length_squared());
+                }
+            }
+            if r > b * m.sqrt() {
+                return Some((r, Failure::Shape));
+            }
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validation() {
+        let c = Criteria { facet_angle: Some(95.0), ..Default::default() };
+        assert!(c.validate().is_err());
+        let c = Criteria { facet_size: Some(SizingField::Constant(-1.0)), ..Default::default() };
+        assert_eq!(c.validate().unwrap_err().criterion, "facet_size");
+        let c = Criteria { cell_size: Some(SizingField::Constant(f64::NAN)), ..Default::default() };
+        assert!(c.validate().is_err());
+        let c = Criteria { facet_angle: Some(35.0), cell_radius_edge_ratio: Some(1.5), ..Default::default() };
+        assert_eq!(c.validate().unwrap().len(), 2);
+        let c = Criteria { facet_angle: Some(30.0), cell_radius_edge_ratio: Some(2.0), ..Default::default() };
+        assert!(c.validate().unwrap().is_empty());
+    }
+
+    #[test]
+    fn defaults_only_without_sizes() {
+        let b = Aabb::new(DVec3::splat(-1.0), DVec3::splat(1.0));
+        let mut c = Criteria::default();
+        assert!(c.with_default_sizes(&b).is_some());
+        assert!(c.facet_size.is_some() && c.cell_size.is_some() && c.facet_distance.is_some());
+        let mut c = Criteria { facet_distance: Some(0.1.into()), ..Default::default() };
+        assert!(c.with_default_sizes(&b).is_none());
+        assert!(c.facet_size.is_none());
+    }
+
+    #[test]
+    fn facet_and_cell_tests() {
+        let c = Criteria {
+            facet_angle: Some(30.0),
+            facet_size: Some(0.5.into()),
+            facet_distance: Some(0.1.into()),
+            cell_radius_edge_ratio: Some(2.0),
+            cell_size: Some(SizingField::PerSubdomain { values: vec![(2, 0.1)], default: 1.0 }),
+        };
+        let tri = [DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.866, 0.0)];
+        let good = FacetInfo { tri, center: DVec3::new(0.5, 0.2887, 0.01), radius: 0.58, sides: (1, 0) };
+        assert_eq!(c.facet_is_bad(&good).map(|x| x.1), Some(Failure::Size));
+        let small = FacetInfo { radius: 0.4, ..good };
+        assert_eq!(c.facet_is_bad(&small), None);
+        let far = FacetInfo { center: DVec3::new(0.5, 0.2887, 0.2), ..small };
+        assert_eq!(c.facet_is_bad(&far).map(|x| x.1), Some(Failure::Distance));
+        let flat = FacetInfo { tri: [DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.1, 0.0)], ..small };
+        assert_eq!(c.facet_is_bad(&flat).map(|x| x.1), Some(Failure::Shape));
+        let tet = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+        assert_eq!(c.cell_is_bad(&tet, DVec3::splat(0.5), 0.87, 1), None);
+        assert_eq!(c.cell_is_bad(&tet, DVec3::splat(0.5), 0.87, 2).map(|x| x.1), Some(Failure::Size));
+        assert_eq!(c.cell_is_bad(&tet, DVec3::splat(0.5), 2.1, 1).map(|x| x.1), Some(Failure::Shape));
+    }
+}

@@ -1,0 +1,334 @@
+//! The domain oracle: everything the mesher needs to know about the object being meshed.
+//!
+//! Following CGALmesh section 2.2 (the `MeshDomain_3` concept), a domain answers a few
+//! queries: its bounding box; which subdomain a point lies in (0 = outside); where a segment
+//! crosses the surface (the union of subdomain boundaries), with the labels on both sides; and
+//! a set of initial points on the surface. Batched variants let callers whose queries are
+//! costly to make one at a time (a JavaScript callback, a GPU) answer many points at once;
+//! they default to loops over the single queries.
+//!
+//! Models: [`labeled::LabeledDomain`] (any point-to-label function with a bounding sphere or
+//! box; intersections by bisection, as CGAL's `Labeled_mesh_domain_3`) and, on top of it, the
+//! implicit-function domains of [`implicit`].
+
+pub mod implicit;
+pub mod labeled;
+
+use crate::geometry::DVec3;
+use std::fmt;
+
+/// A subdomain label. 0 means outside the domain.
+pub type Label = i32;
+
+/// An axis-aligned box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    /// Lower corner.
+    pub min: DVec3,
+    /// Upper corner.
+    pub max: DVec3,
+}
+
+impl Aabb {
+    /// The box with corners `min` and `max`.
+    pub fn new(min: DVec3, max: DVec3) -> Self {
+        Aabb { min, max }
+    }
+
+    /// Box center.
+    pub fn center(&self) -> DVec3 {
+        (self.min + self.max) * 0.5
+    }
+
+    /// Length of the diagonal.
+    pub fn diagonal(&self) -> f64 {
+        (self.max - self.min).length()
+    }
+
+    /// Largest side length.
+    pub fn extent(&self) -> f64 {
+        (self.max - self.min).max_element()
+    }
+
+    /// Is `p` inside (closed)?
+    pub fn contains(&self, p: DVec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+
+    /// The box grown by `d` on every side.
+    pub fn inflated(&self, d: f64) -> Aabb {
+        Aabb::new(self.min - DVec3::splat(d), self.max + DVec3::splat(d))
+    }
+
+    /// The parameter interval `[t0, t1]` of `o + t d` inside the box (slab method), if any.
+    pub fn clip_line(&self, o: DVec3, d: DVec3) -> Option<(f64, f64)> {
+        let mut t0 = f64::NEG_INFINITY;
+        let mut t1 = f64::INFINITY;
+        for k in 0..3 {
+            if d[k] == 0.0 {
+                if o[k] < self.min[k] || o[k] > self.max[k] {
+                    return None;
+                }
+                continue;
+            }
+            let a = (self.min[k] - o[k]) / d[k];
+            let b = (self.max[k] - o[k]) / d[k];
+            let (a, b) = if a < b { (a, b) } else { (b, a) };
+            t0 = t0.max(a);
+            t1 = t1.min(b);
+        }
+        (t0 <= t1).then_some((t0, t1))
+    }
+}
+
+/// A point on the surface found by an intersection query.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfacePoint {
+    /// The point.
+    pub point: DVec3,
+    /// The labels on the two sides of the surface there (they differ).
+    pub sides: (Label, Label),
+    /// The domain's own surface patch id (e.g. an input triangle's patch), or -1 when the
+    /// patch is defined by the pair of sides.
+    pub patch: i32,
+}
+
+/// An error reported by a domain, e.g. a user callback that failed. It stops meshing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DomainError {
+    /// What went wrong, naming the failing callback or input.
+    pub message: String,
+}
+
+impl DomainError {
+    /// An error with this message.
+    pub fn new(message: impl Into<String>) -> Self {
+        DomainError {
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for DomainError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for DomainError {}
+
+/// A segment query with the labels of its end points (already known to the mesher).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SegmentQuery {
+    /// First end.
+    pub a: DVec3,
+    /// Second end.
+    pub b: DVec3,
+    /// Label at `a`.
+    pub la: Label,
+    /// Label at `b`.
+    pub lb: Label,
+}
+
+/// The oracle. Object-safe: the mesher holds a `&dyn Domain`.
+pub trait Domain {
+    /// A box containing the domain (with a margin: its boundary is outside).
+    fn bbox(&self) -> Aabb;
+
+    /// The subdomain containing `p` (0 = outside).
+    ///
+    /// # Errors
+    /// When the underlying callback fails.
+    fn label(&self, p: DVec3) -> Result<Label, DomainError>;
+
+    /// Labels of many points at once.
+    ///
+    /// # Errors
+    /// As [`Domain::label`].
+    fn label_batch(&self, points: &[DVec3], out: &mut [Label]) -> Result<(), DomainError> {
+        for (p, o) in points.iter().zip(out.iter_mut()) {
+            *o = self.label(*p)?;
+        }
+        Ok(())
+    }
+
+    /// Where the segment crosses the surface, if it does. For labeled domains only segments
+    /// whose end labels differ cross it ("bipolar" segments, CGALmesh section 3.2).
+    ///
+    /// # Errors
+    /// As [`Domain::label`].
+    fn intersect_segment(&self, q: &SegmentQuery) -> Result<Option<SurfacePoint>, DomainError>;
+
+    /// [`Domain::intersect_segment`] for many segments; `out` is cleared and filled in order.
+    ///
+    /// # Errors
+    /// As [`Domain::label`].
+    fn intersect_segments(&self, qs: &[SegmentQuery], out: &mut Vec<Option<SurfacePoint>>) -> Result<(), DomainError> {
+        out.clear();
+        for q in qs {
+            out.push(self.intersect_segment(q)?);
+        }
+        Ok(())
+    }
+
+    /// Initial points on the surface for a mesh of about `size` (the facet size), found by
+    /// probing: sparse (a few sizes apart, so that refinement, not initialization, places
+    /// the vertices), with several points on every surface component larger than about
+    /// `size`. `seed` makes any random choice reproducible.
+    ///
+    /// # Errors
+    /// As [`Domain::label`].
+    fn initial_points(&self, size: f64, seed: u64) -> Result<Vec<SurfacePoint>, DomainError> {
+        probe_initial_points(self, size, seed)
+    }
+
+    /// Does a segment cross the surface only when its end labels differ? True for labeled
+    /// domains (the mesher then skips segments with equal end labels without asking);
+    /// domains that find crossings geometrically (a triangle surface) return false.
+    fn bipolar(&self) -> bool {
+        true
+    }
+
+    /// A short description for messages, e.g. `implicit 'sphere'`.
+    fn describe(&self) -> String {
+        "domain".into()
+    }
+}
+
+/// Grid probing: label the nodes of a grid over the bounding box (about `extent / size`
+/// nodes per axis, between 8 and 48, offset by a small seeded jitter so that nodes avoid
+/// symmetric surfaces), and bisect one bipolar edge of every grid cube that has one. The
+/// crossing cubes are grouped into connected components (26-neighbourhood); in each, points
+/// are kept greedily at least `2.5 * size` apart, and at least 4 are kept (farthest-point
+/// order) when the component has them, so that no component is lost.
+pub fn probe_initial_points<D: Domain + ?Sized>(d: &D, size: f64, seed: u64) -> Result<Vec<SurfacePoint>, DomainError> {
+    let b = d.bbox();
+    let ext = b.max - b.min;
+    let target = if size.is_finite() && size > 0.0 { size } else { ext.max_element() / 16.0 };
+    let r = ((ext.max_element() / target).ceil() as usize).clamp(8, 48);
+    let mut rng = crate::rng::Rng::new(seed ^ 0x1217_1A1C);
+    let jitter = DVec3::new(rng.range_f64(-0.1, 0.1), rng.range_f64(-0.1, 0.1), rng.range_f64(-0.1, 0.1));
+    let step = ext / r as f64;
+    let n = r + 1;
+    let node = |i: usize, j: usize, k: usize| -> DVec3 {
+        let t = DVec3::new(i as f64, j as f64, k as f64) + jitter;
+        (b.min + t * step).clamp(b.min, b.max)
+    };
+    let mut pts = Vec::with_capacity(n * n * n);
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                pts.push(node(i, j, k));
+            }
+        }
+    }
+    let mut labels = vec![0; pts.len()];
+    d.label_batch(&pts, &mut labels)?;
+    let idx = |i: usize, j: usize, k: usize| (i * n + j) * n + k;
+    let cube = |i: usize, j: usize, k: usize| (i * r + j) * r + k;
+    let mut queries = Vec::new();
+    let mut cubes = Vec::new();
+    for i in 0..r {
+        for j in 0..r {
+            for k in 0..r {
+                let c0 = idx(i, j, k);
+                let cands = [
+                    (c0, idx(i + 1, j, k)),
+                    (c0, idx(i, j + 1, k)),
+                    (c0, idx(i, j, k + 1)),
+                    (idx(i + 1, j + 1, k), idx(i + 1, j + 1, k + 1)),
+                    (idx(i + 1, j, k + 1), idx(i + 1, j + 1, k + 1)),
+                    (idx(i, j + 1, k + 1), idx(i + 1, j + 1, k + 1)),
+                    (idx(i + 1, j, k), idx(i + 1, j + 1, k)),
+                    (idx(i, j + 1, k), idx(i, j + 1, k + 1)),
+                    (idx(i, j, k + 1), idx(i + 1, j, k + 1)),
+                    (idx(i + 1, j, k), idx(i + 1, j, k + 1)),
+                    (idx(i, j + 1, k), idx(i + 1, j + 1, k)),
+                    (idx(i, j, k + 1), idx(i, j + 1, k + 1)),
+                ];
+                if let Some(&(u, v)) = cands.iter().find(|&&(u, v)| labels[u] != labels[v]) {
+                    queries.push(SegmentQuery { a: pts[u], b: pts[v], la: labels[u], lb: labels[v] });
+                    cubes.push((i, j, k));
+                }
+            }
+        }
+    }
+    let mut found = Vec::new();
+    d.intersect_segments(&queries, &mut found)?;
+    // Components of crossing cubes (union-find).
+    let mut slot = vec![u32::MAX; r * r * r];
+    for (q, &(i, j, k)) in cubes.iter().enumerate() {
+        slot[cube(i, j, k)] = q as u32;
+    }
+    let mut parent: Vec<usize> = (0..cubes.len()).collect();
+    fn root(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    for (q, &(i, j, k)) in cubes.iter().enumerate() {
+        for di in -1i64..=1 {
+            for dj in -1i64..=1 {
+                for dk in -1i64..=1 {
+                    let (a, bb, c) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
+                    if a < 0 || bb < 0 || c < 0 || a >= r as i64 || bb >= r as i64 || c >= r as i64 {
+                        continue;
+                    }
+                    let o = slot[cube(a as usize, bb as usize, c as usize)];
+                    if o != u32::MAX {
+                        let (x, y) = (root(&mut parent, q), root(&mut parent, o as usize));
+                        if x != y {
+                            parent[x.max(y)] = x.min(y);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let mut comps: std::collections::BTreeMap<usize, Vec<SurfacePoint>> = std::collections::BTreeMap::new();
+    for (q, f) in found.iter().enumerate() {
+        if let Some(sp) = f {
+            let c = root(&mut parent, q);
+            comps.entry(c).or_default().push(*sp);
+        }
+    }
+    let dmin = 2.5 * target;
+    let mut out = Vec::new();
+    for (_, cand) in comps {
+        let mut kept: Vec<SurfacePoint> = Vec::new();
+        for sp in &cand {
+            if kept.iter().all(|k| (k.point - sp.point).length() >= dmin) {
+                kept.push(*sp);
+            }
+        }
+        while kept.len() < 4 && kept.len() < cand.len() {
+            // Farthest point from those kept.
+            let far = cand
+                .iter()
+                .map(|c| (kept.iter().map(|k| (k.point - c.point).length()).fold(f64::INFINITY, f64::min), c))
+                .filter(|(dist, _)| *dist > 0.0)
+                .max_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
+            match far {
+                Some((_, c)) => kept.push(*c),
+                None => break,
+            }
+        }
+        out.extend(kept);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clip_line_to_box() {
+        let b = Aabb::new(DVec3::splat(-1.0), DVec3::splat(1.0));
+        let (t0, t1) = b.clip_line(DVec3::new(-3.0, 0.0, 0.0), DVec3::X).unwrap();
+        assert_eq!((t0, t1), (2.0, 4.0));
+        assert!(b.clip_line(DVec3::new(0.0, 5.0, 0.0), DVec3::X).is_none());
+    }
+}

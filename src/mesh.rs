@@ -1,0 +1,218 @@
+//! The output complex as flat buffers, and its quality statistics.
+//!
+//! Strides and conventions (0-based indices, no unused vertices):
+//! * `positions`: `f64` x 3 per vertex; `vertex_dimensions`: one `u8` per vertex (2 on a
+//!   surface, 3 in a volume; 1 and 0 are reserved for sharp features);
+//! * `tetrahedra`: `u32` x 4 per tetrahedron, positively oriented (`(b - a) . ((c - a) x
+//!   (d - a)) > 0`); `tetrahedron_labels`: one `i32` subdomain per tetrahedron;
+//! * `triangles`: `u32` x 3 per boundary or interface triangle; `triangle_subdomains`:
+//!   `i32` x 2 per triangle, the subdomains on its two sides, `(inside, 0)` on the outer
+//!   boundary and `(smaller, larger)` on an interface; the triangle's normal (right-hand
+//!   rule) points out of the first; `triangle_labels`: one `i32` patch id per triangle (the
+//!   domain's patch, or one id per distinct side pair, numbered from 1 in sorted order).
+
+use crate::domain::Label;
+use crate::geometry::{construct, DVec3};
+use crate::refine::{Mesher, OUTWARD};
+use std::collections::BTreeMap;
+
+/// A tetrahedral (or, surface-only, triangle) mesh. See the module documentation.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex coordinates, stride 3.
+    pub positions: Vec<f64>,
+    /// Dimension of the feature each vertex lies on.
+    pub vertex_dimensions: Vec<u8>,
+    /// Tetrahedra, stride 4.
+    pub tetrahedra: Vec<u32>,
+    /// Subdomain of each tetrahedron.
+    pub tetrahedron_labels: Vec<i32>,
+    /// Boundary and interface triangles, stride 3.
+    pub triangles: Vec<u32>,
+    /// Subdomains on the two sides of each triangle, stride 2.
+    pub triangle_subdomains: Vec<i32>,
+    /// Patch id of each triangle.
+    pub triangle_labels: Vec<i32>,
+}
+
+impl Mesh {
+    /// Number of vertices.
+    pub fn num_vertices(&self) -> usize {
+        self.positions.len() / 3
+    }
+
+    /// Number of tetrahedra.
+    pub fn num_tetrahedra(&self) -> usize {
+        self.tetrahedra.len() / 4
+    }
+
+    /// Number of triangles.
+    pub fn num_triangles(&self) -> usize {
+        self.triangles.len() / 3
+    }
+
+    /// Vertex `i`.
+    #[inline]
+    pub fn vertex(&self, i: u32) -> DVec3 {
+        let i = i as usize * 3;
+        DVec3::new(self.positions[i], self.positions[i + 1], self.positions[i + 2])
+    }
+
+    /// Distinct subdomain labels of the tetrahedra (or of the triangles' sides in a
+    /// surface mesh), sorted, 0 excluded.
+    pub fn subdomains(&self) -> Vec<i32> {
+        let mut s: Vec<i32> = if self.tetrahedron_labels.is_empty() {
+            self.triangle_subdomains.iter().copied().filter(|&l| l != 0).collect()
+        } else {
+            self.tetrahedron_labels.clone()
+        };
+        s.sort_unstable();
+        s.dedup();
+        s
+    }
+
+    /// Extracts the mesh from a mesher's current complex.
+    pub(crate) fn from_complex(m: &Mesher) -> Mesh {
+        let tri = m.triangulation();
+        let surface_only = m.surface_only();
+        let label = |c: u32| m.cell_label(c);
+        // Triangles: faces between cells of different labels, emitted from the "first" side.
+        let mut tris: Vec<([u32; 3], (Label, Label), i32)> = Vec::new();
+        let mut tets: Vec<([u32; 4], Label)> = Vec::new();
+        for c in tri.cells() {
+            let c = c.0;
+            let lc = label(c);
+            if lc == 0 {
+                continue;
+            }
+            let v = tri.cell_raw(c);
+            if !surface_only {
+                tets.push((v, lc));
+            }
+            for i in 0..4 {
+                let (n, _) = tri.neighbor(crate::CellId(c), i);
+                let ln = label(n.0);
+                if ln == lc || (ln != 0 && ln < lc) {
+                    continue;
+                }
+                let o = OUTWARD[i];
+                let t = [v[o[0]], v[o[1]], v[o[2]]];
+                let patch = m.surface_facet(c, i).map(|f| f.patch).unwrap_or(-1);
+                tris.push((t, (lc, ln), patch));
+            }
+        }
+        // Patch ids by side pair where the domain gave none.
+        let mut pairs: BTreeMap<(Label, Label), i32> = BTreeMap::new();
+        for t in &tris {
+            if t.2 < 0 {
+                pairs.insert(t.1, 0);
+            }
+        }
+        for (k, v) in pairs.values_mut().enumerate() {
+            *v = k as i32 + 1;
+        }
+        // Compact the vertices, in increasing id order.
+        let np = tri.num_points();
+        let mut used = vec![false; np];
+        for (t, _) in &tets {
+            for &x in t {
+                used[x as usize] = true;
+            }
+        }
+        for (t, _, _) in &tris {
+            for &x in t {
+                used[x as usize] = true;
+            }
+        }
+        let mut newid = vec![u32::MAX; np];
+        let mut out = Mesh::default();
+        for (i, &u) in used.iter().enumerate() {
+            if u {
+                newid[i] = (out.positions.len() / 3) as u32;
+                let p = tri.points()[i];
+                out.positions.extend_from_slice(&[p.x, p.y, p.z]);
+                out.vertex_dimensions.push(m.vertex_dimension(i as u32));
+            }
+        }
+        for (t, l) in &tets {
+            out.tetrahedra.extend(t.iter().map(|&x| newid[x as usize]));
+            out.tetrahedron_labels.push(*l);
+        }
+        for (t, s, p) in &tris {
+            out.triangles.extend(t.iter().map(|&x| newid[x as usize]));
+            out.triangle_subdomains.extend_from_slice(&[s.0, s.1]);
+            out.triangle_labels.push(if *p >= 0 { *p } else { pairs[s] });
+        }
+        out
+    }
+
+    /// Quality statistics of the tetrahedra and triangles.
+    pub fn quality(&self) -> Quality {
+        let mut q = Quality {
+            min_dihedral_deg: f64::NAN,
+            max_dihedral_deg: f64::NAN,
+            dihedral_histogram: [0; 18],
+            dihedral_lt_5: 0,
+            dihedral_lt_10: 0,
+            min_radius_edge_ratio: f64::NAN,
+            max_radius_edge_ratio: f64::NAN,
+            min_facet_angle_deg: f64::NAN,
+        };
+        let mut dmin = f64::INFINITY;
+        let mut dmax = f64::NEG_INFINITY;
+        let mut rmin = f64::INFINITY;
+        let mut rmax = f64::NEG_INFINITY;
+        for t in self.tetrahedra.chunks_exact(4) {
+            let p = [self.vertex(t[0]), self.vertex(t[1]), self.vertex(t[2]), self.vertex(t[3])];
+            for d in construct::dihedral_angles_deg(p[0], p[1], p[2], p[3]) {
+                dmin = dmin.min(d);
+                dmax = dmax.max(d);
+                q.dihedral_histogram[((d / 10.0) as usize).min(17)] += 1;
+                if d < 5.0 {
+                    q.dihedral_lt_5 += 1;
+                }
+                if d < 10.0 {
+                    q.dihedral_lt_10 += 1;
+                }
+            }
+            let r = construct::radius_edge_ratio(p[0], p[1], p[2], p[3]);
+            rmin = rmin.min(r);
+            rmax = rmax.max(r);
+        }
+        if !self.tetrahedra.is_empty() {
+            q.min_dihedral_deg = dmin;
+            q.max_dihedral_deg = dmax;
+            q.min_radius_edge_ratio = rmin;
+            q.max_radius_edge_ratio = rmax;
+        }
+        let mut fmin = f64::INFINITY;
+        for t in self.triangles.chunks_exact(3) {
+            fmin = fmin.min(construct::triangle_min_angle_deg(self.vertex(t[0]), self.vertex(t[1]), self.vertex(t[2])));
+        }
+        if !self.triangles.is_empty() {
+            q.min_facet_angle_deg = fmin;
+        }
+        q
+    }
+}
+
+/// Quality statistics; NaN where there is no element to measure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quality {
+    /// Smallest dihedral angle, degrees.
+    pub min_dihedral_deg: f64,
+    /// Largest dihedral angle, degrees.
+    pub max_dihedral_deg: f64,
+    /// Dihedral angles in 10-degree bins (0-10, ..., 170-180).
+    pub dihedral_histogram: [u64; 18],
+    /// Number of dihedral angles below 5 degrees (6 per tetrahedron counted).
+    pub dihedral_lt_5: u64,
+    /// Number of dihedral angles below 10 degrees.
+    pub dihedral_lt_10: u64,
+    /// Smallest circumradius / shortest edge.
+    pub min_radius_edge_ratio: f64,
+    /// Largest circumradius / shortest edge.
+    pub max_radius_edge_ratio: f64,
+    /// Smallest angle of the boundary and interface triangles, degrees.
+    pub min_facet_angle_deg: f64,
+}

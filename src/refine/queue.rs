@@ -1,0 +1,173 @@
+//! An indexed max-heap: priorities by id, with removal of any id in O(log n).
+//!
+//! The refinement queues remove elements as soon as the triangulation destroys them (CGAL's
+//! double map does the same), so the heap only holds live elements and its size stays
+//! bounded by the number of bad elements.
+
+const NONE: u32 = u32::MAX;
+
+/// Max-heap of `(priority, id)`; ties pop the larger id first, so the order is deterministic.
+#[derive(Clone, Debug, Default)]
+pub struct IndexedHeap {
+    heap: Vec<(f64, u32)>,
+    pos: Vec<u32>,
+}
+
+impl IndexedHeap {
+    /// An empty heap.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of queued ids.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.heap.len()
+    }
+
+    /// Is the heap empty?
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.heap.is_empty()
+    }
+
+    /// Is `id` queued?
+    #[inline]
+    pub fn contains(&self, id: u32) -> bool {
+        (id as usize) < self.pos.len() && self.pos[id as usize] != NONE
+    }
+
+    #[inline]
+    fn above(a: (f64, u32), b: (f64, u32)) -> bool {
+        a.0 > b.0 || (a.0 == b.0 && a.1 > b.1)
+    }
+
+    /// Queues `id` with `priority`, or updates its priority.
+    pub fn push(&mut self, id: u32, priority: f64) {
+        if (id as usize) >= self.pos.len() {
+            self.pos.resize(id as usize + 1, NONE);
+        }
+        let p = self.pos[id as usize];
+        if p != NONE {
+            self.heap[p as usize].0 = priority;
+            self.sift_up(p as usize);
+            let p = self.pos[id as usize];
+            self.sift_down(p as usize);
+            return;
+        }
+        self.heap.push((priority, id));
+        let i = self.heap.len() - 1;
+        self.pos[id as usize] = i as u32;
+        self.sift_up(i);
+    }
+
+    /// The top `(priority, id)` without removing it.
+    pub fn peek(&self) -> Option<(f64, u32)> {
+        self.heap.first().copied()
+    }
+
+    /// Removes and returns the top.
+    pub fn pop(&mut self) -> Option<(f64, u32)> {
+        let top = *self.heap.first()?;
+        self.remove(top.1);
+        Some(top)
+    }
+
+    /// Removes `id` if queued.
+    pub fn remove(&mut self, id: u32) {
+        if !self.contains(id) {
+            return;
+        }
+        let i = self.pos[id as usize] as usize;
+        self.pos[id as usize] = NONE;
+        let last = self.heap.pop().unwrap();
+        if i < self.heap.len() {
+            self.heap[i] = last;
+            self.pos[last.1 as usize] = i as u32;
+            self.sift_up(i);
+            let j = self.pos[last.1 as usize] as usize;
+            self.sift_down(j);
+        }
+    }
+
+    /// Removes everything.
+    pub fn clear(&mut self) {
+        for &(_, id) in &self.heap {
+            self.pos[id as usize] = NONE;
+        }
+        self.heap.clear();
+    }
+
+    fn sift_up(&mut self, mut i: usize) {
+        while i > 0 {
+            let p = (i - 1) / 2;
+            if Self::above(self.heap[i], self.heap[p]) {
+                self.swap(i, p);
+                i = p;
+            } else {
+                break;
+            }
+        }
+    }
+
+    fn sift_down(&mut self, mut i: usize) {
+        let n = self.heap.len();
+        loop {
+            let (l, r) = (2 * i + 1, 2 * i + 2);
+            let mut m = i;
+            if l < n && Self::above(self.heap[l], self.heap[m]) {
+                m = l;
+            }
+            if r < n && Self::above(self.heap[r], self.heap[m]) {
+                m = r;
+            }
+            if m == i {
+                break;
+            }
+            self.swap(i, m);
+            i = m;
+        }
+    }
+
+    #[inline]
+    fn swap(&mut self, i: usize, j: usize) {
+        self.heap.swap(i, j);
+        self.pos[self.heap[i].1 as usize] = i as u32;
+        self.pos[self.heap[j].1 as usize] = j as u32;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    #[test]
+    fn pops_in_priority_order_with_removals() {
+        let mut h = IndexedHeap::new();
+        let mut r = Rng::new(3);
+        let mut live = std::collections::BTreeMap::new();
+        for step in 0..5000u32 {
+            let id = r.below(500) as u32;
+            match r.below(3) {
+                0 | 1 => {
+                    let p = (r.below(100)) as f64;
+                    h.push(id, p);
+                    live.insert(id, p);
+                }
+                _ => {
+                    h.remove(id);
+                    live.remove(&id);
+                }
+            }
+            assert_eq!(h.len(), live.len(), "step {step}");
+        }
+        let mut prev = (f64::INFINITY, u32::MAX);
+        while let Some((p, id)) = h.pop() {
+            assert_eq!(live.remove(&id), Some(p));
+            assert!(p < prev.0 || (p == prev.0 && id < prev.1));
+            prev = (p, id);
+        }
+        assert!(live.is_empty());
+    }
+}
