@@ -71,14 +71,18 @@ impl Mesh {
         s
     }
 
-    /// Extracts the mesh from a mesher's current complex.
-    pub(crate) fn from_complex(m: &Mesher) -> Mesh {
+    /// Counts (vertices, triangles, tetrahedra, subdomains) and quality of a mesher's
+    /// current complex, computed in place: the same numbers as extracting the mesh first,
+    /// without the memory of a copy.
+    pub(crate) fn summary_of_complex(m: &Mesher) -> (usize, usize, usize, usize, Quality) {
         let tri = m.triangulation();
         let surface_only = m.surface_only();
         let label = |c: u32| m.cell_label(c);
-        // Triangles: faces between cells of different labels, emitted from the "first" side.
-        let mut tris: Vec<([u32; 3], (Label, Label), i32)> = Vec::new();
-        let mut tets: Vec<([u32; 4], Label)> = Vec::new();
+        let pt = |v: u32| tri.point(crate::VertexId(v));
+        let mut used = vec![false; tri.num_points()];
+        let mut subs = std::collections::BTreeSet::new();
+        let (mut ntet, mut ntri) = (0, 0);
+        let mut tris: Vec<[u32; 3]> = Vec::new();
         for c in tri.cells() {
             let c = c.0;
             let lc = label(c);
@@ -87,7 +91,11 @@ impl Mesh {
             }
             let v = tri.cell_raw(c);
             if !surface_only {
-                tets.push((v, lc));
+                ntet += 1;
+                subs.insert(lc);
+                for &x in &v {
+                    used[x as usize] = true;
+                }
             }
             for i in 0..4 {
                 let (n, _) = tri.neighbor(crate::CellId(c), i);
@@ -95,59 +103,134 @@ impl Mesh {
                 if ln == lc || (ln != 0 && ln < lc) {
                     continue;
                 }
-                let o = OUTWARD[i];
-                let t = [v[o[0]], v[o[1]], v[o[2]]];
-                let patch = m.surface_facet(c, i).map(|f| f.patch).unwrap_or(-1);
-                tris.push((t, (lc, ln), patch));
+                ntri += 1;
+                let t = OUTWARD[i].map(|k| v[k]);
+                for &x in &t {
+                    used[x as usize] = true;
+                }
+                if surface_only {
+                    subs.insert(lc);
+                    if ln != 0 {
+                        subs.insert(ln);
+                    }
+                }
+                tris.push(t);
             }
         }
-        // Patch ids by side pair where the domain gave none.
+        let tets = tri
+            .cells()
+            .filter(|&c| !surface_only && label(c.0) != 0)
+            .map(|c| tri.cell_raw(c.0).map(pt));
+        let q = Quality::measure(tets, tris.iter().map(|t| t.map(pt)));
+        let nv = used.iter().filter(|&&u| u).count();
+        (nv, ntri, ntet, subs.len(), q)
+    }
+
+    /// Extracts the mesh from a mesher's current complex (two passes over the cells, no
+    /// intermediate copy: the first marks the vertices used, the second writes the buffers).
+    pub(crate) fn from_complex(m: &Mesher) -> Mesh {
+        let tri = m.triangulation();
+        let surface_only = m.surface_only();
+        let label = |c: u32| m.cell_label(c);
+        // Does face i of cell c (label lc != 0) give a triangle emitted from c (c is the
+        // "first" side)? Returns the neighbour's label.
+        let emits = |c: u32, i: usize, lc: Label| -> Option<Label> {
+            let (n, _) = tri.neighbor(crate::CellId(c), i);
+            let ln = label(n.0);
+            if ln == lc || (ln != 0 && ln < lc) {
+                None
+            } else {
+                Some(ln)
+            }
+        };
+        let np = tri.num_points();
+        let mut newid = vec![u32::MAX; np];
         let mut pairs: BTreeMap<(Label, Label), i32> = BTreeMap::new();
-        for t in &tris {
-            if t.2 < 0 {
-                pairs.insert(t.1, 0);
+        let (mut ntets, mut ntris) = (0usize, 0usize);
+        for c in tri.cells() {
+            let c = c.0;
+            let lc = label(c);
+            if lc == 0 {
+                continue;
+            }
+            let v = tri.cell_raw(c);
+            if !surface_only {
+                ntets += 1;
+                for &x in &v {
+                    newid[x as usize] = 0;
+                }
+            }
+            for i in 0..4 {
+                if let Some(ln) = emits(c, i, lc) {
+                    ntris += 1;
+                    for &k in &OUTWARD[i] {
+                        newid[v[k] as usize] = 0;
+                    }
+                    if m.surface_facet(c, i).map(|f| f.patch).unwrap_or(-1) < 0 {
+                        pairs.insert((lc, ln), 0);
+                    }
+                }
             }
         }
         for (k, v) in pairs.values_mut().enumerate() {
             *v = k as i32 + 1;
         }
-        // Compact the vertices, in increasing id order.
-        let np = tri.num_points();
-        let mut used = vec![false; np];
-        for (t, _) in &tets {
-            for &x in t {
-                used[x as usize] = true;
-            }
-        }
-        for (t, _, _) in &tris {
-            for &x in t {
-                used[x as usize] = true;
-            }
-        }
-        let mut newid = vec![u32::MAX; np];
         let mut out = Mesh::default();
-        for (i, &u) in used.iter().enumerate() {
-            if u {
-                newid[i] = (out.positions.len() / 3) as u32;
+        let nv = newid.iter().filter(|&&x| x == 0).count();
+        out.positions.reserve_exact(3 * nv);
+        out.vertex_dimensions.reserve_exact(nv);
+        for (i, id) in newid.iter_mut().enumerate() {
+            if *id == 0 {
+                *id = (out.positions.len() / 3) as u32;
                 let p = tri.points()[i];
                 out.positions.extend_from_slice(&[p.x, p.y, p.z]);
                 out.vertex_dimensions.push(m.vertex_dimension(i as u32));
             }
         }
-        for (t, l) in &tets {
-            out.tetrahedra.extend(t.iter().map(|&x| newid[x as usize]));
-            out.tetrahedron_labels.push(*l);
-        }
-        for (t, s, p) in &tris {
-            out.triangles.extend(t.iter().map(|&x| newid[x as usize]));
-            out.triangle_subdomains.extend_from_slice(&[s.0, s.1]);
-            out.triangle_labels.push(if *p >= 0 { *p } else { pairs[s] });
+        out.tetrahedra.reserve_exact(4 * ntets);
+        out.tetrahedron_labels.reserve_exact(ntets);
+        out.triangles.reserve_exact(3 * ntris);
+        out.triangle_subdomains.reserve_exact(2 * ntris);
+        out.triangle_labels.reserve_exact(ntris);
+        for c in tri.cells() {
+            let c = c.0;
+            let lc = label(c);
+            if lc == 0 {
+                continue;
+            }
+            let v = tri.cell_raw(c);
+            if !surface_only {
+                out.tetrahedra.extend(v.iter().map(|&x| newid[x as usize]));
+                out.tetrahedron_labels.push(lc);
+            }
+            for i in 0..4 {
+                if let Some(ln) = emits(c, i, lc) {
+                    out.triangles.extend(OUTWARD[i].iter().map(|&k| newid[v[k] as usize]));
+                    out.triangle_subdomains.extend_from_slice(&[lc, ln]);
+                    let p = m.surface_facet(c, i).map(|f| f.patch).unwrap_or(-1);
+                    out.triangle_labels.push(if p >= 0 { p } else { pairs[&(lc, ln)] });
+                }
+            }
         }
         out
     }
 
     /// Quality statistics of the tetrahedra and triangles.
     pub fn quality(&self) -> Quality {
+        Quality::measure(
+            self.tetrahedra
+                .chunks_exact(4)
+                .map(|t| [self.vertex(t[0]), self.vertex(t[1]), self.vertex(t[2]), self.vertex(t[3])]),
+            self.triangles
+                .chunks_exact(3)
+                .map(|t| [self.vertex(t[0]), self.vertex(t[1]), self.vertex(t[2])]),
+        )
+    }
+}
+
+impl Quality {
+    /// Statistics of the given tetrahedra and triangles.
+    pub fn measure(tets: impl Iterator<Item = [DVec3; 4]>, tris: impl Iterator<Item = [DVec3; 3]>) -> Quality {
         let mut q = Quality {
             min_dihedral_deg: f64::NAN,
             max_dihedral_deg: f64::NAN,
@@ -162,8 +245,9 @@ impl Mesh {
         let mut dmax = f64::NEG_INFINITY;
         let mut rmin = f64::INFINITY;
         let mut rmax = f64::NEG_INFINITY;
-        for t in self.tetrahedra.chunks_exact(4) {
-            let p = [self.vertex(t[0]), self.vertex(t[1]), self.vertex(t[2]), self.vertex(t[3])];
+        let mut any = false;
+        for p in tets {
+            any = true;
             for d in construct::dihedral_angles_deg(p[0], p[1], p[2], p[3]) {
                 dmin = dmin.min(d);
                 dmax = dmax.max(d);
@@ -179,17 +263,19 @@ impl Mesh {
             rmin = rmin.min(r);
             rmax = rmax.max(r);
         }
-        if !self.tetrahedra.is_empty() {
+        if any {
             q.min_dihedral_deg = dmin;
             q.max_dihedral_deg = dmax;
             q.min_radius_edge_ratio = rmin;
             q.max_radius_edge_ratio = rmax;
         }
         let mut fmin = f64::INFINITY;
-        for t in self.triangles.chunks_exact(3) {
-            fmin = fmin.min(construct::triangle_min_angle_deg(self.vertex(t[0]), self.vertex(t[1]), self.vertex(t[2])));
+        let mut anyf = false;
+        for t in tris {
+            anyf = true;
+            fmin = fmin.min(construct::triangle_min_angle_deg(t[0], t[1], t[2]));
         }
-        if !self.triangles.is_empty() {
+        if anyf {
             q.min_facet_angle_deg = fmin;
         }
         q

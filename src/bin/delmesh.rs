@@ -11,6 +11,9 @@ const USAGE: &str = "\
 usage: delmesh <command> [flags]
 
 commands:
+  mesh     (--implicit NAME | --input FILE | --image FILE) [criteria] [--surface-only]
+           [--seed N] [--max-vertices N] [--time-limit S] [--out FILE] [--stats]
+      Tetrahedral (or surface) mesh of a domain by restricted Delaunay refinement.
   delaunay (--points FILE.xyz | --random N [--seed S]) [--incremental] [--weights]
            [--out FILE.mesh] [--stats]
       Delaunay (regular, with --weights) triangulation of a point set.
@@ -99,12 +102,13 @@ fn main() -> ExitCode {
     let flags = Flags { args };
     let result = match cmd.as_str() {
         "delaunay" => cmd_delaunay(flags),
+        "mesh" => cmd_mesh(flags),
         "version" | "--version" => {
             println!("delmesh {}", delmesh::version());
             Ok(ExitCode::SUCCESS)
         }
         other => Err(UsageError(format!(
-            "unknown command '{other}' (commands: delaunay, version)"
+            "unknown command '{other}' (commands: mesh, delaunay, version)"
         ))),
     };
     match result {
@@ -199,4 +203,193 @@ fn random_points(n: usize, seed: u64, weighted: bool) -> (Vec<DVec3>, Vec<f64>) 
         vec![0.0; n]
     };
     (pts, wts)
+}
+
+const MESH_HELP: &str = "\
+usage: delmesh mesh (--implicit NAME | --input FILE | --image FILE)
+                    [--facet-angle DEG] [--facet-size L] [--facet-distance L]
+                    [--cell-radius-edge-ratio R] [--cell-size L] [--surface-only]
+                    [--seed N] [--max-vertices N] [--time-limit S]
+                    [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl)] [--stats]
+
+  --implicit NAME   a built-in shape: sphere, ellipsoid, torus, tanglecube, chair, klein,
+                    heart, nested_spheres
+  --input FILE      a triangle surface (OFF, STL, OBJ, PLY)
+  --image FILE      a 3D labeled image (INR, NRRD)
+  criteria          CGAL's facet and cell criteria; a criterion not given is not used; with
+                    no size criterion at all, sizes scaled to the domain are used (reported)
+  --surface-only    stop after the surface: the output is a triangle mesh
+  --seed N          seed of the initial probing (default 0); the same seed gives the same mesh
+  --max-vertices N  stop at N vertices (exit code 3, the partial mesh is written to --out)
+  --time-limit S    stop after S seconds of refinement (exit code 3, as above)
+  --relative-error-bound E
+                    bisection precision relative to the bounding radius (default 1e-3)
+  --out FILE        write the mesh: .mesh (Medit), .vtu (VTK), .off or .stl (surface)
+  --stats           print one JSON line: vertices, boundary_facets, cells, subdomains, time_s
+                    (per phase), refine_s, total_s, vertices_per_s, peak_rss_mb,
+                    min_dihedral_deg, max_dihedral_deg, dihedral_lt_5, dihedral_lt_10,
+                    min_facet_angle_deg";
+
+fn positive(f: &mut Flags, name: &str) -> Result<Option<f64>, UsageError> {
+    match f.parsed::<f64>(name, "a number")? {
+        Some(v) if !(v.is_finite() && v > 0.0) => Err(UsageError(format!("{name} must be a positive number, got {v}"))),
+        v => Ok(v),
+    }
+}
+
+fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
+    use delmesh::criteria::{Criteria, SizingField};
+    use delmesh::refine::{MeshOptions, Mesher, Phase};
+    use std::io::IsTerminal;
+    if f.flag("--help") || f.flag("-h") {
+        println!("{MESH_HELP}");
+        return Ok(ExitCode::SUCCESS);
+    }
+    let implicit = f.value("--implicit")?;
+    let input = f.value("--input")?;
+    let image = f.value("--image")?;
+    let facet_angle = f.parsed::<f64>("--facet-angle", "an angle in degrees")?;
+    let facet_size = positive(&mut f, "--facet-size")?;
+    let facet_distance = positive(&mut f, "--facet-distance")?;
+    let rer = positive(&mut f, "--cell-radius-edge-ratio")?;
+    let cell_size = positive(&mut f, "--cell-size")?;
+    let surface_only = f.flag("--surface-only");
+    let seed: u64 = f.parsed("--seed", "a non-negative integer")?.unwrap_or(0);
+    let max_vertices: Option<usize> = f.parsed("--max-vertices", "a number of vertices")?;
+    let time_limit = positive(&mut f, "--time-limit")?;
+    let reb = positive(&mut f, "--relative-error-bound")?;
+    let out = f.value("--out")?;
+    let stats = f.flag("--stats");
+    f.finish()?;
+    if let Some(a) = facet_angle {
+        if !(a.is_finite() && a > 0.0 && a < 90.0) {
+            return Err(UsageError(format!("--facet-angle must be in (0, 90) degrees, got {a}")));
+        }
+    }
+    if let Some(o) = &out {
+        let ok = [".mesh", ".vtu", ".off", ".stl"].iter().any(|e| o.ends_with(e));
+        if !ok {
+            return Err(UsageError(format!("--out {o}: the extension must be .mesh, .vtu, .off or .stl")));
+        }
+    }
+    let t_domain = Instant::now();
+    let domain = match (implicit, input, image) {
+        (Some(name), None, None) => delmesh::domain::implicit::builtin(&name, reb).map_err(|e| UsageError(e.message))?,
+        (None, Some(path), None) => {
+            return Err(UsageError(format!("--input {path}: triangle-surface domains are not supported by this build yet")))
+        }
+        (None, None, Some(path)) => {
+            return Err(UsageError(format!("--image {path}: image domains are not supported by this build yet")))
+        }
+        (None, None, None) => return Err(UsageError("give a domain: --implicit NAME, --input FILE or --image FILE".into())),
+        _ => return Err(UsageError("give only one of --implicit, --input and --image".into())),
+    };
+    let domain_s = t_domain.elapsed().as_secs_f64();
+    let criteria = Criteria {
+        facet_angle,
+        facet_size: facet_size.map(SizingField::Constant),
+        facet_distance: facet_distance.map(SizingField::Constant),
+        cell_radius_edge_ratio: rer,
+        cell_size: cell_size.map(SizingField::Constant),
+    };
+    let options = MeshOptions {
+        surface_only,
+        seed,
+        max_vertices,
+        time_limit,
+        ..Default::default()
+    };
+    let mut mesher = Mesher::new(domain, criteria, options).map_err(|e| UsageError(e.to_string()))?;
+    for w in mesher.warnings() {
+        eprintln!("delmesh: warning: {w}");
+    }
+    let bar = std::io::stderr().is_terminal();
+    let mut last_bar = Instant::now();
+    let mut budget_error = None;
+    loop {
+        match mesher.step(256) {
+            Ok(p) => {
+                if bar && last_bar.elapsed().as_secs_f64() > 0.1 {
+                    last_bar = Instant::now();
+                    eprint!(
+                        "\r\x1b[2K[{}] {} vertices, {} facets, {} cells, queues {}/{}",
+                        p.phase.name(),
+                        p.vertices,
+                        p.facets,
+                        p.cells,
+                        p.queue_facets,
+                        p.queue_cells
+                    );
+                }
+                if p.phase == Phase::Done {
+                    break;
+                }
+            }
+            Err(e) if e.is_budget() => {
+                budget_error = Some(e);
+                break;
+            }
+            Err(e) => {
+                if bar {
+                    eprintln!();
+                }
+                eprintln!("delmesh: error: {e}");
+                return Ok(ExitCode::from(2));
+            }
+        }
+    }
+    if bar {
+        eprint!("\r\x1b[2K");
+    }
+    let times = mesher.phase_times();
+    if let Some(path) = &out {
+        let mesh = mesher.mesh();
+        let r = if path.ends_with(".mesh") {
+            std::fs::write(path, delmesh::io::medit::mesh_to_medit(&mesh))
+        } else if path.ends_with(".vtu") {
+            std::fs::write(path, delmesh::io::vtu::mesh_to_vtu(&mesh))
+        } else if path.ends_with(".off") {
+            std::fs::write(path, delmesh::io::off::mesh_to_off(&mesh))
+        } else {
+            std::fs::write(path, delmesh::io::off::mesh_to_stl(&mesh))
+        };
+        r.map_err(|e| UsageError(format!("{path}: {e}")))?;
+    }
+    if stats {
+        let (nv, ntri, ntet, nsub, q) = mesher.summary();
+        let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { "null".into() };
+        let refine_s = times.init + times.surface + times.cell_scan + times.volume;
+        let mut t = format!("\"domain\":{},\"init\":{},\"surface\":{}", num(domain_s), num(times.init), num(times.surface));
+        if !surface_only {
+            t.push_str(&format!(",\"cell_scan\":{},\"volume\":{}", num(times.cell_scan), num(times.volume)));
+        }
+        let rss = delmesh::sys::peak_rss_mb().map(|x| format!("{x:.1}")).unwrap_or_else(|| "null".into());
+        println!(
+            "{{\"vertices\":{},\"boundary_facets\":{},\"cells\":{},\"subdomains\":{},\"time_s\":{{{t}}},\
+             \"refine_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
+             \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
+             \"min_facet_angle_deg\":{},\"complete\":{}}}",
+            nv,
+            ntri,
+            ntet,
+            nsub,
+            num(refine_s),
+            num(refine_s + domain_s),
+            nv as f64 / refine_s.max(1e-12),
+            num(q.min_dihedral_deg),
+            num(q.max_dihedral_deg),
+            q.dihedral_lt_5,
+            q.dihedral_lt_10,
+            num(q.min_facet_angle_deg),
+            budget_error.is_none(),
+        );
+    }
+    if let Some(e) = budget_error {
+        match &out {
+            Some(path) => eprintln!("delmesh: {e}; the partial mesh was written to {path}"),
+            None => eprintln!("delmesh: {e}"),
+        }
+        return Ok(ExitCode::from(3));
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -819,6 +819,12 @@ impl Mesher {
         Mesh::from_complex(self)
     }
 
+    /// Counts and quality of the current mesh without extracting it: (vertices, triangles,
+    /// tetrahedra, subdomains, quality), equal to those of [`Mesher::mesh`].
+    pub fn summary(&self) -> (usize, usize, usize, usize, crate::mesh::Quality) {
+        Mesh::summary_of_complex(self)
+    }
+
     /// Per-cell circumcenter label (for the mesh extraction).
     pub(crate) fn cell_label(&self, c: u32) -> Label {
         self.clabel[c as usize]

@@ -9,7 +9,7 @@ const NONE: u32 = u32::MAX;
 /// Max-heap of `(priority, id)`; ties pop the larger id first, so the order is deterministic.
 #[derive(Clone, Debug, Default)]
 pub struct IndexedHeap {
-    heap: Vec<(f64, u32)>,
+    heap: Vec<(f32, u32)>,
     pos: Vec<u32>,
 }
 
@@ -38,12 +38,14 @@ impl IndexedHeap {
     }
 
     #[inline]
-    fn above(a: (f64, u32), b: (f64, u32)) -> bool {
+    fn above(a: (f32, u32), b: (f32, u32)) -> bool {
         a.0 > b.0 || (a.0 == b.0 && a.1 > b.1)
     }
 
-    /// Queues `id` with `priority`, or updates its priority.
+    /// Queues `id` with `priority` (stored in single precision: priorities only order the
+    /// work), or updates its priority.
     pub fn push(&mut self, id: u32, priority: f64) {
+        let priority = priority as f32;
         if (id as usize) >= self.pos.len() {
             self.pos.resize(id as usize + 1, NONE);
         }
@@ -63,14 +65,14 @@ impl IndexedHeap {
 
     /// The top `(priority, id)` without removing it.
     pub fn peek(&self) -> Option<(f64, u32)> {
-        self.heap.first().copied()
+        self.heap.first().map(|&(p, i)| (p as f64, i))
     }
 
     /// Removes and returns the top.
     pub fn pop(&mut self) -> Option<(f64, u32)> {
         let top = *self.heap.first()?;
         self.remove(top.1);
-        Some(top)
+        Some((top.0 as f64, top.1))
     }
 
     /// Removes `id` if queued.
