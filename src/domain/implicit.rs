@@ -229,7 +229,8 @@ mod tests {
                 assert_ne!(sp.sides.0, sp.sides.1);
             }
         }
-        assert!(builtin("cube", None).unwrap_err().message.contains("sphere"));
+        let Err(e) = builtin("cube", None) else { panic!("'cube' accepted") };
+        assert!(e.message.contains("sphere"));
     }
 
     #[test]
