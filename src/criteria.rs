@@ -359,6 +359,7 @@ mod tests {
         let tet = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
         assert_eq!(c.cell_is_bad(&tet, DVec3::splat(0.5), 0.87, 1), None);
         assert_eq!(c.cell_is_bad(&tet, DVec3::splat(0.5), 0.87, 2).map(|x| x.1), Some(Failure::Size));
-        assert_eq!(c.cell_is_bad(&tet, DVec3::splat(0.5), 2.1, 1).map(|x| x.1), Some(Failure::Shape));
+        let thin = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z * 0.1];
+        assert_eq!(c.cell_is_bad(&thin, DVec3::splat(0.5), 0.9, 1).map(|x| x.1), Some(Failure::Shape));
     }
 }
