@@ -26,6 +26,8 @@ pub mod mesh;
 pub mod refine;
 pub mod rng;
 pub mod sys;
+#[cfg(target_arch = "wasm32")]
+pub mod wasm;
 
 pub use delaunay::{CellId, Triangulation, VertexId};
 pub use error::TriangulationError;

@@ -1,0 +1,311 @@
+//! Domains whose oracle is JavaScript code: per-point and batch functions, label functions,
+//! and full custom oracles. Every callback failure (an exception, a NaN, a wrong length, a
+//! value of the wrong type) becomes a [`DomainError`] naming the callback and carrying its
+//! own message; nothing is replaced by a default.
+
+use crate::domain::labeled::{bisect_lockstep, BatchLabeledDomain, Bounds, LabeledDomain};
+use crate::domain::{probe_initial_points, Aabb, Domain, DomainError, Label, SegmentQuery, SurfacePoint};
+use crate::geometry::DVec3;
+use js_sys::{Array, Float64Array, Function, Int32Array, Reflect};
+use wasm_bindgen::{JsCast, JsValue};
+
+/// The message of a thrown JavaScript value (an `Error`'s message, or its string form).
+pub fn js_message(e: &JsValue) -> String {
+    if let Some(err) = e.dyn_ref::<js_sys::Error>() {
+        return String::from(err.message());
+    }
+    e.as_string()
+        .unwrap_or_else(|| js_sys::JSON::stringify(e).map(String::from).unwrap_or_else(|_| "unknown error".into()))
+}
+
+fn threw(name: &str, e: &JsValue) -> DomainError {
+    DomainError::new(format!("the domain's `{name}` callback threw: {}", js_message(e)))
+}
+
+/// A scalar callback's value at `p`: a finite or infinite number, not NaN.
+fn scalar_at(f: &Function, name: &str, p: DVec3) -> Result<f64, DomainError> {
+    let v = f
+        .call3(&JsValue::NULL, &p.x.into(), &p.y.into(), &p.z.into())
+        .map_err(|e| threw(name, &e))?;
+    match v.as_f64() {
+        Some(x) if !x.is_nan() => Ok(x),
+        Some(_) => Err(DomainError::new(format!(
+            "the domain's `{name}` callback returned NaN at ({}, {}, {})",
+            p.x, p.y, p.z
+        ))),
+        None => Err(DomainError::new(format!(
+            "the domain's `{name}` callback returned a non-number ({}) at ({}, {}, {})",
+            js_message(&v),
+            p.x,
+            p.y,
+            p.z
+        ))),
+    }
+}
+
+/// A label callback's value: an integer.
+fn label_of(v: f64, name: &str, p: DVec3) -> Result<Label, DomainError> {
+    if v.is_finite() && v.fract() == 0.0 && v.abs() <= i32::MAX as f64 {
+        Ok(v as Label)
+    } else {
+        Err(DomainError::new(format!(
+            "the domain's `{name}` callback returned {v} at ({}, {}, {}): labels are integers (0 = outside)",
+            p.x, p.y, p.z
+        )))
+    }
+}
+
+fn flat(points: &[DVec3]) -> Float64Array {
+    let a = Float64Array::new_with_length(3 * points.len() as u32);
+    let mut buf = Vec::with_capacity(3 * points.len());
+    for p in points {
+        buf.extend_from_slice(&[p.x, p.y, p.z]);
+    }
+    a.copy_from(&buf);
+    a
+}
+
+/// Calls a batch callback `(points, out) => void | values` and returns the values: either
+/// what it wrote into `out` or, if it returned an array-like, that (of the right length).
+fn call_batch(f: &Function, name: &str, points: &[DVec3], int_out: bool) -> Result<Vec<f64>, DomainError> {
+    let n = points.len();
+    let pts = flat(points);
+    let (out, ret) = if int_out {
+        let out = Int32Array::new_with_length(n as u32);
+        let r = f.call2(&JsValue::NULL, &pts, &out).map_err(|e| threw(name, &e))?;
+        (out.to_vec().into_iter().map(|x| x as f64).collect::<Vec<f64>>(), r)
+    } else {
+        let out = Float64Array::new_with_length(n as u32);
+        let r = f.call2(&JsValue::NULL, &pts, &out).map_err(|e| threw(name, &e))?;
+        (out.to_vec(), r)
+    };
+    if ret.is_undefined() || ret.is_null() {
+        return Ok(out);
+    }
+    // A returned array-like replaces `out`.
+    let len = Reflect::get(&ret, &"length".into()).ok().and_then(|l| l.as_f64());
+    let Some(len) = len else {
+        return Err(DomainError::new(format!(
+            "the domain's `{name}` callback returned {} instead of writing into its output array",
+            js_message(&ret)
+        )));
+    };
+    if len as usize != n {
+        return Err(DomainError::new(format!(
+            "the domain's `{name}` callback returned {} values for {n} points",
+            len
+        )));
+    }
+    let arr = Array::from(&ret);
+    let mut v = Vec::with_capacity(n);
+    for i in 0..n as u32 {
+        let x = arr.get(i).as_f64().ok_or_else(|| {
+            DomainError::new(format!("the domain's `{name}` callback returned a non-number at index {i}"))
+        })?;
+        v.push(x);
+    }
+    Ok(v)
+}
+
+/// `{ function: (x, y, z) => number }`: inside where the value is negative.
+pub fn function_domain(f: Function, bounds: Bounds, rel: f64) -> Result<Box<dyn Domain>, DomainError> {
+    let d = LabeledDomain::new(
+        move |p| Ok((scalar_at(&f, "function", p)? < 0.0) as Label),
+        bounds,
+        rel,
+        "the `function` domain",
+    )?;
+    Ok(Box::new(d))
+}
+
+/// `{ label: (x, y, z) => int }`.
+pub fn label_domain(f: Function, bounds: Bounds, rel: f64) -> Result<Box<dyn Domain>, DomainError> {
+    let d = LabeledDomain::new(
+        move |p| {
+            let v = scalar_at(&f, "label", p)?;
+            label_of(v, "label", p)
+        },
+        bounds,
+        rel,
+        "the `label` domain",
+    )?;
+    Ok(Box::new(d))
+}
+
+/// `{ batch: (points, out: Float64Array) => void }` and `{ labelBatch: (points, out:
+/// Int32Array) => void }`.
+pub fn batch_domain(f: Function, labels: bool, bounds: Bounds, rel: f64) -> Result<Box<dyn Domain>, DomainError> {
+    let name = if labels { "labelBatch" } else { "batch" };
+    let d = BatchLabeledDomain::new(
+        move |pts: &[DVec3], out: &mut [Label]| {
+            let v = call_batch(&f, name, pts, labels)?;
+            for (k, (x, o)) in v.iter().zip(out.iter_mut()).enumerate() {
+                if x.is_nan() {
+                    return Err(DomainError::new(format!(
+                        "the domain's `{name}` callback returned NaN for point {k} ({}, {}, {})",
+                        pts[k].x, pts[k].y, pts[k].z
+                    )));
+                }
+                *o = if labels { label_of(*x, name, pts[k])? } else { (*x < 0.0) as Label };
+            }
+            Ok(())
+        },
+        bounds,
+        rel,
+        format!("the `{name}` domain"),
+    )?;
+    Ok(Box::new(d))
+}
+
+/// `{ oracle: { bbox, isInDomainBatch, intersectSegment, initialPoints?, bipolar? } }`.
+pub struct OracleDomain {
+    bbox: Aabb,
+    is_in: Function,
+    intersect: Option<Function>,
+    initial: Option<Function>,
+    bipolar: bool,
+    tolerance: f64,
+}
+
+fn get(o: &JsValue, k: &str) -> JsValue {
+    Reflect::get(o, &k.into()).unwrap_or(JsValue::UNDEFINED)
+}
+
+fn point_of(v: &JsValue, what: &str) -> Result<DVec3, DomainError> {
+    let arr = Array::from(v);
+    if arr.length() < 3 {
+        return Err(DomainError::new(format!("{what} must be [x, y, z]")));
+    }
+    let c = |i| arr.get(i).as_f64().filter(|x| x.is_finite());
+    match (c(0), c(1), c(2)) {
+        (Some(x), Some(y), Some(z)) => Ok(DVec3::new(x, y, z)),
+        _ => Err(DomainError::new(format!("{what} must hold three finite numbers"))),
+    }
+}
+
+impl OracleDomain {
+    /// Reads the oracle object.
+    pub fn new(o: &JsValue, rel: f64) -> Result<Self, DomainError> {
+        let mut bb = get(o, "bbox");
+        if let Some(f) = bb.dyn_ref::<Function>() {
+            bb = f.call0(o).map_err(|e| threw("oracle.bbox", &e))?;
+        }
+        let arr = Array::from(&bb);
+        let vals: Vec<f64> = (0..arr.length()).filter_map(|i| arr.get(i).as_f64()).collect();
+        if vals.len() != 6 || vals.iter().any(|x| !x.is_finite()) || (0..3).any(|k| vals[k] >= vals[k + 3]) {
+            return Err(DomainError::new(
+                "oracle.bbox must be [minX, minY, minZ, maxX, maxY, maxZ] (finite, min < max), or a function returning it",
+            ));
+        }
+        let bbox = Aabb::new(DVec3::new(vals[0], vals[1], vals[2]), DVec3::new(vals[3], vals[4], vals[5]));
+        let is_in = get(o, "isInDomainBatch")
+            .dyn_into::<Function>()
+            .map_err(|_| DomainError::new("oracle.isInDomainBatch must be a function (points: Float64Array, out: Int32Array) => void"))?;
+        let intersect = get(o, "intersectSegment").dyn_into::<Function>().ok();
+        let initial = get(o, "initialPoints").dyn_into::<Function>().ok();
+        let bipolar = get(o, "bipolar").as_bool() != Some(false);
+        Ok(OracleDomain {
+            bbox,
+            is_in,
+            intersect,
+            initial,
+            bipolar,
+            tolerance: rel * bbox.diagonal() * 0.5,
+        })
+    }
+}
+
+impl Domain for OracleDomain {
+    fn bbox(&self) -> Aabb {
+        self.bbox
+    }
+
+    fn label(&self, p: DVec3) -> Result<Label, DomainError> {
+        let mut o = [0];
+        self.label_batch(&[p], &mut o)?;
+        Ok(o[0])
+    }
+
+    fn label_batch(&self, points: &[DVec3], out: &mut [Label]) -> Result<(), DomainError> {
+        let v = call_batch(&self.is_in, "oracle.isInDomainBatch", points, true)?;
+        for (k, (x, o)) in v.iter().zip(out.iter_mut()).enumerate() {
+            *o = label_of(*x, "oracle.isInDomainBatch", points[k])?;
+        }
+        Ok(())
+    }
+
+    fn intersect_segment(&self, q: &SegmentQuery) -> Result<Option<SurfacePoint>, DomainError> {
+        let Some(f) = &self.intersect else {
+            let mut out = Vec::new();
+            bisect_lockstep(std::slice::from_ref(q), self.tolerance, &mut out, |p, o| self.label_batch(p, o))?;
+            return Ok(out[0]);
+        };
+        let args = Array::new();
+        for x in [q.a.x, q.a.y, q.a.z, q.b.x, q.b.y, q.b.z] {
+            args.push(&x.into());
+        }
+        let r = f.apply(&JsValue::NULL, &args).map_err(|e| threw("oracle.intersectSegment", &e))?;
+        if r.is_null() || r.is_undefined() || r.as_bool() == Some(false) {
+            return Ok(None);
+        }
+        let pt = get(&r, "point");
+        let point = point_of(if pt.is_undefined() { &r } else { &pt }, "oracle.intersectSegment's point")?;
+        let sides = get(&r, "sides");
+        let sides = if sides.is_undefined() {
+            (q.la, q.lb)
+        } else {
+            let a = Array::from(&sides);
+            let l = |i| a.get(i).as_f64().map(|x| x as Label);
+            match (l(0), l(1)) {
+                (Some(x), Some(y)) => (x, y),
+                _ => return Err(DomainError::new("oracle.intersectSegment's sides must be [label, label]")),
+            }
+        };
+        let patch = get(&r, "patch").as_f64().map(|x| x as i32).unwrap_or(-1);
+        Ok(Some(SurfacePoint { point, sides, patch }))
+    }
+
+    fn intersect_segments(&self, qs: &[SegmentQuery], out: &mut Vec<Option<SurfacePoint>>) -> Result<(), DomainError> {
+        if self.intersect.is_none() {
+            return bisect_lockstep(qs, self.tolerance, out, |p, o| self.label_batch(p, o));
+        }
+        out.clear();
+        for q in qs {
+            out.push(self.intersect_segment(q)?);
+        }
+        Ok(())
+    }
+
+    fn initial_points(&self, size: f64, seed: u64) -> Result<Vec<SurfacePoint>, DomainError> {
+        let Some(f) = &self.initial else {
+            return probe_initial_points(self, size, seed);
+        };
+        let r = f.call1(&JsValue::NULL, &size.into()).map_err(|e| threw("oracle.initialPoints", &e))?;
+        let arr = Array::from(&r);
+        let mut out = Vec::new();
+        if arr.length() > 0 && arr.get(0).as_f64().is_some() {
+            // Flat [x0, y0, z0, x1, ...].
+            let v: Vec<f64> = (0..arr.length()).map(|i| arr.get(i).as_f64().unwrap_or(f64::NAN)).collect();
+            if v.len() % 3 != 0 || v.iter().any(|x| !x.is_finite()) {
+                return Err(DomainError::new("oracle.initialPoints must return finite [x, y, z] triples"));
+            }
+            for c in v.chunks_exact(3) {
+                out.push(SurfacePoint { point: DVec3::new(c[0], c[1], c[2]), sides: (1, 0), patch: -1 });
+            }
+        } else {
+            for i in 0..arr.length() {
+                let p = point_of(&arr.get(i), "each of oracle.initialPoints")?;
+                out.push(SurfacePoint { point: p, sides: (1, 0), patch: -1 });
+            }
+        }
+        Ok(out)
+    }
+
+    fn bipolar(&self) -> bool {
+        self.bipolar
+    }
+
+    fn describe(&self) -> String {
+        "the custom oracle".into()
+    }
+}
