@@ -122,7 +122,7 @@ fn check_keys(o: &JsValue, what: &str, allowed: &[&str]) -> Result<(), JsError> 
     if !o.is_object() {
         return Err(JsError::new(&format!("{what} must be an object")));
     }
-    for k in Object::keys(o.unchecked_ref()).iter() {
+    for k in Object::keys(o.unchecked_ref::<Object>()).iter() {
         let k = k.as_string().unwrap_or_default();
         if !allowed.contains(&k.as_str()) {
             return Err(JsError::new(&format!(
