@@ -2,8 +2,6 @@
 //! reports. Bad input gives a one-line error on stderr and exit code 2.
 
 use delmesh::delaunay::Triangulation;
-use delmesh::geometry::DVec3;
-use delmesh::rng::Rng;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -149,16 +147,14 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
             if n == 0 {
                 return Err(UsageError("--random needs at least 1 point".into()));
             }
-            random_points(n, seed, weighted)
+            delmesh::delaunay::random_points(n, seed, weighted)
         }
     };
     let n = points.len();
     let t0 = Instant::now();
     let w = if weighted { Some(weights.as_slice()) } else { None };
     let tri = if incremental {
-        let mut order: Vec<u32> = (0..n as u32).collect();
-        Rng::new(seed ^ 0x5EED_0F_0DE5).shuffle(&mut order);
-        Triangulation::build_in_order(&points, w, &order)
+        Triangulation::build_in_order(&points, w, &delmesh::delaunay::random_order(n, seed))
     } else {
         Triangulation::bulk(&points, w, seed)
     }
@@ -190,19 +186,6 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
         );
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// `n` points uniform in the unit cube; weighted: weights up to (0.1 / n^(1/3))^2.
-fn random_points(n: usize, seed: u64, weighted: bool) -> (Vec<DVec3>, Vec<f64>) {
-    let mut r = Rng::new(seed);
-    let pts: Vec<DVec3> = (0..n).map(|_| DVec3::new(r.next_f64(), r.next_f64(), r.next_f64())).collect();
-    let wmax = (0.1 / (n as f64).cbrt()).powi(2);
-    let wts = if weighted {
-        (0..n).map(|_| r.next_f64() * wmax).collect()
-    } else {
-        vec![0.0; n]
-    };
-    (pts, wts)
 }
 
 const MESH_HELP: &str = "\

@@ -108,6 +108,28 @@ pub fn brio_order(points: &[DVec3], seed: u64) -> Vec<u32> {
     idx
 }
 
+/// `n` points uniform in the unit cube from `seed`, and weights (all zero unless `weighted`:
+/// then uniform up to `(0.1 / n^(1/3))^2`, so that some points are hidden). The benchmark
+/// inputs of the CLI and of the wasm build, identical on both.
+pub fn random_points(n: usize, seed: u64, weighted: bool) -> (Vec<DVec3>, Vec<f64>) {
+    let mut r = Rng::new(seed);
+    let pts: Vec<DVec3> = (0..n).map(|_| DVec3::new(r.next_f64(), r.next_f64(), r.next_f64())).collect();
+    let wmax = (0.1 / (n as f64).cbrt()).powi(2);
+    let wts = if weighted {
+        (0..n).map(|_| r.next_f64() * wmax).collect()
+    } else {
+        vec![0.0; n]
+    };
+    (pts, wts)
+}
+
+/// A random insertion order of `n` points from `seed` (the CLI's `--incremental` order).
+pub fn random_order(n: usize, seed: u64) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    Rng::new(seed ^ 0x5EED_0F_0DE5).shuffle(&mut order);
+    order
+}
+
 /// Checks points and weights before anything is stored; indices are reported from `first`.
 fn validate(points: &[DVec3], weights: Option<&[f64]>, first: usize) -> Result<(), TriangulationError> {
     if let Some(w) = weights {

@@ -34,7 +34,7 @@ mod grid;
 mod insert;
 mod remove;
 
-pub use bulk::{brio_order, hilbert_sort};
+pub use bulk::{brio_order, hilbert_sort, random_order, random_points};
 
 use crate::error::TriangulationError;
 use crate::geometry::{construct, DVec3};

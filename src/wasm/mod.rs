@@ -425,3 +425,33 @@ pub fn wasm_memory_mb() -> f64 {
     let buf: js_sys::ArrayBuffer = mem.buffer().unchecked_into();
     buf.byte_length() as f64 / (1024.0 * 1024.0)
 }
+
+/// Triangulates `n` random points in the unit cube (the CLI's `delaunay --random N` input,
+/// identical for the same seed), in bulk or one by one in random order, and returns
+/// `{ points, vertices, cells, hidden, duplicates, seconds, pointsPerS }` (the benchmark of
+/// the triangulation in wasm). `weighted` draws random weights as the CLI's `--weights`.
+#[wasm_bindgen(js_name = triangulateRandom)]
+pub fn triangulate_random(n: u32, incremental: bool, weighted: bool, seed: u32) -> Result<JsValue, JsError> {
+    use crate::delaunay::{random_order, random_points, Triangulation};
+    let n = n as usize;
+    let (pts, wts) = random_points(n, seed as u64, weighted);
+    let w = weighted.then_some(wts.as_slice());
+    let t0 = crate::sys::now_seconds();
+    let t = if incremental {
+        Triangulation::build_in_order(&pts, w, &random_order(n, seed as u64))
+    } else {
+        Triangulation::bulk(&pts, w, seed as u64)
+    }
+    .map_err(|e| JsError::new(&e.to_string()))?;
+    let s = crate::sys::now_seconds() - t0;
+    let o = Object::new();
+    set(&o, "points", n as f64);
+    set(&o, "vertices", t.num_vertices() as f64);
+    set(&o, "cells", t.num_finite_cells() as f64);
+    set(&o, "hidden", t.num_hidden() as f64);
+    set(&o, "duplicates", t.num_duplicates() as f64);
+    set(&o, "seconds", s);
+    set(&o, "pointsPerS", n as f64 / s.max(1e-12));
+    set(&o, "wasmMemoryMb", wasm_memory_mb());
+    Ok(o.into())
+}
