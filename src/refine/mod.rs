@@ -266,6 +266,7 @@ pub struct Mesher {
     elapsed: f64,
     // Scratch.
     new_pts: Vec<DVec3>,
+    cell_cc: Vec<DVec3>,
     new_labels: Vec<Label>,
     queries: Vec<SegmentQuery>,
     query_facets: Vec<(u32, u8)>,
@@ -326,6 +327,7 @@ impl Mesher {
             times: PhaseTimes::default(),
             elapsed: 0.0,
             new_pts: Vec::new(),
+            cell_cc: Vec::new(),
             new_labels: Vec::new(),
             queries: Vec::new(),
             query_facets: Vec::new(),
@@ -475,21 +477,25 @@ impl Mesher {
     }
 
     /// Circumcenter labels of `cells` (one batch to the oracle); updates `domain_cells`.
+    /// Also leaves each cell's circumcenter in `self.cell_cc` (aligned with `cells`; NaN for
+    /// infinite or flat cells) for the facet scan and the cell tests of the same insertion.
     fn label_cells(&mut self, cells: &[u32]) -> Result<(), MeshError> {
         self.new_pts.clear();
+        self.cell_cc.clear();
         let mut finite = Vec::with_capacity(cells.len());
         for &c in cells {
             let v = self.tri.cell_raw(c);
-            if v.contains(&INFINITE) {
-                self.clabel[c as usize] = 0;
-                continue;
-            }
-            match self.tri.orthocenter(CellId(c)) {
+            let cc = if v.contains(&INFINITE) { None } else { self.tri.orthocenter(CellId(c)) };
+            match cc {
                 Some(cc) => {
                     self.new_pts.push(cc);
+                    self.cell_cc.push(cc);
                     finite.push(c);
                 }
-                None => self.clabel[c as usize] = 0,
+                None => {
+                    self.clabel[c as usize] = 0;
+                    self.cell_cc.push(DVec3::NAN);
+                }
             }
         }
         self.new_labels.clear();
@@ -512,6 +518,22 @@ impl Mesher {
         for &c in cells {
             self.cflags[c as usize] |= NEW;
         }
+        // Position of each cell in `cells` (for its cached circumcenter): a map when the list
+        // is long (the initial scan), a linear search otherwise.
+        let index: Option<FixedMap<u32, u32>> =
+            (cells.len() > 64).then(|| cells.iter().enumerate().map(|(k, &c)| (c, k as u32)).collect());
+        let cc_of = |m: &Mesher, c: u32| -> Option<DVec3> {
+            if m.cflags[c as usize] & NEW != 0 {
+                let k = match &index {
+                    Some(map) => map[&c] as usize,
+                    None => cells.iter().position(|&x| x == c).unwrap(),
+                };
+                let p = m.cell_cc[k];
+                (!p.x.is_nan()).then_some(p)
+            } else {
+                m.tri.orthocenter(CellId(c))
+            }
+        };
         self.queries.clear();
         self.query_facets.clear();
         let bbox = self.domain.bbox();
@@ -531,7 +553,7 @@ impl Mesher {
                 // carry the flag of a facet the cavity replaced).
                 self.cflags[c as usize] &= !(1 << i);
                 self.cflags[n as usize] &= !(1 << j);
-                if let Some(q) = self.dual_query(c, i, n, &bbox) {
+                if let Some(q) = self.dual_query(c, i, n, &bbox, &cc_of) {
                     self.queries.push(q);
                     self.query_facets.push((c, i as u8));
                 }
@@ -557,7 +579,14 @@ impl Mesher {
     /// The dual segment of face `i` of `c` (neighbour `n`) as a query; a dual ray is cut
     /// where it leaves the domain's box (outside the domain, label 0). `None` when it cannot
     /// cross the surface: end labels equal for a bipolar domain, or a ray missing the box.
-    fn dual_query(&self, c: u32, i: usize, n: u32, bbox: &crate::domain::Aabb) -> Option<SegmentQuery> {
+    fn dual_query(
+        &self,
+        c: u32,
+        i: usize,
+        n: u32,
+        bbox: &crate::domain::Aabb,
+        cc_of: &dyn Fn(&Mesher, u32) -> Option<DVec3>,
+    ) -> Option<SegmentQuery> {
         let inf_c = self.tri.cell_raw(c).contains(&INFINITE);
         let inf_n = self.tri.cell_raw(n).contains(&INFINITE);
         let (lc, ln) = (self.clabel[c as usize], self.clabel[n as usize]);
@@ -566,8 +595,8 @@ impl Mesher {
             if bipolar && lc == ln {
                 return None;
             }
-            let a = self.tri.orthocenter(CellId(c))?;
-            let b = self.tri.orthocenter(CellId(n))?;
+            let a = cc_of(self, c)?;
+            let b = cc_of(self, n)?;
             return Some(SegmentQuery { a, b, la: lc, lb: ln });
         }
         let lf = if inf_c { ln } else { lc };
@@ -674,8 +703,11 @@ impl Mesher {
         self.label_cells(&new_cells)?;
         self.scan_facets(&new_cells)?;
         if self.phase >= Phase::Volume {
-            for &c in &new_cells {
-                self.test_cell(c);
+            for k in 0..new_cells.len() {
+                let cc = self.cell_cc[k];
+                if !cc.x.is_nan() {
+                    self.test_cell(new_cells[k], cc);
+                }
             }
         }
         if let Some(m) = self.options.max_vertices {
@@ -686,7 +718,7 @@ impl Mesher {
         Ok(())
     }
 
-    fn test_cell(&mut self, c: u32) {
+    fn test_cell(&mut self, c: u32, cc: DVec3) {
         let l = self.clabel[c as usize];
         if l == 0 {
             return;
@@ -698,7 +730,6 @@ impl Mesher {
             self.tri.point(crate::VertexId(v[2])),
             self.tri.point(crate::VertexId(v[3])),
         ];
-        let Some(cc) = self.tri.orthocenter(CellId(c)) else { return };
         let r = (cc - tet[0]).length();
         if let Some((prio, _)) = self.criteria.cell_is_bad(&tet, cc, r, l) {
             self.cqueue.push(c, prio);
@@ -753,7 +784,9 @@ impl Mesher {
     fn cell_scan(&mut self) {
         let cells: Vec<u32> = self.tri.finite_cells().map(|(c, _)| c.0).collect();
         for c in cells {
-            self.test_cell(c);
+            if let Some(cc) = self.tri.orthocenter(CellId(c)) {
+                self.test_cell(c, cc);
+            }
         }
     }
 
