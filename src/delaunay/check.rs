@@ -19,6 +19,9 @@ impl Triangulation {
         if !self.is_3d() {
             return Ok(());
         }
+        if !self.marked && self.cells.iter().any(|c| c.v[0] != DEAD && (c.n[0] | c.n[1]) & FLAG != 0) {
+            return Err("a cell carries a visit mark outside a conflict-zone computation".into());
+        }
         let mut live = 0usize;
         let mut finite = 0usize;
         let mut vseen = vec![false; self.pts.len()];
@@ -50,12 +53,12 @@ impl Triangulation {
                 }
             }
             for i in 0..4 {
-                let l = self.cells[c].n[i];
+                let l = self.cells[c].n[i] & LINK;
                 let (n, m) = ((l >> 2) as usize, (l & 3) as usize);
                 if n >= self.cells.len() || self.cells[n].v[0] == DEAD {
                     return Err(format!("cell {c} face {i}: neighbour {n} is dead"));
                 }
-                if self.cells[n].n[m] != ((c as u32) << 2 | i as u32) {
+                if self.cells[n].n[m] & LINK != ((c as u32) << 2 | i as u32) {
                     return Err(format!("cell {c} face {i}: neighbour {n} does not link back"));
                 }
                 let tn = self.cells[n].v;
@@ -78,7 +81,7 @@ impl Triangulation {
             // opposite vertex of the neighbour (each facet is checked from both sides; both
             // must agree).
             for i in 0..4 {
-                let l = self.cells[c].n[i];
+                let l = self.cells[c].n[i] & LINK;
                 let (n, m) = ((l >> 2) as usize, (l & 3) as usize);
                 let o = self.cells[n].v[m];
                 if o == INFINITE {

@@ -269,7 +269,7 @@ impl Triangulation {
                     return c;
                 }
                 prev = c;
-                c = self.cells[c as usize].n[k] >> 2;
+                c = (self.cells[c as usize].n[k] & LINK) >> 2;
                 continue 'walk;
             }
             let q = [
@@ -281,7 +281,7 @@ impl Triangulation {
             let r = self.walk_random();
             for k in 0..4 {
                 let i = (r + k) & 3;
-                let n = self.cells[c as usize].n[i] >> 2;
+                let n = (self.cells[c as usize].n[i] & LINK) >> 2;
                 if n == prev {
                     continue;
                 }
@@ -419,35 +419,37 @@ impl Triangulation {
     /// with the returned stamp, tested non-conflicting neighbours with stamp + 1.
     #[inline(never)]
     pub(super) fn find_cavity(&mut self, c: u32, p: DVec3, wp: f64, rp: u32) -> u32 {
+        self.clear_marks();
         let s = self.next_stamp();
         let mut cavity = std::mem::take(&mut self.cavity);
         let mut bnd = std::mem::take(&mut self.bnd);
-        let mut mark = std::mem::take(&mut self.mark);
+        let mut tested = std::mem::take(&mut self.tested);
         cavity.clear();
         bnd.clear();
-        debug_assert!((c as usize) < mark.len());
-        mark[c as usize] = s;
+        tested.clear();
+        self.cells[c as usize].n[0] |= FLAG;
         cavity.push(c);
         let mut k = 0;
         while k < cavity.len() {
             let c = cavity[k];
             k += 1;
             let links = self.links_at(c);
-            for (j, &nb) in links.iter().enumerate() {
+            for (j, &raw) in links.iter().enumerate() {
+                let nb = raw & LINK;
                 let n = nb >> 2;
-                debug_assert!((n as usize) < mark.len());
-                // SAFETY: n is a live cell id (neighbour link), and mark.len() == cv.len().
-                let m = unsafe { mark.get_unchecked_mut(n as usize) };
-                if *m == s {
+                let ln = self.links_at(n);
+                if ln[0] & FLAG != 0 {
                     continue;
                 }
-                if *m != s + 1 {
+                if ln[1] & FLAG == 0 {
                     if self.conflict(n, p, wp, rp) {
-                        *m = s;
+                        // SAFETY: n is a live cell id (a neighbour link).
+                        unsafe { self.cells.get_unchecked_mut(n as usize).n[0] |= FLAG };
                         cavity.push(n);
                         continue;
                     }
-                    *m = s + 1;
+                    unsafe { self.cells.get_unchecked_mut(n as usize).n[1] |= FLAG };
+                    tested.push(n);
                 }
                 let mut verts = self.cell_at(c);
                 verts[j] = rp;
@@ -460,7 +462,8 @@ impl Triangulation {
         }
         self.cavity = cavity;
         self.bnd = bnd;
-        self.mark = mark;
+        self.tested = tested;
+        self.marked = true;
         s
     }
 
@@ -550,6 +553,12 @@ impl Triangulation {
             self.new_cells.push(nc);
         }
         self.edges = edges;
+        // The cavity cells were overwritten (their marks with them); unmark the others.
+        for &t in &self.tested {
+            // SAFETY: tested cells are live cells outside the cavity.
+            unsafe { self.cells.get_unchecked_mut(t as usize).n[1] &= LINK };
+        }
+        self.marked = false;
         // A weighted insertion can swallow more cells than it creates.
         for k in nb..ncav {
             let c = self.cavity[k];
@@ -580,6 +589,7 @@ impl Triangulation {
     /// [`TriangulationError::InvalidPoint`], [`TriangulationError::InvalidWeight`].
     pub fn prepare_insertion(&mut self, p: DVec3, w: f64, hint: Option<CellId>) -> Result<Prepared, TriangulationError> {
         self.prepared = None;
+        self.clear_marks();
         if !crate::geometry::is_valid_point(p) {
             return Err(TriangulationError::InvalidPoint { index: self.pts.len(), point: p.to_array() });
         }
@@ -688,7 +698,13 @@ impl Triangulation {
         self.find_cavity(c, p, w, rank);
         self.swallowed_vertices(rank);
         self.weighted = was_weighted;
-        Ok(Some(ConflictZone {
+        let zone = self.conflict_zone_result();
+        self.clear_marks();
+        Ok(Some(zone))
+    }
+
+    fn conflict_zone_result(&self) -> ConflictZone {
+        ConflictZone {
             cells: self.cavity.iter().map(|&c| CellId(c)).collect(),
             boundary: self
                 .bnd
@@ -698,12 +714,12 @@ impl Triangulation {
                     let outer = b.outer;
                     let n = (outer >> 2) as usize;
                     let m = (outer & 3) as usize;
-                    let back = self.cells[n].n[m];
+                    let back = self.cells[n].n[m] & LINK;
                     (CellId(back >> 2), (back & 3) as u8)
                 })
                 .collect(),
             hidden_vertices: self.newly_hidden.iter().map(|&v| VertexId(v)).collect(),
-        }))
+        }
     }
 }
 

@@ -52,8 +52,17 @@ const V_PENDING: u32 = u32::MAX;
 const V_HIDDEN: u32 = u32::MAX - 1;
 const V_DUPLICATE: u32 = u32::MAX - 2;
 const V_REMOVED: u32 = u32::MAX - 3;
-/// Cell ids stay below this so they never collide with the states above.
-const MAX_CELLS: usize = 1 << 30;
+/// Cell ids stay below this so that `cell << 2 | mirror` leaves bit 31 of every link free.
+const MAX_CELLS: usize = 1 << 29;
+
+/// Bit 31 of a link: a visit mark. On `n[0]`: "in the conflict zone being computed" (or "in
+/// the star being collected"); on `n[1]`: "tested, not in conflict". Marks only exist while
+/// a conflict zone is computed or prepared and are cleared before anything else reads the
+/// links ([`Triangulation::clear_marks`]); code that may run while they exist masks links
+/// with [`LINK`].
+const FLAG: u32 = 1 << 31;
+/// Mask of the link part of a neighbour entry.
+const LINK: u32 = !FLAG;
 
 /// A vertex id: the index of the point in the order it was given.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -265,8 +274,13 @@ pub struct Triangulation {
     vcell: Vec<u32>,
     vcell_fresh: bool,
     cells: Vec<Cell>,
-    mark: Vec<u32>,
+    /// Modification counter: changes whenever a conflict zone is computed (checked between
+    /// prepare and commit).
     stamp: u32,
+    /// Cells marked "tested, not in conflict" by the last conflict-zone computation.
+    tested: Vec<u32>,
+    /// Do the cells in `cavity` and `tested` carry marks?
+    marked: bool,
     free_head: u32,
     live_cells: usize,
     finite_cells: usize,
@@ -309,8 +323,9 @@ impl Triangulation {
             vcell: Vec::new(),
             vcell_fresh: true,
             cells: Vec::new(),
-            mark: Vec::new(),
             stamp: 0,
+            tested: Vec::new(),
+            marked: false,
             free_head: NO_CELL,
             live_cells: 0,
             finite_cells: 0,
@@ -349,7 +364,6 @@ impl Triangulation {
         self.vcell.reserve(n);
         let cells = n * 27 / 4 + 64;
         self.cells.reserve(cells);
-        self.mark.reserve(cells);
     }
 
     /// Speeds up insertions and locations that get no hint (e.g. points in random order) with
@@ -481,7 +495,7 @@ impl Triangulation {
     /// The cell across face `i` of `c`, and the index of that face in it.
     #[inline]
     pub fn neighbor(&self, c: CellId, i: usize) -> (CellId, usize) {
-        let n = self.cells[c.0 as usize].n[i];
+        let n = self.cells[c.0 as usize].n[i] & LINK;
         (CellId(n >> 2), (n & 3) as usize)
     }
 
@@ -586,11 +600,12 @@ impl Triangulation {
         if !self.is_vertex(VertexId(v)) {
             return Err(TriangulationError::NotAVertex { vertex: v });
         }
+        self.clear_marks();
         self.ensure_incident_cells();
+        self.next_stamp();
         let start = self.vcell[v as usize];
-        let s = self.next_stamp();
         let mut out = vec![start];
-        self.mark[start as usize] = s;
+        self.cells[start as usize].n[0] |= FLAG;
         let mut k = 0;
         while k < out.len() {
             let c = out[k] as usize;
@@ -600,12 +615,15 @@ impl Triangulation {
                 if vs[i] == v {
                     continue;
                 }
-                let n = (self.cells[c].n[i] >> 2) as usize;
-                if self.mark[n] != s {
-                    self.mark[n] = s;
+                let n = ((self.cells[c].n[i] & LINK) >> 2) as usize;
+                if self.cells[n].n[0] & FLAG == 0 {
+                    self.cells[n].n[0] |= FLAG;
                     out.push(n as u32);
                 }
             }
+        }
+        for &c in &out {
+            self.cells[c as usize].n[0] &= LINK;
         }
         Ok(out)
     }
@@ -658,15 +676,26 @@ impl Triangulation {
 
     // ----- internal helpers ------------------------------------------------------------
 
-    /// A fresh visit stamp: two consecutive values (s, s + 1) are free to use.
+    /// Bumps the modification counter.
     #[inline]
     fn next_stamp(&mut self) -> u32 {
-        if self.stamp >= u32::MAX - 4 {
-            self.mark.iter_mut().for_each(|m| *m = 0);
-            self.stamp = 0;
-        }
-        self.stamp += 2;
+        self.stamp = self.stamp.wrapping_add(1);
         self.stamp
+    }
+
+    /// Removes the visit marks left by a conflict-zone computation that was not committed.
+    #[inline]
+    pub(super) fn clear_marks(&mut self) {
+        if !self.marked {
+            return;
+        }
+        for &c in &self.cavity {
+            self.cells[c as usize].n[0] &= LINK;
+        }
+        for &c in &self.tested {
+            self.cells[c as usize].n[1] &= LINK;
+        }
+        self.marked = false;
     }
 
     #[inline]
@@ -698,7 +727,6 @@ impl Triangulation {
             v: [DEAD; 4],
             n: [NO_CELL; 4],
         });
-        self.mark.push(0);
         self.live_cells += 1;
         Ok(c as u32)
     }

@@ -170,7 +170,7 @@ impl Triangulation {
                     operation: "remove a vertex (inconsistent link triangulation)",
                 });
             };
-            boundary.push((self.cells[c as usize].n[k], sc, sk));
+            boundary.push((self.cells[c as usize].n[k] & LINK, sc, sk));
             in_hole.insert(sc, NO_CELL);
         }
         // Flood fill inside the hole across faces that are not hole boundary facets.
@@ -252,7 +252,9 @@ impl Triangulation {
             });
         }
         self.cells.clear();
-        self.mark.clear();
+        self.cavity.clear();
+        self.tested.clear();
+        self.marked = false;
         self.free_head = NO_CELL;
         self.live_cells = 0;
         self.finite_cells = 0;
@@ -352,7 +354,7 @@ impl Triangulation {
         for &c in star {
             let t = self.cells[c as usize].v;
             for k in 0..4 {
-                let l = self.cells[c as usize].n[k];
+                let l = self.cells[c as usize].n[k] & LINK;
                 let (n, m) = (l >> 2, (l & 3) as usize);
                 let opp_n = self.cells[n as usize].v[m];
                 if opp_n != INFINITE {
