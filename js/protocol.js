@@ -1,0 +1,50 @@
+// The messages between the main thread (js/client.js) and the worker (js/worker.js).
+//
+// A worker runs one job at a time, in the order the jobs arrive; every message carries the
+// job's `id`.
+//
+// main -> worker
+//   { type: 'mesh', id, options }   options as the API takes them, with a `source`, `module`,
+//                                   `implicit`, `surface` or `image` domain (a `module` URL
+//                                   already absolute)
+//   { type: 'cancel', id }          stop job `id` at the next step (or before it starts)
+//
+// worker -> main
+//   { type: 'progress', id, progress }   after every step
+//   { type: 'warning', id, message }     once per warning
+//   { type: 'done', id, data }           the mesh: typed arrays (transferred), stats, warnings
+//   { type: 'budget', id, message, data } stopped at maxVertices / timeLimit: partial mesh
+//   { type: 'aborted', id }              stopped after a 'cancel'
+//   { type: 'error', id, message, fatal } invalid options, or a callback that failed; with
+//                                        fatal: true the wasm module trapped (a bug) and the
+//                                        main thread replaces the worker
+//
+// The mesh data's typed arrays are transferred, not copied: after posting, the worker's
+// copies are detached. The file writers (toMedit, ...) run on the main thread over these
+// arrays (js/writers.js), so no wasm state outlives a job and the worker needs no
+// "dispose" message.
+
+import { ARRAY_KEYS } from './result.js';
+
+export const MESH = 'mesh';
+export const CANCEL = 'cancel';
+export const PROGRESS = 'progress';
+export const WARNING = 'warning';
+export const DONE = 'done';
+export const BUDGET = 'budget';
+export const ABORTED = 'aborted';
+export const ERROR = 'error';
+
+/**
+ * The buffers to transfer with a mesh data object: those of its typed arrays (each array
+ * owns its buffer: the binding returns fresh copies).
+ * @returns {ArrayBuffer[]}
+ */
+export function transferListOf(data) {
+  const list = [];
+  for (const k of ARRAY_KEYS) {
+    const b = data[k].buffer;
+    if (!list.includes(b)) list.push(b);
+  }
+  return list;
+}

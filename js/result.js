@@ -1,0 +1,71 @@
+// The result of a run: typed arrays with documented strides, statistics, and file writers.
+
+import { toMedit, toOff, toStl, toVtu } from './writers.js';
+
+/** The names of the result's typed arrays, in the order the worker transfers them. */
+export const ARRAY_KEYS = [
+  'positions',
+  'vertexDimensions',
+  'tetrahedra',
+  'tetrahedronLabels',
+  'triangles',
+  'triangleSubdomains',
+  'triangleLabels',
+];
+
+/**
+ * A mesh: plain typed arrays (own properties, so that the object structured-clones) and
+ * writers that run on them in the calling thread.
+ */
+export class MeshResult {
+  /**
+   * @param {{ positions: Float64Array, vertexDimensions: Uint8Array, tetrahedra: Uint32Array,
+   *   tetrahedronLabels: Int32Array, triangles: Uint32Array, triangleSubdomains: Int32Array,
+   *   triangleLabels: Int32Array, stats: object, warnings: string[] }} data
+   */
+  constructor(data) {
+    /** Vertex coordinates, stride 3. */
+    this.positions = data.positions;
+    /** Per vertex: 2 on the surface, 3 inside a subdomain. */
+    this.vertexDimensions = data.vertexDimensions;
+    /** Vertex indices, stride 4 (positively oriented). */
+    this.tetrahedra = data.tetrahedra;
+    /** One subdomain label per tetrahedron. */
+    this.tetrahedronLabels = data.tetrahedronLabels;
+    /** Boundary and interface triangles, vertex indices, stride 3. */
+    this.triangles = data.triangles;
+    /** The subdomains on the two sides of each triangle, stride 2. */
+    this.triangleSubdomains = data.triangleSubdomains;
+    /** One patch id per triangle. */
+    this.triangleLabels = data.triangleLabels;
+    /** The CLI's `--stats` keys in camelCase. */
+    this.stats = data.stats;
+    /** The warnings also given to `onWarning`. */
+    this.warnings = data.warnings;
+  }
+
+  /** The positions as a new Float32Array (stride 3), e.g. for a WebGL vertex buffer. */
+  positionsF32() {
+    return new Float32Array(this.positions);
+  }
+
+  /** Medit `.mesh` bytes (ASCII). */
+  toMedit() {
+    return toMedit(this);
+  }
+
+  /** VTK `.vtu` bytes (XML, ASCII). */
+  toVtu() {
+    return toVtu(this);
+  }
+
+  /** `.off` bytes of the boundary and interface triangles. */
+  toOff() {
+    return toOff(this);
+  }
+
+  /** Binary `.stl` bytes of the boundary and interface triangles. */
+  toStl() {
+    return toStl(this);
+  }
+}

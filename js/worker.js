@@ -1,0 +1,81 @@
+// The module worker: owns a wasm instance and runs jobs posted by js/client.js, one at a time.
+// See js/protocol.js for the messages. Loaded in browsers as
+// `new Worker(new URL('./worker.js', import.meta.url), { type: 'module' })` and in Node
+// through worker_threads.
+//
+// No top-level await (bundlers may build workers as classic scripts), and the browser's
+// message handler is installed synchronously, before any message can arrive.
+
+import { runMesher } from './run.js';
+import { loadWasm } from './wasm.js';
+import { isNode, importNodeBuiltin } from './env.js';
+import { messageOf } from './errors.js';
+import * as msg from './protocol.js';
+
+/** Milliseconds a step aims at: progress messages come about ten times a second. */
+const TARGET_STEP_MS = 100;
+
+let post;
+const cancelled = new Set();
+let queue = Promise.resolve();
+
+// console_error_panic_hook prints a panic's message with console.error before the module
+// traps: keep the last one, so that the error sent to the main thread can say what panicked.
+let lastPanic;
+const consoleError = console.error;
+console.error = (...args) => {
+  const s = args.map(String).join(' ');
+  if (s.includes('panicked at')) lastPanic = s;
+  consoleError.apply(console, args);
+};
+
+async function runJob(id, options) {
+  if (cancelled.has(id)) {
+    cancelled.delete(id);
+    post({ type: msg.ABORTED, id });
+    return;
+  }
+  try {
+    const r = await runMesher(options, {
+      onProgress: (progress) => post({ type: msg.PROGRESS, id, progress }),
+      onWarning: (message) => post({ type: msg.WARNING, id, message }),
+      stopRequested: () => cancelled.has(id),
+      targetStepMs: TARGET_STEP_MS,
+      panicMessage: () => lastPanic,
+    });
+    if (r.outcome === 'aborted') {
+      post({ type: msg.ABORTED, id });
+    } else if (r.outcome === 'budget') {
+      post({ type: msg.BUDGET, id, message: r.message, data: r.data }, msg.transferListOf(r.data));
+    } else {
+      post({ type: msg.DONE, id, data: r.data }, msg.transferListOf(r.data));
+    }
+  } catch (e) {
+    post({ type: msg.ERROR, id, message: messageOf(e), fatal: e && e.fatal === true });
+  } finally {
+    cancelled.delete(id);
+  }
+}
+
+function onMessage(m) {
+  if (m === null || typeof m !== 'object') return;
+  if (m.type === msg.CANCEL) {
+    cancelled.add(m.id);
+  } else if (m.type === msg.MESH) {
+    queue = queue.then(() => runJob(m.id, m.options));
+  }
+}
+
+if (!isNode) {
+  post = (m, transfer) => self.postMessage(m, transfer || []);
+  self.onmessage = (e) => onMessage(e.data);
+} else {
+  importNodeBuiltin('node:worker_threads').then(({ parentPort }) => {
+    post = (m, transfer) => parentPort.postMessage(m, transfer || []);
+    parentPort.on('message', onMessage);
+  });
+}
+
+// Start compiling the wasm now, while the main thread prepares the first job; a failure
+// is reported by that job.
+loadWasm().catch(() => {});
