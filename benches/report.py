@@ -104,6 +104,16 @@ def spread(rows, key):
     return 100.0 * (max(vals) - min(vals)) / statistics.median(vals)
 
 
+def paired(A, B, ka, kb):
+    """Median over the repetitions of A[rep][ka] / B[rep][kb]: the two runs of a pair ran back
+    to back, so slow changes of the machine's load cancel out of each ratio."""
+    a = {r["rep"]: r.get(ka) for r in A}
+    b = {r["rep"]: r.get(kb) for r in B}
+    vals = [a[k] / b[k] for k in a if k in b and isinstance(a[k], (int, float))
+            and isinstance(b[k], (int, float)) and b[k]]
+    return statistics.median(vals) if vals else None
+
+
 def fmt(x, nd=None, thousands=False):
     if x is None:
         return "missing"
@@ -129,12 +139,15 @@ def ratio(a, b):
 
 class Goals:
     def __init__(self):
-        self.met, self.total, self.failed = 0, 0, []
+        self.met, self.total, self.failed, self.missing = 0, 0, [], []
 
     def mark(self, what, value, ok):
-        """'met' or '**not met**' (a missing value counts as not met)."""
+        """'met' or '**not met**'; 'n/a' (not counted) when a side is missing."""
+        if value is None:
+            self.missing.append(what)
+            return "n/a"
         self.total += 1
-        if value is not None and ok:
+        if ok:
             self.met += 1
             return "met"
         self.failed.append(what)
@@ -188,7 +201,11 @@ def summary(a):
         return 1
     commit = next((r.get("commit") for r in rows if r.get("commit")), "unknown")
     cgal_ver = next((r.get("cgal") for r in rows if r.get("cgal")), None)
-    p(f"Benchmark run `{run}`, {time.strftime('%Y-%m-%d %H:%M %Z')}, delmesh commit `{commit}`"
+    try:
+        started = time.strftime("%Y-%m-%d %H:%M UTC", time.strptime(run[:16], "%Y%m%dT%H%M%SZ"))
+    except (TypeError, ValueError):
+        started = "start unknown"
+    p(f"Benchmark run `{run}` (started {started}), delmesh commit `{commit}`"
       + (f", CGAL {cgal_ver}" if cgal_ver else "") + ".")
     p(f"Machine: {machine()}.")
     reps = max((r.get("rep", 0) for r in rows), default=0)
@@ -235,8 +252,8 @@ def summary(a):
         p(f"| case | points/s delmesh | points/s CGAL | ratio delmesh/CGAL (goal >= {DT_RATIO_GOAL}) "
           "| s delmesh | s CGAL | peak RSS MB delmesh | peak RSS MB CGAL "
           f"| B/tet delmesh (goal <= {DT_BYTES_PER_TET_GOAL} at 1M) | B/tet CGAL | tets delmesh / CGAL "
-          "| time spread % d / C | ok runs d C |")
-        p("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| paired ratio | time spread % d / C | ok runs d C |")
+        p("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for c in dt:
             D, C = ok_rows(c, "delmesh"), ok_rows(c, "cgal")
             kd, kc = KEYS["delaunay"]["delmesh"], KEYS["delaunay"]["cgal"]
@@ -255,7 +272,7 @@ def summary(a):
             p(f"| {c} | {fmt(dp, thousands=True)} | {fmt(cp, thousands=True)} | {rt_s} "
               f"| {fmt(med(D, kd['s']))} | {fmt(med(C, kc['s']))} | {fmt(drss, 1)} | {fmt(crss, 1)} "
               f"| {bpt_s} | {fmt(cbpt, 1)} | {fmt(dcells, thousands=True)} / {fmt(ccells, thousands=True)} "
-              f"| {fmt(sd, 0)} / {fmt(sc, 0)} | {nruns(c)} |")
+              f"| {fmt(paired(D, C, kd['pps'], kc['pps']), 2)} | {fmt(sd, 0)} / {fmt(sc, 0)} | {nruns(c)} |")
             for r in D:
                 if r.get("duplicates") or r.get("hidden"):
                     warnings.append(f"{c} rep {r['rep']}: delmesh reports {r.get('duplicates')} duplicates, "
@@ -272,8 +289,8 @@ def summary(a):
           f"| refine s delmesh | refine s CGAL | time ratio CGAL/d (goal >= {MESH_TIME_GOAL:g}) "
           f"| peak RSS MB delmesh | peak RSS MB CGAL | RSS ratio CGAL/d (goal >= {MESH_RSS_GOAL:g}) "
           "| min dihedral ° d / C | #dihedral<10° d / C | facet angle min ° d / C "
-          "| time spread % d / C | ok runs d C |")
-        p("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| paired time ratio | time spread % d / C | ok runs d C |")
+        p("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for c in ms:
             D, C = ok_rows(c, "delmesh"), ok_rows(c, "cgal")
             kd, kc = KEYS["mesh"]["delmesh"], KEYS["mesh"]["cgal"]
@@ -291,6 +308,7 @@ def summary(a):
               f"| {fmt(med(D, kd['dih']), 3)} / {fmt(med(C, kc['dih']), 3)} "
               f"| {fmt(med(D, kd['lt10']), thousands=True)} / {fmt(med(C, kc['lt10']), thousands=True)} "
               f"| {fmt(med(D, kd['fang']), 2)} / {fmt(med(C, kc['fang']), 2)} "
+              f"| {fmt(paired(C, D, kc['t'], kd['t']), 2)} "
               f"| {fmt(spread(D, kd['t']), 0)} / {fmt(spread(C, kc['t']), 0)} | {nruns(c)} |")
             for impl, rs, key in (("delmesh", D, kd["nv"]), ("cgal", C, kc["nv"])):
                 vals = {r.get(key) for r in rs}
@@ -317,14 +335,19 @@ def summary(a):
         p("")
 
     p(f"Goals met: {goals.met} of {goals.total}."
-      + (" Not met: " + "; ".join(goals.failed) + "." if goals.failed else ""))
+      + (" Not met: " + "; ".join(goals.failed) + "." if goals.failed else "")
+      + (" Not measured (a side missing): " + "; ".join(goals.missing) + "." if goals.missing else ""))
     p("")
     p("Columns: medians of each metric over the repetitions; ratios of those medians. "
       "Delaunay: seconds of the insertion only (point generation excluded); B/tet = peak RSS "
       "(whole process, points included) x 2^20 / finite tetrahedra. Meshing: delmesh `refine_s` "
       "vs CGAL `t_refine` (make_mesh_3 without optimisation); peak RSS of the whole process "
       "(`peak_rss_mb` vs CGAL `rss_peak_mb`); vertices = vertices of cells in the complex. "
-      "Time spread = (max - min) / median over the repetitions.")
+      "Paired ratio = median over the repetitions of the same ratio taken within each "
+      "repetition (the two runs were back to back), less sensitive to slow load changes; the "
+      "goals are judged on the ratio of the medians. "
+      "Time spread = (max - min) / median over the repetitions: a large spread means a noisy "
+      "machine during the run.")
     if warnings or errors:
         p("")
         for w in warnings:
