@@ -196,8 +196,9 @@ pub trait Domain {
 }
 
 /// Grid probing: label the nodes of a grid over the bounding box (about `extent / size`
-/// nodes per axis, between 8 and 48, offset by a small seeded jitter so that nodes avoid
-/// symmetric surfaces), and bisect one bipolar edge of every grid cube that has one. The
+/// nodes per axis, between 8 and 48, each node moved by its own seeded random offset of up to
+/// a quarter of the spacing, so that no two probe points share a coordinate and the initial
+/// triangulation has no flat cells), and bisect one bipolar edge of every grid cube that has one. The
 /// crossing cubes are grouped into connected components (26-neighbourhood); in each, points
 /// are kept greedily at least `2.5 * size` apart, and at least 4 are kept (farthest-point
 /// order) when the component has them, so that no component is lost.
@@ -207,18 +208,15 @@ pub fn probe_initial_points<D: Domain + ?Sized>(d: &D, size: f64, seed: u64) -> 
     let target = if size.is_finite() && size > 0.0 { size } else { ext.max_element() / 16.0 };
     let r = ((ext.max_element() / target).ceil() as usize).clamp(8, 48);
     let mut rng = crate::rng::Rng::new(seed ^ 0x1217_1A1C);
-    let jitter = DVec3::new(rng.range_f64(-0.1, 0.1), rng.range_f64(-0.1, 0.1), rng.range_f64(-0.1, 0.1));
     let step = ext / r as f64;
     let n = r + 1;
-    let node = |i: usize, j: usize, k: usize| -> DVec3 {
-        let t = DVec3::new(i as f64, j as f64, k as f64) + jitter;
-        (b.min + t * step).clamp(b.min, b.max)
-    };
     let mut pts = Vec::with_capacity(n * n * n);
     for i in 0..n {
         for j in 0..n {
             for k in 0..n {
-                pts.push(node(i, j, k));
+                let jitter = DVec3::new(rng.range_f64(-0.25, 0.25), rng.range_f64(-0.25, 0.25), rng.range_f64(-0.25, 0.25));
+                let t = DVec3::new(i as f64, j as f64, k as f64) + jitter;
+                pts.push((b.min + t * step).clamp(b.min, b.max));
             }
         }
     }

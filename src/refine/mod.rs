@@ -654,7 +654,13 @@ impl Mesher {
             radius,
             sides: sp.sides,
         };
-        if let Some((prio, _)) = self.criteria.facet_is_bad(&info) {
+        // CGAL's default facet topology criterion (FACET_VERTICES_ON_SURFACE): a surface
+        // facet with a vertex inserted in the volume is refined, so that the boundary mesh
+        // only has vertices on the surface.
+        let off_surface = key.iter().any(|&x| self.vdim.get(x as usize).copied().unwrap_or(3) == 3);
+        if off_surface {
+            self.fqueue.push(id, radius);
+        } else if let Some((prio, _)) = self.criteria.facet_is_bad(&info) {
             self.fqueue.push(id, prio);
         }
     }
@@ -930,6 +936,9 @@ impl Mesher {
                 let info = FacetInfo { tri, center: f.center, radius: f.radius, sides: f.sides };
                 if let Some((_, why)) = self.criteria.facet_is_bad(&info) {
                     return Err(format!("final facet {:?} fails the {why:?} criterion", f.key));
+                }
+                if f.key.iter().any(|&x| self.vertex_dimension(x) == 3) {
+                    return Err(format!("final facet {:?} has a vertex inserted in the volume", f.key));
                 }
             }
         }

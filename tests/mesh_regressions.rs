@@ -1,0 +1,60 @@
+//! Regression tests for mesher bugs found by the independent checker (tests/common/checker.rs).
+#![cfg(not(target_arch = "wasm32"))]
+
+#[path = "common/checker.rs"]
+mod checker;
+
+use checker::*;
+use delmesh::criteria::{Criteria, SizingField};
+use delmesh::domain::implicit::builtin;
+use delmesh::refine::{MeshOptions, Mesher, Phase};
+
+fn reference() -> Criteria {
+    Criteria {
+        facet_angle: Some(30.0),
+        facet_size: Some(SizingField::Constant(0.05)),
+        facet_distance: Some(SizingField::Constant(0.025)),
+        cell_radius_edge_ratio: Some(2.0),
+        cell_size: Some(SizingField::Constant(0.05)),
+    }
+}
+
+/// Boundary triangles with a volume vertex: before CGAL's default facet topology criterion
+/// (FACET_VERTICES_ON_SURFACE: a restricted facet whose vertex is not on the surface is
+/// refined) was added, 18 boundary triangles of the reference sphere had a dimension-3 vertex
+/// up to 0.0425 (85% of facet_size) inside the unit sphere.
+#[test]
+fn sphere_boundary_vertices_are_surface_vertices() {
+    let mut m = Mesher::new(builtin("sphere", None).unwrap(), reference(), MeshOptions::default()).unwrap();
+    m.run().unwrap();
+    let mesh = m.mesh();
+    let mut bad = Vec::new();
+    for (k, t) in tris(&mesh).enumerate() {
+        for &v in &t {
+            let d = (norm(vertex(&mesh, v)) - 1.0).abs();
+            if mesh.vertex_dimensions[v as usize] != 2 || d > 2e-3 + 1e-9 {
+                bad.push((k, v, mesh.vertex_dimensions[v as usize], d));
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{} boundary triangle corners off the surface, e.g. (triangle, vertex, dimension, distance) {:?}", bad.len(), &bad[..bad.len().min(5)]);
+}
+
+/// Right after initialization a surface Delaunay ball was not through its facet's vertices:
+/// the facet was a hull face whose dual ray started at the "circumcenter" of an exactly flat
+/// cell of grid-aligned probe points (6 x volume 1.6e-18), so validate() failed on partial
+/// meshes. Probe nodes now get independent random offsets.
+#[test]
+fn validate_holds_right_after_initialization() {
+    let mut m = Mesher::new(builtin("sphere", None).unwrap(), reference(), MeshOptions::default()).unwrap();
+    assert_eq!(m.step(1).unwrap().phase, Phase::Surface);
+    m.validate().unwrap();
+}
+
+#[test]
+fn validate_holds_on_a_partial_mesh() {
+    let o = MeshOptions { max_vertices: Some(500), ..Default::default() };
+    let mut m = Mesher::new(builtin("sphere", None).unwrap(), reference(), o).unwrap();
+    assert!(m.run().unwrap_err().is_budget());
+    m.validate().unwrap();
+}
