@@ -12,13 +12,30 @@ import * as msg from './protocol.js';
 export const DEFAULT_ABORT_GRACE_MS = 1000;
 
 /**
+ * Node flags for the worker: the parent's, less those about the parent's own script text
+ * (`node --input-type=module -e '...'` would make the worker fail to start).
+ */
+export function workerExecArgv(argv) {
+  const out = [];
+  for (let i = 0; i < argv.length; i++) {
+    const a = argv[i];
+    if (a === '-e' || a === '--eval' || a === '-p' || a === '--print' || a === '--input-type') {
+      i++; // and its value
+    } else if (!a.startsWith('--input-type=') && !a.startsWith('--eval=') && !a.startsWith('--print=')) {
+      out.push(a);
+    }
+  }
+  return out;
+}
+
+/**
  * A started worker behind one interface: `post`, `terminate`, `ref`/`unref` (Node: an idle
  * worker does not keep the process alive), and two callbacks set by the owner.
  */
 async function startWorker(onMessage, onCrash) {
   if (isNode) {
     const { Worker } = await importNodeBuiltin('node:worker_threads');
-    const w = new Worker(new URL('./worker.js', import.meta.url));
+    const w = new Worker(new URL('./worker.js', import.meta.url), { execArgv: workerExecArgv(process.execArgv) });
     w.on('message', onMessage);
     w.on('error', (e) => onCrash(`it threw ${messageOf(e)}`));
     w.on('messageerror', (e) => onCrash(`a message could not be read: ${messageOf(e)}`));

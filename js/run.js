@@ -19,7 +19,8 @@ const MAX_BUDGET = 1 << 22;
  * its budget (at a phase change, or at the end) says nothing about the rate: the budget stays.
  * Otherwise the budget follows the rate, changing by at most 4x per step (a step's first
  * insertions include set-up work, and the cost per insertion varies with the phase and the
- * callback). A new phase starts cautiously, at a quarter of the budget.
+ * callback). A new phase starts cautiously, at a sixteenth of the budget: its first insertions
+ * can cost far more than the last phase's (the volume phase's first ones label many cells).
  *
  * @param {number} budget the last step's budget
  * @param {number} inserted vertices the last step added
@@ -28,7 +29,7 @@ const MAX_BUDGET = 1 << 22;
  * @param {boolean} phaseChanged
  */
 export function nextBudget(budget, inserted, elapsedMs, targetMs, phaseChanged) {
-  if (phaseChanged) return Math.max(FIRST_BUDGET, Math.floor(budget / 4));
+  if (phaseChanged) return Math.max(1, Math.floor(budget / 16));
   if (inserted < budget / 2) return budget;
   const rate = inserted / Math.max(elapsedMs, 0.01);
   const wanted = Math.round(rate * targetMs);

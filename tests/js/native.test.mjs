@@ -1,0 +1,85 @@
+// The same options and seed give the same mesh natively and in wasm: the native CLI's files
+// (`delmesh mesh ... --out FILE`) against the wasm result's writers, byte for byte, and on a
+// mismatch the first differing number.
+
+import test from 'node:test';
+import assert from 'node:assert/strict';
+import { spawnSync } from 'node:child_process';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { mesh } from '../../js/index.js';
+import { REFERENCE, COARSE, ROOT, tempDir } from './helpers.mjs';
+
+const dir = tempDir();
+
+const FLAGS = {
+  facetAngle: '--facet-angle',
+  facetSize: '--facet-size',
+  facetDistance: '--facet-distance',
+  cellRadiusEdgeRatio: '--cell-radius-edge-ratio',
+  cellSize: '--cell-size',
+};
+
+/** Runs the release CLI (built by cargo if needed) and returns the bytes of its --out file. */
+function native(opts, ext) {
+  const out = join(dir, `native${ext}`);
+  const args = ['run', '--release', '--quiet', '--bin', 'delmesh', '--', 'mesh', '--implicit', opts.domain.implicit];
+  for (const [k, v] of Object.entries(opts.criteria || {})) args.push(FLAGS[k], String(v));
+  if (opts.seed !== undefined) args.push('--seed', String(opts.seed));
+  if (opts.surfaceOnly) args.push('--surface-only');
+  if (opts.maxVertices !== undefined) args.push('--max-vertices', String(opts.maxVertices));
+  args.push('--out', out);
+  const r = spawnSync('cargo', args, { cwd: ROOT, encoding: 'utf8' });
+  const expected = opts.maxVertices !== undefined ? 3 : 0;
+  assert.equal(r.status, expected, `cargo ${args.join(' ')} exited with ${r.status}: ${r.stderr}`);
+  return readFileSync(out);
+}
+
+/** Where two mesh files first differ: as numbers for text, as a byte offset for STL. */
+function firstDifference(a, b, binary) {
+  if (binary) {
+    let i = 0;
+    while (i < a.length && i < b.length && a[i] === b[i]) i++;
+    return `byte ${i} differs (${a.length} vs ${b.length} bytes)`;
+  }
+  const ta = a.toString().split(/\s+/);
+  const tb = b.toString().split(/\s+/);
+  for (let i = 0; i < Math.max(ta.length, tb.length); i++) {
+    if (ta[i] !== tb[i]) return `token ${i}: wasm ${ta[i]} vs native ${tb[i]} (of ${ta.length} vs ${tb.length} tokens)`;
+  }
+  return 'no token differs (whitespace only)';
+}
+
+async function compare(opts, writer, ext) {
+  let r;
+  try {
+    r = await mesh(opts);
+  } catch (e) {
+    if (!e.result) throw e;
+    r = e.result; // a partial mesh (budget)
+  }
+  const ours = Buffer.from(r[writer]());
+  const theirs = native(opts, ext);
+  assert.ok(ours.equals(theirs), `${JSON.stringify(opts)} ${writer}: ${firstDifference(ours, theirs, ext === '.stl')}`);
+}
+
+const CASES = [
+  { domain: { implicit: 'sphere' }, criteria: REFERENCE, seed: 0 },
+  { domain: { implicit: 'sphere' }, criteria: COARSE, seed: 5 },
+  { domain: { implicit: 'torus' }, criteria: COARSE, seed: 0 },
+  { domain: { implicit: 'nested_spheres' }, criteria: COARSE, seed: 2 },
+  { domain: { implicit: 'tanglecube' }, criteria: COARSE, surfaceOnly: true },
+  { domain: { implicit: 'chair' }, criteria: COARSE, maxVertices: 1500 },
+];
+
+for (const opts of CASES) {
+  test(`native .mesh equals wasm: ${JSON.stringify(opts)}`, () => compare(opts, 'toMedit', '.mesh'));
+}
+
+test('native .vtu and .off equal wasm (torus)', async () => {
+  const opts = { domain: { implicit: 'torus' }, criteria: COARSE };
+  await compare(opts, 'toVtu', '.vtu');
+  await compare(opts, 'toOff', '.off');
+});
+
+test('native .stl equals wasm (heart)', () => compare({ domain: { implicit: 'heart' }, criteria: COARSE }, 'toStl', '.stl'));
