@@ -353,6 +353,22 @@ impl Triangulation {
         unsafe { *self.pts.get_unchecked(v as usize) }
     }
 
+    /// Hints the processor to load cell `c` (no effect where unsupported).
+    #[inline(always)]
+    pub(super) fn prefetch_cell(&self, c: u32) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            debug_assert!((c as usize) < self.cells.len());
+            // SAFETY: prefetching is only a hint; the address is within the cell array.
+            unsafe {
+                use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+                _mm_prefetch::<_MM_HINT_T0>(self.cells.as_ptr().add(c as usize) as *const i8);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = c;
+    }
+
     /// Vertices of live cell `c`.
     #[inline(always)]
     pub(super) fn cell_at(&self, c: u32) -> [u32; 4] {
@@ -446,6 +462,10 @@ impl Triangulation {
                         // SAFETY: n is a live cell id (a neighbour link).
                         unsafe { self.cells.get_unchecked_mut(n as usize).n[0] |= FLAG };
                         cavity.push(n);
+                        // Its neighbours are tested when it is popped: start loading them.
+                        for &l in &ln {
+                            self.prefetch_cell((l & LINK) >> 2);
+                        }
                         continue;
                     }
                     unsafe { self.cells.get_unchecked_mut(n as usize).n[1] |= FLAG };
@@ -499,7 +519,6 @@ impl Triangulation {
         self.swallowed_vertices(v);
         let nb = self.bnd.len();
         let ncav = self.cavity.len();
-        self.edges.reset(nb * 3 / 2 + 4);
         self.new_cells.clear();
         for k in 0..ncav {
             let c = self.cavity[k] as usize;
@@ -508,7 +527,6 @@ impl Triangulation {
             }
         }
         let bnd = std::mem::take(&mut self.bnd);
-        let mut edges = std::mem::take(&mut self.edges);
         for (k, b) in bnd.iter().enumerate() {
             let nc = if k < ncav {
                 self.cavity[k]
@@ -523,23 +541,12 @@ impl Triangulation {
             let (o, m) = (b.outer >> 2, (b.outer & 3) as usize);
             debug_assert!((nc as usize) < self.cells.len() && (o as usize) < self.cells.len());
             // SAFETY: nc was just allocated or recycled, o is a live neighbour; both index
-            // cv and cn (same length).
+            // the cell array.
             unsafe {
                 let cell = self.cells.get_unchecked_mut(nc as usize);
                 cell.v = vs;
                 cell.n[j] = b.outer;
                 self.cells.get_unchecked_mut(o as usize).n[m] = (nc << 2) | j as u32;
-            }
-            for &(i, x, y) in &FACES_WITH[j] {
-                let key = edge_key(vs[x as usize], vs[y as usize]);
-                if let Some(l) = edges.take_or_put(key, (nc << 2) | i as u32) {
-                    let (oc, oi) = (l >> 2, (l & 3) as usize);
-                    // SAFETY: oc is a new cell of this cavity.
-                    unsafe {
-                        self.cells.get_unchecked_mut(nc as usize).n[i as usize] = l;
-                        self.cells.get_unchecked_mut(oc as usize).n[oi] = (nc << 2) | i as u32;
-                    }
-                }
             }
             if self.vcell_fresh {
                 for &x in &vs {
@@ -552,7 +559,9 @@ impl Triangulation {
             }
             self.new_cells.push(nc);
         }
-        self.edges = edges;
+        if !self.link_new_cells_local(&bnd) {
+            self.link_new_cells_hashed(&bnd);
+        }
         // The cavity cells were overwritten (their marks with them); unmark the others.
         for &t in &self.tested {
             // SAFETY: tested cells are live cells outside the cavity.
@@ -647,6 +656,99 @@ impl Triangulation {
         self.star_cavity(v)?;
         self.grid_record(p);
         Ok(VertexId(v))
+    }
+
+    /// Links the new cells of a cavity to each other through their faces containing the new
+    /// vertex. Each such face is identified by its oriented edge on the cavity boundary (the
+    /// two cells sharing it see the edge in opposite directions), indexed in a small dense
+    /// table by local numbers of the boundary vertices: one pass writes every half-edge, a
+    /// second reads every partner, without a branch on "already seen". Returns false (and
+    /// does nothing) when the cavity boundary has more than 64 vertices.
+    fn link_new_cells_local(&mut self, bnd: &[Bnd]) -> bool {
+        const W: usize = 64;
+        if self.vloc.len() < self.pts.len() {
+            self.vloc.resize(self.pts.len(), 0);
+        }
+        self.lstamp = (self.lstamp + 1) & 0x00FF_FFFF;
+        if self.lstamp == 0 {
+            self.vloc.iter_mut().for_each(|x| *x = 0);
+            self.lstamp = 1;
+        }
+        let stamp = self.lstamp << 8;
+        let mut nloc = 0u32;
+        let mut inf_loc = u32::MAX;
+        self.locs.clear();
+        for b in bnd {
+            let mut l = [0u8; 4];
+            for x in 0..4 {
+                if x == b.j as usize {
+                    continue;
+                }
+                let vid = b.verts[x];
+                let li = if vid == INFINITE {
+                    if inf_loc == u32::MAX {
+                        inf_loc = nloc;
+                        nloc += 1;
+                    }
+                    inf_loc
+                } else {
+                    debug_assert!((vid as usize) < self.vloc.len());
+                    // SAFETY: finite ids of cell vertices are stored points (vloc covers them).
+                    let e = unsafe { self.vloc.get_unchecked_mut(vid as usize) };
+                    if *e & !0xFF == stamp {
+                        *e & 0xFF
+                    } else {
+                        *e = stamp | nloc;
+                        nloc += 1;
+                        nloc - 1
+                    }
+                };
+                if li as usize >= W {
+                    return false;
+                }
+                l[x] = li as u8;
+            }
+            self.locs.push(l);
+        }
+        let table = &mut self.etable;
+        if table.len() < W * W {
+            table.resize(W * W, 0);
+        }
+        for (k, b) in bnd.iter().enumerate() {
+            let nc = self.new_cells[k];
+            let l = self.locs[k];
+            for &(i, a, bb) in &ORIENTED_EDGE[b.j as usize] {
+                table[l[a as usize] as usize * W + l[bb as usize] as usize] = (nc << 2) | i as u32;
+            }
+        }
+        for (k, b) in bnd.iter().enumerate() {
+            let nc = self.new_cells[k] as usize;
+            let l = self.locs[k];
+            for &(i, a, bb) in &ORIENTED_EDGE[b.j as usize] {
+                let partner = table[l[bb as usize] as usize * W + l[a as usize] as usize];
+                self.cells[nc].n[i as usize] = partner;
+            }
+        }
+        true
+    }
+
+    /// [`Triangulation::link_new_cells_local`] for large cavities: an edge hash map.
+    fn link_new_cells_hashed(&mut self, bnd: &[Bnd]) {
+        let mut edges = std::mem::take(&mut self.edges);
+        edges.reset(bnd.len() * 3 / 2 + 4);
+        for (k, b) in bnd.iter().enumerate() {
+            let nc = self.new_cells[k];
+            let vs = b.verts;
+            for &(i, x, y) in &FACES_WITH[b.j as usize] {
+                let key = edge_key(vs[x as usize], vs[y as usize]);
+                if let Some(l) = edges.take_or_put(key, (nc << 2) | i as u32) {
+                    let (oc, oi) = (l >> 2, (l & 3) as usize);
+                    self.cells[nc as usize].n[i as usize] = l;
+                    self.cells[oc as usize].n[oi] = (nc << 2) | i as u32;
+                }
+            }
+        }
+        self.edges = edges;
     }
 
     /// The cells created by the last successful insertion (or removal).
@@ -745,6 +847,38 @@ const FACES_WITH: [[(u8, u8, u8); 3]; 4] = {
                     x += 1;
                 }
                 t[j][n] = (i as u8, o[0], o[1]);
+                n += 1;
+            }
+            i += 1;
+        }
+        j += 1;
+    }
+    t
+};
+
+/// For a new cell whose new vertex is at index `j`: its three faces containing the new
+/// vertex, as (face index i, a, b) where `(v_j, v_a, v_b)` is the face's outward orientation
+/// ([`crate::refine::OUTWARD`]'s convention, rotated to start at `j`): the boundary edge
+/// `a -> b` is seen as `b -> a` by the other new cell on that face.
+const ORIENTED_EDGE: [[(u8, u8, u8); 3]; 4] = {
+    // Outward orientation of face i of a positively oriented cell.
+    const OUT: [[u8; 3]; 4] = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
+    let mut t = [[(0u8, 0u8, 0u8); 3]; 4];
+    let mut j = 0;
+    while j < 4 {
+        let mut n = 0;
+        let mut i = 0;
+        while i < 4 {
+            if i != j {
+                let o = OUT[i];
+                let (a, b) = if o[0] as usize == j {
+                    (o[1], o[2])
+                } else if o[1] as usize == j {
+                    (o[2], o[0])
+                } else {
+                    (o[0], o[1])
+                };
+                t[j][n] = (i as u8, a, b);
                 n += 1;
             }
             i += 1;

@@ -301,6 +301,13 @@ pub struct Triangulation {
     bnd: Vec<Bnd>,
     new_cells: Vec<u32>,
     edges: EdgeMap,
+    /// Per vertex: `stamp << 8 | local index` of the vertices of the current cavity boundary.
+    vloc: Vec<u32>,
+    lstamp: u32,
+    /// Local boundary-vertex numbers of each boundary facet's vertices.
+    locs: Vec<[u8; 4]>,
+    /// Dense half-edge table indexed by local vertex numbers (64 x 64).
+    etable: Vec<u32>,
     vmark: Vec<u32>,
     vstamp: u32,
     newly_hidden: Vec<u32>,
@@ -342,6 +349,10 @@ impl Triangulation {
             bnd: Vec::new(),
             new_cells: Vec::new(),
             edges: EdgeMap::new(),
+            vloc: Vec::new(),
+            lstamp: 0,
+            locs: Vec::new(),
+            etable: Vec::new(),
             vmark: Vec::new(),
             vstamp: 0,
             newly_hidden: Vec::new(),
