@@ -55,6 +55,10 @@ fn hilbert_index(mut x: [u32; 3], bits: u32) -> u64 {
 }
 
 /// Sorts `idx` (indices into `points`) along a Hilbert curve over the points' bounding box.
+///
+/// The curve's resolution follows the number of points (about 4 grid cells per point along
+/// the curve, at most 2^21 per axis), so that the key fits beside the index in one `u64` and
+/// the sort is a plain integer sort.
 pub fn hilbert_sort(points: &[DVec3], idx: &mut [u32]) {
     if idx.len() < 2 {
         return;
@@ -65,33 +69,58 @@ pub fn hilbert_sort(points: &[DVec3], idx: &mut [u32]) {
         lo = lo.min(points[i as usize]);
         hi = hi.max(points[i as usize]);
     }
-    const BITS: u32 = 21;
+    // 3 * bits >= log2(n) + 2, and 3 * bits + 32 <= 64 (bits <= 10): more resolution than
+    // that cannot separate points a walk step apart anyway.
+    let need = (usize::BITS - idx.len().leading_zeros()) + 2;
+    let bits = need.div_ceil(3).clamp(1, 10);
     let ext = (hi - lo).max_element();
     let scale = if ext > 0.0 {
-        ((1u32 << BITS) - 1) as f64 / ext
+        ((1u32 << bits) - 1) as f64 / ext
     } else {
         0.0
     };
-    let mut keyed: Vec<(u64, u32)> = idx
+    let mut keyed: Vec<u64> = idx
         .iter()
         .map(|&i| {
             let p = (points[i as usize] - lo) * scale;
             let c = [p.x as u32, p.y as u32, p.z as u32];
-            (hilbert_index(c, BITS), i)
+            (hilbert_index(c, bits) << 32) | i as u64
         })
         .collect();
     keyed.sort_unstable();
-    for (dst, (_, i)) in idx.iter_mut().zip(keyed) {
-        *dst = i;
+    for (dst, k) in idx.iter_mut().zip(keyed) {
+        *dst = k as u32;
     }
 }
 
-/// The BRIO insertion order of `points`: a permutation of `0..points.len()`.
+/// The BRIO insertion order of `points`: a permutation of `0..points.len()`. Hilbert keys are
+/// computed once, in input order, over the whole bounding box; each round sorts its points by
+/// key.
 pub fn brio_order(points: &[DVec3], seed: u64) -> Vec<u32> {
     let n = points.len();
     let mut idx: Vec<u32> = (0..n as u32).collect();
     let mut rng = Rng::new(seed);
     rng.shuffle(&mut idx);
+    if n < 2 {
+        return idx;
+    }
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for p in points {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let need = (usize::BITS - n.leading_zeros()) + 2;
+    let bits = need.div_ceil(3).clamp(1, 10);
+    let ext = (hi - lo).max_element();
+    let scale = if ext > 0.0 { ((1u32 << bits) - 1) as f64 / ext } else { 0.0 };
+    let keys: Vec<u32> = points
+        .iter()
+        .map(|&p| {
+            let q = (p - lo) * scale;
+            hilbert_index([q.x as u32, q.y as u32, q.z as u32], bits) as u32
+        })
+        .collect();
     // Round boundaries from the end: [n/2, n), [n/4, n/2), ... down to a first small round.
     const FIRST_ROUND: usize = 64;
     let mut ends = vec![n];
@@ -102,8 +131,15 @@ pub fn brio_order(points: &[DVec3], seed: u64) -> Vec<u32> {
     }
     ends.push(0);
     ends.reverse();
+    let mut keyed: Vec<u64> = Vec::with_capacity(n - n / 2);
     for w in ends.windows(2) {
-        hilbert_sort(points, &mut idx[w[0]..w[1]]);
+        let round = &mut idx[w[0]..w[1]];
+        keyed.clear();
+        keyed.extend(round.iter().map(|&i| ((keys[i as usize] as u64) << 32) | i as u64));
+        keyed.sort_unstable();
+        for (dst, k) in round.iter_mut().zip(&keyed) {
+            *dst = *k as u32;
+        }
     }
     idx
 }
