@@ -104,7 +104,13 @@ else
 fi
 
 # --- npm ------------------------------------------------------------------------------------
-command -v node >/dev/null 2>&1 || die "node not found: install Node.js 20 or later"
+command -v node >/dev/null 2>&1 || die "node not found: install Node.js 20.19 or later"
+command -v npm >/dev/null 2>&1 || die "npm not found: install it with Node.js"
+# Vite 8 (a devDependency, for the browser tests) needs node ^20.19 or >= 22.12.
+node -e '
+    const [a, b] = process.versions.node.split(".").map(Number);
+    process.exit(a > 22 || (a === 22 && b >= 12) || (a === 20 && b >= 19) ? 0 : 1);' \
+    || die "node $(node --version) is too old: the npm devDependencies need ^20.19 or >= 22.12"
 if [ -f package.json ] && [ -f package-lock.json ]; then
     has_deps=$(node -e '
         const p = require("./package.json");

@@ -2,8 +2,11 @@
 # Runs every test of delmesh (the README's test command; .ci/run calls it): installs what is
 # missing (scripts/setup.sh), then runs each stage in order and stops at the first failure.
 #
-# To add a stage (node:test JS tests, Playwright browser tests, ...): write a function
-# `stage_NAME` below and add a `run_stage NAME "what it does"` line at the bottom.
+# `bash scripts/test.sh` runs every stage; `bash scripts/test.sh js browser` runs only the named
+# stages (after setup, which always runs: each stage relies on it for its tools).
+#
+# To add a stage: write a function `stage_NAME` below and add a `run_stage NAME "what it does"`
+# line at the bottom.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -58,12 +61,71 @@ stage_wasm_node() {
     wasm-pack test --node --release -- --test wasm
 }
 
+# The bindings in headless Chromium through Debian's chromedriver (tests/wasm_browser.rs).
+stage_wasm_browser() {
+    wasm-pack test --headless --chrome --chromedriver /usr/bin/chromedriver --release -- --test wasm_browser
+}
+
+# The npm package's wasm: wasm-pack into pkg/ (package.json "build").
+PKG_BUILT=0
+stage_npm_build() {
+    npm run --silent build
+    PKG_BUILT=1
+}
+
+# need_pkg: the stages that test pkg/ build it first when npm_build did not run before them
+# (bash scripts/test.sh js): a stale pkg/ would not match the native CLI.
+need_pkg() {
+    if [ "$PKG_BUILT" -eq 0 ]; then
+        echo "(building pkg/ first: npm run build)"
+        stage_npm_build
+    fi
+}
+
+# node:test tests of the JavaScript API (tests/js/), in-thread and in worker_threads, plus
+# npm pack + install + tsc. native.test.mjs runs the release CLI to compare it with wasm: it
+# is built first so that its build time is not counted against a test's.
+stage_js() {
+    need_pkg
+    cargo build --release --quiet --bin delmesh
+    node --test tests/js/
+}
+
+# The packed package and the Vite example app in headless Chromium (tests/browser/).
+stage_browser() {
+    need_pkg
+    node --test tests/browser/
+}
+
 # --- run ------------------------------------------------------------------------------------
 
+# stage_selected NAME: true when NAME was asked for on the command line (or nothing was).
+stage_selected() {
+    [ ${#SELECTED[@]} -eq 0 ] && return 0
+    local s
+    for s in "${SELECTED[@]}"; do
+        [ "$s" = "$1" ] && return 0
+    done
+    return 1
+}
+
+SELECTED=("$@")
+STAGES=(native wasm_build wasm_node wasm_browser npm_build js browser)
+for s in "${SELECTED[@]}"; do
+    case " ${STAGES[*]} " in
+        *" $s "*) ;;
+        *) echo "unknown stage '$s' (stages: ${STAGES[*]})" >&2; exit 2 ;;
+    esac
+done
+
 run_stage setup "install missing tools (scripts/setup.sh)"
-run_stage native "cargo test (native unit and integration tests)"
-run_stage wasm_build "cargo build --lib --target wasm32-unknown-unknown --release"
-run_stage wasm_node "wasm-pack test --node --release -- --test wasm (tests/wasm.rs in node)"
+if stage_selected native; then run_stage native "cargo test (native unit and integration tests)"; fi
+if stage_selected wasm_build; then run_stage wasm_build "cargo build --lib --target wasm32-unknown-unknown --release"; fi
+if stage_selected wasm_node; then run_stage wasm_node "wasm-pack test --node --release -- --test wasm (tests/wasm.rs in node)"; fi
+if stage_selected wasm_browser; then run_stage wasm_browser "wasm-pack test --headless --chrome (tests/wasm_browser.rs in Chromium)"; fi
+if stage_selected npm_build; then run_stage npm_build "npm run build (wasm-pack build --target web into pkg/)"; fi
+if stage_selected js; then run_stage js "node --test tests/js/ (JavaScript API, worker_threads, native vs wasm, npm pack, tsc)"; fi
+if stage_selected browser; then run_stage browser "node --test tests/browser/ (packed package and Vite app in Chromium)"; fi
 
 echo
 echo "=== timings"
