@@ -143,12 +143,24 @@ export class WorkerMesher {
    * @returns {Promise<MeshResult>}
    */
   mesh(options, callbacks = {}) {
-    const run = this.queue.then(() => this.runJob(options, callbacks));
+    const state = { started: false };
+    const run = this.queue.then(() => this.runJob(options, callbacks, state));
     this.queue = run.catch(() => {});
-    return run;
+    const { signal } = callbacks;
+    if (!signal) return run;
+    // While it waits for the jobs before it, an aborted job rejects at once (and will not
+    // run); once started, its own abort handling (cancel, then the grace period) decides.
+    return new Promise((resolve, reject) => {
+      const onAbort = () => {
+        if (!state.started) reject(abortError(signal));
+      };
+      signal.addEventListener('abort', onAbort, { once: true });
+      run.then(resolve, reject).finally(() => signal.removeEventListener('abort', onAbort));
+    });
   }
 
-  async runJob(options, { onProgress, onWarning, signal }) {
+  async runJob(options, { onProgress, onWarning, signal }, state = { started: false }) {
+    state.started = true;
     if (this.terminated) throw new Error('the mesher was terminated: create another with createMesher()');
     if (signal && signal.aborted) throw abortError(signal);
     const prepared = await optionsForWorker(options);

@@ -30,6 +30,8 @@ console.error = (...args) => {
 };
 
 async function runJob(id, options) {
+  // Cancels that came after their job ended.
+  for (const c of cancelled) if (c < id) cancelled.delete(c);
   if (cancelled.has(id)) {
     cancelled.delete(id);
     post({ type: msg.ABORTED, id });

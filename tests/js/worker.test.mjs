@@ -176,3 +176,24 @@ test('an idle mesher does not keep Node alive', () => {
   assert.match(r.stdout, /vertices \d+/);
   assert.ok(Date.now() - t0 < 15000);
 });
+
+test('createMesher: a call aborted while it waits for the one before rejects at once and does not run', async () => {
+  const m = createMesher();
+  try {
+    const first = m.mesh({ domain: { implicit: 'sphere' }, criteria: REFERENCE });
+    const ac = new AbortController();
+    let progressed = false;
+    const second = m.mesh({ domain: { implicit: 'torus' }, criteria: COARSE }, { signal: ac.signal, onProgress: () => (progressed = true) });
+    const settled = { first: false };
+    first.then(() => (settled.first = true), () => {});
+    ac.abort();
+    const e = await rejection(second);
+    assert.equal(e.name, 'AbortError');
+    assert.equal(settled.first, false, 'rejected before the first call ended');
+    checkResult(assert, await first);
+    assert.equal(progressed, false);
+    checkResult(assert, await m.mesh({ domain: { implicit: 'heart' }, criteria: COARSE }));
+  } finally {
+    m.terminate();
+  }
+});
