@@ -666,18 +666,21 @@ impl Triangulation {
     /// does nothing) when the cavity boundary has more than 64 vertices.
     fn link_new_cells_local(&mut self, bnd: &[Bnd]) -> bool {
         const W: usize = 64;
-        if self.vloc.len() < self.pts.len() {
-            self.vloc.resize(self.pts.len(), 0);
+        // Local numbers through a small open-addressing table (L1-resident), keyed by vertex
+        // id, valid for the entries stamped with this insertion's stamp.
+        const SLOTS: usize = 256;
+        if self.vslots.len() < SLOTS {
+            self.vslots = vec![(0, 0); SLOTS];
         }
         self.lstamp = (self.lstamp + 1) & 0x00FF_FFFF;
         if self.lstamp == 0 {
-            self.vloc.iter_mut().for_each(|x| *x = 0);
+            self.vslots.iter_mut().for_each(|x| *x = (0, 0));
             self.lstamp = 1;
         }
         let stamp = self.lstamp << 8;
         let mut nloc = 0u32;
-        let mut inf_loc = u32::MAX;
         self.locs.clear();
+        let slots = &mut self.vslots;
         for b in bnd {
             let mut l = [0u8; 4];
             for x in 0..4 {
@@ -685,23 +688,19 @@ impl Triangulation {
                     continue;
                 }
                 let vid = b.verts[x];
-                let li = if vid == INFINITE {
-                    if inf_loc == u32::MAX {
-                        inf_loc = nloc;
+                let mut h = (vid.wrapping_mul(0x9E37_79B1) >> 24) as usize;
+                let li = loop {
+                    // SAFETY: h < SLOTS == slots.len().
+                    let e = unsafe { slots.get_unchecked_mut(h) };
+                    if e.1 & !0xFF != stamp {
+                        *e = (vid, stamp | nloc);
                         nloc += 1;
+                        break nloc - 1;
                     }
-                    inf_loc
-                } else {
-                    debug_assert!((vid as usize) < self.vloc.len());
-                    // SAFETY: finite ids of cell vertices are stored points (vloc covers them).
-                    let e = unsafe { self.vloc.get_unchecked_mut(vid as usize) };
-                    if *e & !0xFF == stamp {
-                        *e & 0xFF
-                    } else {
-                        *e = stamp | nloc;
-                        nloc += 1;
-                        nloc - 1
+                    if e.0 == vid {
+                        break e.1 & 0xFF;
                     }
+                    h = (h + 1) & (SLOTS - 1);
                 };
                 if li as usize >= W {
                     return false;

@@ -301,8 +301,9 @@ pub struct Triangulation {
     bnd: Vec<Bnd>,
     new_cells: Vec<u32>,
     edges: EdgeMap,
-    /// Per vertex: `stamp << 8 | local index` of the vertices of the current cavity boundary.
-    vloc: Vec<u32>,
+    /// (vertex id, `stamp << 8 | local index`) of the vertices of the current cavity
+    /// boundary, open addressing over 256 slots.
+    vslots: Vec<(u32, u32)>,
     lstamp: u32,
     /// Local boundary-vertex numbers of each boundary facet's vertices.
     locs: Vec<[u8; 4]>,
@@ -349,7 +350,7 @@ impl Triangulation {
             bnd: Vec::new(),
             new_cells: Vec::new(),
             edges: EdgeMap::new(),
-            vloc: Vec::new(),
+            vslots: Vec::new(),
             lstamp: 0,
             locs: Vec::new(),
             etable: Vec::new(),
