@@ -672,6 +672,9 @@ impl Triangulation {
         if self.vslots.len() < SLOTS {
             self.vslots = vec![(0, 0); SLOTS];
         }
+        if self.etable.len() < W * W {
+            self.etable.resize(W * W, 0);
+        }
         self.lstamp = (self.lstamp + 1) & 0x00FF_FFFF;
         if self.lstamp == 0 {
             self.vslots.iter_mut().for_each(|x| *x = (0, 0));
@@ -681,13 +684,13 @@ impl Triangulation {
         let mut nloc = 0u32;
         self.locs.clear();
         let slots = &mut self.vslots;
-        for b in bnd {
+        let table = &mut self.etable;
+        // Pass 1: number the facet vertices and write every half-edge.
+        for (k, b) in bnd.iter().enumerate() {
+            let j = b.j as usize;
             let mut l = [0u8; 4];
-            for x in 0..4 {
-                if x == b.j as usize {
-                    continue;
-                }
-                let vid = b.verts[x];
+            for &x in &OTHER3[j] {
+                let vid = b.verts[x as usize];
                 let mut h = (vid.wrapping_mul(0x9E37_79B1) >> 24) as usize;
                 let li = loop {
                     // SAFETY: h < SLOTS == slots.len().
@@ -702,31 +705,30 @@ impl Triangulation {
                     }
                     h = (h + 1) & (SLOTS - 1);
                 };
-                if li as usize >= W {
-                    return false;
-                }
-                l[x] = li as u8;
+                l[x as usize] = li as u8;
+            }
+            if nloc as usize > W {
+                return false;
+            }
+            let nc = self.new_cells[k];
+            for &(i, a, bb) in &ORIENTED_EDGE[j] {
+                let slot = l[a as usize] as usize * W + l[bb as usize] as usize;
+                // SAFETY: local numbers are < W (checked above), so slot < W * W.
+                unsafe { *table.get_unchecked_mut(slot) = (nc << 2) | i as u32 };
             }
             self.locs.push(l);
         }
-        let table = &mut self.etable;
-        if table.len() < W * W {
-            table.resize(W * W, 0);
-        }
-        for (k, b) in bnd.iter().enumerate() {
-            let nc = self.new_cells[k];
-            let l = self.locs[k];
-            for &(i, a, bb) in &ORIENTED_EDGE[b.j as usize] {
-                table[l[a as usize] as usize * W + l[bb as usize] as usize] = (nc << 2) | i as u32;
-            }
-        }
+        // Pass 2: every face reads its partner's half-edge.
         for (k, b) in bnd.iter().enumerate() {
             let nc = self.new_cells[k] as usize;
             let l = self.locs[k];
+            let mut links = self.cells[nc].n;
             for &(i, a, bb) in &ORIENTED_EDGE[b.j as usize] {
-                let partner = table[l[bb as usize] as usize * W + l[a as usize] as usize];
-                self.cells[nc].n[i as usize] = partner;
+                let slot = l[bb as usize] as usize * W + l[a as usize] as usize;
+                // SAFETY: as above.
+                links[i as usize] = unsafe { *table.get_unchecked(slot) };
             }
+            self.cells[nc].n = links;
         }
         true
     }
@@ -886,6 +888,9 @@ const ORIENTED_EDGE: [[(u8, u8, u8); 3]; 4] = {
     }
     t
 };
+
+/// The three indices in 0..4 other than `j`.
+const OTHER3: [[u8; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
 
 /// Are three points exactly collinear (in 3D)?
 pub(super) fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
