@@ -13,6 +13,7 @@
 
 pub mod implicit;
 pub mod labeled;
+pub mod polyhedral;
 
 use crate::geometry::DVec3;
 use std::fmt;
@@ -150,6 +151,24 @@ pub trait Domain {
             *o = self.label(*p)?;
         }
         Ok(())
+    }
+
+    /// Does [`Domain::label_batch_near`] use its hints? When true the mesher passes, with
+    /// each new cell's circumcenter, a nearby point of known label (the circumcenter of the
+    /// neighbouring old cell), which lets a domain whose inside test is costly (ray casting)
+    /// answer most points by a cheap segment test instead.
+    fn uses_label_hints(&self) -> bool {
+        false
+    }
+
+    /// Labels of `points[i]`, given for each a point `known[i].0` whose label is
+    /// `known[i].1`. The default ignores the hints.
+    ///
+    /// # Errors
+    /// As [`Domain::label`].
+    fn label_batch_near(&self, points: &[DVec3], known: &[(DVec3, Label)], out: &mut [Label]) -> Result<(), DomainError> {
+        let _ = known;
+        self.label_batch(points, out)
     }
 
     /// Where the segment crosses the surface, if it does. For labeled domains only segments

@@ -500,7 +500,46 @@ impl Mesher {
         }
         self.new_labels.clear();
         self.new_labels.resize(self.new_pts.len(), 0);
-        self.domain.label_batch(&self.new_pts, &mut self.new_labels)?;
+        if self.domain.uses_label_hints() && self.phase != Phase::Init {
+            // Each new cell has one face on the cavity boundary, towards an old cell (not
+            // flagged NEW) whose label is known: its circumcenter is the hint.
+            for &c in &finite {
+                self.cflags[c as usize] |= NEW;
+            }
+            let bbox = self.domain.bbox();
+            let mut known = Vec::with_capacity(finite.len());
+            for (k, &c) in finite.iter().enumerate() {
+                let mut hint = None;
+                for i in 0..4 {
+                    let (n, _) = self.tri.neighbor(CellId(c), i);
+                    if self.cflags[n.0 as usize] & NEW != 0 {
+                        continue;
+                    }
+                    if self.tri.cell_raw(n.0).contains(&INFINITE) {
+                        // Outside the hull: the dual ray leaves the box (label 0).
+                        if let crate::delaunay::Dual::Ray(o, d) = self.tri.dual(CellId(c), i) {
+                            if let Some((_, t1)) = bbox.inflated(bbox.diagonal() * 0.01).clip_line(o, d) {
+                                hint = Some((o + d * t1.max(0.0), 0));
+                            }
+                        }
+                    } else if let Some(q) = self.tri.orthocenter(n) {
+                        hint = Some((q, self.clabel[n.0 as usize]));
+                    }
+                    if hint.is_some() {
+                        break;
+                    }
+                }
+                // No usable neighbour (rare): a far point of the box, label 0.
+                known.push(hint.unwrap_or((bbox.max + (bbox.max - bbox.min), 0)));
+                let _ = k;
+            }
+            for &c in &finite {
+                self.cflags[c as usize] &= !NEW;
+            }
+            self.domain.label_batch_near(&self.new_pts, &known, &mut self.new_labels)?;
+        } else {
+            self.domain.label_batch(&self.new_pts, &mut self.new_labels)?;
+        }
         for (k, &c) in finite.iter().enumerate() {
             let l = self.new_labels[k];
             self.clabel[c as usize] = l;

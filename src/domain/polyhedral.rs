@@ -1,0 +1,1078 @@
+//! Polyhedral domains: the inside of closed triangle surfaces (CGAL's `Polyhedral_mesh_domain_3`
+//! and, with several surfaces, `Polyhedral_complex_mesh_domain_3`).
+//!
+//! * A bounding volume hierarchy over the triangles (`obvhs`, single precision) finds
+//!   candidate triangles; boxes are widened so that rounding never loses a candidate, and every
+//!   decision is made in double precision with exact orientation predicates.
+//! * Segment queries return the crossing nearest to the segment's first end, with the labels of
+//!   the two sides of the crossed triangle (each surface carries the subdomains on its two
+//!   sides: in front of its outward normal and behind it).
+//! * The inside test casts rays in several directions; the side of the nearest crossed
+//!   triangle gives the label; rays that graze an edge or vertex are replaced, and the answer
+//!   is a majority vote. The mesher also passes, with each point, a nearby point of known
+//!   label: when the segment between them touches no triangle (exact test), the label is
+//!   inherited, which keeps labels consistent with the segment queries and avoids most rays.
+//! * Input checks before meshing: boundary (open) edges, non-manifold edges, degenerate
+//!   triangles and self-intersections; inconsistent orientation is fixed by propagation across
+//!   edges, inside-out components by their signed volume.
+
+use super::*;
+use crate::geometry::predicates::{orient3d, Sign};
+use crate::io::TriangleMesh;
+use obvhs::aabb::Aabb as FAabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
+use obvhs::ray::Ray;
+use glam::Vec3A;
+
+/// One closed surface of a polyhedral complex with the subdomains on its sides.
+#[derive(Clone, Debug)]
+pub struct Surface {
+    /// The triangles (outward orientation is repaired if needed).
+    pub mesh: TriangleMesh,
+    /// Subdomain behind the surface (inside, opposite the outward normal).
+    pub inside: Label,
+    /// Subdomain in front of the surface (outside).
+    pub outside: Label,
+}
+
+/// Problems found in an input surface.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SurfaceDefects {
+    /// Edges used by one triangle only (the surface is not closed).
+    pub boundary_edges: Vec<[u32; 2]>,
+    /// Edges used by more than two triangles.
+    pub nonmanifold_edges: Vec<[u32; 2]>,
+    /// Triangles with a repeated vertex or zero area.
+    pub degenerate_triangles: Vec<u32>,
+    /// Pairs of triangles that cross each other (first ones found, at most 100).
+    pub self_intersections: Vec<(u32, u32)>,
+    /// Number of triangles whose orientation was flipped to agree with their neighbours.
+    pub reoriented: usize,
+    /// Number of connected components turned inside out (negative volume), now fixed.
+    pub inverted_components: usize,
+}
+
+impl SurfaceDefects {
+    /// Does the surface have defects that make its inside undefined?
+    pub fn is_blocking(&self) -> bool {
+        !self.boundary_edges.is_empty()
+            || !self.nonmanifold_edges.is_empty()
+            || !self.degenerate_triangles.is_empty()
+            || !self.self_intersections.is_empty()
+    }
+
+    /// A one-line description: what and where (counts and the first few elements).
+    pub fn describe(&self, verts: &[DVec3]) -> String {
+        let mut parts = Vec::new();
+        let first_edges = |e: &[[u32; 2]]| -> String {
+            e.iter()
+                .take(3)
+                .map(|[a, b]| {
+                    let (p, q) = (verts[*a as usize], verts[*b as usize]);
+                    format!("{a}-{b} ({:.4} {:.4} {:.4})-({:.4} {:.4} {:.4})", p.x, p.y, p.z, q.x, q.y, q.z)
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        if !self.boundary_edges.is_empty() {
+            parts.push(format!(
+                "{} boundary edges (the surface is not closed: holes), e.g. vertices {}",
+                self.boundary_edges.len(),
+                first_edges(&self.boundary_edges)
+            ));
+        }
+        if !self.nonmanifold_edges.is_empty() {
+            parts.push(format!(
+                "{} non-manifold edges (shared by more than two triangles), e.g. {}",
+                self.nonmanifold_edges.len(),
+                first_edges(&self.nonmanifold_edges)
+            ));
+        }
+        if !self.degenerate_triangles.is_empty() {
+            parts.push(format!(
+                "{} degenerate triangles (zero area or repeated vertex), e.g. triangles {:?}",
+                self.degenerate_triangles.len(),
+                &self.degenerate_triangles[..self.degenerate_triangles.len().min(5)]
+            ));
+        }
+        if !self.self_intersections.is_empty() {
+            parts.push(format!(
+                "{}{} pairs of self-intersecting triangles, e.g. {:?}",
+                self.self_intersections.len(),
+                if self.self_intersections.len() >= 100 { "+" } else { "" },
+                &self.self_intersections[..self.self_intersections.len().min(3)]
+            ));
+        }
+        parts.join("; ")
+    }
+}
+
+#[inline]
+fn ekey(a: u32, b: u32) -> (u32, u32) {
+    if a < b {
+        (a, b)
+    } else {
+        (b, a)
+    }
+}
+
+/// Are three points exactly collinear?
+fn collinear3(a: DVec3, b: DVec3, c: DVec3) -> bool {
+    use robust::{orient2d, Coord};
+    let o = |ax: f64, ay: f64, bx: f64, by: f64, cx: f64, cy: f64| {
+        orient2d(Coord { x: ax, y: ay }, Coord { x: bx, y: by }, Coord { x: cx, y: cy })
+    };
+    o(a.x, a.y, b.x, b.y, c.x, c.y) == 0.0
+        && o(a.y, a.z, b.y, b.z, c.y, c.z) == 0.0
+        && o(a.z, a.x, b.z, b.x, c.z, c.x) == 0.0
+}
+
+/// Finds defects, makes orientations consistent across manifold edges and turns inside-out
+/// components outward. `mesh` is modified in place (only triangle orientations).
+pub fn check_and_orient(mesh: &mut TriangleMesh) -> SurfaceDefects {
+    let mut d = SurfaceDefects::default();
+    let v = &mesh.vertices;
+    let nt = mesh.triangles.len();
+    for (i, t) in mesh.triangles.iter().enumerate() {
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || collinear3(v[t[0] as usize], v[t[1] as usize], v[t[2] as usize]) {
+            d.degenerate_triangles.push(i as u32);
+        }
+    }
+    // Edges, sorted for determinism: (key, triangle).
+    let mut edges: Vec<((u32, u32), u32)> = Vec::with_capacity(3 * nt);
+    for (i, t) in mesh.triangles.iter().enumerate() {
+        for k in 0..3 {
+            edges.push((ekey(t[k], t[(k + 1) % 3]), i as u32));
+        }
+    }
+    edges.sort_unstable();
+    // Triangle adjacency across manifold edges.
+    let mut adj: Vec<Vec<u32>> = vec![Vec::new(); nt];
+    let mut i = 0;
+    while i < edges.len() {
+        let mut j = i;
+        while j < edges.len() && edges[j].0 == edges[i].0 {
+            j += 1;
+        }
+        let (a, b) = edges[i].0;
+        match j - i {
+            1 => d.boundary_edges.push([a, b]),
+            2 => {
+                let (t1, t2) = (edges[i].1, edges[i + 1].1);
+                if t1 != t2 {
+                    adj[t1 as usize].push(t2);
+                    adj[t2 as usize].push(t1);
+                }
+            }
+            _ => d.nonmanifold_edges.push([a, b]),
+        }
+        i = j;
+    }
+    // Orientation propagation (breadth first from the lowest unvisited triangle).
+    let same_dir = |t1: [u32; 3], t2: [u32; 3]| -> bool {
+        // Do the triangles traverse their shared edge in the same direction?
+        for k in 0..3 {
+            let (a, b) = (t1[k], t1[(k + 1) % 3]);
+            for m in 0..3 {
+                if t2[m] == a && t2[(m + 1) % 3] == b {
+                    return true;
+                }
+            }
+        }
+        false
+    };
+    let mut comp = vec![u32::MAX; nt];
+    let mut ncomp = 0u32;
+    for seed in 0..nt {
+        if comp[seed] != u32::MAX {
+            continue;
+        }
+        comp[seed] = ncomp;
+        let mut queue = vec![seed as u32];
+        let mut k = 0;
+        while k < queue.len() {
+            let t = queue[k] as usize;
+            k += 1;
+            for &o in &adj[t] {
+                let o = o as usize;
+                if comp[o] == u32::MAX {
+                    comp[o] = ncomp;
+                    if same_dir(mesh.triangles[t], mesh.triangles[o]) {
+                        mesh.triangles[o].swap(1, 2);
+                        d.reoriented += 1;
+                    }
+                    queue.push(o as u32);
+                }
+            }
+        }
+        ncomp += 1;
+    }
+    // Signed volume per component; negative: inside out.
+    let mut vol = vec![0.0f64; ncomp as usize];
+    for (i, t) in mesh.triangles.iter().enumerate() {
+        let (a, b, c) = (v[t[0] as usize], v[t[1] as usize], v[t[2] as usize]);
+        vol[comp[i] as usize] += a.dot(b.cross(c)) / 6.0;
+    }
+    for (c, &vc) in vol.iter().enumerate() {
+        if vc < 0.0 {
+            d.inverted_components += 1;
+            for (i, t) in mesh.triangles.iter_mut().enumerate() {
+                if comp[i] as usize == c {
+                    t.swap(1, 2);
+                }
+            }
+        }
+    }
+    d.self_intersections = self_intersections(mesh, 100);
+    d
+}
+
+/// Exact test: does segment `[a, b]` touch triangle `t` (including its edges, vertices, and a
+/// coplanar overlap)?
+fn segment_touches_triangle(a: DVec3, b: DVec3, t: [DVec3; 3]) -> bool {
+    let sa = orient3d(t[0], t[1], t[2], a);
+    let sb = orient3d(t[0], t[1], t[2], b);
+    if sa == sb && sa != Sign::Zero {
+        return false;
+    }
+    if sa == Sign::Zero && sb == Sign::Zero {
+        // Coplanar: conservatively "touching" when the boxes overlap.
+        let lo = t[0].min(t[1]).min(t[2]);
+        let hi = t[0].max(t[1]).max(t[2]);
+        return a.min(b).cmple(hi).all() && a.max(b).cmpge(lo).all();
+    }
+    let o0 = orient3d(a, b, t[0], t[1]);
+    let o1 = orient3d(a, b, t[1], t[2]);
+    let o2 = orient3d(a, b, t[2], t[0]);
+    let pos = [o0, o1, o2].iter().any(|&s| s == Sign::Positive);
+    let neg = [o0, o1, o2].iter().any(|&s| s == Sign::Negative);
+    !(pos && neg)
+}
+
+/// Pairs of triangles that cross (sharing no vertex, or sharing one vertex with the opposite
+/// edge piercing the other), at most `limit`.
+fn self_intersections(mesh: &TriangleMesh, limit: usize) -> Vec<(u32, u32)> {
+    let nt = mesh.triangles.len();
+    if nt < 2 {
+        return Vec::new();
+    }
+    let v = &mesh.vertices;
+    let tri = |i: usize| mesh.triangles[i].map(|k| v[k as usize]);
+    let (bvh, _) = build_bvh(mesh, 0.0);
+    let mut out = Vec::new();
+    for i in 0..nt {
+        let ti = mesh.triangles[i];
+        let pi = tri(i);
+        let lo = pi[0].min(pi[1]).min(pi[2]);
+        let hi = pi[0].max(pi[1]).max(pi[2]);
+        let q = FAabb::new(to_f32(lo, -1.0), to_f32(hi, 1.0));
+        bvh.aabb_traverse(q, |bvh, node| {
+            let n = &bvh.nodes[node as usize];
+            for k in n.first_index..n.first_index + n.prim_count {
+                let j = bvh.primitive_indices[k as usize] as usize;
+                if j <= i {
+                    continue;
+                }
+                let tj = mesh.triangles[j];
+                let shared: Vec<u32> = ti.iter().copied().filter(|x| tj.contains(x)).collect();
+                let pj = tri(j);
+                let crosses = match shared.len() {
+                    0 => {
+                        (0..3).any(|e| segment_touches_triangle(pi[e], pi[(e + 1) % 3], pj))
+                            || (0..3).any(|e| segment_touches_triangle(pj[e], pj[(e + 1) % 3], pi))
+                    }
+                    1 => {
+                        // The edge opposite the shared vertex must not pierce the other
+                        // triangle's interior (a proper crossing, not a touch at the vertex).
+                        let s = shared[0];
+                        let opp = |t: [u32; 3], p: [DVec3; 3]| {
+                            let k = t.iter().position(|&x| x == s).unwrap();
+                            (p[(k + 1) % 3], p[(k + 2) % 3])
+                        };
+                        let (a, b) = opp(ti, pi);
+                        let (c, d) = opp(tj, pj);
+                        segment_crosses_interior(a, b, pj) || segment_crosses_interior(c, d, pi)
+                    }
+                    _ => false,
+                };
+                if crosses {
+                    out.push((i as u32, j as u32));
+                    if out.len() >= limit {
+                        return false;
+                    }
+                }
+            }
+            true
+        });
+        if out.len() >= limit {
+            break;
+        }
+    }
+    out
+}
+
+/// Exact test: does segment `[a, b]` cross the open interior of triangle `t` (strictly)?
+fn segment_crosses_interior(a: DVec3, b: DVec3, t: [DVec3; 3]) -> bool {
+    let sa = orient3d(t[0], t[1], t[2], a);
+    let sb = orient3d(t[0], t[1], t[2], b);
+    if sa == Sign::Zero || sb == Sign::Zero || sa == sb {
+        return false;
+    }
+    let o0 = orient3d(a, b, t[0], t[1]);
+    let o1 = orient3d(a, b, t[1], t[2]);
+    let o2 = orient3d(a, b, t[2], t[0]);
+    o0 != Sign::Zero && o0 == o1 && o1 == o2
+}
+
+#[inline]
+fn to_f32(p: DVec3, dir: f64) -> Vec3A {
+    // Round away in the given direction so that boxes only grow.
+    let r = |x: f64| {
+        let f = x as f32;
+        if dir < 0.0 && (f as f64) > x {
+            f.next_down()
+        } else if dir > 0.0 && (f as f64) < x {
+            f.next_up()
+        } else {
+            f
+        }
+    };
+    Vec3A::new(r(p.x), r(p.y), r(p.z))
+}
+
+/// A BVH over the triangles with boxes widened by `margin` (absolute), and the f32 boxes.
+fn build_bvh(mesh: &TriangleMesh, margin: f64) -> (Bvh2, Vec<FAabb>) {
+    let v = &mesh.vertices;
+    let boxes: Vec<FAabb> = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let (a, b, c) = (v[t[0] as usize], v[t[1] as usize], v[t[2] as usize]);
+            let lo = a.min(b).min(c) - DVec3::splat(margin);
+            let hi = a.max(b).max(c) + DVec3::splat(margin);
+            FAabb::new(to_f32(lo, -1.0), to_f32(hi, 1.0))
+        })
+        .collect();
+    let n = boxes.len();
+    let mut bvh = PlocBuilder::with_capacity(n).build(
+        PlocSearchDistance::Minimum,
+        &boxes,
+        (0..n as u32).collect(),
+        SortPrecision::U64,
+        0,
+    );
+    obvhs::bvh2::leaf_collapser::collapse(&mut bvh, 4, 1.0);
+    (bvh, boxes)
+}
+
+/// A coarse bit grid over the domain's box marking the cells that a triangle's (widened) box
+/// overlaps: a segment whose box covers only unmarked cells touches no triangle, which answers
+/// most queries away from the surface without a tree traversal.
+struct OccupancyGrid {
+    lo: DVec3,
+    scale: DVec3,
+    res: usize,
+    bits: Vec<u64>,
+}
+
+impl OccupancyGrid {
+    fn new(bbox: &Aabb, boxes: &[FAabb]) -> Self {
+        // About 8 cells per triangle along each axis of a cube root of the count, 16..=160.
+        let res = (((boxes.len() as f64).cbrt() * 8.0) as usize).clamp(16, 160);
+        let ext = (bbox.max - bbox.min).max(DVec3::splat(f64::MIN_POSITIVE));
+        let scale = DVec3::splat(res as f64) / ext;
+        let mut g = OccupancyGrid { lo: bbox.min, scale, res, bits: vec![0; (res * res * res).div_ceil(64)] };
+        for b in boxes {
+            let lo = DVec3::new(b.min.x as f64, b.min.y as f64, b.min.z as f64);
+            let hi = DVec3::new(b.max.x as f64, b.max.y as f64, b.max.z as f64);
+            let (i0, i1) = (g.cell(lo), g.cell(hi));
+            for x in i0[0]..=i1[0] {
+                for y in i0[1]..=i1[1] {
+                    for z in i0[2]..=i1[2] {
+                        let k = (x * res + y) * res + z;
+                        g.bits[k / 64] |= 1 << (k % 64);
+                    }
+                }
+            }
+        }
+        g
+    }
+
+    #[inline]
+    fn cell(&self, p: DVec3) -> [usize; 3] {
+        // Truncation of a non-negative value is its floor (and avoids a libm call).
+        let q = (p - self.lo) * self.scale;
+        let c = |x: f64| (x.max(0.0) as usize).min(self.res - 1);
+        [c(q.x), c(q.y), c(q.z)]
+    }
+
+    /// Is every cell overlapped by the box `[lo, hi]` unmarked? (Large boxes: `false`.)
+    #[inline]
+    fn is_empty_box(&self, lo: DVec3, hi: DVec3) -> bool {
+        // Cells are found on rounded coordinates: pad by a little more than rounding.
+        let pad = DVec3::splat(1e-9) / self.scale;
+        let (i0, i1) = (self.cell(lo - pad), self.cell(hi + pad));
+        let n = (i1[0] - i0[0] + 1) * (i1[1] - i0[1] + 1) * (i1[2] - i0[2] + 1);
+        if n > 64 {
+            return false;
+        }
+        for x in i0[0]..=i1[0] {
+            for y in i0[1]..=i1[1] {
+                for z in i0[2]..=i1[2] {
+                    let k = (x * self.res + y) * self.res + z;
+                    if self.bits[k / 64] & (1 << (k % 64)) != 0 {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
+    }
+}
+
+/// Candidate lists of recent segment queries, direct-mapped by a hash of the exact endpoint
+/// bits (the keys are compared in full).
+#[derive(Default)]
+struct SegmentCache {
+    keys: Vec<[u64; 6]>,
+    lists: Vec<Vec<u32>>,
+}
+
+const SEGMENT_CACHE: usize = 64;
+
+/// A polyhedral (complex) domain. See the module documentation.
+pub struct PolyhedralDomain {
+    verts: Vec<DVec3>,
+    tris: Vec<[u32; 3]>,
+    /// (inside, outside) labels of each triangle's surface.
+    sides: Vec<(Label, Label)>,
+    patches: Vec<i32>,
+    bvh: Bvh2,
+    grid: OccupancyGrid,
+    cache: std::cell::RefCell<SegmentCache>,
+    bbox: Aabb,
+    name: String,
+    /// The defects found (empty unless accepted).
+    pub defects: SurfaceDefects,
+}
+
+/// Why a polyhedral domain could not be built.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PolyhedralError {
+    /// What is wrong and where.
+    pub message: String,
+    /// The defects found, when that is the reason.
+    pub defects: Option<SurfaceDefects>,
+}
+
+impl std::fmt::Display for PolyhedralError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for PolyhedralError {}
+
+impl PolyhedralDomain {
+    /// The domain inside one closed surface (subdomain 1; patches from the input).
+    ///
+    /// # Errors
+    /// A [`PolyhedralError`] describing the surface's defects (unless `accept_defects`), or
+    /// an empty or non-finite input.
+    pub fn new(mesh: TriangleMesh, accept_defects: bool, name: &str) -> Result<Self, PolyhedralError> {
+        Self::complex(vec![Surface { mesh, inside: 1, outside: 0 }], accept_defects, name)
+    }
+
+    /// A polyhedral complex: several closed surfaces, each with the subdomains on its sides.
+    ///
+    /// # Errors
+    /// As [`PolyhedralDomain::new`], for the first surface with defects.
+    pub fn complex(surfaces: Vec<Surface>, accept_defects: bool, name: &str) -> Result<Self, PolyhedralError> {
+        let mut verts = Vec::new();
+        let mut tris = Vec::new();
+        let mut sides = Vec::new();
+        let mut patches = Vec::new();
+        let mut all = SurfaceDefects::default();
+        for (si, mut s) in surfaces.into_iter().enumerate() {
+            if s.mesh.triangles.is_empty() {
+                return Err(PolyhedralError {
+                    message: format!("{name}: surface {} has no triangles", si + 1),
+                    defects: None,
+                });
+            }
+            if let Some(i) = s.mesh.vertices.iter().position(|p| !crate::geometry::is_valid_point(*p)) {
+                return Err(PolyhedralError {
+                    message: format!("{name}: vertex {i} is not finite or exceeds 1e30"),
+                    defects: None,
+                });
+            }
+            if s.inside == s.outside {
+                return Err(PolyhedralError {
+                    message: format!("{name}: surface {} has the same subdomain ({}) on both sides", si + 1, s.inside),
+                    defects: None,
+                });
+            }
+            let d = check_and_orient(&mut s.mesh);
+            if d.is_blocking() && !accept_defects {
+                return Err(PolyhedralError {
+                    message: format!(
+                        "{name}{}: {}. Repair the surface, or pass --accept-defects to mesh it anyway",
+                        if si > 0 { format!(" (surface {})", si + 1) } else { String::new() },
+                        d.describe(&s.mesh.vertices)
+                    ),
+                    defects: Some(d),
+                });
+            }
+            let base = verts.len() as u32;
+            verts.extend_from_slice(&s.mesh.vertices);
+            for (k, t) in s.mesh.triangles.iter().enumerate() {
+                tris.push([t[0] + base, t[1] + base, t[2] + base]);
+                sides.push((s.inside, s.outside));
+                patches.push(s.mesh.patches.get(k).copied().unwrap_or(0) + 1000 * si as i32 + 1);
+            }
+            all.boundary_edges.extend(d.boundary_edges);
+            all.nonmanifold_edges.extend(d.nonmanifold_edges);
+            all.degenerate_triangles.extend(d.degenerate_triangles);
+            all.self_intersections.extend(d.self_intersections);
+            all.reoriented += d.reoriented;
+            all.inverted_components += d.inverted_components;
+        }
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for p in &verts {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        let diag = (hi - lo).length().max(f64::MIN_POSITIVE);
+        let bbox = Aabb::new(lo, hi).inflated(0.05 * diag);
+        let joined = TriangleMesh { vertices: verts.clone(), triangles: tris.clone(), patches: patches.clone() };
+        let (bvh, boxes) = build_bvh(&joined, 1e-6 * diag);
+        let grid = OccupancyGrid::new(&bbox, &boxes);
+        Ok(PolyhedralDomain {
+            verts,
+            tris,
+            sides,
+            patches,
+            bvh,
+            grid,
+            cache: Default::default(),
+            bbox,
+            name: name.to_string(),
+            defects: all,
+        })
+    }
+
+    #[inline]
+    fn tri(&self, i: usize) -> [DVec3; 3] {
+        let t = self.tris[i];
+        [self.verts[t[0] as usize], self.verts[t[1] as usize], self.verts[t[2] as usize]]
+    }
+
+    /// Triangles whose (widened) boxes the segment `[a, b]` passes through: a single-precision
+    /// ray traversal with the parameter range slightly extended. The boxes are widened by far
+    /// more than the rounding of the segment to single precision, so no candidate is lost.
+    fn candidates(&self, a0: DVec3, b0: DVec3, out: &mut Vec<u32>) {
+        out.clear();
+        // The mesher asks about the same segment twice per new cell (label hint, then the
+        // facet's dual): reuse the answer of a recent query.
+        let key = [a0.x, a0.y, a0.z, b0.x, b0.y, b0.z].map(f64::to_bits);
+        let h = key.iter().fold(0u64, |h, &k| (h ^ k).wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(29));
+        let slot = (h >> 58) as usize; // 64 slots
+        {
+            let cache = self.cache.borrow();
+            if cache.keys.len() == SEGMENT_CACHE && cache.keys[slot] == key {
+                out.extend_from_slice(&cache.lists[slot]);
+                return;
+            }
+        }
+        self.candidates_uncached(a0, b0, out);
+        let mut cache = self.cache.borrow_mut();
+        if cache.keys.len() < SEGMENT_CACHE {
+            cache.keys = vec![[u64::MAX; 6]; SEGMENT_CACHE];
+            cache.lists = vec![Vec::new(); SEGMENT_CACHE];
+        }
+        cache.keys[slot] = key;
+        cache.lists[slot].clear();
+        cache.lists[slot].extend_from_slice(out);
+    }
+
+    fn candidates_uncached(&self, a0: DVec3, b0: DVec3, out: &mut Vec<u32>) {
+        // Only the part of the segment inside the box can touch a triangle; clipping also
+        // keeps the single-precision ray near the triangles (circumcenters of flat cells can
+        // be very far away).
+        let Some((t0, t1)) = self.bbox.clip_line(a0, b0 - a0) else { return };
+        let (t0, t1) = (t0.max(0.0), t1.min(1.0));
+        if t0 > t1 {
+            return;
+        }
+        let (a, b) = (a0 + (b0 - a0) * t0, a0 + (b0 - a0) * t1);
+        if self.grid.is_empty_box(a.min(b), a.max(b)) {
+            return;
+        }
+        let d = b - a;
+        if d == DVec3::ZERO {
+            let q = FAabb::new(to_f32(a, -1.0), to_f32(a, 1.0));
+            self.bvh.aabb_traverse(q, |bvh, node| {
+                let n = &bvh.nodes[node as usize];
+                for k in n.first_index..n.first_index + n.prim_count {
+                    out.push(bvh.primitive_indices[k as usize]);
+                }
+                true
+            });
+            return;
+        }
+        let ray = Ray::new(
+            Vec3A::new(a.x as f32, a.y as f32, a.z as f32),
+            Vec3A::new(d.x as f32, d.y as f32, d.z as f32),
+            -1e-4,
+            1.0 + 1e-4,
+        );
+        let idx = &self.bvh.primitive_indices;
+        self.bvh.ray_traverse_anyhit(ray, |_, prim| out.push(idx[prim]));
+        out.sort_unstable();
+        out.dedup();
+    }
+
+    /// Label of `p` from the segment to `q` (label `lq`): the side facing `p` of the nearest
+    /// crossing when it is a proper crossing of a triangle's interior with no degenerate
+    /// contact before it; `lq` when the segment touches nothing; `None` otherwise (the caller
+    /// casts rays).
+    fn label_along(&self, p: DVec3, q: DVec3, lq: Label, scratch: &mut Vec<u32>) -> Option<Label> {
+        self.candidates(p, q, scratch);
+        let mut best: Option<(f64, usize)> = None;
+        let mut degenerate_at = f64::INFINITY;
+        for &t in scratch.iter() {
+            let tr = self.tri(t as usize);
+            if !segment_touches_triangle(p, q, tr) {
+                continue;
+            }
+            let n = (tr[1] - tr[0]).cross(tr[2] - tr[0]);
+            let (dp, dq) = (n.dot(p - tr[0]), n.dot(q - tr[0]));
+            let s = if dp != dq { dp / (dp - dq) } else { 0.0 };
+            if segment_crosses_interior(p, q, tr) {
+                if best.map_or(true, |(bs, bt)| s < bs || (s == bs && (t as usize) < bt)) {
+                    best = Some((s, t as usize));
+                }
+            } else {
+                degenerate_at = degenerate_at.min(s);
+            }
+        }
+        match best {
+            None if degenerate_at.is_infinite() => Some(lq),
+            None => None,
+            Some((s, t)) => {
+                if degenerate_at <= s * (1.0 + 1e-9) + 1e-12 {
+                    return None;
+                }
+                let tr = self.tri(t);
+                let (inside, outside) = self.sides[t];
+                Some(if orient3d(tr[0], tr[1], tr[2], p) == Sign::Positive { outside } else { inside })
+            }
+        }
+    }
+
+    /// The crossing of `[a, b]` nearest to `a`: (parameter, triangle, a is in front).
+    /// Touching contacts (edges, vertices, coplanar) count, with the triangle's plane as the
+    /// crossing.
+    fn nearest_crossing(&self, a: DVec3, b: DVec3, scratch: &mut Vec<u32>) -> Option<(f64, u32, bool)> {
+        self.candidates(a, b, scratch);
+        let mut best: Option<(f64, u32, bool)> = None;
+        for &t in scratch.iter() {
+            let p = self.tri(t as usize);
+            if !segment_touches_triangle(a, b, p) {
+                continue;
+            }
+            let n = (p[1] - p[0]).cross(p[2] - p[0]);
+            let da = n.dot(a - p[0]);
+            let db = n.dot(b - p[0]);
+            let denom = da - db;
+            let s = if denom != 0.0 { (da / denom).clamp(0.0, 1.0) } else { 0.0 };
+            // orient3d(p0, p1, p2, x) > 0 means x is in front: n . (x - p0) > 0 for the normal
+            // n = (p1 - p0) x (p2 - p0), outward.
+            let oa = orient3d(p[0], p[1], p[2], a);
+            let front = oa == Sign::Positive || (oa == Sign::Zero && orient3d(p[0], p[1], p[2], b) == Sign::Negative);
+            if best.map_or(true, |(bs, bt, _)| s < bs || (s == bs && t < bt)) {
+                best = Some((s, t, front));
+            }
+        }
+        best
+    }
+
+    /// Label by ray casting: the side of the nearest crossing along a few fixed directions
+    /// (majority vote; a ray whose nearest crossing is degenerate is replaced).
+    fn cast_label(&self, p: DVec3, scratch: &mut Vec<u32>) -> Label {
+        if !self.bbox.contains(p) {
+            return 0;
+        }
+        const DIRS: [[f64; 3]; 7] = [
+            [0.5773, 0.5774, 0.5776],
+            [-0.7071, 0.4082, 0.5775],
+            [0.1834, -0.9321, 0.3125],
+            [-0.3216, -0.2011, -0.9253],
+            [0.8513, -0.2218, -0.4755],
+            [-0.6123, 0.7711, -0.1745],
+            [0.0311, 0.1245, 0.9917],
+        ];
+        let far = self.bbox.diagonal() * 2.0;
+        let mut votes: Vec<Label> = Vec::with_capacity(3);
+        for d in DIRS {
+            let dir = DVec3::from_array(d).normalize();
+            let q = p + dir * far;
+            match self.ray_label(p, q, dir, scratch) {
+                Some(l) => votes.push(l),
+                None => continue,
+            }
+            if votes.len() == 3 {
+                break;
+            }
+        }
+        if votes.is_empty() {
+            return 0;
+        }
+        votes.sort_unstable();
+        // Majority (or the median of what we have).
+        votes[votes.len() / 2]
+    }
+
+    /// Label of `p` from the nearest crossing along `[p, q]`; `None` when that crossing is
+    /// degenerate (through an edge or vertex, or grazing).
+    fn ray_label(&self, p: DVec3, q: DVec3, dir: DVec3, _scratch: &mut Vec<u32>) -> Option<Label> {
+        let ray = Ray::new(to_f32(p, 0.0), Vec3A::new(dir.x as f32, dir.y as f32, dir.z as f32), 0.0, f32::INFINITY);
+        let mut best: Option<(f64, usize)> = None;
+        let mut degenerate_at: Option<f64> = None;
+        self.bvh.ray_traverse_anyhit(ray, |_, prim| {
+            let t = self.bvh.primitive_indices[prim] as usize;
+            let tr = self.tri(t);
+            if !segment_touches_triangle(p, q, tr) {
+                return;
+            }
+            let n = (tr[1] - tr[0]).cross(tr[2] - tr[0]);
+            let dp = n.dot(p - tr[0]);
+            let dq = n.dot(q - tr[0]);
+            let s = if dp != dq { dp / (dp - dq) } else { 0.0 };
+            if !segment_crosses_interior(p, q, tr) {
+                degenerate_at = Some(degenerate_at.map_or(s, |x: f64| x.min(s)));
+                return;
+            }
+            if best.map_or(true, |(bs, _)| s < bs) {
+                best = Some((s, t));
+            }
+        });
+        // The f32 traversal may miss candidates near the ray's origin rounding: confirm with
+        // the exact segment test through the box query when nothing was found.
+        match best {
+            None => {
+                if degenerate_at.is_some() {
+                    return None;
+                }
+                Some(0)
+            }
+            Some((s, t)) => {
+                if degenerate_at.is_some_and(|d| d <= s * (1.0 + 1e-9) + 1e-12) {
+                    return None;
+                }
+                let tr = self.tri(t);
+                // p in front of the triangle (outside its surface) or behind it.
+                let front = orient3d(tr[0], tr[1], tr[2], p) == Sign::Positive;
+                let (inside, outside) = self.sides[t];
+                Some(if front { outside } else { inside })
+            }
+        }
+    }
+}
+
+impl Domain for PolyhedralDomain {
+    fn bbox(&self) -> Aabb {
+        self.bbox
+    }
+
+    fn label(&self, p: DVec3) -> Result<Label, DomainError> {
+        let mut s = Vec::new();
+        Ok(self.cast_label(p, &mut s))
+    }
+
+    fn label_batch(&self, points: &[DVec3], out: &mut [Label]) -> Result<(), DomainError> {
+        let mut s = Vec::new();
+        for (p, o) in points.iter().zip(out.iter_mut()) {
+            *o = self.cast_label(*p, &mut s);
+        }
+        Ok(())
+    }
+
+    fn uses_label_hints(&self) -> bool {
+        true
+    }
+
+    fn label_batch_near(&self, points: &[DVec3], known: &[(DVec3, Label)], out: &mut [Label]) -> Result<(), DomainError> {
+        let mut s = Vec::new();
+        for ((p, (q, lq)), o) in points.iter().zip(known).zip(out.iter_mut()) {
+            *o = if !self.bbox.contains(*p) {
+                0
+            } else {
+                match self.label_along(*p, *q, *lq, &mut s) {
+                    Some(l) => l,
+                    None => self.cast_label(*p, &mut s),
+                }
+            };
+        }
+        Ok(())
+    }
+
+    fn intersect_segment(&self, q: &SegmentQuery) -> Result<Option<SurfacePoint>, DomainError> {
+        let mut s = Vec::new();
+        let Some((t, tri, a_front)) = self.nearest_crossing(q.a, q.b, &mut s) else {
+            return Ok(None);
+        };
+        let (inside, outside) = self.sides[tri as usize];
+        let point = q.a + (q.b - q.a) * t;
+        let sides = if a_front { (outside, inside) } else { (inside, outside) };
+        Ok(Some(SurfacePoint { point, sides, patch: self.patches[tri as usize] }))
+    }
+
+    fn intersect_segments(&self, qs: &[SegmentQuery], out: &mut Vec<Option<SurfacePoint>>) -> Result<(), DomainError> {
+        out.clear();
+        for q in qs {
+            out.push(self.intersect_segment(q)?);
+        }
+        Ok(())
+    }
+
+    /// Triangle centroids, thinned to about `2.5 * size` apart, with at least 4 per
+    /// connected component of the surface.
+    fn initial_points(&self, size: f64, _seed: u64) -> Result<Vec<SurfacePoint>, DomainError> {
+        let nt = self.tris.len();
+        // Components by shared vertices (union-find).
+        let mut parent: Vec<usize> = (0..self.verts.len()).collect();
+        fn root(p: &mut [usize], mut x: usize) -> usize {
+            while p[x] != x {
+                p[x] = p[p[x]];
+                x = p[x];
+            }
+            x
+        }
+        for t in &self.tris {
+            let a = root(&mut parent, t[0] as usize);
+            for &k in &t[1..] {
+                let b = root(&mut parent, k as usize);
+                if a != b {
+                    parent[a.max(b)] = a.min(b);
+                }
+            }
+        }
+        let mut comps: std::collections::BTreeMap<usize, Vec<usize>> = std::collections::BTreeMap::new();
+        for i in 0..nt {
+            let r = root(&mut parent, self.tris[i][0] as usize);
+            comps.entry(r).or_default().push(i);
+        }
+        let dmin = 2.5 * size;
+        let cell = dmin.max(f64::MIN_POSITIVE);
+        let mut out = Vec::new();
+        for (_, list) in comps {
+            let mut grid: std::collections::HashMap<(i64, i64, i64), Vec<DVec3>> = std::collections::HashMap::new();
+            let mut kept: Vec<(DVec3, usize)> = Vec::new();
+            for &i in &list {
+                let p = self.tri(i);
+                let c = (p[0] + p[1] + p[2]) / 3.0;
+                let g = ((c - self.bbox.min) / cell).floor();
+                let (gx, gy, gz) = (g.x as i64, g.y as i64, g.z as i64);
+                let mut near = false;
+                'outer: for dx in -1..=1 {
+                    for dy in -1..=1 {
+                        for dz in -1..=1 {
+                            if let Some(v) = grid.get(&(gx + dx, gy + dy, gz + dz)) {
+                                if v.iter().any(|q| (*q - c).length() < dmin) {
+                                    near = true;
+                                    break 'outer;
+                                }
+                            }
+                        }
+                    }
+                }
+                if !near {
+                    grid.entry((gx, gy, gz)).or_default().push(c);
+                    kept.push((c, i));
+                }
+            }
+            while kept.len() < 4 && kept.len() < list.len() {
+                let far = list
+                    .iter()
+                    .map(|&i| {
+                        let p = self.tri(i);
+                        let c = (p[0] + p[1] + p[2]) / 3.0;
+                        (kept.iter().map(|k| (k.0 - c).length()).fold(f64::INFINITY, f64::min), c, i)
+                    })
+                    .filter(|x| x.0 > 0.0)
+                    .max_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
+                match far {
+                    Some((_, c, i)) => kept.push((c, i)),
+                    None => break,
+                }
+            }
+            for (c, i) in kept {
+                out.push(SurfacePoint { point: c, sides: self.sides[i], patch: self.patches[i] });
+            }
+        }
+        Ok(out)
+    }
+
+    fn bipolar(&self) -> bool {
+        false
+    }
+
+    fn describe(&self) -> String {
+        self.name.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A cube [0,1]^3 as 12 outward triangles.
+    fn cube() -> TriangleMesh {
+        let v: Vec<DVec3> = (0..8).map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64)).collect();
+        let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+        let mut t = Vec::new();
+        for q in quads {
+            t.push([q[0], q[1], q[2]]);
+            t.push([q[0], q[2], q[3]]);
+        }
+        let n = t.len();
+        TriangleMesh { vertices: v, triangles: t, patches: vec![0; n] }
+    }
+
+    #[test]
+    fn cube_labels_and_crossings() {
+        let d = PolyhedralDomain::new(cube(), false, "cube").unwrap();
+        assert_eq!(d.defects.reoriented, 0);
+        assert_eq!(d.defects.inverted_components, 0);
+        assert_eq!(d.label(DVec3::splat(0.5)).unwrap(), 1);
+        assert_eq!(d.label(DVec3::new(1.5, 0.5, 0.5)).unwrap(), 0);
+        assert_eq!(d.label(DVec3::new(0.999, 0.001, 0.5)).unwrap(), 1);
+        let q = SegmentQuery { a: DVec3::splat(0.5), b: DVec3::new(2.0, 0.5, 0.5), la: 1, lb: 0 };
+        let s = d.intersect_segment(&q).unwrap().unwrap();
+        assert!((s.point - DVec3::new(1.0, 0.5, 0.5)).length() < 1e-12);
+        assert_eq!(s.sides, (1, 0));
+        let r = SegmentQuery { a: DVec3::new(2.0, 0.3, 0.4), b: DVec3::new(0.6, 0.3, 0.4), la: 0, lb: 1 };
+        assert_eq!(d.intersect_segment(&r).unwrap().unwrap().sides, (0, 1));
+        let none = SegmentQuery { a: DVec3::splat(0.4), b: DVec3::splat(0.6), la: 1, lb: 1 };
+        assert!(d.intersect_segment(&none).unwrap().is_none());
+    }
+
+    #[test]
+    fn inside_out_and_inconsistent_orientation_are_fixed() {
+        let mut m = cube();
+        for t in &mut m.triangles {
+            t.swap(1, 2);
+        }
+        let d = PolyhedralDomain::new(m, false, "inverted").unwrap();
+        assert_eq!(d.defects.inverted_components, 1);
+        assert_eq!(d.label(DVec3::splat(0.5)).unwrap(), 1);
+        let mut m = cube();
+        m.triangles[3].swap(1, 2);
+        m.triangles[7].swap(0, 1);
+        let d = PolyhedralDomain::new(m, false, "mixed").unwrap();
+        assert_eq!(d.defects.reoriented, 2);
+        assert_eq!(d.label(DVec3::splat(0.5)).unwrap(), 1);
+    }
+
+    #[test]
+    fn defects_are_reported() {
+        let mut open = cube();
+        open.triangles.pop();
+        open.patches.pop();
+        let e = PolyhedralDomain::new(open, false, "open").err().unwrap();
+        assert_eq!(e.defects.as_ref().unwrap().boundary_edges.len(), 3);
+        assert!(e.message.contains("boundary edges"), "{}", e.message);
+        let mut nm = cube();
+        nm.triangles.push([0, 2, 3]);
+        nm.patches.push(0);
+        let e = PolyhedralDomain::new(nm, false, "non-manifold").err().unwrap();
+        assert!(!e.defects.unwrap().nonmanifold_edges.is_empty());
+        let mut two = cube();
+        // A second cube shifted by (0.5, 0.5, 0.5): the surfaces cross.
+        let base = two.vertices.len() as u32;
+        let c2 = cube();
+        two.vertices.extend(c2.vertices.iter().map(|p| *p + DVec3::splat(0.5)));
+        two.triangles.extend(c2.triangles.iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
+        two.patches.extend(c2.patches);
+        let e = PolyhedralDomain::new(two, false, "crossing").err().unwrap();
+        assert!(!e.defects.unwrap().self_intersections.is_empty(), "{}", e.message);
+        let mut deg = cube();
+        deg.vertices.push(DVec3::new(0.5, 0.0, 0.0));
+        deg.triangles.push([0, 8, 1]);
+        deg.patches.push(0);
+        let e = PolyhedralDomain::new(deg, false, "degenerate").err().unwrap();
+        assert_eq!(e.defects.unwrap().degenerate_triangles, vec![12]);
+    }
+
+    #[test]
+    fn hinted_labels_agree_with_ray_casting() {
+        let d = PolyhedralDomain::new(cube(), false, "cube").unwrap();
+        let mut r = crate::rng::Rng::new(4);
+        let pts: Vec<DVec3> = (0..500).map(|_| DVec3::new(r.range_f64(-0.2, 1.2), r.range_f64(-0.2, 1.2), r.range_f64(-0.2, 1.2))).collect();
+        let known: Vec<(DVec3, Label)> = pts
+            .iter()
+            .map(|p| {
+                let q = *p + DVec3::new(r.range_f64(-0.3, 0.3), r.range_f64(-0.3, 0.3), r.range_f64(-0.3, 0.3));
+                (q, d.label(q).unwrap())
+            })
+            .collect();
+        let mut a = vec![0; pts.len()];
+        let mut b = vec![0; pts.len()];
+        d.label_batch(&pts, &mut a).unwrap();
+        d.label_batch_near(&pts, &known, &mut b).unwrap();
+        assert_eq!(a, b);
+        let inside = |p: &DVec3| (0.0..1.0).contains(&p.x) && (0.0..1.0).contains(&p.y) && (0.0..1.0).contains(&p.z);
+        for (p, l) in pts.iter().zip(&a) {
+            assert_eq!(*l, inside(p) as Label, "{p:?}");
+        }
+    }
+}
+
+#[cfg(test)]
+mod candidate_tests {
+    use super::*;
+
+    #[test]
+    fn ray_candidates_contain_every_touched_triangle() {
+        // A finely triangulated sphere-like surface: an octahedron subdivided and projected.
+        let mut verts = vec![DVec3::X, -DVec3::X, DVec3::Y, -DVec3::Y, DVec3::Z, -DVec3::Z];
+        let mut tris: Vec<[u32; 3]> = vec![[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]];
+        for _ in 0..4 {
+            let mut mid = std::collections::HashMap::new();
+            let mut nt = Vec::new();
+            for t in &tris {
+                let mut m = [0u32; 3];
+                for k in 0..3 {
+                    let (a, b) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
+                    m[k] = *mid.entry((a, b)).or_insert_with(|| {
+                        verts.push(((verts[a as usize] + verts[b as usize]) * 0.5).normalize());
+                        (verts.len() - 1) as u32
+                    });
+                }
+                nt.push([t[0], m[0], m[2]]);
+                nt.push([t[1], m[1], m[0]]);
+                nt.push([t[2], m[2], m[1]]);
+                nt.push([m[0], m[1], m[2]]);
+            }
+            tris = nt;
+        }
+        let n = tris.len();
+        let d = PolyhedralDomain::new(TriangleMesh { vertices: verts, triangles: tris, patches: vec![0; n] }, false, "ball").unwrap();
+        let mut r = crate::rng::Rng::new(9);
+        let mut c = Vec::new();
+        for _ in 0..20000 {
+            let a = DVec3::new(r.range_f64(-1.3, 1.3), r.range_f64(-1.3, 1.3), r.range_f64(-1.3, 1.3));
+            let len = [0.01, 0.1, 1.0, 3.0][r.below(4)];
+            let b = a + DVec3::new(r.range_f64(-1., 1.), r.range_f64(-1., 1.), r.range_f64(-1., 1.)) * len;
+            d.candidates(a, b, &mut c);
+            for t in 0..n {
+                if segment_touches_triangle(a, b, d.tri(t)) {
+                    assert!(c.contains(&(t as u32)), "segment {a:?}-{b:?} touches triangle {t} but it is not a candidate");
+                }
+            }
+        }
+    }
+}
