@@ -16,6 +16,17 @@ use crate::geometry::{construct, DVec3};
 use std::fmt;
 use std::sync::Arc;
 
+/// A length for messages: four significant digits, scientific notation when very small or
+/// large.
+pub fn length(x: f64) -> String {
+    if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e5) {
+        format!("{x:.3e}")
+    } else {
+        let s = format!("{x:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
 /// A size bound: a constant, one constant per subdomain, or a function of the point.
 #[derive(Clone)]
 pub enum SizingField {
@@ -243,8 +254,10 @@ impl Criteria {
         self.facet_distance = Some(SizingField::Constant(dist));
         self.cell_size = Some(SizingField::Constant(size));
         Some(format!(
-            "no size criterion given: using facet_size = cell_size = {size:.4} and facet_distance = {dist:.4} \
-             (1/40 and 1/400 of the bounding box diagonal)"
+            "no size criterion given: using facet_size = cell_size = {} and facet_distance = {} \
+             (1/40 and 1/400 of the bounding box diagonal)",
+            length(size),
+            length(dist)
         ))
     }
 

@@ -6,6 +6,7 @@
 pub mod image;
 pub mod medit;
 pub mod off;
+pub mod readers;
 pub mod vtu;
 pub mod xyz;
 

@@ -153,12 +153,12 @@ impl fmt::Display for MeshError {
             MeshError::MaxVertices { limit } => write!(
                 f,
                 "stopped at the vertex budget ({limit} vertices) before the criteria were met: the \
-                 mesh is partial; raise --max-vertices or relax the criteria"
+                 mesh is partial; raise the vertex budget or relax the criteria"
             ),
             MeshError::TimeLimit { limit } => write!(
                 f,
                 "stopped at the time limit ({limit} s) before the criteria were met: the mesh is \
-                 partial; raise --time-limit or relax the criteria"
+                 partial; raise the time limit or relax the criteria"
             ),
         }
     }
@@ -224,6 +224,9 @@ pub(crate) struct SurfaceFacet {
     pub sides: (Label, Label),
     /// The domain's patch id (-1: by side pair).
     pub patch: i32,
+    /// Its surface Delaunay ball center could not be inserted (it coincides with a vertex):
+    /// it is not refined again and does not block cell refinement.
+    pub stuck: bool,
 }
 
 /// Per-cell flag bits: bits 0-3 mark faces in `Del|S`; `NEW` marks cells created by the
@@ -305,8 +308,25 @@ impl Mesher {
     /// [`MeshError::Criteria`] for invalid criteria.
     pub fn new(domain: Box<dyn Domain>, mut criteria: Criteria, options: MeshOptions) -> Result<Self, MeshError> {
         let mut warnings = criteria.validate().map_err(MeshError::Criteria)?;
-        if let Some(m) = criteria.with_default_sizes(&domain.bbox()) {
+        let bbox = domain.bbox();
+        if let Some(m) = criteria.with_default_sizes(&bbox) {
             warnings.push(m);
+        }
+        // A rough upper estimate of the vertex count from the smallest constant size over the
+        // box, to warn before a run that would take very long or exhaust memory.
+        let size = criteria.spacing_hint(&bbox);
+        let ext = bbox.max - bbox.min;
+        let estimate = if options.surface_only {
+            2.0 * (ext.x * ext.y + ext.y * ext.z + ext.z * ext.x) / (size * size)
+        } else {
+            0.1 * ext.x * ext.y * ext.z / (size * size * size)
+        };
+        if estimate > 2e7 && options.max_vertices.is_none() {
+            warnings.push(format!(
+                "the sizes are very small for this domain: the mesh may need more than {:.0e} vertices; \
+                 set a vertex budget or larger sizes",
+                estimate
+            ));
         }
         Ok(Mesher {
             domain,
@@ -663,6 +683,7 @@ impl Mesher {
             radius,
             sides: sp.sides,
             patch: sp.patch,
+            stuck: false,
         };
         let id = match self.free_facets.pop() {
             Some(id) => {
@@ -801,8 +822,9 @@ impl Mesher {
             Prepared::Cavity => {
                 self.commit(f.center, 2)?;
             }
-            // The center is already a vertex (or cannot be inserted): nothing to gain.
-            _ => {}
+            // The center is already a vertex (or cannot be inserted): nothing to gain; do not
+            // let it block anything again.
+            _ => self.facets[id as usize].stuck = true,
         }
         Ok(true)
     }
@@ -873,7 +895,7 @@ impl Mesher {
                     let key = face_key(v, i);
                     if let Some(&id) = self.facet_of.get(&key) {
                         let f = self.facets[id as usize];
-                        if (p - f.center).length_squared() < f.radius * f.radius {
+                        if !f.stuck && (p - f.center).length_squared() < f.radius * f.radius {
                             self.fqueue.push(id, f.radius);
                             encroached = true;
                         }

@@ -134,6 +134,24 @@ fn check_keys(o: &JsValue, what: &str, allowed: &[&str]) -> Result<(), JsError> 
     Ok(())
 }
 
+/// Criterion names as the JavaScript API spells them (messages from the core use CGAL's
+/// snake_case names).
+fn js_names(s: &str) -> String {
+    let mut s = s.to_string();
+    for (a, b) in [
+        ("cell_radius_edge_ratio", "cellRadiusEdgeRatio"),
+        ("facet_distance", "facetDistance"),
+        ("facet_angle", "facetAngle"),
+        ("facet_size", "facetSize"),
+        ("cell_size", "cellSize"),
+        ("max_vertices", "maxVertices"),
+        ("time_limit", "timeLimit"),
+    ] {
+        s = s.replace(a, b);
+    }
+    s
+}
+
 fn domain_error(e: DomainError) -> JsError {
     JsError::new(&e.message)
 }
@@ -259,7 +277,7 @@ impl WasmMesher {
             time_limit: opts.time_limit,
             ..Default::default()
         };
-        let inner = Mesher::new(domain, criteria, options).map_err(|e| JsError::new(&e.to_string()))?;
+        let inner = Mesher::new(domain, criteria, options).map_err(|e| JsError::new(&js_names(&e.to_string())))?;
         Ok(WasmMesher {
             inner,
             mesh: None,
@@ -271,7 +289,7 @@ impl WasmMesher {
 
     /// Warnings (criteria that may not terminate, default sizes used).
     pub fn warnings(&self) -> Vec<String> {
-        self.inner.warnings().to_vec()
+        self.inner.warnings().iter().map(|w| js_names(w)).collect()
     }
 
     /// Does up to `maxInsertions` insertions and returns `{ phase, vertices, facets, cells,
