@@ -58,3 +58,21 @@ fn validate_holds_on_a_partial_mesh() {
     assert!(m.run().unwrap_err().is_budget());
     m.validate().unwrap();
 }
+
+/// A domain 1e-14 across: a surface facet whose ball center could not be inserted (it
+/// coincided with a vertex) kept being pushed back by the cell it blocked, so refinement
+/// spun without inserting anything until the time limit (reported from the JS API).
+#[test]
+fn tiny_domain_terminates() {
+    use delmesh::domain::implicit::implicit_domain;
+    use delmesh::domain::labeled::Bounds;
+    use delmesh::geometry::DVec3;
+    let d = implicit_domain(|p: DVec3| p.length_squared() - 1e-30, Bounds::Sphere { center: DVec3::ZERO, radius: 1e-14 }, 1e-3, "tiny").unwrap();
+    let o = MeshOptions { max_vertices: Some(100_000), ..Default::default() };
+    let mut m = Mesher::new(Box::new(d), Criteria::default(), o).unwrap();
+    let p = m.run().unwrap();
+    assert_eq!(p.phase, Phase::Done);
+    let mesh = m.mesh();
+    assert!(mesh.num_tetrahedra() > 0);
+    check_buffers(&mesh).unwrap();
+}
