@@ -250,7 +250,8 @@ pub fn read_inr(bytes: &[u8], limits: &ImageLimits) -> Result<Image3, ReadError>
                     "the header has no closing '##}' line",
                 ));
             }
-            let n = inf.out.len() + 4096;
+            // Doubling keeps the repeated search for the header's end linear.
+            let n = (inf.out.len() * 2).clamp(4096, MAX_HEADER);
             inf.fill_to(n)?;
             if inf.out.len() >= MAGIC.len() && !inf.out.starts_with(MAGIC) {
                 return Err(at_line(

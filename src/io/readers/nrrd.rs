@@ -339,7 +339,8 @@ pub fn read_nrrd(bytes: &[u8], limits: &ImageLimits) -> Result<Image3, ReadError
                     "the header has no blank line ending it (a detached header?)",
                 ));
             }
-            let n = inf.out.len() + 4096;
+            // Doubling keeps the repeated search for the header's end linear.
+            let n = (inf.out.len() * 2).clamp(4096, MAX_HEADER);
             inf.fill_to(n)?;
         };
         let h = parse_header(&inf.out[..end], limits)?;

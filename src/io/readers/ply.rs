@@ -360,12 +360,21 @@ pub fn read_ply(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
         last: h.data,
         big,
     };
-    let nv = h
+    // The first `vertex` and the first `face` element; others of the same name are skipped.
+    let vi = h
         .elements
         .iter()
-        .find(|e| e.name == b"vertex")
-        .map(|e| e.count)
+        .position(|e| e.name == b"vertex")
         .ok_or_else(|| at_line(F, h.data_line - 1, "no 'vertex' element in the header"))?;
+    let fi = h.elements.iter().position(|e| e.name == b"face");
+    let nv = h.elements[vi].count;
+    if nv > 0 && h.elements[vi].props.is_empty() {
+        return Err(at_line(
+            F,
+            h.elements[vi].line,
+            "element 'vertex' has no properties",
+        ));
+    }
     if nv > u32::MAX as u64 {
         return Err(at_line(
             F,
@@ -381,19 +390,13 @@ pub fn read_ply(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
     let mut vertices: Vec<DVec3> = Vec::new();
     let mut triangles: Vec<[u32; 3]> = Vec::new();
     let mut poly: Vec<u32> = Vec::new();
-    let mut seen_vertex = false;
-    let mut seen_face = false;
-    for el in &h.elements {
+    for (ei, el) in h.elements.iter().enumerate() {
         if el.props.is_empty() || el.count == 0 {
             continue;
         }
         let name = show(&el.name);
-        // Which role the element plays (only the first `vertex` and `face` elements).
         let find = |n: &[u8]| el.props.iter().position(|(pn, _)| pn == n);
-        let is_vertex = el.name == b"vertex" && !seen_vertex;
-        let is_face = el.name == b"face" && !seen_face;
-        let xyz = if is_vertex {
-            seen_vertex = true;
+        let xyz = if ei == vi {
             let mut idx = [0usize; 3];
             for (k, axis) in [&b"x"[..], b"y", b"z"].into_iter().enumerate() {
                 idx[k] = match find(axis) {
@@ -412,8 +415,7 @@ pub fn read_ply(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
             None
         };
         let list =
-            if is_face {
-                seen_face = true;
+            if Some(ei) == fi {
                 match find(b"vertex_indices").or_else(|| find(b"vertex_index")) {
                     Some(i) => match el.props[i].1 {
                         Prop::List(_, item) if item.is_int() => Some(i),
@@ -521,13 +523,7 @@ pub fn read_ply(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
             }
         }
     }
-    if !seen_vertex && nv > 0 {
-        return Err(at_line(
-            F,
-            h.data_line - 1,
-            "element 'vertex' has no properties",
-        ));
-    }
+    debug_assert_eq!(vertices.len() as u64, nv);
     let (vertices, triangles) = merge_exact_parts(&vertices, &triangles);
     let patches = vec![0; triangles.len()];
     Ok(TriangleMesh {

@@ -106,6 +106,13 @@ fn read_binary(b: &[u8]) -> Result<TriangleMesh, ReadError> {
             ),
         ));
     }
+    if 3 * n > u32::MAX as u64 {
+        return Err(at_offset(
+            F,
+            80,
+            format!("{n} triangles: more than (2^32 - 1) / 3 vertex records are not supported"),
+        ));
+    }
     let mut vertices = Vec::with_capacity(3 * n as usize);
     let mut triangles = Vec::with_capacity(n as usize);
     let f32_at = |o: usize| f32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]) as f64;
