@@ -326,13 +326,26 @@ def summary(a):
         p("")
         p("| case | wasm s | native s | wasm/native | peak RSS MB wasm | ok runs |")
         p("|---|---|---|---|---|---|")
+        p_rows = []
         for c in wasm_cases:
             W, D = ok_rows(c, "wasm"), [r for r in by.get((c, "delmesh"), []) if "error" not in r]
             k = "seconds" if kind_of[c] == "delaunay" else "refine_s"
             w, d = med(W, k), med(D, k)
-            p(f"| {c} | {fmt(w)} | {fmt(d)} | {fmt(ratio(w, d), 2)} | {fmt(med(W, 'peak_rss_mb'), 1)} "
-              f"| {len(W)}/{len(by[(c, 'wasm')])} |")
+            r = ratio(w, d)
+            verdict = goals.mark(f"{c} wasm/native <= 1.6", r, r is not None and r <= 1.6) if kind_of[c] == "mesh" and D else ""
+            p_rows.append(f"| {c} | {fmt(w)} | {fmt(d)} | {fmt(r, 2)} {verdict} | {fmt(med(W, 'peak_rss_mb'), 1)} "
+                          f"| {len(W)}/{len(by[(c, 'wasm')])} |")
+        for row in p_rows:
+            p(row)
         p("")
+        # A JavaScript batch oracle against the built-in shape, both in wasm.
+        if by.get(("sphere_batch_s0.05", "wasm")) and by.get(("sphere_s0.05", "wasm")):
+            b = med(ok_rows("sphere_batch_s0.05", "wasm"), "refine_s")
+            s0 = med(ok_rows("sphere_s0.05", "wasm"), "refine_s")
+            r = ratio(b, s0)
+            p(f"JavaScript `batch` sphere vs built-in sphere (wasm, s0.05): {fmt(b)} s vs {fmt(s0)} s, "
+              f"ratio {fmt(r, 2)} ({goals.mark('batch sphere <= 2x built-in', r, r is not None and r <= 2.0)}).")
+            p("")
 
     p(f"Goals met: {goals.met} of {goals.total}."
       + (" Not met: " + "; ".join(goals.failed) + "." if goals.failed else "")

@@ -52,8 +52,10 @@ log() { echo "[bench] $*" >&2; }
 #   The CGAL command is a driver in $BENCH_OUT plus its flags (--case/--rep are appended);
 #   the delmesh command is the arguments of target/release/delmesh (and of the wasm runner).
 # Helpers below build both sides of a mesh case from one set of criteria.
-CASE_NAME=() CASE_KIND=() CASE_CGAL=() CASE_DM=()
-add_case() { CASE_NAME+=("$1"); CASE_KIND+=("$2"); CASE_CGAL+=("$3"); CASE_DM+=("$4"); }
+# An optional fifth argument gives the wasm runner other arguments than the native CLI's;
+# "-" as a command skips that side (e.g. a case that only exists in wasm).
+CASE_NAME=() CASE_KIND=() CASE_CGAL=() CASE_DM=() CASE_WASM=()
+add_case() { CASE_NAME+=("$1"); CASE_KIND+=("$2"); CASE_CGAL+=("$3"); CASE_DM+=("$4"); CASE_WASM+=("${5:-$4}"); }
 
 # implicit NAME DOMAIN FACET_ANGLE FACET_SIZE FACET_DISTANCE RADIUS_EDGE_RATIO CELL_SIZE
 # CGAL refinement only (--opt none): delmesh has no optimisation stage to compare yet.
@@ -74,6 +76,10 @@ implicit tanglecube_s0.1  tanglecube 30    0.1   0.01  2   0.1
 implicit tanglecube_s0.05 tanglecube 30    0.05  0.01  2   0.05
 implicit torus_s0.05      torus      30    0.05  0.01  2   0.05
 implicit torus_s0.025     torus      30    0.025 0.01  2   0.025
+# The unit sphere through a JavaScript `batch` oracle (wasm only): compared with the built-in
+# sphere in wasm (goal: within 2x).
+add_case sphere_batch_s0.05 mesh - - \
+  "mesh --js-batch sphere --facet-angle 30 --facet-size 0.05 --facet-distance 0.025 --cell-radius-edge-ratio 2 --cell-size 0.05 --stats"
 # Future (one line each, once delmesh reads these inputs), e.g.:
 #   add_case elephant_s0.01 mesh "mesh_polyhedral --file $CGAL_DATA/elephant.off --facet_angle 25 ..." "mesh --input $CGAL_DATA/elephant.off --facet-angle 25 ..."
 #   add_case liver_s3 mesh "mesh_image --file $CGAL_DATA/liver.inr.gz ..." "mesh --image $CGAL_DATA/liver.inr.gz ..."
@@ -124,10 +130,9 @@ else
   CGAL_MISSING="not requested (IMPLS=$IMPLS)"
 fi
 
-# wasm hook. Not implemented yet: it becomes available once `pkg/` holds node bindings
-# (wasm-pack build --target nodejs) and benches/wasm.mjs exists. Contract for wasm.mjs:
-# take the same arguments as the native CLI (the delmesh column of the case list) and print
-# the same one-line JSON as `delmesh ... --stats`. report.py then shows it as impl "wasm".
+# wasm column: benches/wasm.mjs runs the same work with the WebAssembly build (pkg/, built
+# by `npm run build`) in node; it takes the native CLI's arguments and prints the same
+# one-line JSON as `delmesh ... --stats`. report.py shows it as impl "wasm".
 wasm_status() {
   if ! want wasm; then echo "not requested (IMPLS=$IMPLS)"
   elif [[ ! -f "$ROOT/pkg/package.json" ]]; then echo "not available (no pkg/ node bindings)"
@@ -170,16 +175,17 @@ run_one() {
 for rep in $(seq 1 "$REPS"); do
   for i in "${SELECTED[@]}"; do
     name=${CASE_NAME[$i]}
-    if want cgal && [[ -z "$CGAL_MISSING" ]]; then
+    if want cgal && [[ -z "$CGAL_MISSING" && "${CASE_CGAL[$i]}" != - ]]; then
       read -r -a cg <<< "${CASE_CGAL[$i]}"
       run_one "$i" cgal "$rep" "$BENCH_OUT/${cg[0]}" "${cg[@]:1}" --case "$name" --rep "$rep"
     fi
     read -r -a dm <<< "${CASE_DM[$i]}"
-    if want delmesh && [[ -z "$DM_MISSING" ]]; then
+    if want delmesh && [[ -z "$DM_MISSING" && "${CASE_DM[$i]}" != - ]]; then
       run_one "$i" delmesh "$rep" "$DELMESH" "${dm[@]}"
     fi
-    if [[ "$WASM" == ok ]]; then
-      run_one "$i" wasm "$rep" "${WASM_CMD[@]}" "${dm[@]}"
+    read -r -a wa <<< "${CASE_WASM[$i]}"
+    if [[ "$WASM" == ok && "${CASE_WASM[$i]}" != - ]]; then
+      run_one "$i" wasm "$rep" "${WASM_CMD[@]}" "${wa[@]}"
     fi
   done
 done

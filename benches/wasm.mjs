@@ -1,0 +1,81 @@
+// The wasm side of the benchmarks: takes the native CLI's arguments (`mesh --implicit NAME
+// --facet-size ... --stats`, or `delaunay --random N [--incremental] [--weights] --stats`),
+// runs the same work with the WebAssembly build in this Node process (the low-level binding,
+// no worker, one large step at a time, so the time is the core's), and prints the same
+// one-line JSON as `delmesh ... --stats` (peak_rss_mb: the process's peak RSS).
+//
+// Extra: `mesh --js-batch sphere` meshes the unit sphere through a JavaScript `batch` oracle
+// (the same function as the built-in sphere) to measure the cost of calling back into JS.
+import { readFile } from 'node:fs/promises';
+import init, { Mesher, triangulateRandom } from '../pkg/delmesh.js';
+
+await init({ module_or_path: await readFile(new URL('../pkg/delmesh_bg.wasm', import.meta.url)) });
+
+// Warm-up: V8 first runs wasm with its baseline compiler and tiers hot functions up to its
+// optimizing compiler in the background. A small mesh and triangulation first measure the
+// steady state (the state of a page that meshes more than once). `--no-warmup` skips it.
+if (!process.argv.includes('--no-warmup')) {
+  const w = new Mesher({ domain: { implicit: 'torus' }, criteria: { facetAngle: 30, facetSize: 0.15, facetDistance: 0.02, cellRadiusEdgeRatio: 2, cellSize: 0.15 } });
+  let q;
+  do { q = w.step(1 << 20); } while (!q.done);
+  w.free();
+  triangulateRandom(20000, false, false, 1);
+}
+
+const args = process.argv.slice(2).filter((a) => a !== '--no-warmup');
+const cmd = args.shift();
+const val = (name) => {
+  const i = args.indexOf(name);
+  return i >= 0 ? args[i + 1] : undefined;
+};
+const num = (name) => (val(name) === undefined ? undefined : Number(val(name)));
+const peakMb = () => process.resourceUsage().maxRSS / 1024;
+
+if (cmd === 'delaunay') {
+  const n = num('--random');
+  if (!n) throw new Error('wasm.mjs delaunay needs --random N');
+  const r = triangulateRandom(n, args.includes('--incremental'), args.includes('--weights'), num('--seed') ?? 0);
+  console.log(JSON.stringify({
+    points: r.points, vertices: r.vertices, cells: r.cells, hidden: r.hidden, duplicates: r.duplicates,
+    seconds: r.seconds, points_per_s: Math.round(r.pointsPerS), peak_rss_mb: +peakMb().toFixed(1),
+    wasm_memory_mb: r.wasmMemoryMb,
+  }));
+} else if (cmd === 'mesh') {
+  const criteria = {};
+  for (const [flag, key] of [['--facet-angle', 'facetAngle'], ['--facet-size', 'facetSize'],
+    ['--facet-distance', 'facetDistance'], ['--cell-radius-edge-ratio', 'cellRadiusEdgeRatio'],
+    ['--cell-size', 'cellSize']]) {
+    if (val(flag) !== undefined) criteria[key] = num(flag);
+  }
+  let domain;
+  if (val('--js-batch') === 'sphere') {
+    domain = {
+      batch: (p, out) => {
+        for (let i = 0; i < out.length; i++) {
+          const x = p[3 * i], y = p[3 * i + 1], z = p[3 * i + 2];
+          out[i] = x * x + y * y + z * z - 1;
+        }
+      },
+      boundingRadius: 2,
+    };
+  } else {
+    domain = { implicit: val('--implicit') };
+  }
+  const m = new Mesher({ domain, criteria, seed: num('--seed') ?? 0, surfaceOnly: args.includes('--surface-only') });
+  let p;
+  do { p = m.step(1 << 20); } while (!p.done);
+  const s = m.stats();
+  const t = s.timeS;
+  const time_s = { domain: t.domain, init: t.init, surface: t.surface };
+  if (t.cellScan !== undefined) { time_s.cell_scan = t.cellScan; time_s.volume = t.volume; }
+  console.log(JSON.stringify({
+    vertices: s.vertices, boundary_facets: s.boundaryFacets, cells: s.cells, subdomains: s.subdomains,
+    time_s, refine_s: s.refineS, total_s: s.totalS, vertices_per_s: Math.round(s.verticesPerS),
+    peak_rss_mb: +peakMb().toFixed(1), wasm_memory_mb: s.wasmMemoryMb,
+    min_dihedral_deg: s.minDihedralDeg, max_dihedral_deg: s.maxDihedralDeg, dihedral_lt_5: s.dihedralLt5,
+    dihedral_lt_10: s.dihedralLt10, min_facet_angle_deg: s.minFacetAngleDeg, complete: s.complete,
+  }));
+  m.free();
+} else {
+  throw new Error(`wasm.mjs: unknown command ${cmd} (mesh or delaunay)`);
+}
