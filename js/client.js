@@ -159,7 +159,7 @@ export class WorkerMesher {
     });
   }
 
-  async runJob(options, { onProgress, onWarning, signal }, state = { started: false }) {
+  async runJob(options, { onProgress, onWarning, onSnapshot, snapshotEveryMs, signal }, state = { started: false }) {
     state.started = true;
     if (this.terminated) throw new Error('the mesher was terminated: create another with createMesher()');
     if (signal && signal.aborted) throw abortError(signal);
@@ -211,6 +211,9 @@ export class WorkerMesher {
             case msg.WARNING:
               callHook('onWarning', onWarning, m.message);
               break;
+            case msg.SNAPSHOT:
+              callHook('onSnapshot', onSnapshot, m.snapshot);
+              break;
             case msg.DONE:
               settle(resolve, new MeshResult(m.data));
               break;
@@ -233,7 +236,8 @@ export class WorkerMesher {
       if (signal) signal.addEventListener('abort', onAbort, { once: true });
       w.ref();
       try {
-        w.post({ type: msg.MESH, id, options: prepared });
+        const every = typeof onSnapshot === 'function' ? (snapshotEveryMs === undefined ? 1000 : snapshotEveryMs) : undefined;
+        w.post({ type: msg.MESH, id, options: prepared, snapshotEveryMs: every });
       } catch (e) {
         settle(reject, new Error(`these options cannot be sent to a worker: ${messageOf(e)}`, { cause: e }));
       }

@@ -102,11 +102,32 @@ export interface Progress {
   done: boolean;
 }
 
+/**
+ * The partial mesh during a run, for a viewer to show it growing: fresh typed arrays with the
+ * result's strides (transferred from a worker). Before the volume phase the triangles come
+ * from the current restricted Delaunay cells, so they can be few or none early on.
+ */
+export interface Snapshot {
+  phase: Phase;
+  /** Vertices of the triangulation so far (the snapshot's own count is positions.length / 3). */
+  vertices: number;
+  positions: Float64Array;
+  tetrahedra: Uint32Array;
+  tetrahedronLabels: Int32Array;
+  triangles: Uint32Array;
+  triangleSubdomains: Int32Array;
+  triangleLabels: Int32Array;
+}
+
 export interface MeshCallbacks {
   /** After every step: several times a second. */
   onProgress?: (progress: Progress) => void;
   /** Once per warning (e.g. a criterion that may not terminate). */
   onWarning?: (message: string) => void;
+  /** The partial mesh after the first step, then at most every `snapshotEveryMs` between steps (not after the last: the result comes instead). */
+  onSnapshot?: (snapshot: Snapshot) => void;
+  /** Milliseconds between snapshots (default 1000); reading one costs about as much as reading the result. */
+  snapshotEveryMs?: number;
   /** Cancels between steps; the promise rejects with a DOMException named `AbortError`. */
   signal?: AbortSignal;
   /**

@@ -14,7 +14,7 @@ export { BudgetExceededError, MeshResult };
 /** Milliseconds a step aims at in the calling thread: short, so that a page stays fluid. */
 const IN_THREAD_STEP_MS = 40;
 
-const CALLBACK_KEYS = ['onProgress', 'onWarning', 'signal', 'worker', 'abortGraceMs'];
+const CALLBACK_KEYS = ['onProgress', 'onWarning', 'onSnapshot', 'snapshotEveryMs', 'signal', 'worker', 'abortGraceMs'];
 
 function checkCallbacks(callbacks) {
   if (callbacks === null || typeof callbacks !== 'object') {
@@ -25,10 +25,14 @@ function checkCallbacks(callbacks) {
       throw new Error(`unknown key ${k} in mesh()'s second argument (known: ${CALLBACK_KEYS.join(', ')})`);
     }
   }
-  for (const k of ['onProgress', 'onWarning']) {
+  for (const k of ['onProgress', 'onWarning', 'onSnapshot']) {
     if (callbacks[k] !== undefined && typeof callbacks[k] !== 'function') {
       throw new Error(`${k} must be a function`);
     }
+  }
+  const every = callbacks.snapshotEveryMs;
+  if (every !== undefined && !(typeof every === 'number' && every >= 0)) {
+    throw new Error(`snapshotEveryMs must be a non-negative number of milliseconds, got ${String(every)}`);
   }
   const s = callbacks.signal;
   if (s !== undefined && (s === null || typeof s.aborted !== 'boolean' || typeof s.addEventListener !== 'function')) {
@@ -45,7 +49,7 @@ const POISONED =
   'is replaced after such an error';
 
 /** Meshes in this thread, stepping with yields to the event loop. */
-async function meshInThisThread(options, { onProgress, onWarning, signal }) {
+async function meshInThisThread(options, { onProgress, onWarning, onSnapshot, snapshotEveryMs, signal }) {
   if (signal && signal.aborted) throw abortError(signal);
   let hookError = null;
   const callHook = (name, fn, arg) => {
@@ -61,6 +65,8 @@ async function meshInThisThread(options, { onProgress, onWarning, signal }) {
     r = await runMesher(options, {
       onProgress: (p) => callHook('onProgress', onProgress, p),
       onWarning: (m) => callHook('onWarning', onWarning, m),
+      onSnapshot: typeof onSnapshot === 'function' ? (s) => callHook('onSnapshot', onSnapshot, s) : undefined,
+      snapshotEveryMs,
       stopRequested: () => hookError !== null || (signal !== undefined && signal.aborted),
       targetStepMs: IN_THREAD_STEP_MS,
     });
@@ -86,7 +92,8 @@ function defaultWorker(kind) {
  *
  * @param {object} options `{ domain, criteria, seed, surfaceOnly, maxVertices, timeLimit,
  *   relativeErrorBound }`
- * @param {object} [callbacks] `{ onProgress, onWarning, signal, worker, abortGraceMs }`
+ * @param {object} [callbacks] `{ onProgress, onWarning, onSnapshot, snapshotEveryMs, signal,
+ *   worker, abortGraceMs }`
  * @returns {Promise<MeshResult>}
  * @throws {Error} (as a rejection) invalid options, a failed callback (named in the message);
  *   {@link BudgetExceededError} with the partial mesh as `result`; a DOMException named

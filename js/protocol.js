@@ -4,14 +4,17 @@
 // job's `id`.
 //
 // main -> worker
-//   { type: 'mesh', id, options }   options as the API takes them, with a `source`, `module`,
+//   { type: 'mesh', id, options, snapshotEveryMs? }
+//                                   options as the API takes them, with a `source`, `module`,
 //                                   `implicit`, `surface` or `image` domain (a `module` URL
-//                                   already absolute)
+//                                   already absolute); with snapshotEveryMs (the caller has an
+//                                   onSnapshot), the worker sends snapshots that often
 //   { type: 'cancel', id }          stop job `id` at the next step (or before it starts)
 //
 // worker -> main
 //   { type: 'progress', id, progress }   after every step
 //   { type: 'warning', id, message }     once per warning
+//   { type: 'snapshot', id, snapshot }   the partial mesh, typed arrays transferred (js/run.js)
 //   { type: 'done', id, data }           the mesh: typed arrays (transferred), stats, warnings
 //   { type: 'budget', id, message, data } stopped at maxVertices / timeLimit: partial mesh
 //   { type: 'aborted', id }              stopped after a 'cancel'
@@ -24,16 +27,22 @@
 // arrays (js/writers.js), so no wasm state outlives a job and the worker needs no
 // "dispose" message.
 
-import { ARRAY_KEYS } from './result.js';
+import { ARRAY_KEYS, SNAPSHOT_ARRAY_KEYS } from './result.js';
 
 export const MESH = 'mesh';
 export const CANCEL = 'cancel';
 export const PROGRESS = 'progress';
 export const WARNING = 'warning';
+export const SNAPSHOT = 'snapshot';
 export const DONE = 'done';
 export const BUDGET = 'budget';
 export const ABORTED = 'aborted';
 export const ERROR = 'error';
+
+/** The buffers to transfer with a snapshot (js/run.js). */
+export function transferListOfSnapshot(s) {
+  return SNAPSHOT_ARRAY_KEYS.map((k) => s[k].buffer).filter((b, i, all) => all.indexOf(b) === i);
+}
 
 /**
  * The buffers to transfer with a mesh data object: those of its typed arrays (each array

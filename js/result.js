@@ -13,6 +13,9 @@ export const ARRAY_KEYS = [
   'triangleLabels',
 ];
 
+/** The names of a snapshot's typed arrays (a partial mesh during a run: js/run.js). */
+export const SNAPSHOT_ARRAY_KEYS = ['positions', 'tetrahedra', 'tetrahedronLabels', 'triangles', 'triangleSubdomains', 'triangleLabels'];
+
 /**
  * A mesh: plain typed arrays (own properties, so that the object structured-clones) and
  * writers that run on them in the calling thread.

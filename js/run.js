@@ -7,6 +7,7 @@ import { loadWasm, isTrap } from './wasm.js';
 import { optionsForBinding } from './domain.js';
 import { yieldToEventLoop, nowMs } from './env.js';
 import { messageOf } from './errors.js';
+import { SNAPSHOT_ARRAY_KEYS } from './result.js';
 
 /** Insertions in the first step: small, so that the first progress report comes soon. */
 const FIRST_BUDGET = 64;
@@ -42,6 +43,17 @@ function progressOf(p) {
   const o = {};
   for (const k of PROGRESS_KEYS) o[k] = p[k];
   return o;
+}
+
+/**
+ * The current partial mesh of a running Mesher, for a viewer to show it growing: fresh
+ * typed arrays (copies out of wasm memory), the keys of SNAPSHOT_ARRAY_KEYS plus `phase` and
+ * `vertices` (the triangulation's count, which can exceed the snapshot's own).
+ */
+function readSnapshot(m, p) {
+  const s = { phase: p.phase, vertices: p.vertices };
+  for (const k of SNAPSHOT_ARRAY_KEYS) s[k] = m[k]();
+  return s;
 }
 
 /** The mesh of a Mesher as plain typed arrays (copies out of wasm memory) and stats. */
@@ -84,6 +96,9 @@ function trapError(e, panicMessage) {
  * @param {() => boolean} hooks.stopRequested polled between steps
  * @param {number} hooks.targetStepMs the wall time a step should take
  * @param {() => string | undefined} [hooks.panicMessage] the last panic message printed, if known
+ * @param {(s: object) => void} [hooks.onSnapshot] the partial mesh (see readSnapshot) after the
+ *   first step, then at most every `snapshotEveryMs` between steps; never after the last step
+ * @param {number} [hooks.snapshotEveryMs] default 1000
  * @returns {Promise<{ outcome: 'done', data: object } | { outcome: 'budget', message: string,
  *   data: object } | { outcome: 'aborted' }>}
  * @throws {Error} invalid options or a failed callback (the binding's message); with
@@ -124,6 +139,8 @@ export async function runMesher(options, hooks) {
     let budget = FIRST_BUDGET;
     let vertices = 0;
     let phase = 'init';
+    const snapshotEveryMs = hooks.snapshotEveryMs === undefined ? 1000 : hooks.snapshotEveryMs;
+    let lastSnapshot = -Infinity;
     for (;;) {
       if (hooks.stopRequested()) return { outcome: 'aborted' };
       const t0 = nowMs();
@@ -148,6 +165,16 @@ export async function runMesher(options, hooks) {
         free();
         if (p.budgetExceeded !== undefined) return { outcome: 'budget', message: p.budgetExceeded, data };
         return { outcome: 'done', data };
+      }
+      if (hooks.onSnapshot && nowMs() - lastSnapshot >= snapshotEveryMs) {
+        lastSnapshot = nowMs();
+        let snap;
+        try {
+          snap = readSnapshot(m, p);
+        } catch (e) {
+          throw wrap(e);
+        }
+        hooks.onSnapshot(snap);
       }
       await yieldToEventLoop();
     }

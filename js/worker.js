@@ -29,7 +29,7 @@ console.error = (...args) => {
   consoleError.apply(console, args);
 };
 
-async function runJob(id, options) {
+async function runJob(id, options, snapshotEveryMs) {
   // Cancels that came after their job ended.
   for (const c of cancelled) if (c < id) cancelled.delete(c);
   if (cancelled.has(id)) {
@@ -44,6 +44,11 @@ async function runJob(id, options) {
       stopRequested: () => cancelled.has(id),
       targetStepMs: TARGET_STEP_MS,
       panicMessage: () => lastPanic,
+      onSnapshot:
+        snapshotEveryMs === undefined
+          ? undefined
+          : (snapshot) => post({ type: msg.SNAPSHOT, id, snapshot }, msg.transferListOfSnapshot(snapshot)),
+      snapshotEveryMs,
     });
     if (r.outcome === 'aborted') {
       post({ type: msg.ABORTED, id });
@@ -64,7 +69,7 @@ function onMessage(m) {
   if (m.type === msg.CANCEL) {
     cancelled.add(m.id);
   } else if (m.type === msg.MESH) {
-    queue = queue.then(() => runJob(m.id, m.options));
+    queue = queue.then(() => runJob(m.id, m.options, m.snapshotEveryMs));
   }
 }
 
