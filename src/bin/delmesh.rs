@@ -71,6 +71,15 @@ impl Flags {
         Ok(Some(v))
     }
 
+    /// Every value of a repeatable flag, in order.
+    fn values(&mut self, name: &str) -> Result<Vec<String>, UsageError> {
+        let mut out = Vec::new();
+        while let Some(v) = self.value(name)? {
+            out.push(v);
+        }
+        Ok(out)
+    }
+
     fn parsed<T: std::str::FromStr>(&mut self, name: &str, what: &str) -> Result<Option<T>, UsageError> {
         match self.value(name)? {
             None => Ok(None),
@@ -189,7 +198,8 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
 }
 
 const MESH_HELP: &str = "\
-usage: delmesh mesh (--implicit NAME | --input FILE | --image FILE)
+usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defects] [--weld TOL]
+                    | --image FILE [--iso V [--inside above|below]] [--label-interpolation M])
                     [--facet-angle DEG] [--facet-size L] [--facet-distance L]
                     [--cell-radius-edge-ratio R] [--cell-size L] [--surface-only]
                     [--seed N] [--max-vertices N] [--time-limit S]
@@ -197,8 +207,19 @@ usage: delmesh mesh (--implicit NAME | --input FILE | --image FILE)
 
   --implicit NAME   a built-in shape: sphere, ellipsoid, torus, tanglecube, chair, klein,
                     heart, nested_spheres
-  --input FILE      a triangle surface (OFF, STL, OBJ, PLY)
-  --image FILE      a 3D labeled image (INR, NRRD)
+  --input FILE[:INSIDE,OUTSIDE]
+                    a closed triangle surface (OFF, STL, OBJ, PLY); repeat for a polyhedral
+                    complex, giving each surface the subdomains on its two sides
+  --accept-defects  mesh an input surface despite defects (holes, non-manifold edges,
+                    degenerate triangles, self-intersections), which are otherwise errors
+  --weld TOL        merge input vertices closer than TOL (nearly closed CAD exports)
+  --image FILE      a 3D image (INR, INR.GZ, NRRD): labeled (one subdomain per label, 0 is
+                    outside), or grey-level with --iso
+  --iso V [--inside above|below]
+                    grey-level image: mesh where the interpolated value is above (default) or
+                    below V
+  --label-interpolation nearest|smooth
+                    labeled image: label between voxel centers (default smooth, as CGAL)
   criteria          CGAL's facet and cell criteria; a criterion not given is not used; with
                     no size criterion at all, sizes scaled to the domain are used (reported)
   --surface-only    stop after the surface: the output is a triangle mesh
@@ -212,6 +233,22 @@ usage: delmesh mesh (--implicit NAME | --input FILE | --image FILE)
                     (per phase), refine_s, total_s, vertices_per_s, peak_rss_mb,
                     min_dihedral_deg, max_dihedral_deg, dihedral_lt_5, dihedral_lt_10,
                     min_facet_angle_deg";
+
+/// `FILE` or `FILE:INSIDE,OUTSIDE` (the labels are parsed from the last `:`, so paths may
+/// contain colons).
+fn parse_input_spec(spec: &str) -> Result<(&str, Option<(i32, i32)>), UsageError> {
+    if let Some((path, labels)) = spec.rsplit_once(':') {
+        if let Some((a, b)) = labels.split_once(',') {
+            if let (Ok(a), Ok(b)) = (a.trim().parse::<i32>(), b.trim().parse::<i32>()) {
+                if a == b {
+                    return Err(UsageError(format!("--input {spec}: the two sides must be different subdomains")));
+                }
+                return Ok((path, Some((a, b))));
+            }
+        }
+    }
+    Ok((spec, None))
+}
 
 fn positive(f: &mut Flags, name: &str) -> Result<Option<f64>, UsageError> {
     match f.parsed::<f64>(name, "a number")? {
@@ -229,8 +266,13 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         return Ok(ExitCode::SUCCESS);
     }
     let implicit = f.value("--implicit")?;
-    let input = f.value("--input")?;
+    let inputs = f.values("--input")?;
     let image = f.value("--image")?;
+    let accept_defects = f.flag("--accept-defects");
+    let weld: Option<f64> = f.parsed("--weld", "a length")?;
+    let iso: Option<f64> = f.parsed("--iso", "a number")?;
+    let inside = f.value("--inside")?;
+    let interpolation = f.value("--label-interpolation")?;
     let facet_angle = f.parsed::<f64>("--facet-angle", "an angle in degrees")?;
     let facet_size = positive(&mut f, "--facet-size")?;
     let facet_distance = positive(&mut f, "--facet-distance")?;
@@ -255,17 +297,94 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             return Err(UsageError(format!("--out {o}: the extension must be .mesh, .vtu, .off or .stl")));
         }
     }
+    if let Some(w) = weld {
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(UsageError(format!("--weld must be a non-negative length, got {w}")));
+        }
+    }
+    let rel = reb.unwrap_or(delmesh::domain::labeled::DEFAULT_RELATIVE_ERROR);
+    let image_only = iso.is_some() || inside.is_some() || interpolation.is_some();
+    if image_only && image.is_none() {
+        return Err(UsageError("--iso, --inside and --label-interpolation apply to --image".into()));
+    }
+    if (accept_defects || weld.is_some()) && inputs.is_empty() {
+        return Err(UsageError("--accept-defects and --weld apply to --input".into()));
+    }
+    // Files are read before the clock starts: reading input is not part of any phase.
+    let read = |path: &str| std::fs::read(path).map_err(|e| UsageError(format!("{path}: {e}")));
+    let given = implicit.is_some() as u8 + (!inputs.is_empty()) as u8 + image.is_some() as u8;
+    if given == 0 {
+        return Err(UsageError("give a domain: --implicit NAME, --input FILE or --image FILE".into()));
+    }
+    if given > 1 {
+        return Err(UsageError("give only one kind of domain: --implicit, --input or --image".into()));
+    }
+    let mut surfaces_bytes = Vec::new();
+    for spec in &inputs {
+        let (path, labels) = parse_input_spec(spec)?;
+        if labels.is_none() && inputs.len() > 1 {
+            return Err(UsageError(format!(
+                "--input {spec}: with several surfaces give each the subdomains on its two sides, \
+                 FILE:INSIDE,OUTSIDE (e.g. --input outer.off:1,0 --input inner.off:2,1)"
+            )));
+        }
+        surfaces_bytes.push((path.to_string(), labels.unwrap_or((1, 0)), read(path)?));
+    }
+    let image_bytes = match &image {
+        Some(p) => Some((p.clone(), read(p)?)),
+        None => None,
+    };
     let t_domain = Instant::now();
-    let domain = match (implicit, input, image) {
-        (Some(name), None, None) => delmesh::domain::implicit::builtin(&name, reb).map_err(|e| UsageError(e.message))?,
-        (None, Some(path), None) => {
-            return Err(UsageError(format!("--input {path}: triangle-surface domains are not supported by this build yet")))
+    let domain: Box<dyn delmesh::domain::Domain> = if let Some(name) = &implicit {
+        delmesh::domain::implicit::builtin(name, reb).map_err(|e| UsageError(e.message))?
+    } else if let Some((path, bytes)) = image_bytes {
+        use delmesh::domain::image::{grey_image_domain, labeled_image_domain, Inside, LabelInterpolation};
+        let fmt = delmesh::io::readers::ImageFormat::from_file_name(&path);
+        let img = delmesh::io::readers::read_image(&bytes, fmt).map_err(|e| UsageError(format!("{path}: {e}")))?;
+        drop(bytes);
+        let img = std::sync::Arc::new(img);
+        let d = match iso {
+            Some(v) => {
+                let side = match inside.as_deref() {
+                    None | Some("above") => Inside::Above,
+                    Some("below") => Inside::Below,
+                    Some(x) => return Err(UsageError(format!("--inside expects above or below, got '{x}'"))),
+                };
+                if interpolation.is_some() {
+                    return Err(UsageError("--label-interpolation applies to labeled images (without --iso)".into()));
+                }
+                grey_image_domain(img, v, side, rel, format!("image {path}"))
+            }
+            None => {
+                if inside.is_some() {
+                    return Err(UsageError("--inside needs --iso".into()));
+                }
+                let interp = match interpolation.as_deref() {
+                    None | Some("smooth") => LabelInterpolation::Smooth,
+                    Some("nearest") => LabelInterpolation::Nearest,
+                    Some(x) => return Err(UsageError(format!("--label-interpolation expects nearest or smooth, got '{x}'"))),
+                };
+                labeled_image_domain(img, interp, rel, format!("image {path}"))
+            }
+        };
+        d.map_err(|e| UsageError(format!("{path}: {}", e.message)))?
+    } else {
+        use delmesh::domain::polyhedral::{PolyhedralDomain, Surface};
+        let mut surfaces = Vec::new();
+        for (path, (ins, outs), bytes) in surfaces_bytes {
+            let fmt = delmesh::io::readers::SurfaceFormat::from_file_name(&path);
+            let mut mesh = delmesh::io::readers::read_surface(&bytes, fmt).map_err(|e| UsageError(format!("{path}: {e}")))?;
+            if let Some(w) = weld {
+                mesh = delmesh::io::readers::weld(&mesh, w);
+            }
+            surfaces.push(Surface { mesh, inside: ins, outside: outs });
         }
-        (None, None, Some(path)) => {
-            return Err(UsageError(format!("--image {path}: image domains are not supported by this build yet")))
+        let name = inputs.join(" + ");
+        let d = PolyhedralDomain::complex(surfaces, accept_defects, &name).map_err(|e| UsageError(e.message))?;
+        if accept_defects && d.defects.is_blocking() {
+            eprintln!("delmesh: warning: meshing despite input defects (--accept-defects)");
         }
-        (None, None, None) => return Err(UsageError("give a domain: --implicit NAME, --input FILE or --image FILE".into())),
-        _ => return Err(UsageError("give only one of --implicit, --input and --image".into())),
+        Box::new(d)
     };
     let domain_s = t_domain.elapsed().as_secs_f64();
     let criteria = Criteria {
