@@ -197,12 +197,95 @@ fn make_domain(d: &JsValue, rel: f64) -> Result<Box<dyn Domain>, JsError> {
             )));
         }
     }
-    for key in ["surface", "image"] {
-        if !get(d, key).is_undefined() {
-            return Err(JsError::new(&format!("domain.{key}: this build does not read {key} files yet")));
-        }
+    let surf = get(d, "surface");
+    if !surf.is_undefined() {
+        return surface_domain(d, &surf, rel);
+    }
+    let img = get(d, "image");
+    if !img.is_undefined() {
+        return image_domain(d, &img, rel);
     }
     Err(JsError::new("options.domain has none of: implicit, function, batch, label, labelBatch, oracle"))
+}
+
+/// File bytes from a `Uint8Array`, an `ArrayBuffer` or a typed-array view.
+fn bytes_of(v: &JsValue, what: &str) -> Result<Vec<u8>, JsError> {
+    if let Some(a) = v.dyn_ref::<js_sys::Uint8Array>() {
+        return Ok(a.to_vec());
+    }
+    if let Some(b) = v.dyn_ref::<js_sys::ArrayBuffer>() {
+        return Ok(js_sys::Uint8Array::new(b).to_vec());
+    }
+    if js_sys::ArrayBuffer::is_view(v) {
+        let buf = get(v, "buffer");
+        let off = get(v, "byteOffset").as_f64().unwrap_or(0.0) as u32;
+        let len = get(v, "byteLength").as_f64().unwrap_or(0.0) as u32;
+        if let Some(b) = buf.dyn_ref::<js_sys::ArrayBuffer>() {
+            return Ok(js_sys::Uint8Array::new_with_byte_offset_and_length(b, off, len).to_vec());
+        }
+    }
+    Err(JsError::new(&format!("domain.{what} must be the file's bytes (Uint8Array or ArrayBuffer)")))
+}
+
+/// `{ surface: bytes, format?, name?, acceptDefects?, weld? }`: a closed triangle surface.
+fn surface_domain(d: &JsValue, bytes: &JsValue, _rel: f64) -> Result<Box<dyn Domain>, JsError> {
+    use crate::io::readers::{read_surface, weld, SurfaceFormat};
+    let b = bytes_of(bytes, "surface")?;
+    let name = get(d, "name").as_string().unwrap_or_else(|| "the surface".into());
+    let format = match get(d, "format").as_string() {
+        None => SurfaceFormat::from_file_name(&name),
+        Some(f) => Some(SurfaceFormat::from_file_name(&format!("x.{}", f.to_ascii_lowercase())).ok_or_else(|| {
+            JsError::new(&format!("domain.format '{f}' is not a surface format (off, stl, obj, ply)"))
+        })?),
+    };
+    let mut mesh = read_surface(&b, format).map_err(|e| JsError::new(&format!("{name}: {e}")))?;
+    drop(b);
+    if let Some(w) = get(d, "weld").as_f64() {
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(JsError::new("domain.weld must be a non-negative length"));
+        }
+        mesh = weld(&mesh, w);
+    }
+    let accept = get(d, "acceptDefects").as_bool().unwrap_or(false);
+    let dom = crate::domain::polyhedral::PolyhedralDomain::new(mesh, accept, &name)
+        .map_err(|e| JsError::new(&e.message.replace("--accept-defects", "acceptDefects: true")))?;
+    Ok(Box::new(dom))
+}
+
+/// `{ image: bytes, format?, name?, iso?, inside?, labelInterpolation? }`: a 3D image.
+fn image_domain(d: &JsValue, bytes: &JsValue, rel: f64) -> Result<Box<dyn Domain>, JsError> {
+    use crate::domain::image::{grey_image_domain, labeled_image_domain, Inside, LabelInterpolation};
+    use crate::io::readers::{read_image, ImageFormat};
+    let b = bytes_of(bytes, "image")?;
+    let name = get(d, "name").as_string().unwrap_or_else(|| "the image".into());
+    let format = match get(d, "format").as_string() {
+        None => ImageFormat::from_file_name(&name),
+        Some(f) => Some(ImageFormat::from_file_name(&format!("x.{}", f.to_ascii_lowercase())).ok_or_else(|| {
+            JsError::new(&format!("domain.format '{f}' is not an image format (inr, nrrd)"))
+        })?),
+    };
+    let img = read_image(&b, format).map_err(|e| JsError::new(&format!("{name}: {e}")))?;
+    drop(b);
+    let img = std::sync::Arc::new(img);
+    let r = match get(d, "iso").as_f64() {
+        Some(iso) => {
+            let side = match get(d, "inside").as_string().as_deref() {
+                None | Some("above") => Inside::Above,
+                Some("below") => Inside::Below,
+                Some(x) => return Err(JsError::new(&format!("domain.inside must be 'above' or 'below', got '{x}'"))),
+            };
+            grey_image_domain(img, iso, side, rel, name.clone())
+        }
+        None => {
+            let interp = match get(d, "labelInterpolation").as_string().as_deref() {
+                None | Some("smooth") => LabelInterpolation::Smooth,
+                Some("nearest") => LabelInterpolation::Nearest,
+                Some(x) => return Err(JsError::new(&format!("domain.labelInterpolation must be 'nearest' or 'smooth', got '{x}'"))),
+            };
+            labeled_image_domain(img, interp, rel, name.clone())
+        }
+    };
+    r.map_err(|e| JsError::new(&format!("{name}: {}", e.message)))
 }
 
 /// A meshing run, stepped from JavaScript. JavaScript name: `Mesher`.
