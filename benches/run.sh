@@ -80,9 +80,22 @@ implicit torus_s0.025     torus      30    0.025 0.01  2   0.025
 # sphere in wasm (goal: within 2x).
 add_case sphere_batch_s0.05 mesh - - \
   "mesh --js-batch sphere --facet-angle 30 --facet-size 0.05 --facet-distance 0.025 --cell-radius-edge-ratio 2 --cell-size 0.05 --stats"
-# Future (one line each, once delmesh reads these inputs), e.g.:
-#   add_case elephant_s0.01 mesh "mesh_polyhedral --file $CGAL_DATA/elephant.off --facet_angle 25 ..." "mesh --input $CGAL_DATA/elephant.off --facet-angle 25 ..."
-#   add_case liver_s3 mesh "mesh_image --file $CGAL_DATA/liver.inr.gz ..." "mesh --image $CGAL_DATA/liver.inr.gz ..."
+# Polyhedral (elephant) and labeled image (liver) cases of REFERENCE.md §1. delmesh reads its
+# own copies in tests/data (identical to CGAL's data).
+poly() {
+  add_case "$1" mesh \
+    "mesh_polyhedral --file $CGAL_DATA/elephant.off --facet_angle 25 --facet_size $2 --facet_distance $3 --cell_radius_edge_ratio 3 --cell_size $2 --opt none" \
+    "mesh --input $ROOT/tests/data/elephant.off --facet-angle 25 --facet-size $2 --facet-distance $3 --cell-radius-edge-ratio 3 --cell-size $2 --stats"
+}
+image() {
+  add_case "$1" mesh \
+    "mesh_image --file $CGAL_DATA/liver.inr.gz --facet_angle 30 --facet_size $2 --facet_distance $3 --cell_radius_edge_ratio 3 --cell_size $2 --opt none" \
+    "mesh --image $ROOT/tests/data/liver.inr.gz --facet-angle 30 --facet-size $2 --facet-distance $3 --cell-radius-edge-ratio 3 --cell-size $2 --stats"
+}
+poly  elephant_s0.01  0.01  0.002
+poly  elephant_s0.006 0.006 0.002
+image liver_s3        3     1
+image liver_s2        2     0.5
 
 # ------------------------------------------------------------------------------- setup
 mkdir -p "$OUT" "$LOGS"
