@@ -1,0 +1,624 @@
+// The demo page: settings form (kept in the URL), runs in the package's module worker with
+// live progress and snapshots of the growing mesh, statistics, histogram, downloads, file
+// upload and drag & drop. `document.body.dataset.state` is `loading`, then `ready`, and
+// `running`, `done`, `error` or `cancelled` (tests and embedding pages wait for it).
+
+import { BudgetExceededError, createMesher, implicitShapes, version } from 'delmesh';
+import { Viewer } from './viewer.js';
+import { histogramSvg } from './histogram.js';
+import * as S from './settings.js';
+
+/** Milliseconds between snapshots of the growing mesh (the issue asks for at least one a second). */
+const SNAPSHOT_EVERY_MS = 500;
+
+const $ = (id) => document.getElementById(id);
+const el = {
+  form: $('settings'),
+  kind: $('domain-kind'),
+  preset: $('preset'),
+  sourceBox: $('source-box'),
+  source: $('source'),
+  sourceError: $('source-error'),
+  boundingRadius: $('boundingRadius'),
+  fileBox: $('file-box'),
+  file: $('file'),
+  fileName: $('file-name'),
+  surfaceOnly: $('surfaceOnly'),
+  seed: $('seed'),
+  maxVertices: $('maxVertices'),
+  timeLimit: $('timeLimit'),
+  start: $('start'),
+  cancel: $('cancel'),
+  share: $('share'),
+  progress: $('progress'),
+  progressBar: $('progress-bar'),
+  progressText: $('progress-text'),
+  error: $('error'),
+  warnings: $('warnings'),
+  stats: $('stats'),
+  statsList: $('stats-list'),
+  histogram: $('histogram'),
+  canvas: $('viewer'),
+  viewerMessage: $('viewer-message'),
+  legend: $('legend'),
+  sliverCount: $('sliver-count'),
+  viewInfo: $('view-info'),
+  drop: $('drop'),
+  version: $('version'),
+};
+const criteriaInput = Object.fromEntries(S.CRITERIA.map((k) => [k, $(k)]));
+
+/** The page's state, also reachable as `window.__delmeshDemo` (tests, the console). */
+const page = {
+  shapes: Object.keys(S.SHAPE_RADIUS),
+  mesher: null,
+  viewer: null,
+  run: null,
+  result: null,
+  resultName: 'mesh',
+  file: null,
+  criteriaEdited: false,
+  /** One entry per snapshot shown: `{ t, phase, triangles, tetrahedra }` (ms since the run started). */
+  snapshots: [],
+};
+window.__delmeshDemo = page;
+
+const setState = (s) => {
+  document.body.dataset.state = s;
+};
+const messageOf = (e) => (e instanceof Error ? e.message : String(e));
+const fmt = (n) => (typeof n === 'number' ? n.toLocaleString('en-US') : '—');
+
+// ---- messages ------------------------------------------------------------------------------
+
+function showError(message) {
+  el.error.textContent = message;
+  el.error.hidden = false;
+}
+
+function clearError() {
+  el.error.textContent = '';
+  el.error.hidden = true;
+}
+
+function addWarning(message) {
+  const li = document.createElement('li');
+  li.textContent = message;
+  el.warnings.append(li);
+  el.warnings.hidden = false;
+}
+
+function clearWarnings() {
+  el.warnings.replaceChildren();
+  el.warnings.hidden = true;
+}
+
+// ---- the form ------------------------------------------------------------------------------
+
+function fillDomainSelect() {
+  const group = document.createElement('optgroup');
+  group.label = 'Built-in shapes';
+  for (const name of page.shapes) group.append(new Option(name.replace(/_/g, ' '), name));
+  const other = document.createElement('optgroup');
+  other.label = 'Your own';
+  other.append(new Option('JavaScript function…', S.FUNCTION), new Option('File: surface or image…', S.FILE));
+  el.kind.replaceChildren(group, other);
+  el.preset.replaceChildren(new Option('— pick one —', ''), ...S.PRESETS.map((p, i) => new Option(p.name, String(i))));
+}
+
+function readNumber(input, problems) {
+  const v = input.value.trim();
+  if (input.validity.badInput) {
+    problems.push(`${input.name} is not a number`);
+    return null;
+  }
+  if (v === '') return null;
+  const x = Number(v);
+  if (!Number.isFinite(x) || x < 0) problems.push(`${input.name} must be a non-negative number, got ${v}`);
+  return x;
+}
+
+/** The settings in the form, and what is wrong with them. */
+function readForm() {
+  const problems = [];
+  const kind = el.kind.value;
+  let domain;
+  if (kind === S.FUNCTION) {
+    const br = readNumber(el.boundingRadius, problems);
+    if (!(br > 0)) problems.push('boundingRadius must be a positive number: the radius of a ball around the origin that contains the object');
+    domain = { kind: S.FUNCTION, source: el.source.value, boundingRadius: br };
+  } else if (kind === S.FILE) {
+    domain = { kind: S.FILE };
+  } else {
+    domain = { kind: 'implicit', name: kind };
+  }
+  const criteria = {};
+  for (const k of S.CRITERIA) criteria[k] = readNumber(criteriaInput[k], problems);
+  const seed = readNumber(el.seed, problems);
+  if (seed !== null && !Number.isInteger(seed)) problems.push('seed must be a non-negative integer');
+  const maxVertices = readNumber(el.maxVertices, problems);
+  if (maxVertices !== null && !(Number.isInteger(maxVertices) && maxVertices > 0)) problems.push('maxVertices must be a positive integer');
+  const timeLimit = readNumber(el.timeLimit, problems);
+  if (timeLimit !== null && !(timeLimit > 0)) problems.push('timeLimit must be a positive number of seconds');
+  const settings = { domain, criteria, surfaceOnly: el.surfaceOnly.checked, seed: seed || 0, maxVertices, timeLimit };
+  return { settings, problems };
+}
+
+function writeCriteria(criteria) {
+  for (const k of S.CRITERIA) criteriaInput[k].value = criteria[k] === null || criteria[k] === undefined ? '' : String(criteria[k]);
+}
+
+function writeForm(settings) {
+  const d = settings.domain;
+  el.kind.value = d.kind === 'implicit' ? d.name : d.kind;
+  if (d.kind === S.FUNCTION) {
+    el.source.value = d.source;
+    el.boundingRadius.value = String(d.boundingRadius);
+  }
+  writeCriteria(settings.criteria);
+  el.surfaceOnly.checked = settings.surfaceOnly;
+  el.seed.value = String(settings.seed || 0);
+  el.maxVertices.value = settings.maxVertices ? String(settings.maxVertices) : '';
+  el.timeLimit.value = settings.timeLimit ? String(settings.timeLimit) : '';
+  showDomainBox();
+  checkSourceNow();
+}
+
+function showDomainBox() {
+  el.sourceBox.hidden = el.kind.value !== S.FUNCTION;
+  el.fileBox.hidden = el.kind.value !== S.FILE;
+}
+
+/** Criteria scaled to the domain in the form. */
+function applyDefaults() {
+  const { settings } = readForm();
+  writeCriteria(S.defaultCriteria(S.domainRadius(settings.domain)));
+  page.criteriaEdited = false;
+  updateUrl();
+}
+
+/** The page URL (and the share link) follow the form. */
+function updateUrl() {
+  const { settings } = readForm();
+  const q = S.toQuery(settings);
+  history.replaceState(null, '', q ? `?${q}` : location.pathname);
+  el.share.href = `?${S.toQuery(settings, { run: true })}`;
+}
+
+let sourceTimer = 0;
+/** Shows what is wrong with the function, inline; returns the message or null. */
+function checkSourceNow() {
+  clearTimeout(sourceTimer);
+  if (el.kind.value !== S.FUNCTION) return null;
+  const problem = S.checkSource(el.source.value);
+  el.sourceError.textContent = problem || '';
+  el.sourceError.hidden = problem === null;
+  el.source.classList.toggle('invalid', problem !== null);
+  return problem;
+}
+
+// ---- files ---------------------------------------------------------------------------------
+
+function describeBytes(n) {
+  return n < 1024 ? `${n} bytes` : n < 1 << 20 ? `${(n / 1024).toFixed(1)} KiB` : `${(n / (1 << 20)).toFixed(1)} MiB`;
+}
+
+/** Loads a File (input, drop, sample) as the domain, and meshes it unless a run is going on. */
+async function loadFile(file) {
+  el.kind.value = S.FILE;
+  showDomainBox();
+  clearError();
+  page.file = null;
+  const kind = S.fileKind(file.name);
+  if (kind === null) {
+    el.fileName.textContent = `${file.name}: not loaded`;
+    showError(
+      `${file.name}: the page cannot tell from its name what this file is. Surfaces: .off, .stl, .obj, .ply; ` +
+        'images: .inr, .nrrd (optionally .gz).',
+    );
+    setState('error');
+    return;
+  }
+  let bytes;
+  try {
+    bytes = new Uint8Array(await file.arrayBuffer());
+  } catch (e) {
+    el.fileName.textContent = `${file.name}: not loaded`;
+    showError(`${file.name} could not be read: ${messageOf(e)}`);
+    setState('error');
+    return;
+  }
+  page.file = { name: file.name, bytes, ...kind };
+  el.fileName.textContent = `${file.name} (${kind.kind}, ${kind.format.toUpperCase()}, ${describeBytes(bytes.length)})`;
+  applyDefaults();
+  if (page.run === null) startRun();
+}
+
+async function loadSample(name) {
+  try {
+    const r = await fetch(`./data/${name}`);
+    if (!r.ok) throw new Error(`HTTP ${r.status}`);
+    await loadFile(new File([await r.blob()], name));
+  } catch (e) {
+    showError(`The sample ${name} could not be fetched (${messageOf(e)}); the page's server (scripts/serve.mjs --demo) serves tests/data/ at ./data/.`);
+    setState('error');
+  }
+}
+
+// ---- runs ----------------------------------------------------------------------------------
+
+const PHASE = {
+  init: ['initialising', 0, 0.03],
+  surface: ['refining the surface', 0.03, 0.45],
+  cellScan: ['scanning cells', 0.45, 0.5],
+  volume: ['refining the volume', 0.5, 1],
+  done: ['done', 1, 1],
+};
+
+function onProgress(run, p) {
+  const [name, a, b0] = PHASE[p.phase] || [p.phase, 0, 1];
+  const b = run.surfaceOnly && p.phase === 'surface' ? 1 : b0;
+  let within = 0;
+  if (p.phase === 'surface') within = p.facets / Math.max(1, p.facets + p.queueFacets);
+  if (p.phase === 'volume') within = p.cells / Math.max(1, p.cells + p.queueCells);
+  run.fraction = Math.max(run.fraction, a + (b - a) * within);
+  el.progressBar.value = run.fraction;
+  el.progressText.textContent =
+    `${name} · ${fmt(p.vertices)} vertices · ${fmt(p.facets)} facets · ${fmt(p.cells)} cells\n` +
+    `queues ${fmt(p.queueFacets)} facets, ${fmt(p.queueCells)} cells · ${p.elapsedS.toFixed(1)} s`;
+  el.progress.dataset.phase = p.phase;
+  el.progress.dataset.vertices = String(p.vertices);
+}
+
+function onSnapshot(run, s) {
+  page.snapshots.push({ t: performance.now() - run.t0, phase: s.phase, triangles: s.triangles.length / 3, tetrahedra: s.tetrahedra.length / 4 });
+  if (s.triangles.length === 0 && s.tetrahedra.length === 0) return;
+  if (!page.viewer) return;
+  page.viewer.setMesh(s, { fit: !run.fitted });
+  run.fitted = true;
+  el.viewerMessage.textContent = '';
+}
+
+function setRunning(running) {
+  el.start.disabled = running;
+  el.cancel.disabled = !running;
+  el.progress.hidden = false;
+}
+
+function runName(settings) {
+  const d = settings.domain;
+  if (d.kind === 'implicit') return d.name;
+  if (d.kind === S.FUNCTION) return 'function';
+  return (page.file?.name || 'mesh').replace(/(\.gz)?$/i, '').replace(/\.[^.]*$/, '');
+}
+
+/** Starts a run with the form's settings. */
+async function startRun() {
+  if (page.run !== null) return;
+  clearError();
+  clearWarnings();
+  const { settings, problems } = readForm();
+  if (settings.domain.kind === S.FUNCTION) {
+    const problem = checkSourceNow();
+    if (problem !== null) problems.unshift(`The function does not work: ${problem}`);
+  }
+  if (settings.domain.kind === S.FILE && page.file === null) {
+    problems.push('Choose a surface or image file first (or drop one on the page).');
+  }
+  if (problems.length > 0) {
+    showError(problems.join('\n'));
+    setState('error');
+    return;
+  }
+  updateUrl();
+  let options;
+  try {
+    options = S.meshOptions(settings, page.file);
+  } catch (e) {
+    showError(messageOf(e));
+    setState('error');
+    return;
+  }
+  const controller = new AbortController();
+  const run = { controller, t0: performance.now(), fitted: false, fraction: 0, surfaceOnly: settings.surfaceOnly, name: runName(settings) };
+  page.run = run;
+  page.result = null;
+  page.snapshots = [];
+  el.stats.hidden = true;
+  el.progressBar.value = 0;
+  el.progressText.textContent = 'starting…';
+  delete el.progress.dataset.phase;
+  setRunning(true);
+  setState('running');
+  let outcome;
+  try {
+    const r = await page.mesher.mesh(options, {
+      onProgress: (p) => onProgress(run, p),
+      onWarning: (m) => addWarning(m),
+      onSnapshot: (s) => onSnapshot(run, s),
+      snapshotEveryMs: SNAPSHOT_EVERY_MS,
+      signal: controller.signal,
+    });
+    await showResult(r, run);
+    outcome = 'done';
+  } catch (e) {
+    if (e && e.name === 'AbortError') {
+      el.progressText.textContent = `cancelled after ${((performance.now() - run.t0) / 1000).toFixed(1)} s (the view shows the last snapshot)`;
+      outcome = 'cancelled';
+    } else if (e instanceof BudgetExceededError || (e && e.name === 'BudgetExceededError' && e.result)) {
+      addWarning(`Stopped early, this is a partial mesh: ${e.message}`);
+      await showResult(e.result, run);
+      outcome = 'done';
+    } else {
+      showError(messageOf(e));
+      el.progressText.textContent = 'failed';
+      outcome = 'error';
+    }
+  } finally {
+    page.run = null;
+    setRunning(false);
+  }
+  setState(outcome);
+}
+
+async function showResult(r, run) {
+  page.result = r;
+  page.resultName = run.name;
+  el.progressBar.value = 1;
+  const s = r.stats;
+  el.progressText.textContent = `done · ${fmt(s.vertices)} vertices, ${fmt(s.cells)} tetrahedra in ${s.totalS.toFixed(2)} s`;
+  if (page.viewer) {
+    page.viewer.setMesh(r, { fit: !run.fitted, quality: true });
+    el.viewerMessage.textContent = r.triangles.length === 0 && r.tetrahedra.length === 0 ? 'The mesh is empty.' : '';
+    await page.viewer.drawn();
+  }
+  showStats(s);
+}
+
+const STAT_ROWS = [
+  ['vertices', (v) => fmt(v)],
+  ['boundaryFacets', (v) => fmt(v)],
+  ['cells', (v) => fmt(v)],
+  ['subdomains', (v) => fmt(v)],
+  ['minFacetAngleDeg', (v) => (v === null ? '—' : `${v.toFixed(2)}°`)],
+  ['minDihedralDeg', (v) => (v === null ? '—' : `${v.toFixed(2)}°`)],
+  ['maxDihedralDeg', (v) => (v === null ? '—' : `${v.toFixed(2)}°`)],
+  ['dihedralLt5', (v) => fmt(v)],
+  ['dihedralLt10', (v) => fmt(v)],
+  ['refineS', (v) => `${v.toFixed(3)} s`],
+  ['totalS', (v) => `${v.toFixed(3)} s`],
+  ['verticesPerS', (v) => fmt(Math.round(v))],
+  ['wasmMemoryMb', (v) => `${v.toFixed(1)} MiB`],
+  ['complete', (v) => (v ? 'yes' : 'no (partial mesh)')],
+];
+
+function showStats(s) {
+  const rows = [];
+  for (const [key, show] of STAT_ROWS) {
+    if (!(key in s)) continue;
+    const dt = document.createElement('dt');
+    dt.textContent = key;
+    const dd = document.createElement('dd');
+    dd.dataset.stat = key;
+    dd.dataset.value = String(s[key]);
+    dd.textContent = show(s[key]);
+    rows.push(dt, dd);
+  }
+  if (s.timeS) {
+    const dt = document.createElement('dt');
+    dt.textContent = 'timeS';
+    const dd = document.createElement('dd');
+    dd.textContent = Object.entries(s.timeS)
+      .map(([k, v]) => `${k} ${v.toFixed(3)}`)
+      .join(', ');
+    dd.title = 'seconds per phase';
+    rows.push(dt, dd);
+  }
+  el.statsList.replaceChildren(...rows);
+  drawHistogram();
+  el.stats.hidden = false;
+}
+
+function drawHistogram() {
+  const s = page.result?.stats;
+  if (!s) return;
+  const h = s.dihedralHistogram;
+  if (!Array.isArray(h) || s.cells === 0) {
+    el.histogram.textContent = s.cells === 0 ? 'No tetrahedra (surface only).' : 'No histogram in these statistics.';
+    return;
+  }
+  el.histogram.replaceChildren(histogramSvg(h, Number($('sliverAngle').value) || 0));
+}
+
+function download(kind) {
+  const r = page.result;
+  if (!r) return;
+  const write = { mesh: () => r.toMedit(), vtu: () => r.toVtu(), off: () => r.toOff(), stl: () => r.toStl() }[kind];
+  const type = kind === 'stl' ? 'model/stl' : kind === 'vtu' ? 'application/xml' : 'text/plain';
+  const url = URL.createObjectURL(new Blob([write()], { type }));
+  const a = document.createElement('a');
+  a.href = url;
+  a.download = `${page.resultName}.${kind}`;
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 10000);
+}
+
+// ---- the viewer's toolbar ------------------------------------------------------------------
+
+function viewOptions() {
+  return {
+    colorBy: $('colorBy').value,
+    edges: $('edges').checked,
+    clip: $('clip').checked,
+    clipAxis: Number($('clipAxis').value),
+    clipPos: Number($('clipPos').value) / 1000,
+    clipFlip: $('clipFlip').checked,
+    clipMode: $('clipMode').value,
+    slivers: $('slivers').checked,
+    sliverDeg: Math.max(0, Number($('sliverAngle').value) || 0),
+  };
+}
+
+function onViewChange(info) {
+  const o = page.viewer.options;
+  el.viewInfo.textContent =
+    info.vertices === 0 && info.triangles === 0
+      ? ''
+      : `${fmt(info.vertices)} vertices · ${fmt(info.triangles)} triangles · ${fmt(info.tetrahedra)} tetrahedra` +
+        (info.software ? ' · software rendering' : '');
+  el.legend.hidden = !(o.colorBy === 'quality' || o.slivers);
+  el.sliverCount.textContent =
+    info.tetrahedra === 0
+      ? 'no tetrahedra'
+      : info.slivers === null
+        ? 'computing the angles…'
+        : `${fmt(info.slivers)} of ${fmt(info.tetrahedra)} tetrahedra below ${o.sliverDeg}°` + (o.slivers ? ' (magenta)' : '');
+}
+
+function installToolbar() {
+  for (const id of ['colorBy', 'edges', 'clip', 'clipAxis', 'clipPos', 'clipFlip', 'clipMode', 'slivers', 'sliverAngle']) {
+    $(id).addEventListener('input', () => {
+      page.viewer?.set(viewOptions());
+      if (id === 'sliverAngle') drawHistogram();
+    });
+  }
+  // Moving the slider means "show me the cut".
+  $('clipPos').addEventListener('input', () => {
+    if (!$('clip').checked) {
+      $('clip').checked = true;
+      page.viewer?.set(viewOptions());
+    }
+  });
+  $('fit').addEventListener('click', () => page.viewer?.fit());
+}
+
+// ---- events --------------------------------------------------------------------------------
+
+function installForm() {
+  el.form.addEventListener('submit', (e) => {
+    e.preventDefault();
+    startRun();
+  });
+  el.cancel.addEventListener('click', () => {
+    if (page.run === null) return;
+    el.cancel.disabled = true;
+    el.progressText.textContent = 'cancelling…';
+    page.run.controller.abort();
+  });
+  el.kind.addEventListener('change', () => {
+    showDomainBox();
+    if (el.kind.value === S.FUNCTION && el.source.value.trim() === '') {
+      el.source.value = S.PRESETS[0].source;
+      el.boundingRadius.value = String(S.PRESETS[0].boundingRadius);
+    }
+    checkSourceNow();
+    applyDefaults();
+  });
+  el.preset.addEventListener('change', () => {
+    const p = S.PRESETS[Number(el.preset.value)];
+    if (!p) return;
+    el.source.value = p.source;
+    el.boundingRadius.value = String(p.boundingRadius);
+    el.preset.value = '';
+    checkSourceNow();
+    applyDefaults();
+  });
+  el.source.addEventListener('input', () => {
+    clearTimeout(sourceTimer);
+    sourceTimer = setTimeout(checkSourceNow, 250);
+    updateUrl();
+  });
+  el.boundingRadius.addEventListener('input', () => {
+    if (!page.criteriaEdited && Number(el.boundingRadius.value) > 0) applyDefaults();
+    else updateUrl();
+  });
+  for (const k of S.CRITERIA) {
+    criteriaInput[k].addEventListener('input', () => {
+      page.criteriaEdited = true;
+      updateUrl();
+    });
+  }
+  for (const input of [el.surfaceOnly, el.seed, el.maxVertices, el.timeLimit]) input.addEventListener('input', updateUrl);
+  $('defaults').addEventListener('click', applyDefaults);
+  el.file.addEventListener('change', () => {
+    const f = el.file.files && el.file.files[0];
+    el.file.value = '';
+    if (f) loadFile(f);
+  });
+  for (const a of document.querySelectorAll('[data-sample]')) {
+    a.addEventListener('click', (e) => {
+      e.preventDefault();
+      loadSample(a.dataset.sample);
+    });
+  }
+  for (const b of document.querySelectorAll('[data-download]')) {
+    b.addEventListener('click', () => download(b.dataset.download));
+  }
+  // Drag & drop of a file anywhere on the page.
+  const hasFiles = (e) => e.dataTransfer && [...e.dataTransfer.types].includes('Files');
+  let depth = 0;
+  window.addEventListener('dragenter', (e) => {
+    if (!hasFiles(e)) return;
+    e.preventDefault();
+    depth++;
+    el.drop.hidden = false;
+  });
+  window.addEventListener('dragover', (e) => {
+    if (!hasFiles(e)) return;
+    e.preventDefault();
+    e.dataTransfer.dropEffect = 'copy';
+  });
+  window.addEventListener('dragleave', () => {
+    depth = Math.max(0, depth - 1);
+    if (depth === 0) el.drop.hidden = true;
+  });
+  window.addEventListener('drop', (e) => {
+    if (!hasFiles(e)) return;
+    e.preventDefault();
+    depth = 0;
+    el.drop.hidden = true;
+    const f = e.dataTransfer.files[0];
+    if (f) loadFile(f);
+  });
+}
+
+// ---- start-up ------------------------------------------------------------------------------
+
+async function main() {
+  try {
+    page.viewer = new Viewer(el.canvas, { onChange: onViewChange });
+    page.viewer.set(viewOptions());
+  } catch (e) {
+    console.error(e);
+    page.viewer = null;
+    page.viewerError = messageOf(e);
+    el.viewerMessage.textContent = page.viewerError;
+  }
+  installToolbar();
+  installForm();
+  let loaded = true;
+  try {
+    page.shapes = await implicitShapes();
+    el.version.textContent = `Version ${await version()}.`;
+  } catch (e) {
+    loaded = false;
+    showError(`The delmesh package could not be loaded: ${messageOf(e)}. Build it with \`npm run build\` (bash scripts/main.sh does this).`);
+  }
+  fillDomainSelect();
+  const { settings, run, problems } = S.fromQuery(location.search, page.shapes);
+  writeForm(settings);
+  page.criteriaEdited = location.search.length > 1;
+  for (const p of problems) addWarning(p);
+  updateUrl();
+  if (!loaded) {
+    setState('error');
+    return;
+  }
+  page.mesher = createMesher();
+  setState('ready');
+  if (run) startRun();
+}
+
+main();

@@ -1,0 +1,222 @@
+// The settings of a run: defaults scaled to the domain, the page URL's parameters (which
+// mirror the JS options, so that a link reproduces a run), and the options passed to mesh().
+// No DOM here.
+
+/** Bounding radii of the built-in shapes (src/domain/implicit.rs); others get FALLBACK_RADIUS. */
+export const SHAPE_RADIUS = { sphere: 2, ellipsoid: 2, torus: 2, tanglecube: 4, chair: 6, klein: 6, heart: 2, nested_spheres: 2 };
+const FALLBACK_RADIUS = 2;
+
+/** The domain kinds of the page besides the built-in shapes. */
+export const FUNCTION = 'function';
+export const FILE = 'file';
+
+/** The criteria fields, in CGAL's names. */
+export const CRITERIA = ['facetAngle', 'facetSize', 'facetDistance', 'cellRadiusEdgeRatio', 'cellSize'];
+
+/** Sample functions for the editor: the body of f(x, y, z), negative inside. */
+export const PRESETS = [
+  { name: 'Sphere', boundingRadius: 2, source: 'return x*x + y*y + z*z - 1;' },
+  {
+    name: 'Wavy sphere',
+    boundingRadius: 1.5,
+    source: 'const r = Math.sqrt(x*x + y*y + z*z);\nreturn r - 1 - 0.12 * Math.sin(5*x) * Math.sin(5*y) * Math.sin(5*z);',
+  },
+  {
+    name: 'Rounded cube',
+    boundingRadius: 1.5,
+    source: '// a superellipsoid: |x|^4 + |y|^4 + |z|^4 = 1\nreturn x**4 + y**4 + z**4 - 1;',
+  },
+  {
+    name: 'Metaballs',
+    boundingRadius: 2,
+    source:
+      '// three blobs melting together\nconst ball = (a, b, c, r) => r * r / ((x-a)**2 + (y-b)**2 + (z-c)**2 + 1e-9);\n' +
+      'return 1 - ball(-0.55, 0, 0, 0.55) - ball(0.55, 0, 0, 0.55) - ball(0, 0.45, 0.35, 0.45);',
+  },
+  {
+    name: 'Twisted ring',
+    boundingRadius: 2,
+    source:
+      '// a rounded-square tube swept around the z axis, twisting as it goes\n' +
+      'const a = Math.atan2(y, x), r = Math.hypot(x, y) - 1.1;\n' +
+      'const c = Math.cos(a), s = Math.sin(a);\nconst u = c*r - s*z, v = s*r + c*z;\n' +
+      'return u**4 + v**4 - 0.3**4;',
+  },
+];
+
+/** Rounds to 3 significant digits, so that defaults read well in the fields and the URL. */
+const round3 = (x) => Number(x.toPrecision(3));
+
+/**
+ * Criteria scaled to a bounding radius R, CGAL's sphere example at R = 2 (facetSize 0.1,
+ * facetDistance 0.025, cellSize 0.1). With no radius (a file not read yet), sizes are left out:
+ * the mesher then picks sizes scaled to the domain and says so in a warning.
+ */
+export function defaultCriteria(radius) {
+  const c = { facetAngle: 30, facetSize: null, facetDistance: null, cellRadiusEdgeRatio: 2, cellSize: null };
+  if (radius > 0) {
+    c.facetSize = round3(radius / 20);
+    c.facetDistance = round3(radius / 80);
+    c.cellSize = round3(radius / 20);
+  }
+  return c;
+}
+
+/** The bounding radius the defaults of a domain are scaled to (null: unknown). */
+export function domainRadius(domain) {
+  if (domain.kind === 'implicit') return SHAPE_RADIUS[domain.name] ?? FALLBACK_RADIUS;
+  if (domain.kind === FUNCTION) return domain.boundingRadius > 0 ? domain.boundingRadius : null;
+  return null;
+}
+
+/** The settings of a fresh page. */
+export function defaultSettings() {
+  const domain = { kind: 'implicit', name: 'sphere' };
+  return { domain, criteria: defaultCriteria(domainRadius(domain)), surfaceOnly: false, seed: 0, maxVertices: null, timeLimit: null };
+}
+
+function parseNumber(params, key, problems, { integer = false, positive = false } = {}) {
+  const raw = params.get(key);
+  if (raw === null) return undefined;
+  const t = raw.trim();
+  if (t === '' || t === 'none') return null;
+  const v = Number(t);
+  if (!Number.isFinite(v) || (integer && !Number.isInteger(v)) || (positive ? v <= 0 : v < 0)) {
+    problems.push(`the link's ${key}=${raw} is not ${integer ? 'a non-negative integer' : positive ? 'a positive number' : 'a non-negative number'}: ignored`);
+    return undefined;
+  }
+  return v;
+}
+
+function parseFlag(params, key, problems) {
+  const raw = params.get(key);
+  if (raw === null) return undefined;
+  const t = raw.trim().toLowerCase();
+  if (t === '' || t === 'true' || t === '1' || t === 'yes') return true;
+  if (t === 'false' || t === '0' || t === 'no') return false;
+  problems.push(`the link's ${key}=${raw} is not true or false: ignored`);
+  return undefined;
+}
+
+/**
+ * Settings from a URL query (`location.search`): `implicit` or `source` (+ `boundingRadius`),
+ * the criteria, `surfaceOnly`, `seed`, `maxVertices`, `timeLimit`, and `run`. A criterion
+ * given empty (`cellSize=`) or `none` is not used; one not given gets its default.
+ * @param {string} search
+ * @param {string[]} shapes the built-in shapes' names
+ * @returns {{ settings: object, run: boolean, problems: string[] }}
+ */
+export function fromQuery(search, shapes) {
+  const params = new URLSearchParams(search);
+  const problems = [];
+  const settings = defaultSettings();
+  const source = params.get('source');
+  const implicit = params.get('implicit');
+  if (source !== null) {
+    if (implicit !== null) problems.push('the link has both implicit and source: the source is used');
+    const br = parseNumber(params, 'boundingRadius', problems, { positive: true });
+    settings.domain = { kind: FUNCTION, source, boundingRadius: br ?? 2 };
+  } else if (implicit !== null) {
+    if (shapes.includes(implicit)) settings.domain = { kind: 'implicit', name: implicit };
+    else problems.push(`the link's implicit=${implicit} is not a built-in shape (${shapes.join(', ')}): sphere is used`);
+  }
+  settings.criteria = defaultCriteria(domainRadius(settings.domain));
+  for (const k of CRITERIA) {
+    const v = parseNumber(params, k, problems, { positive: k !== 'facetAngle' });
+    if (v !== undefined) settings.criteria[k] = v;
+  }
+  const so = parseFlag(params, 'surfaceOnly', problems);
+  if (so !== undefined) settings.surfaceOnly = so;
+  const seed = parseNumber(params, 'seed', problems, { integer: true });
+  if (seed !== undefined) settings.seed = seed ?? 0;
+  const mv = parseNumber(params, 'maxVertices', problems, { integer: true, positive: true });
+  if (mv !== undefined) settings.maxVertices = mv;
+  const tl = parseNumber(params, 'timeLimit', problems, { positive: true });
+  if (tl !== undefined) settings.timeLimit = tl;
+  return { settings, run: params.has('run'), problems };
+}
+
+/**
+ * The URL query of settings (without `?`). Every criterion is written, an unused one as an
+ * empty value, so that a link does not depend on this page's defaults. A file domain has no
+ * parameters (the file stays in the page).
+ */
+export function toQuery(settings, { run = false } = {}) {
+  const p = new URLSearchParams();
+  const d = settings.domain;
+  if (d.kind === 'implicit') p.set('implicit', d.name);
+  else if (d.kind === FUNCTION) {
+    p.set('source', d.source);
+    p.set('boundingRadius', String(d.boundingRadius));
+  }
+  for (const k of CRITERIA) {
+    const v = settings.criteria[k];
+    p.set(k, v === null || v === undefined ? '' : String(v));
+  }
+  if (settings.surfaceOnly) p.set('surfaceOnly', '');
+  if (settings.seed) p.set('seed', String(settings.seed));
+  if (settings.maxVertices) p.set('maxVertices', String(settings.maxVertices));
+  if (settings.timeLimit) p.set('timeLimit', String(settings.timeLimit));
+  // `surfaceOnly` is a flag, written bare; an unused criterion keeps its `=`.
+  let q = p.toString().replace(/(^|&)surfaceOnly=(&|$)/, '$1surfaceOnly$2');
+  if (run) q += (q ? '&' : '') + 'run';
+  return q;
+}
+
+/**
+ * Compiles the body of f(x, y, z) the way the package will, and tries it at the origin, so
+ * that the editor can show mistakes before a run.
+ * @returns {string | null} what is wrong, or null
+ */
+export function checkSource(source) {
+  let f;
+  try {
+    // eslint-disable-next-line no-new-func
+    f = new Function('x', 'y', 'z', source);
+  } catch (e) {
+    return `${e.name}: ${e.message}`;
+  }
+  let v;
+  try {
+    v = f(0.123, -0.077, 0.051);
+  } catch (e) {
+    return `f(0.123, -0.077, 0.051) threw ${e && e.name}: ${e && e.message}`;
+  }
+  if (typeof v !== 'number' || Number.isNaN(v)) {
+    return `f(0.123, -0.077, 0.051) returned ${typeof v === 'number' ? 'NaN' : typeof v === 'undefined' ? 'nothing (a return statement is missing?)' : `a ${typeof v}`}: it must return a number, negative inside`;
+  }
+  return null;
+}
+
+/** What a file name says about its content: `{ kind: 'surface' | 'image', format }` or null. */
+export function fileKind(name) {
+  const lower = name.toLowerCase().replace(/\.gz$/, '');
+  const ext = lower.includes('.') ? lower.slice(lower.lastIndexOf('.') + 1) : '';
+  if (['off', 'stl', 'obj', 'ply'].includes(ext)) return { kind: 'surface', format: ext };
+  if (ext === 'inr') return { kind: 'image', format: 'inr' };
+  if (ext === 'nrrd' || ext === 'nhdr') return { kind: 'image', format: 'nrrd' };
+  return null;
+}
+
+/**
+ * The options of mesh() for settings (and the loaded file, for a file domain).
+ * @param {object} settings
+ * @param {{ bytes: Uint8Array, kind: string, format: string } | null} file
+ */
+export function meshOptions(settings, file) {
+  const d = settings.domain;
+  let domain;
+  if (d.kind === 'implicit') domain = { implicit: d.name };
+  else if (d.kind === FUNCTION) domain = { source: d.source, boundingRadius: d.boundingRadius };
+  else domain = { [file.kind]: file.bytes, format: file.format };
+  const criteria = {};
+  for (const k of CRITERIA) {
+    const v = settings.criteria[k];
+    if (v !== null && v !== undefined) criteria[k] = v;
+  }
+  const o = { domain, criteria, seed: settings.seed || 0 };
+  if (settings.surfaceOnly) o.surfaceOnly = true;
+  if (settings.maxVertices) o.maxVertices = settings.maxVertices;
+  if (settings.timeLimit) o.timeLimit = settings.timeLimit;
+  return o;
+}

@@ -1,0 +1,770 @@
+// A WebGL2 viewer for delmesh's typed-array output: the boundary surface shaded by patch or
+// subdomain, an optional edge overlay, a cut plane that shows the tetrahedra as solid
+// elements, colour by quality (minimum dihedral angle per tetrahedron) and sliver
+// highlighting; orbit / pan / zoom with mouse and touch.
+//
+// Large meshes: every array is uploaded once, as a texture, and the shaders pull vertices
+// through the index arrays (vertex pulling: `gl_VertexID` selects a triangle, or a
+// tetrahedron's face, and its corner). Nothing is duplicated per face and nothing is rebuilt
+// when the cut moves or the colouring changes: those are uniforms, and each tetrahedron
+// decides in the vertex shader whether it is drawn. Flat normals and the barycentric
+// coordinates of the edge overlay come from the same fetches.
+
+import { boundingBox, computeMinDihedral, countBelow } from './quality.js';
+
+/** The background colour (also what the tests compare pixels against). */
+export const BACKGROUND = [0.122, 0.137, 0.169];
+
+/** The colour ramp of the quality legend (style.css .legend-bar has the same stops). */
+export const QUALITY_MAX_DEG = 70;
+const QUALITY_STOPS = [
+  [0.85, 0.1, 0.1],
+  [0.95, 0.55, 0.1],
+  [0.95, 0.9, 0.2],
+  [0.35, 0.75, 0.35],
+  [0.2, 0.45, 0.85],
+];
+
+const COMMON = `#version 300 es
+precision highp float;
+precision highp int;
+precision highp sampler2D;
+precision highp usampler2D;
+precision highp isampler2D;
+uniform mat4 uView;
+uniform mat4 uProj;
+uniform vec4 uPlane;   // keep dot(uPlane.xyz, p) <= uPlane.w
+uniform int uClip;     // 0 no cut, 1 tetrahedra crossing the plane, 2 tetrahedra behind it
+uniform int uW;        // width of every data texture
+float side(vec3 p) { return dot(uPlane.xyz, p) - uPlane.w; }
+`;
+
+const VERTEX_COMMON = `${COMMON}
+uniform sampler2D uPos;
+uniform int uColorBy;  // 0 patch, 1 subdomain, 2 quality
+out vec3 vBary;
+out vec3 vModel;
+flat out vec3 vNormal;
+flat out vec3 vColor;
+ivec2 texel(int i) { return ivec2(i % uW, i / uW); }
+vec3 pos(uint i) { return texelFetch(uPos, texel(int(i)), 0).xyz; }
+vec3 hsl(float h, float s, float l) {
+  vec3 k = mod(vec3(0.0, 8.0, 4.0) + h * 12.0, 12.0);
+  float a = s * min(l, 1.0 - l);
+  return l - a * clamp(min(k - 3.0, 9.0 - k), -1.0, 1.0);
+}
+vec3 palette(int id) {
+  // Golden-ratio hues: neighbouring ids get distinct colours.
+  float h = fract(0.13 + float(id) * 0.6180339887);
+  return hsl(h, 0.55, 0.62);
+}
+const vec3 Q0 = vec3(${QUALITY_STOPS[0].join(',')});
+const vec3 Q1 = vec3(${QUALITY_STOPS[1].join(',')});
+const vec3 Q2 = vec3(${QUALITY_STOPS[2].join(',')});
+const vec3 Q3 = vec3(${QUALITY_STOPS[3].join(',')});
+const vec3 Q4 = vec3(${QUALITY_STOPS[4].join(',')});
+vec3 ramp(float deg) {
+  float t = clamp(deg / ${QUALITY_MAX_DEG.toFixed(1)}, 0.0, 1.0) * 4.0;
+  if (t < 1.0) return mix(Q0, Q1, t);
+  if (t < 2.0) return mix(Q1, Q2, t - 1.0);
+  if (t < 3.0) return mix(Q2, Q3, t - 2.0);
+  return mix(Q3, Q4, t - 3.0);
+}
+void emit(vec3 p, vec3 a, vec3 b, vec3 c, int corner, vec3 color) {
+  vec3 n = cross(b - a, c - a);
+  float l = length(n);
+  vNormal = l > 0.0 ? n / l : vec3(0.0, 0.0, 1.0);
+  vBary = vec3(corner == 0, corner == 1, corner == 2);
+  vColor = color;
+  vModel = p;
+  gl_Position = uProj * uView * vec4(p, 1.0);
+}
+void skip() { gl_Position = vec4(2.0, 2.0, 2.0, 1.0); }  // outside the clip volume: culled
+`;
+
+const SURFACE_VS = `${VERTEX_COMMON}
+uniform usampler2D uTri;  // v0, v1, v2, patch
+uniform isampler2D uSub;  // subdomains on both sides
+void main() {
+  int t = gl_VertexID / 3;
+  int corner = gl_VertexID - 3 * t;
+  uvec4 tri = texelFetch(uTri, texel(t), 0);
+  vec3 a = pos(tri.x), b = pos(tri.y), c = pos(tri.z);
+  if (uClip == 2 && max(side(a), max(side(b), side(c))) > 0.0) { skip(); return; }
+  vec3 color;
+  if (uColorBy == 0) color = palette(int(tri.w));
+  else if (uColorBy == 1) { ivec2 s = texelFetch(uSub, texel(t), 0).xy; color = palette(s.x != 0 ? s.x : s.y); }
+  else color = vec3(0.8, 0.81, 0.83);
+  emit(corner == 0 ? a : corner == 1 ? b : c, a, b, c, corner, color);
+}
+`;
+
+const TETS_VS = `${VERTEX_COMMON}
+uniform usampler2D uVis;   // the tetrahedra to draw (ids), chosen on the CPU
+uniform usampler2D uTet;   // four vertex indices
+uniform isampler2D uTLab;  // subdomain
+uniform sampler2D uQual;   // minimum dihedral angle, degrees (negative: not known yet)
+uniform int uSlivers;
+uniform float uSliverDeg;
+const ivec3 FACES[4] = ivec3[4](ivec3(1, 2, 3), ivec3(0, 3, 2), ivec3(0, 1, 3), ivec3(0, 2, 1));
+void main() {
+  int slot = gl_VertexID / 12;
+  int r = gl_VertexID - 12 * slot;
+  int t = int(texelFetch(uVis, texel(slot), 0).x);
+  int f = r / 3;
+  int corner = r - 3 * f;
+  uvec4 v = texelFetch(uTet, texel(t), 0);
+  vec3 p[4] = vec3[4](pos(v.x), pos(v.y), pos(v.z), pos(v.w));
+  float q = texelFetch(uQual, texel(t), 0).x;
+  bool sliver = uSlivers == 1 && q >= 0.0 && q < uSliverDeg;
+  float d0 = side(p[0]), d1 = side(p[1]), d2 = side(p[2]), d3 = side(p[3]);
+  float lo = min(min(d0, d1), min(d2, d3));
+  float hi = max(max(d0, d1), max(d2, d3));
+  bool keep = sliver || (uClip == 1 && lo <= 0.0 && hi >= 0.0) || (uClip == 2 && hi <= 0.0);
+  if (!keep) { skip(); return; }
+  vec3 color;
+  if (sliver) color = vec3(1.0, 0.1, 0.9);
+  else if (uColorBy == 2) color = q >= 0.0 ? ramp(q) : vec3(0.6);
+  else color = palette(texelFetch(uTLab, texel(t), 0).x);
+  ivec3 fi = FACES[f];
+  vec3 a = p[fi.x], b = p[fi.y], c = p[fi.z];
+  emit(corner == 0 ? a : corner == 1 ? b : c, a, b, c, corner, color);
+}
+`;
+
+const FS = `${COMMON}
+in vec3 vBary;
+in vec3 vModel;
+flat in vec3 vNormal;
+flat in vec3 vColor;
+uniform int uCutFragments;  // discard what is in front of the plane (the surface, cut mode 1)
+uniform int uEdges;
+uniform int uBackTint;
+uniform float uAlpha;
+out vec4 outColor;
+void main() {
+  if (uCutFragments == 1 && side(vModel) > 0.0) discard;
+  vec3 n = normalize(mat3(uView) * vNormal);
+  vec3 viewPos = (uView * vec4(vModel, 1.0)).xyz;
+  float ndv = abs(dot(n, normalize(-viewPos)));
+  vec3 col = vColor;
+  if (uBackTint == 1 && !gl_FrontFacing) col = col * 0.45 + vec3(0.05, 0.03, 0.0);
+  vec3 lit = col * (0.3 + 0.7 * ndv) + vec3(0.1) * pow(ndv, 30.0);
+  if (uEdges == 1) {
+    vec3 w = fwidth(vBary);
+    vec3 e = smoothstep(vec3(0.0), w * 1.3, vBary);
+    // Fade the lines out on triangles a few pixels across, where they would be all there is.
+    float strength = 1.0 - smoothstep(0.12, 0.35, max(w.x, max(w.y, w.z)));
+    lit = mix(lit, mix(lit * 0.3, lit, min(e.x, min(e.y, e.z))), strength);
+  }
+  outColor = vec4(lit, uAlpha);
+}
+`;
+
+// ---- small matrix helpers (column-major, as WebGL wants) -----------------------------------
+
+function perspective(fovy, aspect, near, far) {
+  const f = 1 / Math.tan(fovy / 2);
+  const nf = 1 / (near - far);
+  return new Float32Array([f / aspect, 0, 0, 0, 0, f, 0, 0, 0, 0, (far + near) * nf, -1, 0, 0, 2 * far * near * nf, 0]);
+}
+
+function lookAt(eye, target, up) {
+  let zx = eye[0] - target[0], zy = eye[1] - target[1], zz = eye[2] - target[2];
+  let l = Math.hypot(zx, zy, zz) || 1;
+  zx /= l; zy /= l; zz /= l;
+  let xx = up[1] * zz - up[2] * zy, xy = up[2] * zx - up[0] * zz, xz = up[0] * zy - up[1] * zx;
+  l = Math.hypot(xx, xy, xz) || 1;
+  xx /= l; xy /= l; xz /= l;
+  const yx = zy * xz - zz * xy, yy = zz * xx - zx * xz, yz = zx * xy - zy * xx;
+  return new Float32Array([
+    xx, yx, zx, 0,
+    xy, yy, zy, 0,
+    xz, yz, zz, 0,
+    -(xx * eye[0] + xy * eye[1] + xz * eye[2]),
+    -(yx * eye[0] + yy * eye[1] + yz * eye[2]),
+    -(zx * eye[0] + zy * eye[1] + zz * eye[2]),
+    1,
+  ]);
+}
+
+// ---- GL helpers ----------------------------------------------------------------------------
+
+function compile(gl, type, src) {
+  const s = gl.createShader(type);
+  gl.shaderSource(s, src);
+  gl.compileShader(s);
+  if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) {
+    throw new Error(`viewer: shader does not compile: ${gl.getShaderInfoLog(s)}`);
+  }
+  return s;
+}
+
+function program(gl, vs, fs) {
+  const p = gl.createProgram();
+  gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, vs));
+  gl.attachShader(p, compile(gl, gl.FRAGMENT_SHADER, fs));
+  gl.linkProgram(p);
+  if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error(`viewer: program does not link: ${gl.getProgramInfoLog(p)}`);
+  const uniforms = {};
+  const n = gl.getProgramParameter(p, gl.ACTIVE_UNIFORMS);
+  for (let i = 0; i < n; i++) {
+    const name = gl.getActiveUniform(p, i).name.replace(/\[0\]$/, '');
+    uniforms[name] = gl.getUniformLocation(p, name);
+  }
+  return { p, u: uniforms };
+}
+
+/**
+ * Uploads `count` items of `comps` components from `data` into a texture of width `width`:
+ * full rows in one call, the last partial row in another, so that nothing is copied.
+ */
+function uploadTexture(gl, old, internal, format, type, comps, data, count, width) {
+  if (old) gl.deleteTexture(old);
+  const tex = gl.createTexture();
+  const rows = Math.max(1, Math.ceil(count / width));
+  gl.bindTexture(gl.TEXTURE_2D, tex);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+  gl.texStorage2D(gl.TEXTURE_2D, 1, internal, width, rows);
+  const full = Math.floor(count / width);
+  if (full > 0) gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, width, full, format, type, data.subarray(0, full * width * comps));
+  const rest = count - full * width;
+  if (rest > 0) gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, full, rest, 1, format, type, data.subarray(full * width * comps, count * comps));
+  return tex;
+}
+
+/**
+ * Whether WebGL runs on a software renderer (SwiftShader, llvmpipe: no GPU, or a GPU that the
+ * browser blocks). There, each frame is costly and, with software compositing, the page waits
+ * for it: the viewer then draws without multisampling, which makes a frame about 4x cheaper.
+ */
+function softwareRenderer() {
+  try {
+    const g = document.createElement('canvas').getContext('webgl2');
+    if (!g) return false;
+    const ext = g.getExtension('WEBGL_debug_renderer_info');
+    const name = String(g.getParameter(ext ? ext.UNMASKED_RENDERER_WEBGL : g.RENDERER));
+    g.getExtension('WEBGL_lose_context')?.loseContext();
+    return /swiftshader|llvmpipe|softpipe|software/i.test(name);
+  } catch {
+    return false;
+  }
+}
+
+const nextFrame = () => new Promise((r) => requestAnimationFrame(r));
+
+/**
+ * The viewer on a canvas. `setMesh` takes any object with delmesh's arrays (a result or a
+ * snapshot); `set` changes the view options.
+ */
+export class Viewer {
+  /**
+   * @param {HTMLCanvasElement} canvas
+   * @param {{ onChange?: (info: object) => void }} [hooks] called after a mesh or an option
+   *   changed what is shown (sliver counts, ...)
+   */
+  constructor(canvas, hooks = {}) {
+    this.canvas = canvas;
+    this.hooks = hooks;
+    this.software = softwareRenderer();
+    const gl = canvas.getContext('webgl2', { antialias: !this.software, alpha: false, premultipliedAlpha: false });
+    if (!gl) throw new Error('this browser has no WebGL2: the mesh cannot be shown (meshing and downloads still work)');
+    this.gl = gl;
+    this.width = Math.min(4096, gl.getParameter(gl.MAX_TEXTURE_SIZE));
+    this.surfaceProgram = program(gl, SURFACE_VS, FS);
+    this.tetProgram = program(gl, TETS_VS, FS);
+    this.vao = gl.createVertexArray(); // no attributes: every vertex is pulled in the shader
+    this.tex = {};
+    this.mesh = null;
+    this.counts = { vertices: 0, triangles: 0, tetrahedra: 0 };
+    this.quality = null;
+    this.qualityFor = null;
+    this.options = {
+      colorBy: 'patch',
+      edges: true,
+      clip: false,
+      clipAxis: 2,
+      clipPos: 0.5,
+      clipFlip: false,
+      clipMode: 'crossing',
+      slivers: false,
+      sliverDeg: 10,
+    };
+    // Looking from +x, +y, +z: the default cuts (keep the low side) face the camera.
+    this.camera = { yaw: 0.75, pitch: 0.45, dist: 5, target: [0, 0, 0], fov: (35 * Math.PI) / 180 };
+    this.radius = 1;
+    this.center = [0, 0, 0];
+    this.bbox = null;
+    this.frames = 0;
+    this.pending = false;
+    this.installControls();
+    this.resizeObserver = new ResizeObserver(() => this.requestRender());
+    this.resizeObserver.observe(canvas);
+    canvas.addEventListener('webglcontextlost', (e) => e.preventDefault());
+    canvas.addEventListener('webglcontextrestored', () => {
+      this.tex = {};
+      this.surfaceProgram = program(gl, SURFACE_VS, FS);
+      this.tetProgram = program(gl, TETS_VS, FS);
+      this.vao = gl.createVertexArray();
+      this.uploaded = false;
+      this.fence = null;
+      this.requestRender();
+    });
+    this.requestRender();
+  }
+
+  /**
+   * Shows a mesh: `{ positions, triangles, triangleLabels, triangleSubdomains, tetrahedra,
+   * tetrahedronLabels }` (a MeshResult or a snapshot). The arrays are uploaded once.
+   * @param {object} mesh
+   * @param {{ fit?: boolean, quality?: boolean }} [opts] `fit`: frame the mesh;
+   *   `quality`: compute per-tetrahedron quality even if nothing shows it yet
+   */
+  setMesh(mesh, opts = {}) {
+    const box = boundingBox(mesh.positions);
+    if (opts.fit || this.bbox === null) {
+      this.bbox = box;
+      if (box) {
+        this.center = [(box[0] + box[3]) / 2, (box[1] + box[4]) / 2, (box[2] + box[5]) / 2];
+        this.radius = Math.max(1e-12, Math.hypot(box[3] - box[0], box[4] - box[1], box[5] - box[2]) / 2);
+      }
+    } else if (box) {
+      // Keep the frame (the camera stays put while a mesh grows), widen the cut's range.
+      const b = this.bbox;
+      this.bbox = [Math.min(b[0], box[0]), Math.min(b[1], box[1]), Math.min(b[2], box[2]), Math.max(b[3], box[3]), Math.max(b[4], box[4]), Math.max(b[5], box[5])];
+    }
+    this.mesh = mesh;
+    this.counts = { vertices: mesh.positions.length / 3, triangles: mesh.triangles.length / 3, tetrahedra: (mesh.tetrahedra?.length ?? 0) / 4 };
+    // Uploaded by the next frame: a mesh that arrives while the GPU is still busy replaces
+    // the one waiting, and never blocks the page.
+    this.uploaded = false;
+    this.quality = null;
+    this.qualityWanted = !!opts.quality;
+    this.updateQuality();
+    if (opts.fit) this.fit();
+    this.requestRender();
+    this.changed();
+  }
+
+  /** Removes the mesh. */
+  clear() {
+    this.mesh = null;
+    this.counts = { vertices: 0, triangles: 0, tetrahedra: 0 };
+    this.quality = null;
+    this.requestRender();
+    this.changed();
+  }
+
+  upload(mesh) {
+    const gl = this.gl;
+    const W = this.width;
+    const p = mesh.positions;
+    const nv = p.length / 3;
+    const f32 = new Float32Array(p.length);
+    const [cx, cy, cz] = this.center;
+    for (let i = 0; i < p.length; i += 3) {
+      f32[i] = p[i] - cx;
+      f32[i + 1] = p[i + 1] - cy;
+      f32[i + 2] = p[i + 2] - cz;
+    }
+    this.tex.pos = uploadTexture(gl, this.tex.pos, gl.RGB32F, gl.RGB, gl.FLOAT, 3, f32, nv, W);
+    const t = mesh.triangles;
+    const nt = t.length / 3;
+    const tri = new Uint32Array(4 * nt);
+    const labels = mesh.triangleLabels;
+    for (let i = 0; i < nt; i++) {
+      tri[4 * i] = t[3 * i];
+      tri[4 * i + 1] = t[3 * i + 1];
+      tri[4 * i + 2] = t[3 * i + 2];
+      tri[4 * i + 3] = labels ? labels[i] : 0;
+    }
+    this.tex.tri = uploadTexture(gl, this.tex.tri, gl.RGBA32UI, gl.RGBA_INTEGER, gl.UNSIGNED_INT, 4, tri, nt, W);
+    const sub = mesh.triangleSubdomains || new Int32Array(2 * nt);
+    this.tex.sub = uploadTexture(gl, this.tex.sub, gl.RG32I, gl.RG_INTEGER, gl.INT, 2, sub, nt, W);
+    const tets = mesh.tetrahedra || new Uint32Array(0);
+    const nk = tets.length / 4;
+    this.tex.tet = uploadTexture(gl, this.tex.tet, gl.RGBA32UI, gl.RGBA_INTEGER, gl.UNSIGNED_INT, 4, tets, nk, W);
+    const tl = mesh.tetrahedronLabels || new Int32Array(nk);
+    this.tex.tlab = uploadTexture(gl, this.tex.tlab, gl.R32I, gl.RED_INTEGER, gl.INT, 1, tl, nk, W);
+    const q = this.quality && this.quality.length === nk ? this.quality : new Float32Array(nk).fill(-1);
+    this.tex.qual = uploadTexture(gl, this.tex.qual, gl.R32F, gl.RED, gl.FLOAT, 1, q, nk, W);
+  }
+
+  /** Computes the per-tetrahedron quality when something needs it (in chunks), then shows it. */
+  updateQuality() {
+    const o = this.options;
+    const needed = this.qualityWanted || o.colorBy === 'quality' || o.slivers;
+    const mesh = this.mesh;
+    if (!needed || this.quality !== null || !mesh || this.counts.tetrahedra === 0) return;
+    if (this.qualityFor === mesh) return; // under way
+    this.qualityFor = mesh;
+    // A newer mesh makes this computation stale: it stops at its next chunk.
+    computeMinDihedral(mesh.positions, mesh.tetrahedra, () => mesh !== this.mesh).then((q) => {
+      if (this.qualityFor === mesh) this.qualityFor = null;
+      if (q === null || mesh !== this.mesh) return;
+      this.quality = q;
+      if (this.uploaded) {
+        const gl = this.gl;
+        this.tex.qual = uploadTexture(gl, this.tex.qual, gl.R32F, gl.RED, gl.FLOAT, 1, q, q.length, this.width);
+      }
+      this.requestRender();
+      this.changed();
+    });
+  }
+
+  /** Changes view options (see `this.options`). */
+  set(changes) {
+    Object.assign(this.options, changes);
+    this.updateQuality();
+    this.requestRender();
+    this.changed();
+  }
+
+  /** What is shown, for the page: counts, and slivers below the threshold when known. */
+  info() {
+    const q = this.quality;
+    return {
+      ...this.counts,
+      qualityKnown: q !== null,
+      slivers: q === null ? null : countBelow(q, this.options.sliverDeg),
+      frames: this.frames,
+      software: this.software,
+    };
+  }
+
+  changed() {
+    if (this.hooks.onChange) this.hooks.onChange(this.info());
+  }
+
+  /** Frames the whole mesh. */
+  fit() {
+    const c = this.camera;
+    c.target = [0, 0, 0];
+    c.dist = (this.radius / Math.sin(c.fov / 2)) * 1.08;
+    this.requestRender();
+  }
+
+  /** The cut plane in the viewer's (centred) coordinates: [nx, ny, nz, c]. */
+  plane() {
+    const o = this.options;
+    const a = o.clipAxis;
+    const b = this.bbox || [-1, -1, -1, 1, 1, 1];
+    const lo = b[a] - this.center[a];
+    const hi = b[a + 3] - this.center[a];
+    // A little beyond the box at both ends, so that the slider can show everything or nothing.
+    const pad = (hi - lo) * 0.01 + 1e-12;
+    const c = lo - pad + (hi - lo + 2 * pad) * o.clipPos;
+    const n = [0, 0, 0];
+    n[a] = o.clipFlip ? -1 : 1;
+    return [n[0], n[1], n[2], o.clipFlip ? -c : c];
+  }
+
+  /**
+   * Draws at the next animation frame at which the GPU has finished the last one. Without
+   * this wait a slow GPU (a software renderer) makes WebGL calls block the page until it
+   * catches up; with it, frames are skipped instead.
+   */
+  requestRender() {
+    if (this.pending) return;
+    this.pending = true;
+    const frame = () => {
+      const gl = this.gl;
+      if (this.fence) {
+        if (gl.clientWaitSync(this.fence, 0, 0) === gl.TIMEOUT_EXPIRED) {
+          requestAnimationFrame(frame);
+          return;
+        }
+        gl.deleteSync(this.fence);
+        this.fence = null;
+      }
+      this.pending = false;
+      this.render();
+      this.fence = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
+      gl.flush();
+    };
+    requestAnimationFrame(frame);
+  }
+
+  /** Draws now. */
+  render() {
+    const gl = this.gl;
+    if (this.mesh && !this.uploaded) {
+      this.upload(this.mesh);
+      this.uploaded = true;
+    }
+    const cv = this.canvas;
+    const dpr = Math.min(2, window.devicePixelRatio || 1);
+    const w = Math.max(1, Math.round(cv.clientWidth * dpr));
+    const h = Math.max(1, Math.round(cv.clientHeight * dpr));
+    if (cv.width !== w || cv.height !== h) {
+      cv.width = w;
+      cv.height = h;
+    }
+    gl.viewport(0, 0, w, h);
+    gl.clearColor(BACKGROUND[0], BACKGROUND[1], BACKGROUND[2], 1);
+    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+    this.frames++;
+    if (!this.mesh) return;
+
+    const c = this.camera;
+    const eye = [
+      c.target[0] + c.dist * Math.cos(c.pitch) * Math.cos(c.yaw),
+      c.target[1] + c.dist * Math.cos(c.pitch) * Math.sin(c.yaw),
+      c.target[2] + c.dist * Math.sin(c.pitch),
+    ];
+    const view = lookAt(eye, c.target, [0, 0, 1]);
+    const near = Math.max(c.dist - 2 * this.radius, c.dist * 0.01);
+    const proj = perspective(c.fov, w / h, near, c.dist + 2 * this.radius + Math.hypot(...c.target));
+    const o = this.options;
+    const hasTets = this.counts.tetrahedra > 0;
+    const clip = o.clip ? (o.clipMode === 'behind' && hasTets ? 2 : 1) : 0;
+    const slivers = o.slivers && hasTets && this.quality !== null;
+    const colorBy = { patch: 0, subdomain: 1, quality: 2 }[o.colorBy] ?? 0;
+    const plane = this.plane();
+
+    gl.bindVertexArray(this.vao);
+    gl.enable(gl.DEPTH_TEST);
+    gl.disable(gl.CULL_FACE);
+
+    const common = (pr) => {
+      gl.useProgram(pr.p);
+      gl.uniformMatrix4fv(pr.u.uView, false, view);
+      gl.uniformMatrix4fv(pr.u.uProj, false, proj);
+      gl.uniform4fv(pr.u.uPlane, plane);
+      gl.uniform1i(pr.u.uClip, clip);
+      gl.uniform1i(pr.u.uW, this.width);
+      gl.uniform1i(pr.u.uColorBy, colorBy);
+      gl.uniform1i(pr.u.uEdges, o.edges ? 1 : 0);
+      gl.activeTexture(gl.TEXTURE0);
+      gl.bindTexture(gl.TEXTURE_2D, this.tex.pos);
+      gl.uniform1i(pr.u.uPos, 0);
+    };
+    const bind = (pr, unit, name, tex) => {
+      gl.activeTexture(gl.TEXTURE0 + unit);
+      gl.bindTexture(gl.TEXTURE_2D, tex);
+      gl.uniform1i(pr.u[name], unit);
+    };
+
+    // Tetrahedra first (opaque), pushed back a little so that the boundary triangles they
+    // share win the depth test.
+    if (hasTets && (clip !== 0 || slivers)) {
+      // Before binding: the selection's upload binds a texture to the active unit.
+      const drawn = this.selectTetrahedra(clip, slivers);
+      const pr = this.tetProgram;
+      common(pr);
+      bind(pr, 4, 'uVis', this.tex.vis);
+      bind(pr, 1, 'uTet', this.tex.tet);
+      bind(pr, 2, 'uTLab', this.tex.tlab);
+      bind(pr, 3, 'uQual', this.tex.qual);
+      gl.uniform1i(pr.u.uSlivers, slivers ? 1 : 0);
+      gl.uniform1f(pr.u.uSliverDeg, o.sliverDeg);
+      gl.uniform1i(pr.u.uCutFragments, 0);
+      gl.uniform1i(pr.u.uBackTint, 0);
+      gl.uniform1f(pr.u.uAlpha, 1);
+      gl.enable(gl.POLYGON_OFFSET_FILL);
+      gl.polygonOffset(1, 1);
+      gl.disable(gl.BLEND);
+      gl.depthMask(true);
+      if (drawn > 0) gl.drawArrays(gl.TRIANGLES, 0, 12 * drawn);
+      gl.disable(gl.POLYGON_OFFSET_FILL);
+    }
+
+    if (this.counts.triangles > 0) {
+      const pr = this.surfaceProgram;
+      common(pr);
+      bind(pr, 1, 'uTri', this.tex.tri);
+      bind(pr, 2, 'uSub', this.tex.sub);
+      gl.uniform1i(pr.u.uCutFragments, clip === 1 ? 1 : 0);
+      gl.uniform1i(pr.u.uBackTint, 1);
+      // With slivers highlighted, a ghost of the surface shows them inside.
+      const ghost = slivers;
+      gl.uniform1f(pr.u.uAlpha, ghost ? 0.28 : 1);
+      if (ghost) {
+        gl.enable(gl.BLEND);
+        gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
+        gl.depthMask(false);
+      }
+      gl.drawArrays(gl.TRIANGLES, 0, 3 * this.counts.triangles);
+      gl.disable(gl.BLEND);
+      gl.depthMask(true);
+    }
+    gl.bindVertexArray(null);
+  }
+
+  /**
+   * The tetrahedra worth drawing, as a list of ids in a texture (rebuilt only when the cut,
+   * the sliver threshold or the mesh changed), so that the GPU's work follows what is
+   * visible rather than the mesh's size:
+   * - cut mode 1: the tetrahedra crossing the plane;
+   * - cut mode 2: the tetrahedra behind the plane that share a vertex with one crossing it
+   *   (a kept tetrahedron is visible only through a face shared with a crossing one, or on
+   *   the boundary, which the surface covers);
+   * - with slivers highlighted, every sliver.
+   * The vertex shader makes the exact per-tetrahedron decision; this list is a superset.
+   * @returns {number} how many
+   */
+  selectTetrahedra(clip, slivers) {
+    const o = this.options;
+    const plane = this.plane();
+    const key = [clip, slivers, o.sliverDeg, ...plane].join();
+    if (this.selection && this.selection.mesh === this.mesh && this.selection.quality === this.quality && this.selection.key === key) {
+      return this.selection.count;
+    }
+    const { positions: p, tetrahedra: t } = this.mesh;
+    const nk = t.length >> 2;
+    const nv = p.length / 3;
+    const a = o.clipAxis;
+    const sign = plane[a];
+    const shift = this.center[a];
+    // Per vertex: bit 0 when d <= 0, bit 1 when d >= 0 (d the signed distance to the plane).
+    const side = new Uint8Array(nv);
+    if (clip !== 0) {
+      for (let i = 0; i < nv; i++) {
+        const d = sign * (p[3 * i + a] - shift) - plane[3];
+        side[i] = (d <= 0 ? 1 : 0) | (d >= 0 ? 2 : 0);
+      }
+    }
+    const q = slivers ? this.quality : null;
+    const thr = o.sliverDeg;
+    const out = this.selection && this.selection.out.length >= nk ? this.selection.out : new Uint32Array(nk);
+    let n = 0;
+    if (clip === 2) {
+      const near = new Uint8Array(nv);
+      for (let k = 0; k < 4 * nk; k += 4) {
+        if ((side[t[k]] | side[t[k + 1]] | side[t[k + 2]] | side[t[k + 3]]) === 3) {
+          near[t[k]] = near[t[k + 1]] = near[t[k + 2]] = near[t[k + 3]] = 1;
+        }
+      }
+      for (let k = 0; k < nk; k++) {
+        const i0 = t[4 * k], i1 = t[4 * k + 1], i2 = t[4 * k + 2], i3 = t[4 * k + 3];
+        const kept = side[i0] & side[i1] & side[i2] & side[i3] & 1 && (near[i0] | near[i1] | near[i2] | near[i3]);
+        if (kept || (q !== null && q[k] < thr)) out[n++] = k;
+      }
+    } else {
+      for (let k = 0; k < nk; k++) {
+        const crossing = clip === 1 && (side[t[4 * k]] | side[t[4 * k + 1]] | side[t[4 * k + 2]] | side[t[4 * k + 3]]) === 3;
+        if (crossing || (q !== null && q[k] < thr)) out[n++] = k;
+      }
+    }
+    const gl = this.gl;
+    this.tex.vis = uploadTexture(gl, this.tex.vis, gl.R32UI, gl.RED_INTEGER, gl.UNSIGNED_INT, 1, out, n, this.width);
+    this.selection = { mesh: this.mesh, quality: this.quality, key, count: n, out };
+    return n;
+  }
+
+  /**
+   * Draws now and counts the pixels that differ from the background (tests: the canvas is
+   * not blank). Reads the drawing buffer in the same task as the draw.
+   * @returns {{ width: number, height: number, foreground: number, colors: number }}
+   */
+  sample() {
+    this.render();
+    const gl = this.gl;
+    const w = gl.drawingBufferWidth;
+    const h = gl.drawingBufferHeight;
+    const px = new Uint8Array(4 * w * h);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    const bg = BACKGROUND.map((x) => Math.round(x * 255));
+    let fg = 0;
+    const colors = new Set();
+    for (let i = 0; i < px.length; i += 4) {
+      if (Math.abs(px[i] - bg[0]) + Math.abs(px[i + 1] - bg[1]) + Math.abs(px[i + 2] - bg[2]) > 24) {
+        fg++;
+        if (colors.size < 4096) colors.add((px[i] >> 3) | ((px[i + 1] >> 3) << 5) | ((px[i + 2] >> 3) << 10));
+      }
+    }
+    return { width: w, height: h, foreground: fg, colors: colors.size };
+  }
+
+  // ---- controls ----------------------------------------------------------------------------
+
+  installControls() {
+    const cv = this.canvas;
+    const pointers = new Map();
+    let last = null; // previous gesture state
+    const gesture = () => {
+      const ps = [...pointers.values()];
+      if (ps.length === 1) return { n: 1, x: ps[0].x, y: ps[0].y, pan: ps[0].pan };
+      const [a, b] = ps;
+      return { n: 2, x: (a.x + b.x) / 2, y: (a.y + b.y) / 2, d: Math.hypot(a.x - b.x, a.y - b.y) };
+    };
+    cv.addEventListener('pointerdown', (e) => {
+      try {
+        cv.setPointerCapture(e.pointerId);
+      } catch {
+        // A pointer that is already gone (or a synthetic one): no capture, the gesture still works.
+      }
+      pointers.set(e.pointerId, { x: e.clientX, y: e.clientY, pan: e.button === 1 || e.button === 2 || e.shiftKey || e.ctrlKey || e.metaKey });
+      last = pointers.size <= 2 ? gesture() : null;
+    });
+    const end = (e) => {
+      pointers.delete(e.pointerId);
+      last = pointers.size > 0 && pointers.size <= 2 ? gesture() : null;
+    };
+    cv.addEventListener('pointerup', end);
+    cv.addEventListener('pointercancel', end);
+    cv.addEventListener('pointermove', (e) => {
+      const p = pointers.get(e.pointerId);
+      if (!p) return;
+      p.x = e.clientX;
+      p.y = e.clientY;
+      if (pointers.size > 2 || last === null) return;
+      const g = gesture();
+      const dx = g.x - last.x;
+      const dy = g.y - last.y;
+      if (g.n === 1 && last.n === 1 && !g.pan) {
+        this.orbit(dx, dy);
+      } else if (g.n === 1 && last.n === 1) {
+        this.pan(dx, dy);
+      } else if (g.n === 2 && last.n === 2) {
+        this.pan(dx, dy);
+        if (g.d > 0 && last.d > 0) this.zoom(last.d / g.d);
+      }
+      last = g;
+    });
+    cv.addEventListener('contextmenu', (e) => e.preventDefault());
+    cv.addEventListener(
+      'wheel',
+      (e) => {
+        e.preventDefault();
+        const unit = e.deltaMode === 1 ? 16 : e.deltaMode === 2 ? 400 : 1;
+        this.zoom(Math.exp((e.deltaY * unit) / 600));
+      },
+      { passive: false },
+    );
+    cv.addEventListener('dblclick', () => this.fit());
+  }
+
+  orbit(dx, dy) {
+    const c = this.camera;
+    c.yaw -= dx * 0.008;
+    c.pitch = Math.max(-1.55, Math.min(1.55, c.pitch + dy * 0.008));
+    this.requestRender();
+  }
+
+  pan(dx, dy) {
+    const c = this.camera;
+    const h = Math.max(1, this.canvas.clientHeight);
+    const s = (2 * c.dist * Math.tan(c.fov / 2)) / h;
+    // Right and up vectors of the camera.
+    const rx = -Math.sin(c.yaw), ry = Math.cos(c.yaw);
+    const ux = -Math.sin(c.pitch) * Math.cos(c.yaw), uy = -Math.sin(c.pitch) * Math.sin(c.yaw), uz = Math.cos(c.pitch);
+    c.target = [c.target[0] - s * (dx * rx - dy * ux), c.target[1] - s * (dx * ry - dy * uy), c.target[2] + s * dy * uz];
+    this.requestRender();
+  }
+
+  zoom(factor) {
+    const c = this.camera;
+    c.dist = Math.max(this.radius * 0.02, Math.min(this.radius * 100, c.dist * factor));
+    this.requestRender();
+  }
+
+  /** Waits until a frame has been drawn (for the page's state changes). */
+  async drawn() {
+    await nextFrame();
+    await nextFrame();
+  }
+}
