@@ -97,6 +97,15 @@ stage_browser() {
     node --test tests/browser/
 }
 
+# The demo page (www/) in headless Chromium, served as scripts/main.sh serves it: a sphere
+# run and its statistics, pixels and downloads, the cut view, a long run that grows and is
+# cancelled, a bad function, a broken file, settings from the URL, a million tetrahedra
+# (tests/browser/demo.spec.mjs; screenshots in target/demo-screenshots/).
+stage_demo() {
+    need_pkg
+    node --test tests/browser/demo.spec.mjs
+}
+
 # --- run ------------------------------------------------------------------------------------
 
 # stage_selected NAME: true when NAME was asked for on the command line (or nothing was).
@@ -110,7 +119,7 @@ stage_selected() {
 }
 
 SELECTED=("$@")
-STAGES=(native wasm_build wasm_node wasm_browser npm_build js browser)
+STAGES=(native wasm_build wasm_node wasm_browser npm_build js browser demo)
 for s in "${SELECTED[@]}"; do
     case " ${STAGES[*]} " in
         *" $s "*) ;;
@@ -126,6 +135,7 @@ if stage_selected wasm_browser; then run_stage wasm_browser "wasm-pack test --he
 if stage_selected npm_build; then run_stage npm_build "npm run build (wasm-pack build --target web into pkg/)"; fi
 if stage_selected js; then run_stage js "node --test tests/js/ (JavaScript API, worker_threads, native vs wasm, npm pack, tsc)"; fi
 if stage_selected browser; then run_stage browser "node --test tests/browser/ (packed package and Vite app in Chromium)"; fi
+if stage_selected demo; then run_stage demo "node --test tests/browser/demo.spec.mjs (the demo page in Chromium)"; fi
 
 echo
 echo "=== timings"

@@ -1,0 +1,450 @@
+// End-to-end tests of the demo page (www/) in Debian's Chromium, served as `bash
+// scripts/main.sh` serves it (scripts/serve.mjs's DEMO site): mesh the sphere and check the
+// statistics, the drawn canvas (pixel read-back) and the downloads; the cut view; a long run
+// that grows on screen, stays responsive and is cancelled; a function with a syntax error; a
+// broken file (input and drag & drop); settings from the URL, `run` on load.
+//
+// Run by `bash scripts/test.sh demo` (node --test tests/browser/demo.spec.mjs). Not named
+// *.test.mjs, so that the `browser` stage (node --test tests/browser/) does not run it again.
+// Screenshots go to target/demo-screenshots/.
+
+import { after, before, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdirSync, readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { DEMO, serve } from '../../scripts/serve.mjs';
+import { ROOT, launch } from './browser.mjs';
+
+const SHOTS = join(ROOT, 'target', 'demo-screenshots');
+const RUN_MS = 120000;
+
+let server;
+let browser;
+
+before(async () => {
+  mkdirSync(SHOTS, { recursive: true });
+  server = await serve(DEMO.root, { mounts: DEMO.mounts });
+  browser = await launch();
+});
+
+after(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+/** A fresh page at `path`, idle (`ready`, or what `until` names). */
+async function open(path = '', until = ['ready']) {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
+  page.setDefaultTimeout(30000);
+  await page.goto(server.url + path);
+  await waitState(page, until, 60000);
+  return page;
+}
+
+const state = (page) => page.evaluate(() => document.body.dataset.state);
+
+async function waitState(page, states, timeout = RUN_MS) {
+  try {
+    await page.waitForFunction((s) => s.includes(document.body.dataset.state), states, { timeout, polling: 50 });
+  } catch (e) {
+    const now = await state(page).catch(() => '?');
+    const err = await page.textContent('[data-testid=error]').catch(() => '');
+    throw new Error(`state ${now}, waiting for ${states.join(' or ')}; error panel: ${err}\n${browser.logs.join('\n')}`, { cause: e });
+  }
+  return state(page);
+}
+
+/** The statistics panel's values, by key (numbers; null when shown as none). */
+function stats(page) {
+  return page.evaluate(() => {
+    const o = {};
+    for (const dd of document.querySelectorAll('[data-testid=stats] [data-stat]')) {
+      const v = dd.dataset.value;
+      o[dd.dataset.stat] = v === 'null' ? null : v === 'true' ? true : v === 'false' ? false : Number(v);
+    }
+    return o;
+  });
+}
+
+/** Draws and counts the canvas's non-background pixels (WebGL read-back). */
+const sample = (page) => page.evaluate(() => window.__delmeshDemo.viewer.sample());
+
+async function assertDrawn(page, what) {
+  const s = await sample(page);
+  const share = s.foreground / (s.width * s.height);
+  assert.ok(share > 0.03, `${what}: ${(100 * share).toFixed(1)}% of the canvas is not background`);
+  assert.ok(s.colors > 8, `${what}: ${s.colors} distinct colours (shading and edges expected)`);
+  return s;
+}
+
+const errorText = (page) => page.textContent('[data-testid=error]');
+const errorVisible = (page) => page.isVisible('[data-testid=error]');
+
+async function setCriteria(page, c) {
+  for (const [k, v] of Object.entries(c)) await page.fill(`#${k}`, String(v));
+}
+
+/** The page works after whatever came before: the sphere meshes. */
+async function assertStillWorks(page) {
+  await page.selectOption('#domain-kind', 'sphere');
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  assert.equal(await errorVisible(page), false, 'no error shown after a good run');
+  assert.ok((await stats(page)).vertices > 0);
+}
+
+function assertNoPageErrors() {
+  const bad = browser.logs.filter((l) => l.startsWith('pageerror') || l.startsWith('requestfailed'));
+  assert.deepEqual(bad, [], 'no uncaught errors or failed requests in the page');
+}
+
+test('the sphere: statistics, histogram, a drawn canvas, downloads', async () => {
+  const page = await open();
+  assert.equal(await page.inputValue('#domain-kind'), 'sphere');
+  // Defaults scaled to the sphere's bounding radius 2: CGAL's sphere example.
+  assert.equal(await page.inputValue('#facetSize'), '0.1');
+  assert.equal(await page.inputValue('#facetAngle'), '30');
+  const t0 = Date.now();
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  const s = await stats(page);
+  console.log(`# sphere meshed and shown in ${Date.now() - t0} ms: ${s.vertices} vertices, ${s.cells} cells, min facet angle ${s.minFacetAngleDeg}`);
+  assert.ok(s.vertices > 0 && s.cells > 0 && s.boundaryFacets > 0, JSON.stringify(s));
+  assert.ok(s.minFacetAngleDeg >= 30, `min facet angle ${s.minFacetAngleDeg}`);
+  assert.equal(s.complete, true);
+  assert.equal(await page.locator('#histogram svg rect').count(), 18, 'a bar per 10 degrees');
+  assert.match(await page.textContent('[data-testid=progress]'), /done/);
+  const snaps = await page.evaluate(() => window.__delmeshDemo.snapshots.length);
+  assert.ok(snaps >= 1, `${snaps} snapshots shown during the run`);
+  await assertDrawn(page, 'the sphere');
+  await page.screenshot({ path: join(SHOTS, 'sphere.png') });
+  await page.locator('[data-testid=stats]').screenshot({ path: join(SHOTS, 'sphere-stats.png') });
+
+  for (const [kind, head] of [['mesh', 'MeshVersionFormatted'], ['vtu', '<?xml'], ['off', 'OFF']]) {
+    const [dl] = await Promise.all([page.waitForEvent('download'), page.click(`[data-download=${kind}]`)]);
+    assert.equal(dl.suggestedFilename(), `sphere.${kind}`);
+    const text = readFileSync(await dl.path(), 'utf8');
+    assert.ok(text.startsWith(head), `${kind} starts with ${head}: ${text.slice(0, 40)}`);
+    if (kind === 'vtu') assert.match(text, /<VTKFile/);
+  }
+  assertNoPageErrors();
+  await page.close();
+});
+
+test('cut view: tetrahedra at the plane, by quality with a legend; all tetrahedra behind it; slivers', async () => {
+  const page = await open('?implicit=nested_spheres&run', ['done', 'error']);
+  assert.equal(await state(page), 'done', await errorText(page));
+  assert.equal((await stats(page)).subdomains, 2);
+  await page.selectOption('#colorBy', 'subdomain');
+  const whole = await assertDrawn(page, 'nested spheres by subdomain');
+  await page.check('#clip');
+  await page.selectOption('#clipAxis', '1');
+  await page.fill('#clipPos', '550');
+  await page.dispatchEvent('#clipPos', 'input');
+  const cut = await assertDrawn(page, 'the cut by subdomain');
+  assert.notEqual(cut.foreground, whole.foreground, 'the cut changes the picture');
+  await page.screenshot({ path: join(SHOTS, 'cut-subdomains.png') });
+
+  await page.selectOption('#colorBy', 'quality');
+  assert.equal(await page.isVisible('#legend'), true, 'the quality legend is shown');
+  await page.waitForFunction(() => window.__delmeshDemo.viewer.quality !== null);
+  await assertDrawn(page, 'the cut by quality');
+  assert.match(await page.textContent('#sliver-count'), /of [\d,]+ tetrahedra below 10°/);
+  await page.screenshot({ path: join(SHOTS, 'cut-quality.png') });
+
+  await page.selectOption('#clipMode', 'behind');
+  await page.check('#clipFlip');
+  await assertDrawn(page, 'all tetrahedra behind the plane');
+  await page.screenshot({ path: join(SHOTS, 'cut-behind.png') });
+
+  await page.uncheck('#clip');
+  await page.check('#slivers');
+  await page.fill('#sliverAngle', '15');
+  await page.dispatchEvent('#sliverAngle', 'input');
+  await assertDrawn(page, 'slivers in a ghost surface');
+  const note = await page.textContent('#sliver-count');
+  const n = Number(note.replace(/,/g, '').match(/^(\d+) of/)[1]);
+  const q = await page.evaluate(() => Array.from(window.__delmeshDemo.viewer.quality).filter((x) => x < 15).length);
+  assert.equal(n, q, note);
+  await page.screenshot({ path: join(SHOTS, 'slivers.png') });
+  assertNoPageErrors();
+  await page.close();
+});
+
+test('a long run: the mesh grows on screen, the page stays responsive, Cancel stops it, the page still works', async () => {
+  const page = await open();
+  await page.selectOption('#domain-kind', 'torus');
+  await setCriteria(page, { facetSize: 0.02, facetDistance: 0.004, cellSize: 0.02 });
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['running']), 'running');
+  // While it runs: timer gaps on the main thread, and an orbit with the mouse.
+  const gap = page.evaluate(
+    () =>
+      new Promise((resolve) => {
+        let last = performance.now();
+        let worst = 0;
+        const id = setInterval(() => {
+          const t = performance.now();
+          worst = Math.max(worst, t - last);
+          last = t;
+        }, 10);
+        setTimeout(() => {
+          clearInterval(id);
+          resolve(worst);
+        }, 3000);
+      }),
+  );
+  await page.waitForFunction(() => window.__delmeshDemo.snapshots.length >= 1, null, { timeout: 20000 });
+  const yaw0 = await page.evaluate(() => window.__delmeshDemo.viewer.camera.yaw);
+  const box = await page.locator('[data-testid=viewer]').boundingBox();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();
+  for (let i = 1; i <= 10; i++) await page.mouse.move(box.x + box.width / 2 + 15 * i, box.y + box.height / 2 + 3 * i);
+  await page.mouse.up();
+  const yaw1 = await page.evaluate(() => window.__delmeshDemo.viewer.camera.yaw);
+  assert.notEqual(yaw1, yaw0, 'the view orbits while meshing');
+  const worst = await gap;
+  console.log(`# longest main-thread timer gap while meshing and orbiting: ${worst.toFixed(0)} ms`);
+  assert.ok(worst < 1000, `the page stayed responsive (longest gap ${worst.toFixed(0)} ms)`);
+  await page.waitForFunction(() => window.__delmeshDemo.snapshots.length >= 3, null, { timeout: 30000 });
+  assert.equal(await state(page), 'running', 'still running: a long run');
+  const snaps = await page.evaluate(() => window.__delmeshDemo.snapshots);
+  const shown = snaps.filter((s) => s.triangles > 0);
+  assert.ok(shown.length >= 2, JSON.stringify(snaps));
+  for (let i = 1; i < snaps.length; i++) {
+    assert.ok(snaps[i].t - snaps[i - 1].t < 1500, `snapshots at least about once a second: ${JSON.stringify(snaps)}`);
+  }
+  const grew = snaps.at(-1).triangles + snaps.at(-1).tetrahedra > snaps[0].triangles + snaps[0].tetrahedra;
+  assert.ok(grew, `the mesh grows: ${JSON.stringify(snaps)}`);
+  const progress = await page.textContent('[data-testid=progress]');
+  assert.match(progress, /vertices/);
+  await assertDrawn(page, 'a partial mesh');
+  await page.screenshot({ path: join(SHOTS, 'growing.png') });
+
+  const t0 = Date.now();
+  await page.click('[data-testid=cancel]');
+  assert.equal(await waitState(page, ['cancelled', 'done', 'error'], 10000), 'cancelled');
+  console.log(`# cancelled in ${Date.now() - t0} ms`);
+  assert.match(await page.textContent('[data-testid=progress]'), /cancelled/);
+  assert.equal(await page.isEnabled('[data-testid=start]'), true);
+  assert.equal(await page.isEnabled('[data-testid=cancel]'), false);
+  assert.equal(await errorVisible(page), false);
+  await page.click('#defaults');
+  await assertStillWorks(page);
+  assertNoPageErrors();
+  await page.close();
+});
+
+test('a function with a syntax error: shown inline and on Start; a throwing one: the error names it; then the page works', async () => {
+  const page = await open();
+  await page.selectOption('#domain-kind', 'function');
+  assert.equal(await page.isVisible('#source'), true);
+  await page.fill('#source', 'return x*x + y*y +* z*z - 1;');
+  await page.waitForSelector('#source-error:not([hidden])');
+  assert.match(await page.textContent('#source-error'), /SyntaxError/);
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['error']), 'error');
+  assert.equal(await errorVisible(page), true);
+  assert.match(await errorText(page), /SyntaxError/);
+
+  // Fine at the probe point, throws elsewhere: the worker's error comes back, named.
+  await page.fill('#source', 'if (x > 0.5) throw new Error("boom"); return x*x + y*y + z*z - 1;');
+  await page.waitForSelector('#source-error', { state: 'hidden' });
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['done', 'error']), 'error');
+  assert.match(await errorText(page), /boom/);
+  assert.match(await errorText(page), /source/);
+
+  await page.fill('#source', 'return x*x + y*y + z*z - 1;');
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  assert.equal(await errorVisible(page), false);
+  assert.ok((await stats(page)).vertices > 0);
+  assert.match(await page.evaluate(() => location.search), /source=return/);
+  assertNoPageErrors();
+  await page.close();
+});
+
+test('a broken file (input, unknown type, drag & drop) shows an error and leaves the page usable', async () => {
+  const page = await open();
+  await page.selectOption('#domain-kind', 'file');
+  await page.setInputFiles('#file', { name: 'broken.off', mimeType: 'text/plain', buffer: Buffer.from('OFF\n3 1 0\n0 0 0\n1 0 nonsense\n') });
+  assert.equal(await waitState(page, ['done', 'error']), 'error');
+  assert.equal(await errorVisible(page), true);
+  const msg = await errorText(page);
+  console.log(`# error for broken.off: ${msg}`);
+  assert.ok(msg.length > 10, msg);
+  assert.match(await page.textContent('#file-name'), /broken\.off/);
+
+  await page.setInputFiles('#file', { name: 'notes.txt', mimeType: 'text/plain', buffer: Buffer.from('hello') });
+  assert.equal(await waitState(page, ['error']), 'error');
+  assert.match(await errorText(page), /cannot tell/);
+
+  // A drop anywhere on the page loads the file (and meshes it).
+  await page.evaluate(() => {
+    const dt = new DataTransfer();
+    dt.items.add(new File(['solid broken\n  facet normal 0 0 1\n'], 'broken.stl'));
+    for (const type of ['dragenter', 'dragover', 'drop']) {
+      document.getElementById('stage').dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
+    }
+  });
+  await page.waitForFunction(() => document.getElementById('file-name').textContent.includes('broken.stl'));
+  assert.equal(await waitState(page, ['done', 'error']), 'error');
+  assert.equal(await errorVisible(page), true);
+  assert.equal(await page.isHidden('#drop'), true, 'the drop overlay is gone');
+  await page.screenshot({ path: join(SHOTS, 'broken-file.png') });
+  await assertStillWorks(page);
+  assertNoPageErrors();
+  await page.close();
+});
+
+test('the URL holds the settings: ?implicit=torus&facetSize=0.1&run meshes on load', async () => {
+  const page = await open('?implicit=torus&facetSize=0.1&run', ['done', 'error']);
+  assert.equal(await state(page), 'done', await errorText(page));
+  assert.equal(await page.inputValue('#domain-kind'), 'torus');
+  assert.equal(await page.inputValue('#facetSize'), '0.1');
+  const s = await stats(page);
+  assert.ok(s.vertices > 0 && s.cells > 0, JSON.stringify(s));
+  assert.ok(s.minFacetAngleDeg >= 30, `min facet angle ${s.minFacetAngleDeg}`);
+  const search = await page.evaluate(() => location.search);
+  assert.match(search, /implicit=torus/);
+  assert.match(search, /facetSize=0\.1(&|$)/);
+  assert.match(await page.getAttribute('#share', 'href'), /&run$/);
+  await assertDrawn(page, 'the torus');
+  await page.screenshot({ path: join(SHOTS, 'torus-from-url.png') });
+  await page.close();
+
+  // A function from the URL, surface only.
+  const src = encodeURIComponent('return x**4 + y**4 + z**4 - 1;');
+  const p2 = await open(`?source=${src}&boundingRadius=1.5&surfaceOnly&seed=3&run`, ['done', 'error']);
+  assert.equal(await state(p2), 'done', await errorText(p2));
+  assert.equal(await p2.inputValue('#domain-kind'), 'function');
+  assert.equal(await p2.inputValue('#source'), 'return x**4 + y**4 + z**4 - 1;');
+  assert.equal(await p2.isChecked('#surfaceOnly'), true);
+  assert.equal(await p2.inputValue('#seed'), '3');
+  const s2 = await stats(p2);
+  assert.ok(s2.boundaryFacets > 0 && s2.cells === 0, JSON.stringify(s2));
+  await assertDrawn(p2, 'the rounded cube');
+  assertNoPageErrors();
+  await p2.close();
+});
+
+test('the viewer: touch orbit and pinch zoom; a million tetrahedra shown, cut and coloured without freezing', async () => {
+  const page = await open('?run', ['done', 'error']);
+  assert.equal(await state(page), 'done', await errorText(page));
+  // Touch: one finger orbits, two fingers pinch (synthetic pointer events on the canvas).
+  const cam = await page.evaluate(() => {
+    const cv = document.querySelector('[data-testid=viewer]');
+    const v = window.__delmeshDemo.viewer;
+    const r = cv.getBoundingClientRect();
+    const x = r.left + r.width / 2;
+    const y = r.top + r.height / 2;
+    const ev = (type, id, px, py) =>
+      cv.dispatchEvent(new PointerEvent(type, { pointerId: id, pointerType: 'touch', clientX: px, clientY: py, bubbles: true, isPrimary: id === 1 }));
+    const before = { ...v.camera };
+    ev('pointerdown', 1, x, y);
+    for (let i = 1; i <= 5; i++) ev('pointermove', 1, x + 20 * i, y);
+    ev('pointerup', 1, x + 100, y);
+    const orbited = { ...v.camera };
+    ev('pointerdown', 1, x - 20, y);
+    ev('pointerdown', 2, x + 20, y);
+    for (let i = 1; i <= 5; i++) {
+      ev('pointermove', 1, x - 20 - 20 * i, y);
+      ev('pointermove', 2, x + 20 + 20 * i, y);
+    }
+    ev('pointerup', 1, x - 120, y);
+    ev('pointerup', 2, x + 120, y);
+    return { before, orbited, after: { ...v.camera } };
+  });
+  assert.notEqual(cam.orbited.yaw, cam.before.yaw, 'one finger orbits');
+  assert.ok(cam.after.dist < cam.orbited.dist * 0.5, `spreading two fingers zooms in: ${cam.orbited.dist} -> ${cam.after.dist}`);
+  await page.click('#fit');
+
+  // A structured grid of 56^3 cubes, 6 tetrahedra each: 1,053,696 tetrahedra.
+  const r = await page.evaluate(async () => {
+    const long = [];
+    new PerformanceObserver((l) => {
+      for (const e of l.getEntries()) long.push(Math.round(e.duration));
+    }).observe({ type: 'longtask' });
+    const n = 56;
+    const m = n + 1;
+    const positions = new Float64Array(3 * m * m * m);
+    for (let k = 0, i = 0; k < m; k++) {
+      for (let j = 0; j < m; j++) {
+        for (let h = 0; h < m; h++, i++) positions.set([h / n, j / n, k / n], 3 * i);
+      }
+    }
+    const id = (c) => c[0] + m * (c[1] + m * c[2]);
+    const tetrahedra = new Uint32Array(24 * n * n * n);
+    const perms = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
+    let t = 0;
+    for (let k = 0; k < n; k++) {
+      for (let j = 0; j < n; j++) {
+        for (let h = 0; h < n; h++) {
+          for (const pr of perms) {
+            const c = [h, j, k];
+            tetrahedra[t++] = id(c);
+            for (const a of pr) {
+              c[a]++;
+              tetrahedra[t++] = id(c);
+            }
+          }
+        }
+      }
+    }
+    const tris = [];
+    for (let a = 0; a < n; a++) {
+      for (let b = 0; b < n; b++) {
+        for (const w of [0, n]) {
+          for (const f of [(u, v) => [u, v, w], (u, v) => [u, w, v], (u, v) => [w, u, v]]) {
+            tris.push(id(f(a, b)), id(f(a + 1, b)), id(f(a + 1, b + 1)), id(f(a, b)), id(f(a + 1, b + 1)), id(f(a, b + 1)));
+          }
+        }
+      }
+    }
+    const triangles = new Uint32Array(tris);
+    const nt = triangles.length / 3;
+    const mesh = {
+      positions,
+      tetrahedra,
+      tetrahedronLabels: new Int32Array(tetrahedra.length / 4).fill(1),
+      triangles,
+      triangleLabels: new Int32Array(nt),
+      triangleSubdomains: new Int32Array(2 * nt).fill(1),
+    };
+    await new Promise((res) => setTimeout(res, 50));
+    long.length = 0;
+    const v = window.__delmeshDemo.viewer;
+    const out = { tetrahedra: tetrahedra.length / 4 };
+    let t0 = performance.now();
+    v.setMesh(mesh, { fit: true });
+    v.render();
+    out.showMs = performance.now() - t0;
+    t0 = performance.now();
+    v.set({ colorBy: 'quality', clip: true, clipMode: 'crossing', clipPos: 0.5 });
+    while (v.quality === null) await new Promise((res) => setTimeout(res, 10));
+    out.qualityMs = performance.now() - t0;
+    out.minQuality = Math.min(...v.quality.subarray(0, 1000));
+    const s = v.sample();
+    out.foreground = s.foreground / (s.width * s.height);
+    t0 = performance.now();
+    for (let i = 0; i < 10; i++) {
+      v.set({ clipPos: 0.2 + i * 0.05 });
+      v.render();
+    }
+    out.sliderMs = (performance.now() - t0) / 10;
+    out.longTasks = long;
+    return out;
+  });
+  console.log(`# a million tetrahedra: ${JSON.stringify(r)}`);
+  assert.equal(r.tetrahedra, 1053696);
+  assert.ok(r.showMs < 1000, `upload and first draw in ${r.showMs} ms`);
+  assert.ok(Math.abs(r.minQuality - 45) < 0.01, `Kuhn tetrahedra have a 45 degree minimum dihedral angle, got ${r.minQuality}`);
+  assert.ok(r.foreground > 0.05, `the cut grid is drawn (${r.foreground})`);
+  assert.ok(r.sliderMs < 200, `a slider move costs ${r.sliderMs} ms of main thread`);
+  // Software rendering (SwiftShader) makes the page wait for the GPU at each frame: generous.
+  assert.ok(Math.max(0, ...r.longTasks) < 3000, `no long freeze: long tasks ${r.longTasks}`);
+  await page.screenshot({ path: join(SHOTS, 'million.png') });
+  assertNoPageErrors();
+  await page.close();
+});
