@@ -257,6 +257,8 @@ impl Triangulation {
         } else {
             self.any_cell()
         };
+        // The static filter needs a box containing the query point too.
+        self.cover(p);
         let mut prev = NO_CELL;
         'walk: loop {
             let v = self.cells[c as usize].v;
@@ -265,7 +267,7 @@ impl Triangulation {
                 for j in 0..4 {
                     t[j] = if j == k { p } else { self.pts[v[j] as usize] };
                 }
-                if orient3d(t[0], t[1], t[2], t[3]) == Sign::Positive {
+                if predicates::orient3d_static(t[0], t[1], t[2], t[3], self.static_orient) == Sign::Positive {
                     return c;
                 }
                 prev = c;
@@ -287,7 +289,7 @@ impl Triangulation {
                 }
                 let mut t = q;
                 t[i] = p;
-                if orient3d(t[0], t[1], t[2], t[3]) == Sign::Negative {
+                if predicates::orient3d_static(t[0], t[1], t[2], t[3], self.static_orient) == Sign::Negative {
                     prev = c;
                     c = n;
                     continue 'walk;
@@ -319,7 +321,7 @@ impl Triangulation {
         }
         let q = [self.pt(v[0]), self.pt(v[1]), self.pt(v[2]), self.pt(v[3]), p];
         if !self.weighted {
-            return match predicates::insphere_conflict_unperturbed(&q) {
+            return match predicates::insphere_conflict_static(&q, self.static_bound) {
                 Some(b) => b,
                 None => self.conflict_tie(v, &q, &[0.0; 5], rp),
             };
@@ -436,6 +438,7 @@ impl Triangulation {
     #[inline(never)]
     pub(super) fn find_cavity(&mut self, c: u32, p: DVec3, wp: f64, rp: u32) -> u32 {
         self.clear_marks();
+        self.cover(p);
         let s = self.next_stamp();
         let mut cavity = std::mem::take(&mut self.cavity);
         let mut bnd = std::mem::take(&mut self.bnd);

@@ -286,6 +286,12 @@ pub struct Triangulation {
     finite_cells: usize,
     live_vertices: usize,
     weighted: bool,
+    /// A box containing every stored point (and the point being inserted), and the static
+    /// insphere filter bound for it.
+    box_lo: DVec3,
+    box_hi: DVec3,
+    static_bound: f64,
+    static_orient: f64,
     /// Symbolic-perturbation rank per vertex while a bulk construction works on reordered
     /// points; empty when the rank is the id.
     ranks: Vec<u32>,
@@ -339,6 +345,10 @@ impl Triangulation {
             finite_cells: 0,
             live_vertices: 0,
             weighted: false,
+            box_lo: DVec3::splat(f64::INFINITY),
+            box_hi: DVec3::splat(f64::NEG_INFINITY),
+            static_bound: 0.0,
+            static_orient: 0.0,
             ranks: Vec::new(),
             pending: Vec::new(),
             hidden: Vec::new(),
@@ -688,6 +698,17 @@ impl Triangulation {
 
     // ----- internal helpers ------------------------------------------------------------
 
+    /// Grows the point box to contain `p` (and updates the static filter bound).
+    #[inline]
+    pub(super) fn cover(&mut self, p: DVec3) {
+        if p.cmplt(self.box_lo).any() || p.cmpgt(self.box_hi).any() {
+            self.box_lo = self.box_lo.min(p);
+            self.box_hi = self.box_hi.max(p);
+            self.static_bound = crate::geometry::predicates::insphere_static_bound(self.box_hi - self.box_lo);
+            self.static_orient = crate::geometry::predicates::orient3d_static_bound(self.box_hi - self.box_lo);
+        }
+    }
+
     /// Bumps the modification counter.
     #[inline]
     fn next_stamp(&mut self) -> u32 {
@@ -803,6 +824,7 @@ impl Triangulation {
         if w != 0.0 {
             self.weighted = true;
         }
+        self.cover(p);
         self.pts.push(p);
         self.wts.push(w);
         self.vcell.push(V_PENDING);

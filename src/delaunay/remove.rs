@@ -297,6 +297,8 @@ impl Triangulation {
         }
         let star = self.star(id)?;
         let old = self.pts[id as usize];
+        // The static filter needs a box containing every position tested.
+        self.cover(p);
         if old == p {
             return Ok(VertexState::Vertex);
         }

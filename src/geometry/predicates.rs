@@ -114,6 +114,27 @@ pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
     orient3d_exact(a, b, c, d)
 }
 
+/// The error bound of the static orient3d filter for coordinate differences at most `ext`
+/// per axis (Shewchuk's stage-A bound, permanent bounded by `6 * ex * ey * ez`).
+pub fn orient3d_static_bound(ext: DVec3) -> f64 {
+    5e-15 * (ext.x * ext.y * ext.z)
+}
+
+/// [`orient3d`] with a static filter first (`bound` from [`orient3d_static_bound`] for a box
+/// containing the four points).
+#[inline(always)]
+pub fn orient3d_static(a: DVec3, b: DVec3, c: DVec3, d: DVec3, bound: f64) -> Sign {
+    let (u, v, w) = (b - a, c - a, d - a);
+    let det = u.x * (v.y * w.z - v.z * w.y) - u.y * (v.x * w.z - v.z * w.x) + u.z * (v.x * w.y - v.y * w.x);
+    if det > bound {
+        Sign::Positive
+    } else if det < -bound {
+        Sign::Negative
+    } else {
+        orient3d(a, b, c, d)
+    }
+}
+
 #[cold]
 #[inline(never)]
 fn orient3d_exact(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
@@ -278,6 +299,47 @@ pub fn insphere_conflict_unperturbed(p: &[DVec3; 5]) -> Option<bool> {
     } else {
         None
     }
+}
+
+/// The error bound of the static insphere filter for points whose coordinate differences are
+/// at most `ext` per axis (`ext` = extent of a box containing every point): Shewchuk's stage-A
+/// bound with the permanent bounded by `72 * ex * ey * ez * max(e)^2`.
+pub fn insphere_static_bound(ext: DVec3) -> f64 {
+    let m = ext.max_element();
+    1.31e-13 * (ext.x * ext.y * ext.z) * (m * m)
+}
+
+/// [`insphere_conflict_unperturbed`] with a static filter first: `bound` from
+/// [`insphere_static_bound`] for a box containing all five points. One comparison decides
+/// most tests; the others fall back to the semi-static filter and exact arithmetic.
+#[inline(always)]
+pub fn insphere_conflict_static(p: &[DVec3; 5], bound: f64) -> Option<bool> {
+    let det = insphere_raw(p);
+    if det > bound {
+        return Some(false);
+    }
+    if det < -bound {
+        return Some(true);
+    }
+    insphere_conflict_unperturbed(p)
+}
+
+/// The insphere determinant in plain floating point (no filter).
+#[inline(always)]
+fn insphere_raw(p: &[DVec3; 5]) -> f64 {
+    let e = p[4];
+    let (a, b, c, d) = (p[0] - e, p[1] - e, p[2] - e, p[3] - e);
+    let ab = a.x * b.y - b.x * a.y;
+    let bc = b.x * c.y - c.x * b.y;
+    let cd = c.x * d.y - d.x * c.y;
+    let da = d.x * a.y - a.x * d.y;
+    let ac = a.x * c.y - c.x * a.y;
+    let bd = b.x * d.y - d.x * b.y;
+    let abc = a.z * bc - b.z * ac + c.z * ab;
+    let bcd = b.z * cd - c.z * bd + d.z * bc;
+    let cda = c.z * da + d.z * ac + a.z * cd;
+    let dab = d.z * ab + a.z * bd + b.z * da;
+    (d.length_squared() * abc - c.length_squared() * dab) + (b.length_squared() * cda - a.length_squared() * bcd)
 }
 
 /// Shewchuk's insphere determinant with an exact sign: a semi-static filter first, then
@@ -467,6 +529,35 @@ mod tests {
             assert_eq!(orient3d(a, b, c, d), Sign::Zero);
         }
         let _ = near_zero;
+    }
+
+    #[test]
+    fn static_filters_agree_with_exact() {
+        // Points in a box of extent (2, 0.5, 1) at several scales, some nearly degenerate.
+        let mut s = 0x5eed_u64;
+        for k in 0..100_000 {
+            let scale = [1.0, 1e-3, 1e4][k % 3];
+            let ext = DVec3::new(2.0, 0.5, 1.0) * scale;
+            let q = |s: &mut u64| DVec3::new(rnd(s), rnd(s), rnd(s)) * ext;
+            let (a, b, c) = (q(&mut s), q(&mut s), q(&mut s));
+            let d = if k % 2 == 0 { q(&mut s) } else { a + (b - a) * rnd(&mut s) + (c - a) * rnd(&mut s) };
+            let ob = orient3d_static_bound(ext);
+            assert_eq!(orient3d_static(a, b, c, d, ob), orient3d_exact(a, b, c, d), "case {k}");
+            let mut p = [a, b, c, d, q(&mut s)];
+            match orient3d(p[0], p[1], p[2], p[3]) {
+                Sign::Zero => continue,
+                Sign::Negative => p.swap(0, 1),
+                Sign::Positive => {}
+            }
+            let exact = Sign::of(insphere_exact(&p));
+            let got = insphere_conflict_static(&p, insphere_static_bound(ext));
+            let want = match exact {
+                Sign::Zero => None,
+                Sign::Negative => Some(true),
+                Sign::Positive => Some(false),
+            };
+            assert_eq!(got, want, "case {k}");
+        }
     }
 
     #[test]
