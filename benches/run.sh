@@ -124,7 +124,7 @@ fi
 
 # CGAL's drivers: use $BENCH_OUT; (re)build them there with $CGAL_BENCH/build.sh when its
 # sources and libcgal-dev are available (build.sh only rebuilds what is out of date).
-cgal_drivers() { for i in "${SELECTED[@]}"; do echo "${CASE_CGAL[$i]%% *}"; done | sort -u; }
+cgal_drivers() { for i in "${SELECTED[@]}"; do [[ "${CASE_CGAL[$i]}" == - ]] || echo "${CASE_CGAL[$i]%% *}"; done | sort -u; }
 cgal_have_all() { local d; for d in $(cgal_drivers); do [[ -x "$BENCH_OUT/$d" ]] || return 1; done; }
 CGAL_MISSING=""
 if want cgal; then

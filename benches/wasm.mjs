@@ -58,6 +58,13 @@ if (cmd === 'delaunay') {
       },
       boundingRadius: 2,
     };
+  } else if (val('--input') !== undefined) {
+    const path = val('--input');
+    domain = { surface: await readFile(path), name: path };
+  } else if (val('--image') !== undefined) {
+    const path = val('--image');
+    domain = { image: await readFile(path), name: path };
+    if (val('--iso') !== undefined) domain.iso = num('--iso');
   } else {
     domain = { implicit: val('--implicit') };
   }
