@@ -199,6 +199,22 @@ function checkSourceNow() {
 
 // ---- files ---------------------------------------------------------------------------------
 
+/** The options of the loaded file's kind: acceptDefects for surfaces, iso and inside for images. */
+function showFileOptions() {
+  $('surface-options').hidden = page.file?.kind !== 'surface';
+  $('image-options').hidden = page.file?.kind !== 'image';
+}
+
+function readFileOptions(problems) {
+  const f = page.file;
+  if (!f) return;
+  f.acceptDefects = $('acceptDefects').checked;
+  const iso = $('iso').value.trim();
+  f.iso = iso === '' ? null : Number(iso);
+  if (f.kind === 'image' && iso !== '' && !Number.isFinite(f.iso)) problems.push(`iso must be a number, got ${iso}`);
+  f.inside = $('inside').value;
+}
+
 function describeBytes(n) {
   return n < 1024 ? `${n} bytes` : n < 1 << 20 ? `${(n / 1024).toFixed(1)} KiB` : `${(n / (1 << 20)).toFixed(1)} MiB`;
 }
@@ -209,6 +225,7 @@ async function loadFile(file) {
   showDomainBox();
   clearError();
   page.file = null;
+  showFileOptions();
   const kind = S.fileKind(file.name);
   if (kind === null) {
     el.fileName.textContent = `${file.name}: not loaded`;
@@ -229,6 +246,7 @@ async function loadFile(file) {
     return;
   }
   page.file = { name: file.name, bytes, ...kind };
+  showFileOptions();
   el.fileName.textContent = `${file.name} (${kind.kind}, ${kind.format.toUpperCase()}, ${describeBytes(bytes.length)})`;
   applyDefaults();
   if (page.run === null) startRun();
@@ -305,6 +323,7 @@ async function startRun() {
   if (settings.domain.kind === S.FILE && page.file === null) {
     problems.push('Choose a surface or image file first (or drop one on the page).');
   }
+  if (settings.domain.kind === S.FILE) readFileOptions(problems);
   if (problems.length > 0) {
     showError(problems.join('\n'));
     setState('error');
@@ -458,6 +477,7 @@ function viewOptions() {
     clipMode: $('clipMode').value,
     slivers: $('slivers').checked,
     sliverDeg: Math.max(0, Number($('sliverAngle').value) || 0),
+    up: $('up').value,
   };
 }
 
@@ -478,7 +498,7 @@ function onViewChange(info) {
 }
 
 function installToolbar() {
-  for (const id of ['colorBy', 'edges', 'clip', 'clipAxis', 'clipPos', 'clipFlip', 'clipMode', 'slivers', 'sliverAngle']) {
+  for (const id of ['colorBy', 'edges', 'clip', 'clipAxis', 'clipPos', 'clipFlip', 'clipMode', 'slivers', 'sliverAngle', 'up']) {
     $(id).addEventListener('input', () => {
       page.viewer?.set(viewOptions());
       if (id === 'sliverAngle') drawHistogram();

@@ -201,14 +201,23 @@ export function fileKind(name) {
 /**
  * The options of mesh() for settings (and the loaded file, for a file domain).
  * @param {object} settings
- * @param {{ bytes: Uint8Array, kind: string, format: string } | null} file
+ * @param {{ name: string, bytes: Uint8Array, kind: string, format: string,
+ *   acceptDefects?: boolean, iso?: number | null, inside?: string } | null} file
  */
 export function meshOptions(settings, file) {
   const d = settings.domain;
   let domain;
   if (d.kind === 'implicit') domain = { implicit: d.name };
   else if (d.kind === FUNCTION) domain = { source: d.source, boundingRadius: d.boundingRadius };
-  else domain = { [file.kind]: file.bytes, format: file.format };
+  else {
+    // `name` makes the package's messages name the file.
+    domain = { [file.kind]: file.bytes, format: file.format, name: file.name };
+    if (file.kind === 'surface' && file.acceptDefects) domain.acceptDefects = true;
+    if (file.kind === 'image' && typeof file.iso === 'number') {
+      domain.iso = file.iso;
+      domain.inside = file.inside || 'above';
+    }
+  }
   const criteria = {};
   for (const k of CRITERIA) {
     const v = settings.criteria[k];

@@ -292,6 +292,7 @@ export class Viewer {
       clipMode: 'crossing',
       slivers: false,
       sliverDeg: 10,
+      up: 'z',
     };
     // Looking from +x, +y, +z: the default cuts (keep the low side) face the camera.
     this.camera = { yaw: 0.75, pitch: 0.45, dist: 5, target: [0, 0, 0], fov: (35 * Math.PI) / 180 };
@@ -510,12 +511,14 @@ export class Viewer {
     if (!this.mesh) return;
 
     const c = this.camera;
-    const eye = [
-      c.target[0] + c.dist * Math.cos(c.pitch) * Math.cos(c.yaw),
-      c.target[1] + c.dist * Math.cos(c.pitch) * Math.sin(c.yaw),
-      c.target[2] + c.dist * Math.sin(c.pitch),
-    ];
-    const view = lookAt(eye, c.target, [0, 0, 1]);
+    // The orbit in a frame whose third axis is up, mapped to the world: z up as it is, y up
+    // by the rotation (a, b, c) -> (b, c, a).
+    const f = [c.dist * Math.cos(c.pitch) * Math.cos(c.yaw), c.dist * Math.cos(c.pitch) * Math.sin(c.yaw), c.dist * Math.sin(c.pitch)];
+    const yUp = this.options.up === 'y';
+    const off = yUp ? [f[1], f[2], f[0]] : f;
+    const eye = [c.target[0] + off[0], c.target[1] + off[1], c.target[2] + off[2]];
+    const view = lookAt(eye, c.target, yUp ? [0, 1, 0] : [0, 0, 1]);
+    this.view = view;
     const near = Math.max(c.dist - 2 * this.radius, c.dist * 0.01);
     const proj = perspective(c.fov, w / h, near, c.dist + 2 * this.radius + Math.hypot(...c.target));
     const o = this.options;
@@ -749,10 +752,10 @@ export class Viewer {
     const c = this.camera;
     const h = Math.max(1, this.canvas.clientHeight);
     const s = (2 * c.dist * Math.tan(c.fov / 2)) / h;
-    // Right and up vectors of the camera.
-    const rx = -Math.sin(c.yaw), ry = Math.cos(c.yaw);
-    const ux = -Math.sin(c.pitch) * Math.cos(c.yaw), uy = -Math.sin(c.pitch) * Math.sin(c.yaw), uz = Math.cos(c.pitch);
-    c.target = [c.target[0] - s * (dx * rx - dy * ux), c.target[1] - s * (dx * ry - dy * uy), c.target[2] + s * dy * uz];
+    // The camera's right and up vectors: the first two rows of the view matrix.
+    const m = this.view;
+    if (!m) return;
+    for (let i = 0; i < 3; i++) c.target[i] += s * (-dx * m[4 * i] + dy * m[4 * i + 1]);
     this.requestRender();
   }
 

@@ -448,3 +448,19 @@ test('the viewer: touch orbit and pinch zoom; a million tetrahedra shown, cut an
   assertNoPageErrors();
   await page.close();
 });
+
+test('sample files: a surface (elephant.off) and a labelled image (liver.inr.gz) mesh', async () => {
+  const page = await open();
+  await page.selectOption('#domain-kind', 'file');
+  for (const name of ['elephant.off', 'liver.inr.gz']) {
+    await page.click(`[data-sample="${name}"]`);
+    await page.waitForFunction((n) => document.getElementById('file-name').textContent.startsWith(n), name);
+    assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+    const s = await stats(page);
+    assert.ok(s.vertices > 0 && s.cells > 0 && s.boundaryFacets > 0, `${name}: ${JSON.stringify(s)}`);
+    await assertDrawn(page, name);
+    await page.screenshot({ path: join(SHOTS, `${name.replace(/\..*/, '')}.png`) });
+  }
+  assertNoPageErrors();
+  await page.close();
+});
