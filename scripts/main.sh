@@ -1,34 +1,38 @@
 #!/usr/bin/env bash
 # The README's main command: installs what is missing (scripts/setup.sh), builds the delmesh
-# command-line tool in release and triangulates 200,000 random points, printing the JSON
-# summary and one human-readable line. Runs in the foreground.
+# CLI in release and prints a quick check (200,000 random points triangulated: its JSON
+# summary and one line for humans), builds the wasm package (npm run build, into pkg/), then
+# serves the demo page in the foreground at http://localhost:8080/ (or $PORT) until Ctrl-C.
 #
-# TODO: once the demo page exists, build the wasm package here (wasm-pack build into pkg/)
-# and serve www/ on http://localhost:8080 instead of (or after) the CLI run.
+# PORT=N chooses the port; HOST=0.0.0.0 makes the page reachable from other machines (by
+# default it listens on 127.0.0.1 only). SKIP_CHECK=1 skips the CLI check.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
 
+PORT=${PORT:-8080}
+HOST=${HOST:-127.0.0.1}
 N=200000
 
 bash scripts/setup.sh
 
-echo "[main] building the delmesh CLI (cargo build --release --bin delmesh)"
-cargo build --release --bin delmesh
+if [ "${SKIP_CHECK:-0}" != 1 ]; then
+    echo "[main] building the delmesh CLI (cargo build --release --bin delmesh)"
+    cargo build --release --bin delmesh
 
-echo "[main] delmesh delaunay --random $N --stats"
-json=$(target/release/delmesh delaunay --random "$N" --stats)
-echo "$json"
-case "$json" in
-    "{"*"}") ;;
-    *)
-        echo "[main] error: 'delmesh delaunay --stats' printed no JSON summary" >&2
-        exit 1
-        ;;
-esac
+    echo "[main] quick check: delmesh delaunay --random $N --stats"
+    json=$(target/release/delmesh delaunay --random "$N" --stats)
+    echo "$json"
+    case "$json" in
+        "{"*"}") ;;
+        *)
+            echo "[main] error: 'delmesh delaunay --stats' printed no JSON summary" >&2
+            exit 1
+            ;;
+    esac
 
-python3 - "$json" <<'EOF'
+    python3 - "$json" <<'EOF'
 import json, sys
 s = json.loads(sys.argv[1])
 rss = s.get("peak_rss_mb")
@@ -37,3 +41,18 @@ print(f"[main] triangulated {s['points']} random points: {s['vertices']} vertice
       f"{s['cells']} tetrahedra in {s['seconds']:.2f} s "
       f"({s['points_per_s'] / 1e6:.2f} M points/s{rss})")
 EOF
+fi
+
+echo "[main] building the wasm package (npm run build: wasm-pack build --target web into pkg/)"
+mkdir -p target
+if ! npm run --silent build >target/main-build.log 2>&1; then
+    echo "[main] error: npm run build failed; last lines of target/main-build.log:" >&2
+    tail -n 40 target/main-build.log >&2
+    exit 1
+fi
+echo "[main] pkg/ built ($(du -k pkg/delmesh_bg.wasm | cut -f1) KiB of wasm)"
+
+# The demo page: www/ with the package's js/ and pkg/, and the samples of tests/data/.
+# `exec` so that Ctrl-C (and a kill of this script) stops the server itself.
+echo "[main] demo page: open the URL below (Ctrl-C stops the server)"
+exec node scripts/serve.mjs --demo --port "$PORT" --host "$HOST"
