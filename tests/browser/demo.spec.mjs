@@ -34,7 +34,9 @@ after(async () => {
 
 /** A fresh page at `path`, idle (`ready`, or what `until` names). */
 async function open(path = '', until = ['ready']) {
-  const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
+  // A persistent context's pages take no options: downloads are accepted by default.
+  const page = await browser.newPage();
+  await page.setViewportSize({ width: 1280, height: 800 });
   page.setDefaultTimeout(30000);
   await page.goto(server.url + path);
   await waitState(page, until, 60000);
