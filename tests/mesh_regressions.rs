@@ -76,3 +76,16 @@ fn tiny_domain_terminates() {
     assert!(mesh.num_tetrahedra() > 0);
     check_buffers(&mesh).unwrap();
 }
+
+/// fandisk.off (a valid CAD model) was reported as self-intersecting: neighbouring triangles
+/// with an edge in the other's plane, or collinear edges, counted as touching (a conservative
+/// coplanar test). Coplanar contacts are now decided exactly in the plane.
+#[test]
+fn fandisk_has_no_false_self_intersections() {
+    use delmesh::domain::polyhedral::check_and_orient;
+    let bytes = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fandisk.off")).unwrap();
+    let mut mesh = delmesh::io::readers::read_surface(&bytes, None).unwrap();
+    let d = check_and_orient(&mut mesh);
+    assert!(d.self_intersections.is_empty(), "{:?}", &d.self_intersections[..d.self_intersections.len().min(5)]);
+    assert!(!d.is_blocking(), "{}", d.describe(&mesh.vertices));
+}
