@@ -159,9 +159,13 @@ test('worker: true with a domain holding functions rejects and says what to do',
   }
 });
 
-test('surface and image domains: not read by this build yet (also from a worker)', async () => {
-  await rejects({ domain: { surface: new Uint8Array([1, 2, 3]) } }, [/domain.surface: this build does not read surface files yet/]);
-  await rejects({ domain: { image: new Uint8Array([1, 2, 3]), format: 'inr' } }, [/domain.image: this build does not read image files yet/], { worker: true });
+test('surface and image domains: malformed bytes are read errors naming the file (also from a worker)', async () => {
+  await rejects({ domain: { surface: new Uint8Array([1, 2, 3]), name: 'junk.bin' } }, [/junk\.bin/, /unrecognised surface format/]);
+  await rejects({ domain: { surface: new TextEncoder().encode('OFF\n3 1 0\n0 0 0\n1 0 0\n'), name: 'short.off' } }, [/short\.off/, /OFF file, line/]);
+  await rejects({ domain: { image: new Uint8Array([1, 2, 3]), format: 'inr', name: 'junk.inr' } }, [/junk\.inr/, /INR/], { worker: true });
+  // A surface with a hole: a defect error that says how to go on.
+  const open = 'OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n';
+  await rejects({ domain: { surface: new TextEncoder().encode(open), name: 'open.off' } }, [/boundary edges/, /acceptDefects/]);
 });
 
 test('callbacks argument: bad types', async () => {
