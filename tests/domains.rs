@@ -509,12 +509,10 @@ fn elephant_s0_01_matches_its_input_surface() {
 
 /// The mesher's own consistency check on the same mesh.
 ///
-/// Known bug (found by this test): `Mesher::validate` fails on elephant_s0.01, "surface ball
-/// of [2272, 5156, 34407] is not through its vertices: [0.0065139, 0.0064895, 0.0065021]":
-/// a surface facet's center is 2.4e-5 off the facet's dual line (validate allows 1e-6), so
-/// its surface Delaunay ball is not the facet's. Remove the `ignore` once fixed.
+/// Regression: surface facets next to a nearly flat cell (circumcenter 1e12 away) had their
+/// surface point computed from the far end of the dual segment, 1e-4 off the facet's axis
+/// (the ball then not through the facet's vertices).
 #[test]
-#[ignore = "bug: Mesher::validate fails on elephant_s0.01 (surface ball not through its facet's vertices)"]
 fn elephant_s0_01_passes_mesher_validate() {
     let bytes = std::fs::read(data("elephant.off")).unwrap();
     let domain = PolyhedralDomain::new(read_surface(&bytes, None).unwrap(), false, "elephant.off").unwrap();
@@ -1656,18 +1654,19 @@ fn self_intersection_check_has_no_false_positives() {
     assert!(d.is_ok(), "{}", d.err().unwrap());
 }
 
-// ----- known bugs (ignored until fixed; see each test's documentation) --------------------
+// ----- regressions of bugs these tests found ---------------------------------------------
 
 /// Meshing an axis-aligned unit cube with facet_size 0.2 and facet_angle 30 terminates.
 ///
-/// Known bug (found by the cube tests): it does not. `delmesh mesh --input cube.off
+/// Regression (found by the cube tests): it did not. `delmesh mesh --input cube.off
 /// --facet-size 0.2 --facet-angle 30 --surface-only` (cube `[0, 1]^3`, 12 triangles) passes
 /// 30,000 vertices, those of the first 8,000 all but about 100 on the faces x = 1 and y = 1
 /// (with `--facet-distance 0.03` and tetrahedra: 100,000 vertices after 14 s); the same cube
-/// shifted by (0.123, -0.314, 0.272) or rotated ends with about 120 vertices. With
-/// facet_size 0.1 and facet_distance 0.005 (the cube tests here) it terminates.
+/// shifted by (0.123, -0.314, 0.272) or rotated ends with about 120 vertices. Cause: the
+/// initial points (triangle centroids) were cospherical, several cells shared one
+/// circumcenter, and a surface point was found twice a rounding unit apart; the 1e-16 edge
+/// was then refined around forever.
 #[test]
-#[ignore = "bug: refinement of the axis-aligned unit cube at facet_size 0.2, facet_angle 30 does not terminate"]
 fn axis_aligned_cube_refinement_terminates() {
     let c = Criteria {
         facet_angle: Some(30.0),
@@ -1691,15 +1690,14 @@ fn axis_aligned_cube_refinement_terminates() {
 
 /// A coarse mesh of a cube is not empty.
 ///
-/// Known bug (found by the STL round trip): with facet_size 0.3 or more (unit cube) the
+/// Regression (found by the STL round trip): with facet_size 0.3 or more (unit cube) the
 /// mesher ends in `Phase::Done` with no vertex, no triangle and no tetrahedron, and the CLI
 /// exits 0 (`{"vertices":0,...,"subdomains":0,...,"complete":true}`); the shifted cube too,
 /// a rotated one at facet_size 1. The polyhedral domain's initial points (triangle
 /// centroids thinned to 2.5 x facet_size, at least 4) give a first triangulation none of
-/// whose dual edges crosses the surface. An empty result should be at least an error
-/// (`MeshError::NoSurface`, as for implicit domains), better a coarse mesh.
+/// whose dual edges crosses the surface (they were coplanar). Now the initial points span
+/// 3D, and a first triangulation without any surface facet is `MeshError::NoSurface`.
 #[test]
-#[ignore = "bug: a unit cube at facet_size >= 0.3 gives an empty mesh and success"]
 fn coarse_cube_mesh_is_not_empty() {
     let d = PolyhedralDomain::new(unit_cube().triangle_mesh(), false, "cube").unwrap();
     let (_, mesh) = run(Box::new(d), criteria(30.0, 0.3, 0.03, 3.0, 0.3));
@@ -1708,14 +1706,14 @@ fn coarse_cube_mesh_is_not_empty() {
 
 /// A grey-level image with "inside below" the iso-value is not inside at the image border.
 ///
-/// Known bug (found by this test): values outside the image are taken as 0 in the trilinear
+/// Regression (found by this test): values outside the image were taken as 0 in the trilinear
 /// interpolation, so within half a voxel of the image's border the interpolated value falls
 /// towards 0, below any positive iso-value: with `--inside below` a thin band along the
-/// border is inside, far from the object (here 12 from the ball's center, radius 6), although
-/// the domain's documentation says outside the image is "not inside". The ball test above
-/// does not catch it only because the mesher does not happen to probe the band.
+/// border was inside, far from the object (here 12 from the ball's center, radius 6), although
+/// the domain's documentation says outside the image is "not inside". The border voxels are
+/// now repeated over that half voxel.
 #[test]
-#[ignore = "bug: grey-level image, --inside below: the half-voxel band at the image border is inside"]
+
 fn grey_image_border_is_outside_with_inside_below() {
     let dims = [48, 36, 30];
     let spacing = [0.5, 0.625, 0.8];
@@ -1738,14 +1736,13 @@ fn grey_image_border_is_outside_with_inside_below() {
 /// Meshing a cube whose corners are off by up to 1e-7 (so each face is two triangles with a
 /// crease of about 1e-7 along its diagonal) terminates.
 ///
-/// Known bug (found by the weld test): it does not. The cube of
+/// Regression (found by the weld test): it did not. The cube of
 /// `cube_obj_by_faces(1e-7, 0)` welded at 1e-5, with the cube criteria (facet angle 30, size
 /// 0.1, distance 0.005; `--surface-only` too) passes 200,000 vertices in 3.5 s; 15,700 of the
 /// first 20,000 are within 5e-4 of one point, (0, 0.75, 0.75), on the diagonal of the face
 /// x = 0 (the crease): the same refinement point is found again and again. The test process
 /// reached 8.6 GB before it was stopped; here the vertex budget bounds it.
 #[test]
-#[ignore = "bug: refinement runs away at a 1e-7 crease (welded, jittered cube)"]
 fn nearly_flat_crease_refinement_terminates() {
     let (obj, _) = cube_obj_by_faces(1e-7, 0);
     let w = delmesh::io::readers::weld(&read_surface(obj.as_bytes(), None).unwrap(), 1e-5);
@@ -1763,14 +1760,15 @@ fn nearly_flat_crease_refinement_terminates() {
 /// A degenerate triangle is reported as degenerate, not as crossing triangles it does not
 /// touch.
 ///
-/// Known bug (found by this test, after c84870f fixed the coplanar-edge case): in
+/// Regression (found by this test, after c84870f fixed the coplanar-edge case): in
 /// `cube_with_degenerate_triangles()`, the zero-area triangle 15, (0,0,1)-(0,1,1)-(0,0.5,1),
 /// is reported as self-intersecting triangles 6, (0,1,0)-(1,1,1)-(1,1,0), and 10,
 /// (0,0,0)-(0.5,0,0)-(1,0,1), which it does not touch (each meets its line at a point
-/// outside the other triangle). The message then says "2 pairs of self-intersecting
-/// triangles" besides the degenerate triangles.
+/// outside the other triangle). The message then said "2 pairs of self-intersecting
+/// triangles" besides the degenerate triangles. Degenerate triangles are now left out of the
+/// self-intersection test.
 #[test]
-#[ignore = "bug: degenerate triangles are reported as intersecting triangles they do not touch"]
+
 fn degenerate_triangles_are_not_self_intersections() {
     let mut m = cube_with_degenerate_triangles().triangle_mesh();
     let d = delmesh::domain::polyhedral::check_and_orient(&mut m);

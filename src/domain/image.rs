@@ -226,8 +226,9 @@ fn voxel_coords(img: &Image3, p: DVec3) -> DVec3 {
     (p - img.origin) / img.spacing
 }
 
-/// The 8 voxels around `p` and their trilinear weights; voxels outside the image count as
-/// value 0 (label 0).
+/// The 8 voxels around `p` and their trilinear weights; beyond the last voxel centers (the
+/// half voxel along the image's border) the border voxels are repeated, so the border does
+/// not fade towards 0.
 #[inline]
 fn corners(img: &Image3, p: DVec3) -> [(f64, f64); 8] {
     let q = voxel_coords(img, p);
@@ -241,11 +242,8 @@ fn corners(img: &Image3, p: DVec3) -> [(f64, f64); 8] {
             * (if dj == 1 { t.y } else { 1.0 - t.y })
             * (if dk == 1 { t.z } else { 1.0 - t.z });
         let (i, j, k) = (i0 + di, j0 + dj, k0 + dk);
-        let v = if i < 0 || j < 0 || k < 0 || i >= img.dims[0] as i64 || j >= img.dims[1] as i64 || k >= img.dims[2] as i64 {
-            0.0
-        } else {
-            img.at(i as usize, j as usize, k as usize)
-        };
+        let clamp = |x: i64, n: usize| x.clamp(0, n as i64 - 1) as usize;
+        let v = img.at(clamp(i, img.dims[0]), clamp(j, img.dims[1]), clamp(k, img.dims[2]));
         out[c] = (w, v);
     }
     out
@@ -389,7 +387,16 @@ mod tests {
                 img.at(q.x as usize, q.y as usize, q.z as usize) as Label
             };
             assert_eq!(b.nearest(p), direct);
+            // Reference: trilinear weights of the 8 voxels, label 0 outside the image.
             let c = corners(&img, p);
+            let q0 = voxel_coords(&img, p).floor();
+            let c: Vec<(f64, f64)> = (0..8)
+                .map(|k| {
+                    let o = q0 + DVec3::new((k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64);
+                    let out = o.cmplt(DVec3::ZERO).any() || o.cmpge(DVec3::splat(20.0)).any();
+                    (c[k].0, if out { 0.0 } else { c[k].1 })
+                })
+                .collect();
             let mut best = (f64::NEG_INFINITY, 0);
             for l in [0, 1, 2] {
                 let w: f64 = c.iter().filter(|x| x.1 as Label == l).map(|x| x.0).sum();

@@ -224,7 +224,7 @@ pub fn check_and_orient(mesh: &mut TriangleMesh) -> SurfaceDefects {
             }
         }
     }
-    d.self_intersections = self_intersections(mesh, 100);
+    d.self_intersections = self_intersections(mesh, &d.degenerate_triangles, 100);
     d
 }
 
@@ -251,17 +251,23 @@ fn segment_touches_triangle(a: DVec3, b: DVec3, t: [DVec3; 3]) -> bool {
 }
 
 /// Pairs of triangles that cross (sharing no vertex, or sharing one vertex with the opposite
-/// edge piercing the other), at most `limit`.
-fn self_intersections(mesh: &TriangleMesh, limit: usize) -> Vec<(u32, u32)> {
+/// edge piercing the other), at most `limit`. Degenerate triangles (sorted ids in
+/// `degenerate`) are reported as such and left out here: the plane tests below need a
+/// triangle with a plane.
+fn self_intersections(mesh: &TriangleMesh, degenerate: &[u32], limit: usize) -> Vec<(u32, u32)> {
     let nt = mesh.triangles.len();
     if nt < 2 {
         return Vec::new();
     }
+    let is_degenerate = |i: usize| degenerate.binary_search(&(i as u32)).is_ok();
     let v = &mesh.vertices;
     let tri = |i: usize| mesh.triangles[i].map(|k| v[k as usize]);
     let (bvh, _) = build_bvh(mesh, 0.0);
     let mut out = Vec::new();
     for i in 0..nt {
+        if is_degenerate(i) {
+            continue;
+        }
         let ti = mesh.triangles[i];
         let pi = tri(i);
         let lo = pi[0].min(pi[1]).min(pi[2]);
@@ -271,7 +277,7 @@ fn self_intersections(mesh: &TriangleMesh, limit: usize) -> Vec<(u32, u32)> {
             let n = &bvh.nodes[node as usize];
             for k in n.first_index..n.first_index + n.prim_count {
                 let j = bvh.primitive_indices[k as usize] as usize;
-                if j <= i {
+                if j <= i || is_degenerate(j) {
                     continue;
                 }
                 let tj = mesh.triangles[j];
@@ -600,6 +606,11 @@ impl PolyhedralDomain {
             let base = verts.len() as u32;
             verts.extend_from_slice(&s.mesh.vertices);
             for (k, t) in s.mesh.triangles.iter().enumerate() {
+                // A degenerate triangle (accepted) has no area and no plane: it bounds
+                // nothing, and a segment in its line would "cross" it anywhere.
+                if d.degenerate_triangles.binary_search(&(k as u32)).is_ok() {
+                    continue;
+                }
                 tris.push([t[0] + base, t[1] + base, t[2] + base]);
                 sides.push((s.inside, s.outside));
                 patches.push(s.mesh.patches.get(k).copied().unwrap_or(0) + 1000 * si as i32 + 1);
@@ -610,6 +621,12 @@ impl PolyhedralDomain {
             all.self_intersections.extend(d.self_intersections);
             all.reoriented += d.reoriented;
             all.inverted_components += d.inverted_components;
+        }
+        if tris.is_empty() {
+            return Err(PolyhedralError {
+                message: format!("{name}: every triangle is degenerate (zero area): nothing to mesh"),
+                defects: Some(all),
+            });
         }
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
@@ -898,7 +915,15 @@ impl Domain for PolyhedralDomain {
             return Ok(None);
         };
         let (inside, outside) = self.sides[tri as usize];
-        let point = q.a + (q.b - q.a) * t;
+        // From the end nearer the plane, for precision when the other end is far.
+        let p = self.tri(tri as usize);
+        let n = (p[1] - p[0]).cross(p[2] - p[0]);
+        let (da, db) = (n.dot(q.a - p[0]), n.dot(q.b - p[0]));
+        let point = if da.abs() > db.abs() && da != db {
+            q.b + (q.a - q.b) * (db / (db - da)).clamp(0.0, 1.0)
+        } else {
+            q.a + (q.b - q.a) * t
+        };
         let sides = if a_front { (outside, inside) } else { (inside, outside) };
         Ok(Some(SurfacePoint { point, sides, patch: self.patches[tri as usize] }))
     }
@@ -911,10 +936,18 @@ impl Domain for PolyhedralDomain {
         Ok(())
     }
 
-    /// Triangle centroids, thinned to about `2.5 * size` apart, with at least 4 per
-    /// connected component of the surface.
-    fn initial_points(&self, size: f64, _seed: u64) -> Result<Vec<SurfacePoint>, DomainError> {
+    /// A point inside each triangle (near its centroid, randomly moved by `seed` so that
+    /// symmetric inputs do not give cospherical points), thinned to about `2.5 * size`
+    /// apart, with at least 4 per connected component of the surface, spanning 3D.
+    fn initial_points(&self, size: f64, seed: u64) -> Result<Vec<SurfacePoint>, DomainError> {
         let nt = self.tris.len();
+        // The point of triangle `i`: barycentric coordinates in [0.25, 0.42], normalized.
+        let centroid = |i: usize| {
+            let p = self.tri(i);
+            let mut r = crate::rng::Rng::new(seed ^ (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            let w = [0; 3].map(|_| r.range_f64(0.25, 0.42));
+            (p[0] * w[0] + p[1] * w[1] + p[2] * w[2]) / (w[0] + w[1] + w[2])
+        };
         // Components by shared vertices (union-find).
         let mut parent: Vec<usize> = (0..self.verts.len()).collect();
         fn root(p: &mut [usize], mut x: usize) -> usize {
@@ -945,8 +978,7 @@ impl Domain for PolyhedralDomain {
             let mut grid: std::collections::HashMap<(i64, i64, i64), Vec<DVec3>> = std::collections::HashMap::new();
             let mut kept: Vec<(DVec3, usize)> = Vec::new();
             for &i in &list {
-                let p = self.tri(i);
-                let c = (p[0] + p[1] + p[2]) / 3.0;
+                let c = centroid(i);
                 let g = ((c - self.bbox.min) / cell).floor();
                 let (gx, gy, gz) = (g.x as i64, g.y as i64, g.z as i64);
                 let mut near = false;
@@ -971,8 +1003,7 @@ impl Domain for PolyhedralDomain {
                 let far = list
                     .iter()
                     .map(|&i| {
-                        let p = self.tri(i);
-                        let c = (p[0] + p[1] + p[2]) / 3.0;
+                        let c = centroid(i);
                         (kept.iter().map(|k| (k.0 - c).length()).fold(f64::INFINITY, f64::min), c, i)
                     })
                     .filter(|x| x.0 > 0.0)
@@ -980,6 +1011,38 @@ impl Domain for PolyhedralDomain {
                 match far {
                     Some((_, c, i)) => kept.push((c, i)),
                     None => break,
+                }
+            }
+            // The kept points must span 3D (a symmetric surface such as a cube split along
+            // its face diagonals has 4 far-apart centroids in one plane, whose triangulation
+            // is flat): when the kept points are (nearly) collinear, then (nearly) coplanar,
+            // compared with the component's other points, add the one farthest from their
+            // line, then from their plane.
+            for dim in [1usize, 2] {
+                if kept.is_empty() {
+                    break;
+                }
+                // The line through the first kept point and the kept point farthest from it;
+                // the plane through that line and the kept point farthest from it.
+                let p0 = kept[0].0;
+                let p1 = kept.iter().map(|k| k.0).max_by(|a, b| (*a - p0).length().total_cmp(&(*b - p0).length())).unwrap();
+                let u = p1 - p0;
+                let from_line = |c: DVec3| if u == DVec3::ZERO { (c - p0).length() } else { u.cross(c - p0).length() / u.length() };
+                let p2 = kept.iter().map(|k| k.0).max_by(|a, b| from_line(*a).total_cmp(&from_line(*b))).unwrap();
+                let n = u.cross(p2 - p0);
+                let dist = |c: DVec3| -> f64 {
+                    if dim == 1 || n == DVec3::ZERO {
+                        from_line(c)
+                    } else {
+                        (c - p0).dot(n).abs() / n.length()
+                    }
+                };
+                let kept_spread = kept.iter().map(|k| dist(k.0)).fold(0.0, f64::max);
+                let far = list.iter().map(|&i| (dist(centroid(i)), i)).max_by(|a, b| a.0.total_cmp(&b.0));
+                if let Some((d, i)) = far {
+                    if d > 0.0 && kept_spread < 0.25 * d && !kept.iter().any(|k| k.1 == i) {
+                        kept.push((centroid(i), i));
+                    }
                 }
             }
             for (c, i) in kept {

@@ -146,9 +146,9 @@ impl fmt::Display for MeshError {
             MeshError::Triangulation(e) => write!(f, "triangulation error: {e}"),
             MeshError::NoSurface { domain } => write!(
                 f,
-                "no surface found in {domain}: its labels do not change anywhere inside the bounding \
-                 region (check the function's sign convention, f < 0 inside, and the bounding radius), \
-                 or give initial points on the surface"
+                "no surface found in {domain}: its labels do not change between the initial points \
+                 (for a function, check its sign convention, f < 0 inside, and the bounding radius); \
+                 give initial points on the surface, or smaller sizes"
             ),
             MeshError::MaxVertices { limit } => write!(
                 f,
@@ -292,6 +292,36 @@ fn sorted3(mut a: [u32; 3]) -> [u32; 3] {
         a.swap(0, 1);
     }
     a
+}
+
+/// Segment `[a, b]` cut to `bbox`, each cut computed from the end inside the box (for its
+/// precision when the other end is very far); `None` when it misses the box.
+fn clip_segment(bbox: &crate::domain::Aabb, a: DVec3, b: DVec3) -> Option<(DVec3, DVec3)> {
+    match (bbox.contains(a), bbox.contains(b)) {
+        (true, true) => Some((a, b)),
+        (false, true) => {
+            let (_, t1) = bbox.clip_line(b, a - b)?;
+            Some((b + (a - b) * t1.clamp(0.0, 1.0), b))
+        }
+        (true, false) => {
+            let (_, t1) = bbox.clip_line(a, b - a)?;
+            Some((a, a + (b - a) * t1.clamp(0.0, 1.0)))
+        }
+        (false, false) => {
+            // From the end nearer the box (the other may be 1e15 away, where a unit in
+            // the last place is 0.5).
+            let mid = (bbox.min + bbox.max) * 0.5;
+            let a_near = (a - mid).length_squared() <= (b - mid).length_squared();
+            let (o, e) = if a_near { (a, b) } else { (b, a) };
+            let (t0, t1) = bbox.clip_line(o, e - o)?;
+            let (t0, t1) = (t0.max(0.0), t1.min(1.0));
+            if t0 > t1 {
+                return None;
+            }
+            let (p, q) = (o + (e - o) * t0, o + (e - o) * t1);
+            Some(if a_near { (p, q) } else { (q, p) })
+        }
+    }
 }
 
 #[inline]
@@ -480,6 +510,13 @@ impl Mesher {
         self.ensure_side_arrays();
         self.label_cells(&cells)?;
         self.scan_facets(&cells)?;
+        if self.facet_of.is_empty() {
+            // Refinement only ever starts from restricted facets: with none, the result
+            // would be an empty mesh.
+            return Err(MeshError::NoSurface {
+                domain: self.domain.describe(),
+            });
+        }
         self.phase = Phase::Surface;
         Ok(())
     }
@@ -656,6 +693,10 @@ impl Mesher {
             }
             let a = cc_of(self, c)?;
             let b = cc_of(self, n)?;
+            // The circumcenter of a nearly flat cell can be 1e12 away: the surface point
+            // would then be computed to 1e-4. The part of the segment outside the domain's
+            // box has label 0 everywhere and no surface on it.
+            let (a, b) = clip_segment(bbox, a, b)?;
             return Some(SegmentQuery { a, b, la: lc, lb: ln });
         }
         let lf = if inf_c { ln } else { lc };
@@ -819,7 +860,13 @@ impl Mesher {
         let f = self.facets[id as usize];
         let hint = self.facet_cell(&f.key);
         match self.tri.prepare_insertion(f.center, 0.0, hint)? {
-            Prepared::Cavity => {
+            // The center of an empty surface ball is as far from every vertex as from the
+            // facet's (its radius). A vertex (nearly) at the center means the ball is not
+            // empty: a degenerate dual (several cospherical cells with one circumcenter)
+            // whose surface point was found again, a rounding unit from the vertex already
+            // inserted there. Inserting it would make an edge of 1e-16 that the angle
+            // criterion then refines around forever.
+            Prepared::Cavity if self.nearest_cavity_vertex(f.center) > 1e-3 * f.radius => {
                 self.commit(f.center, 2)?;
             }
             // The center is already a vertex (or cannot be inserted): nothing to gain; do not
@@ -827,6 +874,20 @@ impl Mesher {
             _ => self.facets[id as usize].stuck = true,
         }
         Ok(true)
+    }
+
+    /// Distance from `p` to the nearest vertex of the prepared cavity (the nearest vertex
+    /// of the triangulation: it is a neighbour of `p` once inserted).
+    fn nearest_cavity_vertex(&self, p: DVec3) -> f64 {
+        let mut best = f64::INFINITY;
+        for &c in self.tri.cavity() {
+            for v in self.tri.cell_raw(c) {
+                if v != INFINITE {
+                    best = best.min((self.tri.point(crate::VertexId(v)) - p).length_squared());
+                }
+            }
+        }
+        best.sqrt()
     }
 
     /// A cell incident to the facet with these vertices, for location hints.
@@ -967,7 +1028,13 @@ impl Mesher {
                     let d: Vec<f64> = f.key.iter().map(|&x| (self.tri.point(crate::VertexId(x)) - f.center).length()).collect();
                     let tol = 1e-6 * (1.0 + f.radius);
                     if (d[0] - d[1]).abs() > tol || (d[0] - d[2]).abs() > tol {
-                        return Err(format!("surface ball of {:?} is not through its vertices: {d:?}", f.key));
+                        return Err(format!(
+                            "surface ball of {:?} (center {:?}, stuck {}, dimensions {:?}) is not through its vertices: {d:?}",
+                            f.key,
+                            f.center,
+                            f.stuck,
+                            f.key.map(|x| self.vertex_dimension(x))
+                        ));
                     }
                 }
             }
@@ -985,7 +1052,10 @@ impl Mesher {
                 }
                 let d = (self.tri.point(v) - f.center).length();
                 if d < f.radius * (1.0 - 1e-9) - 1e-12 {
-                    return Err(format!("surface Delaunay ball of {key:?} contains vertex {}", v.0));
+                    return Err(format!(
+                        "surface Delaunay ball of {key:?} (center {:?}, radius {}, stuck {}) contains vertex {} at {d}",
+                        f.center, f.radius, f.stuck, v.0
+                    ));
                 }
             }
         }
