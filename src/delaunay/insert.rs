@@ -287,9 +287,15 @@ impl Triangulation {
                 if n == prev {
                     continue;
                 }
-                let mut t = q;
-                t[i] = p;
-                if predicates::orient3d_static(t[0], t[1], t[2], t[3], self.static_orient) == Sign::Negative {
+                // Vertex i replaced by p, without an indexed store (which would put the
+                // points on the stack: store-forwarding stalls on the hottest loop).
+                let (a, b, cc, d) = match i {
+                    0 => (p, q[1], q[2], q[3]),
+                    1 => (q[0], p, q[2], q[3]),
+                    2 => (q[0], q[1], p, q[3]),
+                    _ => (q[0], q[1], q[2], p),
+                };
+                if predicates::orient3d_static(a, b, cc, d, self.static_orient) == Sign::Negative {
                     prev = c;
                     c = n;
                     continue 'walk;
@@ -319,13 +325,14 @@ impl Triangulation {
         if v[0].max(v[1]).max(v[2]).max(v[3]) == INFINITE {
             return self.hull_conflict(v, p, wp, rp);
         }
-        let q = [self.pt(v[0]), self.pt(v[1]), self.pt(v[2]), self.pt(v[3]), p];
         if !self.weighted {
-            return match predicates::insphere_conflict_static(&q, self.static_bound) {
+            let (a, b, c, d) = (self.pt(v[0]), self.pt(v[1]), self.pt(v[2]), self.pt(v[3]));
+            return match predicates::insphere_conflict_static_filter(a, b, c, d, p, self.static_bound) {
                 Some(b) => b,
-                None => self.conflict_tie(v, &q, &[0.0; 5], rp),
+                None => self.conflict_unweighted_slow(v, p, rp),
             };
         }
+        let q = [self.pt(v[0]), self.pt(v[1]), self.pt(v[2]), self.pt(v[3]), p];
         let w = [
             self.wts[v[0] as usize],
             self.wts[v[1] as usize],
@@ -336,6 +343,18 @@ impl Triangulation {
         match predicates::power_conflict_unperturbed(&q, &w) {
             Some(b) => b,
             None => self.conflict_tie(v, &q, &w, rp),
+        }
+    }
+
+    /// The unweighted conflict test past the static filter: semi-static filter, exact
+    /// arithmetic, then symbolic perturbation.
+    #[cold]
+    #[inline(never)]
+    fn conflict_unweighted_slow(&self, v: [u32; 4], p: DVec3, rp: u32) -> bool {
+        let q = [self.pt(v[0]), self.pt(v[1]), self.pt(v[2]), self.pt(v[3]), p];
+        match predicates::insphere_conflict_unperturbed(&q) {
+            Some(b) => b,
+            None => self.conflict_tie(v, &q, &[0.0; 5], rp),
         }
     }
 

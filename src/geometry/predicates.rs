@@ -324,11 +324,31 @@ pub fn insphere_conflict_static(p: &[DVec3; 5], bound: f64) -> Option<bool> {
     insphere_conflict_unperturbed(p)
 }
 
+/// The static-filter part of [`insphere_conflict_static`] on points passed by value:
+/// `Some(conflict)` when one comparison decides, `None` when the caller must fall back to
+/// [`insphere_conflict_static`] (which then re-runs the filter and the exact stages).
+#[inline(always)]
+pub fn insphere_conflict_static_filter(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3, e: DVec3, bound: f64) -> Option<bool> {
+    let det = insphere_raw_values(p0, p1, p2, p3, e);
+    if det > bound {
+        Some(false)
+    } else if det < -bound {
+        Some(true)
+    } else {
+        None
+    }
+}
+
 /// The insphere determinant in plain floating point (no filter).
 #[inline(always)]
 fn insphere_raw(p: &[DVec3; 5]) -> f64 {
-    let e = p[4];
-    let (a, b, c, d) = (p[0] - e, p[1] - e, p[2] - e, p[3] - e);
+    insphere_raw_values(p[0], p[1], p[2], p[3], p[4])
+}
+
+/// [`insphere_raw`] on five points passed by value (no array on the stack in hot loops).
+#[inline(always)]
+fn insphere_raw_values(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3, e: DVec3) -> f64 {
+    let (a, b, c, d) = (p0 - e, p1 - e, p2 - e, p3 - e);
     let ab = a.x * b.y - b.x * a.y;
     let bc = b.x * c.y - c.x * b.y;
     let cd = c.x * d.y - d.x * c.y;
