@@ -21,7 +21,6 @@ use crate::geometry::predicates::{orient3d, Sign};
 use crate::io::TriangleMesh;
 use obvhs::aabb::Aabb as FAabb;
 use obvhs::bvh2::Bvh2;
-use obvhs::cwbvh::CwBvh;
 use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
 use obvhs::ray::Ray;
 use glam::Vec3A;
@@ -423,13 +422,6 @@ fn to_f32(p: DVec3, dir: f64) -> Vec3A {
 
 /// A BVH over the triangles with boxes widened by `margin` (absolute), and the f32 boxes.
 fn build_bvh(mesh: &TriangleMesh, margin: f64) -> (Bvh2, Vec<FAabb>) {
-    let (bvh, boxes, _) = build_bvhs(mesh, margin, false);
-    (bvh, boxes)
-}
-
-/// [`build_bvh`], and with `wide` also the 8-wide tree (built from the binary tree before its
-/// leaves are collapsed: the conversion needs one primitive per leaf).
-fn build_bvhs(mesh: &TriangleMesh, margin: f64, wide: bool) -> (Bvh2, Vec<FAabb>, Option<CwBvh>) {
     let v = &mesh.vertices;
     let boxes: Vec<FAabb> = mesh
         .triangles
@@ -449,9 +441,8 @@ fn build_bvhs(mesh: &TriangleMesh, margin: f64, wide: bool) -> (Bvh2, Vec<FAabb>
         SortPrecision::U64,
         0,
     );
-    let cw = wide.then(|| obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh(&bvh, 3, true, false));
     obvhs::bvh2::leaf_collapser::collapse(&mut bvh, 4, 1.0);
-    (bvh, boxes, cw)
+    (bvh, boxes)
 }
 
 /// A coarse bit grid over the domain's box marking the cells that a triangle's (widened) box
@@ -537,9 +528,6 @@ pub struct PolyhedralDomain {
     sides: Vec<(Label, Label)>,
     patches: Vec<i32>,
     bvh: Bvh2,
-    /// The same tree as an 8-wide compressed BVH, for the segment queries (its quantized
-    /// child boxes are rounded outwards, so still conservative).
-    cw: CwBvh,
     grid: OccupancyGrid,
     cache: std::cell::RefCell<SegmentCache>,
     bbox: Aabb,
@@ -649,8 +637,7 @@ impl PolyhedralDomain {
         let diag = (hi - lo).length().max(f64::MIN_POSITIVE);
         let bbox = Aabb::new(lo, hi).inflated(0.05 * diag);
         let joined = TriangleMesh { vertices: verts.clone(), triangles: tris.clone(), patches: patches.clone() };
-        let (bvh, boxes, cw) = build_bvhs(&joined, 1e-6 * diag, true);
-        let cw = cw.expect("built with wide");
+        let (bvh, boxes) = build_bvh(&joined, 1e-6 * diag);
         let grid = OccupancyGrid::new(&bbox, &boxes);
         Ok(PolyhedralDomain {
             verts,
@@ -658,7 +645,6 @@ impl PolyhedralDomain {
             sides,
             patches,
             bvh,
-            cw,
             grid,
             cache: Default::default(),
             bbox,
@@ -732,8 +718,8 @@ impl PolyhedralDomain {
             -1e-4,
             1.0 + 1e-4,
         );
-        let idx = &self.cw.primitive_indices;
-        self.cw.ray_traverse_anyhit(ray, |_, prim| out.push(idx[prim]));
+        let idx = &self.bvh.primitive_indices;
+        self.bvh.ray_traverse_anyhit(ray, |_, prim| out.push(idx[prim]));
         out.sort_unstable();
         out.dedup();
     }
