@@ -324,8 +324,8 @@ def summary(a):
     if wasm_cases:
         p("### WebAssembly (node) vs native delmesh")
         p("")
-        p("| case | wasm s | native s | wasm/native | peak RSS MB wasm | ok runs |")
-        p("|---|---|---|---|---|---|")
+        p("| case | wasm s | native s | wasm/native | wasm points/s vs CGAL native (goal >= 0.8) | peak RSS MB wasm | ok runs |")
+        p("|---|---|---|---|---|---|---|")
         p_rows = []
         for c in wasm_cases:
             W, D = ok_rows(c, "wasm"), [r for r in by.get((c, "delmesh"), []) if "error" not in r]
@@ -333,7 +333,12 @@ def summary(a):
             w, d = med(W, k), med(D, k)
             r = ratio(w, d)
             verdict = goals.mark(f"{c} wasm/native <= 1.6", r, r is not None and r <= 1.6) if kind_of[c] == "mesh" and D else ""
-            p_rows.append(f"| {c} | {fmt(w)} | {fmt(d)} | {fmt(r, 2)} {verdict} | {fmt(med(W, 'peak_rss_mb'), 1)} "
+            vs_cgal = ""
+            if kind_of[c] == "delaunay":
+                C = [r for r in by.get((c, "cgal"), []) if "error" not in r]
+                rc = ratio(med(W, "points_per_s"), med(C, "pts_per_s")) if C else None
+                vs_cgal = f"{fmt(rc, 2)} ({goals.mark(f'{c} wasm vs CGAL native >= 0.8', rc, rc is not None and rc >= 0.8)})"
+            p_rows.append(f"| {c} | {fmt(w)} | {fmt(d)} | {fmt(r, 2)} {verdict} | {vs_cgal} | {fmt(med(W, 'peak_rss_mb'), 1)} "
                           f"| {len(W)}/{len(by[(c, 'wasm')])} |")
         for row in p_rows:
             p(row)

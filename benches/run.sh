@@ -23,7 +23,7 @@
 #   CGAL_BENCH  folder with CGAL's driver sources and build.sh (default ../shared/cgal-bench
 #               next to the repository); only used to build the drivers when missing
 #   BENCH_OUT   folder of CGAL's built drivers (default /tmp/delmesh-cgal-bench)
-#   CGAL_DATA   input data (elephant.off, liver.inr.gz, ...) for future file-based cases
+#   CGAL_DATA   input data (elephant.off, liver.inr.gz, ...) for the file cases (CGAL reads them there)
 #               (default $CGAL_BENCH/../data)
 set -uo pipefail
 
