@@ -280,7 +280,8 @@ def summary(a):
         p("")
 
     # ---- meshing
-    ms = [c for c in cases if kind_of[c] == "mesh"]
+    # Cases run only in wasm (the JavaScript batch oracle) have their own line below.
+    ms = [c for c in cases if kind_of[c] == "mesh" and (by.get((c, "delmesh")) or by.get((c, "cgal")))]
     if ms:
         lo, hi = MESH_VERTEX_RATIO
         p("### Mesh generation, refinement only (CGAL `--opt none`)")

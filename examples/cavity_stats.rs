@@ -1,3 +1,4 @@
+//! Average cavity size (cells, boundary facets) of BRIO insertions of 100k random points (profiling aid).
 use delmesh::delaunay::Triangulation;
 use delmesh::geometry::DVec3;
 use delmesh::rng::Rng;

@@ -1,3 +1,4 @@
+//! Meshes a built-in implicit shape: `mesh_quick [NAME] [SIZE] [DISTANCE] [surface]` (profiling aid).
 use delmesh::criteria::Criteria;
 use delmesh::refine::{MeshOptions, Mesher};
 fn main() {

@@ -1,3 +1,4 @@
+//! Meshes an OFF surface with the elephant_s0.01 criteria and prints counts and angles (profiling aid).
 use delmesh::criteria::Criteria;
 use delmesh::domain::polyhedral::PolyhedralDomain;
 use delmesh::geometry::DVec3;

@@ -1,3 +1,4 @@
+//! Peak memory after each stage of meshing liver_s3 (memory profiling aid).
 fn hwm() -> String { std::fs::read_to_string("/proc/self/status").unwrap().lines().filter(|l| l.starts_with("VmHWM")||l.starts_with("VmRSS")).collect::<Vec<_>>().join(" ") }
 fn main() {
     let b = std::fs::read("tests/data/liver.inr.gz").unwrap();

@@ -1,3 +1,4 @@
+//! Peak memory after each stage of meshing the sphere at a size (memory profiling aid).
 use delmesh::criteria::Criteria;
 use delmesh::refine::{MeshOptions, Mesher};
 fn hwm() -> String { std::fs::read_to_string("/proc/self/status").unwrap().lines().filter(|l| l.starts_with("VmHWM")||l.starts_with("VmRSS")).collect::<Vec<_>>().join(" ") }

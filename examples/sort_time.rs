@@ -1,3 +1,4 @@
+//! Time of the BRIO order of 1M random points (profiling aid).
 fn main() {
     let (pts, _) = delmesh::delaunay::random_points(1_000_000, 0, false);
     let t = std::time::Instant::now();

@@ -1,3 +1,4 @@
+//! A domain far smaller than the default tolerances: checks the warnings and the time limit (debugging aid).
 use delmesh::criteria::Criteria;
 use delmesh::domain::implicit::implicit_domain;
 use delmesh::domain::labeled::Bounds;
