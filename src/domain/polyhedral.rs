@@ -445,23 +445,76 @@ fn build_bvh(mesh: &TriangleMesh, margin: f64) -> (Bvh2, Vec<FAabb>) {
     (bvh, boxes)
 }
 
-/// A coarse bit grid over the domain's box marking the cells that a triangle's (widened) box
-/// overlaps: a segment whose box covers only unmarked cells touches no triangle, which answers
-/// most queries away from the surface without a tree traversal.
+/// A bit grid over the domain's box marking the cells that a triangle's (widened) box
+/// overlaps: a segment (or a whole region) whose box covers only unmarked cells touches no
+/// triangle, which answers most queries away from the surface without a tree traversal.
+///
+/// The bits are stored in bricks of 4x4x4 cells, one `u64` per brick, so that the test of a
+/// box reads a few words with masks (a brick word of zero is an empty coarse cell).
+/// Conservative by monotonicity: a point `x` of a triangle's box lies in cell `cell(x)`,
+/// between `cell(box.min)` and `cell(box.max)` per axis (rounding is monotone).
 struct OccupancyGrid {
     lo: DVec3,
     scale: DVec3,
+    /// Cells per axis (a multiple of 4).
     res: usize,
+    /// Bricks per axis (`res / 4`).
+    bricks: usize,
     bits: Vec<u64>,
+}
+
+/// At most this many bricks are read for one box test (larger boxes are not "empty").
+const GRID_QUERY_BRICKS: usize = 27;
+
+/// `SPREAD4[m]`: bit `4 y` set for every bit `y` of the 4-bit mask `m`.
+const SPREAD4: [u64; 16] = {
+    let mut t = [0u64; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut y = 0;
+        while y < 4 {
+            if m & (1 << y) != 0 {
+                t[m] |= 1 << (4 * y);
+            }
+            y += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
+/// `SPREAD16[m]`: bit `16 x` set for every bit `x` of the 4-bit mask `m`.
+const SPREAD16: [u64; 16] = {
+    let mut t = [0u64; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut x = 0;
+        while x < 4 {
+            if m & (1 << x) != 0 {
+                t[m] |= 1 << (16 * x);
+            }
+            x += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
+/// The 4-bit mask of cells `[lo, hi]` (cell indices) inside brick `b` along one axis.
+#[inline(always)]
+fn brick_axis_mask(b: usize, lo: usize, hi: usize) -> usize {
+    let (l, h) = (lo.max(4 * b) - 4 * b, hi.min(4 * b + 3) - 4 * b);
+    ((1usize << (h + 1)) - 1) & !((1usize << l) - 1)
 }
 
 impl OccupancyGrid {
     fn new(bbox: &Aabb, boxes: &[FAabb]) -> Self {
         // About 8 cells per triangle along each axis of a cube root of the count, 16..=160.
-        let res = (((boxes.len() as f64).cbrt() * 8.0) as usize).clamp(16, 160);
+        let res = (((boxes.len() as f64).cbrt() * 8.0) as usize).clamp(16, 160).next_multiple_of(4);
         let ext = (bbox.max - bbox.min).max(DVec3::splat(f64::MIN_POSITIVE));
         let scale = DVec3::splat(res as f64) / ext;
-        let mut g = OccupancyGrid { lo: bbox.min, scale, res, bits: vec![0; (res * res * res).div_ceil(64)] };
+        let bricks = res / 4;
+        let mut g = OccupancyGrid { lo: bbox.min, scale, res, bricks, bits: vec![0; bricks * bricks * bricks] };
         for b in boxes {
             let lo = DVec3::new(b.min.x as f64, b.min.y as f64, b.min.z as f64);
             let hi = DVec3::new(b.max.x as f64, b.max.y as f64, b.max.z as f64);
@@ -469,13 +522,20 @@ impl OccupancyGrid {
             for x in i0[0]..=i1[0] {
                 for y in i0[1]..=i1[1] {
                     for z in i0[2]..=i1[2] {
-                        let k = (x * res + y) * res + z;
-                        g.bits[k / 64] |= 1 << (k % 64);
+                        let (w, bit) = g.index(x, y, z);
+                        g.bits[w] |= 1 << bit;
                     }
                 }
             }
         }
         g
+    }
+
+    /// Word and bit of cell `(x, y, z)`.
+    #[inline(always)]
+    fn index(&self, x: usize, y: usize, z: usize) -> (usize, u32) {
+        let w = ((x >> 2) * self.bricks + (y >> 2)) * self.bricks + (z >> 2);
+        (w, (((x & 3) << 4) | ((y & 3) << 2) | (z & 3)) as u32)
     }
 
     #[inline]
@@ -492,15 +552,19 @@ impl OccupancyGrid {
         // Cells are found on rounded coordinates: pad by a little more than rounding.
         let pad = DVec3::splat(1e-9) / self.scale;
         let (i0, i1) = (self.cell(lo - pad), self.cell(hi + pad));
-        let n = (i1[0] - i0[0] + 1) * (i1[1] - i0[1] + 1) * (i1[2] - i0[2] + 1);
-        if n > 64 {
+        let (b0, b1) = (i0.map(|i| i >> 2), i1.map(|i| i >> 2));
+        let n = (b1[0] - b0[0] + 1) * (b1[1] - b0[1] + 1) * (b1[2] - b0[2] + 1);
+        if n > GRID_QUERY_BRICKS {
             return false;
         }
-        for x in i0[0]..=i1[0] {
-            for y in i0[1]..=i1[1] {
-                for z in i0[2]..=i1[2] {
-                    let k = (x * self.res + y) * self.res + z;
-                    if self.bits[k / 64] & (1 << (k % 64)) != 0 {
+        for bx in b0[0]..=b1[0] {
+            let mx = SPREAD16[brick_axis_mask(bx, i0[0], i1[0])];
+            for by in b0[1]..=b1[1] {
+                let mxy = mx * SPREAD4[brick_axis_mask(by, i0[1], i1[1])];
+                let row = (bx * self.bricks + by) * self.bricks;
+                for bz in b0[2]..=b1[2] {
+                    let mask = mxy * brick_axis_mask(bz, i0[2], i1[2]) as u64;
+                    if self.bits[row + bz] & mask != 0 {
                         return false;
                     }
                 }
@@ -519,6 +583,12 @@ struct SegmentCache {
 }
 
 const SEGMENT_CACHE: usize = 64;
+
+/// Key equality without a `memcmp` call (hot: every segment query).
+#[inline(always)]
+fn same_key(a: &[u64; 6], b: &[u64; 6]) -> bool {
+    (a[0] ^ b[0]) | (a[1] ^ b[1]) | (a[2] ^ b[2]) | (a[3] ^ b[3]) | (a[4] ^ b[4]) | (a[5] ^ b[5]) == 0
+}
 
 /// A polyhedral (complex) domain. See the module documentation.
 pub struct PolyhedralDomain {
@@ -671,7 +741,7 @@ impl PolyhedralDomain {
         let slot = (h >> 58) as usize; // 64 slots
         {
             let cache = self.cache.borrow();
-            if cache.keys.len() == SEGMENT_CACHE && cache.keys[slot] == key {
+            if cache.keys.len() == SEGMENT_CACHE && same_key(&cache.keys[slot], &key) {
                 out.extend_from_slice(&cache.lists[slot]);
                 return;
             }
@@ -722,6 +792,27 @@ impl PolyhedralDomain {
         self.bvh.ray_traverse_anyhit(ray, |_, prim| out.push(idx[prim]));
         out.sort_unstable();
         out.dedup();
+    }
+
+    /// Does the box of `points` (a batch of queries) meet no triangle? Points beyond the
+    /// domain's box are clamped to it: no triangle is outside it.
+    fn region_is_empty(&self, points: impl Iterator<Item = DVec3>) -> bool {
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        let mut any = false;
+        for p in points {
+            lo = lo.min(p);
+            hi = hi.max(p);
+            any = true;
+        }
+        if !any || !(lo.is_finite() && hi.is_finite()) {
+            return false;
+        }
+        let (lo, hi) = (lo.max(self.bbox.min), hi.min(self.bbox.max));
+        if lo.cmpgt(hi).any() {
+            // Entirely outside the domain's box.
+            return true;
+        }
+        self.grid.is_empty_box(lo, hi)
     }
 
     /// Label of `p` from the segment to `q` (label `lq`): the side facing `p` of the nearest
@@ -895,6 +986,15 @@ impl Domain for PolyhedralDomain {
     }
 
     fn label_batch_near(&self, points: &[DVec3], known: &[(DVec3, Label)], out: &mut [Label]) -> Result<(), DomainError> {
+        // One test for the whole batch (the new cells of one insertion): when no triangle is
+        // near the region of all the points and hints, every segment from a point to its hint
+        // touches nothing and the point has its hint's label (as `label_along` would say).
+        if self.region_is_empty(points.iter().copied().chain(known.iter().map(|k| k.0))) {
+            for ((p, (_, lq)), o) in points.iter().zip(known).zip(out.iter_mut()) {
+                *o = if self.bbox.contains(*p) { *lq } else { 0 };
+            }
+            return Ok(());
+        }
         let mut s = Vec::new();
         for ((p, (q, lq)), o) in points.iter().zip(known).zip(out.iter_mut()) {
             *o = if !self.bbox.contains(*p) {
@@ -930,6 +1030,11 @@ impl Domain for PolyhedralDomain {
 
     fn intersect_segments(&self, qs: &[SegmentQuery], out: &mut Vec<Option<SurfacePoint>>) -> Result<(), DomainError> {
         out.clear();
+        // One test for the whole batch (the new facets of one insertion), as for labels.
+        if self.region_is_empty(qs.iter().flat_map(|q| [q.a, q.b])) {
+            out.resize(qs.len(), None);
+            return Ok(());
+        }
         for q in qs {
             out.push(self.intersect_segment(q)?);
         }
@@ -1171,6 +1276,70 @@ mod tests {
 mod candidate_tests {
     use super::*;
 
+    /// A finely triangulated sphere-like surface: an octahedron subdivided and projected.
+    fn ball() -> PolyhedralDomain {
+        let mut verts = vec![DVec3::X, -DVec3::X, DVec3::Y, -DVec3::Y, DVec3::Z, -DVec3::Z];
+        let mut tris: Vec<[u32; 3]> = vec![[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]];
+        for _ in 0..4 {
+            let mut mid = std::collections::HashMap::new();
+            let mut nt = Vec::new();
+            for t in &tris {
+                let mut m = [0u32; 3];
+                for k in 0..3 {
+                    let (a, b) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
+                    m[k] = *mid.entry((a, b)).or_insert_with(|| {
+                        verts.push(((verts[a as usize] + verts[b as usize]) * 0.5).normalize());
+                        (verts.len() - 1) as u32
+                    });
+                }
+                nt.push([t[0], m[0], m[2]]);
+                nt.push([t[1], m[1], m[0]]);
+                nt.push([t[2], m[2], m[1]]);
+                nt.push([m[0], m[1], m[2]]);
+            }
+            tris = nt;
+        }
+        let n = tris.len();
+        PolyhedralDomain::new(TriangleMesh { vertices: verts, triangles: tris, patches: vec![0; n] }, false, "ball").unwrap()
+    }
+
+    #[test]
+    fn batches_answer_as_single_queries() {
+        // Batches of short segments around a random center (the new cells or facets of one
+        // insertion): near the surface, deep inside, outside, across the box's border.
+        let d = ball();
+        let mut r = crate::rng::Rng::new(4);
+        let (mut fast, mut hits) = (0, 0);
+        for _ in 0..3000 {
+            let c = DVec3::new(r.range_f64(-1.4, 1.4), r.range_f64(-1.4, 1.4), r.range_f64(-1.4, 1.4));
+            let spread = [0.01, 0.05, 0.2][r.below(3)];
+            let jitter = |r: &mut crate::rng::Rng| c + DVec3::new(r.range_f64(-1., 1.), r.range_f64(-1., 1.), r.range_f64(-1., 1.)) * spread;
+            let n = 1 + r.below(30);
+            let qs: Vec<SegmentQuery> = (0..n)
+                .map(|_| {
+                    let (a, b) = (jitter(&mut r), jitter(&mut r));
+                    SegmentQuery { a, b, la: d.label(a).unwrap(), lb: d.label(b).unwrap() }
+                })
+                .collect();
+            let mut got = Vec::new();
+            d.intersect_segments(&qs, &mut got).unwrap();
+            for (q, g) in qs.iter().zip(&got) {
+                let one = d.intersect_segment(q).unwrap();
+                assert_eq!(g.map(|s| (s.point, s.sides, s.patch)), one.map(|s| (s.point, s.sides, s.patch)));
+                hits += one.is_some() as usize;
+            }
+            let pts: Vec<DVec3> = qs.iter().map(|q| q.a).collect();
+            let known: Vec<(DVec3, Label)> = qs.iter().map(|q| (q.b, q.lb)).collect();
+            let mut labels = vec![-7; n];
+            d.label_batch_near(&pts, &known, &mut labels).unwrap();
+            for (k, q) in qs.iter().enumerate() {
+                assert_eq!(labels[k], q.la, "label of {:?} from {:?}", q.a, q.b);
+            }
+            fast += d.region_is_empty(qs.iter().flat_map(|q| [q.a, q.b])) as usize;
+        }
+        assert!(fast > 300 && hits > 300, "{fast} batches far from the surface, {hits} crossings");
+    }
+
     #[test]
     fn ray_candidates_contain_every_touched_triangle() {
         // A finely triangulated sphere-like surface: an octahedron subdivided and projected.
@@ -1209,6 +1378,70 @@ mod candidate_tests {
                     assert!(c.contains(&(t as u32)), "segment {a:?}-{b:?} touches triangle {t} but it is not a candidate");
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod grid_tests {
+    use super::*;
+
+    /// Random small triangles in the unit cube, their widened boxes and the grid.
+    fn setup(seed: u64) -> (Vec<FAabb>, OccupancyGrid, Aabb) {
+        let mut r = crate::rng::Rng::new(seed);
+        let mut verts = Vec::new();
+        let mut tris = Vec::new();
+        for t in 0..300u32 {
+            let c = DVec3::new(r.next_f64(), r.next_f64(), r.next_f64());
+            for _ in 0..3 {
+                verts.push(c + DVec3::new(r.range_f64(-0.03, 0.03), r.range_f64(-0.03, 0.03), r.range_f64(-0.03, 0.03)));
+            }
+            tris.push([3 * t, 3 * t + 1, 3 * t + 2]);
+        }
+        let n = tris.len();
+        let mesh = TriangleMesh { vertices: verts, triangles: tris, patches: vec![0; n] };
+        let (_, boxes) = build_bvh(&mesh, 1e-6);
+        let bbox = Aabb::new(DVec3::splat(-0.1), DVec3::splat(1.1));
+        let grid = OccupancyGrid::new(&bbox, &boxes);
+        (boxes, grid, bbox)
+    }
+
+    fn overlaps(b: &FAabb, lo: DVec3, hi: DVec3) -> bool {
+        let (bl, bh) = (DVec3::new(b.min.x as f64, b.min.y as f64, b.min.z as f64), DVec3::new(b.max.x as f64, b.max.y as f64, b.max.z as f64));
+        bl.cmple(hi).all() && bh.cmpge(lo).all()
+    }
+
+    #[test]
+    fn empty_boxes_meet_no_triangle_box_and_far_boxes_are_empty() {
+        for seed in 0..3 {
+            let (boxes, grid, bbox) = setup(seed);
+            assert_eq!(grid.res % 4, 0);
+            let cell = (bbox.max - bbox.min) / grid.res as f64;
+            let mut r = crate::rng::Rng::new(100 + seed);
+            let (mut empty, mut far) = (0, 0);
+            for _ in 0..20000 {
+                let c = DVec3::new(r.range_f64(-0.1, 1.1), r.range_f64(-0.1, 1.1), r.range_f64(-0.1, 1.1));
+                // Boxes from a fraction of a cell to several bricks, often on brick borders.
+                let h = cell * DVec3::new(r.range_f64(0.0, 9.0), r.range_f64(0.0, 9.0), r.range_f64(0.0, 9.0));
+                let (lo, hi) = (c - h, c + h);
+                let is_empty = grid.is_empty_box(lo, hi);
+                if is_empty {
+                    empty += 1;
+                    if let Some(b) = boxes.iter().find(|b| overlaps(b, lo, hi)) {
+                        panic!("box {lo:?}-{hi:?} called empty but meets triangle box {b:?}");
+                    }
+                }
+                // Two cells of clearance from every triangle box, within the brick limit:
+                // must be empty (the grid is not just "never empty").
+                let (plo, phi) = (lo - cell * 2.0, hi + cell * 2.0);
+                let (i0, i1) = (grid.cell(lo), grid.cell(hi));
+                let bricks = (0..3).map(|a| (i1[a] >> 2) - (i0[a] >> 2) + 2).product::<usize>();
+                if bricks <= GRID_QUERY_BRICKS && !boxes.iter().any(|b| overlaps(b, plo, phi)) {
+                    far += 1;
+                    assert!(is_empty, "box {lo:?}-{hi:?} is two cells from every triangle but not empty");
+                }
+            }
+            assert!(empty > 1000 && far > 500, "too few cases: {empty} empty, {far} far");
         }
     }
 }

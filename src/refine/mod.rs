@@ -270,6 +270,8 @@ pub struct Mesher {
     // Scratch.
     new_pts: Vec<DVec3>,
     cell_cc: Vec<DVec3>,
+    /// Scratch of `scan_facets`: (cell, index in its list) sorted by cell.
+    cell_order: Vec<(u32, u32)>,
     new_labels: Vec<Label>,
     queries: Vec<SegmentQuery>,
     query_facets: Vec<(u32, u8)>,
@@ -378,6 +380,7 @@ impl Mesher {
             elapsed: 0.0,
             new_pts: Vec::new(),
             cell_cc: Vec::new(),
+            cell_order: Vec::new(),
             new_labels: Vec::new(),
             queries: Vec::new(),
             query_facets: Vec::new(),
@@ -615,14 +618,21 @@ impl Mesher {
             self.cflags[c as usize] |= NEW;
         }
         // Position of each cell in `cells` (for its cached circumcenter): a map when the list
-        // is long (the initial scan), a linear search otherwise.
+        // is long (the initial scan).
         let index: Option<FixedMap<u32, u32>> =
             (cells.len() > 64).then(|| cells.iter().enumerate().map(|(k, &c)| (c, k as u32)).collect());
+        // Otherwise a binary search in (cell, position) pairs sorted by cell.
+        let mut sorted = std::mem::take(&mut self.cell_order);
+        sorted.clear();
+        if index.is_none() {
+            sorted.extend(cells.iter().enumerate().map(|(k, &c)| (c, k as u32)));
+            sorted.sort_unstable();
+        }
         let cc_of = |m: &Mesher, c: u32| -> Option<DVec3> {
             if m.cflags[c as usize] & NEW != 0 {
                 let k = match &index {
                     Some(map) => map[&c] as usize,
-                    None => cells.iter().position(|&x| x == c).unwrap(),
+                    None => sorted[sorted.binary_search_by_key(&c, |e| e.0).unwrap()].1 as usize,
                 };
                 let p = m.cell_cc[k];
                 (!p.x.is_nan()).then_some(p)
@@ -669,6 +679,7 @@ impl Mesher {
         }
         self.queries = queries;
         self.results = results;
+        self.cell_order = sorted;
         Ok(())
     }
 
