@@ -1,8 +1,8 @@
 //! Bulk construction: Biased Randomized Insertion Order with Hilbert-sorted rounds.
 //!
 //! BRIO (Amenta, Choi, Rote, "Incremental constructions con BRIO", SoCG 2003): shuffle the
-//! points, split them into rounds of geometrically growing size (the last round holds half of
-//! the points, the one before a quarter, ...), and sort each round along a space-filling
+//! points, split them into rounds of geometrically growing size (the last round holds three
+//! quarters of the points, the one before three sixteenths, ...), and sort each round along a space-filling
 //! curve. Randomness between rounds keeps the expected work of randomized incremental
 //! construction; the curve order inside a round makes consecutive points close, so the
 //! location walk is short and memory access is local.
@@ -121,12 +121,13 @@ pub fn brio_order(points: &[DVec3], seed: u64) -> Vec<u32> {
             hilbert_index([q.x as u32, q.y as u32, q.z as u32], bits) as u32
         })
         .collect();
-    // Round boundaries from the end: [n/2, n), [n/4, n/2), ... down to a first small round.
+    // Round boundaries from the end: [n/4, n), [n/16, n/4), ... down to a first small round
+    // (ratio 4: measured 4% faster than 2 on 1M random points, 8 about the same, 32 slower).
     const FIRST_ROUND: usize = 64;
     let mut ends = vec![n];
     let mut m = n;
     while m > FIRST_ROUND {
-        m /= 2;
+        m /= 4;
         ends.push(m);
     }
     ends.push(0);

@@ -261,7 +261,7 @@ impl Triangulation {
         self.cover(p);
         let mut prev = NO_CELL;
         'walk: loop {
-            let v = self.cells[c as usize].v;
+            let v = self.cell_at(c);
             if let Some(k) = v.iter().position(|&x| x == INFINITE) {
                 let mut t = [DVec3::ZERO; 4];
                 for j in 0..4 {
@@ -274,16 +274,12 @@ impl Triangulation {
                 c = (self.cells[c as usize].n[k] & LINK) >> 2;
                 continue 'walk;
             }
-            let q = [
-                self.pts[v[0] as usize],
-                self.pts[v[1] as usize],
-                self.pts[v[2] as usize],
-                self.pts[v[3] as usize],
-            ];
+            let q = [self.pt(v[0]), self.pt(v[1]), self.pt(v[2]), self.pt(v[3])];
+            let links = self.links_at(c);
             let r = self.walk_random();
             for k in 0..4 {
                 let i = (r + k) & 3;
-                let n = (self.cells[c as usize].n[i] & LINK) >> 2;
+                let n = (links[i] & LINK) >> 2;
                 if n == prev {
                     continue;
                 }
