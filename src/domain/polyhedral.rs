@@ -582,7 +582,7 @@ struct SegmentCache {
     lists: Vec<Vec<u32>>,
 }
 
-const SEGMENT_CACHE: usize = 64;
+const SEGMENT_CACHE: usize = 256;
 
 /// Key equality without a `memcmp` call (hot: every segment query).
 #[inline(always)]
@@ -738,7 +738,7 @@ impl PolyhedralDomain {
         // facet's dual): reuse the answer of a recent query.
         let key = [a0.x, a0.y, a0.z, b0.x, b0.y, b0.z].map(f64::to_bits);
         let h = key.iter().fold(0u64, |h, &k| (h ^ k).wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(29));
-        let slot = (h >> 58) as usize; // 64 slots
+        let slot = (h >> 56) as usize; // 256 slots
         {
             let cache = self.cache.borrow();
             if cache.keys.len() == SEGMENT_CACHE && same_key(&cache.keys[slot], &key) {
