@@ -173,10 +173,13 @@ pub enum Location {
     NotThreeDimensional,
 }
 
-/// One cell: its vertices and its neighbour links, in one 32-byte block so that a visit costs
-/// one cache access.
+/// One cell: its vertices and its neighbour links, in one 32-byte block (one or two cache
+/// lines per visit). Not over-aligned on purpose: with `align(32)` the system allocator
+/// cannot grow the cell array in place (Rust's realloc of over-aligned blocks allocates,
+/// copies and frees), so the peak memory of a growing mesh held the array twice; aligning
+/// made no measurable difference to speed.
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(32))]
+#[repr(C)]
 struct Cell {
     /// Vertex ids; `v[0] == DEAD` for a cell on the free list.
     v: [u32; 4],
