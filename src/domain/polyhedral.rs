@@ -466,39 +466,26 @@ struct OccupancyGrid {
 /// At most this many bricks are read for one box test (larger boxes are not "empty").
 const GRID_QUERY_BRICKS: usize = 27;
 
-/// `SPREAD4[m]`: bit `4 y` set for every bit `y` of the 4-bit mask `m`.
-const SPREAD4: [u64; 16] = {
+/// `spread(s)[m]`: bit `s * i` set for every bit `i` of the 4-bit mask `m`.
+const fn spread(stride: u32) -> [u64; 16] {
     let mut t = [0u64; 16];
     let mut m = 0;
     while m < 16 {
-        let mut y = 0;
-        while y < 4 {
-            if m & (1 << y) != 0 {
-                t[m] |= 1 << (4 * y);
+        let mut i = 0;
+        while i < 4 {
+            if m & (1 << i) != 0 {
+                t[m] |= 1 << (stride * i as u32);
             }
-            y += 1;
+            i += 1;
         }
         m += 1;
     }
     t
-};
+}
 
-/// `SPREAD16[m]`: bit `16 x` set for every bit `x` of the 4-bit mask `m`.
-const SPREAD16: [u64; 16] = {
-    let mut t = [0u64; 16];
-    let mut m = 0;
-    while m < 16 {
-        let mut x = 0;
-        while x < 4 {
-            if m & (1 << x) != 0 {
-                t[m] |= 1 << (16 * x);
-            }
-            x += 1;
-        }
-        m += 1;
-    }
-    t
-};
+/// Brick masks: y bits at stride 4, x bits at stride 16 (z bits are the mask itself).
+const SPREAD4: [u64; 16] = spread(4);
+const SPREAD16: [u64; 16] = spread(16);
 
 /// The 4-bit mask of cells `[lo, hi]` (cell indices) inside brick `b` along one axis.
 #[inline(always)]
@@ -1342,30 +1329,8 @@ mod candidate_tests {
 
     #[test]
     fn ray_candidates_contain_every_touched_triangle() {
-        // A finely triangulated sphere-like surface: an octahedron subdivided and projected.
-        let mut verts = vec![DVec3::X, -DVec3::X, DVec3::Y, -DVec3::Y, DVec3::Z, -DVec3::Z];
-        let mut tris: Vec<[u32; 3]> = vec![[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]];
-        for _ in 0..4 {
-            let mut mid = std::collections::HashMap::new();
-            let mut nt = Vec::new();
-            for t in &tris {
-                let mut m = [0u32; 3];
-                for k in 0..3 {
-                    let (a, b) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
-                    m[k] = *mid.entry((a, b)).or_insert_with(|| {
-                        verts.push(((verts[a as usize] + verts[b as usize]) * 0.5).normalize());
-                        (verts.len() - 1) as u32
-                    });
-                }
-                nt.push([t[0], m[0], m[2]]);
-                nt.push([t[1], m[1], m[0]]);
-                nt.push([t[2], m[2], m[1]]);
-                nt.push([m[0], m[1], m[2]]);
-            }
-            tris = nt;
-        }
-        let n = tris.len();
-        let d = PolyhedralDomain::new(TriangleMesh { vertices: verts, triangles: tris, patches: vec![0; n] }, false, "ball").unwrap();
+        let d = ball();
+        let n = d.tris.len();
         let mut r = crate::rng::Rng::new(9);
         let mut c = Vec::new();
         for _ in 0..20000 {
