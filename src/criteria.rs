@@ -267,7 +267,7 @@ impl Criteria {
         let c = [&self.facet_size, &self.cell_size]
             .iter()
             .filter_map(|f| f.as_ref().and_then(|f| f.min_constant()))
-            .fold(f64::INFINITY, f64::min);
+            .fold(f64::INFINITY, crate::geometry::fmin);
         if c.is_finite() {
             c
         } else {
@@ -311,7 +311,7 @@ impl Criteria {
             let mut m = f64::INFINITY;
             for i in 0..4 {
                 for j in i + 1..4 {
-                    m = m.min((tet[i] - tet[j]).length_squared());
+                    m = crate::geometry::fmin(m, (tet[i] - tet[j]).length_squared());
                 }
             }
             if r > b * m.sqrt() {

@@ -138,7 +138,7 @@ pub fn radius_edge_ratio(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
         (b - d).length_squared(),
         (c - d).length_squared(),
     ];
-    let m = e.iter().cloned().fold(f64::INFINITY, f64::min).sqrt();
+    let m = e.iter().cloned().fold(f64::INFINITY, super::fmin).sqrt();
     r / m
 }
 

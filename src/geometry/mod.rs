@@ -18,3 +18,15 @@ pub const MAX_COORDINATE: f64 = 1e30;
 pub fn is_valid_point(p: DVec3) -> bool {
     p.is_finite() && p.abs().max_element() <= MAX_COORDINATE
 }
+
+/// Minimum for folds over lengths: `b` when it is smaller, else `a` (a NaN `b` is ignored).
+/// `f64::min` compiles to a call to `fmin` in WebAssembly (whose `f64.min` propagates NaN);
+/// this is one comparison there and natively.
+#[inline(always)]
+pub(crate) fn fmin(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}

@@ -894,7 +894,7 @@ impl Mesher {
         for &c in self.tri.cavity() {
             for v in self.tri.cell_raw(c) {
                 if v != INFINITE {
-                    best = best.min((self.tri.point(crate::VertexId(v)) - p).length_squared());
+                    best = crate::geometry::fmin(best, (self.tri.point(crate::VertexId(v)) - p).length_squared());
                 }
             }
         }
