@@ -873,6 +873,9 @@ impl PolyhedralDomain {
         if !self.bbox.contains(p) {
             return 0;
         }
+        // Arbitrary, pairwise far-apart directions (normalized below): -0.7071 is not meant
+        // as 1/sqrt(2).
+        #[allow(clippy::approx_constant)]
         const DIRS: [[f64; 3]; 7] = [
             [0.5773, 0.5774, 0.5776],
             [-0.7071, 0.4082, 0.5775],
