@@ -326,7 +326,7 @@ pub fn insphere_conflict_static(p: &[DVec3; 5], bound: f64) -> Option<bool> {
 
 /// The static-filter part of [`insphere_conflict_static`] on points passed by value:
 /// `Some(conflict)` when one comparison decides, `None` when the caller must fall back to
-/// [`insphere_conflict_static`] (which then re-runs the filter and the exact stages).
+/// [`insphere_conflict_unperturbed`] (semi-static filter, then exact arithmetic).
 #[inline(always)]
 pub fn insphere_conflict_static_filter(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3, e: DVec3, bound: f64) -> Option<bool> {
     let det = insphere_raw_values(p0, p1, p2, p3, e);
