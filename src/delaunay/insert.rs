@@ -274,8 +274,12 @@ impl Triangulation {
                 c = (self.cells[c as usize].n[k] & LINK) >> 2;
                 continue 'walk;
             }
-            let q = [self.pt(v[0]), self.pt(v[1]), self.pt(v[2]), self.pt(v[3])];
             let links = self.links_at(c);
+            // The next cell is one of the neighbours: start loading them during the tests.
+            for &l in &links {
+                self.prefetch_cell((l & LINK) >> 2);
+            }
+            let q = [self.pt(v[0]), self.pt(v[1]), self.pt(v[2]), self.pt(v[3])];
             let r = self.walk_random();
             for k in 0..4 {
                 let i = (r + k) & 3;
