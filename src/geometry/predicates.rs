@@ -161,16 +161,7 @@ fn lifted_det_weighted(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
     let dw: [f64; 4] = [w[0] - w[4], w[1] - w[4], w[2] - w[4], w[3] - w[4]];
     let lift = |i: usize| d[i].length_squared() - dw[i];
     let (a, b, c, dd) = (d[0], d[1], d[2], d[3]);
-    let ab = a.x * b.y - b.x * a.y;
-    let bc = b.x * c.y - c.x * b.y;
-    let cd = c.x * dd.y - dd.x * c.y;
-    let da = dd.x * a.y - a.x * dd.y;
-    let ac = a.x * c.y - c.x * a.y;
-    let bd = b.x * dd.y - dd.x * b.y;
-    let abc = a.z * bc - b.z * ac + c.z * ab;
-    let bcd = b.z * cd - c.z * bd + dd.z * bc;
-    let cda = c.z * da + dd.z * ac + a.z * cd;
-    let dab = dd.z * ab + a.z * bd + b.z * da;
+    let [abc, bcd, cda, dab] = lifted_minors(a, b, c, dd);
     let det = (lift(3) * abc - lift(2) * dab) + (lift(1) * cda - lift(0) * bcd);
 
     // Permanent: the same formula on absolute values; a bound on the rounding error of
@@ -348,18 +339,32 @@ fn insphere_raw(p: &[DVec3; 5]) -> f64 {
 /// [`insphere_raw`] on five points passed by value (no array on the stack in hot loops).
 #[inline(always)]
 fn insphere_raw_values(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3, e: DVec3) -> f64 {
-    let (a, b, c, d) = (p0 - e, p1 - e, p2 - e, p3 - e);
+    insphere_translated(p0 - e, p1 - e, p2 - e, p3 - e)
+}
+
+/// The insphere determinant of `a, b, c, d` translated so that the query point is the origin.
+#[inline(always)]
+fn insphere_translated(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
+    let [abc, bcd, cda, dab] = lifted_minors(a, b, c, d);
+    (d.length_squared() * abc - c.length_squared() * dab) + (b.length_squared() * cda - a.length_squared() * bcd)
+}
+
+/// The four 3x3 minors `abc, bcd, cda, dab` of the lifted 4x4 determinant (points translated
+/// so that the query point is the origin), in the evaluation order of Shewchuk's insphere.
+#[inline(always)]
+fn lifted_minors(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> [f64; 4] {
     let ab = a.x * b.y - b.x * a.y;
     let bc = b.x * c.y - c.x * b.y;
     let cd = c.x * d.y - d.x * c.y;
     let da = d.x * a.y - a.x * d.y;
     let ac = a.x * c.y - c.x * a.y;
     let bd = b.x * d.y - d.x * b.y;
-    let abc = a.z * bc - b.z * ac + c.z * ab;
-    let bcd = b.z * cd - c.z * bd + d.z * bc;
-    let cda = c.z * da + d.z * ac + a.z * cd;
-    let dab = d.z * ab + a.z * bd + b.z * da;
-    (d.length_squared() * abc - c.length_squared() * dab) + (b.length_squared() * cda - a.length_squared() * bcd)
+    [
+        a.z * bc - b.z * ac + c.z * ab,
+        b.z * cd - c.z * bd + d.z * bc,
+        c.z * da + d.z * ac + a.z * cd,
+        d.z * ab + a.z * bd + b.z * da,
+    ]
 }
 
 /// Shewchuk's insphere determinant with an exact sign: a semi-static filter first, then
@@ -368,21 +373,7 @@ fn insphere_raw_values(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3, e: DVec3) -> 
 fn insphere_det(p: &[DVec3; 5]) -> f64 {
     let e = p[4];
     let (a, b, c, d) = (p[0] - e, p[1] - e, p[2] - e, p[3] - e);
-    let ab = a.x * b.y - b.x * a.y;
-    let bc = b.x * c.y - c.x * b.y;
-    let cd = c.x * d.y - d.x * c.y;
-    let da = d.x * a.y - a.x * d.y;
-    let ac = a.x * c.y - c.x * a.y;
-    let bd = b.x * d.y - d.x * b.y;
-    let abc = a.z * bc - b.z * ac + c.z * ab;
-    let bcd = b.z * cd - c.z * bd + d.z * bc;
-    let cda = c.z * da + d.z * ac + a.z * cd;
-    let dab = d.z * ab + a.z * bd + b.z * da;
-    let alift = a.length_squared();
-    let blift = b.length_squared();
-    let clift = c.length_squared();
-    let dlift = d.length_squared();
-    let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
+    let det = insphere_translated(a, b, c, d);
     // Shewchuk's stage-A bound (16 + 224 eps) eps * permanent, with the permanent bounded by
     // 72 * mx * my * mz * m^2 (four terms, each a lift <= 3 m^2 times a 3x3 permanent
     // <= 6 mx my mz): 72 * 1.776e-15 = 1.279e-13 < 1.3e-13.
