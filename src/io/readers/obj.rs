@@ -20,7 +20,7 @@
 use super::text::{
     at_line, bad_point, empty_file, fan, is_space, lines, parse_f64, parse_i64, show,
 };
-use super::weld::merge_exact_parts;
+use super::weld::merged_mesh;
 use crate::geometry::DVec3;
 use crate::io::{ReadError, TriangleMesh};
 use std::collections::HashMap;
@@ -201,10 +201,5 @@ pub fn read_obj(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
             ));
         }
     }
-    let (vertices, triangles) = merge_exact_parts(&vertices, &triangles);
-    Ok(TriangleMesh {
-        vertices,
-        triangles,
-        patches,
-    })
+    Ok(merged_mesh(&vertices, &triangles, patches))
 }

@@ -12,7 +12,7 @@
 //! * Tokens after the last face are ignored.
 
 use super::text::{at_line, bad_point, empty_file, fan, parse_f64, parse_u64, show, Tokens};
-use super::weld::merge_exact_parts;
+use super::weld::merged_mesh;
 use crate::geometry::DVec3;
 use crate::io::{ReadError, TriangleMesh};
 
@@ -220,13 +220,8 @@ pub fn read_off(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
         t.skip_line();
     }
     debug_assert!(vertices.len() == nv32 as usize);
-    let (vertices, triangles) = merge_exact_parts(&vertices, &triangles);
     let patches = vec![0; triangles.len()];
-    Ok(TriangleMesh {
-        vertices,
-        triangles,
-        patches,
-    })
+    Ok(merged_mesh(&vertices, &triangles, patches))
 }
 
 #[cfg(test)]

@@ -21,7 +21,7 @@
 use super::text::{
     at_line, at_offset, bad_point, empty_file, fan, is_space, parse_f64, parse_i64, show, Tokens,
 };
-use super::weld::merge_exact_parts;
+use super::weld::merged_mesh;
 use crate::geometry::DVec3;
 use crate::io::{ReadError, TriangleMesh};
 
@@ -524,11 +524,6 @@ pub fn read_ply(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
         }
     }
     debug_assert_eq!(vertices.len() as u64, nv);
-    let (vertices, triangles) = merge_exact_parts(&vertices, &triangles);
     let patches = vec![0; triangles.len()];
-    Ok(TriangleMesh {
-        vertices,
-        triangles,
-        patches,
-    })
+    Ok(merged_mesh(&vertices, &triangles, patches))
 }

@@ -18,7 +18,7 @@
 use super::text::{
     at_line, at_offset, bad_point, empty_file, fan, is_space, parse_f64, show, Tokens,
 };
-use super::weld::merge_exact_parts;
+use super::weld::merged_mesh;
 use crate::geometry::DVec3;
 use crate::io::{ReadError, TriangleMesh};
 
@@ -133,13 +133,8 @@ fn read_binary(b: &[u8]) -> Result<TriangleMesh, ReadError> {
         let k = 3 * i as u32;
         triangles.push([k, k + 1, k + 2]);
     }
-    let (vertices, triangles) = merge_exact_parts(&vertices, &triangles);
     let patches = vec![0; triangles.len()];
-    Ok(TriangleMesh {
-        vertices,
-        triangles,
-        patches,
-    })
+    Ok(merged_mesh(&vertices, &triangles, patches))
 }
 
 /// Expects the next token to be `word` (case-insensitive).
@@ -273,10 +268,5 @@ fn read_ascii(b: &[u8]) -> Result<TriangleMesh, ReadError> {
         fan(&poly, &mut triangles);
         patches.resize(triangles.len(), solid);
     }
-    let (vertices, triangles) = merge_exact_parts(&vertices, &triangles);
-    Ok(TriangleMesh {
-        vertices,
-        triangles,
-        patches,
-    })
+    Ok(merged_mesh(&vertices, &triangles, patches))
 }

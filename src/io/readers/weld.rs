@@ -16,12 +16,19 @@ fn key(x: f64) -> u64 {
     (x + 0.0).to_bits()
 }
 
-/// Merges vertices with exactly the same coordinates; returns the new vertices and
-/// triangles. Unreferenced vertices are kept (merged like the others).
+/// The mesh of a reader: vertices with exactly the same coordinates merged, `patches` one
+/// per triangle. Unreferenced vertices are kept (merged like the others).
 ///
 /// # Panics
 /// If a triangle refers to a vertex index `>= vertices.len()`.
-pub(crate) fn merge_exact_parts(
+pub(crate) fn merged_mesh(vertices: &[DVec3], triangles: &[[u32; 3]], patches: Vec<i32>) -> TriangleMesh {
+    let (vertices, triangles) = merge_exact_parts(vertices, triangles);
+    TriangleMesh { vertices, triangles, patches }
+}
+
+/// Merges vertices with exactly the same coordinates; returns the new vertices and
+/// triangles (see [`merged_mesh`]).
+fn merge_exact_parts(
     vertices: &[DVec3],
     triangles: &[[u32; 3]],
 ) -> (Vec<DVec3>, Vec<[u32; 3]>) {
@@ -52,12 +59,7 @@ pub(crate) fn merge_exact_parts(
 ///
 /// See also [`weld`] for merging within a tolerance.
 pub fn merge_exact(mesh: &TriangleMesh) -> TriangleMesh {
-    let (vertices, triangles) = merge_exact_parts(&mesh.vertices, &mesh.triangles);
-    TriangleMesh {
-        vertices,
-        triangles,
-        patches: mesh.patches.clone(),
-    }
+    merged_mesh(&mesh.vertices, &mesh.triangles, mesh.patches.clone())
 }
 
 /// The mesh with vertices closer than `tol` (Euclidean distance `<= tol`) merged, for nearly
