@@ -617,23 +617,15 @@ impl Mesher {
         for &c in cells {
             self.cflags[c as usize] |= NEW;
         }
-        // Position of each cell in `cells` (for its cached circumcenter): a map when the list
-        // is long (the initial scan).
-        let index: Option<FixedMap<u32, u32>> =
-            (cells.len() > 64).then(|| cells.iter().enumerate().map(|(k, &c)| (c, k as u32)).collect());
-        // Otherwise a binary search in (cell, position) pairs sorted by cell.
+        // Position of each cell in `cells` (for its cached circumcenter): a binary search in
+        // (cell, position) pairs sorted by cell.
         let mut sorted = std::mem::take(&mut self.cell_order);
         sorted.clear();
-        if index.is_none() {
-            sorted.extend(cells.iter().enumerate().map(|(k, &c)| (c, k as u32)));
-            sorted.sort_unstable();
-        }
+        sorted.extend(cells.iter().enumerate().map(|(k, &c)| (c, k as u32)));
+        sorted.sort_unstable();
         let cc_of = |m: &Mesher, c: u32| -> Option<DVec3> {
             if m.cflags[c as usize] & NEW != 0 {
-                let k = match &index {
-                    Some(map) => map[&c] as usize,
-                    None => sorted[sorted.binary_search_by_key(&c, |e| e.0).unwrap()].1 as usize,
-                };
+                let k = sorted[sorted.binary_search_by_key(&c, |e| e.0).unwrap()].1 as usize;
                 let p = m.cell_cc[k];
                 (!p.x.is_nan()).then_some(p)
             } else {
