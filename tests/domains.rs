@@ -13,8 +13,11 @@
 mod checker;
 #[path = "common/hausdorff.rs"]
 mod hausdorff;
+#[path = "common/support.rs"]
+mod support;
 
 use checker::*;
+use support::{criteria, delmesh, ok, scratch, text, CUBE_QUADS};
 use delmesh::criteria::{Criteria, SizingField};
 use delmesh::domain::image::{grey_image_domain, labeled_image_domain, Inside, LabelInterpolation};
 use delmesh::domain::labeled::DEFAULT_RELATIVE_ERROR;
@@ -30,22 +33,11 @@ use std::collections::{BTreeMap, HashMap};
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 use std::sync::Arc;
 use std::time::Instant;
 
 // ----- helpers ---------------------------------------------------------------------------
 
-/// CGAL-style criteria: angle, facet size, facet distance, radius-edge ratio, cell size.
-fn criteria(angle: f64, fsize: f64, fdist: f64, rer: f64, csize: f64) -> Criteria {
-    Criteria {
-        facet_angle: Some(angle),
-        facet_size: Some(SizingField::Constant(fsize)),
-        facet_distance: Some(SizingField::Constant(fdist)),
-        cell_radius_edge_ratio: Some(rer),
-        cell_size: Some(SizingField::Constant(csize)),
-    }
-}
 
 /// The same criteria as CLI flags.
 fn criteria_flags(angle: f64, fsize: f64, fdist: f64, rer: f64, csize: f64) -> Vec<String> {
@@ -74,16 +66,6 @@ fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
 }
 
-/// A unique scratch path for this test run.
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("domain-tests-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn ok<T>(r: Result<T, String>, what: &str) -> T {
-    r.unwrap_or_else(|e| panic!("{what}: {e}"))
-}
 
 /// Runs a domain to the end; returns the mesher (for validate) and the mesh.
 fn run(domain: Box<dyn Domain>, c: Criteria) -> (Mesher, Mesh) {
@@ -94,16 +76,6 @@ fn run(domain: Box<dyn Domain>, c: Criteria) -> (Mesher, Mesh) {
     (m, mesh)
 }
 
-fn delmesh(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_delmesh"))
-        .args(args)
-        .output()
-        .expect("running delmesh")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
 
 /// Runs the CLI expecting success; returns the `--stats` JSON line.
 fn delmesh_ok(args: &[&str]) -> Json {
@@ -162,15 +134,7 @@ impl Surf {
                 ]
             })
             .collect();
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let t = quads
+        let t = CUBE_QUADS
             .iter()
             .flat_map(|q: &[u32; 4]| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
             .collect();
@@ -1391,14 +1355,7 @@ fn cube_obj_by_faces(jitter: f64, jittered: usize) -> (String, Surf) {
     let mut rng = hausdorff::Rng(9);
     let mut s = Surf::default();
     let mut obj = String::new();
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
+    let quads = CUBE_QUADS;
     for (k, q) in quads.iter().enumerate() {
         writeln!(obj, "g face{k}").unwrap();
         let base = s.v.len() as u32;

@@ -9,8 +9,11 @@
 
 #[path = "common/checker.rs"]
 mod checker;
+#[path = "common/support.rs"]
+mod support;
 
 use checker::*;
+use support::{criteria, delmesh, ok, scratch, text};
 use delmesh::criteria::{Criteria, SizingField};
 use delmesh::domain::implicit::{builtin, implicit_domain};
 use delmesh::domain::labeled::Bounds as DomainBounds;
@@ -18,21 +21,10 @@ use delmesh::geometry::DVec3;
 use delmesh::mesh::Mesh;
 use delmesh::refine::{MeshError, MeshOptions, Mesher, Phase};
 use std::f64::consts::PI;
-use std::path::PathBuf;
 use std::process::{Command, Output};
 
 // ----- helpers ---------------------------------------------------------------------------
 
-/// CGAL-style criteria: angle, facet size, facet distance, radius-edge ratio, cell size.
-fn criteria(angle: f64, fsize: f64, fdist: f64, rer: f64, csize: f64) -> Criteria {
-    Criteria {
-        facet_angle: Some(angle),
-        facet_size: Some(SizingField::Constant(fsize)),
-        facet_distance: Some(SizingField::Constant(fdist)),
-        cell_radius_edge_ratio: Some(rer),
-        cell_size: Some(SizingField::Constant(csize)),
-    }
-}
 
 fn bounds_of(c: &Criteria) -> Bounds {
     Bounds {
@@ -70,16 +62,6 @@ fn torus_distance(p: V3) -> f64 {
     (((rho - 1.0) * (rho - 1.0) + p[2] * p[2]).sqrt() - 0.4).abs()
 }
 
-/// A unique scratch path for this test run.
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("mesh-tests-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn ok<T>(r: Result<T, String>, what: &str) -> T {
-    r.unwrap_or_else(|e| panic!("{what}: {e}"))
-}
 
 // ----- the checker checks itself ---------------------------------------------------------
 
@@ -835,17 +817,6 @@ fn stl_file_has_every_triangle_with_outward_normals() {
 }
 
 // ----- the command-line tool -------------------------------------------------------------
-
-fn delmesh(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_delmesh"))
-        .args(args)
-        .output()
-        .expect("running delmesh")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8(b.to_vec()).expect("output is UTF-8")
-}
 
 /// The one JSON line of a `--stats` run.
 fn stats_line(o: &Output) -> Json {

@@ -12,6 +12,10 @@ use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
 use std::io::Write as _;
 
+#[path = "common/support.rs"]
+mod support;
+use support::CUBE_QUADS as QUADS;
+
 // ---------------------------------------------------------------------------------------
 // A cube and hand-written writers for it.
 
@@ -29,15 +33,6 @@ fn cube_vertices() -> Vec<[f64; 3]> {
     v
 }
 
-/// The six faces as quads, outward.
-const QUADS: [[u32; 4]; 6] = [
-    [0, 2, 3, 1],
-    [4, 5, 7, 6],
-    [0, 1, 5, 4],
-    [2, 6, 7, 3],
-    [0, 4, 6, 2],
-    [1, 3, 7, 5],
-];
 
 /// The quads fan-triangulated, as every reader does.
 fn cube_triangles() -> Vec<[u32; 3]> {

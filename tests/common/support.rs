@@ -1,0 +1,54 @@
+//! Helpers shared by the integration tests (criteria, scratch files, running the `delmesh`
+//! binary, a cube's faces). Each test file includes it with `#[path]`.
+#![allow(dead_code)]
+
+use delmesh::criteria::{Criteria, SizingField};
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+/// CGAL-style criteria: angle, facet size, facet distance, radius-edge ratio, cell size.
+pub fn criteria(angle: f64, fsize: f64, fdist: f64, rer: f64, csize: f64) -> Criteria {
+    Criteria {
+        facet_angle: Some(angle),
+        facet_size: Some(SizingField::Constant(fsize)),
+        facet_distance: Some(SizingField::Constant(fdist)),
+        cell_radius_edge_ratio: Some(rer),
+        cell_size: Some(SizingField::Constant(csize)),
+    }
+}
+
+/// A unique scratch path for this test binary's run.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("{}-tests-{}", env!("CARGO_CRATE_NAME"), std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+pub fn ok<T>(r: Result<T, String>, what: &str) -> T {
+    r.unwrap_or_else(|e| panic!("{what}: {e}"))
+}
+
+/// Runs the `delmesh` binary built for the tests.
+pub fn delmesh(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_delmesh"))
+        .args(args)
+        .output()
+        .expect("running delmesh")
+}
+
+/// A process's output as text (it must be UTF-8).
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8(b.to_vec()).expect("output is UTF-8")
+}
+
+/// The six faces of a cube with corners `i + 2 j + 4 k` (corner bit 0 = x, 1 = y, 2 = z), as
+/// quads oriented outward.
+pub const CUBE_QUADS: [[u32; 4]; 6] = [
+    [0, 2, 3, 1],
+    [4, 5, 7, 6],
+    [0, 1, 5, 4],
+    [2, 6, 7, 3],
+    [0, 4, 6, 2],
+    [1, 3, 7, 5],
+];
