@@ -1,26 +1,9 @@
 // Under "script-src 'self' 'wasm-unsafe-eval'": `source` needs eval and is refused with a
 // message that points at `module`; `module` and built-in shapes work, in a worker and not.
 import { mesh } from './node_modules/delmesh/js/index.js';
+import { results, check, rejection } from './checks.js';
 
-const results = [];
 const COARSE = { facetAngle: 30, facetSize: 0.1, facetDistance: 0.02, cellRadiusEdgeRatio: 2, cellSize: 0.1 };
-
-async function check(name, fn) {
-  try {
-    results.push({ name, ok: true, detail: String((await fn()) || '') });
-  } catch (e) {
-    results.push({ name, ok: false, detail: `${e && e.name}: ${e && e.message}` });
-  }
-}
-
-async function rejection(p) {
-  try {
-    await p;
-  } catch (e) {
-    return e;
-  }
-  throw new Error('expected a rejection');
-}
 
 for (const worker of [false, true]) {
   const where = worker ? 'worker' : 'page';

@@ -2,8 +2,8 @@
 // Each check records { name, ok, detail } in window.__results.
 
 import { mesh, createMesher, version, implicitShapes, BudgetExceededError } from 'delmesh';
+import { results, check, assert, rejection } from './checks.js';
 
-const results = [];
 const CRITERIA = { facetAngle: 30, facetSize: 0.05, facetDistance: 0.025, cellRadiusEdgeRatio: 2, cellSize: 0.05 };
 const COARSE = { facetAngle: 30, facetSize: 0.1, facetDistance: 0.02, cellRadiusEdgeRatio: 2, cellSize: 0.1 };
 
@@ -17,28 +17,6 @@ window.Worker = class extends NativeWorker {
   }
 };
 
-async function check(name, fn) {
-  const t0 = performance.now();
-  try {
-    const detail = await fn();
-    results.push({ name, ok: true, detail: `${detail || ''} (${(performance.now() - t0).toFixed(0)} ms)` });
-  } catch (e) {
-    results.push({ name, ok: false, detail: `${e && e.name}: ${e && e.message}\n${e && e.stack}` });
-  }
-}
-
-function assert(cond, message) {
-  if (!cond) throw new Error(message);
-}
-
-async function rejection(p) {
-  try {
-    await p;
-  } catch (e) {
-    return e;
-  }
-  throw new Error('expected a rejection');
-}
 
 /** Longest gap between main-thread timer ticks while `fn` runs: how responsive the page stayed. */
 async function longestGap(fn) {
