@@ -445,8 +445,37 @@ fn build_bvh(mesh: &TriangleMesh, margin: f64) -> (Bvh2, Vec<FAabb>) {
     (bvh, boxes)
 }
 
-/// A bit grid over the domain's box marking the cells that a triangle's (widened) box
-/// overlaps: a segment (or a whole region) whose box covers only unmarked cells touches no
+/// Does the triangle `t` meet the box `[lo, hi]`? Separating axis test: the box's axes,
+/// the triangle's normal and the nine cross products of edge and box directions.
+fn triangle_meets_box(t: &[DVec3; 3], lo: DVec3, hi: DVec3) -> bool {
+    let c = (lo + hi) * 0.5;
+    let h = (hi - lo) * 0.5;
+    let v = [t[0] - c, t[1] - c, t[2] - c];
+    // Box axes.
+    let (vmin, vmax) = (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]));
+    if vmin.cmpgt(h).any() || vmax.cmplt(-h).any() {
+        return false;
+    }
+    let sep = |axis: DVec3| {
+        let p = [axis.dot(v[0]), axis.dot(v[1]), axis.dot(v[2])];
+        let r = h.dot(axis.abs());
+        p[0].min(p[1]).min(p[2]) > r || p[0].max(p[1]).max(p[2]) < -r
+    };
+    let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
+    if sep(e[0].cross(e[1])) {
+        return false;
+    }
+    for ei in e {
+        for a in [DVec3::X, DVec3::Y, DVec3::Z] {
+            if sep(ei.cross(a)) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// A bit grid over the domain's box marking the cells that a triangle meets: a segment (or a whole region) whose box covers only unmarked cells touches no
 /// triangle, which answers most queries away from the surface without a tree traversal.
 ///
 /// The bits are stored in bricks of 4x4x4 cells, one `u64` per brick, so that the test of a
@@ -495,22 +524,30 @@ fn brick_axis_mask(b: usize, lo: usize, hi: usize) -> usize {
 }
 
 impl OccupancyGrid {
-    fn new(bbox: &Aabb, boxes: &[FAabb]) -> Self {
+    /// The grid of the triangles `tris` (corner points) over `bbox`: a cell is marked when
+    /// a triangle meets it (the cell slightly enlarged, for rounding).
+    fn new(bbox: &Aabb, tris: &[[DVec3; 3]]) -> Self {
         // About 8 cells per triangle along each axis of a cube root of the count, 16..=160.
-        let res = (((boxes.len() as f64).cbrt() * 8.0) as usize).clamp(16, 160).next_multiple_of(4);
+        let res = (((tris.len() as f64).cbrt() * 8.0) as usize).clamp(16, 160).next_multiple_of(4);
         let ext = (bbox.max - bbox.min).max(DVec3::splat(f64::MIN_POSITIVE));
         let scale = DVec3::splat(res as f64) / ext;
         let bricks = res / 4;
         let mut g = OccupancyGrid { lo: bbox.min, scale, res, bricks, bits: vec![0; bricks * bricks * bricks] };
-        for b in boxes {
-            let lo = DVec3::new(b.min.x as f64, b.min.y as f64, b.min.z as f64);
-            let hi = DVec3::new(b.max.x as f64, b.max.y as f64, b.max.z as f64);
-            let (i0, i1) = (g.cell(lo), g.cell(hi));
+        let size = DVec3::ONE / scale;
+        // Far more than the rounding of cell bounds and of the overlap test itself.
+        let eps = size * 1e-3;
+        for t in tris {
+            let (lo, hi) = (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
+            let (i0, i1) = (g.cell(lo - eps), g.cell(hi + eps));
+            let single = i0 == i1;
             for x in i0[0]..=i1[0] {
                 for y in i0[1]..=i1[1] {
                     for z in i0[2]..=i1[2] {
-                        let (w, bit) = g.index(x, y, z);
-                        g.bits[w] |= 1 << bit;
+                        let c0 = g.lo + DVec3::new(x as f64, y as f64, z as f64) * size;
+                        if single || triangle_meets_box(t, c0 - eps, c0 + size + eps) {
+                            let (w, bit) = g.index(x, y, z);
+                            g.bits[w] |= 1 << bit;
+                        }
                     }
                 }
             }
@@ -694,8 +731,9 @@ impl PolyhedralDomain {
         let diag = (hi - lo).length().max(f64::MIN_POSITIVE);
         let bbox = Aabb::new(lo, hi).inflated(0.05 * diag);
         let joined = TriangleMesh { vertices: verts.clone(), triangles: tris.clone(), patches: patches.clone() };
-        let (bvh, boxes) = build_bvh(&joined, 1e-6 * diag);
-        let grid = OccupancyGrid::new(&bbox, &boxes);
+        let (bvh, _) = build_bvh(&joined, 1e-6 * diag);
+        let corners: Vec<[DVec3; 3]> = tris.iter().map(|t| t.map(|i| verts[i as usize])).collect();
+        let grid = OccupancyGrid::new(&bbox, &corners);
         Ok(PolyhedralDomain {
             verts,
             tris,
@@ -1354,39 +1392,81 @@ mod candidate_tests {
 mod grid_tests {
     use super::*;
 
-    /// Random small triangles in the unit cube, their widened boxes and the grid.
-    fn setup(seed: u64) -> (Vec<FAabb>, OccupancyGrid, Aabb) {
+    /// Random small triangles in the unit cube, their boxes and the grid.
+    fn setup(seed: u64) -> (Vec<[DVec3; 3]>, Vec<(DVec3, DVec3)>, OccupancyGrid, Aabb) {
         let mut r = crate::rng::Rng::new(seed);
-        let mut verts = Vec::new();
         let mut tris = Vec::new();
-        for t in 0..300u32 {
+        for _ in 0..300u32 {
             let c = DVec3::new(r.next_f64(), r.next_f64(), r.next_f64());
-            for _ in 0..3 {
-                verts.push(c + DVec3::new(r.range_f64(-0.03, 0.03), r.range_f64(-0.03, 0.03), r.range_f64(-0.03, 0.03)));
-            }
-            tris.push([3 * t, 3 * t + 1, 3 * t + 2]);
+            let mut v = || c + DVec3::new(r.range_f64(-0.03, 0.03), r.range_f64(-0.03, 0.03), r.range_f64(-0.03, 0.03));
+            tris.push([v(), v(), v()]);
         }
-        let n = tris.len();
-        let mesh = TriangleMesh { vertices: verts, triangles: tris, patches: vec![0; n] };
-        let (_, boxes) = build_bvh(&mesh, 1e-6);
+        let boxes = tris.iter().map(|t| (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]))).collect();
         let bbox = Aabb::new(DVec3::splat(-0.1), DVec3::splat(1.1));
-        let grid = OccupancyGrid::new(&bbox, &boxes);
-        (boxes, grid, bbox)
+        let grid = OccupancyGrid::new(&bbox, &tris);
+        (tris, boxes, grid, bbox)
     }
 
-    fn overlaps(b: &FAabb, lo: DVec3, hi: DVec3) -> bool {
-        let (bl, bh) = (DVec3::new(b.min.x as f64, b.min.y as f64, b.min.z as f64), DVec3::new(b.max.x as f64, b.max.y as f64, b.max.z as f64));
-        bl.cmple(hi).all() && bh.cmpge(lo).all()
+    fn overlaps(b: &(DVec3, DVec3), lo: DVec3, hi: DVec3) -> bool {
+        b.0.cmple(hi).all() && b.1.cmpge(lo).all()
+    }
+
+    /// Does the triangle meet the box? Clipping the triangle by the six half-spaces
+    /// (independent of the separating-axis test under test).
+    fn clipped_meets(t: &[DVec3; 3], lo: DVec3, hi: DVec3) -> bool {
+        let mut poly = t.to_vec();
+        for axis in 0..3 {
+            for (bound, keep_below) in [(hi[axis], true), (lo[axis], false)] {
+                let inside = |p: &DVec3| if keep_below { p[axis] <= bound } else { p[axis] >= bound };
+                let mut out = Vec::new();
+                for k in 0..poly.len() {
+                    let (p, q) = (poly[k], poly[(k + 1) % poly.len()]);
+                    if inside(&p) {
+                        out.push(p);
+                    }
+                    if inside(&p) != inside(&q) {
+                        let s = (bound - p[axis]) / (q[axis] - p[axis]);
+                        out.push(p + (q - p) * s);
+                    }
+                }
+                poly = out;
+                if poly.is_empty() {
+                    return false;
+                }
+            }
+        }
+        true
     }
 
     #[test]
-    fn empty_boxes_meet_no_triangle_box_and_far_boxes_are_empty() {
+    fn triangle_box_test_agrees_with_clipping() {
+        let mut r = crate::rng::Rng::new(7);
+        let (mut met, mut missed) = (0, 0);
+        for _ in 0..20000 {
+            let c = DVec3::new(r.next_f64(), r.next_f64(), r.next_f64());
+            let mut v = || c + DVec3::new(r.range_f64(-0.3, 0.3), r.range_f64(-0.3, 0.3), r.range_f64(-0.3, 0.3));
+            let t = [v(), v(), v()];
+            let lo = c + DVec3::new(r.range_f64(-0.4, 0.2), r.range_f64(-0.4, 0.2), r.range_f64(-0.4, 0.2));
+            let hi = lo + DVec3::new(r.range_f64(0.0, 0.2), r.range_f64(0.0, 0.2), r.range_f64(0.0, 0.2));
+            let want = clipped_meets(&t, lo, hi);
+            assert_eq!(triangle_meets_box(&t, lo, hi), want, "triangle {t:?}, box {lo:?}-{hi:?}");
+            if want {
+                met += 1;
+            } else {
+                missed += 1;
+            }
+        }
+        assert!(met > 1000 && missed > 1000, "too few cases: {met} meeting, {missed} apart");
+    }
+
+    #[test]
+    fn empty_boxes_meet_no_triangle_and_far_boxes_are_empty() {
         for seed in 0..3 {
-            let (boxes, grid, bbox) = setup(seed);
+            let (tris, boxes, grid, bbox) = setup(seed);
             assert_eq!(grid.res % 4, 0);
             let cell = (bbox.max - bbox.min) / grid.res as f64;
             let mut r = crate::rng::Rng::new(100 + seed);
-            let (mut empty, mut far) = (0, 0);
+            let (mut empty, mut far, mut in_box) = (0, 0, 0);
             for _ in 0..20000 {
                 let c = DVec3::new(r.range_f64(-0.1, 1.1), r.range_f64(-0.1, 1.1), r.range_f64(-0.1, 1.1));
                 // Boxes from a fraction of a cell to several bricks, often on brick borders.
@@ -1395,8 +1475,12 @@ mod grid_tests {
                 let is_empty = grid.is_empty_box(lo, hi);
                 if is_empty {
                     empty += 1;
-                    if let Some(b) = boxes.iter().find(|b| overlaps(b, lo, hi)) {
-                        panic!("box {lo:?}-{hi:?} called empty but meets triangle box {b:?}");
+                    if let Some(t) = tris.iter().find(|t| clipped_meets(t, lo, hi)) {
+                        panic!("box {lo:?}-{hi:?} called empty but meets triangle {t:?}");
+                    }
+                    // Empty although a triangle's box meets it: the grid follows triangles.
+                    if boxes.iter().any(|b| overlaps(b, lo, hi)) {
+                        in_box += 1;
                     }
                 }
                 // Two cells of clearance from every triangle box, within the brick limit:
@@ -1409,7 +1493,7 @@ mod grid_tests {
                     assert!(is_empty, "box {lo:?}-{hi:?} is two cells from every triangle but not empty");
                 }
             }
-            assert!(empty > 1000 && far > 500, "too few cases: {empty} empty, {far} far");
+            assert!(empty > 1000 && far > 500 && in_box > 10, "too few cases: {empty} empty, {far} far, {in_box} in a triangle's box");
         }
     }
 }
