@@ -270,8 +270,9 @@ pub struct Mesher {
     // Scratch.
     new_pts: Vec<DVec3>,
     cell_cc: Vec<DVec3>,
-    /// Scratch of `scan_facets`: (cell, index in its list) sorted by cell.
-    cell_order: Vec<(u32, u32)>,
+    /// Position of each cell flagged `NEW` in the batch being scanned (by cell id; other
+    /// entries are stale).
+    cell_pos: Vec<u32>,
     new_labels: Vec<Label>,
     queries: Vec<SegmentQuery>,
     query_facets: Vec<(u32, u8)>,
@@ -380,7 +381,7 @@ impl Mesher {
             elapsed: 0.0,
             new_pts: Vec::new(),
             cell_cc: Vec::new(),
-            cell_order: Vec::new(),
+            cell_pos: Vec::new(),
             new_labels: Vec::new(),
             queries: Vec::new(),
             query_facets: Vec::new(),
@@ -529,6 +530,7 @@ impl Mesher {
         if self.clabel.len() < n {
             self.clabel.resize(n, 0);
             self.cflags.resize(n, 0);
+            self.cell_pos.resize(n, 0);
         }
         let nv = self.tri.num_points();
         if self.vdim.len() < nv {
@@ -617,16 +619,13 @@ impl Mesher {
         for &c in cells {
             self.cflags[c as usize] |= NEW;
         }
-        // Position of each cell in `cells` (for its cached circumcenter): a binary search in
-        // (cell, position) pairs sorted by cell.
-        let mut sorted = std::mem::take(&mut self.cell_order);
-        sorted.clear();
-        sorted.extend(cells.iter().enumerate().map(|(k, &c)| (c, k as u32)));
-        sorted.sort_unstable();
+        // Position of each cell in `cells`, for its cached circumcenter.
+        for (k, &c) in cells.iter().enumerate() {
+            self.cell_pos[c as usize] = k as u32;
+        }
         let cc_of = |m: &Mesher, c: u32| -> Option<DVec3> {
             if m.cflags[c as usize] & NEW != 0 {
-                let k = sorted[sorted.binary_search_by_key(&c, |e| e.0).unwrap()].1 as usize;
-                let p = m.cell_cc[k];
+                let p = m.cell_cc[m.cell_pos[c as usize] as usize];
                 (!p.x.is_nan()).then_some(p)
             } else {
                 m.tri.orthocenter(CellId(c))
@@ -671,7 +670,6 @@ impl Mesher {
         }
         self.queries = queries;
         self.results = results;
-        self.cell_order = sorted;
         Ok(())
     }
 
