@@ -598,12 +598,25 @@ impl OccupancyGrid {
     }
 }
 
-/// Candidate lists of recent segment queries, direct-mapped by a hash of the exact endpoint
-/// bits (the keys are compared in full).
+/// What a segment touches nearest to its first end: everything the two segment queries
+/// (`label_along`, `nearest_crossing`) need.
+#[derive(Clone, Copy, Debug)]
+struct Contacts {
+    /// The nearest contact of any kind (edges, vertices, coplanar included): (parameter
+    /// clamped to `[0, 1]`, triangle).
+    nearest: Option<(f64, u32)>,
+    /// The nearest crossing of a triangle's interior: (parameter, triangle).
+    proper: Option<(f64, u32)>,
+    /// Parameter of the nearest contact that is not such a crossing (infinite: none).
+    degenerate_at: f64,
+}
+
+/// Answers of recent segment queries, direct-mapped by a hash of the exact endpoint bits
+/// (the keys are compared in full).
 #[derive(Default)]
 struct SegmentCache {
     keys: Vec<[u64; 6]>,
-    lists: Vec<Vec<u32>>,
+    values: Vec<Contacts>,
 }
 
 const SEGMENT_CACHE: usize = 256;
@@ -754,11 +767,8 @@ impl PolyhedralDomain {
         [self.verts[t[0] as usize], self.verts[t[1] as usize], self.verts[t[2] as usize]]
     }
 
-    /// Triangles whose (widened) boxes the segment `[a, b]` passes through: a single-precision
-    /// ray traversal with the parameter range slightly extended. The boxes are widened by far
-    /// more than the rounding of the segment to single precision, so no candidate is lost.
-    fn candidates(&self, a0: DVec3, b0: DVec3, out: &mut Vec<u32>) {
-        out.clear();
+    /// What the segment `[a0, b0]` touches nearest to `a0` (see [`Contacts`]).
+    fn contacts(&self, a0: DVec3, b0: DVec3, scratch: &mut Vec<u32>) -> Contacts {
         // The mesher asks about the same segment twice per new cell (label hint, then the
         // facet's dual): reuse the answer of a recent query.
         let key = [a0.x, a0.y, a0.z, b0.x, b0.y, b0.z].map(f64::to_bits);
@@ -767,21 +777,48 @@ impl PolyhedralDomain {
         {
             let cache = self.cache.borrow();
             if cache.keys.len() == SEGMENT_CACHE && same_key(&cache.keys[slot], &key) {
-                out.extend_from_slice(&cache.lists[slot]);
-                return;
+                return cache.values[slot];
             }
         }
-        self.candidates_uncached(a0, b0, out);
+        scratch.clear();
+        self.candidates_uncached(a0, b0, scratch);
+        let mut c = Contacts { nearest: None, proper: None, degenerate_at: f64::INFINITY };
+        for &t in scratch.iter() {
+            let tr = self.tri(t as usize);
+            if !segment_touches_triangle(a0, b0, tr) {
+                continue;
+            }
+            // The contact's parameter on the triangle's plane (0 when the segment lies in it).
+            let n = (tr[1] - tr[0]).cross(tr[2] - tr[0]);
+            let (da, db) = (n.dot(a0 - tr[0]), n.dot(b0 - tr[0]));
+            let s = if da != db { da / (da - db) } else { 0.0 };
+            let sc = s.clamp(0.0, 1.0);
+            // Candidates are sorted: the first of equal parameters has the smallest id.
+            if c.nearest.is_none_or(|(bs, _)| sc < bs) {
+                c.nearest = Some((sc, t));
+            }
+            if segment_crosses_interior(a0, b0, tr) {
+                if c.proper.is_none_or(|(bs, _)| s < bs) {
+                    c.proper = Some((s, t));
+                }
+            } else {
+                c.degenerate_at = c.degenerate_at.min(s);
+            }
+        }
         let mut cache = self.cache.borrow_mut();
         if cache.keys.len() < SEGMENT_CACHE {
             cache.keys = vec![[u64::MAX; 6]; SEGMENT_CACHE];
-            cache.lists = vec![Vec::new(); SEGMENT_CACHE];
+            cache.values = vec![c; SEGMENT_CACHE];
         }
         cache.keys[slot] = key;
-        cache.lists[slot].clear();
-        cache.lists[slot].extend_from_slice(out);
+        cache.values[slot] = c;
+        c
     }
 
+    /// Triangles whose (widened) boxes the segment `[a, b]` passes through, added to `out`: a
+    /// single-precision ray traversal with the parameter range slightly extended. The boxes
+    /// are widened by far more than the rounding of the segment to single precision, so no
+    /// candidate is lost.
     fn candidates_uncached(&self, a0: DVec3, b0: DVec3, out: &mut Vec<u32>) {
         // Only the part of the segment inside the box can touch a triangle; clipping also
         // keeps the single-precision ray near the triangles (circumcenters of flat cells can
@@ -845,34 +882,16 @@ impl PolyhedralDomain {
     /// contact before it; `lq` when the segment touches nothing; `None` otherwise (the caller
     /// casts rays).
     fn label_along(&self, p: DVec3, q: DVec3, lq: Label, scratch: &mut Vec<u32>) -> Option<Label> {
-        self.candidates(p, q, scratch);
-        let mut best: Option<(f64, usize)> = None;
-        let mut degenerate_at = f64::INFINITY;
-        for &t in scratch.iter() {
-            let tr = self.tri(t as usize);
-            if !segment_touches_triangle(p, q, tr) {
-                continue;
-            }
-            let n = (tr[1] - tr[0]).cross(tr[2] - tr[0]);
-            let (dp, dq) = (n.dot(p - tr[0]), n.dot(q - tr[0]));
-            let s = if dp != dq { dp / (dp - dq) } else { 0.0 };
-            if segment_crosses_interior(p, q, tr) {
-                if best.map_or(true, |(bs, bt)| s < bs || (s == bs && (t as usize) < bt)) {
-                    best = Some((s, t as usize));
-                }
-            } else {
-                degenerate_at = degenerate_at.min(s);
-            }
-        }
-        match best {
-            None if degenerate_at.is_infinite() => Some(lq),
+        let c = self.contacts(p, q, scratch);
+        match c.proper {
+            None if c.degenerate_at.is_infinite() => Some(lq),
             None => None,
             Some((s, t)) => {
-                if degenerate_at <= s * (1.0 + 1e-9) + 1e-12 {
+                if c.degenerate_at <= s * (1.0 + 1e-9) + 1e-12 {
                     return None;
                 }
-                let tr = self.tri(t);
-                let (inside, outside) = self.sides[t];
+                let tr = self.tri(t as usize);
+                let (inside, outside) = self.sides[t as usize];
                 Some(if orient3d(tr[0], tr[1], tr[2], p) == Sign::Positive { outside } else { inside })
             }
         }
@@ -882,27 +901,13 @@ impl PolyhedralDomain {
     /// Touching contacts (edges, vertices, coplanar) count, with the triangle's plane as the
     /// crossing.
     fn nearest_crossing(&self, a: DVec3, b: DVec3, scratch: &mut Vec<u32>) -> Option<(f64, u32, bool)> {
-        self.candidates(a, b, scratch);
-        let mut best: Option<(f64, u32, bool)> = None;
-        for &t in scratch.iter() {
-            let p = self.tri(t as usize);
-            if !segment_touches_triangle(a, b, p) {
-                continue;
-            }
-            let n = (p[1] - p[0]).cross(p[2] - p[0]);
-            let da = n.dot(a - p[0]);
-            let db = n.dot(b - p[0]);
-            let denom = da - db;
-            let s = if denom != 0.0 { (da / denom).clamp(0.0, 1.0) } else { 0.0 };
-            // orient3d(p0, p1, p2, x) > 0 means x is in front: n . (x - p0) > 0 for the normal
-            // n = (p1 - p0) x (p2 - p0), outward.
-            let oa = orient3d(p[0], p[1], p[2], a);
-            let front = oa == Sign::Positive || (oa == Sign::Zero && orient3d(p[0], p[1], p[2], b) == Sign::Negative);
-            if best.map_or(true, |(bs, bt, _)| s < bs || (s == bs && t < bt)) {
-                best = Some((s, t, front));
-            }
-        }
-        best
+        let (s, t) = self.contacts(a, b, scratch).nearest?;
+        let p = self.tri(t as usize);
+        // orient3d(p0, p1, p2, x) > 0 means x is in front: n . (x - p0) > 0 for the normal
+        // n = (p1 - p0) x (p2 - p0), outward.
+        let oa = orient3d(p[0], p[1], p[2], a);
+        let front = oa == Sign::Positive || (oa == Sign::Zero && orient3d(p[0], p[1], p[2], b) == Sign::Negative);
+        Some((s, t, front))
     }
 
     /// Label by ray casting: the side of the nearest crossing along a few fixed directions
@@ -1378,7 +1383,8 @@ mod candidate_tests {
             let a = DVec3::new(r.range_f64(-1.3, 1.3), r.range_f64(-1.3, 1.3), r.range_f64(-1.3, 1.3));
             let len = [0.01, 0.1, 1.0, 3.0][r.below(4)];
             let b = a + DVec3::new(r.range_f64(-1., 1.), r.range_f64(-1., 1.), r.range_f64(-1., 1.)) * len;
-            d.candidates(a, b, &mut c);
+            c.clear();
+            d.candidates_uncached(a, b, &mut c);
             for t in 0..n {
                 if segment_touches_triangle(a, b, d.tri(t)) {
                     assert!(c.contains(&(t as u32)), "segment {a:?}-{b:?} touches triangle {t} but it is not a candidate");
