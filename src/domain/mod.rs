@@ -63,23 +63,27 @@ impl Aabb {
     }
 
     /// The parameter interval `[t0, t1]` of `o + t d` inside the box (slab method), if any.
+    #[inline]
     pub fn clip_line(&self, o: DVec3, d: DVec3) -> Option<(f64, f64)> {
-        let mut t0 = f64::NEG_INFINITY;
-        let mut t1 = f64::INFINITY;
-        for k in 0..3 {
-            if d[k] == 0.0 {
-                if o[k] < self.min[k] || o[k] > self.max[k] {
-                    return None;
-                }
-                continue;
+        // One slab: narrows `[t0, t1]`, `false` when the line misses it. Written per axis
+        // (no indexing of the vectors, no `f64::min`: both are calls in WebAssembly).
+        #[inline(always)]
+        fn slab(lo: f64, hi: f64, o: f64, d: f64, t: &mut (f64, f64)) -> bool {
+            if d == 0.0 {
+                return o >= lo && o <= hi;
             }
-            let a = (self.min[k] - o[k]) / d[k];
-            let b = (self.max[k] - o[k]) / d[k];
+            let a = (lo - o) / d;
+            let b = (hi - o) / d;
             let (a, b) = if a < b { (a, b) } else { (b, a) };
-            t0 = t0.max(a);
-            t1 = t1.min(b);
+            t.0 = crate::geometry::fmax(t.0, a);
+            t.1 = crate::geometry::fmin(t.1, b);
+            true
         }
-        (t0 <= t1).then_some((t0, t1))
+        let mut t = (f64::NEG_INFINITY, f64::INFINITY);
+        let ok = slab(self.min.x, self.max.x, o.x, d.x, &mut t)
+            && slab(self.min.y, self.max.y, o.y, d.y, &mut t)
+            && slab(self.min.z, self.max.z, o.z, d.z, &mut t);
+        (ok && t.0 <= t.1).then_some(t)
     }
 }
 

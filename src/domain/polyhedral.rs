@@ -18,6 +18,7 @@
 
 use super::*;
 use crate::geometry::predicates::{orient3d, Sign};
+use crate::geometry::{fclamp, fmax, fmin, vmax, vmin};
 use crate::io::TriangleMesh;
 use obvhs::aabb::Aabb as FAabb;
 use obvhs::bvh2::Bvh2;
@@ -452,14 +453,14 @@ fn triangle_meets_box(t: &[DVec3; 3], lo: DVec3, hi: DVec3) -> bool {
     let h = (hi - lo) * 0.5;
     let v = [t[0] - c, t[1] - c, t[2] - c];
     // Box axes.
-    let (vmin, vmax) = (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]));
-    if vmin.cmpgt(h).any() || vmax.cmplt(-h).any() {
+    let (lo_v, hi_v) = (vmin(vmin(v[0], v[1]), v[2]), vmax(vmax(v[0], v[1]), v[2]));
+    if lo_v.cmpgt(h).any() || hi_v.cmplt(-h).any() {
         return false;
     }
     let sep = |axis: DVec3| {
         let p = [axis.dot(v[0]), axis.dot(v[1]), axis.dot(v[2])];
         let r = h.dot(axis.abs());
-        p[0].min(p[1]).min(p[2]) > r || p[0].max(p[1]).max(p[2]) < -r
+        fmin(fmin(p[0], p[1]), p[2]) > r || fmax(fmax(p[0], p[1]), p[2]) < -r
     };
     let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
     if sep(e[0].cross(e[1])) {
@@ -537,7 +538,7 @@ impl OccupancyGrid {
         // Far more than the rounding of cell bounds and of the overlap test itself.
         let eps = size * 1e-3;
         for t in tris {
-            let (lo, hi) = (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
+            let (lo, hi) = (vmin(vmin(t[0], t[1]), t[2]), vmax(vmax(t[0], t[1]), t[2]));
             let (i0, i1) = (g.cell(lo - eps), g.cell(hi + eps));
             let single = i0 == i1;
             for x in i0[0]..=i1[0] {
@@ -566,7 +567,7 @@ impl OccupancyGrid {
     fn cell(&self, p: DVec3) -> [usize; 3] {
         // Truncation of a non-negative value is its floor (and avoids a libm call).
         let q = (p - self.lo) * self.scale;
-        let c = |x: f64| (x.max(0.0) as usize).min(self.res - 1);
+        let c = |x: f64| (fmax(x, 0.0) as usize).min(self.res - 1);
         [c(q.x), c(q.y), c(q.z)]
     }
 
@@ -792,7 +793,7 @@ impl PolyhedralDomain {
             let n = (tr[1] - tr[0]).cross(tr[2] - tr[0]);
             let (da, db) = (n.dot(a0 - tr[0]), n.dot(b0 - tr[0]));
             let s = if da != db { da / (da - db) } else { 0.0 };
-            let sc = s.clamp(0.0, 1.0);
+            let sc = fclamp(s, 0.0, 1.0);
             // Candidates are sorted: the first of equal parameters has the smallest id.
             if c.nearest.is_none_or(|(bs, _)| sc < bs) {
                 c.nearest = Some((sc, t));
@@ -802,7 +803,7 @@ impl PolyhedralDomain {
                     c.proper = Some((s, t));
                 }
             } else {
-                c.degenerate_at = c.degenerate_at.min(s);
+                c.degenerate_at = fmin(c.degenerate_at, s);
             }
         }
         let mut cache = self.cache.borrow_mut();
@@ -824,12 +825,12 @@ impl PolyhedralDomain {
         // keeps the single-precision ray near the triangles (circumcenters of flat cells can
         // be very far away).
         let Some((t0, t1)) = self.bbox.clip_line(a0, b0 - a0) else { return };
-        let (t0, t1) = (t0.max(0.0), t1.min(1.0));
+        let (t0, t1) = (fmax(t0, 0.0), fmin(t1, 1.0));
         if t0 > t1 {
             return;
         }
         let (a, b) = (a0 + (b0 - a0) * t0, a0 + (b0 - a0) * t1);
-        if self.grid.is_empty_box(a.min(b), a.max(b)) {
+        if self.grid.is_empty_box(vmin(a, b), vmax(a, b)) {
             return;
         }
         let d = b - a;
@@ -862,14 +863,14 @@ impl PolyhedralDomain {
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
         let mut any = false;
         for p in points {
-            lo = lo.min(p);
-            hi = hi.max(p);
+            lo = vmin(lo, p);
+            hi = vmax(hi, p);
             any = true;
         }
         if !any || !(lo.is_finite() && hi.is_finite()) {
             return false;
         }
-        let (lo, hi) = (lo.max(self.bbox.min), hi.min(self.bbox.max));
+        let (lo, hi) = (vmax(lo, self.bbox.min), vmin(hi, self.bbox.max));
         if lo.cmpgt(hi).any() {
             // Entirely outside the domain's box.
             return true;
@@ -1053,7 +1054,7 @@ impl Domain for PolyhedralDomain {
         let n = (p[1] - p[0]).cross(p[2] - p[0]);
         let (da, db) = (n.dot(q.a - p[0]), n.dot(q.b - p[0]));
         let point = if da.abs() > db.abs() && da != db {
-            q.b + (q.a - q.b) * (db / (db - da)).clamp(0.0, 1.0)
+            q.b + (q.a - q.b) * fclamp(db / (db - da), 0.0, 1.0)
         } else {
             q.a + (q.b - q.a) * t
         };

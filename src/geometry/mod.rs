@@ -30,3 +30,32 @@ pub(crate) fn fmin(a: f64, b: f64) -> f64 {
         a
     }
 }
+
+/// Maximum as [`fmin`]: `b` when it is larger, else `a`.
+#[inline(always)]
+pub(crate) fn fmax(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+/// `x` clamped to `[lo, hi]` by comparisons (see [`fmin`]; `f64::clamp` calls `fmin` and
+/// `fmax` in WebAssembly).
+#[inline(always)]
+pub(crate) fn fclamp(x: f64, lo: f64, hi: f64) -> f64 {
+    fmin(fmax(x, lo), hi)
+}
+
+/// Per-coordinate [`fmin`] (`DVec3::min` is three `fmin` calls in WebAssembly).
+#[inline(always)]
+pub(crate) fn vmin(a: DVec3, b: DVec3) -> DVec3 {
+    DVec3::new(fmin(a.x, b.x), fmin(a.y, b.y), fmin(a.z, b.z))
+}
+
+/// Per-coordinate [`fmax`].
+#[inline(always)]
+pub(crate) fn vmax(a: DVec3, b: DVec3) -> DVec3 {
+    DVec3::new(fmax(a.x, b.x), fmax(a.y, b.y), fmax(a.z, b.z))
+}
