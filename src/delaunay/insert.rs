@@ -493,13 +493,17 @@ impl Triangulation {
                     unsafe { self.cells.get_unchecked_mut(n as usize).n[1] |= FLAG };
                     tested.push(n);
                 }
-                let mut verts = self.cell_at(c);
-                verts[j] = rp;
+                // The facet's cell with the new point in place of the far vertex. The
+                // replacement is written in the pushed record, not in a local array: a
+                // 4-byte store into an array then read as 16 bytes stalls store forwarding.
                 bnd.push(Bnd {
-                    verts,
+                    verts: self.cell_at(c),
                     outer: nb,
                     j: j as u8,
                 });
+                if let Some(b) = bnd.last_mut() {
+                    b.verts[j] = rp;
+                }
             }
         }
         self.cavity = cavity;
@@ -710,7 +714,9 @@ impl Triangulation {
         // Pass 1: number the facet vertices and write every half-edge.
         for (k, b) in bnd.iter().enumerate() {
             let j = b.j as usize;
-            let mut l = [0u8; 4];
+            // Local numbers of the facet's vertices, one byte each, kept in a register: a
+            // local array written bytewise and then read whole would stall store forwarding.
+            let mut l = 0u32;
             for &x in &OTHER3[j] {
                 let vid = b.verts[x as usize];
                 let mut h = (vid.wrapping_mul(0x9E37_79B1) >> 24) as usize;
@@ -727,14 +733,15 @@ impl Triangulation {
                     }
                     h = (h + 1) & (SLOTS - 1);
                 };
-                l[x as usize] = li as u8;
+                l |= li << (8 * x as u32);
             }
             if nloc as usize > W {
                 return false;
             }
             let nc = self.new_cells[k];
+            let loc = |x: u8| ((l >> (8 * x as u32)) & 0xFF) as usize;
             for &(i, a, bb) in &ORIENTED_EDGE[j] {
-                let slot = l[a as usize] as usize * W + l[bb as usize] as usize;
+                let slot = loc(a) * W + loc(bb);
                 // SAFETY: local numbers are < W (checked above), so slot < W * W.
                 unsafe { *table.get_unchecked_mut(slot) = (nc << 2) | i as u32 };
             }
@@ -744,13 +751,14 @@ impl Triangulation {
         for (k, b) in bnd.iter().enumerate() {
             let nc = self.new_cells[k] as usize;
             let l = self.locs[k];
-            let mut links = self.cells[nc].n;
+            let loc = |x: u8| ((l >> (8 * x as u32)) & 0xFF) as usize;
+            // Written in place (not through a local copy of the links: same stall).
+            let links = &mut self.cells[nc].n;
             for &(i, a, bb) in &ORIENTED_EDGE[b.j as usize] {
-                let slot = l[bb as usize] as usize * W + l[a as usize] as usize;
-                // SAFETY: as above.
-                links[i as usize] = unsafe { *table.get_unchecked(slot) };
+                let slot = loc(bb) * W + loc(a);
+                // SAFETY: as above; i < 4.
+                unsafe { *links.get_unchecked_mut(i as usize) = *table.get_unchecked(slot) };
             }
-            self.cells[nc].n = links;
         }
         true
     }
