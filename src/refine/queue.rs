@@ -100,42 +100,53 @@ impl IndexedHeap {
         self.heap.clear();
     }
 
+    // A 4-ary heap (children of `i`: `4i + 1 ..= 4i + 4`), sifted with a hole: half the
+    // depth of a binary heap and one write per level, for queues of 10^5 cells that do not
+    // fit in cache. The pop order does not depend on the shape: `(priority, id)` pairs are
+    // distinct and totally ordered, so the top is always the same element.
+
     fn sift_up(&mut self, mut i: usize) {
+        let x = self.heap[i];
         while i > 0 {
-            let p = (i - 1) / 2;
-            if Self::above(self.heap[i], self.heap[p]) {
-                self.swap(i, p);
-                i = p;
-            } else {
+            let p = (i - 1) / 4;
+            let up = self.heap[p];
+            if !Self::above(x, up) {
                 break;
             }
+            self.heap[i] = up;
+            self.pos[up.1 as usize] = i as u32;
+            i = p;
         }
+        self.heap[i] = x;
+        self.pos[x.1 as usize] = i as u32;
     }
 
     fn sift_down(&mut self, mut i: usize) {
         let n = self.heap.len();
+        let x = self.heap[i];
         loop {
-            let (l, r) = (2 * i + 1, 2 * i + 2);
-            let mut m = i;
-            if l < n && Self::above(self.heap[l], self.heap[m]) {
-                m = l;
-            }
-            if r < n && Self::above(self.heap[r], self.heap[m]) {
-                m = r;
-            }
-            if m == i {
+            let first = 4 * i + 1;
+            if first >= n {
                 break;
             }
-            self.swap(i, m);
+            let mut m = first;
+            let mut best = self.heap[first];
+            for c in first + 1..(first + 4).min(n) {
+                let h = self.heap[c];
+                if Self::above(h, best) {
+                    m = c;
+                    best = h;
+                }
+            }
+            if !Self::above(best, x) {
+                break;
+            }
+            self.heap[i] = best;
+            self.pos[best.1 as usize] = i as u32;
             i = m;
         }
-    }
-
-    #[inline]
-    fn swap(&mut self, i: usize, j: usize) {
-        self.heap.swap(i, j);
-        self.pos[self.heap[i].1 as usize] = i as u32;
-        self.pos[self.heap[j].1 as usize] = j as u32;
+        self.heap[i] = x;
+        self.pos[x.1 as usize] = i as u32;
     }
 }
 
