@@ -711,12 +711,16 @@ impl Triangulation {
         self.locs.clear();
         let slots = &mut self.vslots;
         let table = &mut self.etable;
-        // Pass 1: number the facet vertices and write every half-edge.
+        let locs = &mut self.locs;
+        // Pass 1: number the facet vertices and write every half-edge. The local numbers
+        // are written bytewise into their record in place and read back bytewise (a local
+        // array written bytewise and then copied whole would stall store forwarding). The
+        // loops run on tables indexed by the facet's `j`, not on code specialised per `j`:
+        // that branch is unpredictable (tried: 5% slower with 4% fewer instructions).
         for (k, b) in bnd.iter().enumerate() {
             let j = b.j as usize;
-            // Local numbers of the facet's vertices, one byte each, kept in a register: a
-            // local array written bytewise and then read whole would stall store forwarding.
-            let mut l = 0u32;
+            locs.push([0u8; 4]);
+            let l = locs.last_mut().expect("just pushed");
             for &x in &OTHER3[j] {
                 let vid = b.verts[x as usize];
                 let mut h = (vid.wrapping_mul(0x9E37_79B1) >> 24) as usize;
@@ -733,29 +737,26 @@ impl Triangulation {
                     }
                     h = (h + 1) & (SLOTS - 1);
                 };
-                l |= li << (8 * x as u32);
+                l[x as usize] = li as u8;
             }
             if nloc as usize > W {
                 return false;
             }
             let nc = self.new_cells[k];
-            let loc = |x: u8| ((l >> (8 * x as u32)) & 0xFF) as usize;
             for &(i, a, bb) in &ORIENTED_EDGE[j] {
-                let slot = loc(a) * W + loc(bb);
+                let slot = l[a as usize] as usize * W + l[bb as usize] as usize;
                 // SAFETY: local numbers are < W (checked above), so slot < W * W.
                 unsafe { *table.get_unchecked_mut(slot) = (nc << 2) | i as u32 };
             }
-            self.locs.push(l);
         }
-        // Pass 2: every face reads its partner's half-edge.
+        // Pass 2: every face reads its partner's half-edge, written in place (not through a
+        // local copy of the links: the same stall).
         for (k, b) in bnd.iter().enumerate() {
             let nc = self.new_cells[k] as usize;
-            let l = self.locs[k];
-            let loc = |x: u8| ((l >> (8 * x as u32)) & 0xFF) as usize;
-            // Written in place (not through a local copy of the links: same stall).
+            let l = &self.locs[k];
             let links = &mut self.cells[nc].n;
             for &(i, a, bb) in &ORIENTED_EDGE[b.j as usize] {
-                let slot = loc(bb) * W + loc(a);
+                let slot = l[bb as usize] as usize * W + l[a as usize] as usize;
                 // SAFETY: as above; i < 4.
                 unsafe { *links.get_unchecked_mut(i as usize) = *table.get_unchecked(slot) };
             }

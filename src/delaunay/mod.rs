@@ -315,7 +315,7 @@ pub struct Triangulation {
     vslots: Vec<(u32, u32)>,
     lstamp: u32,
     /// Local boundary-vertex numbers of each boundary facet's vertices.
-    locs: Vec<u32>,
+    locs: Vec<[u8; 4]>,
     /// Dense half-edge table indexed by local vertex numbers (64 x 64).
     etable: Vec<u32>,
     vmark: Vec<u32>,
