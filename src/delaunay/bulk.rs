@@ -19,14 +19,13 @@ fn hilbert_index(mut x: [u32; 3], bits: u32) -> u64 {
     let mut q = m;
     while q > 1 {
         let p = q - 1;
+        // Without branches (their outcome is a coin toss on random points): when bit q
+        // of x[i] is set, invert the low bits of x[0]; else exchange them with x[i]'s.
         for i in 0..3 {
-            if x[i] & q != 0 {
-                x[0] ^= p;
-            } else {
-                let t = (x[0] ^ x[i]) & p;
-                x[0] ^= t;
-                x[i] ^= t;
-            }
+            let set = 0u32.wrapping_sub(((x[i] & q) != 0) as u32);
+            let t = (x[0] ^ x[i]) & p & !set;
+            x[0] ^= (p & set) | t;
+            x[i] ^= t;
         }
         q >>= 1;
     }
@@ -36,9 +35,7 @@ fn hilbert_index(mut x: [u32; 3], bits: u32) -> u64 {
     let mut t = 0;
     q = m;
     while q > 1 {
-        if x[2] & q != 0 {
-            t ^= q - 1;
-        }
+        t ^= (q - 1) & 0u32.wrapping_sub(((x[2] & q) != 0) as u32);
         q >>= 1;
     }
     for xi in &mut x {

@@ -279,7 +279,6 @@ impl Triangulation {
             for &l in &links {
                 self.prefetch_cell((l & LINK) >> 2);
             }
-            let q = [self.pt(v[0]), self.pt(v[1]), self.pt(v[2]), self.pt(v[3])];
             let r = self.walk_random();
             for k in 0..4 {
                 let i = (r + k) & 3;
@@ -287,15 +286,13 @@ impl Triangulation {
                 if n == prev {
                     continue;
                 }
-                // Vertex i replaced by p, without an indexed store (which would put the
-                // points on the stack: store-forwarding stalls on the hottest loop).
-                let (a, b, cc, d) = match i {
-                    0 => (p, q[1], q[2], q[3]),
-                    1 => (q[0], p, q[2], q[3]),
-                    2 => (q[0], q[1], p, q[3]),
-                    _ => (q[0], q[1], q[2], p),
-                };
-                if predicates::orient3d_static(a, b, cc, d, self.static_orient) == Sign::Negative {
+                // The cell with vertex i replaced by p, as the face opposite i (ordered to
+                // keep the sign) and p. The face's points are read from the point array (not
+                // from a local array: indexed loads from one would stall store forwarding),
+                // and no `match i` (a jump table whose target is a coin toss).
+                let f = WALK_FACE[i];
+                let (a, b, cc) = (self.pt(v[f[0] as usize]), self.pt(v[f[1] as usize]), self.pt(v[f[2] as usize]));
+                if predicates::orient3d_static(a, b, cc, p, self.static_orient) == Sign::Negative {
                     prev = c;
                     c = n;
                     continue 'walk;
@@ -921,6 +918,11 @@ const ORIENTED_EDGE: [[(u8, u8, u8); 3]; 4] = {
 };
 
 /// The three indices in 0..4 other than `j`.
+/// For each vertex i of a cell, the other three in an order such that
+/// `orient3d(q[f0], q[f1], q[f2], x)` is the orientation of the cell with `q[i]` replaced
+/// by `x` (an even permutation of the arguments).
+const WALK_FACE: [[u8; 3]; 4] = [[1, 3, 2], [0, 2, 3], [0, 3, 1], [0, 1, 2]];
+
 const OTHER3: [[u8; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
 
 /// Are three points exactly collinear (in 3D)?
@@ -932,4 +934,27 @@ pub(super) fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
     o(a.x, a.y, b.x, b.y, c.x, c.y) == 0.0
         && o(a.y, a.z, b.y, b.z, c.y, c.z) == 0.0
         && o(a.z, a.x, b.z, b.x, c.z, c.x) == 0.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn walk_faces_keep_the_orientation_of_the_replaced_cell() {
+        let mut r = crate::rng::Rng::new(11);
+        let mut pt = || DVec3::new(r.next_f64(), r.next_f64(), r.next_f64());
+        for _ in 0..200 {
+            let q = [pt(), pt(), pt(), pt()];
+            let x = pt();
+            for (i, f) in WALK_FACE.iter().enumerate() {
+                let mut t = q;
+                t[i] = x;
+                let want = predicates::orient3d(t[0], t[1], t[2], t[3]);
+                let got = predicates::orient3d(q[f[0] as usize], q[f[1] as usize], q[f[2] as usize], x);
+                assert_eq!(got, want, "vertex {i}");
+                assert!(!f.contains(&(i as u8)));
+            }
+        }
+    }
 }
