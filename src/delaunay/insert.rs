@@ -457,20 +457,23 @@ impl Triangulation {
         self.cover(p);
         let s = self.next_stamp();
         let mut cavity = std::mem::take(&mut self.cavity);
+        let mut from = std::mem::take(&mut self.cavity_from);
         let mut bnd = std::mem::take(&mut self.bnd);
         let mut tested = std::mem::take(&mut self.tested);
         cavity.clear();
+        from.clear();
         bnd.clear();
         tested.clear();
         self.cells[c as usize].n[0] |= FLAG;
         cavity.push(c);
-        let mut k = 0;
-        while k < cavity.len() {
-            let c = cavity[k];
-            k += 1;
-            let links = self.links_at(c);
-            for (j, &raw) in links.iter().enumerate() {
-                let nb = raw & LINK;
+        from.push(0);
+        // The first cell has four faces to look through; every later one is entered
+        // through a face whose far side is in the cavity, and looks through the other
+        // three only (fewer of the "already in the cavity?" branches, a coin toss each).
+        macro_rules! look_through {
+            ($c:expr, $links:expr, $j:expr) => {{
+                let j: usize = $j;
+                let nb = $links[j] & LINK;
                 let n = nb >> 2;
                 let ln = self.links_at(n);
                 if ln[0] & FLAG != 0 {
@@ -481,6 +484,7 @@ impl Triangulation {
                         // SAFETY: n is a live cell id (a neighbour link).
                         unsafe { self.cells.get_unchecked_mut(n as usize).n[0] |= FLAG };
                         cavity.push(n);
+                        from.push((nb & 3) as u8);
                         // Its neighbours are tested when it is popped: start loading them.
                         for &l in &ln {
                             self.prefetch_cell((l & LINK) >> 2);
@@ -494,15 +498,30 @@ impl Triangulation {
                 // replacement is written in the pushed record, not in a local array: a
                 // 4-byte store into an array then read as 16 bytes stalls store forwarding.
                 bnd.push(Bnd {
-                    verts: self.cell_at(c),
+                    verts: self.cell_at($c),
                     outer: nb,
                     j: j as u8,
                 });
                 if let Some(b) = bnd.last_mut() {
                     b.verts[j] = rp;
                 }
+            }};
+        }
+        let links = self.links_at(c);
+        for j in 0..4 {
+            look_through!(c, links, j);
+        }
+        let mut k = 1;
+        while k < cavity.len() {
+            let c = cavity[k];
+            let faces = OTHER3[from[k] as usize];
+            k += 1;
+            let links = self.links_at(c);
+            for j in faces {
+                look_through!(c, links, j as usize);
             }
         }
+        self.cavity_from = from;
         self.cavity = cavity;
         self.bnd = bnd;
         self.tested = tested;

@@ -307,6 +307,8 @@ pub struct Triangulation {
     grid: Option<grid::LocateGrid>,
     // Scratch buffers, kept to avoid allocation per insertion.
     cavity: Vec<u32>,
+    /// For each cavity cell after the first, its face towards the cell it was reached from.
+    cavity_from: Vec<u8>,
     bnd: Vec<Bnd>,
     new_cells: Vec<u32>,
     edges: EdgeMap,
@@ -360,6 +362,7 @@ impl Triangulation {
             last_cell: NO_CELL,
             grid: None,
             cavity: Vec::new(),
+            cavity_from: Vec::new(),
             bnd: Vec::new(),
             new_cells: Vec::new(),
             edges: EdgeMap::new(),
