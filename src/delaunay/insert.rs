@@ -708,24 +708,25 @@ impl Triangulation {
     /// does nothing) when the cavity boundary has more than 64 vertices.
     fn link_new_cells_local(&mut self, bnd: &[Bnd]) -> bool {
         const W: usize = 64;
-        // Local numbers through a small open-addressing table (L1-resident), keyed by vertex
-        // id, valid for the entries stamped with this insertion's stamp.
-        const SLOTS: usize = 256;
-        if self.vslots.len() < SLOTS {
-            self.vslots = vec![(0, 0); SLOTS];
+        // Local numbers in a table by vertex id (entry `id + 1`; the infinite vertex wraps
+        // to entry 0), valid for the entries stamped with this insertion's stamp: no
+        // probing, and no branch on whether a vertex was seen (a coin toss).
+        let need = self.pts.len() + 1;
+        if self.vloc.len() < need {
+            self.vloc.resize(need.max(self.vloc.len() * 3 / 2), 0);
         }
         if self.etable.len() < W * W {
             self.etable.resize(W * W, 0);
         }
         self.lstamp = (self.lstamp + 1) & 0x00FF_FFFF;
         if self.lstamp == 0 {
-            self.vslots.iter_mut().for_each(|x| *x = (0, 0));
+            self.vloc.iter_mut().for_each(|x| *x = 0);
             self.lstamp = 1;
         }
         let stamp = self.lstamp << 8;
         let mut nloc = 0u32;
         self.locs.clear();
-        let slots = &mut self.vslots;
+        let vloc = &mut self.vloc;
         let table = &mut self.etable;
         let locs = &mut self.locs;
         // Pass 1: number the facet vertices and write every half-edge. The local numbers
@@ -738,21 +739,14 @@ impl Triangulation {
             locs.push([0u8; 4]);
             let l = locs.last_mut().expect("just pushed");
             for &x in &OTHER3[j] {
-                let vid = b.verts[x as usize];
-                let mut h = (vid.wrapping_mul(0x9E37_79B1) >> 24) as usize;
-                let li = loop {
-                    // SAFETY: h < SLOTS == slots.len().
-                    let e = unsafe { slots.get_unchecked_mut(h) };
-                    if e.1 & !0xFF != stamp {
-                        *e = (vid, stamp | nloc);
-                        nloc += 1;
-                        break nloc - 1;
-                    }
-                    if e.0 == vid {
-                        break e.1 & 0xFF;
-                    }
-                    h = (h + 1) & (SLOTS - 1);
-                };
+                let slot = b.verts[x as usize].wrapping_add(1) as usize;
+                debug_assert!(slot < vloc.len());
+                // SAFETY: ids of stored points are < pts.len() (and INFINITE wraps to 0).
+                let e = unsafe { vloc.get_unchecked_mut(slot) };
+                let fresh = *e & !0xFF != stamp;
+                let li = if fresh { nloc } else { *e & 0xFF };
+                *e = stamp | li;
+                nloc += fresh as u32;
                 l[x as usize] = li as u8;
             }
             if nloc as usize > W {

@@ -312,9 +312,9 @@ pub struct Triangulation {
     bnd: Vec<Bnd>,
     new_cells: Vec<u32>,
     edges: EdgeMap,
-    /// (vertex id, `stamp << 8 | local index`) of the vertices of the current cavity
-    /// boundary, open addressing over 256 slots.
-    vslots: Vec<(u32, u32)>,
+    /// `stamp << 8 | local index` of the vertices of the current cavity boundary, at
+    /// vertex id + 1 (the infinite vertex at 0).
+    vloc: Vec<u32>,
     lstamp: u32,
     /// Local boundary-vertex numbers of each boundary facet's vertices.
     locs: Vec<[u8; 4]>,
@@ -366,7 +366,7 @@ impl Triangulation {
             bnd: Vec::new(),
             new_cells: Vec::new(),
             edges: EdgeMap::new(),
-            vslots: Vec::new(),
+            vloc: Vec::new(),
             lstamp: 0,
             locs: Vec::new(),
             etable: Vec::new(),
