@@ -11,14 +11,30 @@ import init, { Mesher, triangulateRandom } from '../pkg/delmesh.js';
 
 await init({ module_or_path: await readFile(new URL('../pkg/delmesh_bg.wasm', import.meta.url)) });
 
+// The JavaScript oracle of `--js-batch sphere`: the unit sphere, as the built-in one.
+const sphereBatch = (p, out) => {
+  for (let i = 0; i < out.length; i++) {
+    const x = p[3 * i], y = p[3 * i + 1], z = p[3 * i + 2];
+    out[i] = x * x + y * y + z * z - 1;
+  }
+};
+
 // Warm-up: V8 first runs wasm with its baseline compiler and tiers hot functions up to its
 // optimizing compiler in the background. A small mesh and triangulation first measure the
-// steady state (the state of a page that meshes more than once). `--no-warmup` skips it.
+// steady state (the state of a page that meshes more than once). The JavaScript oracle is
+// warmed up the same way: its optimized code comes from a background thread, which on a
+// busy 2-core machine can arrive late (runs were bimodal, 0.29 or 0.43 s, without it).
+// `--no-warmup` skips it.
 if (!process.argv.includes('--no-warmup')) {
-  const w = new Mesher({ domain: { implicit: 'torus' }, criteria: { facetAngle: 30, facetSize: 0.15, facetDistance: 0.02, cellRadiusEdgeRatio: 2, cellSize: 0.15 } });
-  let q;
-  do { q = w.step(1 << 20); } while (!q.done);
-  w.free();
+  const coarse = { facetAngle: 30, facetSize: 0.15, facetDistance: 0.02, cellRadiusEdgeRatio: 2, cellSize: 0.15 };
+  const domains = [{ implicit: 'torus' }];
+  if (process.argv.includes('--js-batch')) domains.push({ batch: sphereBatch, boundingRadius: 2 });
+  for (const domain of domains) {
+    const w = new Mesher({ domain, criteria: coarse });
+    let q;
+    do { q = w.step(1 << 20); } while (!q.done);
+    w.free();
+  }
   triangulateRandom(20000, false, false, 1);
 }
 
@@ -49,15 +65,7 @@ if (cmd === 'delaunay') {
   }
   let domain;
   if (val('--js-batch') === 'sphere') {
-    domain = {
-      batch: (p, out) => {
-        for (let i = 0; i < out.length; i++) {
-          const x = p[3 * i], y = p[3 * i + 1], z = p[3 * i + 2];
-          out[i] = x * x + y * y + z * z - 1;
-        }
-      },
-      boundingRadius: 2,
-    };
+    domain = { batch: sphereBatch, boundingRadius: 2 };
   } else if (val('--input') !== undefined) {
     const path = val('--input');
     domain = { surface: await readFile(path), name: path };
