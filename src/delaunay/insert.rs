@@ -383,8 +383,16 @@ impl Triangulation {
                 _mm_prefetch::<_MM_HINT_T0>(self.cells.as_ptr().add(c as usize) as *const i8);
             }
         }
+        // Elsewhere (WebAssembly has no prefetch instruction): a load whose value is not
+        // used, which the processor issues early and does not wait for.
         #[cfg(not(target_arch = "x86_64"))]
-        let _ = c;
+        {
+            debug_assert!((c as usize) < self.cells.len());
+            // SAFETY: as above; the read is of a plain `u32` inside the cell array.
+            unsafe {
+                let _ = std::ptr::read_volatile(&(*self.cells.as_ptr().add(c as usize)).n[0]);
+            }
+        }
     }
 
     /// Vertices of live cell `c`.
