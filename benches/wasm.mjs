@@ -20,13 +20,16 @@ const sphereBatch = (p, out) => {
 };
 
 // Warm-up: V8 first runs wasm with its baseline compiler and tiers hot functions up to its
-// optimizing compiler in the background. A small mesh and triangulation first measure the
-// steady state (the state of a page that meshes more than once). The JavaScript oracle is
-// warmed up the same way: its optimized code comes from a background thread, which on a
-// busy 2-core machine can arrive late (runs were bimodal, 0.29 or 0.43 s, without it).
+// optimizing compiler in the background. A mesh and a triangulation first measure the
+// steady state (the state of a page that meshes more than once). The warm-up mesh is the
+// torus at size 0.06 (~12k vertices, ~0.1 s; not a benchmark case): after a smaller one
+// (size 0.15, ~0.01 s) the first large mesh of a process was still 8% slower than a second
+// one (median of 6 processes, sphere_s0.025), after this one 2%. The JavaScript oracle is
+// warmed up the same way: its optimized code comes from a background thread, which on a busy
+// 2-core machine can arrive late (runs were bimodal, 0.29 or 0.43 s, without it).
 // `--no-warmup` skips it.
 if (!process.argv.includes('--no-warmup')) {
-  const coarse = { facetAngle: 30, facetSize: 0.15, facetDistance: 0.02, cellRadiusEdgeRatio: 2, cellSize: 0.15 };
+  const coarse = { facetAngle: 30, facetSize: 0.06, facetDistance: 0.02, cellRadiusEdgeRatio: 2, cellSize: 0.06 };
   const domains = [{ implicit: 'torus' }];
   if (process.argv.includes('--js-batch')) domains.push({ batch: sphereBatch, boundingRadius: 2 });
   for (const domain of domains) {
