@@ -476,13 +476,15 @@ fn triangle_meets_box(t: &[DVec3; 3], lo: DVec3, hi: DVec3) -> bool {
     true
 }
 
-/// A bit grid over the domain's box marking the cells that a triangle meets: a segment (or a whole region) whose box covers only unmarked cells touches no
-/// triangle, which answers most queries away from the surface without a tree traversal.
+/// A bit grid over the domain's box marking the cells that a triangle meets: a segment (or a
+/// whole region) whose box covers only unmarked cells touches no triangle, which answers most
+/// queries away from the surface without a tree traversal.
 ///
 /// The bits are stored in bricks of 4x4x4 cells, one `u64` per brick, so that the test of a
 /// box reads a few words with masks (a brick word of zero is an empty coarse cell).
-/// Conservative by monotonicity: a point `x` of a triangle's box lies in cell `cell(x)`,
-/// between `cell(box.min)` and `cell(box.max)` per axis (rounding is monotone).
+/// Conservative: a point `x` of a triangle lies in cell `cell(x)`, which the triangle meets
+/// (cells are tested enlarged by far more than rounding), and a query box containing `x`
+/// covers `cell(x)` (rounding is monotone).
 struct OccupancyGrid {
     lo: DVec3,
     scale: DVec3,
