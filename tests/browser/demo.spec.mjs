@@ -176,7 +176,9 @@ test('cut view: tetrahedra at the plane, by quality with a legend; all tetrahedr
 test('a long run: the mesh grows on screen, the page stays responsive, Cancel stops it, the page still works', async () => {
   const page = await open();
   await page.selectOption('#domain-kind', 'torus');
-  await setCriteria(page, { facetSize: 0.02, facetDistance: 0.004, cellSize: 0.02 });
+  // About 700k vertices when complete: several times longer than the checks below take
+  // before Cancel (at 0.02, ~300k, a faster build once finished first).
+  await setCriteria(page, { facetSize: 0.015, facetDistance: 0.003, cellSize: 0.015 });
   await page.click('[data-testid=start]');
   assert.equal(await waitState(page, ['running']), 'running');
   // While it runs: timer gaps on the main thread, and an orbit with the mouse.
