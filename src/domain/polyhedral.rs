@@ -614,6 +614,34 @@ struct Contacts {
     degenerate_at: f64,
 }
 
+impl Contacts {
+    const NONE: Contacts = Contacts { nearest: None, proper: None, degenerate_at: f64::INFINITY };
+
+    /// Takes triangle `t` (corners `tr`) into the contacts of segment `[a, b]`: the first
+    /// of equal parameters is kept.
+    #[inline]
+    fn add(&mut self, a: DVec3, b: DVec3, t: u32, tr: [DVec3; 3]) {
+        if !segment_touches_triangle(a, b, tr) {
+            return;
+        }
+        // The contact's parameter on the triangle's plane (0 when the segment lies in it).
+        let n = (tr[1] - tr[0]).cross(tr[2] - tr[0]);
+        let (da, db) = (n.dot(a - tr[0]), n.dot(b - tr[0]));
+        let s = if da != db { da / (da - db) } else { 0.0 };
+        let sc = fclamp(s, 0.0, 1.0);
+        if self.nearest.is_none_or(|(bs, _)| sc < bs) {
+            self.nearest = Some((sc, t));
+        }
+        if segment_crosses_interior(a, b, tr) {
+            if self.proper.is_none_or(|(bs, _)| s < bs) {
+                self.proper = Some((s, t));
+            }
+        } else {
+            self.degenerate_at = fmin(self.degenerate_at, s);
+        }
+    }
+}
+
 /// Answers of recent segment queries, direct-mapped by a hash of the exact endpoint bits
 /// (the keys are compared in full).
 #[derive(Default)]
@@ -785,28 +813,10 @@ impl PolyhedralDomain {
         }
         scratch.clear();
         self.candidates_uncached(a0, b0, scratch);
-        let mut c = Contacts { nearest: None, proper: None, degenerate_at: f64::INFINITY };
+        let mut c = Contacts::NONE;
+        // Candidates are sorted: the first of equal parameters has the smallest id.
         for &t in scratch.iter() {
-            let tr = self.tri(t as usize);
-            if !segment_touches_triangle(a0, b0, tr) {
-                continue;
-            }
-            // The contact's parameter on the triangle's plane (0 when the segment lies in it).
-            let n = (tr[1] - tr[0]).cross(tr[2] - tr[0]);
-            let (da, db) = (n.dot(a0 - tr[0]), n.dot(b0 - tr[0]));
-            let s = if da != db { da / (da - db) } else { 0.0 };
-            let sc = fclamp(s, 0.0, 1.0);
-            // Candidates are sorted: the first of equal parameters has the smallest id.
-            if c.nearest.is_none_or(|(bs, _)| sc < bs) {
-                c.nearest = Some((sc, t));
-            }
-            if segment_crosses_interior(a0, b0, tr) {
-                if c.proper.is_none_or(|(bs, _)| s < bs) {
-                    c.proper = Some((s, t));
-                }
-            } else {
-                c.degenerate_at = fmin(c.degenerate_at, s);
-            }
+            c.add(a0, b0, t, self.tri(t as usize));
         }
         let mut cache = self.cache.borrow_mut();
         if cache.keys.len() < SEGMENT_CACHE {
@@ -886,6 +896,12 @@ impl PolyhedralDomain {
     /// casts rays).
     fn label_along(&self, p: DVec3, q: DVec3, lq: Label, scratch: &mut Vec<u32>) -> Option<Label> {
         let c = self.contacts(p, q, scratch);
+        self.label_from(&c, p, lq)
+    }
+
+    /// The label of `p`, the first end of a segment whose contacts are `c` and whose other
+    /// end has label `lq`: as [`PolyhedralDomain::label_along`] says.
+    fn label_from(&self, c: &Contacts, p: DVec3, lq: Label) -> Option<Label> {
         match c.proper {
             None if c.degenerate_at.is_infinite() => Some(lq),
             None => None,
@@ -894,6 +910,7 @@ impl PolyhedralDomain {
                     return None;
                 }
                 let tr = self.tri(t as usize);
+                // p in front of the triangle (outside its surface) or behind it.
                 let (inside, outside) = self.sides[t as usize];
                 Some(if orient3d(tr[0], tr[1], tr[2], p) == Sign::Positive { outside } else { inside })
             }
@@ -915,7 +932,7 @@ impl PolyhedralDomain {
 
     /// Label by ray casting: the side of the nearest crossing along a few fixed directions
     /// (majority vote; a ray whose nearest crossing is degenerate is replaced).
-    fn cast_label(&self, p: DVec3, scratch: &mut Vec<u32>) -> Label {
+    fn cast_label(&self, p: DVec3) -> Label {
         if !self.bbox.contains(p) {
             return 0;
         }
@@ -936,7 +953,7 @@ impl PolyhedralDomain {
         for d in DIRS {
             let dir = DVec3::from_array(d).normalize();
             let q = p + dir * far;
-            match self.ray_label(p, q, dir, scratch) {
+            match self.ray_label(p, q, dir) {
                 Some(l) => votes.push(l),
                 None => continue,
             }
@@ -952,50 +969,17 @@ impl PolyhedralDomain {
         votes[votes.len() / 2]
     }
 
-    /// Label of `p` from the nearest crossing along `[p, q]`; `None` when that crossing is
-    /// degenerate (through an edge or vertex, or grazing).
-    fn ray_label(&self, p: DVec3, q: DVec3, dir: DVec3, _scratch: &mut Vec<u32>) -> Option<Label> {
+    /// Label of `p` from the nearest crossing along `[p, q]` (a ray of direction `dir` to
+    /// beyond the domain's box, label 0 there); `None` when that crossing is degenerate
+    /// (through an edge or vertex, or grazing).
+    fn ray_label(&self, p: DVec3, q: DVec3, dir: DVec3) -> Option<Label> {
         let ray = Ray::new(to_f32(p, 0.0), Vec3A::new(dir.x as f32, dir.y as f32, dir.z as f32), 0.0, f32::INFINITY);
-        let mut best: Option<(f64, usize)> = None;
-        let mut degenerate_at: Option<f64> = None;
+        let mut c = Contacts::NONE;
         self.bvh.ray_traverse_anyhit(ray, |_, prim| {
-            let t = self.bvh.primitive_indices[prim] as usize;
-            let tr = self.tri(t);
-            if !segment_touches_triangle(p, q, tr) {
-                return;
-            }
-            let n = (tr[1] - tr[0]).cross(tr[2] - tr[0]);
-            let dp = n.dot(p - tr[0]);
-            let dq = n.dot(q - tr[0]);
-            let s = if dp != dq { dp / (dp - dq) } else { 0.0 };
-            if !segment_crosses_interior(p, q, tr) {
-                degenerate_at = Some(degenerate_at.map_or(s, |x: f64| x.min(s)));
-                return;
-            }
-            if best.map_or(true, |(bs, _)| s < bs) {
-                best = Some((s, t));
-            }
+            let t = self.bvh.primitive_indices[prim];
+            c.add(p, q, t, self.tri(t as usize));
         });
-        // The f32 traversal may miss candidates near the ray's origin rounding: confirm with
-        // the exact segment test through the box query when nothing was found.
-        match best {
-            None => {
-                if degenerate_at.is_some() {
-                    return None;
-                }
-                Some(0)
-            }
-            Some((s, t)) => {
-                if degenerate_at.is_some_and(|d| d <= s * (1.0 + 1e-9) + 1e-12) {
-                    return None;
-                }
-                let tr = self.tri(t);
-                // p in front of the triangle (outside its surface) or behind it.
-                let front = orient3d(tr[0], tr[1], tr[2], p) == Sign::Positive;
-                let (inside, outside) = self.sides[t];
-                Some(if front { outside } else { inside })
-            }
-        }
+        self.label_from(&c, p, 0)
     }
 }
 
@@ -1005,14 +989,12 @@ impl Domain for PolyhedralDomain {
     }
 
     fn label(&self, p: DVec3) -> Result<Label, DomainError> {
-        let mut s = Vec::new();
-        Ok(self.cast_label(p, &mut s))
+        Ok(self.cast_label(p))
     }
 
     fn label_batch(&self, points: &[DVec3], out: &mut [Label]) -> Result<(), DomainError> {
-        let mut s = Vec::new();
         for (p, o) in points.iter().zip(out.iter_mut()) {
-            *o = self.cast_label(*p, &mut s);
+            *o = self.cast_label(*p);
         }
         Ok(())
     }
@@ -1038,7 +1020,7 @@ impl Domain for PolyhedralDomain {
             } else {
                 match self.label_along(*p, *q, *lq, &mut s) {
                     Some(l) => l,
-                    None => self.cast_label(*p, &mut s),
+                    None => self.cast_label(*p),
                 }
             };
         }
