@@ -11,6 +11,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::checker::{add, cross, dot, norm, scale, sub, V3};
+use super::support::CUBE_QUADS;
 
 /// The point of segment `[a, b]` nearest to `p`.
 pub fn closest_point_on_segment(p: V3, a: V3, b: V3) -> V3 {
@@ -352,15 +353,7 @@ pub fn self_test() {
     // reached on the top and bottom faces (a corner of one is on a side face of the other).
     let cube = |o: V3| -> Vec<[V3; 3]> {
         let c = |i: u32| add(o, [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64]);
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        quads
+        CUBE_QUADS
             .iter()
             .flat_map(|q| [[c(q[0]), c(q[1]), c(q[2])], [c(q[0]), c(q[2]), c(q[3])]])
             .collect()
