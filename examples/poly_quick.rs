@@ -2,7 +2,7 @@
 use delmesh::criteria::Criteria;
 use delmesh::domain::polyhedral::PolyhedralDomain;
 use delmesh::geometry::DVec3;
-use delmesh::io::TriangleMesh;
+use delmesh::model::TriangleMesh;
 use delmesh::refine::{MeshOptions, Mesher};
 fn read_off(path: &str) -> TriangleMesh {
     let s = std::fs::read_to_string(path).unwrap();

@@ -10,12 +10,16 @@
 //! * [`geometry`]: exact predicates (the only place a topological decision is made) and
 //!   approximate constructions;
 //! * [`delaunay`]: the 3D Delaunay / regular triangulation;
+//! * [`model`]: the data domains are built from (triangle surfaces, 3D images, polylines);
 //! * [`domain`]: the oracle describing what to mesh, and its models;
 //! * [`criteria`]: facet and cell criteria;
-//! * [`refine`]: restricted Delaunay refinement;
-//! * [`mesh`]: the output as flat buffers, with quality statistics;
+//! * [`complex`]: the mesh complex (the triangulation with `Del|Ω`, `Del|S`, vertex
+//!   dimensions and feature edges), kept up to date from the triangulation's journal;
+//! * [`refine`]: restricted Delaunay refinement on the complex;
+//! * [`mesh`]: the output as flat buffers extracted from the complex, with quality statistics;
 //! * [`io`]: readers and writers.
 
+pub mod complex;
 pub mod criteria;
 pub mod delaunay;
 pub mod domain;
@@ -23,6 +27,7 @@ pub mod error;
 pub mod geometry;
 pub mod io;
 pub mod mesh;
+pub mod model;
 pub mod refine;
 pub mod rng;
 pub mod sys;

@@ -9,11 +9,12 @@
 //!   `i32` x 2 per triangle, the subdomains on its two sides, `(inside, 0)` on the outer
 //!   boundary and `(smaller, larger)` on an interface; the triangle's normal (right-hand
 //!   rule) points out of the first; `triangle_labels`: one `i32` patch id per triangle (the
-//!   domain's patch, or one id per distinct side pair, numbered from 1 in sorted order).
+//!   domain's patch, or one id per distinct side pair, numbered in sorted order from one more
+//!   than the domain's largest patch id, so that the two kinds never share a number).
 
 use crate::domain::Label;
 use crate::geometry::{construct, DVec3};
-use crate::refine::{Mesher, OUTWARD};
+use crate::complex::{Complex, OUTWARD};
 use std::collections::BTreeMap;
 
 /// A tetrahedral (or, surface-only, triangle) mesh. See the module documentation.
@@ -74,7 +75,7 @@ impl Mesh {
     /// Counts (vertices, triangles, tetrahedra, subdomains) and quality of a mesher's
     /// current complex, computed in place: the same numbers as extracting the mesh first,
     /// without the memory of a copy.
-    pub(crate) fn summary_of_complex(m: &Mesher) -> (usize, usize, usize, usize, Quality) {
+    pub fn summary_of_complex(m: &Complex) -> (usize, usize, usize, usize, Quality) {
         let tri = m.triangulation();
         let surface_only = m.surface_only();
         let label = |c: u32| m.cell_label(c);
@@ -128,7 +129,7 @@ impl Mesh {
 
     /// Extracts the mesh from a mesher's current complex (two passes over the cells, no
     /// intermediate copy: the first marks the vertices used, the second writes the buffers).
-    pub(crate) fn from_complex(m: &Mesher) -> Mesh {
+    pub fn from_complex(m: &Complex) -> Mesh {
         let tri = m.triangulation();
         let surface_only = m.surface_only();
         let label = |c: u32| m.cell_label(c);
@@ -172,8 +173,9 @@ impl Mesh {
                 }
             }
         }
+        let base = m.patch_base();
         for (k, v) in pairs.values_mut().enumerate() {
-            *v = k as i32 + 1;
+            *v = base + k as i32 + 1;
         }
         let mut out = Mesh::default();
         let nv = newid.iter().filter(|&&x| x == 0).count();

@@ -25,7 +25,7 @@ use delmesh::domain::polyhedral::{PolyhedralDomain, Surface};
 use delmesh::domain::Domain;
 use delmesh::geometry::DVec3;
 use delmesh::io::readers::{detect_surface_format, read_image, read_surface};
-use delmesh::io::TriangleMesh;
+use delmesh::model::TriangleMesh;
 use delmesh::mesh::Mesh;
 use delmesh::refine::{MeshOptions, Mesher, Phase};
 use hausdorff::{hausdorff, triangles_of, TriangleSet};

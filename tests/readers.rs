@@ -3,9 +3,10 @@
 //! that no input makes a reader panic.
 
 use delmesh::geometry::DVec3;
-use delmesh::io::image::{Image3, Voxels};
+use delmesh::model::image::{Image3, Voxels};
 use delmesh::io::readers::*;
-use delmesh::io::{ReadError, TriangleMesh};
+use delmesh::io::ReadError;
+use delmesh::model::TriangleMesh;
 use flate2::write::GzEncoder;
 use flate2::Compression;
 use std::collections::{BTreeMap, HashMap};

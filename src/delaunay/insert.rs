@@ -166,6 +166,7 @@ impl Triangulation {
 
     /// Creates the first finite cell and the four infinite cells around it.
     fn build_first_cell(&mut self, s: [u32; 4]) -> Result<(), TriangulationError> {
+        self.journal_rebuilt();
         let f = self.alloc_cell()?;
         self.set_cell(f, s);
         let mut cells = vec![f];
@@ -570,6 +571,12 @@ impl Triangulation {
         let nb = self.bnd.len();
         let ncav = self.cavity.len();
         self.new_cells.clear();
+        if self.journal_on && !self.journal.rebuilt {
+            for k in 0..ncav {
+                let c = self.cavity[k];
+                self.journal.destroyed.push((c, self.cells[c as usize].v));
+            }
+        }
         for k in 0..ncav {
             let c = self.cavity[k] as usize;
             if !self.cells[c].v.contains(&INFINITE) {
@@ -636,6 +643,10 @@ impl Triangulation {
         self.live_vertices += 1;
         self.last_cell = *self.new_cells.last().unwrap();
         self.vcell[v as usize] = self.last_cell;
+        if self.journal_on && !self.journal.rebuilt {
+            self.journal.created.extend_from_slice(&self.new_cells);
+            self.journal.ops += 1;
+        }
         Ok(())
     }
 

@@ -138,6 +138,46 @@ pub enum Dual {
     None,
 }
 
+/// The cells that triangulation operations destroyed and created, recorded while the journal
+/// is on ([`Triangulation::set_journal`]) so that structures built on the triangulation (the
+/// mesh complex) can update themselves from one list whatever changed it: insertion, removal,
+/// moves, weight changes and rebuilds.
+///
+/// Cell ids are recycled: a destroyed cell's id may belong to a created cell (or to a cell
+/// created and destroyed again) by the time the journal is read. Process every `destroyed`
+/// entry (with the vertices it had) before the `created` ones, and skip created ids that are
+/// no longer cells ([`Triangulation::is_cell`]) or repeated.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Journal {
+    /// Destroyed cells with the vertices they had when they were destroyed. A cell whose
+    /// vertices moved (an in-place vertex move) or whose weights changed is listed here and
+    /// in `created` with the same id.
+    pub destroyed: Vec<(u32, [u32; 4])>,
+    /// Created cells, in creation order.
+    pub created: Vec<u32>,
+    /// The triangulation was rebuilt or first became 3D: every cell is new and the lists
+    /// above are empty.
+    pub rebuilt: bool,
+    /// Number of elementary changes recorded (a cavity starred, a hole filled, a star
+    /// moved). With one, the created ids are distinct and all still cells.
+    pub ops: u32,
+}
+
+impl Journal {
+    /// Is there nothing recorded?
+    pub fn is_empty(&self) -> bool {
+        self.destroyed.is_empty() && self.created.is_empty() && !self.rebuilt
+    }
+
+    /// Empties the journal, keeping its allocations.
+    pub fn clear(&mut self) {
+        self.destroyed.clear();
+        self.created.clear();
+        self.rebuilt = false;
+        self.ops = 0;
+    }
+}
+
 /// The cells a point would destroy and the facets bounding them.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct ConflictZone {
@@ -325,6 +365,9 @@ pub struct Triangulation {
     newly_hidden: Vec<u32>,
     /// A prepared insertion: point, weight and the stamp of its cavity.
     prepared: Option<(DVec3, f64, u32)>,
+    /// Is the journal recording?
+    journal_on: bool,
+    journal: Journal,
 }
 
 impl Default for Triangulation {
@@ -374,6 +417,8 @@ impl Triangulation {
             vstamp: 0,
             newly_hidden: Vec::new(),
             prepared: None,
+            journal_on: false,
+            journal: Journal::default(),
         }
     }
 
@@ -402,6 +447,54 @@ impl Triangulation {
             g.record(c.0, lo);
         }
         self.grid = Some(g);
+    }
+
+    // ----- journal ---------------------------------------------------------------------
+
+    /// Starts (or stops) recording the cells every operation destroys and creates in the
+    /// [`Journal`]. Off by default (plain triangulations pay nothing for it).
+    pub fn set_journal(&mut self, on: bool) {
+        self.journal_on = on;
+        if !on {
+            self.journal.clear();
+        }
+    }
+
+    /// Is the journal recording?
+    #[inline]
+    pub fn journal_is_on(&self) -> bool {
+        self.journal_on
+    }
+
+    /// The changes recorded since the journal was last taken.
+    #[inline]
+    pub fn journal(&self) -> &Journal {
+        &self.journal
+    }
+
+    /// Takes the recorded changes out (the triangulation's journal is left empty). Give the
+    /// journal back with [`Triangulation::recycle_journal`] to reuse its allocations.
+    pub fn take_journal(&mut self) -> Journal {
+        std::mem::take(&mut self.journal)
+    }
+
+    /// Returns a journal taken by [`Triangulation::take_journal`] after its changes were
+    /// processed: it is cleared and keeps its allocations for the next operations. Changes
+    /// recorded in between (if any) are kept.
+    pub fn recycle_journal(&mut self, mut j: Journal) {
+        if self.journal.is_empty() {
+            j.clear();
+            self.journal = j;
+        }
+    }
+
+    /// Records that every cell is new (a rebuild).
+    #[inline]
+    fn journal_rebuilt(&mut self) {
+        if self.journal_on {
+            self.journal.clear();
+            self.journal.rebuilt = true;
+        }
     }
 
     // ----- accessors -------------------------------------------------------------------
@@ -548,6 +641,13 @@ impl Triangulation {
         } else {
             None
         }
+    }
+
+    /// One cell incident to vertex `v`, without restoring the incident cells after a bulk
+    /// construction (`None` then, or when `v` is not a vertex).
+    #[inline]
+    pub fn incident_cell_ref(&self, v: VertexId) -> Option<CellId> {
+        (self.is_vertex(v) && self.vcell_fresh).then(|| CellId(self.vcell[v.0 as usize]))
     }
 
     /// Upper bound (exclusive) on cell ids, for per-cell side arrays.

@@ -193,6 +193,11 @@ impl Triangulation {
         // Replace the star by the fill.
         let mut small_cells: Vec<u32> = in_hole.keys().copied().collect();
         small_cells.sort_unstable();
+        if self.journal_on && !self.journal.rebuilt {
+            for &c in star {
+                self.journal.destroyed.push((c, self.cells[c as usize].v));
+            }
+        }
         for &c in star {
             self.free_cell(c);
         }
@@ -228,6 +233,10 @@ impl Triangulation {
             }
         }
         self.last_cell = *self.new_cells.last().unwrap_or(&self.any_cell());
+        if self.journal_on && !self.journal.rebuilt {
+            self.journal.created.extend_from_slice(&self.new_cells);
+            self.journal.ops += 1;
+        }
         Ok(true)
     }
 
@@ -251,6 +260,7 @@ impl Triangulation {
                 operation: "remove this vertex",
             });
         }
+        self.journal_rebuilt();
         self.cells.clear();
         self.cavity.clear();
         self.tested.clear();
@@ -305,6 +315,14 @@ impl Triangulation {
         let old_box = self.star_bbox(&star);
         self.pts[id as usize] = p;
         if self.star_is_valid(&star) {
+            // Same cells, new geometry: recorded as destroyed and created again.
+            if self.journal_on && !self.journal.rebuilt {
+                for &c in &star {
+                    self.journal.destroyed.push((c, self.cells[c as usize].v));
+                }
+                self.journal.created.extend_from_slice(&star);
+                self.journal.ops += 1;
+            }
             if self.weighted {
                 // Points hidden under the old star may be visible now.
                 let new_box = self.star_bbox(&star);
@@ -332,6 +350,59 @@ impl Triangulation {
                 return Err(TriangulationError::MoveOntoVertex { vertex: id, other });
             }
         }
+        let out = self.insert_vertex(id, c)?;
+        Ok(match self.record_outcome(id, out) {
+            Insertion::Inserted(_) => VertexState::Vertex,
+            Insertion::Hidden(_) => VertexState::Hidden,
+            _ => VertexState::Duplicate,
+        })
+    }
+
+    /// Changes the weight of vertex `v` to `w`, keeping the triangulation regular and `v`'s
+    /// id: in place when the star stays locally regular, otherwise by removal and
+    /// reinsertion. Returns the vertex's state afterwards (a lighter vertex can become hidden;
+    /// a heavier one can hide its neighbours, which then become hidden points).
+    ///
+    /// # Errors
+    /// [`TriangulationError::NotAVertex`], [`TriangulationError::InvalidWeight`] (the weight
+    /// stays as it was).
+    pub fn set_weight(&mut self, v: VertexId, w: f64) -> Result<VertexState, TriangulationError> {
+        let id = v.0;
+        if !(w.is_finite() && (0.0..=1e60).contains(&w)) {
+            return Err(TriangulationError::InvalidWeight { index: id as usize, weight: w });
+        }
+        let star = self.star(id)?;
+        let old = self.wts[id as usize];
+        if old == w {
+            return Ok(VertexState::Vertex);
+        }
+        let was_weighted = self.weighted;
+        self.weighted |= w != 0.0;
+        self.wts[id as usize] = w;
+        if self.star_is_valid(&star) {
+            if self.journal_on && !self.journal.rebuilt {
+                for &c in &star {
+                    self.journal.destroyed.push((c, self.cells[c as usize].v));
+                }
+                self.journal.created.extend_from_slice(&star);
+                self.journal.ops += 1;
+            }
+            if w < old {
+                // Points hidden under the star may be visible now.
+                let b = self.star_bbox(&star);
+                self.reinsert_hidden_in(b)?;
+            }
+            return Ok(VertexState::Vertex);
+        }
+        self.wts[id as usize] = old;
+        self.weighted = was_weighted | (old != 0.0);
+        let hint = self.vcell[id as usize];
+        self.remove(v)?;
+        self.weighted |= w != 0.0;
+        self.wts[id as usize] = w;
+        self.vcell[id as usize] = V_PENDING;
+        let p = self.pts[id as usize];
+        let c = self.locate_raw(p, hint);
         let out = self.insert_vertex(id, c)?;
         Ok(match self.record_outcome(id, out) {
             Insertion::Inserted(_) => VertexState::Vertex,

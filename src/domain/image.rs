@@ -15,7 +15,7 @@
 
 use super::labeled::{Bounds, LabeledDomain};
 use super::*;
-use crate::io::image::Image3;
+use crate::model::image::Image3;
 use std::sync::Arc;
 
 /// How labels are interpolated between voxel centers.
@@ -328,7 +328,7 @@ pub fn grey_image_domain(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::io::image::Voxels;
+    use crate::model::image::Voxels;
 
     /// A 20^3 image: label 1 in a ball of radius 6 voxels, label 2 in a smaller ball inside.
     fn balls() -> Image3 {

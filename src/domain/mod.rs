@@ -213,6 +213,13 @@ pub trait Domain {
         true
     }
 
+    /// The largest patch id this domain puts in its [`SurfacePoint`]s (0 when it gives none,
+    /// `patch: -1`). Output triangles whose patch is defined by their side pair get ids above
+    /// it, so that patch ids form one id space.
+    fn max_patch_id(&self) -> i32 {
+        0
+    }
+
     /// A short description for messages, e.g. `implicit 'sphere'`.
     fn describe(&self) -> String {
         "domain".into()

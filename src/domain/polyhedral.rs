@@ -19,7 +19,7 @@
 use super::*;
 use crate::geometry::predicates::{orient3d, Sign};
 use crate::geometry::{fclamp, fmax, fmin, vmax, vmin};
-use crate::io::TriangleMesh;
+use crate::model::TriangleMesh;
 use obvhs::aabb::Aabb as FAabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
@@ -1173,6 +1173,10 @@ impl Domain for PolyhedralDomain {
             }
         }
         Ok(out)
+    }
+
+    fn max_patch_id(&self) -> i32 {
+        self.patches.iter().copied().max().unwrap_or(0).max(0)
     }
 
     fn bipolar(&self) -> bool {

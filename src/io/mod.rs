@@ -3,28 +3,18 @@
 //! Every reader returns a typed [`ReadError`] naming the line (text formats) or byte offset
 //! (binary formats) of malformed input; none panics.
 
-pub mod image;
+/// The 3D image type, now in [`crate::model::image`] (re-exported for compatibility).
+pub mod image {
+    pub use crate::model::image::*;
+}
 pub mod medit;
 pub mod off;
 pub mod readers;
 pub mod vtu;
 pub mod xyz;
 
-use crate::geometry::DVec3;
+pub use crate::model::TriangleMesh;
 use std::fmt;
-
-/// An indexed triangle surface as read from a file: vertex positions, triangles (indices into
-/// `vertices`, counter-clockwise seen from outside when the file is consistently oriented)
-/// and one patch id per triangle (0 when the format has none).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct TriangleMesh {
-    /// Vertex positions.
-    pub vertices: Vec<DVec3>,
-    /// Triangles.
-    pub triangles: Vec<[u32; 3]>,
-    /// Patch id per triangle.
-    pub patches: Vec<i32>,
-}
 
 /// A malformed input file.
 #[derive(Clone, Debug, PartialEq)]

@@ -26,7 +26,7 @@ use super::text::{at_line, at_offset, empty_file, lines, parse_f64, parse_u64, s
 use super::voxels::{checked_bytes, decode, decode_owned, VoxelType};
 use super::ImageLimits;
 use crate::geometry::DVec3;
-use crate::io::image::Image3;
+use crate::model::image::Image3;
 use crate::io::ReadError;
 
 const F: &str = "INR";
@@ -210,7 +210,7 @@ fn parse_header(h: &[u8], limits: &ImageLimits) -> Result<Header, ReadError> {
     })
 }
 
-fn image(h: &Header, voxels: crate::io::image::Voxels) -> Image3 {
+fn image(h: &Header, voxels: crate::model::image::Voxels) -> Image3 {
     Image3 {
         dims: [h.dims[0] as usize, h.dims[1] as usize, h.dims[2] as usize],
         spacing: h.spacing,

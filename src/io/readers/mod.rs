@@ -32,7 +32,7 @@
 //! | NRRD | [`nrrd`] | attached data, `raw` or `gzip` encoding, `spacings` or diagonal `space directions`, `space origin` |
 //!
 //! Scalar voxels of 8, 16 or 32-bit integers or 32/64-bit floats, in either byte order, are
-//! kept in their file type ([`Voxels`](crate::io::image::Voxels)), x fastest. A gzip file is
+//! kept in their file type ([`Voxels`](crate::model::image::Voxels)), x fastest. A gzip file is
 //! recognised by its magic bytes `1f 8b`, whatever its name.
 //!
 //! # Limits
@@ -77,8 +77,9 @@ pub use ply::read_ply;
 pub use stl::read_stl;
 pub use weld::{degenerate_triangles, merge_exact, weld};
 
-use crate::io::image::Image3;
-use crate::io::{ReadError, TriangleMesh};
+use crate::model::image::Image3;
+use crate::io::ReadError;
+use crate::model::TriangleMesh;
 use gzip::is_gzip;
 use text::{empty_file, lines, Tokens};
 

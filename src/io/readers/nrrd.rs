@@ -26,7 +26,7 @@ use super::text::{at_line, at_offset, empty_file, lines, parse_u64, show};
 use super::voxels::{checked_bytes, decode, flip, VoxelType};
 use super::ImageLimits;
 use crate::geometry::DVec3;
-use crate::io::image::Image3;
+use crate::model::image::Image3;
 use crate::io::ReadError;
 
 const F: &str = "NRRD";

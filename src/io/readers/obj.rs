@@ -22,7 +22,8 @@ use super::text::{
 };
 use super::weld::merged_mesh;
 use crate::geometry::DVec3;
-use crate::io::{ReadError, TriangleMesh};
+use crate::io::ReadError;
+use crate::model::TriangleMesh;
 use std::collections::HashMap;
 
 const F: &str = "OBJ";

@@ -14,7 +14,8 @@
 use super::text::{at_line, bad_point, empty_file, fan, parse_f64, parse_u64, show, Tokens};
 use super::weld::merged_mesh;
 use crate::geometry::DVec3;
-use crate::io::{ReadError, TriangleMesh};
+use crate::io::ReadError;
+use crate::model::TriangleMesh;
 
 const F: &str = "OFF";
 

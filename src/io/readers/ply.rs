@@ -23,7 +23,8 @@ use super::text::{
 };
 use super::weld::merged_mesh;
 use crate::geometry::DVec3;
-use crate::io::{ReadError, TriangleMesh};
+use crate::io::ReadError;
+use crate::model::TriangleMesh;
 
 const F: &str = "PLY";
 

@@ -3,7 +3,7 @@
 
 use super::text::at_line;
 use super::ImageLimits;
-use crate::io::image::Voxels;
+use crate::model::image::Voxels;
 use crate::io::ReadError;
 
 /// The element type of a voxel.

@@ -7,7 +7,7 @@
 //! order reaches the output.
 
 use crate::geometry::DVec3;
-use crate::io::TriangleMesh;
+use crate::model::TriangleMesh;
 use std::collections::HashMap;
 
 /// The bit pattern of a coordinate, with `-0.0` and `+0.0` made equal.

@@ -1,0 +1,40 @@
+//! The data that domains are built from, apart from the readers that produce it: indexed
+//! triangle surfaces, 3D images and polylines. Readers ([`crate::io`]) build these; domains
+//! ([`crate::domain`]) and feature detection ([`crate::features`]) use them.
+
+pub mod image;
+
+use crate::geometry::DVec3;
+
+/// An indexed triangle surface as read from a file: vertex positions, triangles (indices into
+/// `vertices`, counter-clockwise seen from outside when the file is consistently oriented)
+/// and one patch id per triangle (0 when the format has none).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TriangleMesh {
+    /// Vertex positions.
+    pub vertices: Vec<DVec3>,
+    /// Triangles.
+    pub triangles: Vec<[u32; 3]>,
+    /// Patch id per triangle.
+    pub patches: Vec<i32>,
+}
+
+/// A polyline: a sequence of points, closed when its first and last points are equal (the
+/// feature curves of a domain: creases, user polylines).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Polyline {
+    /// The points, in order.
+    pub points: Vec<DVec3>,
+}
+
+impl Polyline {
+    /// Is the polyline a closed loop (first point repeated at the end)?
+    pub fn is_closed(&self) -> bool {
+        self.points.len() > 2 && self.points.first() == self.points.last()
+    }
+
+    /// Its length.
+    pub fn length(&self) -> f64 {
+        self.points.windows(2).map(|w| (w[1] - w[0]).length()).sum()
+    }
+}
