@@ -14,6 +14,7 @@ fn main() {
         facet_distance: Some(dist.into()),
         cell_radius_edge_ratio: Some(2.0),
         cell_size: Some(size.into()),
+        ..Default::default()
     };
     let t = std::time::Instant::now();
     let mut m = Mesher::new(d, c, MeshOptions { surface_only, ..Default::default() }).unwrap();

@@ -26,7 +26,7 @@ fn main() {
     let t0 = std::time::Instant::now();
     let d = PolyhedralDomain::new(m, false, "elephant").unwrap();
     let td = t0.elapsed().as_secs_f64();
-    let c = Criteria { facet_angle: Some(25.0), facet_size: Some(size.into()), facet_distance: Some(dist.into()), cell_radius_edge_ratio: Some(3.0), cell_size: Some(size.into()) };
+    let c = Criteria { facet_angle: Some(25.0), facet_size: Some(size.into()), facet_distance: Some(dist.into()), cell_radius_edge_ratio: Some(3.0), cell_size: Some(size.into()), ..Default::default() };
     let mut me = Mesher::new(Box::new(d), c, MeshOptions::default()).unwrap();
     let p = me.run().unwrap();
     let (nv, nf, nc, ns, q) = me.summary();

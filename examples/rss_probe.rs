@@ -6,7 +6,7 @@ fn main() {
     let s: f64 = std::env::args().nth(1).and_then(|x| x.parse().ok()).unwrap_or(0.05);
     let name = std::env::args().nth(2).unwrap_or_else(|| "sphere".into());
     let d = delmesh::domain::implicit::builtin(&name, None).unwrap();
-    let c = Criteria { facet_angle: Some(30.0), facet_size: Some(s.into()), facet_distance: Some(std::env::args().nth(3).and_then(|x| x.parse::<f64>().ok()).unwrap_or(0.025).into()), cell_radius_edge_ratio: Some(2.0), cell_size: Some(s.into()) };
+    let c = Criteria { facet_angle: Some(30.0), facet_size: Some(s.into()), facet_distance: Some(std::env::args().nth(3).and_then(|x| x.parse::<f64>().ok()).unwrap_or(0.025).into()), cell_radius_edge_ratio: Some(2.0), cell_size: Some(s.into()), ..Default::default() };
     let mut m = Mesher::new(d, c, MeshOptions::default()).unwrap();
     m.step(1).unwrap(); println!("after init {}", hwm());
     loop { let p = m.step(1000).unwrap(); if p.phase == delmesh::refine::Phase::Surface { continue; } if p.phase == delmesh::refine::Phase::Done { break; } }

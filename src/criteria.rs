@@ -6,6 +6,10 @@
 //!   center of its surface Delaunay ball.
 //! * `cell_radius_edge_ratio`: upper bound on circumradius / shortest edge of a tetrahedron.
 //! * `cell_size`: upper bound on the circumradius of a tetrahedron.
+//! * `edge_size`, `edge_distance`: spacing of the protecting balls along sharp features and
+//!   the distance of feature edges to their curve.
+//! * `edge_min_size`, `facet_min_size`, `cell_min_size` (CGAL 6): elements at or below their
+//!   minimum size are never refined, which bounds refinement near small angles and thin parts.
 //!
 //! A criterion that is not given is not used (CGAL's 0). Sizes are constants, per-subdomain
 //! constants or functions of the point. Each test returns `None` when the element is good and
@@ -168,6 +172,23 @@ pub struct Criteria {
     pub cell_radius_edge_ratio: Option<f64>,
     /// Upper bound on tetrahedra circumradii.
     pub cell_size: Option<SizingField>,
+    /// Upper bound on the distance between consecutive protecting-ball centers along a
+    /// feature curve (CGAL's `edge_size`); with features and without it, the facet size is
+    /// used.
+    pub edge_size: Option<SizingField>,
+    /// Upper bound on the distance between a feature edge and its curve (CGAL's
+    /// `edge_distance`). Without it the feature edges follow the input polylines exactly
+    /// (every bend is a vertex); with it, bends the chord stays within it of are skipped.
+    pub edge_distance: Option<SizingField>,
+    /// Lower bound on the spacing of protecting balls (CGAL 6's `edge_min_size`): near small
+    /// angles and nearly touching features the balls shrink no further.
+    pub edge_min_size: Option<f64>,
+    /// A surface facet whose surface Delaunay ball radius is at most this is never refined for
+    /// the facet criteria (CGAL 6's `facet_min_size`).
+    pub facet_min_size: Option<f64>,
+    /// A cell whose circumradius is at most this is never refined (CGAL 6's
+    /// `cell_min_size`).
+    pub cell_min_size: Option<f64>,
 }
 
 /// A facet's properties relevant to the criteria.
@@ -181,6 +202,9 @@ pub struct FacetInfo {
     pub radius: f64,
     /// Labels on the two sides.
     pub sides: (Label, Label),
+    /// Weights of the triangle's vertices (squared radii of protecting balls; zeros for
+    /// Steiner vertices).
+    pub weights: [f64; 3],
 }
 
 /// Why a facet or cell fails the criteria (for statistics and tests).
@@ -228,9 +252,22 @@ impl Criteria {
             ("facet_size", &self.facet_size),
             ("facet_distance", &self.facet_distance),
             ("cell_size", &self.cell_size),
+            ("edge_size", &self.edge_size),
+            ("edge_distance", &self.edge_distance),
         ] {
             if let Some(f) = f {
                 f.check(name)?;
+            }
+        }
+        for (name, v) in [
+            ("edge_min_size", self.edge_min_size),
+            ("facet_min_size", self.facet_min_size),
+            ("cell_min_size", self.cell_min_size),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(CriteriaError::new(name, v, "a positive finite length"));
+                }
             }
         }
         Ok(warnings)
@@ -275,23 +312,50 @@ impl Criteria {
         }
     }
 
-    /// Tests a surface facet; `Some((priority, failure))` when it must be refined.
+    /// Tests a surface facet; `Some((priority, failure))` when it must be refined. A facet
+    /// whose ball radius is at most `facet_min_size` is good.
     pub fn facet_is_bad(&self, f: &FacetInfo) -> Option<(f64, Failure)> {
+        if self.facet_min_size.is_some_and(|m| f.radius <= m) {
+            return None;
+        }
         if let Some(s) = &self.facet_size {
             let b = s.at_surface(f.center, f.sides);
             if f.radius > b {
                 return Some((f.radius, Failure::Size));
             }
         }
+        let weighted = f.weights != [0.0; 3];
         if let Some(a) = self.facet_angle {
-            let m = construct::triangle_min_angle_deg(f.tri[0], f.tri[1], f.tri[2]);
-            if m < a {
-                return Some((f.radius, Failure::Shape));
+            if !weighted {
+                let m = construct::triangle_min_angle_deg(f.tri[0], f.tri[1], f.tri[2]);
+                if m < a {
+                    return Some((f.radius, Failure::Shape));
+                }
+            } else if let Some(o) = construct::triangle_orthocenter(f.tri[0], f.weights[0], f.tri[1], f.weights[1], f.tri[2], f.weights[2]) {
+                // With a protecting ball among the vertices the Euclidean angles say little
+                // (a ball's vertex sees every nearby pair of Steiner points under a small
+                // angle): the shape is the ratio of the radius of the triangle's orthogonal
+                // circle to its shortest edge, bounded as for an unweighted triangle whose
+                // smallest angle is facet_angle (R / l = 1 / (2 sin a)), as CGAL does.
+                let r2 = (o - f.tri[0]).length_squared() - f.weights[0];
+                let l2 = crate::geometry::fmin(
+                    (f.tri[0] - f.tri[1]).length_squared(),
+                    crate::geometry::fmin((f.tri[1] - f.tri[2]).length_squared(), (f.tri[2] - f.tri[0]).length_squared()),
+                );
+                let s = a.to_radians().sin();
+                if r2 > 0.0 && 4.0 * s * s * r2 > l2 {
+                    return Some((f.radius, Failure::Shape));
+                }
             }
         }
         if let Some(dist) = &self.facet_distance {
             let b = dist.at_surface(f.center, f.sides);
-            if let Some(cc) = construct::triangle_circumcenter(f.tri[0], f.tri[1], f.tri[2]) {
+            let cc = if weighted {
+                construct::triangle_orthocenter(f.tri[0], f.weights[0], f.tri[1], f.weights[1], f.tri[2], f.weights[2])
+            } else {
+                construct::triangle_circumcenter(f.tri[0], f.tri[1], f.tri[2])
+            };
+            if let Some(cc) = cc {
                 if (cc - f.center).length() > b {
                     return Some((f.radius, Failure::Distance));
                 }
@@ -302,6 +366,9 @@ impl Criteria {
 
     /// Tests a cell of subdomain `label` with circumcenter `cc` and circumradius `r`.
     pub fn cell_is_bad(&self, tet: &[DVec3; 4], cc: DVec3, r: f64, label: Label) -> Option<(f64, Failure)> {
+        if self.cell_min_size.is_some_and(|m| r <= m) {
+            return None;
+        }
         if let Some(s) = &self.cell_size {
             if r > s.at(cc, label) {
                 return Some((r, Failure::Size));
@@ -359,9 +426,10 @@ mod tests {
             facet_distance: Some(0.1.into()),
             cell_radius_edge_ratio: Some(2.0),
             cell_size: Some(SizingField::PerSubdomain { values: vec![(2, 0.1)], default: 1.0 }),
+            ..Default::default()
         };
         let tri = [DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.866, 0.0)];
-        let good = FacetInfo { tri, center: DVec3::new(0.5, 0.2887, 0.01), radius: 0.58, sides: (1, 0) };
+        let good = FacetInfo { tri, center: DVec3::new(0.5, 0.2887, 0.01), radius: 0.58, sides: (1, 0), weights: [0.0; 3] };
         assert_eq!(c.facet_is_bad(&good).map(|x| x.1), Some(Failure::Size));
         let small = FacetInfo { radius: 0.4, ..good };
         assert_eq!(c.facet_is_bad(&small), None);

@@ -1,8 +1,8 @@
 //! The output complex as flat buffers, and its quality statistics.
 //!
 //! Strides and conventions (0-based indices, no unused vertices):
-//! * `positions`: `f64` x 3 per vertex; `vertex_dimensions`: one `u8` per vertex (2 on a
-//!   surface, 3 in a volume; 1 and 0 are reserved for sharp features);
+//! * `positions`: `f64` x 3 per vertex; `vertex_dimensions`: one `u8` per vertex (0 on a
+//!   corner, 1 on a feature curve, 2 on a surface, 3 in a volume);
 //! * `tetrahedra`: `u32` x 4 per tetrahedron, positively oriented (`(b - a) . ((c - a) x
 //!   (d - a)) > 0`); `tetrahedron_labels`: one `i32` subdomain per tetrahedron;
 //! * `triangles`: `u32` x 3 per boundary or interface triangle; `triangle_subdomains`:
@@ -10,7 +10,9 @@
 //!   boundary and `(smaller, larger)` on an interface; the triangle's normal (right-hand
 //!   rule) points out of the first; `triangle_labels`: one `i32` patch id per triangle (the
 //!   domain's patch, or one id per distinct side pair, numbered in sorted order from one more
-//!   than the domain's largest patch id, so that the two kinds never share a number).
+//!   than the domain's largest patch id, so that the two kinds never share a number);
+//! * `feature_edges`: `u32` x 2 per edge of a protected sharp feature (sorted pairs, in
+//!   sorted order); `edge_labels`: one `i32` polyline id per feature edge.
 
 use crate::domain::Label;
 use crate::geometry::{construct, DVec3};
@@ -34,6 +36,11 @@ pub struct Mesh {
     pub triangle_subdomains: Vec<i32>,
     /// Patch id of each triangle.
     pub triangle_labels: Vec<i32>,
+    /// Feature edges (between consecutive protecting balls along sharp features), stride 2,
+    /// sorted.
+    pub feature_edges: Vec<u32>,
+    /// Polyline id (1-based curve index of the feature graph) of each feature edge.
+    pub edge_labels: Vec<i32>,
 }
 
 impl Mesh {
@@ -50,6 +57,16 @@ impl Mesh {
     /// Number of triangles.
     pub fn num_triangles(&self) -> usize {
         self.triangles.len() / 3
+    }
+
+    /// Number of feature edges.
+    pub fn num_feature_edges(&self) -> usize {
+        self.feature_edges.len() / 2
+    }
+
+    /// Number of corner vertices (dimension 0).
+    pub fn num_corners(&self) -> usize {
+        self.vertex_dimensions.iter().filter(|&&d| d == 0).count()
     }
 
     /// Vertex `i`.
@@ -212,6 +229,13 @@ impl Mesh {
                     let p = m.surface_facet(c, i).map(|f| f.patch).unwrap_or(-1);
                     out.triangle_labels.push(if p >= 0 { p } else { pairs[&(lc, ln)] });
                 }
+            }
+        }
+        for ((a, b), curve) in m.feature_edges_sorted() {
+            let (na, nb) = (newid[a as usize], newid[b as usize]);
+            if na != u32::MAX && nb != u32::MAX && m.is_edge(a, b) {
+                out.feature_edges.extend_from_slice(&[na.min(nb), na.max(nb)]);
+                out.edge_labels.push(curve);
             }
         }
         out

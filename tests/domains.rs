@@ -59,6 +59,7 @@ fn bounds(angle: f64, fsize: f64, rer: f64, csize: f64) -> Bounds {
         facet_size: Some(fsize),
         cell_radius_edge_ratio: Some(rer),
         cell_size: Some(csize),
+        ..Default::default()
     }
 }
 

@@ -16,6 +16,7 @@ fn reference() -> Criteria {
         facet_distance: Some(SizingField::Constant(0.025)),
         cell_radius_edge_ratio: Some(2.0),
         cell_size: Some(SizingField::Constant(0.05)),
+        ..Default::default()
     }
 }
 

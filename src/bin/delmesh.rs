@@ -80,6 +80,18 @@ impl Flags {
         Ok(out)
     }
 
+    /// A flag with an optional value: `Some(None)` when given alone, `Some(Some(v))` when the
+    /// next argument is a value (does not start with `--`), `None` when absent.
+    fn optional_value(&mut self, name: &str) -> Option<Option<String>> {
+        let i = self.args.iter().position(|a| a == name)?;
+        self.args.remove(i);
+        if i < self.args.len() && !self.args[i].starts_with("--") {
+            Some(Some(self.args.remove(i)))
+        } else {
+            Some(None)
+        }
+    }
+
     fn parsed<T: std::str::FromStr>(&mut self, name: &str, what: &str) -> Result<Option<T>, UsageError> {
         match self.value(name)? {
             None => Ok(None),
@@ -202,6 +214,9 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     | --image FILE [--iso V [--inside above|below]] [--label-interpolation M])
                     [--facet-angle DEG] [--facet-size L] [--facet-distance L]
                     [--cell-radius-edge-ratio R] [--cell-size L] [--surface-only]
+                    [--features [ANGLE]] [--polylines FILE] [--edge-size L]
+                    [--edge-distance L] [--edge-min-size L] [--facet-min-size L]
+                    [--cell-min-size L] [--manifold [with-boundary]]
                     [--seed N] [--max-vertices N] [--time-limit S]
                     [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl)] [--stats]
 
@@ -223,6 +238,21 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
   criteria          CGAL's facet and cell criteria; a criterion not given is not used; with
                     no size criterion at all, sizes scaled to the domain are used (reported)
   --surface-only    stop after the surface: the output is a triangle mesh
+  --features [ANGLE]
+                    protect sharp features of --input surfaces: creases whose dihedral angle
+                    deviates from flat by more than ANGLE degrees (default 60), boundaries,
+                    edges where surfaces meet, and corners; they come out as chains of mesh
+                    edges and vertices
+  --polylines FILE  protect these curves too (any domain): one polyline per line,
+                    'N x1 y1 z1 ... xN yN zN' (CGAL's format); their ends are corners
+  --edge-size L     spacing of the protecting balls along features (default: the facet size)
+  --edge-distance L let feature edges skip polyline bends while within L of the polyline
+                    (default: every bend is a vertex)
+  --edge-min-size L, --facet-min-size L, --cell-min-size L
+                    elements at or below these sizes are never refined (near small angles)
+  --manifold [with-boundary]
+                    refine until the boundary is a 2-manifold (with-boundary: open
+                    boundaries allowed)
   --seed N          seed of the initial probing (default 0); the same seed gives the same mesh
   --max-vertices N  stop at N vertices (exit code 3, the partial mesh is written to --out)
   --time-limit S    stop after S seconds of refinement (exit code 3, as above)
@@ -232,7 +262,7 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
   --stats           print one JSON line: vertices, boundary_facets, cells, subdomains, time_s
                     (per phase), refine_s, total_s, vertices_per_s, peak_rss_mb,
                     min_dihedral_deg, max_dihedral_deg, dihedral_lt_5, dihedral_lt_10,
-                    min_facet_angle_deg";
+                    min_facet_angle_deg, corners, feature_edges, polylines, complete";
 
 /// `FILE` or `FILE:INSIDE,OUTSIDE` (the labels are parsed from the last `:`, so paths may
 /// contain colons).
@@ -283,6 +313,26 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     let max_vertices: Option<usize> = f.parsed("--max-vertices", "a number of vertices")?;
     let time_limit = positive(&mut f, "--time-limit")?;
     let reb = positive(&mut f, "--relative-error-bound")?;
+    let features = match f.optional_value("--features") {
+        None => None,
+        Some(None) => Some(60.0),
+        Some(Some(v)) => match v.parse::<f64>() {
+            Ok(a) if a.is_finite() && a > 0.0 && a < 180.0 => Some(a),
+            _ => return Err(UsageError(format!("--features expects an angle in (0, 180) degrees, got '{v}'"))),
+        },
+    };
+    let polylines_file = f.value("--polylines")?;
+    let edge_size = positive(&mut f, "--edge-size")?;
+    let edge_distance = positive(&mut f, "--edge-distance")?;
+    let edge_min_size = positive(&mut f, "--edge-min-size")?;
+    let facet_min_size = positive(&mut f, "--facet-min-size")?;
+    let cell_min_size = positive(&mut f, "--cell-min-size")?;
+    let manifold = match f.optional_value("--manifold") {
+        None => delmesh::refine::Manifold::Off,
+        Some(None) => delmesh::refine::Manifold::Manifold,
+        Some(Some(v)) if v == "with-boundary" => delmesh::refine::Manifold::WithBoundary,
+        Some(Some(v)) => return Err(UsageError(format!("--manifold takes no value or 'with-boundary', got '{v}'"))),
+    };
     let out = f.value("--out")?;
     let stats = f.flag("--stats");
     f.finish()?;
@@ -334,6 +384,30 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         Some(p) => Some((p.clone(), read(p)?)),
         None => None,
     };
+    if features.is_some() && inputs.is_empty() {
+        return Err(UsageError(
+            "--features detects the creases of --input surfaces; for an implicit or image domain \
+             give the curves to protect with --polylines FILE"
+                .into(),
+        ));
+    }
+    let user_polylines = match &polylines_file {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| UsageError(format!("{p}: {e}")))?;
+            Some(delmesh::io::readers::read_polylines(&text).map_err(|e| UsageError(format!("{p}: {e}")))?)
+        }
+        None => None,
+    };
+    if (edge_size.is_some() || edge_distance.is_some() || edge_min_size.is_some()) && features.is_none() && user_polylines.is_none() {
+        return Err(UsageError("--edge-size, --edge-distance and --edge-min-size apply to --features or --polylines".into()));
+    }
+    let mut graph: Option<delmesh::domain::features::FeatureGraph> = match &user_polylines {
+        Some(p) => Some(
+            delmesh::domain::features::FeatureGraph::from_polylines(p)
+                .map_err(|e| UsageError(format!("{}: {e}", polylines_file.as_deref().unwrap_or(""))))?,
+        ),
+        None => None,
+    };
     let t_domain = Instant::now();
     let domain: Box<dyn delmesh::domain::Domain> = if let Some(name) = &implicit {
         delmesh::domain::implicit::builtin(name, reb).map_err(|e| UsageError(e.message))?
@@ -380,9 +454,16 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             surfaces.push(Surface { mesh, inside: ins, outside: outs });
         }
         let name = inputs.join(" + ");
-        let d = PolyhedralDomain::complex(surfaces, accept_defects, &name).map_err(|e| UsageError(e.message))?;
+        let mut d = PolyhedralDomain::complex(surfaces, accept_defects, &name).map_err(|e| UsageError(e.message))?;
         if accept_defects && d.defects.is_blocking() {
             eprintln!("delmesh: warning: meshing despite input defects (--accept-defects)");
+        }
+        if let Some(angle) = features {
+            let detected = d.detect_features(angle);
+            match &mut graph {
+                Some(g) => g.extend(detected),
+                None => graph = Some(detected),
+            }
         }
         Box::new(d)
     };
@@ -393,12 +474,19 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         facet_distance: facet_distance.map(SizingField::Constant),
         cell_radius_edge_ratio: rer,
         cell_size: cell_size.map(SizingField::Constant),
+        edge_size: edge_size.map(SizingField::Constant),
+        edge_distance: edge_distance.map(SizingField::Constant),
+        edge_min_size,
+        facet_min_size,
+        cell_min_size,
     };
     let options = MeshOptions {
         surface_only,
         seed,
         max_vertices,
         time_limit,
+        features: graph,
+        manifold,
         ..Default::default()
     };
     let mut mesher = Mesher::new(domain, criteria, options).map_err(|e| UsageError(e.to_string()))?;
@@ -459,6 +547,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     }
     if stats {
         let (nv, ntri, ntet, nsub, q) = mesher.summary();
+        let fc = mesher.mesh_feature_counts();
         let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { "null".into() };
         let refine_s = times.init + times.surface + times.cell_scan + times.volume;
         let mut t = format!("\"domain\":{},\"init\":{},\"surface\":{}", num(domain_s), num(times.init), num(times.surface));
@@ -470,7 +559,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             "{{\"vertices\":{},\"boundary_facets\":{},\"cells\":{},\"subdomains\":{},\"time_s\":{{{t}}},\
              \"refine_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
-             \"min_facet_angle_deg\":{},\"complete\":{}}}",
+             \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{}}}",
             nv,
             ntri,
             ntet,
@@ -483,6 +572,9 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             q.dihedral_lt_5,
             q.dihedral_lt_10,
             num(q.min_facet_angle_deg),
+            fc.corners,
+            fc.feature_edges,
+            fc.polylines,
             budget_error.is_none(),
         );
     }

@@ -792,6 +792,22 @@ impl PolyhedralDomain {
         })
     }
 
+    /// Detects the sharp features of the surfaces (see [`super::features::detect`]; `angle`
+    /// in degrees, CGAL's default is 60) and renumbers the patches so that patches separated
+    /// by feature curves get distinct ids (1, 2, ...). Returns the feature graph, with the
+    /// new patch ids around each curve.
+    pub fn detect_features(&mut self, angle_deg: f64) -> super::features::FeatureGraph {
+        let d = super::features::detect(&self.verts, &self.tris, &self.sides, angle_deg);
+        self.patches = d.patches;
+        d.graph
+    }
+
+    /// The triangles' patch ids (after [`PolyhedralDomain::detect_features`], the feature
+    /// patches).
+    pub fn patches(&self) -> &[i32] {
+        &self.patches
+    }
+
     #[inline]
     fn tri(&self, i: usize) -> [DVec3; 3] {
         let t = self.tris[i];

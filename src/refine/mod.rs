@@ -18,9 +18,11 @@
 //! bars, a web worker and cancellation can drive it; [`Mesher::run`] loops over it. Budgets
 //! (`max_vertices`, `time_limit`) stop with an error and keep the partial mesh.
 
+pub mod protect;
 pub mod queue;
 
-use crate::complex::{Complex, DIM_SURFACE, DIM_VOLUME};
+use crate::complex::{Complex, DIM_CORNER, DIM_CURVE, DIM_SURFACE, DIM_VOLUME};
+use crate::domain::features::FeatureGraph;
 use crate::criteria::{Criteria, CriteriaError, FacetInfo};
 use crate::delaunay::{CellId, Prepared, Triangulation, VertexId, INFINITE};
 use crate::domain::{Domain, DomainError};
@@ -43,6 +45,10 @@ pub struct MeshOptions {
     pub time_limit: Option<f64>,
     /// Extra initial points on the surface, inserted with the probed ones.
     pub initial_points: Vec<DVec3>,
+    /// Sharp features to protect (corners and curves; see [`protect`]).
+    pub features: Option<FeatureGraph>,
+    /// Refine until the boundary is a 2-manifold (CGAL's `manifold()` options).
+    pub manifold: Manifold,
 }
 
 impl Default for MeshOptions {
@@ -53,8 +59,26 @@ impl Default for MeshOptions {
             max_vertices: None,
             time_limit: None,
             initial_points: Vec::new(),
+            features: None,
+            manifold: Manifold::Off,
         }
     }
+}
+
+/// The manifold guarantee (CGAL's `parameters::manifold()`, `manifold_with_boundary()`,
+/// `non_manifold()`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Manifold {
+    /// No topological condition beyond the criteria.
+    #[default]
+    Off,
+    /// Refine until every boundary edge has two facets and every boundary vertex one
+    /// closed fan of facets around it (feature edges where more than two surfaces meet
+    /// excepted).
+    Manifold,
+    /// As `Manifold`, but open boundaries (edges with one facet, vertices with one open fan)
+    /// are accepted.
+    WithBoundary,
 }
 
 /// The phase a mesher is in.
@@ -208,6 +232,24 @@ pub struct Mesher {
     /// The error that left the complex inconsistent (an oracle failure in the middle of an
     /// update): no step runs again.
     failed: Option<MeshError>,
+    /// Counts of the protected features (corners, curves, feature edges) after
+    /// initialization.
+    feature_counts: FeatureCounts,
+    /// Rounds of the manifold repair so far, and whether a round refined nothing new.
+    manifold_rounds: usize,
+}
+
+/// What the protection of sharp features put in the mesh.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FeatureCounts {
+    /// Corner vertices (dimension 0).
+    pub corners: usize,
+    /// Curves (polylines) protected.
+    pub polylines: usize,
+    /// Feature edges (between consecutive protecting balls).
+    pub feature_edges: usize,
+    /// Protecting balls in all.
+    pub balls: usize,
 }
 
 impl Mesher {
@@ -250,6 +292,8 @@ impl Mesher {
             times: PhaseTimes::default(),
             elapsed: 0.0,
             failed: None,
+            feature_counts: FeatureCounts::default(),
+            manifold_rounds: 0,
         })
     }
 
@@ -261,6 +305,23 @@ impl Mesher {
     /// The criteria in use (with defaults filled in).
     pub fn criteria(&self) -> &Criteria {
         &self.criteria
+    }
+
+    /// What the protection of sharp features put in the mesh at initialization (zeros
+    /// without features).
+    pub fn feature_counts(&self) -> FeatureCounts {
+        self.feature_counts
+    }
+
+    /// Features in the current output: corner vertices, feature edges that are edges of the
+    /// mesh, and the polylines protected (the counts of [`Mesher::mesh`]'s `vertex_dimensions`
+    /// and `feature_edges`, without extracting it).
+    pub fn mesh_feature_counts(&self) -> FeatureCounts {
+        let Some(cx) = &self.complex else { return FeatureCounts::default() };
+        let tri = cx.triangulation();
+        let corners = tri.vertices().filter(|v| cx.vertex_dimension(v.0) == DIM_CORNER).count();
+        let feature_edges = cx.feature_edges_sorted().iter().filter(|((a, b), _)| cx.is_edge(*a, *b)).count();
+        FeatureCounts { corners, feature_edges, ..self.feature_counts }
     }
 
     /// The current phase.
@@ -391,7 +452,35 @@ impl Mesher {
                 domain: self.domain.describe(),
             });
         }
-        let mut tri = Triangulation::bulk(&points, None, self.options.seed)?;
+        // Protecting balls for sharp features: weighted points, and the surface points that
+        // are not inside one.
+        let protection = self.options.features.as_ref().filter(|g| !g.is_empty()).map(|g| {
+            let diag = bbox.diagonal();
+            let min_size = self.criteria.edge_min_size.unwrap_or(1e-5 * diag);
+            let edge_size = self
+                .criteria
+                .edge_size
+                .clone()
+                .unwrap_or(crate::criteria::SizingField::Constant(spacing));
+            protect::protect(g, &edge_size, self.criteria.edge_distance.as_ref(), min_size)
+        });
+        let mut weights = None;
+        let first_ball = if let Some(pr) = &protection {
+            self.warnings.extend(pr.warnings.iter().cloned());
+            let balls = &pr.balls;
+            points.retain(|&p| !inside_any_ball(balls, p, 1.2));
+            let n = points.len();
+            let mut w = vec![0.0; n];
+            for b in balls {
+                points.push(b.center);
+                w.push(b.radius * b.radius);
+            }
+            weights = Some(w);
+            n
+        } else {
+            points.len()
+        };
+        let mut tri = Triangulation::bulk(&points, weights.as_deref(), self.options.seed)?;
         if !tri.is_3d() {
             return Err(MeshError::NoSurface {
                 domain: self.domain.describe(),
@@ -400,6 +489,26 @@ impl Mesher {
         tri.enable_locate_grid(bbox.min, bbox.max);
         let mut cx = Complex::new(tri, DIM_SURFACE, self.options.surface_only);
         cx.set_patch_base(self.domain.max_patch_id());
+        if let Some(pr) = &protection {
+            let g = self.options.features.as_ref().expect("features");
+            for (i, b) in pr.balls.iter().enumerate() {
+                let v = (first_ball + i) as u32;
+                if !cx.triangulation().is_vertex(VertexId(v)) {
+                    return Err(MeshError::Triangulation(TriangulationError::NotAVertex { vertex: v }));
+                }
+                match b.feature {
+                    protect::Feature::Corner(k) => cx.set_vertex_dimension(v, DIM_CORNER, k as i32),
+                    protect::Feature::Curve(k, _) => cx.set_vertex_dimension(v, DIM_CURVE, k as i32),
+                }
+            }
+            let mut edges = 0;
+            for (a, b, k) in pr.edges() {
+                cx.add_feature_edge(first_ball as u32 + a, first_ball as u32 + b, k as i32 + 1);
+                edges += 1;
+            }
+            let corners = g.corners.len();
+            self.feature_counts = FeatureCounts { corners, polylines: g.curves.len(), feature_edges: edges, balls: pr.balls.len() };
+        }
         // Labels of every cell, then the facet scan.
         cx.rescan(self.domain.as_ref())?;
         cx.enable_label_hints();
@@ -443,6 +552,7 @@ impl Mesher {
                 center: f.center,
                 radius: f.radius,
                 sides: f.sides,
+                weights: f.verts.map(|x| tri.weight(VertexId(x))),
             };
             if let Some((prio, _)) = self.criteria.facet_is_bad(&info) {
                 self.fqueue.push(id, prio);
@@ -507,7 +617,7 @@ impl Mesher {
             // whose surface point was found again, a rounding unit from the vertex already
             // inserted there. Inserting it would make an edge of 1e-16 that the angle
             // criterion then refines around forever.
-            Prepared::Cavity if nearest_cavity_vertex(tri, f.center) > 1e-3 * f.radius => {
+            Prepared::Cavity if nearest_cavity_vertex(tri, f.center) > 1e-3 * f.radius && outside_balls(tri, f.center) => {
                 self.commit(DIM_SURFACE)?;
             }
             // The center is already a vertex (or cannot be inserted): nothing to gain; do not
@@ -563,7 +673,7 @@ impl Mesher {
             let cx = self.complex.as_mut().expect("complex");
             let Some(p) = cx.triangulation().orthocenter(CellId(c)) else { continue };
             match cx.triangulation_mut().prepare_insertion(p, 0.0, Some(CellId(c)))? {
-                Prepared::Cavity => {}
+                Prepared::Cavity if outside_balls(cx.triangulation(), p) => {}
                 _ => continue,
             }
             // Encroachment: is p inside the surface Delaunay ball of a facet it would destroy?
@@ -627,7 +737,7 @@ impl Mesher {
             let tri = cx.triangulation();
             for id in cx.facet_ids() {
                 let f = cx.facet(id);
-                let info = FacetInfo { tri: f.verts.map(|x| tri.point(VertexId(x))), center: f.center, radius: f.radius, sides: f.sides };
+                let info = FacetInfo { tri: f.verts.map(|x| tri.point(VertexId(x))), center: f.center, radius: f.radius, sides: f.sides, weights: f.verts.map(|x| tri.weight(crate::delaunay::VertexId(x))) };
                 if let Some((_, why)) = self.criteria.facet_is_bad(&info) {
                     return Err(format!("final facet {:?} fails the {why:?} criterion (stuck {})", f.key, f.stuck));
                 }
@@ -650,8 +760,45 @@ fn cell_priority(criteria: &Criteria, cx: &Complex, c: u32, cc: DVec3) -> Option
     let tri = cx.triangulation();
     let v = tri.cell_raw(c);
     let tet = v.map(|x| tri.point(VertexId(x)));
-    let r = (cc - tet[0]).length();
+    let w0 = tri.weight(VertexId(v[0]));
+    let r = if w0 == 0.0 {
+        (cc - tet[0]).length()
+    } else {
+        // The radius of the orthogonal sphere; none (the orthocenter lies inside the
+        // protecting balls of all four vertices) means nothing to refine.
+        let p2 = (cc - tet[0]).length_squared() - w0;
+        if p2 <= 0.0 {
+            return None;
+        }
+        p2.sqrt()
+    };
     criteria.cell_is_bad(&tet, cc, r, l).map(|(prio, _)| prio)
+}
+
+/// Is `p` outside every protecting ball (positive power to every weighted vertex of the
+/// prepared cavity)? Always true in an unweighted triangulation. A Steiner point inside a
+/// ball could break the feature edge the ball protects.
+fn outside_balls(tri: &Triangulation, p: DVec3) -> bool {
+    if !tri.is_weighted() {
+        return true;
+    }
+    for &c in tri.cavity() {
+        for v in tri.cell_raw(c) {
+            if v != INFINITE {
+                let w = tri.weight(VertexId(v));
+                if w > 0.0 && (tri.point(VertexId(v)) - p).length_squared() <= w {
+                    return false;
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Is `p` within `factor` times the radius of one of the balls (brute force: used once, on
+/// the initial points)?
+fn inside_any_ball(balls: &[protect::Ball], p: DVec3, factor: f64) -> bool {
+    balls.iter().any(|b| (b.center - p).length() < factor * b.radius)
 }
 
 /// Distance from `p` to the nearest vertex of the prepared cavity (the nearest vertex of the

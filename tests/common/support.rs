@@ -14,6 +14,7 @@ pub fn criteria(angle: f64, fsize: f64, fdist: f64, rer: f64, csize: f64) -> Cri
         facet_distance: Some(SizingField::Constant(fdist)),
         cell_radius_edge_ratio: Some(rer),
         cell_size: Some(SizingField::Constant(csize)),
+        ..Default::default()
     }
 }
 

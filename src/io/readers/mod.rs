@@ -62,6 +62,7 @@ pub mod nrrd;
 pub mod obj;
 pub mod off;
 pub mod ply;
+pub mod polylines;
 pub mod stl;
 pub mod weld;
 
@@ -74,6 +75,7 @@ pub use nrrd::read_nrrd;
 pub use obj::read_obj;
 pub use off::read_off;
 pub use ply::read_ply;
+pub use polylines::read_polylines;
 pub use stl::read_stl;
 pub use weld::{degenerate_triangles, merge_exact, weld};
 
