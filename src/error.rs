@@ -80,3 +80,80 @@ impl fmt::Display for TriangulationError {
 }
 
 impl std::error::Error for TriangulationError {}
+
+/// A stable, machine-readable kind of error, the same natively and in JavaScript (where it is
+/// the `code` of a rejected run's error). Messages may be reworded; codes do not change.
+///
+/// The JavaScript package adds codes of its own for what only happens there
+/// (`WORKER_FAILED`, `TERMINATED`, `UNSUPPORTED_ENVIRONMENT`): see the README's "Errors".
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ErrorCode {
+    /// An option or criterion is missing, unknown or out of range (the message names it).
+    InvalidOption,
+    /// The input cannot be meshed as given: a malformed file or array, a surface with defects,
+    /// an image with nothing to mesh.
+    InvalidInput,
+    /// A caller-supplied callback (an oracle, a sizing field) threw or returned an invalid value.
+    CallbackFailed,
+    /// Probing found no surface in the domain (a sign convention or bounding radius to check).
+    NoSurface,
+    /// `max_vertices` or `time_limit` stopped the run; a partial mesh is available.
+    BudgetExceeded,
+    /// A bug: an invariant did not hold (please report it with the options that caused it).
+    Internal,
+}
+
+impl ErrorCode {
+    /// The code as JavaScript spells it, e.g. `"INVALID_OPTION"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ErrorCode::InvalidOption => "INVALID_OPTION",
+            ErrorCode::InvalidInput => "INVALID_INPUT",
+            ErrorCode::CallbackFailed => "CALLBACK_FAILED",
+            ErrorCode::NoSurface => "NO_SURFACE",
+            ErrorCode::BudgetExceeded => "BUDGET_EXCEEDED",
+            ErrorCode::Internal => "INTERNAL",
+        }
+    }
+}
+
+impl fmt::Display for ErrorCode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl crate::refine::MeshError {
+    /// The stable kind of this error. A [`MeshError::Domain`](crate::refine::MeshError::Domain)
+    /// error raised while refining comes from the domain's oracle, which only fails when it is
+    /// caller code (a callback): [`ErrorCode::CallbackFailed`].
+    pub fn code(&self) -> ErrorCode {
+        use crate::refine::MeshError as E;
+        match self {
+            E::Domain(_) => ErrorCode::CallbackFailed,
+            E::Criteria(_) => ErrorCode::InvalidOption,
+            E::Triangulation(_) => ErrorCode::Internal,
+            E::NoSurface { .. } => ErrorCode::NoSurface,
+            E::MaxVertices { .. } | E::TimeLimit { .. } => ErrorCode::BudgetExceeded,
+        }
+    }
+}
+
+impl TriangulationError {
+    /// The stable kind of this error: invalid points and weights are the caller's input.
+    pub fn code(&self) -> ErrorCode {
+        match self {
+            TriangulationError::InvalidPoint { .. } | TriangulationError::InvalidWeight { .. } => ErrorCode::InvalidInput,
+            TriangulationError::NotThreeDimensional { .. } => ErrorCode::InvalidInput,
+            TriangulationError::NotAVertex { .. } | TriangulationError::MoveOntoVertex { .. } => ErrorCode::InvalidOption,
+            TriangulationError::TooLarge => ErrorCode::InvalidInput,
+        }
+    }
+}
+
+impl crate::criteria::CriteriaError {
+    /// Always [`ErrorCode::InvalidOption`]: a criterion's value is out of range.
+    pub fn code(&self) -> ErrorCode {
+        ErrorCode::InvalidOption
+    }
+}

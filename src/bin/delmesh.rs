@@ -259,6 +259,7 @@ fn positive(f: &mut Flags, name: &str) -> Result<Option<f64>, UsageError> {
 
 fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     use delmesh::criteria::{Criteria, SizingField};
+    use delmesh::domain::build::{build_domain, Caller, DomainSpec, ImageInput, ImageMode, SurfaceInput, SurfaceSource};
     use delmesh::refine::{MeshOptions, Mesher, Phase};
     use std::io::IsTerminal;
     if f.flag("--help") || f.flag("-h") {
@@ -302,7 +303,6 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             return Err(UsageError(format!("--weld must be a non-negative length, got {w}")));
         }
     }
-    let rel = reb.unwrap_or(delmesh::domain::labeled::DEFAULT_RELATIVE_ERROR);
     let image_only = iso.is_some() || inside.is_some() || interpolation.is_some();
     if image_only && image.is_none() {
         return Err(UsageError("--iso, --inside and --label-interpolation apply to --image".into()));
@@ -334,16 +334,11 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         Some(p) => Some((p.clone(), read(p)?)),
         None => None,
     };
-    let t_domain = Instant::now();
-    let domain: Box<dyn delmesh::domain::Domain> = if let Some(name) = &implicit {
-        delmesh::domain::implicit::builtin(name, reb).map_err(|e| UsageError(e.message))?
+    let spec = if let Some(name) = &implicit {
+        DomainSpec::Implicit { name: name.clone() }
     } else if let Some((path, bytes)) = image_bytes {
-        use delmesh::domain::image::{grey_image_domain, labeled_image_domain, Inside, LabelInterpolation};
-        let fmt = delmesh::io::readers::ImageFormat::from_file_name(&path);
-        let img = delmesh::io::readers::read_image(&bytes, fmt).map_err(|e| UsageError(format!("{path}: {e}")))?;
-        drop(bytes);
-        let img = std::sync::Arc::new(img);
-        let d = match iso {
+        use delmesh::domain::image::{Inside, LabelInterpolation};
+        let mode = match iso {
             Some(v) => {
                 let side = match inside.as_deref() {
                     None | Some("above") => Inside::Above,
@@ -353,39 +348,39 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
                 if interpolation.is_some() {
                     return Err(UsageError("--label-interpolation applies to labeled images (without --iso)".into()));
                 }
-                grey_image_domain(img, v, side, rel, format!("image {path}"))
+                ImageMode::Grey { iso: v, inside: side }
             }
             None => {
                 if inside.is_some() {
                     return Err(UsageError("--inside needs --iso".into()));
                 }
-                let interp = match interpolation.as_deref() {
+                ImageMode::Labels(match interpolation.as_deref() {
                     None | Some("smooth") => LabelInterpolation::Smooth,
                     Some("nearest") => LabelInterpolation::Nearest,
                     Some(x) => return Err(UsageError(format!("--label-interpolation expects nearest or smooth, got '{x}'"))),
-                };
-                labeled_image_domain(img, interp, rel, format!("image {path}"))
+                })
             }
         };
-        d.map_err(|e| UsageError(format!("{path}: {}", e.message)))?
+        let format = delmesh::io::readers::ImageFormat::from_file_name(&path);
+        DomainSpec::Image(ImageInput { bytes, format, description: format!("image {path}"), name: path, mode })
     } else {
-        use delmesh::domain::polyhedral::{PolyhedralDomain, Surface};
-        let mut surfaces = Vec::new();
-        for (path, (ins, outs), bytes) in surfaces_bytes {
-            let fmt = delmesh::io::readers::SurfaceFormat::from_file_name(&path);
-            let mut mesh = delmesh::io::readers::read_surface(&bytes, fmt).map_err(|e| UsageError(format!("{path}: {e}")))?;
-            if let Some(w) = weld {
-                mesh = delmesh::io::readers::weld(&mesh, w);
-            }
-            surfaces.push(Surface { mesh, inside: ins, outside: outs });
-        }
-        let name = inputs.join(" + ");
-        let d = PolyhedralDomain::complex(surfaces, accept_defects, &name).map_err(|e| UsageError(e.message))?;
-        if accept_defects && d.defects.is_blocking() {
-            eprintln!("delmesh: warning: meshing despite input defects (--accept-defects)");
-        }
-        Box::new(d)
+        let surfaces = surfaces_bytes
+            .into_iter()
+            .map(|(path, (ins, outs), bytes)| SurfaceInput {
+                source: SurfaceSource::Bytes { bytes, format: delmesh::io::readers::SurfaceFormat::from_file_name(&path) },
+                name: path,
+                inside: ins,
+                outside: outs,
+            })
+            .collect();
+        DomainSpec::Surfaces { surfaces, accept_defects, weld, description: inputs.join(" + ") }
     };
+    let t_domain = Instant::now();
+    let built = build_domain(spec, reb, Caller::CommandLine).map_err(|e| UsageError(e.message))?;
+    for w in &built.warnings {
+        eprintln!("delmesh: warning: {w}");
+    }
+    let domain = built.domain;
     let domain_s = t_domain.elapsed().as_secs_f64();
     let criteria = Criteria {
         facet_angle,

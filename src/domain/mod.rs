@@ -11,6 +11,7 @@
 //! box; intersections by bisection, as CGAL's `Labeled_mesh_domain_3`) and, on top of it, the
 //! implicit-function domains of [`implicit`].
 
+pub mod build;
 pub mod image;
 pub mod implicit;
 pub mod labeled;

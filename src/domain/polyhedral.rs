@@ -706,6 +706,21 @@ impl PolyhedralDomain {
     /// # Errors
     /// As [`PolyhedralDomain::new`], for the first surface with defects.
     pub fn complex(surfaces: Vec<Surface>, accept_defects: bool, name: &str) -> Result<Self, PolyhedralError> {
+        Self::complex_with_hint(surfaces, accept_defects, name, "--accept-defects")
+    }
+
+    /// As [`PolyhedralDomain::complex`], with `accept_hint` naming the option that accepts
+    /// defects in the caller's terms (the CLI's `--accept-defects`, the JavaScript
+    /// `acceptDefects: true`), for the defect error's "how to fix".
+    ///
+    /// # Errors
+    /// As [`PolyhedralDomain::complex`].
+    pub fn complex_with_hint(
+        surfaces: Vec<Surface>,
+        accept_defects: bool,
+        name: &str,
+        accept_hint: &str,
+    ) -> Result<Self, PolyhedralError> {
         let mut verts = Vec::new();
         let mut tris = Vec::new();
         let mut sides = Vec::new();
@@ -734,7 +749,7 @@ impl PolyhedralDomain {
             if d.is_blocking() && !accept_defects {
                 return Err(PolyhedralError {
                     message: format!(
-                        "{name}{}: {}. Repair the surface, or pass --accept-defects to mesh it anyway",
+                        "{name}{}: {}. Repair the surface, or pass {accept_hint} to mesh it anyway",
                         if si > 0 { format!(" (surface {})", si + 1) } else { String::new() },
                         d.describe(&s.mesh.vertices)
                     ),
