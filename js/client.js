@@ -1,11 +1,13 @@
 // The main thread's side of a worker: starts it (a module Web Worker in browsers,
-// worker_threads in Node), sends jobs one at a time, turns its messages into callbacks and
-// promise settlements, and replaces it after a crash, a trap or a hang.
+// worker_threads in Node) with the page's compiled wasm module, sends jobs one at a time,
+// turns its messages into callbacks and promise settlements, and replaces it after a crash,
+// a trap or a hang.
 
 import { isNode, importNodeBuiltin } from './env.js';
-import { abortError, BudgetExceededError, messageOf } from './errors.js';
+import { abortError, BudgetExceededError, DelmeshError, fromBinding, messageOf } from './errors.js';
 import { optionsForWorker } from './domain.js';
 import { MeshResult } from './result.js';
+import { compiledModule } from './wasm.js';
 import * as msg from './protocol.js';
 
 /** Default milliseconds between an abort and terminating a worker that did not stop. */
@@ -30,9 +32,16 @@ export function workerExecArgv(argv) {
 
 /**
  * A started worker behind one interface: `post`, `terminate`, `ref`/`unref` (Node: an idle
- * worker does not keep the process alive), and two callbacks set by the owner.
+ * worker does not keep the process alive), and two callbacks set by the owner. Its first
+ * message hands it the compiled wasm `module`.
  */
-async function startWorker(onMessage, onCrash) {
+async function startWorker(onMessage, onCrash, module) {
+  const w = await createWorker(onMessage, onCrash);
+  w.post({ type: msg.INIT, module });
+  return w;
+}
+
+async function createWorker(onMessage, onCrash) {
   if (isNode) {
     const { Worker } = await importNodeBuiltin('node:worker_threads');
     const w = new Worker(new URL('./worker.js', import.meta.url), { execArgv: workerExecArgv(process.execArgv) });
@@ -41,7 +50,7 @@ async function startWorker(onMessage, onCrash) {
     w.on('messageerror', (e) => onCrash(`a message could not be read: ${messageOf(e)}`));
     w.on('exit', (code) => onCrash(`it exited with code ${code}`));
     return {
-      post: (m) => w.postMessage(m),
+      post: (m, transfer) => w.postMessage(m, transfer || []),
       terminate: () => {
         w.removeAllListeners();
         w.on('error', () => {});
@@ -52,7 +61,7 @@ async function startWorker(onMessage, onCrash) {
     };
   }
   if (typeof Worker !== 'function') {
-    throw new Error('worker: true, but this environment has no Worker: pass worker: false');
+    throw new DelmeshError('UNSUPPORTED_ENVIRONMENT', 'worker: true, but this environment has no Worker: pass worker: false');
   }
   // This expression, literally, is what bundlers look for to emit the worker as a chunk.
   const w = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
@@ -63,7 +72,7 @@ async function startWorker(onMessage, onCrash) {
   };
   w.onmessageerror = () => onCrash('a message could not be read');
   return {
-    post: (m) => w.postMessage(m),
+    post: (m, transfer) => w.postMessage(m, transfer || []),
     terminate: () => {
       w.onmessage = w.onerror = w.onmessageerror = null;
       w.terminate();
@@ -95,15 +104,20 @@ export class WorkerMesher {
   async ensureWorker() {
     if (this.worker !== null) return this.worker;
     if (this.starting === null) {
-      this.starting = startWorker(
-        (m) => this.onMessage(m),
-        (reason) => this.onCrash(reason),
-      ).then(
+      this.starting = compiledModule()
+        .then((module) =>
+          startWorker(
+            (m) => this.onMessage(m),
+            (reason) => this.onCrash(reason),
+            module,
+          ),
+        )
+        .then(
         (w) => {
           this.starting = null;
           if (this.terminated) {
             w.terminate();
-            throw new Error('the mesher was terminated');
+            throw terminatedError();
           }
           this.worker = w;
           w.unref();
@@ -134,22 +148,33 @@ export class WorkerMesher {
     this.dropWorker();
     const job = this.job;
     if (job !== null) {
-      job.fail(new Error(`the delmesh worker stopped unexpectedly (${reason}); a new worker is started for the next run`));
+      job.fail(
+        new DelmeshError('WORKER_FAILED', `the delmesh worker stopped unexpectedly (${reason}); a new worker is started for the next run`),
+      );
     }
   }
 
   /**
    * Meshes in the worker. See `mesh()` in js/index.js for options and callbacks.
+   *
+   * The promise settles when the worker answers, except after an abort: then it rejects at
+   * once, while the worker stops at its next step (or is terminated after `abortGraceMs`);
+   * the next call waits for that.
    * @returns {Promise<MeshResult>}
    */
   mesh(options, callbacks = {}) {
     const state = { started: false };
-    const run = this.queue.then(() => this.runJob(options, callbacks, state));
-    this.queue = run.catch(() => {});
+    const job = this.queue.then(() => this.startJob(options, callbacks, state));
+    // The next job starts when the worker is free again, not when this one's promise settles.
+    this.queue = job.then(
+      (j) => j.free,
+      () => {},
+    );
+    const run = job.then((j) => j.result);
     const { signal } = callbacks;
     if (!signal) return run;
     // While it waits for the jobs before it, an aborted job rejects at once (and will not
-    // run); once started, its own abort handling (cancel, then the grace period) decides.
+    // run); once started, its own abort handling decides.
     return new Promise((resolve, reject) => {
       const onAbort = () => {
         if (!state.started) reject(abortError(signal));
@@ -159,47 +184,84 @@ export class WorkerMesher {
     });
   }
 
-  async runJob(options, { onProgress, onWarning, onSnapshot, snapshotEveryMs, signal }, state = { started: false }) {
+  /**
+   * Starts one job: `{ result, free }`, the caller's promise and one that resolves when the
+   * worker is free for the next job (it never rejects).
+   */
+  async startJob(options, callbacks, state) {
     state.started = true;
-    if (this.terminated) throw new Error('the mesher was terminated: create another with createMesher()');
+    let result;
+    let free = Promise.resolve();
+    try {
+      const r = await this.runJob(options, callbacks);
+      result = r.result;
+      free = r.free;
+    } catch (e) {
+      result = Promise.reject(e);
+    }
+    result.catch(() => {}); // handled by the caller of mesh(); not an unhandled rejection here
+    return { result, free };
+  }
+
+  async runJob(options, { onProgress, onWarning, onSnapshot, snapshotEveryMs, signal, transfer }) {
+    if (this.terminated) throw terminatedError('create another with createMesher()');
     if (signal && signal.aborted) throw abortError(signal);
     const prepared = await optionsForWorker(options);
     const w = await this.ensureWorker();
     if (signal && signal.aborted) throw abortError(signal);
     const id = this.nextId++;
-    return new Promise((resolve, reject) => {
+    let markFree;
+    const free = new Promise((r) => {
+      markFree = r;
+    });
+    const result = new Promise((resolve, reject) => {
       let timer = null;
       let settled = false;
+      let finished = false;
       const settle = (f, v) => {
         if (settled) return;
         settled = true;
-        if (timer !== null) clearTimeout(timer);
         if (signal) signal.removeEventListener('abort', onAbort);
+        f(v);
+      };
+      // The worker is done with this job (it answered, crashed or was terminated).
+      const finish = () => {
+        if (finished) return;
+        finished = true;
+        if (timer !== null) clearTimeout(timer);
         if (this.job === job) this.job = null;
         if (this.worker !== null) this.worker.unref();
-        f(v);
+        markFree();
+      };
+      const end = (f, v) => {
+        settle(f, v);
+        finish();
       };
       // A callback of the caller's that throws stops the job like an abort would.
       const callHook = (name, fn, arg) => {
-        if (typeof fn !== 'function') return;
+        if (typeof fn !== 'function' || settled) return;
         try {
           fn(arg);
         } catch (e) {
           this.cancel(id);
-          settle(reject, new Error(`${name} threw: ${messageOf(e)}`, { cause: e }));
+          settle(reject, new DelmeshError('CALLBACK_FAILED', `${name} threw: ${messageOf(e)}`, { cause: e }));
+          graceTimer();
         }
+      };
+      // A job that does not stop within the grace period (a callback that hangs never lets the
+      // worker see the cancel) loses its worker.
+      const graceTimer = () => {
+        if (timer !== null) return;
+        timer = setTimeout(() => {
+          if (finished) return;
+          if (this.worker === w) this.dropWorker();
+          finish();
+        }, this.abortGraceMs);
       };
       const onAbort = () => {
         this.cancel(id);
-        // A callback that hangs never lets the worker see the cancel: terminate it.
-        timer = setTimeout(() => {
-          if (settled) return;
-          if (this.worker === w) this.dropWorker();
-          settle(
-            reject,
-            abortError(signal, `the worker did not stop within ${this.abortGraceMs} ms (a callback may hang), so it was terminated`),
-          );
-        }, this.abortGraceMs);
+        settle(reject, abortError(signal));
+        graceTimer();
       };
       const job = {
         id,
@@ -215,33 +277,37 @@ export class WorkerMesher {
               callHook('onSnapshot', onSnapshot, m.snapshot);
               break;
             case msg.DONE:
-              settle(resolve, new MeshResult(m.data));
+              end(resolve, new MeshResult(m.data));
               break;
             case msg.BUDGET:
-              settle(reject, new BudgetExceededError(m.message, new MeshResult(m.data)));
+              end(reject, new BudgetExceededError(m.message, new MeshResult(m.data)));
               break;
             case msg.ABORTED:
-              settle(reject, abortError(signal));
+              end(reject, abortError(signal));
               break;
-            case msg.ERROR:
+            case msg.ERROR: {
               if (m.fatal) this.dropWorker();
-              settle(reject, new Error(m.fatal ? `${m.message}; a new worker is started for the next run` : m.message));
+              const e = fromBinding(m);
+              if (m.fatal) e.message += '; a new worker is started for the next run';
+              end(reject, e);
               break;
+            }
             default:
           }
         },
-        fail: (e) => settle(reject, e),
+        fail: (e) => end(reject, e),
       };
       this.job = job;
       if (signal) signal.addEventListener('abort', onAbort, { once: true });
       w.ref();
       try {
         const every = typeof onSnapshot === 'function' ? (snapshotEveryMs === undefined ? 1000 : snapshotEveryMs) : undefined;
-        w.post({ type: msg.MESH, id, options: prepared, snapshotEveryMs: every });
+        w.post({ type: msg.MESH, id, options: prepared, snapshotEveryMs: every }, transfer ? msg.transferListOfInput(prepared) : []);
       } catch (e) {
-        settle(reject, new Error(`these options cannot be sent to a worker: ${messageOf(e)}`, { cause: e }));
+        end(reject, new DelmeshError('INVALID_OPTION', `these options cannot be sent to a worker: ${messageOf(e)}`, { cause: e }));
       }
     });
+    return { result, free };
   }
 
   cancel(id) {
@@ -260,6 +326,11 @@ export class WorkerMesher {
     this.terminated = true;
     const job = this.job;
     this.dropWorker();
-    if (job !== null) job.fail(new Error('the mesher was terminated'));
+    if (job !== null) job.fail(terminatedError());
   }
+}
+
+/** The rejection of a job whose mesher was terminated. */
+function terminatedError(hint) {
+  return new DelmeshError('TERMINATED', hint ? `the mesher was terminated: ${hint}` : 'the mesher was terminated');
 }

@@ -1,12 +1,13 @@
 // Options as the JavaScript API takes them -> options as the wasm binding takes them.
 //
 // The binding reads `{ implicit }`, `{ function | batch | label | labelBatch, boundingRadius,
-// center? }` and `{ oracle }` domains. This layer adds `{ source }` (compiled here with
-// `new Function`) and `{ module }` (imported here), which is how code reaches a worker, and
-// passes `{ surface }` / `{ image }` through untouched (the binding owns their formats).
+// center?, name? }`, `{ oracle }`, `{ surface }` and `{ image }` domains. This layer adds
+// `{ source }` (compiled here with `new Function`) and `{ module }` (imported here), which is
+// how code reaches a worker; it tells the binding how messages name such a function (`name`)
+// rather than rewriting its messages.
 
 import { isNode, importNodeBuiltin } from './env.js';
-import { messageOf } from './errors.js';
+import { DelmeshError, messageOf, optionError } from './errors.js';
 
 /** Every domain kind, as the key that names it. */
 export const DOMAIN_KINDS = ['implicit', 'function', 'batch', 'label', 'labelBatch', 'source', 'module', 'oracle', 'surface', 'image'];
@@ -15,26 +16,30 @@ export const DOMAIN_KINDS = ['implicit', 'function', 'batch', 'label', 'labelBat
 export const CALLING_THREAD_KINDS = ['function', 'batch', 'label', 'labelBatch', 'oracle'];
 
 const BOUNDED = ['boundingRadius', 'center'];
-const DOMAIN_KEYS = {
+/** The keys each kind of domain takes besides its own (the binding reads them all). */
+export const DOMAIN_KEYS = {
   implicit: [],
-  function: BOUNDED,
-  batch: BOUNDED,
-  label: BOUNDED,
-  labelBatch: BOUNDED,
+  function: [...BOUNDED, 'name'],
+  batch: [...BOUNDED, 'name'],
+  label: [...BOUNDED, 'name'],
+  labelBatch: [...BOUNDED, 'name'],
   source: BOUNDED,
   module: BOUNDED,
   oracle: [],
-  // Checked by the binding, which owns these formats.
-  surface: null,
-  image: null,
+  surface: ['format', 'name', 'acceptDefects', 'weld'],
+  image: ['format', 'name', 'iso', 'inside', 'labelInterpolation'],
 };
 const ORACLE_KEYS = ['bbox', 'isInDomainBatch', 'intersectSegment', 'initialPoints', 'bipolar'];
 /** What a `module` may export, and the binding's domain key for each. */
 const MODULE_EXPORTS = { f: 'function', batch: 'batch', label: 'label', labelBatch: 'labelBatch' };
 
 const NUMBER_OPTIONS = ['seed', 'maxVertices', 'timeLimit', 'relativeErrorBound'];
-const SIZE_CRITERIA = ['facetSize', 'facetDistance', 'cellSize'];
+/** Size criteria: a number, per subdomain, or a sizing function (one line per criterion). */
+export const SIZE_CRITERIA = ['facetSize', 'facetDistance', 'cellSize'];
 const NUMBER_CRITERIA = ['facetAngle', 'cellRadiusEdgeRatio'];
+
+/** Is this criterion's value a JavaScript sizing function (per point, or `{ batch }`)? */
+const isSizingFunction = (v) => typeof v === 'function' || (v !== null && typeof v === 'object' && typeof v.batch === 'function');
 
 const isObject = (x) => x !== null && typeof x === 'object';
 const describe = (v) => (typeof v === 'string' ? JSON.stringify(v) : Array.isArray(v) ? 'an array' : typeof v === 'object' ? String(v) : `${typeof v} ${String(v)}`);
@@ -44,37 +49,54 @@ const describe = (v) => (typeof v === 'string' ? JSON.stringify(v) : Array.isArr
  * errors the binding would not name. Ranges, and unknown top-level and criteria keys, are the
  * binding's to check.
  * @returns {string} the domain's kind
- * @throws {Error} naming the option
+ * @throws {DelmeshError} `INVALID_OPTION`, naming the option
  */
 export function checkOptions(options) {
   if (!isObject(options)) {
-    throw new Error('mesh(options): options must be an object such as { domain: { implicit: "sphere" }, criteria: { ... } }');
+    throw optionError('mesh(options): options must be an object such as { domain: { implicit: "sphere" }, criteria: { ... } }');
   }
   for (const k of NUMBER_OPTIONS) {
     if (options[k] !== undefined && typeof options[k] !== 'number') {
-      throw new Error(`options.${k} must be a number, got ${describe(options[k])}`);
+      throw optionError(`options.${k} must be a number, got ${describe(options[k])}`);
     }
   }
   if (options.surfaceOnly !== undefined && typeof options.surfaceOnly !== 'boolean') {
-    throw new Error(`options.surfaceOnly must be true or false, got ${describe(options.surfaceOnly)}`);
+    throw optionError(`options.surfaceOnly must be true or false, got ${describe(options.surfaceOnly)}`);
   }
   const c = options.criteria;
   if (c !== undefined) {
-    if (!isObject(c) || Array.isArray(c)) throw new Error(`options.criteria must be an object, got ${describe(c)}`);
+    if (!isObject(c) || Array.isArray(c)) throw optionError(`options.criteria must be an object, got ${describe(c)}`);
     for (const k of NUMBER_CRITERIA) {
       if (c[k] !== undefined && typeof c[k] !== 'number') {
-        throw new Error(`criteria.${k} must be a number, got ${describe(c[k])}`);
+        throw optionError(`criteria.${k} must be a number, got ${describe(c[k])}`);
       }
     }
     for (const k of SIZE_CRITERIA) {
       const v = c[k];
-      if (v === undefined || typeof v === 'number') continue;
+      if (v === undefined || typeof v === 'number' || isSizingFunction(v)) continue;
       if (!isObject(v) || typeof v.default !== 'number' || (v.bySubdomain !== undefined && !isObject(v.bySubdomain))) {
-        throw new Error(`criteria.${k} must be a number or { default: number, bySubdomain: { "label": number, ... } }, got ${describe(v)}`);
+        throw optionError(
+          `criteria.${k} must be a number, { default: number, bySubdomain: { "label": number, ... } }, ` +
+            `a function (x, y, z) => size or { batch: (points, out) => void }, got ${describe(v)}`,
+        );
       }
     }
   }
   return domainKind(options.domain);
+}
+
+/**
+ * What in these options holds JavaScript functions (which cannot be posted to a worker):
+ * `domain.function`, `criteria.cellSize`, ...; empty when nothing does.
+ * @returns {string[]}
+ */
+export function functionsIn(options) {
+  const found = [];
+  const kind = domainKind(options.domain);
+  if (CALLING_THREAD_KINDS.includes(kind)) found.push(`a { ${kind} } domain`);
+  const c = options.criteria || {};
+  for (const k of SIZE_CRITERIA) if (isSizingFunction(c[k])) found.push(`criteria.${k}`);
+  return found;
 }
 
 /**
@@ -84,28 +106,26 @@ export function checkOptions(options) {
  */
 export function domainKind(domain) {
   if (!isObject(domain)) {
-    throw new Error(`options.domain is required: one of ${DOMAIN_KINDS.map((k) => `{ ${k} }`).join(', ')}`);
+    throw optionError(`options.domain is required: one of ${DOMAIN_KINDS.map((k) => `{ ${k} }`).join(', ')}`);
   }
   const kinds = DOMAIN_KINDS.filter((k) => domain[k] !== undefined);
   if (kinds.length === 0) {
-    throw new Error(`options.domain has none of: ${DOMAIN_KINDS.join(', ')}`);
+    throw optionError(`options.domain has none of: ${DOMAIN_KINDS.join(', ')}`);
   }
   if (kinds.length > 1) {
-    throw new Error(`options.domain has ${kinds.join(' and ')}: give exactly one kind of domain`);
+    throw optionError(`options.domain has ${kinds.join(' and ')}: give exactly one kind of domain`);
   }
   const kind = kinds[0];
   const allowed = DOMAIN_KEYS[kind];
-  if (allowed !== null) {
-    for (const k of Object.keys(domain)) {
-      if (k !== kind && !allowed.includes(k)) {
-        const known = [kind, ...allowed].join(', ');
-        throw new Error(`unknown key domain.${k} for a { ${kind} } domain (known: ${known})`);
-      }
+  for (const k of Object.keys(domain)) {
+    if (k !== kind && !allowed.includes(k)) {
+      const known = [kind, ...allowed].join(', ');
+      throw optionError(`unknown key domain.${k} for a { ${kind} } domain (known: ${known})`);
     }
   }
   if (kind === 'oracle' && isObject(domain.oracle)) {
     for (const k of Object.keys(domain.oracle)) {
-      if (!ORACLE_KEYS.includes(k)) throw new Error(`unknown key domain.oracle.${k} (known: ${ORACLE_KEYS.join(', ')})`);
+      if (!ORACLE_KEYS.includes(k)) throw optionError(`unknown key domain.oracle.${k} (known: ${ORACLE_KEYS.join(', ')})`);
     }
   }
   return kind;
@@ -130,7 +150,7 @@ export async function baseUrl() {
 export function absoluteModuleUrl(spec, base) {
   const s = spec instanceof URL ? spec.href : spec;
   if (typeof s !== 'string' || s === '') {
-    throw new Error(`domain.module must be the URL of an ES module (a string or a URL), got ${describe(spec)}`);
+    throw optionError(`domain.module must be the URL of an ES module (a string or a URL), got ${describe(spec)}`);
   }
   if (/^[a-zA-Z][a-zA-Z0-9+.-]*:/.test(s)) return s;
   if (s.startsWith('./') || s.startsWith('../') || s.startsWith('/')) {
@@ -140,16 +160,20 @@ export function absoluteModuleUrl(spec, base) {
 }
 
 /**
- * Options ready to be posted to a worker: the domain must not hold functions, and a
- * `module` URL is made absolute here (a worker would resolve it against its own URL).
- * @throws {Error} for a domain that can only run in the calling thread
+ * Options ready to be posted to a worker: nothing may hold functions, and a `module` URL is
+ * made absolute here (a worker would resolve it against its own URL).
+ * @throws {DelmeshError} `INVALID_OPTION` for options that can only run in the calling thread
  */
 export async function optionsForWorker(options) {
   const kind = checkOptions(options);
-  if (CALLING_THREAD_KINDS.includes(kind)) {
-    throw new Error(
-      `a { ${kind} } domain holds JavaScript functions, which cannot be sent to a worker: ` +
-        'give the code as { source } or { module } to mesh in a worker, or pass worker: false to mesh in this thread',
+  const fns = functionsIn(options);
+  if (fns.length > 0) {
+    const domainFn = CALLING_THREAD_KINDS.includes(kind);
+    throw optionError(
+      `${fns.join(' and ')} ${fns.length > 1 ? 'hold' : domainFn ? 'holds' : 'is a'} JavaScript function${fns.length > 1 || domainFn ? 's' : ''}, ` +
+        'which cannot be sent to a worker: ' +
+        (domainFn ? 'give the code as { source } or { module } to mesh in a worker, or ' : '') +
+        'pass worker: false to mesh in this thread',
     );
   }
   if (kind !== 'module') return options;
@@ -162,16 +186,17 @@ export async function optionsForWorker(options) {
  */
 function compileSource(source) {
   if (typeof source !== 'string') {
-    throw new Error(`domain.source must be a string, the body of f(x, y, z), got ${describe(source)}`);
+    throw optionError(`domain.source must be a string, the body of f(x, y, z), got ${describe(source)}`);
   }
   try {
     // eslint-disable-next-line no-new-func
     return new Function('x', 'y', 'z', source);
   } catch (e) {
     if (e instanceof SyntaxError) {
-      throw new Error(`domain.source does not compile: ${e.message}`, { cause: e });
+      throw optionError(`domain.source does not compile: ${e.message}`, e);
     }
-    throw new Error(
+    throw new DelmeshError(
+      'UNSUPPORTED_ENVIRONMENT',
       `domain.source cannot be compiled here (${messageOf(e)}): it needs new Function, which a ` +
         "Content-Security-Policy without 'unsafe-eval' forbids; give the code as { module: url } instead",
       { cause: e },
@@ -185,62 +210,45 @@ async function importDomainModule(domain, base) {
   try {
     ns = await import(/* @vite-ignore */ /* webpackIgnore: true */ url);
   } catch (e) {
-    throw new Error(`domain.module: could not import ${url}: ${messageOf(e)}`, { cause: e });
+    throw optionError(`domain.module: could not import ${url}: ${messageOf(e)}`, e);
   }
   const found = Object.keys(MODULE_EXPORTS).filter((k) => ns[k] !== undefined);
   if (found.length !== 1) {
-    throw new Error(
+    throw optionError(
       `domain.module ${url} must export exactly one of f, batch, label, labelBatch (as functions); ` +
         (found.length ? `it exports ${found.join(' and ')}` : `its exports are: ${Object.keys(ns).join(', ') || 'none'}`),
     );
   }
   const name = found[0];
   if (typeof ns[name] !== 'function') {
-    throw new Error(`domain.module ${url}: its export ${name} must be a function, got ${describe(ns[name])}`);
+    throw optionError(`domain.module ${url}: its export ${name} must be a function, got ${describe(ns[name])}`);
   }
   return { url, name, fn: ns[name], boundingRadius: ns.boundingRadius, center: ns.center };
 }
 
 /**
  * Options for the binding, in the thread that meshes: `source` compiled, `module` imported.
- * `rename` rewrites the binding's messages about the callback so that they name what the
- * user wrote (the source, the module's export) rather than the binding's `function` key.
- * @returns {Promise<{ options: object, rename: (message: string) => string }>}
+ * The binding's messages name such a function as the caller wrote it: `name` says how ("the
+ * `source` function", "the `f` function exported by URL").
+ * @returns {Promise<object>}
  */
 export async function optionsForBinding(options) {
   const kind = checkOptions(options);
   const d = options.domain;
-  const same = (m) => m;
   if (kind === 'source') {
     const f = compileSource(d.source);
     const { source: _, ...rest } = d;
-    return {
-      options: { ...options, domain: { ...rest, function: f } },
-      rename: (m) =>
-        m
-          .split("the domain's `function` callback")
-          .join("the domain's `source` function")
-          .split('the `function` domain')
-          .join('the `source` domain'),
-    };
+    return { ...options, domain: { ...rest, function: f, name: 'the `source` function' } };
   }
   if (kind === 'module') {
     const mod = await importDomainModule(d, await baseUrl());
     const key = MODULE_EXPORTS[mod.name];
-    const domain = { [key]: mod.fn };
+    const domain = { [key]: mod.fn, name: `the \`${mod.name}\` function exported by ${mod.url}` };
     const br = d.boundingRadius !== undefined ? d.boundingRadius : mod.boundingRadius;
     const center = d.center !== undefined ? d.center : mod.center;
     if (br !== undefined) domain.boundingRadius = br;
     if (center !== undefined) domain.center = center;
-    return {
-      options: { ...options, domain },
-      rename: (m) =>
-        m
-          .split(`the domain's \`${key}\` callback`)
-          .join(`the domain's \`${mod.name}\` function (exported by ${mod.url})`)
-          .split(`the \`${key}\` domain`)
-          .join(`the \`module\` domain (${mod.url})`),
-    };
+    return { ...options, domain };
   }
-  return { options, rename: same };
+  return options;
 }

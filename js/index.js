@@ -4,42 +4,44 @@
 import { isNode } from './env.js';
 import { loadWasm, poisonWasm } from './wasm.js';
 import { runMesher } from './run.js';
-import { checkOptions, CALLING_THREAD_KINDS } from './domain.js';
+import { checkOptions, functionsIn } from './domain.js';
 import { WorkerMesher } from './client.js';
 import { MeshResult } from './result.js';
-import { abortError, BudgetExceededError, messageOf } from './errors.js';
+import { abortError, BudgetExceededError, DelmeshError, ERROR_CODES, messageOf, optionError } from './errors.js';
 
-export { BudgetExceededError, MeshResult };
+export { BudgetExceededError, DelmeshError, ERROR_CODES, MeshResult };
 
 /** Milliseconds a step aims at in the calling thread: short, so that a page stays fluid. */
 const IN_THREAD_STEP_MS = 40;
 
-const CALLBACK_KEYS = ['onProgress', 'onWarning', 'onSnapshot', 'snapshotEveryMs', 'signal', 'worker', 'abortGraceMs'];
+const CALLBACK_KEYS = ['onProgress', 'onWarning', 'onSnapshot', 'snapshotEveryMs', 'signal', 'worker', 'transfer', 'abortGraceMs'];
 
 function checkCallbacks(callbacks) {
   if (callbacks === null || typeof callbacks !== 'object') {
-    throw new Error('mesh(options, callbacks): callbacks must be an object { onProgress, onWarning, signal, worker }');
+    throw optionError('mesh(options, callbacks): callbacks must be an object { onProgress, onWarning, signal, worker }');
   }
   for (const k of Object.keys(callbacks)) {
     if (!CALLBACK_KEYS.includes(k)) {
-      throw new Error(`unknown key ${k} in mesh()'s second argument (known: ${CALLBACK_KEYS.join(', ')})`);
+      throw optionError(`unknown key ${k} in mesh()'s second argument (known: ${CALLBACK_KEYS.join(', ')})`);
     }
   }
   for (const k of ['onProgress', 'onWarning', 'onSnapshot']) {
     if (callbacks[k] !== undefined && typeof callbacks[k] !== 'function') {
-      throw new Error(`${k} must be a function`);
+      throw optionError(`${k} must be a function`);
     }
   }
   const every = callbacks.snapshotEveryMs;
   if (every !== undefined && !(typeof every === 'number' && every >= 0)) {
-    throw new Error(`snapshotEveryMs must be a non-negative number of milliseconds, got ${String(every)}`);
+    throw optionError(`snapshotEveryMs must be a non-negative number of milliseconds, got ${String(every)}`);
   }
   const s = callbacks.signal;
   if (s !== undefined && (s === null || typeof s.aborted !== 'boolean' || typeof s.addEventListener !== 'function')) {
-    throw new Error('signal must be an AbortSignal (new AbortController().signal)');
+    throw optionError('signal must be an AbortSignal (new AbortController().signal)');
   }
-  if (callbacks.worker !== undefined && typeof callbacks.worker !== 'boolean') {
-    throw new Error(`worker must be true or false, got ${String(callbacks.worker)}`);
+  for (const k of ['worker', 'transfer']) {
+    if (callbacks[k] !== undefined && typeof callbacks[k] !== 'boolean') {
+      throw optionError(`${k} must be true or false, got ${String(callbacks[k])}`);
+    }
   }
 }
 
@@ -57,7 +59,7 @@ async function meshInThisThread(options, { onProgress, onWarning, onSnapshot, sn
     try {
       fn(arg);
     } catch (e) {
-      hookError = new Error(`${name} threw: ${messageOf(e)}`, { cause: e });
+      hookError = new DelmeshError('CALLBACK_FAILED', `${name} threw: ${messageOf(e)}`, { cause: e });
     }
   };
   let r;
@@ -81,10 +83,10 @@ async function meshInThisThread(options, { onProgress, onWarning, onSnapshot, sn
   return result;
 }
 
-/** The default place to mesh: a worker in browsers (unless the domain holds functions). */
-function defaultWorker(kind) {
+/** The default place to mesh: a worker in browsers (unless the options hold functions). */
+function defaultWorker(options) {
   if (isNode || typeof Worker !== 'function') return false;
-  return !CALLING_THREAD_KINDS.includes(kind);
+  return functionsIn(options).length === 0;
 }
 
 /**
@@ -93,16 +95,16 @@ function defaultWorker(kind) {
  * @param {object} options `{ domain, criteria, seed, surfaceOnly, maxVertices, timeLimit,
  *   relativeErrorBound }`
  * @param {object} [callbacks] `{ onProgress, onWarning, onSnapshot, snapshotEveryMs, signal,
- *   worker, abortGraceMs }`
+ *   worker, transfer, abortGraceMs }`
  * @returns {Promise<MeshResult>}
- * @throws {Error} (as a rejection) invalid options, a failed callback (named in the message);
- *   {@link BudgetExceededError} with the partial mesh as `result`; a DOMException named
- *   `AbortError` after `signal` aborted
+ * @throws {DelmeshError} (as a rejection) with a `code`: invalid options, a failed callback
+ *   (named in the message), ...; {@link BudgetExceededError} with the partial mesh as
+ *   `result`; a DOMException named `AbortError` after `signal` aborted
  */
 export async function mesh(options, callbacks = {}) {
   checkCallbacks(callbacks);
-  const kind = checkOptions(options);
-  const inWorker = callbacks.worker === undefined ? defaultWorker(kind) : callbacks.worker;
+  checkOptions(options);
+  const inWorker = callbacks.worker === undefined ? defaultWorker(options) : callbacks.worker;
   if (!inWorker) return meshInThisThread(options, callbacks);
   const m = new WorkerMesher({ abortGraceMs: callbacks.abortGraceMs });
   try {
@@ -120,9 +122,9 @@ export async function mesh(options, callbacks = {}) {
  * @param {{ abortGraceMs?: number }} [config]
  */
 export function createMesher(config = {}) {
-  if (config === null || typeof config !== 'object') throw new Error('createMesher(config): config must be an object');
+  if (config === null || typeof config !== 'object') throw optionError('createMesher(config): config must be an object');
   for (const k of Object.keys(config)) {
-    if (k !== 'abortGraceMs') throw new Error(`unknown key ${k} in createMesher()'s config (known: abortGraceMs)`);
+    if (k !== 'abortGraceMs') throw optionError(`unknown key ${k} in createMesher()'s config (known: abortGraceMs)`);
   }
   const m = new WorkerMesher(config);
   // Start the worker (and its wasm compilation) now; a failure is reported by the first call.
@@ -131,8 +133,8 @@ export function createMesher(config = {}) {
     mesh(options, callbacks = {}) {
       try {
         checkCallbacks(callbacks);
-        if (callbacks.worker === false) throw new Error('worker: false makes no sense for a worker-backed mesher: use mesh()');
-        if (callbacks.abortGraceMs !== undefined) throw new Error("abortGraceMs is createMesher()'s setting, not a call's");
+        if (callbacks.worker === false) throw optionError('worker: false makes no sense for a worker-backed mesher: use mesh()');
+        if (callbacks.abortGraceMs !== undefined) throw optionError("abortGraceMs is createMesher()'s setting, not a call's");
       } catch (e) {
         return Promise.reject(e);
       }
@@ -144,7 +146,10 @@ export function createMesher(config = {}) {
   };
 }
 
-/** The delmesh version (loads the wasm module on first use). */
+/**
+ * The delmesh version. Loads the wasm module in this thread on first use: compiled once per
+ * page, and handed to the workers that mesh, which do not compile it again.
+ */
 export async function version() {
   return (await loadWasm()).version();
 }

@@ -4,11 +4,14 @@
 // job's `id`.
 //
 // main -> worker
+//   { type: 'init', module }        first, once: the page's compiled WebAssembly.Module, which
+//                                   the worker instantiates instead of fetching and compiling
 //   { type: 'mesh', id, options, snapshotEveryMs? }
 //                                   options as the API takes them, with a `source`, `module`,
 //                                   `implicit`, `surface` or `image` domain (a `module` URL
 //                                   already absolute); with snapshotEveryMs (the caller has an
-//                                   onSnapshot), the worker sends snapshots that often
+//                                   onSnapshot), the worker sends snapshots that often; with
+//                                   transfer: true, the input's buffers are transferred
 //   { type: 'cancel', id }          stop job `id` at the next step (or before it starts)
 //
 // worker -> main
@@ -18,9 +21,11 @@
 //   { type: 'done', id, data }           the mesh: typed arrays (transferred), stats, warnings
 //   { type: 'budget', id, message, data } stopped at maxVertices / timeLimit: partial mesh
 //   { type: 'aborted', id }              stopped after a 'cancel'
-//   { type: 'error', id, message, fatal } invalid options, or a callback that failed; with
-//                                        fatal: true the wasm module trapped (a bug) and the
-//                                        main thread replaces the worker
+//   { type: 'error', id, message, code, details?, fatal }
+//                                        invalid options, or a callback that failed, with the
+//                                        DelmeshError's code and details; with fatal: true the
+//                                        wasm module trapped (a bug) and the main thread
+//                                        replaces the worker
 //
 // The mesh data's typed arrays are transferred, not copied: after posting, the worker's
 // copies are detached. The file writers (toMedit, ...) run on the main thread over these
@@ -29,6 +34,7 @@
 
 import { ARRAY_KEYS, SNAPSHOT_ARRAY_KEYS } from './result.js';
 
+export const INIT = 'init';
 export const MESH = 'mesh';
 export const CANCEL = 'cancel';
 export const PROGRESS = 'progress';
@@ -54,6 +60,29 @@ export function transferListOf(data) {
   for (const k of ARRAY_KEYS) {
     const b = data[k].buffer;
     if (!list.includes(b)) list.push(b);
+  }
+  return list;
+}
+
+/**
+ * The buffers of the input arrays in mesh options (a surface's or an image's bytes, a
+ * surface's `positions`, `indices`, `patches`), for `transfer: true`. Shared buffers are left
+ * out (they are not copied anyway), each buffer is listed once.
+ * @returns {ArrayBuffer[]}
+ */
+export function transferListOfInput(options) {
+  const d = options.domain || {};
+  const values = [];
+  for (const key of ['surface', 'image']) {
+    const v = d[key];
+    if (v === undefined || v === null) continue;
+    if (ArrayBuffer.isView(v) || v instanceof ArrayBuffer) values.push(v);
+    else if (typeof v === 'object') values.push(v.positions, v.indices, v.patches);
+  }
+  const list = [];
+  for (const v of values) {
+    const b = v instanceof ArrayBuffer ? v : ArrayBuffer.isView(v) ? v.buffer : null;
+    if (b instanceof ArrayBuffer && !list.includes(b)) list.push(b);
   }
   return list;
 }

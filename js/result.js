@@ -1,6 +1,7 @@
 // The result of a run: typed arrays with documented strides, statistics, and file writers.
 
 import { toMedit, toOff, toStl, toVtu } from './writers.js';
+import { surfaceGeometry } from './surface.js';
 
 /** The names of the result's typed arrays, in the order the worker transfers them. */
 export const ARRAY_KEYS = [
@@ -50,6 +51,17 @@ export class MeshResult {
   /** The positions as a new Float32Array (stride 3), e.g. for a WebGL vertex buffer. */
   positionsF32() {
     return new Float32Array(this.positions);
+  }
+
+  /**
+   * The boundary and interface triangles as renderer-ready geometry: Float32 positions of
+   * the vertices they use, a Uint32 index, triangles sorted into groups (per patch, or per
+   * pair of subdomains), optional normals split at patch boundaries. See js/surface.js.
+   * @param {{ subdomain?: number, groupBy?: 'patch' | 'subdomains', normals?: boolean,
+   *   compact?: boolean }} [options]
+   */
+  surface(options) {
+    return surfaceGeometry(this, options);
   }
 
   /** Medit `.mesh` bytes (ASCII). */

@@ -3,10 +3,10 @@
 // warnings, yield to the event loop between steps (so that a page stays responsive and
 // cancellation is seen), and read the result out as typed arrays.
 
-import { loadWasm, isTrap } from './wasm.js';
+import { loadWasm, isTrap, takePanicMessage } from './wasm.js';
 import { optionsForBinding } from './domain.js';
 import { yieldToEventLoop, nowMs } from './env.js';
-import { messageOf } from './errors.js';
+import { DelmeshError, fromBinding, messageOf } from './errors.js';
 import { SNAPSHOT_ARRAY_KEYS } from './result.js';
 
 /** Insertions in the first step: small, so that the first progress report comes soon. */
@@ -72,12 +72,15 @@ function readResult(m) {
 }
 
 /**
- * An internal error: the wasm module trapped (a Rust panic, or running out of memory).
- * `fatal` tells the caller that this thread's wasm instance should not be used again.
+ * An internal error: the wasm module trapped (a Rust panic, whose message the panic hook
+ * handed to js/wasm.js, or running out of memory). `fatal` tells the caller that this
+ * thread's wasm instance should not be used again.
  */
-function trapError(e, panicMessage) {
-  const what = panicMessage ? `${panicMessage} (${messageOf(e)})` : messageOf(e);
-  const err = new Error(
+function trapError(e) {
+  const panic = takePanicMessage();
+  const what = panic ? `${panic} (${messageOf(e)})` : messageOf(e);
+  const err = new DelmeshError(
+    'INTERNAL',
     `delmesh: internal error, the WebAssembly module trapped: ${what}. This is a bug (or the wasm memory ` +
       'ran out): please report it with the options that caused it',
     { cause: e },
@@ -95,23 +98,19 @@ function trapError(e, panicMessage) {
  * @param {(message: string) => void} hooks.onWarning once per warning
  * @param {() => boolean} hooks.stopRequested polled between steps
  * @param {number} hooks.targetStepMs the wall time a step should take
- * @param {() => string | undefined} [hooks.panicMessage] the last panic message printed, if known
  * @param {(s: object) => void} [hooks.onSnapshot] the partial mesh (see readSnapshot) after the
  *   first step, then at most every `snapshotEveryMs` between steps; never after the last step
  * @param {number} [hooks.snapshotEveryMs] default 1000
  * @returns {Promise<{ outcome: 'done', data: object } | { outcome: 'budget', message: string,
  *   data: object } | { outcome: 'aborted' }>}
- * @throws {Error} invalid options or a failed callback (the binding's message); with
- *   `fatal: true` after a trap
+ * @throws {DelmeshError} invalid options or a failed callback (the binding's code and
+ *   message); with `fatal: true` after a trap
  */
 export async function runMesher(options, hooks) {
   const binding = await loadWasm();
-  const { options: bindingOptions, rename } = await optionsForBinding(options);
+  const bindingOptions = await optionsForBinding(options);
   if (hooks.stopRequested()) return { outcome: 'aborted' };
-  const wrap = (e) => {
-    if (isTrap(e)) return trapError(e, hooks.panicMessage && hooks.panicMessage());
-    return new Error(rename(messageOf(e)), { cause: e });
-  };
+  const wrap = (e) => (isTrap(e) ? trapError(e) : fromBinding(e));
   let m;
   try {
     m = new binding.Mesher(bindingOptions);

@@ -7,27 +7,20 @@
 // message handler is installed synchronously, before any message can arrive.
 
 import { runMesher } from './run.js';
-import { loadWasm } from './wasm.js';
+import { loadWasm, useCompiledModule } from './wasm.js';
 import { isNode, importNodeBuiltin } from './env.js';
 import { messageOf } from './errors.js';
 import * as msg from './protocol.js';
 
-/** Milliseconds a step aims at: progress messages come about ten times a second. */
-const TARGET_STEP_MS = 100;
+/**
+ * Milliseconds a step aims at: progress messages come about twenty times a second, and a
+ * cancel is seen within about that long.
+ */
+const TARGET_STEP_MS = 50;
 
 let post;
 const cancelled = new Set();
 let queue = Promise.resolve();
-
-// console_error_panic_hook prints a panic's message with console.error before the module
-// traps: keep the last one, so that the error sent to the main thread can say what panicked.
-let lastPanic;
-const consoleError = console.error;
-console.error = (...args) => {
-  const s = args.map(String).join(' ');
-  if (s.includes('panicked at')) lastPanic = s;
-  consoleError.apply(console, args);
-};
 
 async function runJob(id, options, snapshotEveryMs) {
   // Cancels that came after their job ended.
@@ -43,7 +36,6 @@ async function runJob(id, options, snapshotEveryMs) {
       onWarning: (message) => post({ type: msg.WARNING, id, message }),
       stopRequested: () => cancelled.has(id),
       targetStepMs: TARGET_STEP_MS,
-      panicMessage: () => lastPanic,
       onSnapshot:
         snapshotEveryMs === undefined
           ? undefined
@@ -58,7 +50,7 @@ async function runJob(id, options, snapshotEveryMs) {
       post({ type: msg.DONE, id, data: r.data }, msg.transferListOf(r.data));
     }
   } catch (e) {
-    post({ type: msg.ERROR, id, message: messageOf(e), fatal: e && e.fatal === true });
+    post({ type: msg.ERROR, id, message: messageOf(e), code: e && e.code, details: e && e.details, fatal: e && e.fatal === true });
   } finally {
     cancelled.delete(id);
   }
@@ -68,6 +60,11 @@ function onMessage(m) {
   if (m === null || typeof m !== 'object') return;
   if (m.type === msg.CANCEL) {
     cancelled.add(m.id);
+  } else if (m.type === msg.INIT) {
+    // Instantiate now, while the main thread prepares the first job; a failure is reported
+    // by that job.
+    useCompiledModule(m.module);
+    loadWasm().catch(() => {});
   } else if (m.type === msg.MESH) {
     queue = queue.then(() => runJob(m.id, m.options, m.snapshotEveryMs));
   }
@@ -83,6 +80,5 @@ if (!isNode) {
   });
 }
 
-// Start compiling the wasm now, while the main thread prepares the first job; a failure
-// is reported by that job.
-loadWasm().catch(() => {});
+// The wasm module is instantiated from the compiled module of the INIT message, which comes
+// first; a worker that got none compiles its own when its first job needs it.

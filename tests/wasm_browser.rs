@@ -49,7 +49,7 @@ fn sphere_source() -> Function {
 }
 
 /// The message of a failed constructor or step.
-fn message(e: wasm_bindgen::JsError) -> String {
+fn message(e: impl Into<JsValue>) -> String {
     let v: JsValue = e.into();
     get(&v, "message").as_string().unwrap()
 }

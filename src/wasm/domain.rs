@@ -5,6 +5,8 @@
 
 use crate::domain::labeled::{bisect_lockstep, BatchLabeledDomain, Bounds, LabeledDomain};
 use crate::domain::{probe_initial_points, Aabb, Domain, DomainError, Label, SegmentQuery, SurfacePoint};
+use super::errors::JsFailure;
+use crate::error::ErrorCode;
 use crate::geometry::DVec3;
 use js_sys::{Array, Float64Array, Function, Int32Array, Reflect};
 use wasm_bindgen::{JsCast, JsValue};
@@ -18,23 +20,37 @@ pub fn js_message(e: &JsValue) -> String {
         .unwrap_or_else(|| js_sys::JSON::stringify(e).map(String::from).unwrap_or_else(|_| "unknown error".into()))
 }
 
-fn threw(name: &str, e: &JsValue) -> DomainError {
-    DomainError::new(format!("the domain's `{name}` callback threw: {}", js_message(e)))
+/// How messages name a callback by default: "the domain's `function` callback".
+fn callback(key: &str) -> String {
+    format!("the domain's `{key}` callback")
+}
+
+/// How messages name a callback domain's function (`who`) and the domain itself: by its key,
+/// or as the caller names it (`name`, e.g. the package's "the `source` function").
+fn names(key: &str, name: Option<String>) -> (String, String) {
+    match name {
+        None => (callback(key), format!("the `{key}` domain")),
+        Some(n) => (n.clone(), format!("the domain of {n}")),
+    }
+}
+
+fn threw(who: &str, e: &JsValue) -> DomainError {
+    DomainError::new(format!("{who} threw: {}", js_message(e)))
 }
 
 /// A scalar callback's value at `p`: a finite or infinite number, not NaN.
-fn scalar_at(f: &Function, name: &str, p: DVec3) -> Result<f64, DomainError> {
+fn scalar_at(f: &Function, who: &str, p: DVec3) -> Result<f64, DomainError> {
     let v = f
         .call3(&JsValue::NULL, &p.x.into(), &p.y.into(), &p.z.into())
-        .map_err(|e| threw(name, &e))?;
+        .map_err(|e| threw(who, &e))?;
     match v.as_f64() {
         Some(x) if !x.is_nan() => Ok(x),
         Some(_) => Err(DomainError::new(format!(
-            "the domain's `{name}` callback returned NaN at ({}, {}, {})",
+            "{who} returned NaN at ({}, {}, {})",
             p.x, p.y, p.z
         ))),
         None => Err(DomainError::new(format!(
-            "the domain's `{name}` callback returned a non-number ({}) at ({}, {}, {})",
+            "{who} returned a non-number ({}) at ({}, {}, {})",
             js_message(&v),
             p.x,
             p.y,
@@ -44,12 +60,12 @@ fn scalar_at(f: &Function, name: &str, p: DVec3) -> Result<f64, DomainError> {
 }
 
 /// A label callback's value: an integer.
-fn label_of(v: f64, name: &str, p: DVec3) -> Result<Label, DomainError> {
+fn label_of(v: f64, who: &str, p: DVec3) -> Result<Label, DomainError> {
     if v.is_finite() && v.fract() == 0.0 && v.abs() <= i32::MAX as f64 {
         Ok(v as Label)
     } else {
         Err(DomainError::new(format!(
-            "the domain's `{name}` callback returned {v} at ({}, {}, {}): labels are integers (0 = outside)",
+            "{who} returned {v} at ({}, {}, {}): labels are integers (0 = outside)",
             p.x, p.y, p.z
         )))
     }
@@ -67,16 +83,16 @@ fn flat(points: &[DVec3]) -> Float64Array {
 
 /// Calls a batch callback `(points, out) => void | values` and returns the values: either
 /// what it wrote into `out` or, if it returned an array-like, that (of the right length).
-fn call_batch(f: &Function, name: &str, points: &[DVec3], int_out: bool) -> Result<Vec<f64>, DomainError> {
+fn call_batch(f: &Function, who: &str, points: &[DVec3], int_out: bool) -> Result<Vec<f64>, DomainError> {
     let n = points.len();
     let pts = flat(points);
     let (out, ret) = if int_out {
         let out = Int32Array::new_with_length(n as u32);
-        let r = f.call2(&JsValue::NULL, &pts, &out).map_err(|e| threw(name, &e))?;
+        let r = f.call2(&JsValue::NULL, &pts, &out).map_err(|e| threw(who, &e))?;
         (out.to_vec().into_iter().map(|x| x as f64).collect::<Vec<f64>>(), r)
     } else {
         let out = Float64Array::new_with_length(n as u32);
-        let r = f.call2(&JsValue::NULL, &pts, &out).map_err(|e| threw(name, &e))?;
+        let r = f.call2(&JsValue::NULL, &pts, &out).map_err(|e| threw(who, &e))?;
         (out.to_vec(), r)
     };
     if ret.is_undefined() || ret.is_null() {
@@ -86,13 +102,13 @@ fn call_batch(f: &Function, name: &str, points: &[DVec3], int_out: bool) -> Resu
     let len = Reflect::get(&ret, &"length".into()).ok().and_then(|l| l.as_f64());
     let Some(len) = len else {
         return Err(DomainError::new(format!(
-            "the domain's `{name}` callback returned {} instead of writing into its output array",
+            "{who} returned {} instead of writing into its output array",
             js_message(&ret)
         )));
     };
     if len as usize != n {
         return Err(DomainError::new(format!(
-            "the domain's `{name}` callback returned {} values for {n} points",
+            "{who} returned {} values for {n} points",
             len
         )));
     }
@@ -100,59 +116,62 @@ fn call_batch(f: &Function, name: &str, points: &[DVec3], int_out: bool) -> Resu
     let mut v = Vec::with_capacity(n);
     for i in 0..n as u32 {
         let x = arr.get(i).as_f64().ok_or_else(|| {
-            DomainError::new(format!("the domain's `{name}` callback returned a non-number at index {i}"))
+            DomainError::new(format!("{who} returned a non-number at index {i}"))
         })?;
         v.push(x);
     }
     Ok(v)
 }
 
-/// `{ function: (x, y, z) => number }`: inside where the value is negative.
-pub fn function_domain(f: Function, bounds: Bounds, rel: f64) -> Result<Box<dyn Domain>, DomainError> {
+/// `{ function: (x, y, z) => number }`: inside where the value is negative. `name`: how
+/// messages name the function (default "the domain's `function` callback").
+pub fn function_domain(f: Function, bounds: Bounds, rel: f64, name: Option<String>) -> Result<Box<dyn Domain>, DomainError> {
+    let (who, description) = names("function", name);
     let d = LabeledDomain::new(
-        move |p| Ok((scalar_at(&f, "function", p)? < 0.0) as Label),
+        move |p| Ok((scalar_at(&f, &who, p)? < 0.0) as Label),
         bounds,
         rel,
-        "the `function` domain",
+        description,
     )?;
     Ok(Box::new(d))
 }
 
 /// `{ label: (x, y, z) => int }`.
-pub fn label_domain(f: Function, bounds: Bounds, rel: f64) -> Result<Box<dyn Domain>, DomainError> {
+pub fn label_domain(f: Function, bounds: Bounds, rel: f64, name: Option<String>) -> Result<Box<dyn Domain>, DomainError> {
+    let (who, description) = names("label", name);
     let d = LabeledDomain::new(
         move |p| {
-            let v = scalar_at(&f, "label", p)?;
-            label_of(v, "label", p)
+            let v = scalar_at(&f, &who, p)?;
+            label_of(v, &who, p)
         },
         bounds,
         rel,
-        "the `label` domain",
+        description,
     )?;
     Ok(Box::new(d))
 }
 
 /// `{ batch: (points, out: Float64Array) => void }` and `{ labelBatch: (points, out:
 /// Int32Array) => void }`.
-pub fn batch_domain(f: Function, labels: bool, bounds: Bounds, rel: f64) -> Result<Box<dyn Domain>, DomainError> {
-    let name = if labels { "labelBatch" } else { "batch" };
+pub fn batch_domain(f: Function, labels: bool, bounds: Bounds, rel: f64, name: Option<String>) -> Result<Box<dyn Domain>, DomainError> {
+    let (who, description) = names(if labels { "labelBatch" } else { "batch" }, name);
     let d = BatchLabeledDomain::new(
         move |pts: &[DVec3], out: &mut [Label]| {
-            let v = call_batch(&f, name, pts, labels)?;
+            let v = call_batch(&f, &who, pts, labels)?;
             for (k, (x, o)) in v.iter().zip(out.iter_mut()).enumerate() {
                 if x.is_nan() {
                     return Err(DomainError::new(format!(
-                        "the domain's `{name}` callback returned NaN for point {k} ({}, {}, {})",
+                        "{who} returned NaN for point {k} ({}, {}, {})",
                         pts[k].x, pts[k].y, pts[k].z
                     )));
                 }
-                *o = if labels { label_of(*x, name, pts[k])? } else { (*x < 0.0) as Label };
+                *o = if labels { label_of(*x, &who, pts[k])? } else { (*x < 0.0) as Label };
             }
             Ok(())
         },
         bounds,
         rel,
-        format!("the `{name}` domain"),
+        description,
     )?;
     Ok(Box::new(d))
 }
@@ -185,22 +204,28 @@ fn point_of(v: &JsValue, what: &str) -> Result<DVec3, DomainError> {
 
 impl OracleDomain {
     /// Reads the oracle object.
-    pub fn new(o: &JsValue, rel: f64) -> Result<Self, DomainError> {
+    ///
+    /// # Errors
+    /// `INVALID_OPTION` for a missing or malformed member, `CALLBACK_FAILED` when `bbox` (a
+    /// function) throws.
+    pub fn new(o: &JsValue, rel: f64) -> Result<Self, JsFailure> {
         let mut bb = get(o, "bbox");
         if let Some(f) = bb.dyn_ref::<Function>() {
-            bb = f.call0(o).map_err(|e| threw("oracle.bbox", &e))?;
+            bb = f
+                .call0(o)
+                .map_err(|e| JsFailure::new(ErrorCode::CallbackFailed, threw(&callback("oracle.bbox"), &e).message))?;
         }
         let arr = Array::from(&bb);
         let vals: Vec<f64> = (0..arr.length()).filter_map(|i| arr.get(i).as_f64()).collect();
         if vals.len() != 6 || vals.iter().any(|x| !x.is_finite()) || (0..3).any(|k| vals[k] >= vals[k + 3]) {
-            return Err(DomainError::new(
+            return Err(JsFailure::option(
                 "oracle.bbox must be [minX, minY, minZ, maxX, maxY, maxZ] (finite, min < max), or a function returning it",
             ));
         }
         let bbox = Aabb::new(DVec3::new(vals[0], vals[1], vals[2]), DVec3::new(vals[3], vals[4], vals[5]));
         let is_in = get(o, "isInDomainBatch")
             .dyn_into::<Function>()
-            .map_err(|_| DomainError::new("oracle.isInDomainBatch must be a function (points: Float64Array, out: Int32Array) => void"))?;
+            .map_err(|_| JsFailure::option("oracle.isInDomainBatch must be a function (points: Float64Array, out: Int32Array) => void"))?;
         let intersect = get(o, "intersectSegment").dyn_into::<Function>().ok();
         let initial = get(o, "initialPoints").dyn_into::<Function>().ok();
         let bipolar = get(o, "bipolar").as_bool() != Some(false);
@@ -227,9 +252,9 @@ impl Domain for OracleDomain {
     }
 
     fn label_batch(&self, points: &[DVec3], out: &mut [Label]) -> Result<(), DomainError> {
-        let v = call_batch(&self.is_in, "oracle.isInDomainBatch", points, true)?;
+        let v = call_batch(&self.is_in, &callback("oracle.isInDomainBatch"), points, true)?;
         for (k, (x, o)) in v.iter().zip(out.iter_mut()).enumerate() {
-            *o = label_of(*x, "oracle.isInDomainBatch", points[k])?;
+            *o = label_of(*x, &callback("oracle.isInDomainBatch"), points[k])?;
         }
         Ok(())
     }
@@ -244,7 +269,7 @@ impl Domain for OracleDomain {
         for x in [q.a.x, q.a.y, q.a.z, q.b.x, q.b.y, q.b.z] {
             args.push(&x.into());
         }
-        let r = f.apply(&JsValue::NULL, &args).map_err(|e| threw("oracle.intersectSegment", &e))?;
+        let r = f.apply(&JsValue::NULL, &args).map_err(|e| threw(&callback("oracle.intersectSegment"), &e))?;
         if r.is_null() || r.is_undefined() || r.as_bool() == Some(false) {
             return Ok(None);
         }
@@ -280,7 +305,7 @@ impl Domain for OracleDomain {
         let Some(f) = &self.initial else {
             return probe_initial_points(self, size, seed);
         };
-        let r = f.call1(&JsValue::NULL, &size.into()).map_err(|e| threw("oracle.initialPoints", &e))?;
+        let r = f.call1(&JsValue::NULL, &size.into()).map_err(|e| threw(&callback("oracle.initialPoints"), &e))?;
         let arr = Array::from(&r);
         let mut out = Vec::new();
         if arr.length() > 0 && arr.get(0).as_f64().is_some() {

@@ -6,10 +6,14 @@
 //! returned by its accessors are copies in JavaScript memory, owned by the caller.
 
 pub mod domain;
+pub mod errors;
+pub mod inputs;
+pub mod sizing;
 
-use crate::criteria::{Criteria, SizingField};
+use crate::domain::build::{build_domain, Caller, DomainSpec};
 use crate::domain::labeled::{Bounds, DEFAULT_RELATIVE_ERROR};
 use crate::domain::{Domain, DomainError};
+use errors::JsFailure;
 use crate::geometry::DVec3;
 use crate::mesh::Mesh;
 use crate::refine::{MeshError, MeshOptions, Mesher, Phase};
@@ -19,7 +23,7 @@ use wasm_bindgen::prelude::*;
 
 #[wasm_bindgen(start)]
 fn start() {
-    console_error_panic_hook::set_once();
+    errors::install_panic_hook();
 }
 
 /// The crate version.
@@ -34,28 +38,6 @@ pub fn implicit_shapes() -> Vec<String> {
     crate::domain::implicit::SHAPES.iter().map(|s| s.name.to_string()).collect()
 }
 
-/// A size criterion: a number, or `{ default, bySubdomain: { "1": size, ... } }`.
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum SizeJs {
-    Constant(f64),
-    PerSubdomain {
-        default: f64,
-        #[serde(rename = "bySubdomain")]
-        by_subdomain: std::collections::BTreeMap<String, f64>,
-    },
-}
-
-#[derive(Deserialize, Default)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
-struct CriteriaJs {
-    facet_angle: Option<f64>,
-    facet_size: Option<SizeJs>,
-    facet_distance: Option<SizeJs>,
-    cell_radius_edge_ratio: Option<f64>,
-    cell_size: Option<SizeJs>,
-}
-
 #[derive(Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
 struct OptionsJs {
@@ -63,8 +45,10 @@ struct OptionsJs {
     #[serde(default)]
     #[allow(dead_code)]
     domain: serde::de::IgnoredAny,
+    /// Read separately (it may hold sizing functions).
     #[serde(default)]
-    criteria: CriteriaJs,
+    #[allow(dead_code)]
+    criteria: serde::de::IgnoredAny,
     #[serde(default)]
     seed: Option<f64>,
     #[serde(default)]
@@ -77,31 +61,14 @@ struct OptionsJs {
     relative_error_bound: Option<f64>,
 }
 
-fn size_field(s: Option<SizeJs>, name: &str) -> Result<Option<SizingField>, JsError> {
-    Ok(match s {
-        None => None,
-        Some(SizeJs::Constant(x)) => Some(SizingField::Constant(x)),
-        Some(SizeJs::PerSubdomain { default, by_subdomain }) => {
-            let mut values = Vec::new();
-            for (k, v) in by_subdomain {
-                let l: i32 = k
-                    .parse()
-                    .map_err(|_| JsError::new(&format!("criteria.{name}.bySubdomain: '{k}' is not a subdomain number")))?;
-                values.push((l, v));
-            }
-            Some(SizingField::PerSubdomain { values, default })
-        }
-    })
-}
-
 fn get(o: &JsValue, k: &str) -> JsValue {
     Reflect::get(o, &k.into()).unwrap_or(JsValue::UNDEFINED)
 }
 
-fn bounds_of(d: &JsValue) -> Result<Bounds, JsError> {
+fn bounds_of(d: &JsValue) -> Result<Bounds, JsFailure> {
     let r = get(d, "boundingRadius");
     let Some(radius) = r.as_f64() else {
-        return Err(JsError::new("domain.boundingRadius is required: the radius of a sphere that contains the object"));
+        return Err(JsFailure::option("domain.boundingRadius is required: the radius of a sphere that contains the object"));
     };
     let c = get(d, "center");
     let center = if c.is_undefined() || c.is_null() {
@@ -111,31 +78,28 @@ fn bounds_of(d: &JsValue) -> Result<Bounds, JsError> {
         let f = |i| a.get(i).as_f64();
         match (f(0), f(1), f(2)) {
             (Some(x), Some(y), Some(z)) => DVec3::new(x, y, z),
-            _ => return Err(JsError::new("domain.center must be [x, y, z]")),
+            _ => return Err(JsFailure::option("domain.center must be [x, y, z]")),
         }
     };
     Ok(Bounds::Sphere { center, radius })
 }
 
 /// Unknown keys are errors (a misspelt criterion must not be silently ignored).
-fn check_keys(o: &JsValue, what: &str, allowed: &[&str]) -> Result<(), JsError> {
+fn check_keys(o: &JsValue, what: &str, allowed: &[&str]) -> Result<(), JsFailure> {
     if !o.is_object() {
-        return Err(JsError::new(&format!("{what} must be an object")));
+        return Err(JsFailure::option(format!("{what} must be an object")));
     }
     for k in Object::keys(o.unchecked_ref::<Object>()).iter() {
         let k = k.as_string().unwrap_or_default();
         if !allowed.contains(&k.as_str()) {
-            return Err(JsError::new(&format!(
-                "unknown key {what}.{k} (known: {})",
-                allowed.join(", ")
-            )));
+            return Err(JsFailure::option(format!("unknown key {what}.{k} (known: {})", allowed.join(", "))));
         }
     }
     Ok(())
 }
 
-/// Criterion names as the JavaScript API spells them (messages from the core use CGAL's
-/// snake_case names).
+/// Criterion names as the JavaScript API spells them, in the core's warnings (which use
+/// CGAL's snake_case names). Errors are built from their data instead (see `mesher_error`).
 fn js_names(s: &str) -> String {
     let mut s = s.to_string();
     for (a, b) in [
@@ -152,21 +116,38 @@ fn js_names(s: &str) -> String {
     s
 }
 
-fn domain_error(e: DomainError) -> JsError {
-    JsError::new(&e.message)
+/// A domain's construction error: its input or option was wrong (a callback that fails while
+/// probing fails later, in `step`).
+fn domain_error(e: DomainError) -> JsFailure {
+    JsFailure::option(e.message)
 }
 
-/// Builds the domain described by `options.domain`.
-fn make_domain(d: &JsValue, rel: f64) -> Result<Box<dyn Domain>, JsError> {
+/// A refinement error for JavaScript: its code, and a criterion named as JavaScript names it.
+fn mesher_error(e: &MeshError) -> JsFailure {
+    if let MeshError::Criteria(c) = e {
+        let name = sizing::js_criterion(&c.criterion).map(|n| format!("criteria.{n}")).unwrap_or_else(|| c.criterion.clone());
+        return JsFailure::new(c.code(), format!("invalid criteria: {name} = {} is invalid: expected {}", c.value, c.expected))
+            .detail("criterion", name.trim_start_matches("criteria.").to_string());
+    }
+    JsFailure::new(e.code(), e.to_string())
+}
+
+/// Builds the domain described by `options.domain`, and the warnings to report before meshing.
+fn make_domain(d: &JsValue, rel: f64) -> Result<(Box<dyn Domain>, Vec<String>), JsFailure> {
     if !d.is_object() {
-        return Err(JsError::new(
+        return Err(JsFailure::option(
             "options.domain is required: { implicit: NAME }, { function, boundingRadius }, { batch, boundingRadius }, \
-             { label, boundingRadius }, { labelBatch, boundingRadius } or { oracle }",
+             { label, boundingRadius }, { labelBatch, boundingRadius }, { oracle }, { surface } or { image }",
         ));
     }
+    let built = |spec: DomainSpec| -> Result<(Box<dyn Domain>, Vec<String>), JsFailure> {
+        let b = build_domain(spec, Some(rel), Caller::JavaScript)?;
+        Ok((b.domain, b.warnings))
+    };
     let name = get(d, "implicit");
     if let Some(n) = name.as_string() {
-        return crate::domain::implicit::builtin(&n, Some(rel)).map_err(domain_error);
+        check_keys(d, "domain", &["implicit"])?;
+        return built(DomainSpec::Implicit { name: n });
     }
     for (key, kind) in [("function", 0), ("label", 1), ("batch", 2), ("labelBatch", 3)] {
         let f = get(d, key);
@@ -174,24 +155,27 @@ fn make_domain(d: &JsValue, rel: f64) -> Result<Box<dyn Domain>, JsError> {
             continue;
         }
         let Some(f) = f.dyn_ref::<Function>().cloned() else {
-            return Err(JsError::new(&format!("domain.{key} must be a function")));
+            return Err(JsFailure::option(format!("domain.{key} must be a function")));
         };
+        check_keys(d, "domain", &[key, "boundingRadius", "center", "name"])?;
         let b = bounds_of(d)?;
-        return match kind {
-            0 => domain::function_domain(f, b, rel),
-            1 => domain::label_domain(f, b, rel),
-            2 => domain::batch_domain(f, false, b, rel),
-            _ => domain::batch_domain(f, true, b, rel),
-        }
-        .map_err(domain_error);
+        // `name`: how messages call the function (the package names a `source` or a module's export).
+        let n = get(d, "name").as_string();
+        let r = match kind {
+            0 => domain::function_domain(f, b, rel, n),
+            1 => domain::label_domain(f, b, rel, n),
+            2 => domain::batch_domain(f, false, b, rel, n),
+            _ => domain::batch_domain(f, true, b, rel, n),
+        };
+        return Ok((r.map_err(domain_error)?, Vec::new()));
     }
     let o = get(d, "oracle");
     if o.is_object() {
-        return Ok(Box::new(domain::OracleDomain::new(&o, rel).map_err(domain_error)?));
+        return Ok((Box::new(domain::OracleDomain::new(&o, rel)?), Vec::new()));
     }
     for key in ["source", "module"] {
         if !get(d, key).is_undefined() {
-            return Err(JsError::new(&format!(
+            return Err(JsFailure::option(format!(
                 "domain.{key} is handled by the JavaScript package (it compiles or imports the function); \
                  pass a function to this low-level binding"
             )));
@@ -199,93 +183,13 @@ fn make_domain(d: &JsValue, rel: f64) -> Result<Box<dyn Domain>, JsError> {
     }
     let surf = get(d, "surface");
     if !surf.is_undefined() {
-        return surface_domain(d, &surf, rel);
+        return built(inputs::surface_spec(d, &surf)?);
     }
     let img = get(d, "image");
     if !img.is_undefined() {
-        return image_domain(d, &img, rel);
+        return built(inputs::image_spec(d, &img)?);
     }
-    Err(JsError::new("options.domain has none of: implicit, function, batch, label, labelBatch, oracle"))
-}
-
-/// File bytes from a `Uint8Array`, an `ArrayBuffer` or a typed-array view.
-fn bytes_of(v: &JsValue, what: &str) -> Result<Vec<u8>, JsError> {
-    if let Some(a) = v.dyn_ref::<js_sys::Uint8Array>() {
-        return Ok(a.to_vec());
-    }
-    if let Some(b) = v.dyn_ref::<js_sys::ArrayBuffer>() {
-        return Ok(js_sys::Uint8Array::new(b).to_vec());
-    }
-    if js_sys::ArrayBuffer::is_view(v) {
-        let buf = get(v, "buffer");
-        let off = get(v, "byteOffset").as_f64().unwrap_or(0.0) as u32;
-        let len = get(v, "byteLength").as_f64().unwrap_or(0.0) as u32;
-        if let Some(b) = buf.dyn_ref::<js_sys::ArrayBuffer>() {
-            return Ok(js_sys::Uint8Array::new_with_byte_offset_and_length(b, off, len).to_vec());
-        }
-    }
-    Err(JsError::new(&format!("domain.{what} must be the file's bytes (Uint8Array or ArrayBuffer)")))
-}
-
-/// `{ surface: bytes, format?, name?, acceptDefects?, weld? }`: a closed triangle surface.
-fn surface_domain(d: &JsValue, bytes: &JsValue, _rel: f64) -> Result<Box<dyn Domain>, JsError> {
-    use crate::io::readers::{read_surface, weld, SurfaceFormat};
-    let b = bytes_of(bytes, "surface")?;
-    let name = get(d, "name").as_string().unwrap_or_else(|| "the surface".into());
-    let format = match get(d, "format").as_string() {
-        None => SurfaceFormat::from_file_name(&name),
-        Some(f) => Some(SurfaceFormat::from_file_name(&format!("x.{}", f.to_ascii_lowercase())).ok_or_else(|| {
-            JsError::new(&format!("domain.format '{f}' is not a surface format (off, stl, obj, ply)"))
-        })?),
-    };
-    let mut mesh = read_surface(&b, format).map_err(|e| JsError::new(&format!("{name}: {e}")))?;
-    drop(b);
-    if let Some(w) = get(d, "weld").as_f64() {
-        if !(w.is_finite() && w >= 0.0) {
-            return Err(JsError::new("domain.weld must be a non-negative length"));
-        }
-        mesh = weld(&mesh, w);
-    }
-    let accept = get(d, "acceptDefects").as_bool().unwrap_or(false);
-    let dom = crate::domain::polyhedral::PolyhedralDomain::new(mesh, accept, &name)
-        .map_err(|e| JsError::new(&e.message.replace("--accept-defects", "acceptDefects: true")))?;
-    Ok(Box::new(dom))
-}
-
-/// `{ image: bytes, format?, name?, iso?, inside?, labelInterpolation? }`: a 3D image.
-fn image_domain(d: &JsValue, bytes: &JsValue, rel: f64) -> Result<Box<dyn Domain>, JsError> {
-    use crate::domain::image::{grey_image_domain, labeled_image_domain, Inside, LabelInterpolation};
-    use crate::io::readers::{read_image, ImageFormat};
-    let b = bytes_of(bytes, "image")?;
-    let name = get(d, "name").as_string().unwrap_or_else(|| "the image".into());
-    let format = match get(d, "format").as_string() {
-        None => ImageFormat::from_file_name(&name),
-        Some(f) => Some(ImageFormat::from_file_name(&format!("x.{}", f.to_ascii_lowercase())).ok_or_else(|| {
-            JsError::new(&format!("domain.format '{f}' is not an image format (inr, nrrd)"))
-        })?),
-    };
-    let img = read_image(&b, format).map_err(|e| JsError::new(&format!("{name}: {e}")))?;
-    drop(b);
-    let img = std::sync::Arc::new(img);
-    let r = match get(d, "iso").as_f64() {
-        Some(iso) => {
-            let side = match get(d, "inside").as_string().as_deref() {
-                None | Some("above") => Inside::Above,
-                Some("below") => Inside::Below,
-                Some(x) => return Err(JsError::new(&format!("domain.inside must be 'above' or 'below', got '{x}'"))),
-            };
-            grey_image_domain(img, iso, side, rel, name.clone())
-        }
-        None => {
-            let interp = match get(d, "labelInterpolation").as_string().as_deref() {
-                None | Some("smooth") => LabelInterpolation::Smooth,
-                Some("nearest") => LabelInterpolation::Nearest,
-                Some(x) => return Err(JsError::new(&format!("domain.labelInterpolation must be 'nearest' or 'smooth', got '{x}'"))),
-            };
-            labeled_image_domain(img, interp, rel, name.clone())
-        }
-    };
-    r.map_err(|e| JsError::new(&format!("{name}: {}", e.message)))
+    Err(JsFailure::option("options.domain has none of: implicit, function, batch, label, labelBatch, oracle, surface, image"))
 }
 
 /// A meshing run, stepped from JavaScript. JavaScript name: `Mesher`.
@@ -296,6 +200,12 @@ pub struct WasmMesher {
     domain_s: f64,
     surface_only: bool,
     stopped: Option<String>,
+    /// Where JavaScript sizing functions record a failure (checked after every step).
+    sizing_failure: sizing::FailureSlot,
+    /// The error that stopped the run: later steps fail with it again.
+    failed: Option<JsFailure>,
+    /// The domain builder's warnings (e.g. defects accepted), before the mesher's.
+    domain_warnings: Vec<String>,
 }
 
 fn phase_name(p: Phase) -> &'static str {
@@ -318,39 +228,31 @@ impl WasmMesher {
     /// maxVertices, timeLimit, relativeErrorBound }` (see the package's README).
     ///
     /// # Errors
-    /// A JavaScript `Error` naming the invalid option.
+    /// A JavaScript `Error` naming the invalid option, with a stable `code` (see
+    /// [`errors`]).
     #[wasm_bindgen(constructor)]
-    pub fn new(options: JsValue) -> Result<WasmMesher, JsError> {
+    pub fn new(options: JsValue) -> Result<WasmMesher, JsFailure> {
         check_keys(&options, "options", &["domain", "criteria", "seed", "surfaceOnly", "maxVertices", "timeLimit", "relativeErrorBound"])?;
-        let criteria = get(&options, "criteria");
-        if criteria.is_object() {
-            check_keys(&criteria, "criteria", &["facetAngle", "facetSize", "facetDistance", "cellRadiusEdgeRatio", "cellSize"])?;
-        }
-        let opts: OptionsJs = serde_wasm_bindgen::from_value(options.clone()).map_err(|e| JsError::new(&format!("invalid options: {e}")))?;
+        let sizing_failure = sizing::FailureSlot::default();
+        let criteria = sizing::criteria_from(&get(&options, "criteria"), &sizing_failure)?;
+        let opts: OptionsJs =
+            serde_wasm_bindgen::from_value(options.clone()).map_err(|e| JsFailure::option(format!("invalid options: {e}")))?;
         let rel = opts.relative_error_bound.unwrap_or(DEFAULT_RELATIVE_ERROR);
         let t0 = crate::sys::now_seconds();
-        let domain = make_domain(&get(&options, "domain"), rel)?;
+        let (domain, domain_warnings) = make_domain(&get(&options, "domain"), rel)?;
         let domain_s = crate::sys::now_seconds() - t0;
-        let c = opts.criteria;
-        let criteria = Criteria {
-            facet_angle: c.facet_angle,
-            facet_size: size_field(c.facet_size, "facetSize")?,
-            facet_distance: size_field(c.facet_distance, "facetDistance")?,
-            cell_radius_edge_ratio: c.cell_radius_edge_ratio,
-            cell_size: size_field(c.cell_size, "cellSize")?,
-        };
-        let count = |x: Option<f64>, name: &str| -> Result<Option<usize>, JsError> {
+        let count = |x: Option<f64>, name: &str| -> Result<Option<usize>, JsFailure> {
             match x {
                 None => Ok(None),
                 Some(v) if v.is_finite() && v >= 0.0 && v.fract() == 0.0 => Ok(Some(v as usize)),
-                Some(v) => Err(JsError::new(&format!("{name} must be a non-negative integer, got {v}"))),
+                Some(v) => Err(JsFailure::option(format!("{name} must be a non-negative integer, got {v}"))),
             }
         };
         let seed = count(opts.seed, "seed")?.unwrap_or(0) as u64;
         let max_vertices = count(opts.max_vertices, "maxVertices")?;
         if let Some(t) = opts.time_limit {
             if !(t.is_finite() && t > 0.0) {
-                return Err(JsError::new(&format!("timeLimit must be a positive number of seconds, got {t}")));
+                return Err(JsFailure::option(format!("timeLimit must be a positive number of seconds, got {t}")));
             }
         }
         let options = MeshOptions {
@@ -360,19 +262,22 @@ impl WasmMesher {
             time_limit: opts.time_limit,
             ..Default::default()
         };
-        let inner = Mesher::new(domain, criteria, options).map_err(|e| JsError::new(&js_names(&e.to_string())))?;
+        let inner = Mesher::new(domain, criteria, options).map_err(|e| mesher_error(&e))?;
         Ok(WasmMesher {
             inner,
             mesh: None,
             domain_s,
             surface_only: opts.surface_only,
             stopped: None,
+            sizing_failure,
+            failed: None,
+            domain_warnings,
         })
     }
 
-    /// Warnings (criteria that may not terminate, default sizes used).
+    /// Warnings (defects accepted, criteria that may not terminate, default sizes used).
     pub fn warnings(&self) -> Vec<String> {
-        self.inner.warnings().iter().map(|w| js_names(w)).collect()
+        self.domain_warnings.iter().cloned().chain(self.inner.warnings().iter().map(|w| js_names(w))).collect()
     }
 
     /// Does up to `maxInsertions` insertions and returns `{ phase, vertices, facets, cells,
@@ -380,10 +285,19 @@ impl WasmMesher {
     /// exception: `budgetExceeded` holds its message and the partial mesh stays readable.
     ///
     /// # Errors
-    /// A JavaScript `Error` when the domain's callback failed (its message names it).
-    pub fn step(&mut self, max_insertions: u32) -> Result<JsValue, JsError> {
+    /// A JavaScript `Error` with a `code` when a callback failed (its message names it: the
+    /// domain's, or a sizing function, whose `details` give the criterion and the point), or
+    /// the run cannot go on. After an error, every later call fails with the same error.
+    pub fn step(&mut self, max_insertions: u32) -> Result<JsValue, JsFailure> {
+        if let Some(f) = &self.failed {
+            return Err(f.clone());
+        }
         self.mesh = None;
         let r = self.inner.step(max_insertions.max(1) as usize);
+        if let Some(f) = self.sizing_failure.borrow_mut().take() {
+            self.failed = Some(f.clone());
+            return Err(f);
+        }
         let p = self.inner.progress();
         let o = Object::new();
         set(&o, "phase", phase_name(p.phase));
@@ -401,7 +315,11 @@ impl WasmMesher {
                 set(&o, "budgetExceeded", m.clone());
                 self.stopped = Some(m);
             }
-            Err(e) => return Err(JsError::new(&e.to_string())),
+            Err(e) => {
+                let f = mesher_error(&e);
+                self.failed = Some(f.clone());
+                return Err(f);
+            }
         }
         Ok(o.into())
     }
@@ -532,7 +450,7 @@ pub fn wasm_memory_mb() -> f64 {
 /// `{ points, vertices, cells, hidden, duplicates, seconds, pointsPerS }` (the benchmark of
 /// the triangulation in wasm). `weighted` draws random weights as the CLI's `--weights`.
 #[wasm_bindgen(js_name = triangulateRandom)]
-pub fn triangulate_random(n: u32, incremental: bool, weighted: bool, seed: u32) -> Result<JsValue, JsError> {
+pub fn triangulate_random(n: u32, incremental: bool, weighted: bool, seed: u32) -> Result<JsValue, JsFailure> {
     use crate::delaunay::{random_order, random_points, Triangulation};
     let n = n as usize;
     let (pts, wts) = random_points(n, seed as u64, weighted);
@@ -543,7 +461,7 @@ pub fn triangulate_random(n: u32, incremental: bool, weighted: bool, seed: u32) 
     } else {
         Triangulation::bulk(&pts, w, seed as u64)
     }
-    .map_err(|e| JsError::new(&e.to_string()))?;
+    .map_err(|e| JsFailure::new(e.code(), e.to_string()))?;
     let s = crate::sys::now_seconds() - t0;
     let o = Object::new();
     set(&o, "points", n as f64);

@@ -70,7 +70,7 @@ test('batch: wrong length returned, NaN written, throws', async () => {
 test('batch as a module in a worker: wrong length', async () => {
   await rejects(
     { domain: bounded({ module: moduleUrl('export function batch(p, out) { return [1, 2]; }') }) },
-    [/`batch` function \(exported by/, /returned 2 values/],
+    [/`batch` function exported by/, /returned 2 values/],
     { worker: true },
   );
 });
@@ -107,7 +107,7 @@ test('unknown option keys are errors, at every level', async () => {
 test('bad criteria and options: the message names the option', async () => {
   await rejects({ domain: { implicit: 'sphere' }, criteria: { facetSize: -1 } }, [/facet_?size|facetSize/i, /-1/]);
   await rejects({ domain: { implicit: 'sphere' }, criteria: { facetAngle: 'thirty' } }, [/criteria.facetAngle must be a number/]);
-  await rejects({ domain: { implicit: 'sphere' }, criteria: { cellSize: { bySubdomain: { 1: 0.1 } } } }, [/criteria.cellSize must be a number or \{ default/]);
+  await rejects({ domain: { implicit: 'sphere' }, criteria: { cellSize: { bySubdomain: { 1: 0.1 } } } }, [/criteria.cellSize must be a number, \{ default/]);
   await rejects({ domain: { implicit: 'sphere' }, criteria: { cellSize: { default: 0.1, bySubdomain: { one: 0.1 } } } }, [/bySubdomain/, /'one' is not a subdomain number/]);
   await rejects({ domain: { implicit: 'sphere' }, seed: -1 }, [/seed must be a non-negative integer/]);
   await rejects({ domain: { implicit: 'sphere' }, seed: '1' }, [/options.seed must be a number/]);
@@ -126,7 +126,7 @@ test('bad domains: missing, ambiguous, unknown shape, no surface, bad bounds', a
   await rejects({ domain: { function: sphereF, boundingRadius: -1 } }, [/bounding radius must be a positive finite number/]);
   await rejects({ domain: { function: sphereF, boundingRadius: 2, center: [0, 0] } }, [/center must be/]);
   await rejects({ domain: { function: () => 1, boundingRadius: 2 } }, [/no surface found in the `function` domain/]);
-  await rejects({ domain: { source: 'return 1', boundingRadius: 2 } }, [/no surface found in the `source` domain/]);
+  await rejects({ domain: { source: 'return 1', boundingRadius: 2 } }, [/no surface found in the domain of the `source` function/]);
   await rejects({ domain: { function: 'x*x', boundingRadius: 2 } }, [/domain.function must be a function/]);
 });
 

@@ -70,8 +70,8 @@ test('createMesher: one worker for many calls, in call order, concurrent calls q
   }
 });
 
-test('createMesher: a hanging callback is terminated after the grace period, and the next call works', async () => {
-  const m = createMesher({ abortGraceMs: 200 });
+test('createMesher: an abort rejects at once even when a callback hangs; the worker is terminated after the grace period, and the next call works', async () => {
+  const m = createMesher({ abortGraceMs: 400 });
   try {
     const ac = new AbortController();
     let progressed = false;
@@ -80,10 +80,12 @@ test('createMesher: a hanging callback is terminated after the grace period, and
     const e = await rejection(m.mesh({ domain: { source: 'for (;;) {}', boundingRadius: 2 } }, { signal: ac.signal, onProgress: () => (progressed = true) }));
     const dt = performance.now() - t0;
     assert.equal(e.name, 'AbortError');
-    assert.match(e.message, /did not stop within 200 ms/);
-    assert.ok(dt >= 450 && dt < 3000, `rejected after ${dt.toFixed(0)} ms`);
+    assert.ok(dt >= 290 && dt < 700, `rejected ${dt.toFixed(0)} ms after the call, the abort was at 300 ms`);
     assert.equal(progressed, false);
+    // The next call waits for the hung worker to be terminated (400 ms after the abort).
     checkResult(assert, await m.mesh({ domain: { implicit: 'sphere' }, criteria: COARSE }));
+    const dt2 = performance.now() - t0;
+    assert.ok(dt2 >= 690, `the next call finished ${dt2.toFixed(0)} ms after the first started: it waited for the termination`);
   } finally {
     m.terminate();
   }
@@ -123,17 +125,16 @@ test('createMesher: a worker that crashes is replaced', async () => {
   }
 });
 
-test('createMesher: a worker whose wasm trapped (a panic) is replaced', async () => {
+test('createMesher: a worker whose wasm trapped (a panic) is replaced; the message comes from the panic hook', async () => {
   // A module domain runs inside the worker: it can replace the binding's step with one that
-  // prints a panic message and traps, as a Rust panic does.
+  // panics for real (the binding's test export), so the panic hook hands over the message.
   const glue = new URL('../../pkg/delmesh.js', import.meta.url).href;
   const url = writeModule(
     dir,
     'panic.mjs',
-    `import { Mesher } from ${JSON.stringify(glue)};\n` +
+    `import { Mesher, __panicForTests } from ${JSON.stringify(glue)};\n` +
       'Mesher.prototype.step = function () {\n' +
-      '  console.error("panicked at src/refine/mod.rs:1:1:\\nindex out of bounds (a test)");\n' +
-      '  throw new WebAssembly.RuntimeError("unreachable");\n' +
+      '  __panicForTests("index out of bounds (a test)");\n' +
       '};\n' +
       'export const f = (x, y, z) => x*x + y*y + z*z - 1;\n',
   );
