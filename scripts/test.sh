@@ -83,11 +83,12 @@ need_pkg() {
 }
 
 # node:test tests of the JavaScript API (tests/js/), in-thread and in worker_threads, plus
-# npm pack + install + tsc. native.test.mjs runs the release CLI to compare it with wasm: it
-# is built first so that its build time is not counted against a test's.
+# npm pack + install + tsc. native.test.mjs runs the release CLI, sizing.test.mjs
+# examples/sizing_field.rs, to compare them with wasm: they are built first so that their build
+# time is not counted against a test's.
 stage_js() {
     need_pkg
-    cargo build --release --quiet --bin delmesh
+    cargo build --release --quiet --bin delmesh --example sizing_field
     node --test tests/js/
 }
 

@@ -141,44 +141,54 @@ impl JsSize {
         }
         let at = format!("({}, {}, {})", p.x, p.y, p.z);
         let form = if self.batch { format!("criteria.{}.batch", self.name) } else { format!("criteria.{}", self.name) };
-        let r = if self.batch {
+        // Ok(value), or Err(message) for a throw or a batch of the wrong length.
+        let r: Result<JsValue, String> = if self.batch {
             let pts = Float64Array::new_with_length(3);
             pts.copy_from(&[p.x, p.y, p.z]);
             let out = Float64Array::new_with_length(1);
-            self.f.call2(&JsValue::NULL, &pts, &out).map(|ret| {
-                if ret.is_undefined() || ret.is_null() {
-                    JsValue::from(out.get_index(0))
-                } else if let Some(len) = get(&ret, "length").as_f64() {
-                    if len == 1.0 {
-                        Array::from(&ret).get(0)
-                    } else {
-                        JsValue::from_str(&format!("{len} values for 1 point"))
-                    }
-                } else {
-                    ret
-                }
-            })
+            match self.f.call2(&JsValue::NULL, &pts, &out) {
+                Err(e) => Err(format!("{form} threw at {at}: {}", message_of(&e))),
+                Ok(ret) if ret.is_undefined() || ret.is_null() => Ok(JsValue::from(out.get_index(0))),
+                Ok(ret) => match get(&ret, "length").as_f64() {
+                    Some(len) if len == 1.0 => Ok(Array::from(&ret).get(0)),
+                    Some(len) => Err(format!("{form} returned {len} values for 1 point at {at}: one size per point")),
+                    None => Ok(ret),
+                },
+            }
         } else {
-            self.f.call3(&JsValue::NULL, &p.x.into(), &p.y.into(), &p.z.into())
+            self.f
+                .call3(&JsValue::NULL, &p.x.into(), &p.y.into(), &p.z.into())
+                .map_err(|e| format!("{form} threw at {at}: {}", message_of(&e)))
         };
         match r {
-            Err(e) => {
-                self.fail(p, format!("{form} threw at {at}: {}", message_of(&e)), None);
+            Err(m) => {
+                self.fail(p, m, None);
                 f64::INFINITY
             }
             Ok(v) => match v.as_f64() {
                 Some(x) if x.is_finite() && x > 0.0 => x,
                 Some(x) => {
-                    self.fail(p, format!("{form} returned {x} at {at}: a size must be a positive finite length"), Some(v));
+                    self.fail(p, format!("{form} returned {} at {at}: a size must be a positive finite length", js_number(x)), Some(v));
                     f64::INFINITY
                 }
                 None => {
-                    let shown = if v.is_string() { format!("{v:?}").trim_matches('"').to_string() } else { message_of(&v) };
+                    let shown = v.as_string().unwrap_or_else(|| message_of(&v));
                     self.fail(p, format!("{form} returned {shown} at {at}: a size must be a positive finite length (a number)"), Some(v));
                     f64::INFINITY
                 }
             },
         }
+    }
+}
+
+/// A number as JavaScript prints the special ones (`Infinity`, `NaN`).
+fn js_number(x: f64) -> String {
+    if x.is_nan() {
+        "NaN".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "Infinity".into() } else { "-Infinity".into() }
+    } else {
+        x.to_string()
     }
 }
 

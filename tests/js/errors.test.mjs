@@ -3,7 +3,7 @@
 
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { mesh, createMesher } from '../../js/index.js';
+import { mesh, createMesher, DelmeshError, ERROR_CODES } from '../../js/index.js';
 import { COARSE, moduleUrl, rejection, sphereF } from './helpers.mjs';
 
 const bounded = (d) => ({ ...d, boundingRadius: 2 });
@@ -179,4 +179,40 @@ test('callbacks argument: bad types', async () => {
 test('an onWarning that throws stops the run with its message', async () => {
   await rejects({ domain: { implicit: 'sphere' } }, [/onWarning threw: no console/], { onWarning: () => { throw new Error('no console'); } });
   await rejects({ domain: { implicit: 'sphere' } }, [/onWarning threw: no console/], { worker: true, onWarning: () => { throw new Error('no console'); } });
+});
+
+test('every rejection is a DelmeshError with a stable code (or an AbortError)', async () => {
+  const open = 'OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n';
+  const cases = [
+    [{ domain: { implicit: 'cube' } }, 'INVALID_OPTION'],
+    [{ domain: { implicit: 'sphere' }, criteria: { facetSize: -1 } }, 'INVALID_OPTION'],
+    [{ domain: { implicit: 'sphere' }, criteria: { facetSizee: 1 } }, 'INVALID_OPTION'],
+    [{ domain: { implicit: 'sphere' }, seed: 1.5 }, 'INVALID_OPTION'],
+    [{ domain: { function: sphereF } }, 'INVALID_OPTION'],
+    [{ domain: bounded({ source: 'return x*' }) }, 'INVALID_OPTION'],
+    [{ domain: { surface: new Uint8Array([1, 2, 3]), name: 'junk.bin' } }, 'INVALID_INPUT'],
+    [{ domain: { surface: new TextEncoder().encode(open), name: 'open.off' } }, 'INVALID_INPUT'],
+    [{ domain: { image: new Uint8Array([1, 2, 3]), format: 'inr' } }, 'INVALID_INPUT'],
+    [{ domain: bounded({ function: () => { throw new Error('boom'); } }), criteria: COARSE }, 'CALLBACK_FAILED'],
+    [{ domain: bounded({ batch: () => new Float64Array(3) }) }, 'CALLBACK_FAILED'],
+    [{ domain: { oracle: { bbox: () => { throw new Error('no bounds'); }, isInDomainBatch: () => {} } } }, 'CALLBACK_FAILED'],
+    [{ domain: { function: () => 1, boundingRadius: 2 } }, 'NO_SURFACE'],
+    [{ domain: { implicit: 'sphere' }, criteria: COARSE, maxVertices: 300 }, 'BUDGET_EXCEEDED'],
+  ];
+  for (const [options, code] of cases) {
+    // Also from a worker, for the options that can go there.
+    const holdsFunctions = ['function', 'batch', 'oracle'].some((k) => k in options.domain);
+    for (const worker of holdsFunctions ? [false] : [false, true]) {
+      const e = await rejection(mesh(options, { worker }));
+      assert.ok(e instanceof DelmeshError, `${JSON.stringify(options)}: ${e}`);
+      assert.equal(e.code, code, `${JSON.stringify(options)} (${worker ? 'worker' : 'in-thread'}): ${e.message}`);
+    }
+  }
+  const e = await rejection(mesh({ domain: { implicit: 'sphere' } }, { onProgress: () => { throw new Error('no UI'); } }));
+  assert.equal(e.code, 'CALLBACK_FAILED');
+  const m = createMesher();
+  const running = m.mesh({ domain: { implicit: 'sphere' }, criteria: { ...COARSE, facetSize: 0.02, cellSize: 0.02 } });
+  m.terminate();
+  assert.equal((await rejection(running)).code, 'TERMINATED');
+  assert.deepEqual([...ERROR_CODES].sort(), ['BUDGET_EXCEEDED', 'CALLBACK_FAILED', 'INTERNAL', 'INVALID_INPUT', 'INVALID_OPTION', 'NO_SURFACE', 'TERMINATED', 'UNSUPPORTED_ENVIRONMENT', 'WORKER_FAILED']);
 });
