@@ -1,7 +1,25 @@
-// TypeScript declarations of the delmesh JavaScript API (js/index.js).
+// TypeScript declarations of the delmesh JavaScript API (js/index.js). They need TypeScript 5.7
+// or later (typed arrays over `ArrayBuffer`); tests/js/pack.test.mjs compiles the README's
+// examples and a file using every option with `tsc --strict` against the packed package.
 
-/** A size: one length, or one per subdomain label with a default. */
-export type Size = number | { default: number; bySubdomain?: Record<string, number> };
+/** A sizing function: the size wanted at a point (a positive finite length). */
+export type SizingFunction = (x: number, y: number, z: number) => number;
+
+/**
+ * A sizing function in batch form: N points in (stride 3), N sizes out (write into `out`, or
+ * return an array of length N). The mesher asks for the points it tests.
+ */
+export interface SizingBatch {
+  batch: (points: Float64Array, out: Float64Array) => void | ArrayLike<number>;
+}
+
+/**
+ * A size: one length, one per subdomain label with a default, or a function of the point (per
+ * point or in batches; such options run in the calling thread, as function domains do). A
+ * value that is not a positive finite number stops the run with a `CALLBACK_FAILED`
+ * {@link DelmeshError} whose `details` name the criterion and the point.
+ */
+export type Size = number | { default: number; bySubdomain?: Record<string, number> } | SizingFunction | SizingBatch;
 
 /** CGAL Mesh_3's criteria; a criterion not given is not used. */
 export interface Criteria {
@@ -33,6 +51,64 @@ export interface Bounded {
   center?: [number, number, number];
 }
 
+/** A function domain's options besides its bounds. */
+export interface Named {
+  /** How messages name the function (default: "the domain's `function` callback"). */
+  name?: string;
+}
+
+/** A file's bytes. */
+export type Bytes = Uint8Array | ArrayBuffer | ArrayBufferView;
+
+/**
+ * A closed triangle surface as arrays, e.g. a three.js geometry's `position` and `index`:
+ * vertex coordinates (stride 3) and vertex indices (stride 3, from 0), optionally one patch
+ * id per triangle. Vertices with exactly equal coordinates are merged.
+ */
+export interface SurfaceArrays {
+  positions: Float64Array | Float32Array | ArrayLike<number>;
+  indices: Uint32Array | Int32Array | Uint16Array | ArrayLike<number>;
+  patches?: Int32Array | ArrayLike<number>;
+}
+
+/** A closed triangle surface: its inside is meshed. */
+export interface SurfaceDomain {
+  /** A file's bytes (OFF, STL ascii or binary, OBJ, PLY ascii or binary) or arrays. */
+  surface: Bytes | SurfaceArrays;
+  /** `'off'`, `'stl'`, `'obj'` or `'ply'` (any case); default: from the content, then `name`'s extension. Not with arrays. */
+  format?: string;
+  /** How messages name the input (e.g. the file name); default "the surface". */
+  name?: string;
+  /** Mesh despite holes, non-manifold edges, degenerate triangles or self-intersections (a warning says so). Default false. */
+  acceptDefects?: boolean;
+  /** Merge vertices closer than this length first (nearly closed CAD exports). */
+  weld?: number;
+}
+
+/** A 3D image: labeled (one subdomain per nonzero label) or, with `iso`, grey-level. */
+export type ImageDomain = {
+  /** A file's bytes: INR (`.inr`, `.inr.gz`) or NRRD (raw or gzip). */
+  image: Bytes;
+  /** `'inr'` or `'nrrd'`; default: from the content, then `name`'s extension. */
+  format?: string;
+  /** How messages name the input; default "the image". */
+  name?: string;
+} & (
+  | {
+      /** Grey-level image: mesh where the trilinear value is on the `inside` of this value. */
+      iso: number;
+      /** Default `'above'`. */
+      inside?: 'above' | 'below';
+      labelInterpolation?: never;
+    }
+  | {
+      iso?: never;
+      inside?: never;
+      /** Labeled image: between voxel centers, the label of the nearest voxel or CGAL's smooth rule (default). */
+      labelInterpolation?: 'nearest' | 'smooth';
+    }
+);
+
 /** A point on the surface, as a custom oracle's `intersectSegment` returns it. */
 export type SurfaceHit =
   | [number, number, number]
@@ -56,10 +132,10 @@ export interface Oracle {
 export type Domain =
   /** A built-in shape, see {@link implicitShapes}. */
   | { implicit: string }
-  | ({ function: ScalarFunction } & Bounded)
-  | ({ batch: BatchFunction } & Bounded)
-  | ({ label: LabelFunction } & Bounded)
-  | ({ labelBatch: LabelBatchFunction } & Bounded)
+  | ({ function: ScalarFunction } & Bounded & Named)
+  | ({ batch: BatchFunction } & Bounded & Named)
+  | ({ label: LabelFunction } & Bounded & Named)
+  | ({ labelBatch: LabelBatchFunction } & Bounded & Named)
   /** The body of f(x, y, z) as text (needs `new Function`; also runs in a worker). */
   | ({ source: string } & Bounded)
   /**
@@ -68,10 +144,8 @@ export type Domain =
    */
   | ({ module: string | URL } & Partial<Bounded>)
   | { oracle: Oracle }
-  /** Not read by this build yet: rejected. */
-  | { surface: Uint8Array | ArrayBuffer; format?: string }
-  /** Not read by this build yet: rejected. */
-  | { image: Uint8Array | ArrayBuffer; format?: string };
+  | SurfaceDomain
+  | ImageDomain;
 
 export interface MeshOptions {
   domain: Domain;
@@ -111,12 +185,12 @@ export interface Snapshot {
   phase: Phase;
   /** Vertices of the triangulation so far (the snapshot's own count is positions.length / 3). */
   vertices: number;
-  positions: Float64Array;
-  tetrahedra: Uint32Array;
-  tetrahedronLabels: Int32Array;
-  triangles: Uint32Array;
-  triangleSubdomains: Int32Array;
-  triangleLabels: Int32Array;
+  positions: Float64Array<ArrayBuffer>;
+  tetrahedra: Uint32Array<ArrayBuffer>;
+  tetrahedronLabels: Int32Array<ArrayBuffer>;
+  triangles: Uint32Array<ArrayBuffer>;
+  triangleSubdomains: Int32Array<ArrayBuffer>;
+  triangleLabels: Int32Array<ArrayBuffer>;
 }
 
 export interface MeshCallbacks {
@@ -136,6 +210,12 @@ export interface MeshCallbacks {
    * Node. `true` with a domain holding functions rejects.
    */
   worker?: boolean;
+  /**
+   * In a worker: transfer the input's buffers (a surface's or an image's bytes, surface
+   * arrays) instead of copying them; they become unusable (detached) in this thread.
+   * Default false. Ignored in the calling thread, where nothing is copied.
+   */
+  transfer?: boolean;
   /** With `worker: true`: milliseconds between an abort and terminating a worker that did not stop (default 1000). */
   abortGraceMs?: number;
 }
@@ -164,49 +244,155 @@ export interface MeshStats {
   complete: boolean;
 }
 
+/** What {@link MeshResult.surface} takes. */
+export interface SurfaceOptions {
+  /** Only the triangles on the boundary of this subdomain, oriented out of it. Default: every triangle, as the result orients them. */
+  subdomain?: number;
+  /** One group per patch id (default) or per pair of subdomains `[this side, other side]`. */
+  groupBy?: 'patch' | 'subdomains';
+  /** Per-vertex normals (area-weighted), vertices split at patch boundaries so that edges between patches stay sharp. Default false. */
+  normals?: boolean;
+  /** Positions of the used vertices only (default true); false: the result's positions, indices unchanged (no `normals`). */
+  compact?: boolean;
+}
+
+/** A contiguous range of {@link SurfaceGeometry.indices}, for three.js `geometry.addGroup(start, count, materialIndex)`. */
+export interface SurfaceGroup {
+  /** First index (a multiple of 3). */
+  start: number;
+  /** Number of indices (3 per triangle). */
+  count: number;
+  /** The group's rank: 0, 1, ... in order. */
+  materialIndex: number;
+  /** With `groupBy: 'patch'`. */
+  patch?: number;
+  /** With `groupBy: 'subdomains'`: the side the triangles face away from, then the other. */
+  subdomains?: [number, number];
+}
+
+/**
+ * Renderer-ready surface geometry. Winding: each triangle is counter-clockwise seen from the
+ * side its normal `(b - a) x (c - a)` points to: out of the domain on its outer boundary, out
+ * of the smaller label on interfaces, out of `subdomain` when given (three.js front faces).
+ */
+export interface SurfaceGeometry {
+  /** Stride 3. */
+  positions: Float32Array<ArrayBuffer>;
+  /** Stride 3, into `positions`; triangles sorted by group. */
+  indices: Uint32Array<ArrayBuffer>;
+  /** Unit normals, stride 3, one per position (with `normals: true`). */
+  normals?: Float32Array<ArrayBuffer>;
+  /** Sorted by patch id or subdomain pair, covering every index. */
+  groups: SurfaceGroup[];
+  /** For each position, the result's vertex it copies. */
+  vertexIds: Uint32Array<ArrayBuffer>;
+  /** For each triangle, the result's triangle it is. */
+  triangleIds: Uint32Array<ArrayBuffer>;
+}
+
+/** The arrays and statistics a {@link MeshResult} is made of (as a worker posts them). */
+export interface MeshData {
+  positions: Float64Array<ArrayBuffer>;
+  vertexDimensions: Uint8Array<ArrayBuffer>;
+  tetrahedra: Uint32Array<ArrayBuffer>;
+  tetrahedronLabels: Int32Array<ArrayBuffer>;
+  triangles: Uint32Array<ArrayBuffer>;
+  triangleSubdomains: Int32Array<ArrayBuffer>;
+  triangleLabels: Int32Array<ArrayBuffer>;
+  stats: MeshStats;
+  warnings: string[];
+}
+
 /** A mesh. Arrays are plain typed arrays, owned by the caller. */
 export class MeshResult {
-  private constructor();
+  /** A result over these arrays (e.g. stored ones): the writers and `surface()` work on them. */
+  constructor(data: MeshData);
   /** Vertex coordinates, stride 3. */
-  positions: Float64Array;
+  positions: Float64Array<ArrayBuffer>;
   /** Per vertex: 2 on the surface, 3 inside. */
-  vertexDimensions: Uint8Array;
+  vertexDimensions: Uint8Array<ArrayBuffer>;
   /** Vertex indices, stride 4. */
-  tetrahedra: Uint32Array;
+  tetrahedra: Uint32Array<ArrayBuffer>;
   /** One subdomain label per tetrahedron. */
-  tetrahedronLabels: Int32Array;
-  /** Boundary and interface triangles, vertex indices, stride 3. */
-  triangles: Uint32Array;
+  tetrahedronLabels: Int32Array<ArrayBuffer>;
+  /** Boundary and interface triangles, vertex indices, stride 3, oriented out of their first subdomain. */
+  triangles: Uint32Array<ArrayBuffer>;
   /** The subdomains on both sides of each triangle, stride 2. */
-  triangleSubdomains: Int32Array;
+  triangleSubdomains: Int32Array<ArrayBuffer>;
   /** One patch id per triangle. */
-  triangleLabels: Int32Array;
+  triangleLabels: Int32Array<ArrayBuffer>;
   stats: MeshStats;
   /** The warnings also given to `onWarning`. */
   warnings: string[];
   /** The positions as a new Float32Array (stride 3), for WebGL. */
-  positionsF32(): Float32Array;
+  positionsF32(): Float32Array<ArrayBuffer>;
+  /** The surface as indexed geometry for a renderer (see README, "Surface geometry"). */
+  surface(options?: SurfaceOptions): SurfaceGeometry;
   /** Medit `.mesh` bytes. */
-  toMedit(): Uint8Array;
+  toMedit(): Uint8Array<ArrayBuffer>;
   /** VTK `.vtu` bytes (XML, ASCII). */
-  toVtu(): Uint8Array;
+  toVtu(): Uint8Array<ArrayBuffer>;
   /** `.off` bytes of the surface triangles. */
-  toOff(): Uint8Array;
+  toOff(): Uint8Array<ArrayBuffer>;
   /** Binary `.stl` bytes of the surface triangles. */
-  toStl(): Uint8Array;
+  toStl(): Uint8Array<ArrayBuffer>;
+}
+
+/**
+ * What went wrong, stably (README, "Errors"): `INVALID_OPTION` an option (named in the
+ * message); `INVALID_INPUT` a file or arrays that cannot be meshed as given;
+ * `CALLBACK_FAILED` a callback (an oracle, a sizing function, `onProgress`...) threw or
+ * returned an invalid value; `NO_SURFACE` probing found no surface; `BUDGET_EXCEEDED`
+ * `maxVertices` or `timeLimit` (a {@link BudgetExceededError}); `WORKER_FAILED` the worker
+ * crashed (a new one is started); `TERMINATED` the mesher was terminated;
+ * `UNSUPPORTED_ENVIRONMENT` the wasm could not be loaded, no `Worker`, or a
+ * Content-Security-Policy forbids `source`; `INTERNAL` a bug (a trap).
+ */
+export type ErrorCode =
+  | 'INVALID_OPTION'
+  | 'INVALID_INPUT'
+  | 'CALLBACK_FAILED'
+  | 'NO_SURFACE'
+  | 'BUDGET_EXCEEDED'
+  | 'WORKER_FAILED'
+  | 'TERMINATED'
+  | 'UNSUPPORTED_ENVIRONMENT'
+  | 'INTERNAL';
+
+/** Every {@link ErrorCode}. */
+export const ERROR_CODES: readonly ErrorCode[];
+
+/** The data of a failed sizing function. */
+export interface SizingFailureDetails {
+  /** `'facetSize'`, `'facetDistance'` or `'cellSize'`. */
+  criterion: string;
+  /** Where it was evaluated. */
+  point: [number, number, number];
+  /** What it returned (absent when it threw). */
+  value?: unknown;
+}
+
+/** Every rejection of {@link mesh} but an abort's: branch on `code`, show `message`. */
+export class DelmeshError extends Error {
+  name: 'DelmeshError' | 'BudgetExceededError';
+  code: ErrorCode;
+  /** Data for some codes: a sizing function's failure ({@link SizingFailureDetails}), an invalid criterion (`{ criterion }`). */
+  details?: SizingFailureDetails | { criterion: string } | Record<string, unknown>;
 }
 
 /** `maxVertices` or `timeLimit` stopped the run; `result` is the partial mesh. */
-export class BudgetExceededError extends Error {
+export class BudgetExceededError extends DelmeshError {
   name: 'BudgetExceededError';
+  code: 'BUDGET_EXCEEDED';
   result: MeshResult;
 }
 
 /**
  * Meshes a domain.
  *
- * Rejects with an `Error` naming what was wrong (an option, a callback and its own message),
- * a {@link BudgetExceededError}, or a DOMException named `AbortError`.
+ * Rejects with a {@link DelmeshError} (its `code` says what kind; its message what was wrong:
+ * an option, a callback and its own message), a {@link BudgetExceededError}, or a DOMException
+ * named `AbortError` (at once after `signal` aborts).
  */
 export function mesh(options: MeshOptions, callbacks?: MeshCallbacks): Promise<MeshResult>;
 
@@ -225,7 +411,7 @@ export interface MesherConfig {
 /** A reusable worker-backed mesher. */
 export function createMesher(config?: MesherConfig): Mesher;
 
-/** The delmesh version. */
+/** The delmesh version (compiles the wasm module in this thread, once per page, if nothing has yet). */
 export function version(): Promise<string>;
 
 /** Names of the built-in implicit shapes. */

@@ -1,9 +1,16 @@
 #!/usr/bin/env node
-// `npm pack` / `npm publish` run this first (package.json "prepack"): the package needs the
-// wasm-pack output in pkg/, and pkg/.gitignore (which wasm-pack writes, ignoring everything)
-// would make npm leave pkg/ out of the tarball. The repository's .gitignore covers pkg/.
+// Run after every wasm-pack build (package.json "build") and by `npm pack` / `npm publish`
+// (package.json "prepack"). It checks and tidies the wasm-pack output in pkg/:
+// - the package needs delmesh.js, delmesh_bg.wasm and delmesh.d.ts;
+// - pkg/.gitignore (which wasm-pack writes, ignoring everything) would make npm leave pkg/ out
+//   of the tarball (the repository's .gitignore covers pkg/);
+// - wasm-pack copies README.md and the licence files into pkg/: the tarball has them at its
+//   root already, so the copies go;
+// - the generated declarations use `Symbol.dispose` (explicit resource management), which
+//   TypeScript only knows with lib esnext.disposable: a `/// <reference lib>` line makes
+//   `delmesh/wasm` type-check under any `lib` setting (tests/js/pack.test.mjs checks it).
 
-import { existsSync, rmSync } from 'node:fs';
+import { existsSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 
 const pkg = fileURLToPath(new URL('../pkg/', import.meta.url));
@@ -13,4 +20,7 @@ for (const f of ['delmesh.js', 'delmesh_bg.wasm', 'delmesh.d.ts']) {
     process.exit(1);
   }
 }
-rmSync(pkg + '.gitignore', { force: true });
+for (const f of ['.gitignore', 'README.md', 'LICENSE-MIT', 'LICENSE-APACHE']) rmSync(pkg + f, { force: true });
+const REFERENCE = '/// <reference lib="esnext.disposable" />\n';
+const dts = readFileSync(pkg + 'delmesh.d.ts', 'utf8');
+if (dts.includes('Symbol.dispose') && !dts.startsWith(REFERENCE)) writeFileSync(pkg + 'delmesh.d.ts', REFERENCE + dts);

@@ -1,12 +1,12 @@
 // The npm tarball works when installed into an empty folder: `npm pack`, `npm install` of the
 // tarball (no registry access needed: the package has no dependencies), then a script that
 // imports 'delmesh' meshes a sphere in-thread and in a worker, and the declarations type-check
-// (tsc --noEmit on tests/js/types/example.ts).
+// (tsc --strict --noEmit on tests/js/types/*.ts and on the README's TypeScript examples).
 
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync, spawnSync } from 'node:child_process';
-import { copyFileSync, existsSync, readdirSync, writeFileSync } from 'node:fs';
+import { copyFileSync, existsSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { ROOT, tempDir } from './helpers.mjs';
 
@@ -23,6 +23,8 @@ test('npm pack, then npm install of the tarball into an empty folder', () => {
     assert.ok(list.includes(f), `${f} in the tarball`);
   }
   assert.ok(!list.some((f) => f.startsWith('package/src/') || f.startsWith('package/tests/') || f.startsWith('package/target/')), 'no sources or tests');
+  const once = list.filter((f) => /(^|\/)(README|LICENSE)/i.test(f));
+  assert.deepEqual(once.sort(), ['package/LICENSE-APACHE', 'package/LICENSE-MIT', 'package/README.md'], 'README and licences once, at the root');
   execFileSync('mkdir', ['-p', app]);
   writeFileSync(join(app, 'package.json'), JSON.stringify({ name: 'app', private: true, type: 'module' }));
   execFileSync(npm, ['install', '--no-audit', '--no-fund', '--offline', tgz], { cwd: app, encoding: 'utf8' });
@@ -57,9 +59,23 @@ console.log(JSON.stringify({ version: await version(), shapes: (await implicitSh
   assert.equal(out.low, 'function');
 });
 
-test('the declarations type-check (tsc --noEmit, strict) against the installed package', () => {
-  for (const f of ['example.ts', 'tsconfig.json']) copyFileSync(join(ROOT, 'tests/js/types', f), join(app, f));
+/** The README's ```ts blocks. */
+function readmeExamples() {
+  const text = readFileSync(join(ROOT, 'README.md'), 'utf8');
+  return [...text.matchAll(/^```ts\n([\s\S]*?)^```$/gm)].map((m) => m[1]);
+}
+
+test('the declarations type-check (tsc --strict --noEmit) against the installed package: every option, the README examples', () => {
+  for (const f of ['example.ts', 'options.ts', 'three.d.ts', 'tsconfig.json']) copyFileSync(join(ROOT, 'tests/js/types', f), join(app, f));
+  const examples = readmeExamples();
+  assert.ok(examples.length >= 3, `${examples.length} TypeScript examples in the README`);
+  examples.forEach((code, i) => writeFileSync(join(app, `readme-${i + 1}.ts`), code));
   const tsc = join(ROOT, 'node_modules/typescript/bin/tsc');
   const r = spawnSync(process.execPath, [tsc, '-p', join(app, 'tsconfig.json')], { cwd: app, encoding: 'utf8' });
   assert.equal(r.status, 0, r.stdout + r.stderr);
+  // And a mistake is caught: the check can fail.
+  writeFileSync(join(app, 'readme-bad.ts'), "import { mesh } from 'delmesh';\nawait mesh({ domain: { implicit: 'sphere' }, criteria: { facetSize: 'fine' } });\n");
+  const bad = spawnSync(process.execPath, [tsc, '-p', join(app, 'tsconfig.json')], { cwd: app, encoding: 'utf8' });
+  assert.notEqual(bad.status, 0, 'a wrong option must not type-check');
+  assert.match(bad.stdout, /readme-bad\.ts/);
 });
