@@ -51,7 +51,8 @@ export const DEMO = {
  *   mounts?: Record<string, string> }} [opts] port 0 (default) picks a free one; `headers` are
  *   added to every response (e.g. a Content-Security-Policy); `mounts` serve other directories
  *   under URL prefixes (`{ '/js/': '/abs/path/js' }`)
- * @returns {Promise<{ url: string, port: number, close: () => Promise<void> }>}
+ * @returns {Promise<{ url: string, port: number, close: () => Promise<void>,
+ *   hits: Map<string, number> }>} `hits`: requests per URL path (tests count fetches)
  */
 export function serve(root, opts = {}) {
   const mounts = Object.entries(opts.mounts || {})
@@ -59,9 +60,11 @@ export function serve(root, opts = {}) {
     .sort((a, b) => b[0].length - a[0].length);
   const extra = opts.headers || {};
   const host = opts.host || '127.0.0.1';
+  const hits = new Map();
   const server = createServer(async (req, res) => {
     try {
       let path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+      hits.set(path, (hits.get(path) || 0) + 1);
       let base = resolve(root);
       for (const [prefix, dir] of mounts) {
         if (path.startsWith(prefix)) {
@@ -103,6 +106,7 @@ export function serve(root, opts = {}) {
       ok({
         url: `http://${host === '0.0.0.0' || host === '::' ? 'localhost' : host.includes(':') ? `[${host}]` : host}:${port}/`,
         port,
+        hits,
         close: () => new Promise((done) => server.close(() => done())),
       });
     });

@@ -1,5 +1,5 @@
-// Meshes a sphere in a module worker (the browser default) and draws its surface triangles.
-import { mesh, version } from 'delmesh';
+// Meshes a sphere in a module worker (createMesher) and draws its surface triangles.
+import { createMesher, version } from 'delmesh';
 
 const status = document.getElementById('status');
 
@@ -27,7 +27,9 @@ function draw(result) {
 
 async function main() {
   const t0 = performance.now();
-  const result = await mesh(
+  // One mesher for the page (its worker and the compiled wasm serve every call).
+  const mesher = createMesher();
+  const result = await mesher.mesh(
     {
       domain: { implicit: 'sphere' },
       criteria: { facetAngle: 30, facetSize: 0.05, facetDistance: 0.025, cellRadiusEdgeRatio: 2, cellSize: 0.05 },

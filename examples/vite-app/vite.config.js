@@ -1,6 +1,9 @@
 // Plain object (no import from 'vite'), so that the tests can build this app with any Vite.
 export default {
-  // The dev server's dependency pre-bundling would move delmesh's files away from its .wasm
-  // and worker, which it finds with new URL(..., import.meta.url): leave it out.
-  optimizeDeps: { exclude: ['delmesh'] },
+  // Vite 8 needs nothing for `vite build` or the dev server. For server-side rendering
+  // (ssr.js), delmesh stays external, as Vite keeps dependencies by default: Node then loads
+  // it from node_modules with its .wasm (a bundle made with `ssr.noExternal` would have no
+  // .wasm). An older Vite whose dev server pre-bundles delmesh away from its worker and .wasm
+  // needs `optimizeDeps: { exclude: ['delmesh'] }`.
+  ssr: { external: ['delmesh'] },
 };

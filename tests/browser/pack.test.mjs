@@ -15,7 +15,10 @@ for (const f of ['page.html', 'page-tests.js', 'checks.js', 'csp.html', 'csp-tes
   copyFileSync(join(ROOT, 'tests/browser', f), join(site, f));
 }
 
-/** Loads `page` from a server of the site and returns the page's `window.__results`. */
+/**
+ * Loads `page` from a server of the site and returns the page's `window.__results`, with how
+ * often the .wasm was fetched.
+ */
 async function runPage(page, headers) {
   const server = await serve(site, { headers });
   const browser = await launch();
@@ -23,7 +26,9 @@ async function runPage(page, headers) {
     const p = await browser.newPage();
     await p.goto(server.url + page);
     await p.waitForFunction(() => window.__results, null, { timeout: 240000 });
-    return { results: await p.evaluate(() => window.__results), logs: browser.logs };
+    const results = await p.evaluate(() => window.__results);
+    const fetches = server.hits.get('/node_modules/delmesh/pkg/delmesh_bg.wasm') || 0;
+    return { results, logs: browser.logs, fetches };
   } finally {
     await browser.close();
     await server.close();
@@ -37,7 +42,13 @@ async function report(t, { results, logs }) {
   }
 }
 
-test('the packed package in Chromium', async (t) => report(t, await runPage('page.html')));
+test('the packed package in Chromium; the .wasm is fetched once for the whole page', async (t) => {
+  const run = await runPage('page.html');
+  await report(t, run);
+  // version(), a dozen runs in workers (one-shot and createMesher), in the page, and workers
+  // replaced after a crash, a hang and a panic: one fetch, one compile, handed to every worker.
+  await t.test('one fetch of delmesh_bg.wasm', () => assert.equal(run.fetches, 1));
+});
 
 test('the packed package in Chromium under a strict CSP', async (t) =>
   report(t, await runPage('csp.html', { 'content-security-policy': "script-src 'self' 'wasm-unsafe-eval'" })));

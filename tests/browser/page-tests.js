@@ -1,7 +1,7 @@
 // Runs in Chromium against the packed package (tests/browser/pack.test.mjs serves it).
 // Each check records { name, ok, detail } in window.__results.
 
-import { mesh, createMesher, version, implicitShapes, BudgetExceededError } from 'delmesh';
+import { mesh, createMesher, version, implicitShapes, BudgetExceededError, DelmeshError } from 'delmesh';
 import { results, check, assert, rejection } from './checks.js';
 
 const CRITERIA = { facetAngle: 30, facetSize: 0.05, facetDistance: 0.025, cellRadiusEdgeRatio: 2, cellSize: 0.05 };
@@ -108,6 +108,32 @@ await check('callback errors name the callback, in the page and in the worker', 
   assert(/`source` function returned NaN/.test(e2.message), e2.message);
   const e3 = await rejection(mesh({ domain: { implicit: 'sphere' }, criteria: { facetSizee: 1 } }));
   assert(/unknown key criteria.facetSizee/.test(e3.message), e3.message);
+  assert(e1 instanceof DelmeshError && e1.code === 'CALLBACK_FAILED', `${e1.name} ${e1.code}`);
+  assert(e2 instanceof DelmeshError && e2.code === 'CALLBACK_FAILED', `${e2.name} ${e2.code}`);
+  assert(e3 instanceof DelmeshError && e3.code === 'INVALID_OPTION', `${e3.name} ${e3.code}`);
+});
+
+await check('a sizing function from JavaScript (in the page) gives the mesh of its batch form', async () => {
+  const f = (x, y, z) => 0.06 + 0.04 * Math.abs(x);
+  const a = await mesh({ domain: { implicit: 'sphere' }, criteria: { ...COARSE, facetSize: f, cellSize: f } });
+  const batch = { batch: (p, out) => { for (let i = 0; i < out.length; i++) out[i] = f(p[3 * i], p[3 * i + 1], p[3 * i + 2]); } };
+  const b = await mesh({ domain: { implicit: 'sphere' }, criteria: { ...COARSE, facetSize: batch, cellSize: batch } });
+  assert(same(a, b), 'same meshes');
+  const e = await rejection(mesh({ domain: { implicit: 'sphere' }, criteria: { ...COARSE, cellSize: () => -1 } }));
+  assert(e.code === 'CALLBACK_FAILED' && e.details.criterion === 'cellSize' && e.details.point.length === 3, e.message);
+  return `${a.stats.vertices} vertices`;
+});
+
+await check('a surface as arrays, transferred to a worker; surface() geometry', async () => {
+  const src = await mesh({ domain: { implicit: 'torus' }, criteria: COARSE, surfaceOnly: true });
+  const positions = src.positions.slice();
+  const indices = src.triangles.slice();
+  const r = await mesh({ domain: { surface: { positions, indices } }, criteria: COARSE }, { transfer: true });
+  assert(positions.byteLength === 0 && indices.byteLength === 0, 'transferred');
+  assert(r.stats.cells > 1000, `${r.stats.cells} tetrahedra`);
+  const g = r.surface({ normals: true });
+  assert(g.positions instanceof Float32Array && g.indices.length === r.triangles.length && g.normals.length === g.positions.length, 'geometry');
+  return `${r.stats.cells} tetrahedra, ${g.positions.length / 3} surface vertices of ${r.positions.length / 3}`;
 });
 
 await check('budgets: BudgetExceededError with the partial mesh', async () => {
@@ -128,16 +154,19 @@ await check('abort in the page rejects with an AbortError', async () => {
   assert(e.name === 'AbortError', String(e));
 });
 
-await check('createMesher: a hanging source is terminated after the grace period; the mesher recovers', async () => {
+await check('createMesher: an abort rejects at once; a hanging source is terminated after the grace period; the mesher recovers', async () => {
+  const before = workersStarted;
   const m = createMesher({ abortGraceMs: 200 });
   try {
     const ac = new AbortController();
     setTimeout(() => ac.abort(), 200);
-    const before = workersStarted;
+    const t0 = performance.now();
     const e = await rejection(m.mesh({ domain: { source: 'for (;;) {}', boundingRadius: 2 } }, { signal: ac.signal }));
-    assert(e.name === 'AbortError' && /terminated/.test(e.message), e.message);
+    const dt = performance.now() - t0;
+    assert(e.name === 'AbortError', e.message);
+    assert(dt < 600, `rejected ${dt.toFixed(0)} ms after the call, the abort was at 200 ms`);
     const r = await m.mesh({ domain: { implicit: 'torus' }, criteria: COARSE });
-    assert(workersStarted === before + 1, 'a new worker');
+    assert(workersStarted === before + 2, `the mesher's worker and its replacement: ${workersStarted - before} workers`);
     return `${r.stats.vertices} vertices after the restart`;
   } finally {
     m.terminate();
