@@ -13,7 +13,7 @@ use crate::domain::polyhedral::{PolyhedralDomain, Surface};
 use crate::domain::{Domain, Label};
 use crate::error::ErrorCode;
 use crate::io::readers::{merge_exact, read_image, read_surface, weld, ImageFormat, SurfaceFormat};
-use crate::io::TriangleMesh;
+use crate::model::TriangleMesh;
 use std::fmt;
 use std::sync::Arc;
 

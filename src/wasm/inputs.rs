@@ -9,7 +9,7 @@ use crate::domain::image::{Inside, LabelInterpolation};
 use crate::error::ErrorCode;
 use crate::geometry::DVec3;
 use crate::io::readers::{ImageFormat, SurfaceFormat};
-use crate::io::TriangleMesh;
+use crate::model::TriangleMesh;
 use js_sys::{Array, ArrayBuffer, Float64Array, Object, Reflect, Uint8Array};
 use wasm_bindgen::{JsCast, JsValue};
 
