@@ -1,7 +1,13 @@
-// The demo page: settings form (kept in the URL), runs in the package's module worker with
-// live progress and snapshots of the growing mesh, statistics, histogram, downloads, file
-// upload and drag & drop. `document.body.dataset.state` is `loading`, then `ready`, and
-// `running`, `done`, `error` or `cancelled` (tests and embedding pages wait for it).
+// The demo page: settings form (kept in the URL), a gallery, runs in the package's module
+// worker with live progress and snapshots of the growing mesh, statistics, histogram,
+// downloads, file upload and drag & drop. `document.body.dataset.state` is `loading`, then
+// `ready`, and `running`, `done`, `error` or `cancelled` (tests and embedding pages wait for
+// it).
+//
+// Responsiveness while meshing: the viewer keeps each frame within a budget (js: viewer.js,
+// `setBusy`), and a snapshot is only shown when the viewer is idle and the last frame's cost
+// allows (SNAPSHOT_FRAME_FACTOR), so that neither uploads nor frames pile up on the main
+// thread; Cancel settles the run at once (the package rejects on abort).
 
 import { BudgetExceededError, createMesher, implicitShapes, version } from 'delmesh';
 import { Viewer } from './viewer.js';
@@ -10,6 +16,8 @@ import * as S from './settings.js';
 
 /** Milliseconds between snapshots of the growing mesh (the issue asks for at least one a second). */
 const SNAPSHOT_EVERY_MS = 500;
+/** A snapshot is shown at most every this many times the last frame's cost (ms). */
+const SNAPSHOT_FRAME_FACTOR = 8;
 
 const $ = (id) => document.getElementById(id);
 const el = {
@@ -45,6 +53,7 @@ const el = {
   viewInfo: $('view-info'),
   drop: $('drop'),
   version: $('version'),
+  gallery: $('gallery-items'),
 };
 const criteriaInput = Object.fromEntries(S.CRITERIA.map((k) => [k, $(k)]));
 
@@ -67,7 +76,11 @@ const setState = (s) => {
   document.body.dataset.state = s;
 };
 const messageOf = (e) => (e instanceof Error ? e.message : String(e));
-const fmt = (n) => (typeof n === 'number' ? n.toLocaleString('en-US') : '—');
+// One formatter, made at load: the first toLocaleString call of a page sets up ICU (tens of
+// milliseconds), which must not happen in the first progress message of a run.
+const NUMBER_FORMAT = new Intl.NumberFormat('en-US');
+NUMBER_FORMAT.format(1234.5);
+const fmt = (n) => (typeof n === 'number' ? NUMBER_FORMAT.format(n) : '—');
 
 // ---- messages ------------------------------------------------------------------------------
 
@@ -79,6 +92,25 @@ function showError(message) {
 function clearError() {
   el.error.textContent = '';
   el.error.hidden = true;
+}
+
+/** Forgets the last result: statistics, histogram, downloads, the "done" line and the view. */
+function clearResult() {
+  page.result = null;
+  el.stats.hidden = true;
+  el.statsList.replaceChildren();
+  el.histogram.replaceChildren();
+  page.viewer?.clear();
+  el.viewerMessage.textContent = '';
+}
+
+/** An error before or during a run: shown, and nothing of an earlier run stays on screen. */
+function fail(message) {
+  showError(message);
+  clearResult();
+  el.progress.dataset.outcome = 'error';
+  el.progressText.textContent = 'failed';
+  setState('error');
 }
 
 function addWarning(message) {
@@ -101,7 +133,7 @@ function fillDomainSelect() {
   for (const name of page.shapes) group.append(new Option(name.replace(/_/g, ' '), name));
   const other = document.createElement('optgroup');
   other.label = 'Your own';
-  other.append(new Option('JavaScript function…', S.FUNCTION), new Option('File: surface or image…', S.FILE));
+  other.append(new Option('JavaScript function…', S.FUNCTION), new Option('Surface or image file…', S.FILE));
   el.kind.replaceChildren(group, other);
   el.preset.replaceChildren(new Option('— pick one —', ''), ...S.PRESETS.map((p, i) => new Option(p.name, String(i))));
 }
@@ -219,8 +251,11 @@ function describeBytes(n) {
   return n < 1024 ? `${n} bytes` : n < 1 << 20 ? `${(n / 1024).toFixed(1)} KiB` : `${(n / (1 << 20)).toFixed(1)} MiB`;
 }
 
-/** Loads a File (input, drop, sample) as the domain, and meshes it unless a run is going on. */
-async function loadFile(file) {
+/**
+ * Loads a File (input, drop, sample) as the domain, and meshes it unless a run is going on.
+ * `preset`: a gallery entry's criteria and domain options, instead of the defaults.
+ */
+async function loadFile(file, preset = null) {
   el.kind.value = S.FILE;
   showDomainBox();
   clearError();
@@ -229,11 +264,10 @@ async function loadFile(file) {
   const kind = S.fileKind(file.name);
   if (kind === null) {
     el.fileName.textContent = `${file.name}: not loaded`;
-    showError(
+    fail(
       `${file.name}: the page cannot tell from its name what this file is. Surfaces: .off, .stl, .obj, .ply; ` +
         'images: .inr, .nrrd (optionally .gz).',
     );
-    setState('error');
     return;
   }
   let bytes;
@@ -241,26 +275,71 @@ async function loadFile(file) {
     bytes = new Uint8Array(await file.arrayBuffer());
   } catch (e) {
     el.fileName.textContent = `${file.name}: not loaded`;
-    showError(`${file.name} could not be read: ${messageOf(e)}`);
-    setState('error');
+    fail(`${file.name} could not be read: ${messageOf(e)}`);
     return;
   }
-  page.file = { name: file.name, bytes, ...kind };
+  page.file = { name: file.name, bytes, ...kind, domainOptions: preset?.domainOptions };
   showFileOptions();
   el.fileName.textContent = `${file.name} (${kind.kind}, ${kind.format.toUpperCase()}, ${describeBytes(bytes.length)})`;
-  applyDefaults();
+  if (preset) {
+    writeCriteria({ ...S.defaultCriteria(null), ...preset.criteria });
+    page.criteriaEdited = true;
+    updateUrl();
+  } else {
+    applyDefaults();
+  }
   if (page.run === null) startRun();
 }
 
-async function loadSample(name) {
+async function loadSample(name, preset = null) {
+  let blob;
   try {
     const r = await fetch(`./data/${name}`);
     if (!r.ok) throw new Error(`HTTP ${r.status}`);
-    await loadFile(new File([await r.blob()], name));
+    blob = await r.blob();
   } catch (e) {
-    showError(`The sample ${name} could not be fetched (${messageOf(e)}); the page's server (scripts/serve.mjs --demo) serves tests/data/ at ./data/.`);
-    setState('error');
+    fail(`The sample ${name} could not be fetched (${messageOf(e)}); the page's server (scripts/serve.mjs --demo) serves tests/data/ at ./data/.`);
+    return;
   }
+  await loadFile(new File([blob], name), preset);
+}
+
+// ---- the gallery ---------------------------------------------------------------------------
+
+function fillGallery() {
+  el.gallery.replaceChildren(
+    ...S.GALLERY.map((g) => {
+      const b = document.createElement('button');
+      b.type = 'button';
+      b.dataset.gallery = g.id;
+      b.title = `Mesh ${g.subtitle} with the criteria shown below`;
+      const t = document.createElement('strong');
+      t.textContent = g.title;
+      const sub = document.createElement('span');
+      sub.textContent = g.subtitle;
+      b.append(t, sub);
+      b.addEventListener('click', () => runGallery(g));
+      return b;
+    }),
+  );
+}
+
+/** One click: the entry's domain and criteria in the form, then a run. */
+function runGallery(g) {
+  if (page.run !== null) return;
+  if (g.sample) {
+    loadSample(g.sample, g);
+    return;
+  }
+  el.kind.value = S.FUNCTION;
+  el.source.value = g.source;
+  el.boundingRadius.value = String(g.boundingRadius);
+  showDomainBox();
+  checkSourceNow();
+  writeCriteria({ ...S.defaultCriteria(null), ...g.criteria });
+  page.criteriaEdited = true;
+  updateUrl();
+  startRun();
 }
 
 // ---- runs ----------------------------------------------------------------------------------
@@ -274,6 +353,7 @@ const PHASE = {
 };
 
 function onProgress(run, p) {
+  run.last = p;
   const [name, a, b0] = PHASE[p.phase] || [p.phase, 0, 1];
   const b = run.surfaceOnly && p.phase === 'surface' ? 1 : b0;
   let within = 0;
@@ -286,12 +366,25 @@ function onProgress(run, p) {
     `queues ${fmt(p.queueFacets)} facets, ${fmt(p.queueCells)} cells · ${p.elapsedS.toFixed(1)} s`;
   el.progress.dataset.phase = p.phase;
   el.progress.dataset.vertices = String(p.vertices);
+  el.progress.dataset.cells = String(p.cells);
 }
 
+/**
+ * A snapshot of the growing mesh: shown when the viewer is idle and the last frame's cost
+ * allows (a frame that took 20 ms allows a snapshot every 500 ms, one that took 100 ms every
+ * 800 ms); otherwise dropped, as the next one will be newer. `page.snapshots` records each
+ * one received, with whether it was shown.
+ */
 function onSnapshot(run, s) {
-  page.snapshots.push({ t: performance.now() - run.t0, phase: s.phase, triangles: s.triangles.length / 3, tetrahedra: s.tetrahedra.length / 4 });
+  const now = performance.now();
+  const entry = { t: now - run.t0, phase: s.phase, triangles: s.triangles.length / 3, tetrahedra: s.tetrahedra.length / 4, shown: false };
+  page.snapshots.push(entry);
   if (s.triangles.length === 0 && s.tetrahedra.length === 0) return;
   if (!page.viewer) return;
+  const gap = Math.max(SNAPSHOT_EVERY_MS * 0.9, SNAPSHOT_FRAME_FACTOR * page.viewer.frameCost);
+  if (run.fitted && (!page.viewer.idle() || now - run.lastShown < gap)) return;
+  run.lastShown = now;
+  entry.shown = true;
   page.viewer.setMesh(s, { fit: !run.fitted });
   run.fitted = true;
   el.viewerMessage.textContent = '';
@@ -300,7 +393,9 @@ function onSnapshot(run, s) {
 function setRunning(running) {
   el.start.disabled = running;
   el.cancel.disabled = !running;
+  for (const b of el.gallery.querySelectorAll('button')) b.disabled = running;
   el.progress.hidden = false;
+  page.viewer?.setBusy(running);
 }
 
 function runName(settings) {
@@ -325,8 +420,7 @@ async function startRun() {
   }
   if (settings.domain.kind === S.FILE) readFileOptions(problems);
   if (problems.length > 0) {
-    showError(problems.join('\n'));
-    setState('error');
+    fail(problems.join('\n'));
     return;
   }
   updateUrl();
@@ -334,19 +428,19 @@ async function startRun() {
   try {
     options = S.meshOptions(settings, page.file);
   } catch (e) {
-    showError(messageOf(e));
-    setState('error');
+    fail(messageOf(e));
     return;
   }
   const controller = new AbortController();
-  const run = { controller, t0: performance.now(), fitted: false, fraction: 0, surfaceOnly: settings.surfaceOnly, name: runName(settings) };
+  const run = { controller, t0: performance.now(), fitted: false, lastShown: -Infinity, fraction: 0, surfaceOnly: settings.surfaceOnly, name: runName(settings), last: null };
   page.run = run;
-  page.result = null;
   page.snapshots = [];
-  el.stats.hidden = true;
+  clearResult();
   el.progressBar.value = 0;
   el.progressText.textContent = 'starting…';
   delete el.progress.dataset.phase;
+  delete el.progress.dataset.outcome;
+  el.progress.dataset.cells = '0';
   setRunning(true);
   setState('running');
   let outcome;
@@ -362,15 +456,16 @@ async function startRun() {
     outcome = 'done';
   } catch (e) {
     if (e && e.name === 'AbortError') {
-      el.progressText.textContent = `cancelled after ${((performance.now() - run.t0) / 1000).toFixed(1)} s (the view shows the last snapshot)`;
+      const at = run.last ? ` at ${fmt(run.last.vertices)} vertices, ${fmt(run.last.cells)} cells` : '';
+      el.progressText.textContent = `cancelled${at} after ${((performance.now() - run.t0) / 1000).toFixed(1)} s (the view shows the last snapshot; nothing to download)`;
+      el.progress.dataset.outcome = 'cancelled';
       outcome = 'cancelled';
     } else if (e instanceof BudgetExceededError || (e && e.name === 'BudgetExceededError' && e.result)) {
       addWarning(`Stopped early, this is a partial mesh: ${e.message}`);
       await showResult(e.result, run);
       outcome = 'done';
     } else {
-      showError(messageOf(e));
-      el.progressText.textContent = 'failed';
+      fail(messageOf(e));
       outcome = 'error';
     }
   } finally {
@@ -394,44 +489,54 @@ async function showResult(r, run) {
   showStats(s);
 }
 
+const deg = (v) => (v === null ? '—' : `${v.toFixed(2)}°`);
+/** The statistics shown: key (the API's name, shown small), label, format, tooltip. */
 const STAT_ROWS = [
-  ['vertices', (v) => fmt(v)],
-  ['boundaryFacets', (v) => fmt(v)],
-  ['cells', (v) => fmt(v)],
-  ['subdomains', (v) => fmt(v)],
-  ['minFacetAngleDeg', (v) => (v === null ? '—' : `${v.toFixed(2)}°`)],
-  ['minDihedralDeg', (v) => (v === null ? '—' : `${v.toFixed(2)}°`)],
-  ['maxDihedralDeg', (v) => (v === null ? '—' : `${v.toFixed(2)}°`)],
-  ['dihedralLt5', (v) => fmt(v)],
-  ['dihedralLt10', (v) => fmt(v)],
-  ['refineS', (v) => `${v.toFixed(3)} s`],
-  ['totalS', (v) => `${v.toFixed(3)} s`],
-  ['verticesPerS', (v) => fmt(Math.round(v))],
-  ['wasmMemoryMb', (v) => `${v.toFixed(1)} MiB`],
-  ['complete', (v) => (v ? 'yes' : 'no (partial mesh)')],
+  ['vertices', 'Vertices', fmt],
+  ['boundaryFacets', 'Surface triangles', fmt, 'boundary and interface triangles'],
+  ['cells', 'Tetrahedra', fmt],
+  ['subdomains', 'Subdomains', fmt],
+  ['minFacetAngleDeg', 'Smallest triangle angle', deg, 'the smallest angle of the surface triangles'],
+  ['minDihedralDeg', 'Smallest dihedral angle', deg, 'over the 6 dihedral angles of every tetrahedron'],
+  ['maxDihedralDeg', 'Largest dihedral angle', deg, 'over the 6 dihedral angles of every tetrahedron'],
+  ['dihedralLt5', 'Dihedral angles < 5°', fmt, 'counts angles, 6 per tetrahedron (a sliver has several): compare with the histogram, not with the tetrahedra highlighted in the view'],
+  ['dihedralLt10', 'Dihedral angles < 10°', fmt, 'counts angles, 6 per tetrahedron (a sliver has several): compare with the histogram, not with the tetrahedra highlighted in the view'],
+  ['refineS', 'Meshing time', (v) => `${v.toFixed(3)} s`, 'refinement, all phases'],
+  ['totalS', 'Total time', (v) => `${v.toFixed(3)} s`, 'reading the domain and refinement'],
+  ['verticesPerS', 'Vertices per second', (v) => fmt(Math.round(v))],
+  ['wasmMemoryMb', 'WebAssembly memory', (v) => `${v.toFixed(1)} MiB`],
+  ['complete', 'Complete', (v) => (v ? 'yes' : 'no (partial mesh)'), 'false when a budget stopped the run'],
 ];
+
+/** A statistics label: readable text, the key under it, and a tooltip. */
+function statLabel(label, key, tip) {
+  const dt = document.createElement('dt');
+  dt.textContent = label;
+  const code = document.createElement('code');
+  code.textContent = key;
+  dt.append(code);
+  if (tip) dt.title = tip;
+  return dt;
+}
 
 function showStats(s) {
   const rows = [];
-  for (const [key, show] of STAT_ROWS) {
+  for (const [key, label, show, tip] of STAT_ROWS) {
     if (!(key in s)) continue;
-    const dt = document.createElement('dt');
-    dt.textContent = key;
     const dd = document.createElement('dd');
     dd.dataset.stat = key;
     dd.dataset.value = String(s[key]);
     dd.textContent = show(s[key]);
-    rows.push(dt, dd);
+    if (tip) dd.title = tip;
+    rows.push(statLabel(label, key, tip), dd);
   }
   if (s.timeS) {
-    const dt = document.createElement('dt');
-    dt.textContent = 'timeS';
     const dd = document.createElement('dd');
     dd.textContent = Object.entries(s.timeS)
-      .map(([k, v]) => `${k} ${v.toFixed(3)}`)
+      .map(([k, v]) => `${k} ${v.toFixed(2)}`)
       .join(', ');
     dd.title = 'seconds per phase';
-    rows.push(dt, dd);
+    rows.push(statLabel('Time per phase, s', 'timeS', 'seconds per phase'), dd);
   }
   el.statsList.replaceChildren(...rows);
   drawHistogram();
@@ -488,13 +593,16 @@ function onViewChange(info) {
       ? ''
       : `${fmt(info.vertices)} vertices · ${fmt(info.triangles)} triangles · ${fmt(info.tetrahedra)} tetrahedra` +
         (info.software ? ' · software rendering' : '');
+  // While meshing, a large surface may be previewed with a subset of its triangles.
+  if (info.drawnTriangles > 0 && info.drawnTriangles < info.triangles) el.viewInfo.textContent += ` · preview of ${fmt(info.drawnTriangles)} triangles`;
   el.legend.hidden = !(o.colorBy === 'quality' || o.slivers);
   el.sliverCount.textContent =
     info.tetrahedra === 0
       ? 'no tetrahedra'
       : info.slivers === null
         ? 'computing the angles…'
-        : `${fmt(info.slivers)} of ${fmt(info.tetrahedra)} tetrahedra below ${o.sliverDeg}°` + (o.slivers ? ' (magenta)' : '');
+        : `${fmt(info.slivers)} of ${fmt(info.tetrahedra)} tetrahedra have a dihedral angle below ${o.sliverDeg}°` + (o.slivers ? ' (magenta)' : '') +
+          ' (counted per tetrahedron: its smallest angle)';
 }
 
 function installToolbar() {
@@ -502,6 +610,8 @@ function installToolbar() {
     $(id).addEventListener('input', () => {
       page.viewer?.set(viewOptions());
       if (id === 'sliverAngle') drawHistogram();
+      // Another up axis is another view of the object: frame it again.
+      if (id === 'up') page.viewer?.resetView();
     });
   }
   // Moving the slider means "show me the cut".
@@ -618,6 +728,7 @@ async function main() {
   }
   installToolbar();
   installForm();
+  fillGallery();
   let loaded = true;
   try {
     page.shapes = await implicitShapes();

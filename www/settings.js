@@ -44,6 +44,40 @@ export const PRESETS = [
   },
 ];
 
+/**
+ * The gallery: each entry meshes in a few seconds with one click. A `sample` is a file of
+ * tests/data/ (served at ./data/), meshed with `criteria` and the domain options
+ * `domainOptions`; a `source` is the body of f(x, y, z) with its bounding radius.
+ */
+export const GALLERY = [
+  {
+    id: 'fandisk',
+    title: 'CAD part',
+    subtitle: 'fandisk.off, sharp creases',
+    sample: 'fandisk.off',
+    criteria: { facetAngle: 25, facetSize: 0.02, facetDistance: 0.001, cellRadiusEdgeRatio: 3, cellSize: 0.03 },
+    // Sharp features (issue 11) will be one more domain option here, e.g. { features: true }.
+    domainOptions: {},
+  },
+  {
+    id: 'liver',
+    title: 'Labelled image',
+    subtitle: 'liver.inr.gz, 3 tissues',
+    sample: 'liver.inr.gz',
+    // CGAL's liver example.
+    criteria: { facetAngle: 30, facetSize: 3, facetDistance: 1, cellRadiusEdgeRatio: 3, cellSize: 3 },
+    domainOptions: {},
+  },
+  {
+    id: 'function',
+    title: 'JavaScript function',
+    subtitle: 'a twisted ring',
+    source: PRESETS[4].source,
+    boundingRadius: PRESETS[4].boundingRadius,
+    criteria: { facetAngle: 30, facetSize: 0.04, facetDistance: 0.008, cellRadiusEdgeRatio: 2, cellSize: 0.06 },
+  },
+];
+
 /** Rounds to 3 significant digits, so that defaults read well in the fields and the URL. */
 const round3 = (x) => Number(x.toPrecision(3));
 
@@ -202,7 +236,8 @@ export function fileKind(name) {
  * The options of mesh() for settings (and the loaded file, for a file domain).
  * @param {object} settings
  * @param {{ name: string, bytes: Uint8Array, kind: string, format: string,
- *   acceptDefects?: boolean, iso?: number | null, inside?: string } | null} file
+ *   acceptDefects?: boolean, iso?: number | null, inside?: string,
+ *   domainOptions?: object } | null} file `domainOptions`: a gallery entry's extra options
  */
 export function meshOptions(settings, file) {
   const d = settings.domain;
@@ -217,6 +252,7 @@ export function meshOptions(settings, file) {
       domain.iso = file.iso;
       domain.inside = file.inside || 'above';
     }
+    Object.assign(domain, file.domainOptions || {});
   }
   const criteria = {};
   for (const k of CRITERIA) {

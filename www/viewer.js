@@ -3,12 +3,23 @@
 // elements, colour by quality (minimum dihedral angle per tetrahedron) and sliver
 // highlighting; orbit / pan / zoom with mouse and touch.
 //
-// Large meshes: every array is uploaded once, as a texture, and the shaders pull vertices
-// through the index arrays (vertex pulling: `gl_VertexID` selects a triangle, or a
-// tetrahedron's face, and its corner). Nothing is duplicated per face and nothing is rebuilt
-// when the cut moves or the colouring changes: those are uniforms, and each tetrahedron
-// decides in the vertex shader whether it is drawn. Flat normals and the barycentric
-// coordinates of the edge overlay come from the same fetches.
+// Large meshes: the surface triangles are uploaded once as plain vertex attributes (three
+// corners per triangle, in a shuffled order), which even a software renderer draws fast; the
+// tetrahedra, needed only by the cut and the sliver views, are uploaded (when first needed) as
+// textures that the shaders pull vertices from (`gl_VertexID` selects a tetrahedron's face and
+// its corner). Nothing is rebuilt when the cut moves or the colouring changes: those are
+// uniforms, and each tetrahedron decides in the vertex shader whether it is drawn. Flat
+// normals come from screen-space derivatives (the surface) or the fetched corners (the
+// tetrahedra); the edge overlay's barycentric coordinates from the corner number.
+//
+// Frame cost: a frame's duration is measured (until the GPU is done: with a software
+// renderer and software compositing the page waits for it), and the next frames keep to a
+// budget by drawing a uniform subset of the surface triangles (a prefix of the spread order:
+// drawing costs about the same per triangle). While the page is busy (meshing:
+// `setBusy(true)`) the budget is tight; at rest a frame with every triangle follows. The
+// resolution is never lowered: resizing the canvas costs more than it saves. The pipelines
+// are drawn once at start-up, so that a software renderer compiles them then, not during a
+// run.
 
 import { boundingBox, computeMinDihedral, countBelow } from './quality.js';
 
@@ -39,15 +50,7 @@ uniform int uW;        // width of every data texture
 float side(vec3 p) { return dot(uPlane.xyz, p) - uPlane.w; }
 `;
 
-const VERTEX_COMMON = `${COMMON}
-uniform sampler2D uPos;
-uniform int uColorBy;  // 0 patch, 1 subdomain, 2 quality
-out vec3 vBary;
-out vec3 vModel;
-flat out vec3 vNormal;
-flat out vec3 vColor;
-ivec2 texel(int i) { return ivec2(i % uW, i / uW); }
-vec3 pos(uint i) { return texelFetch(uPos, texel(int(i)), 0).xyz; }
+const PALETTE = `
 vec3 hsl(float h, float s, float l) {
   vec3 k = mod(vec3(0.0, 8.0, 4.0) + h * 12.0, 12.0);
   float a = s * min(l, 1.0 - l);
@@ -58,6 +61,18 @@ vec3 palette(int id) {
   float h = fract(0.13 + float(id) * 0.6180339887);
   return hsl(h, 0.55, 0.62);
 }
+`;
+
+const VERTEX_COMMON = `${COMMON}
+uniform sampler2D uPos;
+uniform int uColorBy;  // 0 patch, 1 subdomain, 2 quality
+out vec3 vBary;
+out vec3 vModel;
+flat out vec3 vNormal;
+flat out vec3 vColor;
+ivec2 texel(int i) { return ivec2(i % uW, i / uW); }
+vec3 pos(uint i) { return texelFetch(uPos, texel(int(i)), 0).xyz; }
+${PALETTE}
 const vec3 Q0 = vec3(${QUALITY_STOPS[0].join(',')});
 const vec3 Q1 = vec3(${QUALITY_STOPS[1].join(',')});
 const vec3 Q2 = vec3(${QUALITY_STOPS[2].join(',')});
@@ -82,20 +97,23 @@ void emit(vec3 p, vec3 a, vec3 b, vec3 c, int corner, vec3 color) {
 void skip() { gl_Position = vec4(2.0, 2.0, 2.0, 1.0); }  // outside the clip volume: culled
 `;
 
-const SURFACE_VS = `${VERTEX_COMMON}
-uniform usampler2D uTri;  // v0, v1, v2, patch
-uniform isampler2D uSub;  // subdomains on both sides
+// The surface: three corners per triangle as attributes (position; patch and subdomain ids).
+const SURFACE_VS = `${COMMON}
+layout(location = 0) in vec3 aPos;
+layout(location = 1) in ivec2 aIds;  // patch, the subdomain shown (first nonzero side)
+uniform int uColorBy;
+out vec3 vBary;
+out vec3 vModel;
+flat out vec3 vNormal;
+flat out vec3 vColor;
+${PALETTE}
 void main() {
-  int t = gl_VertexID / 3;
-  int corner = gl_VertexID - 3 * t;
-  uvec4 tri = texelFetch(uTri, texel(t), 0);
-  vec3 a = pos(tri.x), b = pos(tri.y), c = pos(tri.z);
-  if (uClip == 2 && max(side(a), max(side(b), side(c))) > 0.0) { skip(); return; }
-  vec3 color;
-  if (uColorBy == 0) color = palette(int(tri.w));
-  else if (uColorBy == 1) { ivec2 s = texelFetch(uSub, texel(t), 0).xy; color = palette(s.x != 0 ? s.x : s.y); }
-  else color = vec3(0.8, 0.81, 0.83);
-  emit(corner == 0 ? a : corner == 1 ? b : c, a, b, c, corner, color);
+  int corner = gl_VertexID % 3;
+  vBary = vec3(corner == 0, corner == 1, corner == 2);
+  vColor = uColorBy == 0 ? palette(aIds.x) : uColorBy == 1 ? palette(aIds.y) : vec3(0.8, 0.81, 0.83);
+  vNormal = vec3(0.0);  // from derivatives in the fragment shader
+  vModel = aPos;
+  gl_Position = uProj * uView * vec4(aPos, 1.0);
 }
 `;
 
@@ -137,14 +155,16 @@ in vec3 vBary;
 in vec3 vModel;
 flat in vec3 vNormal;
 flat in vec3 vColor;
-uniform int uCutFragments;  // discard what is in front of the plane (the surface, cut mode 1)
+uniform int uCutFragments;  // discard what is in front of the plane (the surface, cut modes 1 and 2)
+uniform int uDerivNormal;   // the flat normal from screen-space derivatives (the surface)
 uniform int uEdges;
 uniform int uBackTint;
 uniform float uAlpha;
 out vec4 outColor;
 void main() {
   if (uCutFragments == 1 && side(vModel) > 0.0) discard;
-  vec3 n = normalize(mat3(uView) * vNormal);
+  vec3 mn = uDerivNormal == 1 ? cross(dFdx(vModel), dFdy(vModel)) : vNormal;
+  vec3 n = normalize(mat3(uView) * (length(mn) > 0.0 ? mn : vec3(0.0, 0.0, 1.0)));
   vec3 viewPos = (uView * vec4(vModel, 1.0)).xyz;
   float ndv = abs(dot(n, normalize(-viewPos)));
   vec3 col = vColor;
@@ -256,6 +276,37 @@ function softwareRenderer() {
 
 const nextFrame = () => new Promise((r) => requestAnimationFrame(r));
 
+/** Milliseconds a frame may take while the page is busy (meshing), and at rest. */
+const BUSY_BUDGET_MS = 30;
+const REST_BUDGET_MS = 80;
+/**
+ * The drawing buffer's resolution while busy, relative to the screen's: with a software
+ * renderer and compositor every frame is drawn and read back pixel by pixel, so fewer pixels
+ * keep each frame's task short. (Changed only when a run starts and ends.)
+ */
+const BUSY_RESOLUTION = 0.6;
+/** The smallest surface subset the budget may choose. */
+const MIN_TRIANGLES = 4000;
+/**
+ * The cost per triangle assumed before one is measured (ms): about what SwiftShader takes
+ * while a mesher worker keeps a core busy, so that the first large frame of a run is bounded.
+ */
+const ASSUMED_MS_PER_TRIANGLE = 0.003;
+
+/**
+ * A permutation of 0..n-1 that spreads any prefix over the whole range (a multiplicative
+ * stride coprime with n): the first k triangles drawn are a uniform subset.
+ */
+function spreadOrder(n) {
+  const order = new Uint32Array(n);
+  if (n === 0) return order;
+  let step = Math.max(1, Math.round(n * 0.6180339887));
+  const gcd = (a, b) => (b === 0 ? a : gcd(b, a % b));
+  while (gcd(step, n) !== 1) step++;
+  for (let i = 0, k = 0; i < n; i++, k = (k + step) % n) order[i] = k;
+  return order;
+}
+
 /**
  * The viewer on a canvas. `setMesh` takes any object with delmesh's arrays (a result or a
  * snapshot); `set` changes the view options.
@@ -277,8 +328,19 @@ export class Viewer {
     this.surfaceProgram = program(gl, SURFACE_VS, FS);
     this.tetProgram = program(gl, TETS_VS, FS);
     this.vao = gl.createVertexArray(); // no attributes: every vertex is pulled in the shader
+    this.surface = this.createSurfaceBuffers();
     this.tex = {};
     this.mesh = null;
+    /** Surface triangles drawn, as the frame budget allows (see `measured`). */
+    this.maxTriangles = Infinity;
+    this.drawnCount = 0;
+    this.uploadedTriangles = 0;
+    /** Estimated milliseconds per surface triangle drawn (0: not known yet). */
+    this.msPerTriangle = 0;
+    /** Milliseconds the last measured frame took (until the GPU was done). */
+    this.frameCost = 0;
+    this.busy = false;
+    this.restTimer = 0;
     this.counts = { vertices: 0, triangles: 0, tetrahedra: 0 };
     this.quality = null;
     this.qualityFor = null;
@@ -302,6 +364,7 @@ export class Viewer {
     this.frames = 0;
     this.pending = false;
     this.installControls();
+    this.warmUp();
     this.resizeObserver = new ResizeObserver(() => this.requestRender());
     this.resizeObserver.observe(canvas);
     canvas.addEventListener('webglcontextlost', (e) => e.preventDefault());
@@ -310,7 +373,9 @@ export class Viewer {
       this.surfaceProgram = program(gl, SURFACE_VS, FS);
       this.tetProgram = program(gl, TETS_VS, FS);
       this.vao = gl.createVertexArray();
+      this.surface = this.createSurfaceBuffers();
       this.uploaded = false;
+      this.volumeUploaded = false;
       this.fence = null;
       this.requestRender();
     });
@@ -339,9 +404,16 @@ export class Viewer {
     }
     this.mesh = mesh;
     this.counts = { vertices: mesh.positions.length / 3, triangles: mesh.triangles.length / 3, tetrahedra: (mesh.tetrahedra?.length ?? 0) / 4 };
-    // Uploaded by the next frame: a mesh that arrives while the GPU is still busy replaces
-    // the one waiting, and never blocks the page.
+    // Uploaded now when no frame is under way (in this task, not the next frame's: the
+    // work is split between two tasks), else by the next frame: a mesh that arrives while the
+    // GPU is still busy replaces the one waiting, and never blocks the page.
     this.uploaded = false;
+    this.volumeUploaded = false;
+    if (!this.pending && this.fenceDone()) {
+      this.uploadSurface(mesh);
+      this.uploaded = true;
+    }
+    this.selection = null;
     this.quality = null;
     this.qualityWanted = !!opts.quality;
     this.updateQuality();
@@ -359,7 +431,65 @@ export class Viewer {
     this.changed();
   }
 
-  upload(mesh) {
+  createSurfaceBuffers() {
+    const gl = this.gl;
+    const vao = gl.createVertexArray();
+    const pos = gl.createBuffer();
+    const ids = gl.createBuffer();
+    gl.bindVertexArray(vao);
+    gl.bindBuffer(gl.ARRAY_BUFFER, pos);
+    gl.enableVertexAttribArray(0);
+    gl.vertexAttribPointer(0, 3, gl.FLOAT, false, 0, 0);
+    gl.bindBuffer(gl.ARRAY_BUFFER, ids);
+    gl.enableVertexAttribArray(1);
+    gl.vertexAttribIPointer(1, 2, gl.INT, 0, 0);
+    gl.bindVertexArray(null);
+    gl.bindBuffer(gl.ARRAY_BUFFER, null);
+    return { vao, pos, ids };
+  }
+
+  /**
+   * The surface triangles as corner attributes, in spread order (see spreadOrder): all of
+   * them at rest; while busy, only the subset the budget lets frames draw (a smaller upload,
+   * which a software renderer also has to convert).
+   */
+  uploadSurface(mesh) {
+    const gl = this.gl;
+    const p = mesh.positions;
+    const t = mesh.triangles;
+    const all = t.length / 3;
+    const nt = this.busy ? Math.min(all, Math.ceil(this.maxTriangles * 1.5)) : all;
+    const labels = mesh.triangleLabels;
+    const sub = mesh.triangleSubdomains;
+    const [cx, cy, cz] = this.center;
+    const pos = new Float32Array(9 * nt);
+    const ids = new Int32Array(6 * nt);
+    const order = spreadOrder(all);
+    this.uploadedTriangles = nt;
+    this.freshUpload = true;
+    for (let k = 0; k < nt; k++) {
+      const i = order[k];
+      const patch = labels ? labels[i] : 0;
+      const s = sub ? (sub[2 * i] !== 0 ? sub[2 * i] : sub[2 * i + 1]) : 0;
+      for (let j = 0; j < 3; j++) {
+        const v = 3 * t[3 * i + j];
+        const o = 9 * k + 3 * j;
+        pos[o] = p[v] - cx;
+        pos[o + 1] = p[v + 1] - cy;
+        pos[o + 2] = p[v + 2] - cz;
+        ids[6 * k + 2 * j] = patch;
+        ids[6 * k + 2 * j + 1] = s;
+      }
+    }
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.surface.pos);
+    gl.bufferData(gl.ARRAY_BUFFER, pos, gl.STATIC_DRAW);
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.surface.ids);
+    gl.bufferData(gl.ARRAY_BUFFER, ids, gl.STATIC_DRAW);
+    gl.bindBuffer(gl.ARRAY_BUFFER, null);
+  }
+
+  /** The positions and tetrahedra as textures, for the cut and sliver views. */
+  uploadVolume(mesh) {
     const gl = this.gl;
     const W = this.width;
     const p = mesh.positions;
@@ -372,19 +502,6 @@ export class Viewer {
       f32[i + 2] = p[i + 2] - cz;
     }
     this.tex.pos = uploadTexture(gl, this.tex.pos, gl.RGB32F, gl.RGB, gl.FLOAT, 3, f32, nv, W);
-    const t = mesh.triangles;
-    const nt = t.length / 3;
-    const tri = new Uint32Array(4 * nt);
-    const labels = mesh.triangleLabels;
-    for (let i = 0; i < nt; i++) {
-      tri[4 * i] = t[3 * i];
-      tri[4 * i + 1] = t[3 * i + 1];
-      tri[4 * i + 2] = t[3 * i + 2];
-      tri[4 * i + 3] = labels ? labels[i] : 0;
-    }
-    this.tex.tri = uploadTexture(gl, this.tex.tri, gl.RGBA32UI, gl.RGBA_INTEGER, gl.UNSIGNED_INT, 4, tri, nt, W);
-    const sub = mesh.triangleSubdomains || new Int32Array(2 * nt);
-    this.tex.sub = uploadTexture(gl, this.tex.sub, gl.RG32I, gl.RG_INTEGER, gl.INT, 2, sub, nt, W);
     const tets = mesh.tetrahedra || new Uint32Array(0);
     const nk = tets.length / 4;
     this.tex.tet = uploadTexture(gl, this.tex.tet, gl.RGBA32UI, gl.RGBA_INTEGER, gl.UNSIGNED_INT, 4, tets, nk, W);
@@ -407,7 +524,7 @@ export class Viewer {
       if (this.qualityFor === mesh) this.qualityFor = null;
       if (q === null || mesh !== this.mesh) return;
       this.quality = q;
-      if (this.uploaded) {
+      if (this.volumeUploaded) {
         const gl = this.gl;
         this.tex.qual = uploadTexture(gl, this.tex.qual, gl.R32F, gl.RED, gl.FLOAT, 1, q, q.length, this.width);
       }
@@ -433,6 +550,7 @@ export class Viewer {
       slivers: q === null ? null : countBelow(q, this.options.sliverDeg),
       frames: this.frames,
       software: this.software,
+      drawnTriangles: this.drawnCount,
     };
   }
 
@@ -446,6 +564,13 @@ export class Viewer {
     c.target = [0, 0, 0];
     c.dist = (this.radius / Math.sin(c.fov / 2)) * 1.08;
     this.requestRender();
+  }
+
+  /** The initial view direction, framing the whole mesh (e.g. after the up axis changed). */
+  resetView() {
+    this.camera.yaw = 0.75;
+    this.camera.pitch = 0.45;
+    this.fit();
   }
 
   /** The cut plane in the viewer's (centred) coordinates: [nx, ny, nz, c]. */
@@ -472,32 +597,153 @@ export class Viewer {
     if (this.pending) return;
     this.pending = true;
     const frame = () => {
-      const gl = this.gl;
-      if (this.fence) {
-        if (gl.clientWaitSync(this.fence, 0, 0) === gl.TIMEOUT_EXPIRED) {
-          requestAnimationFrame(frame);
-          return;
-        }
-        gl.deleteSync(this.fence);
-        this.fence = null;
+      if (!this.fenceDone()) {
+        requestAnimationFrame(frame);
+        return;
       }
       this.pending = false;
+      const gl = this.gl;
+      const start = performance.now();
       this.render();
       this.fence = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
       gl.flush();
+      // The frame's task ends after the page's rendering update (where a software compositor
+      // waits for the drawing): a message posted now arrives right after it.
+      const drawn = this.drawnCount;
+      const fresh = this.freshUpload;
+      this.freshUpload = false;
+      this.afterTask(() => this.measured(performance.now() - start, drawn, fresh));
     };
     requestAnimationFrame(frame);
+  }
+
+  /** Calls `fn` in the next task (a MessageChannel message: no timer clamping). */
+  afterTask(fn) {
+    if (!this.channel) {
+      this.channel = new MessageChannel();
+      this.afterTaskQueue = [];
+      this.channel.port1.onmessage = () => this.afterTaskQueue.shift()();
+    }
+    this.afterTaskQueue.push(fn);
+    this.channel.port2.postMessage(null);
+  }
+
+  /** True when the last frame's GPU work is done (no frame is drawn before). */
+  fenceDone() {
+    const gl = this.gl;
+    if (!this.fence) return true;
+    if (gl.clientWaitSync(this.fence, 0, 0) === gl.TIMEOUT_EXPIRED) return false;
+    gl.deleteSync(this.fence);
+    this.fence = null;
+    return true;
+  }
+
+  /**
+   * A frame took `ms` (from its start until its GPU work was done, as seen at an animation
+   * frame): the next frames' resolution and surface subset follow the budget. At rest, a
+   * reduced picture is redrawn at full quality once nothing has moved for a moment.
+   */
+  measured(ms, drawn, fresh) {
+    this.frameCost = ms;
+    // The cost per triangle, from frames that drew enough of them to tell and did not follow
+    // an upload (whose conversion a software renderer does at the first draw): a higher cost
+    // is believed at once, a lower one gradually.
+    if (drawn >= 5000 && !fresh) {
+      const k = ms / drawn;
+      this.msPerTriangle = this.msPerTriangle === 0 ? k : Math.max(k, 0.7 * this.msPerTriangle + 0.3 * k);
+    }
+    this.updateBudget();
+    if (this.drawnCount !== this.reportedDrawn) {
+      this.reportedDrawn = this.drawnCount;
+      this.changed();
+    }
+    clearTimeout(this.restTimer);
+    if (!this.busy && Math.min(this.maxTriangles, this.uploadedTriangles) < this.counts.triangles) {
+      // At rest, once nothing has moved for a moment: every triangle.
+      this.restTimer = setTimeout(() => {
+        if (this.busy) return;
+        this.maxTriangles = Infinity;
+        if (this.uploadedTriangles < this.counts.triangles) this.uploaded = false;
+        this.requestRender();
+      }, 400);
+    }
+  }
+
+  /** The surface triangles the next frame may draw within the budget. */
+  updateBudget() {
+    const budget = this.busy ? BUSY_BUDGET_MS : REST_BUDGET_MS;
+    const k = this.msPerTriangle > 0 ? this.msPerTriangle : this.busy ? ASSUMED_MS_PER_TRIANGLE : 0;
+    this.maxTriangles = k > 0 ? Math.max(MIN_TRIANGLES, Math.floor(budget / k)) : Infinity;
+  }
+
+  /**
+   * While busy (the page is meshing), frames keep to a tight budget (the page stays
+   * responsive); when no longer busy, the picture is redrawn with every triangle.
+   */
+  setBusy(busy) {
+    this.busy = busy;
+    clearTimeout(this.restTimer);
+    if (busy) {
+      this.updateBudget();
+    } else {
+      this.maxTriangles = Infinity;
+      // A subset uploaded while busy: the whole surface now.
+      if (this.uploaded && this.uploadedTriangles < this.counts.triangles) this.uploaded = false;
+      this.requestRender();
+    }
+  }
+
+  /**
+   * Draws each pipeline once (a triangle off-screen), so that a renderer that compiles them
+   * on first use (SwiftShader does, for about 100 ms) does it now rather than during a run.
+   */
+  warmUp() {
+    const gl = this.gl;
+    const pr = this.surfaceProgram;
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.surface.pos);
+    gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([0, 0, 0, 1, 0, 0, 0, 1, 0]), gl.STATIC_DRAW);
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.surface.ids);
+    gl.bufferData(gl.ARRAY_BUFFER, new Int32Array(6), gl.STATIC_DRAW);
+    gl.bindBuffer(gl.ARRAY_BUFFER, null);
+    gl.viewport(0, 0, 1, 1);
+    gl.enable(gl.DEPTH_TEST);
+    const off = new Float32Array([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 5, 5, 5, 1]); // everything far outside the view
+    for (const cull of [true, false]) {
+      gl.useProgram(pr.p);
+      gl.uniformMatrix4fv(pr.u.uView, false, off);
+      gl.uniformMatrix4fv(pr.u.uProj, false, off);
+      if (cull) gl.enable(gl.CULL_FACE);
+      gl.bindVertexArray(this.surface.vao);
+      gl.drawArrays(gl.TRIANGLES, 0, 3);
+      gl.disable(gl.CULL_FACE);
+      const tp = this.tetProgram;
+      gl.useProgram(tp.p);
+      gl.uniformMatrix4fv(tp.u.uView, false, off);
+      gl.uniformMatrix4fv(tp.u.uProj, false, off);
+      // Samplers of different types need different units (nothing is bound: zeros are read).
+      ['uPos', 'uTet', 'uTLab', 'uQual', 'uVis'].forEach((name, unit) => gl.uniform1i(tp.u[name], unit));
+      gl.bindVertexArray(this.vao);
+      gl.drawArrays(gl.TRIANGLES, 0, 12);
+    }
+    gl.bindVertexArray(null);
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
+  }
+
+  /** True when no frame is waiting or being drawn: a new mesh would be shown at once. */
+  idle() {
+    return !this.pending && this.fenceDone() && (this.uploaded || !this.mesh);
   }
 
   /** Draws now. */
   render() {
     const gl = this.gl;
+    this.drawnCount = 0;
     if (this.mesh && !this.uploaded) {
-      this.upload(this.mesh);
+      this.uploadSurface(this.mesh);
       this.uploaded = true;
     }
     const cv = this.canvas;
-    const dpr = Math.min(2, window.devicePixelRatio || 1);
+    const dpr = Math.min(2, window.devicePixelRatio || 1) * (this.busy ? BUSY_RESOLUTION : 1);
     const w = Math.max(1, Math.round(cv.clientWidth * dpr));
     const h = Math.max(1, Math.round(cv.clientHeight * dpr));
     if (cv.width !== w || cv.height !== h) {
@@ -554,6 +800,10 @@ export class Viewer {
     // Tetrahedra first (opaque), pushed back a little so that the boundary triangles they
     // share win the depth test.
     if (hasTets && (clip !== 0 || slivers)) {
+      if (!this.volumeUploaded) {
+        this.uploadVolume(this.mesh);
+        this.volumeUploaded = true;
+      }
       // Before binding: the selection's upload binds a texture to the active unit.
       const drawn = this.selectTetrahedra(clip, slivers);
       const pr = this.tetProgram;
@@ -565,6 +815,7 @@ export class Viewer {
       gl.uniform1i(pr.u.uSlivers, slivers ? 1 : 0);
       gl.uniform1f(pr.u.uSliverDeg, o.sliverDeg);
       gl.uniform1i(pr.u.uCutFragments, 0);
+      gl.uniform1i(pr.u.uDerivNormal, 0);
       gl.uniform1i(pr.u.uBackTint, 0);
       gl.uniform1f(pr.u.uAlpha, 1);
       gl.enable(gl.POLYGON_OFFSET_FILL);
@@ -575,12 +826,19 @@ export class Viewer {
       gl.disable(gl.POLYGON_OFFSET_FILL);
     }
 
+    gl.bindVertexArray(null);
     if (this.counts.triangles > 0) {
       const pr = this.surfaceProgram;
-      common(pr);
-      bind(pr, 1, 'uTri', this.tex.tri);
-      bind(pr, 2, 'uSub', this.tex.sub);
-      gl.uniform1i(pr.u.uCutFragments, clip === 1 ? 1 : 0);
+      gl.useProgram(pr.p);
+      gl.uniformMatrix4fv(pr.u.uView, false, view);
+      gl.uniformMatrix4fv(pr.u.uProj, false, proj);
+      gl.uniform4fv(pr.u.uPlane, plane);
+      gl.uniform1i(pr.u.uClip, clip);
+      gl.uniform1i(pr.u.uColorBy, colorBy);
+      gl.uniform1i(pr.u.uEdges, o.edges ? 1 : 0);
+      gl.uniform1i(pr.u.uDerivNormal, 1);
+      // Both cut modes cut the surface at the plane.
+      gl.uniform1i(pr.u.uCutFragments, clip !== 0 ? 1 : 0);
       gl.uniform1i(pr.u.uBackTint, 1);
       // With slivers highlighted, a ghost of the surface shows them inside.
       const ghost = slivers;
@@ -590,11 +848,16 @@ export class Viewer {
         gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
         gl.depthMask(false);
       }
-      gl.drawArrays(gl.TRIANGLES, 0, 3 * this.counts.triangles);
+      // Without a cut only the outside shows: back faces (inside-out or interfaces) are culled.
+      if (clip === 0) gl.enable(gl.CULL_FACE);
+      gl.bindVertexArray(this.surface.vao);
+      this.drawnCount = Math.min(this.uploadedTriangles, this.maxTriangles);
+      gl.drawArrays(gl.TRIANGLES, 0, 3 * this.drawnCount);
+      gl.bindVertexArray(null);
+      gl.disable(gl.CULL_FACE);
       gl.disable(gl.BLEND);
       gl.depthMask(true);
     }
-    gl.bindVertexArray(null);
   }
 
   /**
