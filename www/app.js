@@ -67,8 +67,10 @@ const page = {
   resultName: 'mesh',
   file: null,
   criteriaEdited: false,
-  /** One entry per snapshot shown: `{ t, phase, triangles, tetrahedra }` (ms since the run started). */
+  /** One entry per snapshot received: `{ t, phase, triangles, tetrahedra, shown }` (ms since the run started). */
   snapshots: [],
+  /** Runs started so far. */
+  runs: 0,
 };
 window.__delmeshDemo = page;
 
@@ -385,7 +387,8 @@ function onSnapshot(run, s) {
   if (run.fitted && (!page.viewer.idle() || now - run.lastShown < gap)) return;
   run.lastShown = now;
   entry.shown = true;
-  page.viewer.setMesh(s, { fit: !run.fitted });
+  // The page keeps nothing of a snapshot: its buffers go to the render worker as they are.
+  page.viewer.setMesh(s, { fit: !run.fitted, transfer: true });
   run.fitted = true;
   el.viewerMessage.textContent = '';
 }
@@ -434,6 +437,7 @@ async function startRun() {
   const controller = new AbortController();
   const run = { controller, t0: performance.now(), fitted: false, lastShown: -Infinity, fraction: 0, surfaceOnly: settings.surfaceOnly, name: runName(settings), last: null };
   page.run = run;
+  page.runs++;
   page.snapshots = [];
   clearResult();
   el.progressBar.value = 0;
@@ -718,7 +722,13 @@ function installForm() {
 
 async function main() {
   try {
-    page.viewer = new Viewer(el.canvas, { onChange: onViewChange });
+    page.viewer = new Viewer(el.canvas, {
+      onChange: onViewChange,
+      onError: (m) => {
+        page.viewerError = m;
+        el.viewerMessage.textContent = m;
+      },
+    });
     page.viewer.set(viewOptions());
   } catch (e) {
     console.error(e);

@@ -1,316 +1,21 @@
-// A WebGL2 viewer for delmesh's typed-array output: the boundary surface shaded by patch or
-// subdomain, an optional edge overlay, a cut plane that shows the tetrahedra as solid
-// elements, colour by quality (minimum dihedral angle per tetrahedron) and sliver
-// highlighting; orbit / pan / zoom with mouse and touch.
+// The demo's 3D viewer, on the page's side: the canvas's controls (orbit, pan, zoom with mouse
+// and touch), the camera and view options, and a render worker (www/render-worker.js) that
+// owns the canvas (`transferControlToOffscreen`) and draws it with WebGL2 (www/render.js).
+// Drawing in a worker keeps the page responsive whatever a frame costs: with a software
+// renderer and compositor (SwiftShader, as in CI) the thread that draws a large mesh waits
+// for it, and that is not the page's thread.
 //
-// Large meshes: the surface triangles are uploaded once as plain vertex attributes (three
-// corners per triangle, in a shuffled order), which even a software renderer draws fast; the
-// tetrahedra, needed only by the cut and the sliver views, are uploaded (when first needed) as
-// textures that the shaders pull vertices from (`gl_VertexID` selects a tetrahedron's face and
-// its corner). Nothing is rebuilt when the cut moves or the colouring changes: those are
-// uniforms, and each tetrahedron decides in the vertex shader whether it is drawn. Flat
-// normals come from screen-space derivatives (the surface) or the fetched corners (the
-// tetrahedra); the edge overlay's barycentric coordinates from the corner number.
-//
-// Frame cost: a frame's duration is measured (until the GPU is done: with a software
-// renderer and software compositing the page waits for it), and the next frames keep to a
-// budget by drawing a uniform subset of the surface triangles (a prefix of the spread order:
-// drawing costs about the same per triangle). While the page is busy (meshing:
-// `setBusy(true)`) the budget is tight; at rest a frame with every triangle follows. The
-// resolution is never lowered: resizing the canvas costs more than it saves. The pipelines
-// are drawn once at start-up, so that a software renderer compiles them then, not during a
-// run.
+// `setMesh` takes any object with delmesh's arrays (a result or a snapshot; a snapshot's
+// buffers may be transferred); `set` changes view options; `sample` (async) counts the drawn
+// pixels; `quality` is the minimum dihedral angle per tetrahedron once the worker computed it.
 
-import { boundingBox, computeMinDihedral, countBelow } from './quality.js';
+import { boundingBox, countBelow } from './quality.js';
+import { cameraMatrices } from './camera.js';
 
-/** The background colour (also what the tests compare pixels against). */
-export const BACKGROUND = [0.122, 0.137, 0.169];
+export { BACKGROUND, QUALITY_MAX_DEG } from './render.js';
 
-/** The colour ramp of the quality legend (style.css .legend-bar has the same stops). */
-export const QUALITY_MAX_DEG = 70;
-const QUALITY_STOPS = [
-  [0.85, 0.1, 0.1],
-  [0.95, 0.55, 0.1],
-  [0.95, 0.9, 0.2],
-  [0.35, 0.75, 0.35],
-  [0.2, 0.45, 0.85],
-];
+const MESH_KEYS = ['positions', 'triangles', 'triangleLabels', 'triangleSubdomains', 'tetrahedra', 'tetrahedronLabels'];
 
-const COMMON = `#version 300 es
-precision highp float;
-precision highp int;
-precision highp sampler2D;
-precision highp usampler2D;
-precision highp isampler2D;
-uniform mat4 uView;
-uniform mat4 uProj;
-uniform vec4 uPlane;   // keep dot(uPlane.xyz, p) <= uPlane.w
-uniform int uClip;     // 0 no cut, 1 tetrahedra crossing the plane, 2 tetrahedra behind it
-uniform int uW;        // width of every data texture
-float side(vec3 p) { return dot(uPlane.xyz, p) - uPlane.w; }
-`;
-
-const PALETTE = `
-vec3 hsl(float h, float s, float l) {
-  vec3 k = mod(vec3(0.0, 8.0, 4.0) + h * 12.0, 12.0);
-  float a = s * min(l, 1.0 - l);
-  return l - a * clamp(min(k - 3.0, 9.0 - k), -1.0, 1.0);
-}
-vec3 palette(int id) {
-  // Golden-ratio hues: neighbouring ids get distinct colours.
-  float h = fract(0.13 + float(id) * 0.6180339887);
-  return hsl(h, 0.55, 0.62);
-}
-`;
-
-const VERTEX_COMMON = `${COMMON}
-uniform sampler2D uPos;
-uniform int uColorBy;  // 0 patch, 1 subdomain, 2 quality
-out vec3 vBary;
-out vec3 vModel;
-flat out vec3 vNormal;
-flat out vec3 vColor;
-ivec2 texel(int i) { return ivec2(i % uW, i / uW); }
-vec3 pos(uint i) { return texelFetch(uPos, texel(int(i)), 0).xyz; }
-${PALETTE}
-const vec3 Q0 = vec3(${QUALITY_STOPS[0].join(',')});
-const vec3 Q1 = vec3(${QUALITY_STOPS[1].join(',')});
-const vec3 Q2 = vec3(${QUALITY_STOPS[2].join(',')});
-const vec3 Q3 = vec3(${QUALITY_STOPS[3].join(',')});
-const vec3 Q4 = vec3(${QUALITY_STOPS[4].join(',')});
-vec3 ramp(float deg) {
-  float t = clamp(deg / ${QUALITY_MAX_DEG.toFixed(1)}, 0.0, 1.0) * 4.0;
-  if (t < 1.0) return mix(Q0, Q1, t);
-  if (t < 2.0) return mix(Q1, Q2, t - 1.0);
-  if (t < 3.0) return mix(Q2, Q3, t - 2.0);
-  return mix(Q3, Q4, t - 3.0);
-}
-void emit(vec3 p, vec3 a, vec3 b, vec3 c, int corner, vec3 color) {
-  vec3 n = cross(b - a, c - a);
-  float l = length(n);
-  vNormal = l > 0.0 ? n / l : vec3(0.0, 0.0, 1.0);
-  vBary = vec3(corner == 0, corner == 1, corner == 2);
-  vColor = color;
-  vModel = p;
-  gl_Position = uProj * uView * vec4(p, 1.0);
-}
-void skip() { gl_Position = vec4(2.0, 2.0, 2.0, 1.0); }  // outside the clip volume: culled
-`;
-
-// The surface: three corners per triangle as attributes (position; patch and subdomain ids).
-const SURFACE_VS = `${COMMON}
-layout(location = 0) in vec3 aPos;
-layout(location = 1) in ivec2 aIds;  // patch, the subdomain shown (first nonzero side)
-uniform int uColorBy;
-out vec3 vBary;
-out vec3 vModel;
-flat out vec3 vNormal;
-flat out vec3 vColor;
-${PALETTE}
-void main() {
-  int corner = gl_VertexID % 3;
-  vBary = vec3(corner == 0, corner == 1, corner == 2);
-  vColor = uColorBy == 0 ? palette(aIds.x) : uColorBy == 1 ? palette(aIds.y) : vec3(0.8, 0.81, 0.83);
-  vNormal = vec3(0.0);  // from derivatives in the fragment shader
-  vModel = aPos;
-  gl_Position = uProj * uView * vec4(aPos, 1.0);
-}
-`;
-
-const TETS_VS = `${VERTEX_COMMON}
-uniform usampler2D uVis;   // the tetrahedra to draw (ids), chosen on the CPU
-uniform usampler2D uTet;   // four vertex indices
-uniform isampler2D uTLab;  // subdomain
-uniform sampler2D uQual;   // minimum dihedral angle, degrees (negative: not known yet)
-uniform int uSlivers;
-uniform float uSliverDeg;
-const ivec3 FACES[4] = ivec3[4](ivec3(1, 2, 3), ivec3(0, 3, 2), ivec3(0, 1, 3), ivec3(0, 2, 1));
-void main() {
-  int slot = gl_VertexID / 12;
-  int r = gl_VertexID - 12 * slot;
-  int t = int(texelFetch(uVis, texel(slot), 0).x);
-  int f = r / 3;
-  int corner = r - 3 * f;
-  uvec4 v = texelFetch(uTet, texel(t), 0);
-  vec3 p[4] = vec3[4](pos(v.x), pos(v.y), pos(v.z), pos(v.w));
-  float q = texelFetch(uQual, texel(t), 0).x;
-  bool sliver = uSlivers == 1 && q >= 0.0 && q < uSliverDeg;
-  float d0 = side(p[0]), d1 = side(p[1]), d2 = side(p[2]), d3 = side(p[3]);
-  float lo = min(min(d0, d1), min(d2, d3));
-  float hi = max(max(d0, d1), max(d2, d3));
-  bool keep = sliver || (uClip == 1 && lo <= 0.0 && hi >= 0.0) || (uClip == 2 && hi <= 0.0);
-  if (!keep) { skip(); return; }
-  vec3 color;
-  if (sliver) color = vec3(1.0, 0.1, 0.9);
-  else if (uColorBy == 2) color = q >= 0.0 ? ramp(q) : vec3(0.6);
-  else color = palette(texelFetch(uTLab, texel(t), 0).x);
-  ivec3 fi = FACES[f];
-  vec3 a = p[fi.x], b = p[fi.y], c = p[fi.z];
-  emit(corner == 0 ? a : corner == 1 ? b : c, a, b, c, corner, color);
-}
-`;
-
-const FS = `${COMMON}
-in vec3 vBary;
-in vec3 vModel;
-flat in vec3 vNormal;
-flat in vec3 vColor;
-uniform int uCutFragments;  // discard what is in front of the plane (the surface, cut modes 1 and 2)
-uniform int uDerivNormal;   // the flat normal from screen-space derivatives (the surface)
-uniform int uEdges;
-uniform int uBackTint;
-uniform float uAlpha;
-out vec4 outColor;
-void main() {
-  if (uCutFragments == 1 && side(vModel) > 0.0) discard;
-  vec3 mn = uDerivNormal == 1 ? cross(dFdx(vModel), dFdy(vModel)) : vNormal;
-  vec3 n = normalize(mat3(uView) * (length(mn) > 0.0 ? mn : vec3(0.0, 0.0, 1.0)));
-  vec3 viewPos = (uView * vec4(vModel, 1.0)).xyz;
-  float ndv = abs(dot(n, normalize(-viewPos)));
-  vec3 col = vColor;
-  if (uBackTint == 1 && !gl_FrontFacing) col = col * 0.45 + vec3(0.05, 0.03, 0.0);
-  vec3 lit = col * (0.3 + 0.7 * ndv) + vec3(0.1) * pow(ndv, 30.0);
-  if (uEdges == 1) {
-    vec3 w = fwidth(vBary);
-    vec3 e = smoothstep(vec3(0.0), w * 1.3, vBary);
-    // Fade the lines out on triangles a few pixels across, where they would be all there is.
-    float strength = 1.0 - smoothstep(0.12, 0.35, max(w.x, max(w.y, w.z)));
-    lit = mix(lit, mix(lit * 0.3, lit, min(e.x, min(e.y, e.z))), strength);
-  }
-  outColor = vec4(lit, uAlpha);
-}
-`;
-
-// ---- small matrix helpers (column-major, as WebGL wants) -----------------------------------
-
-function perspective(fovy, aspect, near, far) {
-  const f = 1 / Math.tan(fovy / 2);
-  const nf = 1 / (near - far);
-  return new Float32Array([f / aspect, 0, 0, 0, 0, f, 0, 0, 0, 0, (far + near) * nf, -1, 0, 0, 2 * far * near * nf, 0]);
-}
-
-function lookAt(eye, target, up) {
-  let zx = eye[0] - target[0], zy = eye[1] - target[1], zz = eye[2] - target[2];
-  let l = Math.hypot(zx, zy, zz) || 1;
-  zx /= l; zy /= l; zz /= l;
-  let xx = up[1] * zz - up[2] * zy, xy = up[2] * zx - up[0] * zz, xz = up[0] * zy - up[1] * zx;
-  l = Math.hypot(xx, xy, xz) || 1;
-  xx /= l; xy /= l; xz /= l;
-  const yx = zy * xz - zz * xy, yy = zz * xx - zx * xz, yz = zx * xy - zy * xx;
-  return new Float32Array([
-    xx, yx, zx, 0,
-    xy, yy, zy, 0,
-    xz, yz, zz, 0,
-    -(xx * eye[0] + xy * eye[1] + xz * eye[2]),
-    -(yx * eye[0] + yy * eye[1] + yz * eye[2]),
-    -(zx * eye[0] + zy * eye[1] + zz * eye[2]),
-    1,
-  ]);
-}
-
-// ---- GL helpers ----------------------------------------------------------------------------
-
-function compile(gl, type, src) {
-  const s = gl.createShader(type);
-  gl.shaderSource(s, src);
-  gl.compileShader(s);
-  if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) {
-    throw new Error(`viewer: shader does not compile: ${gl.getShaderInfoLog(s)}`);
-  }
-  return s;
-}
-
-function program(gl, vs, fs) {
-  const p = gl.createProgram();
-  gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, vs));
-  gl.attachShader(p, compile(gl, gl.FRAGMENT_SHADER, fs));
-  gl.linkProgram(p);
-  if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error(`viewer: program does not link: ${gl.getProgramInfoLog(p)}`);
-  const uniforms = {};
-  const n = gl.getProgramParameter(p, gl.ACTIVE_UNIFORMS);
-  for (let i = 0; i < n; i++) {
-    const name = gl.getActiveUniform(p, i).name.replace(/\[0\]$/, '');
-    uniforms[name] = gl.getUniformLocation(p, name);
-  }
-  return { p, u: uniforms };
-}
-
-/**
- * Uploads `count` items of `comps` components from `data` into a texture of width `width`:
- * full rows in one call, the last partial row in another, so that nothing is copied.
- */
-function uploadTexture(gl, old, internal, format, type, comps, data, count, width) {
-  if (old) gl.deleteTexture(old);
-  const tex = gl.createTexture();
-  const rows = Math.max(1, Math.ceil(count / width));
-  gl.bindTexture(gl.TEXTURE_2D, tex);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
-  gl.texStorage2D(gl.TEXTURE_2D, 1, internal, width, rows);
-  const full = Math.floor(count / width);
-  if (full > 0) gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, width, full, format, type, data.subarray(0, full * width * comps));
-  const rest = count - full * width;
-  if (rest > 0) gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, full, rest, 1, format, type, data.subarray(full * width * comps, count * comps));
-  return tex;
-}
-
-/**
- * Whether WebGL runs on a software renderer (SwiftShader, llvmpipe: no GPU, or a GPU that the
- * browser blocks). There, each frame is costly and, with software compositing, the page waits
- * for it: the viewer then draws without multisampling, which makes a frame about 4x cheaper.
- */
-function softwareRenderer() {
-  try {
-    const g = document.createElement('canvas').getContext('webgl2');
-    if (!g) return false;
-    const ext = g.getExtension('WEBGL_debug_renderer_info');
-    const name = String(g.getParameter(ext ? ext.UNMASKED_RENDERER_WEBGL : g.RENDERER));
-    g.getExtension('WEBGL_lose_context')?.loseContext();
-    return /swiftshader|llvmpipe|softpipe|software/i.test(name);
-  } catch {
-    return false;
-  }
-}
-
-const nextFrame = () => new Promise((r) => requestAnimationFrame(r));
-
-/** Milliseconds a frame may take while the page is busy (meshing), and at rest. */
-const BUSY_BUDGET_MS = 30;
-const REST_BUDGET_MS = 80;
-/**
- * The drawing buffer's resolution while busy, relative to the screen's: with a software
- * renderer and compositor every frame is drawn and read back pixel by pixel, so fewer pixels
- * keep each frame's task short. (Changed only when a run starts and ends.)
- */
-const BUSY_RESOLUTION = 0.6;
-/** The smallest surface subset the budget may choose. */
-const MIN_TRIANGLES = 4000;
-/**
- * The cost per triangle assumed before one is measured (ms): about what SwiftShader takes
- * while a mesher worker keeps a core busy, so that the first large frame of a run is bounded.
- */
-const ASSUMED_MS_PER_TRIANGLE = 0.003;
-
-/**
- * A permutation of 0..n-1 that spreads any prefix over the whole range (a multiplicative
- * stride coprime with n): the first k triangles drawn are a uniform subset.
- */
-function spreadOrder(n) {
-  const order = new Uint32Array(n);
-  if (n === 0) return order;
-  let step = Math.max(1, Math.round(n * 0.6180339887));
-  const gcd = (a, b) => (b === 0 ? a : gcd(b, a % b));
-  while (gcd(step, n) !== 1) step++;
-  for (let i = 0, k = 0; i < n; i++, k = (k + step) % n) order[i] = k;
-  return order;
-}
-
-/**
- * The viewer on a canvas. `setMesh` takes any object with delmesh's arrays (a result or a
- * snapshot); `set` changes the view options.
- */
 export class Viewer {
   /**
    * @param {HTMLCanvasElement} canvas
@@ -318,32 +23,22 @@ export class Viewer {
    *   changed what is shown (sliver counts, ...)
    */
   constructor(canvas, hooks = {}) {
+    if (typeof canvas.transferControlToOffscreen !== 'function' || typeof OffscreenCanvas !== 'function') {
+      throw new Error('this browser cannot draw in a worker (no OffscreenCanvas): the mesh cannot be shown (meshing and downloads still work)');
+    }
     this.canvas = canvas;
     this.hooks = hooks;
-    this.software = softwareRenderer();
-    const gl = canvas.getContext('webgl2', { antialias: !this.software, alpha: false, premultipliedAlpha: false });
-    if (!gl) throw new Error('this browser has no WebGL2: the mesh cannot be shown (meshing and downloads still work)');
-    this.gl = gl;
-    this.width = Math.min(4096, gl.getParameter(gl.MAX_TEXTURE_SIZE));
-    this.surfaceProgram = program(gl, SURFACE_VS, FS);
-    this.tetProgram = program(gl, TETS_VS, FS);
-    this.vao = gl.createVertexArray(); // no attributes: every vertex is pulled in the shader
-    this.surface = this.createSurfaceBuffers();
-    this.tex = {};
+    this.software = false;
+    this.failed = null;
     this.mesh = null;
-    /** Surface triangles drawn, as the frame budget allows (see `measured`). */
-    this.maxTriangles = Infinity;
-    this.drawnCount = 0;
-    this.uploadedTriangles = 0;
-    /** Estimated milliseconds per surface triangle drawn (0: not known yet). */
-    this.msPerTriangle = 0;
-    /** Milliseconds the last measured frame took (until the GPU was done). */
-    this.frameCost = 0;
-    this.busy = false;
-    this.restTimer = 0;
+    this.meshId = 0;
+    this.shownMeshId = 0;
+    this.seq = 0;
+    this.waiting = [];
+    this.samples = new Map();
     this.counts = { vertices: 0, triangles: 0, tetrahedra: 0 };
     this.quality = null;
-    this.qualityFor = null;
+    this.qualityWanted = false;
     this.options = {
       colorBy: 'patch',
       edges: true,
@@ -361,33 +56,106 @@ export class Viewer {
     this.radius = 1;
     this.center = [0, 0, 0];
     this.bbox = null;
+    this.busy = false;
+    /** The last frame's cost in the worker (ms), and the surface triangles it drew. */
+    this.frameCost = 0;
+    this.drawnTriangles = 0;
     this.frames = 0;
-    this.pending = false;
+    const off = canvas.transferControlToOffscreen();
+    this.worker = new Worker(new URL('./render-worker.js', import.meta.url), { type: 'module' });
+    this.worker.onmessage = (e) => this.onMessage(e.data);
+    this.worker.onerror = (e) => {
+      e.preventDefault();
+      this.fail(`the render worker failed: ${e.message || 'see the console'}`);
+    };
+    this.worker.postMessage({ type: 'init', canvas: off }, [off]);
     this.installControls();
-    this.warmUp();
-    this.resizeObserver = new ResizeObserver(() => this.requestRender());
-    this.resizeObserver.observe(canvas);
-    canvas.addEventListener('webglcontextlost', (e) => e.preventDefault());
-    canvas.addEventListener('webglcontextrestored', () => {
-      this.tex = {};
-      this.surfaceProgram = program(gl, SURFACE_VS, FS);
-      this.tetProgram = program(gl, TETS_VS, FS);
-      this.vao = gl.createVertexArray();
-      this.surface = this.createSurfaceBuffers();
-      this.uploaded = false;
-      this.volumeUploaded = false;
-      this.fence = null;
-      this.requestRender();
+    // The canvas's size, from the observer (reading clientWidth would force a layout whenever
+    // the page changed something before a state is sent).
+    this.size = [canvas.clientWidth, canvas.clientHeight];
+    this.resizeObserver = new ResizeObserver((entries) => {
+      const r = entries[entries.length - 1].contentRect;
+      this.size = [r.width, r.height];
+      this.sendState();
     });
-    this.requestRender();
+    this.resizeObserver.observe(canvas);
+    this.sendState();
+  }
+
+  onMessage(m) {
+    if (m.type === 'ready') {
+      this.software = m.software;
+      this.changed();
+    } else if (m.type === 'frame') {
+      this.frameCost = m.ms;
+      this.frames = m.frames;
+      this.shownMeshId = m.meshId;
+      if (m.drawn !== this.drawnTriangles) {
+        this.drawnTriangles = m.drawn;
+        this.changed();
+      }
+      this.waiting = this.waiting.filter((w) => {
+        if (m.seq >= w.seq && m.meshId >= w.meshId) {
+          w.resolve();
+          return false;
+        }
+        return true;
+      });
+    } else if (m.type === 'quality') {
+      if (m.meshId === this.meshId) {
+        this.quality = m.quality;
+        this.changed();
+      }
+    } else if (m.type === 'sample') {
+      const s = this.samples.get(m.id);
+      this.samples.delete(m.id);
+      if (s) s(m.result);
+    } else if (m.type === 'error') {
+      this.fail(m.message);
+    }
+  }
+
+  fail(message) {
+    this.failed = message;
+    for (const w of this.waiting) w.resolve();
+    this.waiting = [];
+    if (this.hooks.onError) this.hooks.onError(message);
+  }
+
+  /** What the render worker draws: camera, size, options, the cut plane, busy. */
+  sendState() {
+    const dpr = Math.min(2, window.devicePixelRatio || 1);
+    const o = this.options;
+    this.seq++;
+    this.worker.postMessage({
+      type: 'state',
+      state: {
+        seq: this.seq,
+        camera: { ...this.camera, target: [...this.camera.target] },
+        width: Math.max(1, Math.round(this.size[0] * dpr)),
+        height: Math.max(1, Math.round(this.size[1] * dpr)),
+        up: o.up,
+        colorBy: o.colorBy,
+        edges: o.edges,
+        clip: o.clip,
+        clipAxis: o.clipAxis,
+        clipMode: o.clipMode,
+        slivers: o.slivers,
+        sliverDeg: o.sliverDeg,
+        plane: this.plane(),
+        busy: this.busy,
+        wantQuality: this.qualityWanted,
+      },
+    });
   }
 
   /**
    * Shows a mesh: `{ positions, triangles, triangleLabels, triangleSubdomains, tetrahedra,
-   * tetrahedronLabels }` (a MeshResult or a snapshot). The arrays are uploaded once.
+   * tetrahedronLabels }` (a MeshResult or a snapshot).
    * @param {object} mesh
-   * @param {{ fit?: boolean, quality?: boolean }} [opts] `fit`: frame the mesh;
-   *   `quality`: compute per-tetrahedron quality even if nothing shows it yet
+   * @param {{ fit?: boolean, quality?: boolean, transfer?: boolean }} [opts] `fit`: frame the
+   *   mesh; `quality`: compute per-tetrahedron quality even if nothing shows it yet;
+   *   `transfer`: hand the arrays' buffers to the worker (they become unusable here)
    */
   setMesh(mesh, opts = {}) {
     const box = boundingBox(mesh.positions);
@@ -402,143 +170,61 @@ export class Viewer {
       const b = this.bbox;
       this.bbox = [Math.min(b[0], box[0]), Math.min(b[1], box[1]), Math.min(b[2], box[2]), Math.max(b[3], box[3]), Math.max(b[4], box[4]), Math.max(b[5], box[5])];
     }
-    this.mesh = mesh;
     this.counts = { vertices: mesh.positions.length / 3, triangles: mesh.triangles.length / 3, tetrahedra: (mesh.tetrahedra?.length ?? 0) / 4 };
-    // Uploaded now when no frame is under way (in this task, not the next frame's: the
-    // work is split between two tasks), else by the next frame: a mesh that arrives while the
-    // GPU is still busy replaces the one waiting, and never blocks the page.
-    this.uploaded = false;
-    this.volumeUploaded = false;
-    if (!this.pending && this.fenceDone()) {
-      this.uploadSurface(mesh);
-      this.uploaded = true;
-    }
-    this.selection = null;
+    const arrays = {};
+    for (const k of MESH_KEYS) if (mesh[k]) arrays[k] = mesh[k];
+    const transfer = opts.transfer ? [...new Set(Object.values(arrays).map((a) => a.buffer))] : [];
+    this.mesh = opts.transfer ? null : mesh;
+    this.meshId++;
     this.quality = null;
     this.qualityWanted = !!opts.quality;
-    this.updateQuality();
+    this.worker.postMessage({ type: 'mesh', id: this.meshId, mesh: arrays, center: this.center, radius: this.radius }, transfer);
     if (opts.fit) this.fit();
-    this.requestRender();
+    this.sendState();
     this.changed();
   }
 
   /** Removes the mesh. */
   clear() {
     this.mesh = null;
+    this.meshId++;
     this.counts = { vertices: 0, triangles: 0, tetrahedra: 0 };
     this.quality = null;
-    this.requestRender();
+    this.worker.postMessage({ type: 'clear' });
+    this.sendState();
     this.changed();
-  }
-
-  createSurfaceBuffers() {
-    const gl = this.gl;
-    const vao = gl.createVertexArray();
-    const pos = gl.createBuffer();
-    const ids = gl.createBuffer();
-    gl.bindVertexArray(vao);
-    gl.bindBuffer(gl.ARRAY_BUFFER, pos);
-    gl.enableVertexAttribArray(0);
-    gl.vertexAttribPointer(0, 3, gl.FLOAT, false, 0, 0);
-    gl.bindBuffer(gl.ARRAY_BUFFER, ids);
-    gl.enableVertexAttribArray(1);
-    gl.vertexAttribIPointer(1, 2, gl.INT, 0, 0);
-    gl.bindVertexArray(null);
-    gl.bindBuffer(gl.ARRAY_BUFFER, null);
-    return { vao, pos, ids };
-  }
-
-  /**
-   * The surface triangles as corner attributes, in spread order (see spreadOrder): all of
-   * them at rest; while busy, only the subset the budget lets frames draw (a smaller upload,
-   * which a software renderer also has to convert).
-   */
-  uploadSurface(mesh) {
-    const gl = this.gl;
-    const p = mesh.positions;
-    const t = mesh.triangles;
-    const all = t.length / 3;
-    const nt = this.busy ? Math.min(all, Math.ceil(this.maxTriangles * 1.5)) : all;
-    const labels = mesh.triangleLabels;
-    const sub = mesh.triangleSubdomains;
-    const [cx, cy, cz] = this.center;
-    const pos = new Float32Array(9 * nt);
-    const ids = new Int32Array(6 * nt);
-    const order = spreadOrder(all);
-    this.uploadedTriangles = nt;
-    this.freshUpload = true;
-    for (let k = 0; k < nt; k++) {
-      const i = order[k];
-      const patch = labels ? labels[i] : 0;
-      const s = sub ? (sub[2 * i] !== 0 ? sub[2 * i] : sub[2 * i + 1]) : 0;
-      for (let j = 0; j < 3; j++) {
-        const v = 3 * t[3 * i + j];
-        const o = 9 * k + 3 * j;
-        pos[o] = p[v] - cx;
-        pos[o + 1] = p[v + 1] - cy;
-        pos[o + 2] = p[v + 2] - cz;
-        ids[6 * k + 2 * j] = patch;
-        ids[6 * k + 2 * j + 1] = s;
-      }
-    }
-    gl.bindBuffer(gl.ARRAY_BUFFER, this.surface.pos);
-    gl.bufferData(gl.ARRAY_BUFFER, pos, gl.STATIC_DRAW);
-    gl.bindBuffer(gl.ARRAY_BUFFER, this.surface.ids);
-    gl.bufferData(gl.ARRAY_BUFFER, ids, gl.STATIC_DRAW);
-    gl.bindBuffer(gl.ARRAY_BUFFER, null);
-  }
-
-  /** The positions and tetrahedra as textures, for the cut and sliver views. */
-  uploadVolume(mesh) {
-    const gl = this.gl;
-    const W = this.width;
-    const p = mesh.positions;
-    const nv = p.length / 3;
-    const f32 = new Float32Array(p.length);
-    const [cx, cy, cz] = this.center;
-    for (let i = 0; i < p.length; i += 3) {
-      f32[i] = p[i] - cx;
-      f32[i + 1] = p[i + 1] - cy;
-      f32[i + 2] = p[i + 2] - cz;
-    }
-    this.tex.pos = uploadTexture(gl, this.tex.pos, gl.RGB32F, gl.RGB, gl.FLOAT, 3, f32, nv, W);
-    const tets = mesh.tetrahedra || new Uint32Array(0);
-    const nk = tets.length / 4;
-    this.tex.tet = uploadTexture(gl, this.tex.tet, gl.RGBA32UI, gl.RGBA_INTEGER, gl.UNSIGNED_INT, 4, tets, nk, W);
-    const tl = mesh.tetrahedronLabels || new Int32Array(nk);
-    this.tex.tlab = uploadTexture(gl, this.tex.tlab, gl.R32I, gl.RED_INTEGER, gl.INT, 1, tl, nk, W);
-    const q = this.quality && this.quality.length === nk ? this.quality : new Float32Array(nk).fill(-1);
-    this.tex.qual = uploadTexture(gl, this.tex.qual, gl.R32F, gl.RED, gl.FLOAT, 1, q, nk, W);
-  }
-
-  /** Computes the per-tetrahedron quality when something needs it (in chunks), then shows it. */
-  updateQuality() {
-    const o = this.options;
-    const needed = this.qualityWanted || o.colorBy === 'quality' || o.slivers;
-    const mesh = this.mesh;
-    if (!needed || this.quality !== null || !mesh || this.counts.tetrahedra === 0) return;
-    if (this.qualityFor === mesh) return; // under way
-    this.qualityFor = mesh;
-    // A newer mesh makes this computation stale: it stops at its next chunk.
-    computeMinDihedral(mesh.positions, mesh.tetrahedra, () => mesh !== this.mesh).then((q) => {
-      if (this.qualityFor === mesh) this.qualityFor = null;
-      if (q === null || mesh !== this.mesh) return;
-      this.quality = q;
-      if (this.volumeUploaded) {
-        const gl = this.gl;
-        this.tex.qual = uploadTexture(gl, this.tex.qual, gl.R32F, gl.RED, gl.FLOAT, 1, q, q.length, this.width);
-      }
-      this.requestRender();
-      this.changed();
-    });
   }
 
   /** Changes view options (see `this.options`). */
   set(changes) {
     Object.assign(this.options, changes);
-    this.updateQuality();
-    this.requestRender();
+    this.sendState();
     this.changed();
+  }
+
+  /** While busy (the page is meshing) the worker keeps frames light; at rest, full quality. */
+  setBusy(busy) {
+    if (this.busy === busy) return;
+    this.busy = busy;
+    this.sendState();
+  }
+
+  /** True when the worker has drawn the last mesh set: a new one would be shown at once. */
+  idle() {
+    return this.shownMeshId === this.meshId;
+  }
+
+  /**
+   * Draws now (in the worker) and counts the pixels that differ from the background (tests:
+   * the canvas is not blank).
+   * @returns {Promise<{ width: number, height: number, foreground: number, colors: number }>}
+   */
+  sample() {
+    const id = this.seq * 1000 + this.samples.size + 1;
+    return new Promise((resolve) => {
+      this.samples.set(id, resolve);
+      this.worker.postMessage({ type: 'sample', id });
+    });
   }
 
   /** What is shown, for the page: counts, and slivers below the threshold when known. */
@@ -550,7 +236,7 @@ export class Viewer {
       slivers: q === null ? null : countBelow(q, this.options.sliverDeg),
       frames: this.frames,
       software: this.software,
-      drawnTriangles: this.drawnCount,
+      drawnTriangles: this.drawnTriangles,
     };
   }
 
@@ -563,7 +249,7 @@ export class Viewer {
     const c = this.camera;
     c.target = [0, 0, 0];
     c.dist = (this.radius / Math.sin(c.fov / 2)) * 1.08;
-    this.requestRender();
+    this.sendState();
   }
 
   /** The initial view direction, framing the whole mesh (e.g. after the up axis changed). */
@@ -586,363 +272,6 @@ export class Viewer {
     const n = [0, 0, 0];
     n[a] = o.clipFlip ? -1 : 1;
     return [n[0], n[1], n[2], o.clipFlip ? -c : c];
-  }
-
-  /**
-   * Draws at the next animation frame at which the GPU has finished the last one. Without
-   * this wait a slow GPU (a software renderer) makes WebGL calls block the page until it
-   * catches up; with it, frames are skipped instead.
-   */
-  requestRender() {
-    if (this.pending) return;
-    this.pending = true;
-    const frame = () => {
-      if (!this.fenceDone()) {
-        requestAnimationFrame(frame);
-        return;
-      }
-      this.pending = false;
-      const gl = this.gl;
-      const start = performance.now();
-      this.render();
-      this.fence = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
-      gl.flush();
-      // The frame's task ends after the page's rendering update (where a software compositor
-      // waits for the drawing): a message posted now arrives right after it.
-      const drawn = this.drawnCount;
-      const fresh = this.freshUpload;
-      this.freshUpload = false;
-      this.afterTask(() => this.measured(performance.now() - start, drawn, fresh));
-    };
-    requestAnimationFrame(frame);
-  }
-
-  /** Calls `fn` in the next task (a MessageChannel message: no timer clamping). */
-  afterTask(fn) {
-    if (!this.channel) {
-      this.channel = new MessageChannel();
-      this.afterTaskQueue = [];
-      this.channel.port1.onmessage = () => this.afterTaskQueue.shift()();
-    }
-    this.afterTaskQueue.push(fn);
-    this.channel.port2.postMessage(null);
-  }
-
-  /** True when the last frame's GPU work is done (no frame is drawn before). */
-  fenceDone() {
-    const gl = this.gl;
-    if (!this.fence) return true;
-    if (gl.clientWaitSync(this.fence, 0, 0) === gl.TIMEOUT_EXPIRED) return false;
-    gl.deleteSync(this.fence);
-    this.fence = null;
-    return true;
-  }
-
-  /**
-   * A frame took `ms` (from its start until its GPU work was done, as seen at an animation
-   * frame): the next frames' resolution and surface subset follow the budget. At rest, a
-   * reduced picture is redrawn at full quality once nothing has moved for a moment.
-   */
-  measured(ms, drawn, fresh) {
-    this.frameCost = ms;
-    // The cost per triangle, from frames that drew enough of them to tell and did not follow
-    // an upload (whose conversion a software renderer does at the first draw): a higher cost
-    // is believed at once, a lower one gradually.
-    if (drawn >= 5000 && !fresh) {
-      const k = ms / drawn;
-      this.msPerTriangle = this.msPerTriangle === 0 ? k : Math.max(k, 0.7 * this.msPerTriangle + 0.3 * k);
-    }
-    this.updateBudget();
-    if (this.drawnCount !== this.reportedDrawn) {
-      this.reportedDrawn = this.drawnCount;
-      this.changed();
-    }
-    clearTimeout(this.restTimer);
-    if (!this.busy && Math.min(this.maxTriangles, this.uploadedTriangles) < this.counts.triangles) {
-      // At rest, once nothing has moved for a moment: every triangle.
-      this.restTimer = setTimeout(() => {
-        if (this.busy) return;
-        this.maxTriangles = Infinity;
-        if (this.uploadedTriangles < this.counts.triangles) this.uploaded = false;
-        this.requestRender();
-      }, 400);
-    }
-  }
-
-  /** The surface triangles the next frame may draw within the budget. */
-  updateBudget() {
-    const budget = this.busy ? BUSY_BUDGET_MS : REST_BUDGET_MS;
-    const k = this.msPerTriangle > 0 ? this.msPerTriangle : this.busy ? ASSUMED_MS_PER_TRIANGLE : 0;
-    this.maxTriangles = k > 0 ? Math.max(MIN_TRIANGLES, Math.floor(budget / k)) : Infinity;
-  }
-
-  /**
-   * While busy (the page is meshing), frames keep to a tight budget (the page stays
-   * responsive); when no longer busy, the picture is redrawn with every triangle.
-   */
-  setBusy(busy) {
-    this.busy = busy;
-    clearTimeout(this.restTimer);
-    if (busy) {
-      this.updateBudget();
-    } else {
-      this.maxTriangles = Infinity;
-      // A subset uploaded while busy: the whole surface now.
-      if (this.uploaded && this.uploadedTriangles < this.counts.triangles) this.uploaded = false;
-      this.requestRender();
-    }
-  }
-
-  /**
-   * Draws each pipeline once (a triangle off-screen), so that a renderer that compiles them
-   * on first use (SwiftShader does, for about 100 ms) does it now rather than during a run.
-   */
-  warmUp() {
-    const gl = this.gl;
-    const pr = this.surfaceProgram;
-    gl.bindBuffer(gl.ARRAY_BUFFER, this.surface.pos);
-    gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([0, 0, 0, 1, 0, 0, 0, 1, 0]), gl.STATIC_DRAW);
-    gl.bindBuffer(gl.ARRAY_BUFFER, this.surface.ids);
-    gl.bufferData(gl.ARRAY_BUFFER, new Int32Array(6), gl.STATIC_DRAW);
-    gl.bindBuffer(gl.ARRAY_BUFFER, null);
-    gl.viewport(0, 0, 1, 1);
-    gl.enable(gl.DEPTH_TEST);
-    const off = new Float32Array([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 5, 5, 5, 1]); // everything far outside the view
-    for (const cull of [true, false]) {
-      gl.useProgram(pr.p);
-      gl.uniformMatrix4fv(pr.u.uView, false, off);
-      gl.uniformMatrix4fv(pr.u.uProj, false, off);
-      if (cull) gl.enable(gl.CULL_FACE);
-      gl.bindVertexArray(this.surface.vao);
-      gl.drawArrays(gl.TRIANGLES, 0, 3);
-      gl.disable(gl.CULL_FACE);
-      const tp = this.tetProgram;
-      gl.useProgram(tp.p);
-      gl.uniformMatrix4fv(tp.u.uView, false, off);
-      gl.uniformMatrix4fv(tp.u.uProj, false, off);
-      // Samplers of different types need different units (nothing is bound: zeros are read).
-      ['uPos', 'uTet', 'uTLab', 'uQual', 'uVis'].forEach((name, unit) => gl.uniform1i(tp.u[name], unit));
-      gl.bindVertexArray(this.vao);
-      gl.drawArrays(gl.TRIANGLES, 0, 12);
-    }
-    gl.bindVertexArray(null);
-    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
-  }
-
-  /** True when no frame is waiting or being drawn: a new mesh would be shown at once. */
-  idle() {
-    return !this.pending && this.fenceDone() && (this.uploaded || !this.mesh);
-  }
-
-  /** Draws now. */
-  render() {
-    const gl = this.gl;
-    this.drawnCount = 0;
-    if (this.mesh && !this.uploaded) {
-      this.uploadSurface(this.mesh);
-      this.uploaded = true;
-    }
-    const cv = this.canvas;
-    const dpr = Math.min(2, window.devicePixelRatio || 1) * (this.busy ? BUSY_RESOLUTION : 1);
-    const w = Math.max(1, Math.round(cv.clientWidth * dpr));
-    const h = Math.max(1, Math.round(cv.clientHeight * dpr));
-    if (cv.width !== w || cv.height !== h) {
-      cv.width = w;
-      cv.height = h;
-    }
-    gl.viewport(0, 0, w, h);
-    gl.clearColor(BACKGROUND[0], BACKGROUND[1], BACKGROUND[2], 1);
-    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
-    this.frames++;
-    if (!this.mesh) return;
-
-    const c = this.camera;
-    // The orbit in a frame whose third axis is up, mapped to the world: z up as it is, y up
-    // by the rotation (a, b, c) -> (b, c, a).
-    const f = [c.dist * Math.cos(c.pitch) * Math.cos(c.yaw), c.dist * Math.cos(c.pitch) * Math.sin(c.yaw), c.dist * Math.sin(c.pitch)];
-    const yUp = this.options.up === 'y';
-    const off = yUp ? [f[1], f[2], f[0]] : f;
-    const eye = [c.target[0] + off[0], c.target[1] + off[1], c.target[2] + off[2]];
-    const view = lookAt(eye, c.target, yUp ? [0, 1, 0] : [0, 0, 1]);
-    this.view = view;
-    const near = Math.max(c.dist - 2 * this.radius, c.dist * 0.01);
-    const proj = perspective(c.fov, w / h, near, c.dist + 2 * this.radius + Math.hypot(...c.target));
-    const o = this.options;
-    const hasTets = this.counts.tetrahedra > 0;
-    const clip = o.clip ? (o.clipMode === 'behind' && hasTets ? 2 : 1) : 0;
-    const slivers = o.slivers && hasTets && this.quality !== null;
-    const colorBy = { patch: 0, subdomain: 1, quality: 2 }[o.colorBy] ?? 0;
-    const plane = this.plane();
-
-    gl.bindVertexArray(this.vao);
-    gl.enable(gl.DEPTH_TEST);
-    gl.disable(gl.CULL_FACE);
-
-    const common = (pr) => {
-      gl.useProgram(pr.p);
-      gl.uniformMatrix4fv(pr.u.uView, false, view);
-      gl.uniformMatrix4fv(pr.u.uProj, false, proj);
-      gl.uniform4fv(pr.u.uPlane, plane);
-      gl.uniform1i(pr.u.uClip, clip);
-      gl.uniform1i(pr.u.uW, this.width);
-      gl.uniform1i(pr.u.uColorBy, colorBy);
-      gl.uniform1i(pr.u.uEdges, o.edges ? 1 : 0);
-      gl.activeTexture(gl.TEXTURE0);
-      gl.bindTexture(gl.TEXTURE_2D, this.tex.pos);
-      gl.uniform1i(pr.u.uPos, 0);
-    };
-    const bind = (pr, unit, name, tex) => {
-      gl.activeTexture(gl.TEXTURE0 + unit);
-      gl.bindTexture(gl.TEXTURE_2D, tex);
-      gl.uniform1i(pr.u[name], unit);
-    };
-
-    // Tetrahedra first (opaque), pushed back a little so that the boundary triangles they
-    // share win the depth test.
-    if (hasTets && (clip !== 0 || slivers)) {
-      if (!this.volumeUploaded) {
-        this.uploadVolume(this.mesh);
-        this.volumeUploaded = true;
-      }
-      // Before binding: the selection's upload binds a texture to the active unit.
-      const drawn = this.selectTetrahedra(clip, slivers);
-      const pr = this.tetProgram;
-      common(pr);
-      bind(pr, 4, 'uVis', this.tex.vis);
-      bind(pr, 1, 'uTet', this.tex.tet);
-      bind(pr, 2, 'uTLab', this.tex.tlab);
-      bind(pr, 3, 'uQual', this.tex.qual);
-      gl.uniform1i(pr.u.uSlivers, slivers ? 1 : 0);
-      gl.uniform1f(pr.u.uSliverDeg, o.sliverDeg);
-      gl.uniform1i(pr.u.uCutFragments, 0);
-      gl.uniform1i(pr.u.uDerivNormal, 0);
-      gl.uniform1i(pr.u.uBackTint, 0);
-      gl.uniform1f(pr.u.uAlpha, 1);
-      gl.enable(gl.POLYGON_OFFSET_FILL);
-      gl.polygonOffset(1, 1);
-      gl.disable(gl.BLEND);
-      gl.depthMask(true);
-      if (drawn > 0) gl.drawArrays(gl.TRIANGLES, 0, 12 * drawn);
-      gl.disable(gl.POLYGON_OFFSET_FILL);
-    }
-
-    gl.bindVertexArray(null);
-    if (this.counts.triangles > 0) {
-      const pr = this.surfaceProgram;
-      gl.useProgram(pr.p);
-      gl.uniformMatrix4fv(pr.u.uView, false, view);
-      gl.uniformMatrix4fv(pr.u.uProj, false, proj);
-      gl.uniform4fv(pr.u.uPlane, plane);
-      gl.uniform1i(pr.u.uClip, clip);
-      gl.uniform1i(pr.u.uColorBy, colorBy);
-      gl.uniform1i(pr.u.uEdges, o.edges ? 1 : 0);
-      gl.uniform1i(pr.u.uDerivNormal, 1);
-      // Both cut modes cut the surface at the plane.
-      gl.uniform1i(pr.u.uCutFragments, clip !== 0 ? 1 : 0);
-      gl.uniform1i(pr.u.uBackTint, 1);
-      // With slivers highlighted, a ghost of the surface shows them inside.
-      const ghost = slivers;
-      gl.uniform1f(pr.u.uAlpha, ghost ? 0.28 : 1);
-      if (ghost) {
-        gl.enable(gl.BLEND);
-        gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
-        gl.depthMask(false);
-      }
-      // Without a cut only the outside shows: back faces (inside-out or interfaces) are culled.
-      if (clip === 0) gl.enable(gl.CULL_FACE);
-      gl.bindVertexArray(this.surface.vao);
-      this.drawnCount = Math.min(this.uploadedTriangles, this.maxTriangles);
-      gl.drawArrays(gl.TRIANGLES, 0, 3 * this.drawnCount);
-      gl.bindVertexArray(null);
-      gl.disable(gl.CULL_FACE);
-      gl.disable(gl.BLEND);
-      gl.depthMask(true);
-    }
-  }
-
-  /**
-   * The tetrahedra worth drawing, as a list of ids in a texture (rebuilt only when the cut,
-   * the sliver threshold or the mesh changed), so that the GPU's work follows what is
-   * visible rather than the mesh's size:
-   * - cut mode 1: the tetrahedra crossing the plane;
-   * - cut mode 2: the tetrahedra behind the plane that share a vertex with one crossing it
-   *   (a kept tetrahedron is visible only through a face shared with a crossing one, or on
-   *   the boundary, which the surface covers);
-   * - with slivers highlighted, every sliver.
-   * The vertex shader makes the exact per-tetrahedron decision; this list is a superset.
-   * @returns {number} how many
-   */
-  selectTetrahedra(clip, slivers) {
-    const o = this.options;
-    const plane = this.plane();
-    const key = [clip, slivers, o.sliverDeg, ...plane].join();
-    if (this.selection && this.selection.mesh === this.mesh && this.selection.quality === this.quality && this.selection.key === key) {
-      return this.selection.count;
-    }
-    const { positions: p, tetrahedra: t } = this.mesh;
-    const nk = t.length >> 2;
-    const nv = p.length / 3;
-    const a = o.clipAxis;
-    const sign = plane[a];
-    const shift = this.center[a];
-    // Per vertex: bit 0 when d <= 0, bit 1 when d >= 0 (d the signed distance to the plane).
-    const side = new Uint8Array(nv);
-    if (clip !== 0) {
-      for (let i = 0; i < nv; i++) {
-        const d = sign * (p[3 * i + a] - shift) - plane[3];
-        side[i] = (d <= 0 ? 1 : 0) | (d >= 0 ? 2 : 0);
-      }
-    }
-    const q = slivers ? this.quality : null;
-    const thr = o.sliverDeg;
-    const out = this.selection && this.selection.out.length >= nk ? this.selection.out : new Uint32Array(nk);
-    let n = 0;
-    if (clip === 2) {
-      const near = new Uint8Array(nv);
-      for (let k = 0; k < 4 * nk; k += 4) {
-        if ((side[t[k]] | side[t[k + 1]] | side[t[k + 2]] | side[t[k + 3]]) === 3) {
-          near[t[k]] = near[t[k + 1]] = near[t[k + 2]] = near[t[k + 3]] = 1;
-        }
-      }
-      for (let k = 0; k < nk; k++) {
-        const i0 = t[4 * k], i1 = t[4 * k + 1], i2 = t[4 * k + 2], i3 = t[4 * k + 3];
-        const kept = side[i0] & side[i1] & side[i2] & side[i3] & 1 && (near[i0] | near[i1] | near[i2] | near[i3]);
-        if (kept || (q !== null && q[k] < thr)) out[n++] = k;
-      }
-    } else {
-      for (let k = 0; k < nk; k++) {
-        const crossing = clip === 1 && (side[t[4 * k]] | side[t[4 * k + 1]] | side[t[4 * k + 2]] | side[t[4 * k + 3]]) === 3;
-        if (crossing || (q !== null && q[k] < thr)) out[n++] = k;
-      }
-    }
-    const gl = this.gl;
-    this.tex.vis = uploadTexture(gl, this.tex.vis, gl.R32UI, gl.RED_INTEGER, gl.UNSIGNED_INT, 1, out, n, this.width);
-    this.selection = { mesh: this.mesh, quality: this.quality, key, count: n, out };
-    return n;
-  }
-
-  /**
-   * Draws now and counts the pixels that differ from the background (tests: the canvas is
-   * not blank). Reads the drawing buffer in the same task as the draw.
-   * @returns {{ width: number, height: number, foreground: number, colors: number }}
-   */
-  sample() {
-    this.render();
-    const gl = this.gl;
-    const w = gl.drawingBufferWidth;
-    const h = gl.drawingBufferHeight;
-    const px = new Uint8Array(4 * w * h);
-    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
-    const bg = BACKGROUND.map((x) => Math.round(x * 255));
-    let fg = 0;
-    const colors = new Set();
-    for (let i = 0; i < px.length; i += 4) {
-      if (Math.abs(px[i] - bg[0]) + Math.abs(px[i + 1] - bg[1]) + Math.abs(px[i + 2] - bg[2]) > 24) {
-        fg++;
-        if (colors.size < 4096) colors.add((px[i] >> 3) | ((px[i + 1] >> 3) << 5) | ((px[i + 2] >> 3) << 10));
-      }
-    }
-    return { width: w, height: h, foreground: fg, colors: colors.size };
   }
 
   // ---- controls ----------------------------------------------------------------------------
@@ -1008,7 +337,7 @@ export class Viewer {
     const c = this.camera;
     c.yaw -= dx * 0.008;
     c.pitch = Math.max(-1.55, Math.min(1.55, c.pitch + dy * 0.008));
-    this.requestRender();
+    this.sendState();
   }
 
   pan(dx, dy) {
@@ -1016,21 +345,22 @@ export class Viewer {
     const h = Math.max(1, this.canvas.clientHeight);
     const s = (2 * c.dist * Math.tan(c.fov / 2)) / h;
     // The camera's right and up vectors: the first two rows of the view matrix.
-    const m = this.view;
-    if (!m) return;
+    const m = cameraMatrices(c, this.options.up, this.radius, 1).view;
     for (let i = 0; i < 3; i++) c.target[i] += s * (-dx * m[4 * i] + dy * m[4 * i + 1]);
-    this.requestRender();
+    this.sendState();
   }
 
   zoom(factor) {
     const c = this.camera;
     c.dist = Math.max(this.radius * 0.02, Math.min(this.radius * 100, c.dist * factor));
-    this.requestRender();
+    this.sendState();
   }
 
-  /** Waits until a frame has been drawn (for the page's state changes). */
-  async drawn() {
-    await nextFrame();
-    await nextFrame();
+  /** Resolves when the render worker has drawn everything set so far (mesh, view). */
+  drawn() {
+    const seq = this.seq;
+    const meshId = this.meshId;
+    if (this.failed) return Promise.resolve();
+    return new Promise((resolve) => this.waiting.push({ seq, meshId, resolve }));
   }
 }

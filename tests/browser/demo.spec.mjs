@@ -1,8 +1,11 @@
 // End-to-end tests of the demo page (www/) in Debian's Chromium, served as `bash
 // scripts/main.sh` serves it (scripts/serve.mjs's DEMO site): mesh the sphere and check the
 // statistics, the drawn canvas (pixel read-back) and the downloads; the cut view; a long run
-// that grows on screen, stays responsive and is cancelled; a function with a syntax error; a
-// broken file (input and drag & drop); settings from the URL, `run` on load.
+// of more than 500,000 tetrahedra that grows on screen with no main-thread task over 100 ms
+// (a `longtask` PerformanceObserver) and is cancelled by a real click, acknowledged within
+// 200 ms; no stale state after a new run, a cancel or an error; the layout at 1400x900; the
+// gallery; a function with a syntax error; a broken file (input and drag & drop); settings
+// from the URL, `run` on load. Chromium renders with SwiftShader (no GPU), as in CI.
 //
 // Run by `bash scripts/test.sh demo` (node --test tests/browser/demo.spec.mjs). Not named
 // *.test.mjs, so that the `browser` stage (node --test tests/browser/) does not run it again.
@@ -151,7 +154,7 @@ test('cut view: tetrahedra at the plane, by quality with a legend; all tetrahedr
   assert.equal(await page.isVisible('#legend'), true, 'the quality legend is shown');
   await page.waitForFunction(() => window.__delmeshDemo.viewer.quality !== null);
   await assertDrawn(page, 'the cut by quality');
-  assert.match(await page.textContent('#sliver-count'), /of [\d,]+ tetrahedra below 10°/);
+  assert.match(await page.textContent('#sliver-count'), /of [\d,]+ tetrahedra have a dihedral angle below 10°/);
   await page.screenshot({ path: join(SHOTS, 'cut-quality.png') });
 
   await page.selectOption('#clipMode', 'behind');
@@ -173,12 +176,35 @@ test('cut view: tetrahedra at the plane, by quality with a legend; all tetrahedr
   await page.close();
 });
 
-test('a long run: the mesh grows on screen, the page stays responsive, Cancel stops it, the page still works', async () => {
+/** Long tasks (PerformanceObserver 'longtask') from now on, and the time of Cancel's click and of the cancelled state. */
+function watchMainThread(page) {
+  return page.evaluate(() => {
+    const w = { long: [], t0: performance.now(), stopped: false };
+    window.__watch = w;
+    new PerformanceObserver((l) => {
+      for (const e of l.getEntries()) if (!w.stopped) w.long.push({ t: Math.round(e.startTime - w.t0), ms: Math.round(e.duration) });
+    }).observe({ type: 'longtask' });
+    document.addEventListener('click', (e) => {
+      if (e.target.closest('[data-testid=cancel]')) w.click = e.timeStamp;
+    }, true);
+    new MutationObserver(() => {
+      if (document.body.dataset.state === 'cancelled' && w.cancelled === undefined) {
+        w.cancelled = performance.now();
+        w.stopped = true;
+      }
+    }).observe(document.body, { attributes: true, attributeFilter: ['data-state'] });
+  });
+}
+
+test('a long run (over 500,000 tetrahedra): it grows on screen, no main-thread task over 100 ms, Cancel acknowledged within 200 ms', async () => {
   const page = await open();
+  await page.setViewportSize({ width: 1400, height: 900 });
   await page.selectOption('#domain-kind', 'torus');
-  // About 700k vertices when complete: several times longer than the checks below take
-  // before Cancel (at 0.02, ~300k, a faster build once finished first).
+  // About 700k vertices (4 million tetrahedra) when complete: far longer than the run takes
+  // to pass 500k tetrahedra, when it is cancelled (DEVELOPERS.md: cancel tests must not
+  // depend on meshing speed).
   await setCriteria(page, { facetSize: 0.015, facetDistance: 0.003, cellSize: 0.015 });
+  await watchMainThread(page);
   await page.click('[data-testid=start]');
   assert.equal(await waitState(page, ['running']), 'running');
   // While it runs: timer gaps on the main thread, and an orbit with the mouse.
@@ -209,7 +235,7 @@ test('a long run: the mesh grows on screen, the page stays responsive, Cancel st
   assert.notEqual(yaw1, yaw0, 'the view orbits while meshing');
   const worst = await gap;
   console.log(`# longest main-thread timer gap while meshing and orbiting: ${worst.toFixed(0)} ms`);
-  assert.ok(worst < 1000, `the page stayed responsive (longest gap ${worst.toFixed(0)} ms)`);
+  assert.ok(worst < 250, `the page stayed responsive (longest gap ${worst.toFixed(0)} ms)`);
   await page.waitForFunction(() => window.__delmeshDemo.snapshots.length >= 3, null, { timeout: 30000 });
   assert.equal(await state(page), 'running', 'still running: a long run');
   const snaps = await page.evaluate(() => window.__delmeshDemo.snapshots);
@@ -225,11 +251,20 @@ test('a long run: the mesh grows on screen, the page stays responsive, Cancel st
   await assertDrawn(page, 'a partial mesh');
   await page.screenshot({ path: join(SHOTS, 'growing.png') });
 
-  const t0 = Date.now();
+  // On to more than 500,000 tetrahedra (the progress counts the restricted cells).
+  await page.waitForFunction(() => Number(document.querySelector('[data-testid=progress]').dataset.cells) >= 500000, null, { timeout: 120000, polling: 100 });
+  assert.equal(await state(page), 'running', 'still running past 500,000 tetrahedra');
+  const cells = await page.evaluate(() => Number(document.querySelector('[data-testid=progress]').dataset.cells));
   await page.click('[data-testid=cancel]');
   assert.equal(await waitState(page, ['cancelled', 'done', 'error'], 10000), 'cancelled');
-  console.log(`# cancelled in ${Date.now() - t0} ms`);
+  const w = await page.evaluate(() => window.__watch);
+  const longest = Math.max(0, ...w.long.map((l) => l.ms));
+  const ack = w.cancelled - w.click;
+  console.log(`# ${cells} tetrahedra at Cancel; main-thread long tasks during the run: ${JSON.stringify(w.long)}; worst ${longest} ms; Cancel acknowledged ${ack.toFixed(0)} ms after the click`);
+  assert.ok(longest < 100, `no main-thread task over 100 ms during the run: ${JSON.stringify(w.long)}`);
+  assert.ok(w.click !== undefined && ack >= 0 && ack < 200, `Cancel acknowledged ${ack.toFixed(0)} ms after the click`);
   assert.match(await page.textContent('[data-testid=progress]'), /cancelled/);
+  assert.equal(await page.getAttribute('[data-testid=progress]', 'data-outcome'), 'cancelled');
   assert.equal(await page.isEnabled('[data-testid=start]'), true);
   assert.equal(await page.isEnabled('[data-testid=cancel]'), false);
   assert.equal(await errorVisible(page), false);
@@ -422,32 +457,34 @@ test('the viewer: touch orbit and pinch zoom; a million tetrahedra shown, cut an
     const out = { tetrahedra: tetrahedra.length / 4 };
     let t0 = performance.now();
     v.setMesh(mesh, { fit: true });
-    v.render();
-    out.showMs = performance.now() - t0;
+    out.setMeshMs = performance.now() - t0;
+    await v.drawn();
+    out.shownMs = performance.now() - t0;
     t0 = performance.now();
     v.set({ colorBy: 'quality', clip: true, clipMode: 'crossing', clipPos: 0.5 });
     while (v.quality === null) await new Promise((res) => setTimeout(res, 10));
     out.qualityMs = performance.now() - t0;
     out.minQuality = Math.min(...v.quality.subarray(0, 1000));
-    const s = v.sample();
+    const s = await v.sample();
     out.foreground = s.foreground / (s.width * s.height);
     t0 = performance.now();
-    for (let i = 0; i < 10; i++) {
-      v.set({ clipPos: 0.2 + i * 0.05 });
-      v.render();
-    }
+    for (let i = 0; i < 10; i++) v.set({ clipPos: 0.2 + i * 0.05 });
     out.sliderMs = (performance.now() - t0) / 10;
+    await v.drawn();
+    out.slidesDrawnMs = performance.now() - t0;
     out.longTasks = long;
     return out;
   });
   console.log(`# a million tetrahedra: ${JSON.stringify(r)}`);
   assert.equal(r.tetrahedra, 1053696);
-  assert.ok(r.showMs < 1000, `upload and first draw in ${r.showMs} ms`);
+  // The page hands the arrays to the render worker; the drawing happens there.
+  assert.ok(r.setMeshMs < 300, `setMesh costs ${r.setMeshMs} ms of main thread`);
+  assert.ok(r.shownMs < 10000, `shown ${r.shownMs} ms after setMesh`);
   assert.ok(Math.abs(r.minQuality - 45) < 0.01, `Kuhn tetrahedra have a 45 degree minimum dihedral angle, got ${r.minQuality}`);
   assert.ok(r.foreground > 0.05, `the cut grid is drawn (${r.foreground})`);
-  assert.ok(r.sliderMs < 200, `a slider move costs ${r.sliderMs} ms of main thread`);
-  // Software rendering (SwiftShader) makes the page wait for the GPU at each frame: generous.
-  assert.ok(Math.max(0, ...r.longTasks) < 3000, `no long freeze: long tasks ${r.longTasks}`);
+  assert.ok(r.sliderMs < 20, `a slider move costs ${r.sliderMs} ms of main thread`);
+  // Building the grid itself takes a long task in the test; the viewer's own work does not.
+  assert.ok(Math.max(0, ...r.longTasks) < 300, `no long freeze: long tasks ${r.longTasks}`);
   await page.screenshot({ path: join(SHOTS, 'million.png') });
   assertNoPageErrors();
   await page.close();
@@ -464,6 +501,134 @@ test('sample files: a surface (elephant.off) and a labelled image (liver.inr.gz)
     assert.ok(s.vertices > 0 && s.cells > 0 && s.boundaryFacets > 0, `${name}: ${JSON.stringify(s)}`);
     await assertDrawn(page, name);
     await page.screenshot({ path: join(SHOTS, `${name.replace(/\..*/, '')}.png`) });
+  }
+  assertNoPageErrors();
+  await page.close();
+});
+
+test('no stale state: a new run, a cancel and an error clear the last result, its statistics and its done line', async () => {
+  const page = await open();
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  assert.equal(await page.isVisible('[data-testid=stats]'), true);
+  assert.match(await page.textContent('[data-testid=progress]'), /done/);
+  // A new (long) run: the old statistics, histogram and "done" go at once.
+  await page.selectOption('#domain-kind', 'torus');
+  await setCriteria(page, { facetSize: 0.015, facetDistance: 0.003, cellSize: 0.015 });
+  await page.click('[data-testid=start]');
+  assert.equal(await state(page), 'running');
+  const during = await page.evaluate(() => ({
+    stats: !document.querySelector('[data-testid=stats]').hidden,
+    rows: document.querySelectorAll('[data-testid=stats] [data-stat]').length,
+    histogram: document.querySelectorAll('#histogram svg').length,
+    progress: document.querySelector('[data-testid=progress]').textContent,
+    result: window.__delmeshDemo.result !== null,
+  }));
+  assert.deepEqual({ ...during, progress: /done/.test(during.progress) }, { stats: false, rows: 0, histogram: 0, progress: false, result: false }, JSON.stringify(during));
+  await page.waitForFunction(() => window.__delmeshDemo.snapshots.length >= 1, null, { timeout: 20000 });
+  await page.click('[data-testid=cancel]');
+  assert.equal(await waitState(page, ['cancelled']), 'cancelled');
+  assert.equal(await page.getAttribute('[data-testid=progress]', 'data-outcome'), 'cancelled');
+  assert.match((await page.textContent('#progress-text')).trim(), /^cancelled/);
+  assert.equal(await page.isVisible('[data-testid=stats]'), false, 'a cancelled run has no statistics');
+  // An error: nothing of an earlier run stays on screen.
+  await page.selectOption('#domain-kind', 'sphere');
+  await page.click('#defaults');
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  await page.selectOption('#domain-kind', 'function');
+  await page.fill('#source', 'return 1;');
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['done', 'error']), 'error');
+  assert.match(await errorText(page), /no surface found/);
+  const after = await page.evaluate(() => ({
+    stats: !document.querySelector('[data-testid=stats]').hidden,
+    progress: document.querySelector('[data-testid=progress]').textContent,
+    outcome: document.querySelector('[data-testid=progress]').dataset.outcome,
+    result: window.__delmeshDemo.result !== null,
+    triangles: window.__delmeshDemo.viewer.counts.triangles,
+  }));
+  assert.deepEqual({ ...after, progress: after.progress.trim() }, { stats: false, progress: 'failed', outcome: 'error', result: false, triangles: 0 }, JSON.stringify(after));
+  // And a run after the error shows only its own result.
+  await page.fill('#source', 'return x*x + y*y + z*z - 1;');
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  assert.equal(await errorVisible(page), false);
+  assertNoPageErrors();
+  await page.close();
+});
+
+test('layout at 1400x900: statistics, histogram and downloads visible without scrolling; readable labels; the domain selector not truncated; the up axis re-fits the view', async () => {
+  const page = await open();
+  await page.setViewportSize({ width: 1400, height: 900 });
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  const boxes = await page.evaluate(() => {
+    const r = (sel) => {
+      const b = document.querySelector(sel).getBoundingClientRect();
+      return { top: b.top, bottom: b.bottom, left: b.left, right: b.right, height: b.height };
+    };
+    const scrollers = [...document.querySelectorAll('*')].filter((e) => e.scrollTop > 0).length;
+    return { stats: r('[data-testid=stats]'), histogram: r('#histogram'), downloads: r('.downloads'), start: r('[data-testid=start]'), viewer: r('[data-testid=viewer]'), scrollers, w: innerWidth, h: innerHeight };
+  });
+  for (const k of ['histogram', 'downloads', 'start']) {
+    assert.ok(boxes[k].height > 0 && boxes[k].top >= 0 && boxes[k].bottom <= boxes.h && boxes[k].right <= boxes.w, `${k} visible without scrolling: ${JSON.stringify(boxes[k])}`);
+  }
+  assert.equal(boxes.scrollers, 0, 'nothing was scrolled');
+  assert.ok(boxes.viewer.right - boxes.viewer.left >= 600, `the viewer keeps room: ${JSON.stringify(boxes.viewer)}`);
+  // Labels for people, the API's (CGAL's) names as secondary text.
+  const labels = await page.evaluate(() => ({
+    facetSize: document.querySelector('#facetSize').closest('label').innerText,
+    dihedral: document.querySelector('[data-stat=dihedralLt10]').previousElementSibling.innerText,
+    dihedralTip: document.querySelector('[data-stat=dihedralLt10]').title,
+  }));
+  assert.match(labels.facetSize, /Max\. surface triangle size\s+facetSize/);
+  assert.match(labels.dihedral, /Dihedral angles < 10°\s+dihedralLt10/);
+  assert.match(labels.dihedralTip, /6 per tetrahedron/, 'the statistics say what they count');
+  // Every entry of the domain selector fits it.
+  const fit = await page.evaluate(() => {
+    const sel = document.getElementById('domain-kind');
+    const ctx = document.createElement('canvas').getContext('2d');
+    ctx.font = getComputedStyle(sel).font;
+    const widest = Math.max(...[...sel.options].map((o) => ctx.measureText(o.text).width));
+    return { widest, room: sel.clientWidth - 28 };
+  });
+  assert.ok(fit.widest <= fit.room, `the longest entry (${fit.widest.toFixed(0)} px) fits the selector (${fit.room} px)`);
+  // Pan away, then change the up axis: the view is framed again.
+  const cam = await page.evaluate(() => {
+    const v = window.__delmeshDemo.viewer;
+    v.camera.target = [3, 3, 3];
+    v.camera.dist *= 4;
+    return { ...v.camera };
+  });
+  await page.selectOption('#up', 'y');
+  const cam2 = await page.evaluate(() => ({ ...window.__delmeshDemo.viewer.camera }));
+  assert.deepEqual(cam2.target, [0, 0, 0], 'the target is the mesh centre again');
+  assert.ok(cam2.dist < cam.dist / 2, `the distance fits the mesh again: ${cam.dist} -> ${cam2.dist}`);
+  await assertDrawn(page, 'the sphere, y up');
+  await page.screenshot({ path: join(SHOTS, 'layout-1400x900.png') });
+  assertNoPageErrors();
+  await page.close();
+});
+
+test('the gallery: a CAD part, a labelled image and a JavaScript function, one click each', async () => {
+  const page = await open();
+  const entries = await page.$$eval('[data-gallery]', (bs) => bs.map((b) => b.dataset.gallery));
+  assert.deepEqual(entries, ['fandisk', 'liver', 'function']);
+  for (const id of entries) {
+    const t0 = Date.now();
+    const runs = await page.evaluate(() => window.__delmeshDemo.runs);
+    await page.click(`[data-gallery=${id}]`);
+    await page.waitForFunction((n) => window.__delmeshDemo.runs > n, runs, { timeout: 30000 });
+    assert.equal(await waitState(page, ['done', 'error']), 'done', `${id}: ${await errorText(page)}`);
+    const s = await stats(page);
+    console.log(`# gallery ${id}: ${s.vertices} vertices, ${s.cells} tetrahedra, ${s.subdomains} subdomains, meshed and shown in ${Date.now() - t0} ms`);
+    assert.ok(s.cells > 10000 && s.complete === true, `${id}: ${JSON.stringify(s)}`);
+    if (id === 'liver') assert.ok(s.subdomains >= 2, `the liver image has several tissues: ${s.subdomains}`);
+    if (id === 'fandisk') assert.match(await page.textContent('#file-name'), /fandisk\.off/);
+    if (id === 'function') assert.equal(await page.inputValue('#domain-kind'), 'function');
+    await assertDrawn(page, `gallery ${id}`);
+    await page.screenshot({ path: join(SHOTS, `gallery-${id}.png`) });
   }
   assertNoPageErrors();
   await page.close();
