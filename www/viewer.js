@@ -171,9 +171,11 @@ export class Viewer {
       this.bbox = [Math.min(b[0], box[0]), Math.min(b[1], box[1]), Math.min(b[2], box[2]), Math.max(b[3], box[3]), Math.max(b[4], box[4]), Math.max(b[5], box[5])];
     }
     this.counts = { vertices: mesh.positions.length / 3, triangles: mesh.triangles.length / 3, tetrahedra: (mesh.tetrahedra?.length ?? 0) / 4 };
+    // The worker gets its own arrays: these (transferred), or copies made with slice (a plain
+    // memory copy) and transferred, which costs the page less than posting them to be cloned.
     const arrays = {};
-    for (const k of MESH_KEYS) if (mesh[k]) arrays[k] = mesh[k];
-    const transfer = opts.transfer ? [...new Set(Object.values(arrays).map((a) => a.buffer))] : [];
+    for (const k of MESH_KEYS) if (mesh[k]) arrays[k] = opts.transfer ? mesh[k] : mesh[k].slice();
+    const transfer = [...new Set(Object.values(arrays).map((a) => a.buffer))];
     this.mesh = opts.transfer ? null : mesh;
     this.meshId++;
     this.quality = null;

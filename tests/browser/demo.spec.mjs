@@ -478,13 +478,13 @@ test('the viewer: touch orbit and pinch zoom; a million tetrahedra shown, cut an
   console.log(`# a million tetrahedra: ${JSON.stringify(r)}`);
   assert.equal(r.tetrahedra, 1053696);
   // The page hands the arrays to the render worker; the drawing happens there.
-  assert.ok(r.setMeshMs < 300, `setMesh costs ${r.setMeshMs} ms of main thread`);
+  assert.ok(r.setMeshMs < 150, `setMesh costs ${r.setMeshMs} ms of main thread`);
   assert.ok(r.shownMs < 10000, `shown ${r.shownMs} ms after setMesh`);
   assert.ok(Math.abs(r.minQuality - 45) < 0.01, `Kuhn tetrahedra have a 45 degree minimum dihedral angle, got ${r.minQuality}`);
   assert.ok(r.foreground > 0.05, `the cut grid is drawn (${r.foreground})`);
   assert.ok(r.sliderMs < 20, `a slider move costs ${r.sliderMs} ms of main thread`);
   // Building the grid itself takes a long task in the test; the viewer's own work does not.
-  assert.ok(Math.max(0, ...r.longTasks) < 300, `no long freeze: long tasks ${r.longTasks}`);
+  assert.ok(Math.max(0, ...r.longTasks) < 150, `no long freeze: long tasks ${r.longTasks}`);
   await page.screenshot({ path: join(SHOTS, 'million.png') });
   assertNoPageErrors();
   await page.close();
