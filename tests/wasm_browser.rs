@@ -241,3 +241,69 @@ fn triangulation_weighted_with_hidden() {
 fn triangulation_lower_dimensional_and_invalid() {
     cases::case_lower_dimensional_and_invalid();
 }
+
+#[wasm_bindgen_test]
+fn sizing_function_from_js_equals_the_rust_closure() {
+    use delmesh::criteria::{Criteria, SizingField};
+    use delmesh::refine::{MeshOptions, Mesher};
+    use std::sync::Arc;
+    // The same field: a JavaScript function through the binding, a Rust closure directly.
+    let js = Function::new_with_args("x, y, z", "return 0.06 + 0.04 * Math.abs(x)");
+    let criteria = obj(&[
+        ("facetAngle", 30.0.into()),
+        ("facetSize", js.clone().into()),
+        ("facetDistance", 0.02.into()),
+        ("cellRadiusEdgeRatio", 2.0.into()),
+        ("cellSize", js.into()),
+    ]);
+    let mut a = new_mesher(obj(&[("domain", obj(&[("implicit", "sphere".into())])), ("criteria", criteria)]));
+    run(&mut a).unwrap();
+    let f = Arc::new(|p: delmesh::geometry::DVec3| 0.06 + 0.04 * p.x.abs());
+    let c = Criteria {
+        facet_angle: Some(30.0),
+        facet_size: Some(SizingField::Function(f.clone())),
+        facet_distance: Some(0.02.into()),
+        cell_radius_edge_ratio: Some(2.0),
+        cell_size: Some(SizingField::Function(f)),
+    };
+    let mut b = Mesher::new(delmesh::domain::implicit::builtin("sphere", None).unwrap(), c, MeshOptions::default()).unwrap();
+    b.run().unwrap();
+    let m = b.mesh();
+    assert_eq!(a.positions(), m.positions);
+    assert_eq!(a.tetrahedra(), m.tetrahedra);
+    assert_eq!(a.triangles(), m.triangles);
+}
+
+#[wasm_bindgen_test]
+fn errors_carry_a_code_and_details() {
+    let code = |o: JsValue| -> (String, JsValue) {
+        let e: JsValue = match WasmMesher::new(o) {
+            Err(e) => e.into(),
+            Ok(mut m) => loop {
+                match m.step(5000) {
+                    Err(e) => break e.into(),
+                    Ok(p) if get(&p, "done").as_bool() == Some(true) => panic!("the run should fail"),
+                    Ok(_) => {}
+                }
+            },
+        };
+        (get(&e, "code").as_string().unwrap(), get(&e, "details"))
+    };
+    let sphere = || obj(&[("implicit", "sphere".into())]);
+    assert_eq!(code(obj(&[("domain", obj(&[("implicit", "cube".into())]))])).0, "INVALID_OPTION");
+    let (c, d) = code(obj(&[("domain", sphere()), ("criteria", obj(&[("facetSize", (-1.0).into())]))]));
+    assert_eq!(c, "INVALID_OPTION");
+    assert_eq!(get(&d, "criterion").as_string().as_deref(), Some("facetSize"));
+    let junk = js_sys::Uint8Array::from(&[1u8, 2, 3][..]);
+    assert_eq!(code(obj(&[("domain", obj(&[("surface", junk.into())]))])).0, "INVALID_INPUT");
+    let f = Function::new_with_args("x, y, z", "return 1");
+    assert_eq!(code(options(obj(&[("function", f.into()), ("boundingRadius", 2.0.into())]))).0, "NO_SURFACE");
+    let bad = Function::new_with_args("x, y, z", "return z > 0.5 ? -1 : 0.1");
+    let (c, d) = code(obj(&[("domain", sphere()), ("criteria", obj(&[("cellSize", bad.into())]))]));
+    assert_eq!(c, "CALLBACK_FAILED");
+    assert_eq!(get(&d, "criterion").as_string().as_deref(), Some("cellSize"));
+    let point = Array::from(&get(&d, "point"));
+    assert_eq!(point.length(), 3);
+    assert!(point.get(2).as_f64().unwrap() > 0.5);
+    assert_eq!(get(&d, "value").as_f64(), Some(-1.0));
+}
