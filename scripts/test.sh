@@ -92,16 +92,18 @@ stage_js() {
     node --test tests/js/
 }
 
-# The packed package and the Vite example app in headless Chromium (tests/browser/).
+# The packed package (one .wasm fetch per page) and the Vite example app (built, from the dev
+# server, and its SSR entry in Node) in headless Chromium (tests/browser/).
 stage_browser() {
     need_pkg
     node --test tests/browser/
 }
 
 # The demo page (www/) in headless Chromium, served as scripts/main.sh serves it: a sphere
-# run and its statistics, pixels and downloads, the cut view, a long run that grows and is
-# cancelled, a bad function, a broken file, settings from the URL, a million tetrahedra
-# (tests/browser/demo.spec.mjs; screenshots in target/demo-screenshots/).
+# run and its statistics, pixels and downloads, the cut view, a long run past 500k tetrahedra
+# with no main-thread task over 100 ms and Cancel acknowledged within 200 ms, no stale state,
+# the layout at 1400x900, the gallery, a bad function, a broken file, settings from the URL, a
+# million tetrahedra (tests/browser/demo.spec.mjs; screenshots in target/demo-screenshots/).
 stage_demo() {
     need_pkg
     node --test tests/browser/demo.spec.mjs

@@ -456,6 +456,8 @@ async function startRun() {
       snapshotEveryMs: SNAPSHOT_EVERY_MS,
       signal: controller.signal,
     });
+    // The result is drawn whole: the viewer is no longer busy with a run.
+    page.viewer?.setBusy(false);
     await showResult(r, run);
     outcome = 'done';
   } catch (e) {
@@ -466,6 +468,7 @@ async function startRun() {
       outcome = 'cancelled';
     } else if (e instanceof BudgetExceededError || (e && e.name === 'BudgetExceededError' && e.result)) {
       addWarning(`Stopped early, this is a partial mesh: ${e.message}`);
+      page.viewer?.setBusy(false);
       await showResult(e.result, run);
       outcome = 'done';
     } else {
