@@ -362,10 +362,15 @@ function onProgress(run, p) {
   if (p.phase === 'surface') within = p.facets / Math.max(1, p.facets + p.queueFacets);
   if (p.phase === 'volume') within = p.cells / Math.max(1, p.cells + p.queueCells);
   run.fraction = Math.max(run.fraction, a + (b - a) * within);
-  el.progressBar.value = run.fraction;
-  el.progressText.textContent =
-    `${name} · ${fmt(p.vertices)} vertices · ${fmt(p.facets)} facets · ${fmt(p.cells)} cells\n` +
-    `queues ${fmt(p.queueFacets)} facets, ${fmt(p.queueCells)} cells · ${p.elapsedS.toFixed(1)} s`;
+  // The text at most ten times a second (progress comes about twenty times): less layout.
+  const now = performance.now();
+  if (now - run.shownProgress >= 100 || p.phase !== el.progress.dataset.phase) {
+    run.shownProgress = now;
+    el.progressBar.value = run.fraction;
+    el.progressText.textContent =
+      `${name} · ${fmt(p.vertices)} vertices · ${fmt(p.facets)} facets · ${fmt(p.cells)} cells\n` +
+      `queues ${fmt(p.queueFacets)} facets, ${fmt(p.queueCells)} cells · ${p.elapsedS.toFixed(1)} s`;
+  }
   el.progress.dataset.phase = p.phase;
   el.progress.dataset.vertices = String(p.vertices);
   el.progress.dataset.cells = String(p.cells);
@@ -435,7 +440,7 @@ async function startRun() {
     return;
   }
   const controller = new AbortController();
-  const run = { controller, t0: performance.now(), fitted: false, lastShown: -Infinity, fraction: 0, surfaceOnly: settings.surfaceOnly, name: runName(settings), last: null };
+  const run = { controller, t0: performance.now(), fitted: false, lastShown: -Infinity, shownProgress: -Infinity, fraction: 0, surfaceOnly: settings.surfaceOnly, name: runName(settings), last: null };
   page.run = run;
   page.runs++;
   page.snapshots = [];
