@@ -83,24 +83,27 @@ need_pkg() {
 }
 
 # node:test tests of the JavaScript API (tests/js/), in-thread and in worker_threads, plus
-# npm pack + install + tsc. native.test.mjs runs the release CLI to compare it with wasm: it
-# is built first so that its build time is not counted against a test's.
+# npm pack + install + tsc. native.test.mjs runs the release CLI, sizing.test.mjs
+# examples/sizing_field.rs, to compare them with wasm: they are built first so that their build
+# time is not counted against a test's.
 stage_js() {
     need_pkg
-    cargo build --release --quiet --bin delmesh
+    cargo build --release --quiet --bin delmesh --example sizing_field
     node --test tests/js/
 }
 
-# The packed package and the Vite example app in headless Chromium (tests/browser/).
+# The packed package (one .wasm fetch per page) and the Vite example app (built, from the dev
+# server, and its SSR entry in Node) in headless Chromium (tests/browser/).
 stage_browser() {
     need_pkg
     node --test tests/browser/
 }
 
 # The demo page (www/) in headless Chromium, served as scripts/main.sh serves it: a sphere
-# run and its statistics, pixels and downloads, the cut view, a long run that grows and is
-# cancelled, a bad function, a broken file, settings from the URL, a million tetrahedra
-# (tests/browser/demo.spec.mjs; screenshots in target/demo-screenshots/).
+# run and its statistics, pixels and downloads, the cut view, a long run past 500k tetrahedra
+# with no main-thread task over 100 ms and Cancel acknowledged within 200 ms, no stale state,
+# the layout at 1400x900, the gallery, a bad function, a broken file, settings from the URL, a
+# million tetrahedra (tests/browser/demo.spec.mjs; screenshots in target/demo-screenshots/).
 stage_demo() {
     need_pkg
     node --test tests/browser/demo.spec.mjs
