@@ -13,6 +13,14 @@ fn main() {
         let p = delmesh::refine::protect::protect(&d.graph, &delmesh::criteria::SizingField::Constant(size), None, 1e-5);
         let rmin = p.balls.iter().map(|b| b.radius).fold(f64::INFINITY, f64::min);
         println!("edge_size {size}: {} balls, {} rounds, {:.3} s, min radius {rmin:.2e}, warnings {:?}", p.balls.len(), p.rounds, t.elapsed().as_secs_f64(), p.warnings);
+        // Every polyline point of every curve is a ball center.
+        for (k, c) in d.graph.curves.iter().enumerate() {
+            for (j, q) in c.points.iter().enumerate() {
+                if !p.chains[k].iter().any(|&b| (p.balls[b as usize].center - *q).length() < 1e-12) {
+                    println!("  curve {k} ({} pts, len {:.4}, start {:?} end {:?}): point {j} {:?} (turn {:.2e}) is no center", c.points.len(), c.length(), c.start, c.end, q, c.turning_angle(j));
+                }
+            }
+        }
     }
 }
 // appended
