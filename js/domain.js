@@ -35,8 +35,8 @@ const MODULE_EXPORTS = { f: 'function', batch: 'batch', label: 'label', labelBat
 
 const NUMBER_OPTIONS = ['seed', 'maxVertices', 'timeLimit', 'relativeErrorBound'];
 /** Size criteria: a number, per subdomain, or a sizing function (one line per criterion). */
-export const SIZE_CRITERIA = ['facetSize', 'facetDistance', 'cellSize'];
-const NUMBER_CRITERIA = ['facetAngle', 'cellRadiusEdgeRatio'];
+export const SIZE_CRITERIA = ['facetSize', 'facetDistance', 'cellSize', 'edgeSize', 'edgeDistance'];
+const NUMBER_CRITERIA = ['facetAngle', 'cellRadiusEdgeRatio', 'edgeMinSize', 'facetMinSize', 'cellMinSize'];
 
 /** Is this criterion's value a JavaScript sizing function (per point, or `{ batch }`)? */
 const isSizingFunction = (v) => typeof v === 'function' || (v !== null && typeof v === 'object' && typeof v.batch === 'function');
@@ -62,6 +62,20 @@ export function checkOptions(options) {
   }
   if (options.surfaceOnly !== undefined && typeof options.surfaceOnly !== 'boolean') {
     throw optionError(`options.surfaceOnly must be true or false, got ${describe(options.surfaceOnly)}`);
+  }
+  const f = options.features;
+  if (f !== undefined && typeof f !== 'boolean') {
+    if (!isObject(f) || Array.isArray(f)) {
+      throw optionError(`options.features must be true, false or { angle?, polylines? }, got ${describe(f)}`);
+    }
+    if (f.angle !== undefined && typeof f.angle !== 'number') throw optionError(`features.angle must be a number, got ${describe(f.angle)}`);
+    if (f.polylines !== undefined && !Array.isArray(f.polylines)) {
+      throw optionError(`features.polylines must be an array of polylines, got ${describe(f.polylines)}`);
+    }
+  }
+  const m = options.manifold;
+  if (m !== undefined && typeof m !== 'boolean' && m !== 'withBoundary') {
+    throw optionError(`options.manifold must be true, false or 'withBoundary', got ${describe(m)}`);
   }
   const c = options.criteria;
   if (c !== undefined) {

@@ -33,7 +33,27 @@ export interface Criteria {
   cellRadiusEdgeRatio?: number;
   /** Upper bound on the circumradius of the tetrahedra. */
   cellSize?: Size;
+  /** With features: spacing of the protecting balls along creases and polylines (default: the facet size). */
+  edgeSize?: Size;
+  /** With features: how far a feature edge may stray from its polyline (default: every bend is a vertex). */
+  edgeDistance?: Size;
+  /** Protecting balls shrink no further than this (near small angles and nearly touching features). */
+  edgeMinSize?: number;
+  /** A surface triangle whose surface Delaunay ball radius is at most this is never refined. */
+  facetMinSize?: number;
+  /** A tetrahedron whose circumradius is at most this is never refined. */
+  cellMinSize?: number;
 }
+
+/** A polyline to protect: flat coordinates `[x1, y1, z1, x2, ...]` or points `[[x, y, z], ...]`; a closed loop repeats its first point at the end. */
+export type PolylineInput = ArrayLike<number> | Array<[number, number, number]>;
+
+/**
+ * Sharp features to keep as chains of mesh edges: `true` detects the creases of a surface
+ * domain (dihedral angles more than 60 degrees from flat, boundaries, corners); `angle`
+ * another threshold; `polylines` curves of any domain (their ends are corners).
+ */
+export type FeaturesOption = boolean | { angle?: number; polylines?: PolylineInput[] };
 
 /** `(x, y, z) => number`, negative inside. */
 export type ScalarFunction = (x: number, y: number, z: number) => number;
@@ -160,6 +180,10 @@ export interface MeshOptions {
   timeLimit?: number;
   /** Bisection precision relative to the bounding radius (default 1e-3). */
   relativeErrorBound?: number;
+  /** Protect sharp features (see {@link FeaturesOption}). */
+  features?: FeaturesOption;
+  /** Refine until the boundary is a 2-manifold (`'withBoundary'`: open boundaries allowed). */
+  manifold?: boolean | 'withBoundary';
 }
 
 export type Phase = 'init' | 'surface' | 'cellScan' | 'volume' | 'done';
@@ -238,6 +262,12 @@ export interface MeshStats {
   minFacetAngleDeg: number | null;
   /** Counts of dihedral angles in 10-degree bins, 0-180. */
   dihedralHistogram: number[];
+  /** Corner vertices (dimension 0). */
+  corners: number;
+  /** Edges of the protected features in the mesh. */
+  featureEdges: number;
+  /** Polylines (feature curves) protected. */
+  polylines: number;
   /** Size of the wasm memory that meshed, MiB. */
   wasmMemoryMb: number;
   /** False for a partial mesh (a budget stopped the run). */
@@ -299,6 +329,9 @@ export interface MeshData {
   triangles: Uint32Array<ArrayBuffer>;
   triangleSubdomains: Int32Array<ArrayBuffer>;
   triangleLabels: Int32Array<ArrayBuffer>;
+  /** Optional (empty when absent). */
+  featureEdges?: Uint32Array<ArrayBuffer>;
+  edgeLabels?: Int32Array<ArrayBuffer>;
   stats: MeshStats;
   warnings: string[];
 }
@@ -309,7 +342,7 @@ export class MeshResult {
   constructor(data: MeshData);
   /** Vertex coordinates, stride 3. */
   positions: Float64Array<ArrayBuffer>;
-  /** Per vertex: 2 on the surface, 3 inside. */
+  /** Per vertex: 0 on a corner, 1 on a feature curve, 2 on the surface, 3 inside. */
   vertexDimensions: Uint8Array<ArrayBuffer>;
   /** Vertex indices, stride 4. */
   tetrahedra: Uint32Array<ArrayBuffer>;
@@ -321,6 +354,10 @@ export class MeshResult {
   triangleSubdomains: Int32Array<ArrayBuffer>;
   /** One patch id per triangle. */
   triangleLabels: Int32Array<ArrayBuffer>;
+  /** Edges of the protected sharp features, vertex indices, stride 2 (empty without features). */
+  featureEdges: Uint32Array<ArrayBuffer>;
+  /** One polyline id (1, 2, ...) per feature edge. */
+  edgeLabels: Int32Array<ArrayBuffer>;
   stats: MeshStats;
   /** The warnings also given to `onWarning`. */
   warnings: string[];

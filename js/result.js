@@ -12,6 +12,8 @@ export const ARRAY_KEYS = [
   'triangles',
   'triangleSubdomains',
   'triangleLabels',
+  'featureEdges',
+  'edgeLabels',
 ];
 
 /** The names of a snapshot's typed arrays (a partial mesh during a run: js/run.js). */
@@ -25,12 +27,13 @@ export class MeshResult {
   /**
    * @param {{ positions: Float64Array, vertexDimensions: Uint8Array, tetrahedra: Uint32Array,
    *   tetrahedronLabels: Int32Array, triangles: Uint32Array, triangleSubdomains: Int32Array,
-   *   triangleLabels: Int32Array, stats: object, warnings: string[] }} data
+   *   triangleLabels: Int32Array, featureEdges: Uint32Array, edgeLabels: Int32Array,
+   *   stats: object, warnings: string[] }} data
    */
   constructor(data) {
     /** Vertex coordinates, stride 3. */
     this.positions = data.positions;
-    /** Per vertex: 2 on the surface, 3 inside a subdomain. */
+    /** Per vertex: 0 on a corner, 1 on a feature curve, 2 on the surface, 3 inside a subdomain. */
     this.vertexDimensions = data.vertexDimensions;
     /** Vertex indices, stride 4 (positively oriented). */
     this.tetrahedra = data.tetrahedra;
@@ -42,6 +45,10 @@ export class MeshResult {
     this.triangleSubdomains = data.triangleSubdomains;
     /** One patch id per triangle. */
     this.triangleLabels = data.triangleLabels;
+    /** Edges of the protected sharp features (creases, polylines), vertex indices, stride 2. */
+    this.featureEdges = data.featureEdges ?? new Uint32Array(0);
+    /** One polyline id (1, 2, ...) per feature edge. */
+    this.edgeLabels = data.edgeLabels ?? new Int32Array(0);
     /** The CLI's `--stats` keys in camelCase. */
     this.stats = data.stats;
     /** The warnings also given to `onWarning`. */

@@ -66,6 +66,8 @@ function readResult(m) {
     triangles: m.triangles(),
     triangleSubdomains: m.triangleSubdomains(),
     triangleLabels: m.triangleLabels(),
+    featureEdges: m.featureEdges(),
+    edgeLabels: m.edgeLabels(),
     stats: m.stats(),
     warnings: m.warnings(),
   };

@@ -16,8 +16,9 @@ use crate::domain::{Domain, DomainError};
 use errors::JsFailure;
 use crate::geometry::DVec3;
 use crate::mesh::Mesh;
+use crate::domain::features::FeatureGraph;
 use crate::refine::{MeshError, MeshOptions, Mesher, Phase};
-use js_sys::{Function, Object, Reflect};
+use js_sys::{Array, Function, Object, Reflect};
 use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
@@ -133,17 +134,26 @@ fn mesher_error(e: &MeshError) -> JsFailure {
 }
 
 /// Builds the domain described by `options.domain`, and the warnings to report before meshing.
-fn make_domain(d: &JsValue, rel: f64) -> Result<(Box<dyn Domain>, Vec<String>), JsFailure> {
+fn make_domain(d: &JsValue, rel: f64, features: Option<f64>) -> Result<(Box<dyn Domain>, Vec<String>, Option<FeatureGraph>), JsFailure> {
     if !d.is_object() {
         return Err(JsFailure::option(
             "options.domain is required: { implicit: NAME }, { function, boundingRadius }, { batch, boundingRadius }, \
              { label, boundingRadius }, { labelBatch, boundingRadius }, { oracle }, { surface } or { image }",
         ));
     }
-    let built = |spec: DomainSpec| -> Result<(Box<dyn Domain>, Vec<String>), JsFailure> {
+    let built = |spec: DomainSpec| -> Result<(Box<dyn Domain>, Vec<String>, Option<FeatureGraph>), JsFailure> {
         let b = build_domain(spec, Some(rel), Caller::JavaScript)?;
-        Ok((b.domain, b.warnings))
+        Ok((b.domain, b.warnings, b.features))
     };
+    let detect_only_on_surfaces = || {
+        JsFailure::option(
+            "features: true (or { angle }) detects the creases of surface domains; for other domains \
+             give the curves to protect as features: { polylines: [...] }",
+        )
+    };
+    if features.is_some() && get(d, "surface").is_undefined() {
+        return Err(detect_only_on_surfaces());
+    }
     let name = get(d, "implicit");
     if let Some(n) = name.as_string() {
         check_keys(d, "domain", &["implicit"])?;
@@ -167,11 +177,11 @@ fn make_domain(d: &JsValue, rel: f64) -> Result<(Box<dyn Domain>, Vec<String>), 
             2 => domain::batch_domain(f, false, b, rel, n),
             _ => domain::batch_domain(f, true, b, rel, n),
         };
-        return Ok((r.map_err(domain_error)?, Vec::new()));
+        return Ok((r.map_err(domain_error)?, Vec::new(), None));
     }
     let o = get(d, "oracle");
     if o.is_object() {
-        return Ok((Box::new(domain::OracleDomain::new(&o, rel)?), Vec::new()));
+        return Ok((Box::new(domain::OracleDomain::new(&o, rel)?), Vec::new(), None));
     }
     for key in ["source", "module"] {
         if !get(d, key).is_undefined() {
@@ -183,13 +193,86 @@ fn make_domain(d: &JsValue, rel: f64) -> Result<(Box<dyn Domain>, Vec<String>), 
     }
     let surf = get(d, "surface");
     if !surf.is_undefined() {
-        return built(inputs::surface_spec(d, &surf)?);
+        let mut spec = inputs::surface_spec(d, &surf)?;
+        if let DomainSpec::Surfaces { features: f, .. } = &mut spec {
+            *f = features;
+        }
+        return built(spec);
     }
     let img = get(d, "image");
     if !img.is_undefined() {
         return built(inputs::image_spec(d, &img)?);
     }
     Err(JsFailure::option("options.domain has none of: implicit, function, batch, label, labelBatch, oracle, surface, image"))
+}
+
+/// `options.features`: `true` (detect creases at 60 degrees), `{ angle?, polylines? }`
+/// (polylines: arrays of flat coordinates `[x1, y1, z1, x2, ...]` or of points
+/// `[[x, y, z], ...]`), or absent. Returns the detection angle and the user polylines' graph.
+fn features_option(f: &JsValue) -> Result<(Option<f64>, Option<FeatureGraph>), JsFailure> {
+    if f.is_undefined() || f.is_null() || f.as_bool() == Some(false) {
+        return Ok((None, None));
+    }
+    if f.as_bool() == Some(true) {
+        return Ok((Some(60.0), None));
+    }
+    if !f.is_object() || Array::is_array(f) {
+        return Err(JsFailure::option("options.features must be true, false or { angle?, polylines? }"));
+    }
+    check_keys(f, "features", &["angle", "polylines"])?;
+    let a = get(f, "angle");
+    let angle = if a.is_undefined() {
+        None
+    } else {
+        match a.as_f64() {
+            Some(x) if x.is_finite() && x > 0.0 && x < 180.0 => Some(x),
+            _ => return Err(JsFailure::option("features.angle must be an angle in (0, 180) degrees")),
+        }
+    };
+    let p = get(f, "polylines");
+    let graph = if p.is_undefined() {
+        None
+    } else {
+        if !Array::is_array(&p) {
+            return Err(JsFailure::option("features.polylines must be an array of polylines"));
+        }
+        let mut polys = Vec::new();
+        for (i, pl) in Array::from(&p).iter().enumerate() {
+            let bad = || JsFailure::option(format!(
+                "features.polylines[{i}] must be an array of numbers [x1, y1, z1, x2, ...] (a multiple of 3) or of points [[x, y, z], ...]"
+            ));
+            let mut coords: Vec<f64> = Vec::new();
+            if pl.is_instance_of::<js_sys::Float64Array>() || pl.is_instance_of::<js_sys::Float32Array>() {
+                coords = js_sys::Float64Array::new(&pl).to_vec();
+            } else if Array::is_array(&pl) {
+                for x in Array::from(&pl).iter() {
+                    if let Some(v) = x.as_f64() {
+                        coords.push(v);
+                    } else if Array::is_array(&x) {
+                        let q = Array::from(&x);
+                        if q.length() != 3 {
+                            return Err(bad());
+                        }
+                        for c in q.iter() {
+                            coords.push(c.as_f64().ok_or_else(bad)?);
+                        }
+                    } else {
+                        return Err(bad());
+                    }
+                }
+            } else {
+                return Err(bad());
+            }
+            if coords.len() % 3 != 0 {
+                return Err(bad());
+            }
+            polys.push(crate::model::Polyline {
+                points: coords.chunks(3).map(|c| crate::geometry::DVec3::new(c[0], c[1], c[2])).collect(),
+            });
+        }
+        Some(FeatureGraph::from_polylines(&polys).map_err(|e| JsFailure::option(format!("features.{}", e.message)))?)
+    };
+    Ok((angle, graph))
 }
 
 /// A meshing run, stepped from JavaScript. JavaScript name: `Mesher`.
@@ -232,14 +315,32 @@ impl WasmMesher {
     /// [`errors`]).
     #[wasm_bindgen(constructor)]
     pub fn new(options: JsValue) -> Result<WasmMesher, JsFailure> {
-        check_keys(&options, "options", &["domain", "criteria", "seed", "surfaceOnly", "maxVertices", "timeLimit", "relativeErrorBound"])?;
+        check_keys(
+            &options,
+            "options",
+            &["domain", "criteria", "seed", "surfaceOnly", "maxVertices", "timeLimit", "relativeErrorBound", "features", "manifold"],
+        )?;
+        let (detect, polylines) = features_option(&get(&options, "features"))?;
+        let manifold = match get(&options, "manifold") {
+            v if v.is_undefined() || v.is_null() || v.as_bool() == Some(false) => crate::refine::Manifold::Off,
+            v if v.as_bool() == Some(true) => crate::refine::Manifold::Manifold,
+            v if v.as_string().as_deref() == Some("withBoundary") => crate::refine::Manifold::WithBoundary,
+            _ => return Err(JsFailure::option("options.manifold must be true, false or 'withBoundary'")),
+        };
         let sizing_failure = sizing::FailureSlot::default();
         let criteria = sizing::criteria_from(&get(&options, "criteria"), &sizing_failure)?;
         let opts: OptionsJs =
             serde_wasm_bindgen::from_value(options.clone()).map_err(|e| JsFailure::option(format!("invalid options: {e}")))?;
         let rel = opts.relative_error_bound.unwrap_or(DEFAULT_RELATIVE_ERROR);
         let t0 = crate::sys::now_seconds();
-        let (domain, domain_warnings) = make_domain(&get(&options, "domain"), rel)?;
+        let (domain, domain_warnings, detected) = make_domain(&get(&options, "domain"), rel, detect)?;
+        let mut graph = polylines;
+        if let Some(d) = detected {
+            match &mut graph {
+                Some(g) => g.extend(d),
+                None => graph = Some(d),
+            }
+        }
         let domain_s = crate::sys::now_seconds() - t0;
         let count = |x: Option<f64>, name: &str| -> Result<Option<usize>, JsFailure> {
             match x {
@@ -260,6 +361,8 @@ impl WasmMesher {
             seed,
             max_vertices,
             time_limit: opts.time_limit,
+            features: graph,
+            manifold,
             ..Default::default()
         };
         let inner = Mesher::new(domain, criteria, options).map_err(|e| mesher_error(&e))?;
@@ -370,6 +473,18 @@ impl WasmMesher {
         self.mesh().triangle_labels.clone()
     }
 
+    /// Feature edges (between consecutive protecting balls), stride 2.
+    #[wasm_bindgen(js_name = featureEdges)]
+    pub fn feature_edges(&mut self) -> Vec<u32> {
+        self.mesh().feature_edges.clone()
+    }
+
+    /// Polyline id of each feature edge.
+    #[wasm_bindgen(js_name = edgeLabels)]
+    pub fn edge_labels(&mut self) -> Vec<i32> {
+        self.mesh().edge_labels.clone()
+    }
+
     /// Statistics with the CLI's `--stats` keys in camelCase (`wasmMemoryMb` in place of
     /// RSS).
     pub fn stats(&mut self) -> JsValue {
@@ -407,6 +522,9 @@ impl WasmMesher {
             hist.push(&(h as f64).into());
         }
         set(&o, "dihedralHistogram", hist);
+        set(&o, "corners", m.num_corners() as f64);
+        set(&o, "featureEdges", m.num_feature_edges() as f64);
+        set(&o, "polylines", self.inner.feature_counts().polylines as f64);
         set(&o, "wasmMemoryMb", wasm_memory_mb());
         set(&o, "complete", self.stopped.is_none() && self.inner.phase() == Phase::Done);
         o.into()

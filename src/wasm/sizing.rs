@@ -4,8 +4,8 @@
 //! bySubdomain }`, a function `(x, y, z) => size`, or `{ batch: (points, out) => void }`
 //! (points: a Float64Array, stride 3; write one size per point into `out`, a Float64Array, or
 //! return an array of that length). Both function forms become [`SizingField::Function`].
-//! A criterion is added to the binding by one line of [`SIZE_CRITERIA`] (issue 11's
-//! `edgeSize` will be one).
+//! A criterion is added to the binding by one line of [`SIZE_CRITERIA`] (`edgeSize` and
+//! `edgeDistance` are such lines).
 //!
 //! # Failures
 //! A sizing function that throws, or returns a value that is not a positive finite number,
@@ -75,6 +75,8 @@ pub const SIZE_CRITERIA: &[SizeCriterion] = &[
     SizeCriterion { js: "facetSize", core: "facet_size", slot: |c| &mut c.facet_size },
     SizeCriterion { js: "facetDistance", core: "facet_distance", slot: |c| &mut c.facet_distance },
     SizeCriterion { js: "cellSize", core: "cell_size", slot: |c| &mut c.cell_size },
+    SizeCriterion { js: "edgeSize", core: "edge_size", slot: |c| &mut c.edge_size },
+    SizeCriterion { js: "edgeDistance", core: "edge_distance", slot: |c| &mut c.edge_distance },
 ];
 
 /// The criteria that are plain numbers: JavaScript name, core name, field.
@@ -82,6 +84,9 @@ type NumberSlot = fn(&mut Criteria) -> &mut Option<f64>;
 const NUMBER_CRITERIA: &[(&str, &str, NumberSlot)] = &[
     ("facetAngle", "facet_angle", |c| &mut c.facet_angle),
     ("cellRadiusEdgeRatio", "cell_radius_edge_ratio", |c| &mut c.cell_radius_edge_ratio),
+    ("edgeMinSize", "edge_min_size", |c| &mut c.edge_min_size),
+    ("facetMinSize", "facet_min_size", |c| &mut c.facet_min_size),
+    ("cellMinSize", "cell_min_size", |c| &mut c.cell_min_size),
 ];
 
 /// The JavaScript name of a core criterion name (`"facet_size"` -> `"facetSize"`).

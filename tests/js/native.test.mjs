@@ -18,12 +18,16 @@ const FLAGS = {
   facetDistance: '--facet-distance',
   cellRadiusEdgeRatio: '--cell-radius-edge-ratio',
   cellSize: '--cell-size',
+  edgeSize: '--edge-size',
 };
 
 /** Runs the release CLI (built by cargo if needed) and returns the bytes of its --out file. */
 function native(opts, ext) {
   const out = join(dir, `native${ext}`);
-  const args = ['run', '--release', '--quiet', '--bin', 'delmesh', '--', 'mesh', '--implicit', opts.domain.implicit];
+  const args = ['run', '--release', '--quiet', '--bin', 'delmesh', '--', 'mesh'];
+  if (opts.domain.implicit) args.push('--implicit', opts.domain.implicit);
+  else args.push('--input', opts.file);
+  if (opts.features === true) args.push('--features');
   for (const [k, v] of Object.entries(opts.criteria || {})) args.push(FLAGS[k], String(v));
   if (opts.seed !== undefined) args.push('--seed', String(opts.seed));
   if (opts.surfaceOnly) args.push('--surface-only');
@@ -53,7 +57,8 @@ function firstDifference(a, b, binary) {
 async function compare(opts, writer, ext) {
   let r;
   try {
-    r = await mesh(opts);
+    const { file: _, ...meshOpts } = opts;
+    r = await mesh(meshOpts);
   } catch (e) {
     if (!e.result) throw e;
     r = e.result; // a partial mesh (budget)
@@ -75,6 +80,17 @@ const CASES = [
 for (const opts of CASES) {
   test(`native .mesh equals wasm: ${JSON.stringify(opts)}`, () => compare(opts, 'toMedit', '.mesh'));
 }
+
+test('native .mesh equals wasm with sharp features (fandisk, --features)', () => {
+  const file = join(ROOT, 'tests', 'data', 'fandisk.off');
+  const opts = {
+    domain: { surface: readFileSync(file), format: 'off' },
+    file,
+    features: true,
+    criteria: { edgeSize: 0.025, facetAngle: 25, facetSize: 0.05, facetDistance: 0.005, cellRadiusEdgeRatio: 3, cellSize: 0.05 },
+  };
+  return compare(opts, 'toMedit', '.mesh');
+});
 
 test('native .vtu and .off equal wasm (torus)', async () => {
   const opts = { domain: { implicit: 'torus' }, criteria: COARSE };
