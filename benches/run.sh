@@ -92,6 +92,16 @@ image() {
     "mesh_image --file $CGAL_DATA/liver.inr.gz --facet_angle 30 --facet_size $2 --facet_distance $3 --cell_radius_edge_ratio 3 --cell_size $2 --opt none" \
     "mesh --image $ROOT/tests/data/liver.inr.gz --facet-angle 30 --facet-size $2 --facet-distance $3 --cell-radius-edge-ratio 3 --cell-size $2 --stats"
 }
+# Polyhedral domains with sharp features (CGAL: detect_features(60), edge protection).
+# feat NAME FILE(in tests/data) EDGE SIZE DIST
+feat() {
+  add_case "$1" mesh \
+    "mesh_features --file $ROOT/tests/data/$2 --feature_angle 60 --edge_size $3 --facet_angle 25 --facet_size $4 --facet_distance $5 --cell_radius_edge_ratio 3 --cell_size $4 --opt none" \
+    "mesh --input $ROOT/tests/data/$2 --features --edge-size $3 --facet-angle 25 --facet-size $4 --facet-distance $5 --cell-radius-edge-ratio 3 --cell-size $4 --stats"
+}
+feat fandisk_ex    fandisk.off 0.025 0.05  0.005
+feat fandisk_s0.01 fandisk.off 0.005 0.01  0.001
+feat gear_s0.02    gear.off    0.01  0.02  0.002
 poly  elephant_s0.01  0.01  0.002
 poly  elephant_s0.006 0.006 0.002
 image liver_s3        3     1

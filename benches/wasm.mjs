@@ -63,7 +63,7 @@ if (cmd === 'delaunay') {
   const criteria = {};
   for (const [flag, key] of [['--facet-angle', 'facetAngle'], ['--facet-size', 'facetSize'],
     ['--facet-distance', 'facetDistance'], ['--cell-radius-edge-ratio', 'cellRadiusEdgeRatio'],
-    ['--cell-size', 'cellSize']]) {
+    ['--cell-size', 'cellSize'], ['--edge-size', 'edgeSize']]) {
     if (val(flag) !== undefined) criteria[key] = num(flag);
   }
   let domain;
@@ -79,7 +79,13 @@ if (cmd === 'delaunay') {
   } else {
     domain = { implicit: val('--implicit') };
   }
-  const m = new Mesher({ domain, criteria, seed: num('--seed') ?? 0, surfaceOnly: args.includes('--surface-only') });
+  const options = { domain, criteria, seed: num('--seed') ?? 0, surfaceOnly: args.includes('--surface-only') };
+  const fi = args.indexOf('--features');
+  if (fi >= 0) {
+    const a = Number(args[fi + 1]);
+    options.features = Number.isFinite(a) && !String(args[fi + 1]).startsWith('--') ? { angle: a } : true;
+  }
+  const m = new Mesher(options);
   let p;
   do { p = m.step(1 << 20); } while (!p.done);
   const s = m.stats();
@@ -91,7 +97,8 @@ if (cmd === 'delaunay') {
     time_s, refine_s: s.refineS, total_s: s.totalS, vertices_per_s: Math.round(s.verticesPerS),
     peak_rss_mb: +peakMb().toFixed(1), wasm_memory_mb: s.wasmMemoryMb,
     min_dihedral_deg: s.minDihedralDeg, max_dihedral_deg: s.maxDihedralDeg, dihedral_lt_5: s.dihedralLt5,
-    dihedral_lt_10: s.dihedralLt10, min_facet_angle_deg: s.minFacetAngleDeg, complete: s.complete,
+    dihedral_lt_10: s.dihedralLt10, min_facet_angle_deg: s.minFacetAngleDeg, corners: s.corners,
+    feature_edges: s.featureEdges, polylines: s.polylines, complete: s.complete,
   }));
   m.free();
 } else {
