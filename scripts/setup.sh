@@ -13,8 +13,10 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
 
 # Debian packages: wasm-opt (binaryen) for the release wasm package, chromium and its
-# WebDriver for the browser tests.
-APT_PACKAGES=(binaryen chromium chromium-driver)
+# WebDriver for the browser tests; the shared libraries that the pip package gmsh's library
+# loads (OpenGL, X11; gmsh opens the .msh files in tests/msh.rs without a display).
+APT_PACKAGES=(binaryen chromium chromium-driver
+    libgl1 libglu1-mesa libopengl0 libgomp1 libfontconfig1 libxrender1 libxcursor1 libxft2 libxinerama1)
 
 LOG_DIR="target/setup-logs"
 START=$SECONDS
@@ -129,19 +131,27 @@ fi
 
 # --- python ---------------------------------------------------------------------------------
 command -v python3 >/dev/null 2>&1 || die "python3 not found"
-if python3 -c 'import meshio' >/dev/null 2>&1; then
-    say "python meshio: present"
+# meshio reads the written files back (tests/mesh.rs, tests/msh.rs); gmsh's Python module
+# (it carries gmsh itself) opens the .msh files in tests/msh.rs.
+py_missing=()
+for m in meshio gmsh; do
+    python3 -c "import $m" >/dev/null 2>&1 || py_missing+=("$m")
+done
+if [ ${#py_missing[@]} -eq 0 ]; then
+    say "python meshio, gmsh: present"
 else
-    say "installing python package meshio (pip)"
+    say "installing python packages ${py_missing[*]} (pip)"
     if ! python3 -m pip --version >/dev/null 2>&1; then
         run_logged apt-pip as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y python3-pip
     fi
     # Debian's own python3 refuses pip installs outside a venv (PEP 668) unless told.
     mkdir -p "$LOG_DIR"
-    if ! python3 -m pip install meshio >"$LOG_DIR/pip.log" 2>&1; then
-        run_logged pip python3 -m pip install --break-system-packages meshio
+    if ! python3 -m pip install "${py_missing[@]}" >"$LOG_DIR/pip.log" 2>&1; then
+        run_logged pip python3 -m pip install --break-system-packages "${py_missing[@]}"
     fi
-    python3 -c 'import meshio' || die "meshio installed but 'import meshio' fails"
+    for m in "${py_missing[@]}"; do
+        python3 -c "import $m" || die "$m installed but 'import $m' fails"
+    done
 fi
 
 say "done in $((SECONDS - START)) s"

@@ -13,7 +13,7 @@ mod checker;
 mod support;
 
 use checker::*;
-use support::{criteria, delmesh, ok, scratch, text};
+use support::{criteria, delmesh, ok, scratch, text, text_of, written};
 use delmesh::criteria::{Criteria, SizingField};
 use delmesh::domain::implicit::{builtin, implicit_domain};
 use delmesh::domain::labeled::Bounds as DomainBounds;
@@ -693,7 +693,7 @@ fn medit_and_vtu_files_read_back_with_meshio() {
     assert_eq!(tet_labels.keys().collect::<Vec<_>>(), vec!["1", "2"]);
 
     let medit = scratch("nested.mesh");
-    std::fs::write(&medit, delmesh::io::medit::mesh_to_medit(&mesh)).unwrap();
+    std::fs::write(&medit, written(|w| delmesh::io::medit::write_medit(w, &mesh))).unwrap();
     let j = meshio_summary(&medit);
     assert_meshio_counts(&j, &mesh);
     let refs = j.get("data").unwrap().get("medit:ref").expect("medit:ref cell data");
@@ -709,7 +709,7 @@ fn medit_and_vtu_files_read_back_with_meshio() {
     );
 
     let vtu = scratch("nested.vtu");
-    std::fs::write(&vtu, delmesh::io::vtu::mesh_to_vtu(&mesh)).unwrap();
+    std::fs::write(&vtu, written(|w| delmesh::io::vtu::write_vtu(w, &mesh))).unwrap();
     let j = meshio_summary(&vtu);
     assert_meshio_counts(&j, &mesh);
     let data = j.get("data").unwrap();
@@ -735,7 +735,7 @@ fn medit_and_vtu_files_read_back_with_meshio() {
 #[test]
 fn medit_file_matches_the_mesh_buffers() {
     let mesh = nested_small();
-    let text = delmesh::io::medit::mesh_to_medit(&mesh);
+    let text = text_of(|w| delmesh::io::medit::write_medit(w, &mesh));
     let md = ok(read_medit(&text), "reading the .mesh file");
     // Coordinates are written in shortest round-trip form: they come back bit for bit.
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
@@ -763,7 +763,7 @@ fn medit_file_matches_the_mesh_buffers() {
             ..Default::default()
         },
     );
-    let md = ok(read_medit(&delmesh::io::medit::mesh_to_medit(&s)), "surface .mesh");
+    let md = ok(read_medit(&text_of(|w| delmesh::io::medit::write_medit(w, &s))), "surface .mesh");
     assert!(md.tetrahedra.is_empty());
     assert_eq!(md.triangles, s.triangles);
 }
@@ -771,7 +771,7 @@ fn medit_file_matches_the_mesh_buffers() {
 #[test]
 fn off_file_is_a_closed_manifold_with_every_triangle() {
     let mesh = nested_small();
-    let (pos, faces) = ok(read_off(&delmesh::io::off::mesh_to_off(&mesh)), "reading the OFF file");
+    let (pos, faces) = ok(read_off(&text_of(|w| delmesh::io::off::write_off(w, &mesh))), "reading the OFF file");
     assert_eq!(faces.len(), mesh.num_triangles());
     // Two nested spheres: two components, Euler characteristic 2 + 2.
     let topo = ok(check_closed_manifold(&faces), "OFF surface");
@@ -790,7 +790,7 @@ fn off_file_is_a_closed_manifold_with_every_triangle() {
 #[test]
 fn stl_file_has_every_triangle_with_outward_normals() {
     let mesh = nested_small();
-    let b = delmesh::io::off::mesh_to_stl(&mesh);
+    let b = written(|w| delmesh::io::off::write_stl(w, &mesh));
     assert_eq!(b.len(), 84 + 50 * mesh.num_triangles());
     let n = u32::from_le_bytes(b[80..84].try_into().unwrap()) as usize;
     assert_eq!(n, mesh.num_triangles());

@@ -145,6 +145,7 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
             return Err(UsageError(format!("--out {o}: only .mesh output is supported here")));
         }
     }
+    let out = out.as_deref().map(OutFile::open).transpose()?;
     let (points, weights) = match (points_file, random) {
         (Some(_), Some(_)) => return Err(UsageError("give either --points or --random, not both".into())),
         (None, None) => return Err(UsageError("give --points FILE.xyz or --random N".into())),
@@ -176,9 +177,8 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
                 .into(),
         ));
     }
-    if let Some(path) = &out {
-        let text = delmesh::io::medit::triangulation_to_medit(&tri);
-        std::fs::write(path, text).map_err(|e| UsageError(format!("{path}: {e}")))?;
+    if let Some(o) = out {
+        o.write(|w| delmesh::io::medit::write_triangulation_medit(w, &tri))?;
     }
     if stats {
         let rss = delmesh::sys::peak_rss_mb()
@@ -203,7 +203,8 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     [--facet-angle DEG] [--facet-size L] [--facet-distance L]
                     [--cell-radius-edge-ratio R] [--cell-size L] [--surface-only]
                     [--seed N] [--max-vertices N] [--time-limit S]
-                    [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl)] [--stats]
+                    [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl|msh)]
+                    [--msh-binary] [--stats]
 
   --implicit NAME   a built-in shape: sphere, ellipsoid, torus, tanglecube, chair, klein,
                     heart, nested_spheres
@@ -228,7 +229,10 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
   --time-limit S    stop after S seconds of refinement (exit code 3, as above)
   --relative-error-bound E
                     bisection precision relative to the bounding radius (default 1e-3)
-  --out FILE        write the mesh: .mesh (Medit), .vtu (VTK), .off or .stl (surface)
+  --out FILE        write the mesh: .mesh (Medit), .vtu (VTK), .msh (Gmsh 4.1: physical
+                    groups = subdomains and patches), .off or .stl (surface); the folder
+                    must exist (checked before meshing)
+  --msh-binary      write the .msh file in gmsh's binary variant (default ASCII)
   --stats           print one JSON line: vertices, boundary_facets, cells, subdomains, time_s
                     (per phase), refine_s, total_s, vertices_per_s, peak_rss_mb,
                     min_dihedral_deg, max_dihedral_deg, dihedral_lt_5, dihedral_lt_10,
@@ -254,6 +258,63 @@ fn positive(f: &mut Flags, name: &str) -> Result<Option<f64>, UsageError> {
     match f.parsed::<f64>(name, "a number")? {
         Some(v) if !(v.is_finite() && v > 0.0) => Err(UsageError(format!("{name} must be a positive number, got {v}"))),
         v => Ok(v),
+    }
+}
+
+/// The `--out` file, opened (created if missing, not truncated) before any work, so that a
+/// path that cannot be written fails at once; a file this run created is removed again
+/// unless [`OutFile::write`] wrote it.
+struct OutFile {
+    path: String,
+    file: Option<std::fs::File>,
+    created: bool,
+}
+
+impl OutFile {
+    fn open(path: &str) -> Result<OutFile, UsageError> {
+        let p = std::path::Path::new(path);
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => std::path::Path::new("."),
+        };
+        if !dir.is_dir() {
+            return Err(UsageError(format!(
+                "--out {path}: the folder {} does not exist: create it first, or write elsewhere",
+                dir.display()
+            )));
+        }
+        if p.is_dir() {
+            return Err(UsageError(format!("--out {path}: is a folder: give a file name")));
+        }
+        let created = !p.exists();
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(p)
+            .map_err(|e| UsageError(format!("--out {path}: cannot write there ({e}): choose another path")))?;
+        Ok(OutFile { path: path.to_string(), file: Some(file), created })
+    }
+
+    /// Truncates the file and streams `write` into it through a buffer.
+    fn write(mut self, write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>) -> Result<(), UsageError> {
+        let file = self.file.take().expect("OutFile written once");
+        let err = |e: std::io::Error| UsageError(format!("{}: {e}", self.path));
+        file.set_len(0).map_err(err)?;
+        let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
+        write(&mut w).map_err(err)?;
+        w.into_inner().map_err(|e| err(e.into_error()))?;
+        self.created = false;
+        Ok(())
+    }
+}
+
+impl Drop for OutFile {
+    fn drop(&mut self) {
+        if self.created {
+            drop(self.file.take());
+            let _ = std::fs::remove_file(&self.path);
+        }
     }
 }
 
@@ -284,6 +345,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     let time_limit = positive(&mut f, "--time-limit")?;
     let reb = positive(&mut f, "--relative-error-bound")?;
     let out = f.value("--out")?;
+    let msh_binary = f.flag("--msh-binary");
     let stats = f.flag("--stats");
     f.finish()?;
     if let Some(a) = facet_angle {
@@ -292,16 +354,21 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         }
     }
     if let Some(o) = &out {
-        let ok = [".mesh", ".vtu", ".off", ".stl"].iter().any(|e| o.ends_with(e));
+        let ok = [".mesh", ".vtu", ".off", ".stl", ".msh"].iter().any(|e| o.ends_with(e));
         if !ok {
-            return Err(UsageError(format!("--out {o}: the extension must be .mesh, .vtu, .off or .stl")));
+            return Err(UsageError(format!("--out {o}: the extension must be .mesh, .vtu, .off, .stl or .msh")));
         }
+    }
+    if msh_binary && !out.as_deref().is_some_and(|o| o.ends_with(".msh")) {
+        return Err(UsageError("--msh-binary applies to --out FILE.msh".into()));
     }
     if let Some(w) = weld {
         if !(w.is_finite() && w >= 0.0) {
             return Err(UsageError(format!("--weld must be a non-negative length, got {w}")));
         }
     }
+    // Opened before any reading or meshing: an output path that cannot be written fails now.
+    let out_file = out.as_deref().map(OutFile::open).transpose()?;
     let rel = reb.unwrap_or(delmesh::domain::labeled::DEFAULT_RELATIVE_ERROR);
     let image_only = iso.is_some() || inside.is_some() || interpolation.is_some();
     if image_only && image.is_none() {
@@ -444,18 +511,23 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         eprint!("\r\x1b[2K");
     }
     let times = mesher.phase_times();
-    if let Some(path) = &out {
+    if let Some(o) = out_file {
+        use delmesh::io::{medit, msh, off, vtu};
         let mesh = mesher.mesh();
-        let r = if path.ends_with(".mesh") {
-            std::fs::write(path, delmesh::io::medit::mesh_to_medit(&mesh))
-        } else if path.ends_with(".vtu") {
-            std::fs::write(path, delmesh::io::vtu::mesh_to_vtu(&mesh))
-        } else if path.ends_with(".off") {
-            std::fs::write(path, delmesh::io::off::mesh_to_off(&mesh))
-        } else {
-            std::fs::write(path, delmesh::io::off::mesh_to_stl(&mesh))
-        };
-        r.map_err(|e| UsageError(format!("{path}: {e}")))?;
+        let path = o.path.clone();
+        o.write(|w| {
+            if path.ends_with(".mesh") {
+                medit::write_medit(w, &mesh)
+            } else if path.ends_with(".vtu") {
+                vtu::write_vtu(w, &mesh)
+            } else if path.ends_with(".off") {
+                off::write_off(w, &mesh)
+            } else if path.ends_with(".msh") {
+                msh::write_msh(w, &mesh, msh_binary)
+            } else {
+                off::write_stl(w, &mesh)
+            }
+        })?;
     }
     if stats {
         let (nv, ntri, ntet, nsub, q) = mesher.summary();

@@ -2,9 +2,15 @@
 //!
 //! Every reader returns a typed [`ReadError`] naming the line (text formats) or byte offset
 //! (binary formats) of malformed input; none panics.
+//!
+//! Every writer streams into an [`std::io::Write`] (wrap a file in a
+//! [`std::io::BufWriter`]) from the [`Mesh`](crate::mesh::Mesh) it writes: no whole file is
+//! built in memory. Medit `.mesh` ([`medit`]), VTU ([`vtu`]), OFF and binary STL ([`off`]),
+//! Gmsh MSH 4.1 ASCII and binary ([`msh`]).
 
 pub mod image;
 pub mod medit;
+pub mod msh;
 pub mod off;
 pub mod readers;
 pub mod vtu;
@@ -62,3 +68,53 @@ impl fmt::Display for ReadError {
 }
 
 impl std::error::Error for ReadError {}
+
+/// Checks that a mesh's arrays agree with each other, as the writers assume: strides
+/// (positions 3, tetrahedra 4, triangles 3, triangle sides 2), one label per element, one
+/// dimension per vertex, every index a vertex. Arrays that are all empty pass; so do
+/// `vertex_dimensions`, `tetrahedron_labels`, `triangle_subdomains` and `triangle_labels`
+/// left empty when `surface` is true (what the OFF and STL writers read: positions and
+/// triangles only).
+///
+/// # Errors
+/// A message naming the first array that disagrees and how.
+pub fn check_mesh(m: &crate::mesh::Mesh, surface: bool) -> Result<(), String> {
+    let stride = |name: &str, len: usize, k: usize| -> Result<(), String> {
+        if len % k != 0 {
+            return Err(format!("{name}: {len} values, not a multiple of {k} (stride {k})"));
+        }
+        Ok(())
+    };
+    stride("positions", m.positions.len(), 3)?;
+    stride("tetrahedra", m.tetrahedra.len(), 4)?;
+    stride("triangles", m.triangles.len(), 3)?;
+    let nv = m.num_vertices();
+    let per = |name: &str, len: usize, want: usize, of: &str| -> Result<(), String> {
+        if len != want {
+            return Err(format!("{name}: {len} values for {want} {of} (one each)"));
+        }
+        Ok(())
+    };
+    if !(surface && m.vertex_dimensions.is_empty()) {
+        per("vertex dimensions", m.vertex_dimensions.len(), nv, "vertices")?;
+    }
+    if !(surface && m.tetrahedron_labels.is_empty()) {
+        per("tetrahedron labels", m.tetrahedron_labels.len(), m.num_tetrahedra(), "tetrahedra")?;
+    }
+    if !(surface && m.triangle_labels.is_empty()) {
+        per("triangle labels", m.triangle_labels.len(), m.num_triangles(), "triangles")?;
+    }
+    if !(surface && m.triangle_subdomains.is_empty()) && m.triangle_subdomains.len() != 2 * m.num_triangles() {
+        return Err(format!(
+            "triangle subdomains: {} values for {} triangles (2 each)",
+            m.triangle_subdomains.len(),
+            m.num_triangles()
+        ));
+    }
+    for (name, a) in [("tetrahedra", &m.tetrahedra), ("triangles", &m.triangles)] {
+        if let Some((i, &v)) = a.iter().enumerate().find(|(_, &v)| v as usize >= nv) {
+            return Err(format!("{name}[{i}] = {v} is not a vertex (there are {nv})"));
+        }
+    }
+    Ok(())
+}

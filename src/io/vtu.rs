@@ -5,61 +5,65 @@
 //! `patch` (a triangle's patch id; 0 for tetrahedra); point data `dimension`.
 
 use crate::mesh::Mesh;
-use std::fmt::Write as _;
+use std::io::{self, Write};
 
-/// The mesh as a `.vtu` document.
-pub fn mesh_to_vtu(m: &Mesh) -> String {
+/// Writes the mesh as a `.vtu` document into `w` (wrap a file in a `BufWriter`).
+///
+/// Preconditions: the mesh's arrays are consistent (see [`super::check_mesh`]).
+///
+/// # Errors
+/// The first error of `w`.
+pub fn write_vtu<W: Write>(mut w: W, m: &Mesh) -> io::Result<()> {
     let nt = m.num_tetrahedra();
     let nf = m.num_triangles();
-    let mut s = String::with_capacity(48 * m.num_vertices() + 64 * (nt + nf));
-    s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
-    let _ = writeln!(s, "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">", m.num_vertices(), nt + nf);
-    s.push_str("<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    w.write_all(b"<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n")?;
+    writeln!(w, "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">", m.num_vertices(), nt + nf)?;
+    w.write_all(b"<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n")?;
     for p in m.positions.chunks_exact(3) {
-        let _ = writeln!(s, "{} {} {}", p[0], p[1], p[2]);
+        writeln!(w, "{} {} {}", p[0], p[1], p[2])?;
     }
-    s.push_str("</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+    w.write_all(b"</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n")?;
     for t in m.tetrahedra.chunks_exact(4) {
-        let _ = writeln!(s, "{} {} {} {}", t[0], t[1], t[2], t[3]);
+        writeln!(w, "{} {} {} {}", t[0], t[1], t[2], t[3])?;
     }
     for t in m.triangles.chunks_exact(3) {
-        let _ = writeln!(s, "{} {} {}", t[0], t[1], t[2]);
+        writeln!(w, "{} {} {}", t[0], t[1], t[2])?;
     }
-    s.push_str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+    w.write_all(b"</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n")?;
     let mut off = 0usize;
     for _ in 0..nt {
         off += 4;
-        let _ = writeln!(s, "{off}");
+        writeln!(w, "{off}")?;
     }
     for _ in 0..nf {
         off += 3;
-        let _ = writeln!(s, "{off}");
+        writeln!(w, "{off}")?;
     }
-    s.push_str("</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+    w.write_all(b"</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n")?;
     for _ in 0..nt {
-        s.push_str("10\n");
+        w.write_all(b"10\n")?;
     }
     for _ in 0..nf {
-        s.push_str("5\n");
+        w.write_all(b"5\n")?;
     }
-    s.push_str("</DataArray>\n</Cells>\n<CellData Scalars=\"subdomain\">\n<DataArray type=\"Int32\" Name=\"subdomain\" format=\"ascii\">\n");
+    w.write_all(b"</DataArray>\n</Cells>\n<CellData Scalars=\"subdomain\">\n<DataArray type=\"Int32\" Name=\"subdomain\" format=\"ascii\">\n")?;
     for l in &m.tetrahedron_labels {
-        let _ = writeln!(s, "{l}");
+        writeln!(w, "{l}")?;
     }
-    for k in 0..nf {
-        let _ = writeln!(s, "{}", m.triangle_subdomains[2 * k]);
+    for s in m.triangle_subdomains.chunks_exact(2) {
+        writeln!(w, "{}", s[0])?;
     }
-    s.push_str("</DataArray>\n<DataArray type=\"Int32\" Name=\"patch\" format=\"ascii\">\n");
+    w.write_all(b"</DataArray>\n<DataArray type=\"Int32\" Name=\"patch\" format=\"ascii\">\n")?;
     for _ in 0..nt {
-        s.push_str("0\n");
+        w.write_all(b"0\n")?;
     }
     for l in &m.triangle_labels {
-        let _ = writeln!(s, "{l}");
+        writeln!(w, "{l}")?;
     }
-    s.push_str("</DataArray>\n</CellData>\n<PointData>\n<DataArray type=\"UInt8\" Name=\"dimension\" format=\"ascii\">\n");
+    w.write_all(b"</DataArray>\n</CellData>\n<PointData>\n<DataArray type=\"UInt8\" Name=\"dimension\" format=\"ascii\">\n")?;
     for d in &m.vertex_dimensions {
-        let _ = writeln!(s, "{d}");
+        writeln!(w, "{d}")?;
     }
-    s.push_str("</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
-    s
+    w.write_all(b"</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n")?;
+    w.flush()
 }

@@ -497,26 +497,34 @@ impl WasmMesher {
     /// The mesh as Medit `.mesh` bytes.
     #[wasm_bindgen(js_name = toMedit)]
     pub fn to_medit(&mut self) -> Vec<u8> {
-        crate::io::medit::mesh_to_medit(self.mesh()).into_bytes()
+        to_bytes(|w| crate::io::medit::write_medit(w, self.mesh()))
     }
 
     /// The mesh as `.vtu` bytes.
     #[wasm_bindgen(js_name = toVtu)]
     pub fn to_vtu(&mut self) -> Vec<u8> {
-        crate::io::vtu::mesh_to_vtu(self.mesh()).into_bytes()
+        to_bytes(|w| crate::io::vtu::write_vtu(w, self.mesh()))
     }
 
     /// The surface as `.off` bytes.
     #[wasm_bindgen(js_name = toOff)]
     pub fn to_off(&mut self) -> Vec<u8> {
-        crate::io::off::mesh_to_off(self.mesh()).into_bytes()
+        to_bytes(|w| crate::io::off::write_off(w, self.mesh()))
     }
 
     /// The surface as binary `.stl` bytes.
     #[wasm_bindgen(js_name = toStl)]
     pub fn to_stl(&mut self) -> Vec<u8> {
-        crate::io::off::mesh_to_stl(self.mesh())
+        to_bytes(|w| crate::io::off::write_stl(w, self.mesh()))
     }
+}
+
+/// The bytes a writer writes, for the `Mesher`'s own writers (tests compare them with the
+/// result's).
+fn to_bytes(f: impl FnOnce(&mut Vec<u8>) -> std::io::Result<()>) -> Vec<u8> {
+    let mut v = Vec::new();
+    let _ = f(&mut v); // writing into a Vec cannot fail
+    v
 }
 
 /// Size of this module's wasm memory in MiB.

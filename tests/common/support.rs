@@ -52,3 +52,15 @@ pub const CUBE_QUADS: [[u32; 4]; 6] = [
     [0, 4, 6, 2],
     [1, 3, 7, 5],
 ];
+
+/// The bytes a streaming writer writes (tests only: the library never builds whole files).
+pub fn written(f: impl FnOnce(&mut Vec<u8>) -> std::io::Result<()>) -> Vec<u8> {
+    let mut v = Vec::new();
+    f(&mut v).expect("writing into a Vec cannot fail");
+    v
+}
+
+/// As [`written`], as text.
+pub fn text_of(f: impl FnOnce(&mut Vec<u8>) -> std::io::Result<()>) -> String {
+    String::from_utf8(written(f)).expect("the writer writes UTF-8")
+}
