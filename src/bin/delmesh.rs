@@ -236,7 +236,8 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
   --stats           print one JSON line: vertices, boundary_facets, cells, subdomains, time_s
                     (per phase), refine_s, total_s, vertices_per_s, peak_rss_mb,
                     min_dihedral_deg, max_dihedral_deg, dihedral_lt_5, dihedral_lt_10,
-                    min_facet_angle_deg";
+                    min_facet_angle_deg, complete; with --out also extract_s and write_s
+                    (seconds extracting the mesh and writing the file)";
 
 /// `FILE` or `FILE:INSIDE,OUTSIDE` (the labels are parsed from the last `:`, so paths may
 /// contain colons).
@@ -511,9 +512,13 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         eprint!("\r\x1b[2K");
     }
     let times = mesher.phase_times();
+    // Extracting the mesh and writing it (--stats: extract_s and write_s).
+    let mut output_s = None;
     if let Some(o) = out_file {
         use delmesh::io::{medit, msh, off, vtu};
+        let t0 = Instant::now();
         let mesh = mesher.mesh();
+        let t1 = Instant::now();
         let path = o.path.clone();
         o.write(|w| {
             if path.ends_with(".mesh") {
@@ -528,6 +533,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
                 off::write_stl(w, &mesh)
             }
         })?;
+        output_s = Some(((t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()));
     }
     if stats {
         let (nv, ntri, ntet, nsub, q) = mesher.summary();
@@ -537,12 +543,17 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         if !surface_only {
             t.push_str(&format!(",\"cell_scan\":{},\"volume\":{}", num(times.cell_scan), num(times.volume)));
         }
+
         let rss = delmesh::sys::peak_rss_mb().map(|x| format!("{x:.1}")).unwrap_or_else(|| "null".into());
+        let out_t = match output_s {
+            Some((extract, write)) => format!(",\"extract_s\":{},\"write_s\":{}", num(extract), num(write)),
+            None => String::new(),
+        };
         println!(
             "{{\"vertices\":{},\"boundary_facets\":{},\"cells\":{},\"subdomains\":{},\"time_s\":{{{t}}},\
              \"refine_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
-             \"min_facet_angle_deg\":{},\"complete\":{}}}",
+             \"min_facet_angle_deg\":{},\"complete\":{}{out_t}}}",
             nv,
             ntri,
             ntet,

@@ -2,9 +2,10 @@
 //! reference each, `Triangles` with a patch reference, `Tetrahedra` with a subdomain
 //! reference, 1-based indices.
 //!
-//! The writers stream into any [`std::io::Write`]; wrap a file in a
-//! [`std::io::BufWriter`] (they issue one small write per number).
+//! The writers stream into any [`std::io::Write`] through a 64 KiB buffer of their own
+//! (a `BufWriter` around a file costs nothing more).
 
+use super::text::Out;
 use crate::delaunay::{Triangulation, VertexId, VertexState};
 use crate::mesh::Mesh;
 use std::io::{self, Write};
@@ -17,9 +18,11 @@ use std::io::{self, Write};
 ///
 /// # Errors
 /// The first error of `w`.
-pub fn write_triangulation_medit<W: Write>(mut w: W, t: &Triangulation) -> io::Result<()> {
-    w.write_all(b"MeshVersionFormatted 2\nDimension 3\nVertices\n")?;
-    writeln!(w, "{}", t.num_points())?;
+pub fn write_triangulation_medit<W: Write>(w: W, t: &Triangulation) -> io::Result<()> {
+    let mut o = Out::new(w);
+    o.str("MeshVersionFormatted 2\nDimension 3\nVertices\n");
+    o.uint(t.num_points() as u64);
+    o.nl();
     for (i, p) in t.points().iter().enumerate() {
         let r = match t.vertex_state(VertexId(i as u32)) {
             VertexState::Vertex | VertexState::Pending => 0,
@@ -27,15 +30,16 @@ pub fn write_triangulation_medit<W: Write>(mut w: W, t: &Triangulation) -> io::R
             VertexState::Duplicate => 2,
             VertexState::Removed => 3,
         };
-        writeln!(w, "{} {} {} {r}", p.x, p.y, p.z)?;
+        vertex(&mut o, [p.x, p.y, p.z], r);
     }
-    w.write_all(b"Tetrahedra\n")?;
-    writeln!(w, "{}", t.num_finite_cells())?;
+    o.str("Tetrahedra\n");
+    o.uint(t.num_finite_cells() as u64);
+    o.nl();
     for (_, c) in t.finite_cells() {
-        writeln!(w, "{} {} {} {} 1", c[0] + 1, c[1] + 1, c[2] + 1, c[3] + 1)?;
+        element(&mut o, &c, 1);
     }
-    w.write_all(b"End\n")?;
-    w.flush()
+    o.str("End\n");
+    o.finish()
 }
 
 /// Writes a mesh as Medit `.mesh`: `Vertices` (reference = vertex dimension), `Triangles`
@@ -46,26 +50,52 @@ pub fn write_triangulation_medit<W: Write>(mut w: W, t: &Triangulation) -> io::R
 ///
 /// # Errors
 /// The first error of `w`.
-pub fn write_medit<W: Write>(mut w: W, m: &Mesh) -> io::Result<()> {
-    w.write_all(b"MeshVersionFormatted 2\nDimension 3\nVertices\n")?;
-    writeln!(w, "{}", m.num_vertices())?;
-    for (p, d) in m.positions.chunks_exact(3).zip(&m.vertex_dimensions) {
-        writeln!(w, "{} {} {} {d}", p[0], p[1], p[2])?;
+pub fn write_medit<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
+    let mut o = Out::new(w);
+    o.str("MeshVersionFormatted 2\nDimension 3\nVertices\n");
+    o.uint(m.num_vertices() as u64);
+    o.nl();
+    for (p, &d) in m.positions.chunks_exact(3).zip(&m.vertex_dimensions) {
+        vertex(&mut o, [p[0], p[1], p[2]], d as i64);
     }
     if m.num_triangles() > 0 {
-        w.write_all(b"Triangles\n")?;
-        writeln!(w, "{}", m.num_triangles())?;
-        for (t, l) in m.triangles.chunks_exact(3).zip(&m.triangle_labels) {
-            writeln!(w, "{} {} {} {l}", t[0] + 1, t[1] + 1, t[2] + 1)?;
+        o.str("Triangles\n");
+        o.uint(m.num_triangles() as u64);
+        o.nl();
+        for (t, &r) in m.triangles.chunks_exact(3).zip(&m.triangle_labels) {
+            element(&mut o, t, r);
         }
     }
     if m.num_tetrahedra() > 0 {
-        w.write_all(b"Tetrahedra\n")?;
-        writeln!(w, "{}", m.num_tetrahedra())?;
-        for (t, l) in m.tetrahedra.chunks_exact(4).zip(&m.tetrahedron_labels) {
-            writeln!(w, "{} {} {} {} {l}", t[0] + 1, t[1] + 1, t[2] + 1, t[3] + 1)?;
+        o.str("Tetrahedra\n");
+        o.uint(m.num_tetrahedra() as u64);
+        o.nl();
+        for (t, &r) in m.tetrahedra.chunks_exact(4).zip(&m.tetrahedron_labels) {
+            element(&mut o, t, r);
         }
     }
-    w.write_all(b"End\n")?;
-    w.flush()
+    o.str("End\n");
+    o.finish()
+}
+
+/// A vertex line: `x y z reference`.
+#[inline]
+fn vertex<W: Write>(o: &mut Out<W>, p: [f64; 3], r: i64) {
+    for x in p {
+        o.f64(x);
+        o.sp();
+    }
+    o.int(r);
+    o.nl();
+}
+
+/// An element line: its 0-based vertices written 1-based, then its reference.
+#[inline]
+fn element<W: Write>(o: &mut Out<W>, v: &[u32], r: i32) {
+    for &x in v {
+        o.uint(x as u64 + 1);
+        o.sp();
+    }
+    o.int(r as i64);
+    o.nl();
 }

@@ -13,6 +13,7 @@ pub mod medit;
 pub mod msh;
 pub mod off;
 pub mod readers;
+mod text;
 pub mod vtu;
 pub mod xyz;
 

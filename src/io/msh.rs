@@ -26,6 +26,7 @@
 //! Binary files use the format's binary layout: `int` 4 bytes, `size_t` 8 bytes, `double` 8
 //! bytes, little-endian (the `1` after the header says so).
 
+use super::text;
 use crate::mesh::Mesh;
 use std::io::{self, Write};
 
@@ -62,85 +63,91 @@ pub fn write_msh<W: Write>(w: W, m: &Mesh, binary: bool) -> io::Result<()> {
 /// When `edges` and `edge_labels` disagree in length (a caller's bug).
 pub fn write_msh_with_edges<W: Write>(w: W, m: &Mesh, edges: &[u32], edge_labels: &[i32], binary: bool) -> io::Result<()> {
     assert_eq!(edges.len(), 2 * edge_labels.len(), "write_msh_with_edges: one label per edge (stride 2)");
-    let mut out = Out { w, binary };
+    let mut out = Out { o: text::Out::new(w), binary };
     let model = Model::new(m, edges, edge_labels);
-    out.header()?;
-    model.physical_names(&mut out)?;
-    model.entities(&mut out)?;
-    model.nodes(&mut out)?;
-    model.elements(&mut out, edges)?;
-    out.w.flush()
+    out.header();
+    model.physical_names(&mut out);
+    model.entities(&mut out);
+    model.nodes(&mut out);
+    model.elements(&mut out, edges);
+    out.o.finish()
 }
 
 /// ASCII or binary output of the format's numbers.
 struct Out<W: Write> {
-    w: W,
+    o: text::Out<W>,
     binary: bool,
 }
 
 impl<W: Write> Out<W> {
-    fn header(&mut self) -> io::Result<()> {
+    fn header(&mut self) {
         if self.binary {
-            self.w.write_all(b"$MeshFormat\n4.1 1 8\n")?;
-            self.w.write_all(&1i32.to_le_bytes())?;
-            self.w.write_all(b"\n$EndMeshFormat\n")
+            self.o.str("$MeshFormat\n4.1 1 8\n");
+            self.o.bytes(&1i32.to_le_bytes());
+            self.o.str("\n$EndMeshFormat\n");
         } else {
-            self.w.write_all(b"$MeshFormat\n4.1 0 8\n$EndMeshFormat\n")
+            self.o.str("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n");
         }
     }
 
     /// A section's opening line.
-    fn begin(&mut self, name: &str) -> io::Result<()> {
-        writeln!(self.w, "${name}")
+    fn begin(&mut self, name: &str) {
+        self.o.byte(b'$');
+        self.o.str(name);
+        self.o.nl();
     }
 
-    /// A section's closing line (after a newline that ends the binary data).
-    fn end(&mut self, name: &str) -> io::Result<()> {
+    /// A section's closing line (after a newline that ends the binary data, if any).
+    fn end(&mut self, name: &str) {
         if self.binary {
-            self.w.write_all(b"\n")?;
+            self.o.nl();
         }
-        writeln!(self.w, "$End{name}")
+        self.o.str("$End");
+        self.o.str(name);
+        self.o.nl();
     }
 
     /// An `int`, preceded by a space unless it starts a line (`first`).
-    fn int(&mut self, x: i32, first: bool) -> io::Result<()> {
+    #[inline]
+    fn int(&mut self, x: i32, first: bool) {
         if self.binary {
-            self.w.write_all(&x.to_le_bytes())
-        } else if first {
-            write!(self.w, "{x}")
-        } else {
-            write!(self.w, " {x}")
+            return self.o.bytes(&x.to_le_bytes());
         }
+        if !first {
+            self.o.sp();
+        }
+        self.o.int(x as i64);
     }
 
     /// A `size_t`, as [`Out::int`].
-    fn size(&mut self, x: usize, first: bool) -> io::Result<()> {
+    #[inline]
+    fn size(&mut self, x: usize, first: bool) {
         if self.binary {
-            self.w.write_all(&(x as u64).to_le_bytes())
-        } else if first {
-            write!(self.w, "{x}")
-        } else {
-            write!(self.w, " {x}")
+            return self.o.bytes(&(x as u64).to_le_bytes());
         }
+        if !first {
+            self.o.sp();
+        }
+        self.o.uint(x as u64);
     }
 
     /// A `double`, as [`Out::int`].
-    fn f64(&mut self, x: f64, first: bool) -> io::Result<()> {
+    #[inline]
+    fn f64(&mut self, x: f64, first: bool) {
         if self.binary {
-            self.w.write_all(&x.to_le_bytes())
-        } else if first {
-            write!(self.w, "{x}")
-        } else {
-            write!(self.w, " {x}")
+            return self.o.bytes(&x.to_le_bytes());
         }
+        if !first {
+            self.o.sp();
+        }
+        self.o.f64(x);
     }
 
     /// End of a line (ASCII only).
-    fn eol(&mut self) -> io::Result<()> {
-        if self.binary {
-            Ok(())
-        } else {
-            self.w.write_all(b"\n")
+    #[inline]
+    fn eol(&mut self) {
+        if !self.binary {
+            self.o.nl();
         }
     }
 }
@@ -316,7 +323,7 @@ impl<'a> Model<'a> {
     }
 
     /// Physical groups with their names, ASCII in both variants (as the format says).
-    fn physical_names<W: Write>(&self, out: &mut Out<W>) -> io::Result<()> {
+    fn physical_names<W: Write>(&self, out: &mut Out<W>) {
         // (dimension, tag) -> name; entities of one patch share its group.
         let mut groups: std::collections::BTreeMap<(i32, i32), &str> = Default::default();
         for (dim, ents) in [(1, &self.curves), (2, &self.surfs), (3, &self.vols)] {
@@ -325,37 +332,45 @@ impl<'a> Model<'a> {
             }
         }
         if groups.is_empty() {
-            return Ok(());
+            return;
         }
-        out.begin("PhysicalNames")?;
-        writeln!(out.w, "{}", groups.len())?;
+        // ASCII in both variants, as the format says.
+        let o = &mut out.o;
+        o.str("$PhysicalNames\n");
+        o.uint(groups.len() as u64);
+        o.nl();
         for ((dim, tag), name) in groups {
-            writeln!(out.w, "{dim} {tag} \"{name}\"")?;
+            o.int(dim as i64);
+            o.sp();
+            o.int(tag as i64);
+            o.str(" \"");
+            o.str(name);
+            o.str("\"\n");
         }
-        out.end_ascii("PhysicalNames")
+        o.str("$EndPhysicalNames\n");
     }
 
-    fn entities<W: Write>(&self, out: &mut Out<W>) -> io::Result<()> {
-        out.begin("Entities")?;
+    fn entities<W: Write>(&self, out: &mut Out<W>) {
+        out.begin("Entities");
         let nvol = self.vols.len() + self.unclassified.is_some() as usize;
-        out.size(0, true)?;
-        out.size(self.curves.len(), false)?;
-        out.size(self.surfs.len(), false)?;
-        out.size(nvol, false)?;
-        out.eol()?;
+        out.size(0, true);
+        out.size(self.curves.len(), false);
+        out.size(self.surfs.len(), false);
+        out.size(nvol, false);
+        out.eol();
         let unclassified = self.unclassified.iter();
         for ents in [&self.curves, &self.surfs] {
             for (i, e) in ents.iter().enumerate() {
-                entity(out, i as i32 + 1, e)?;
+                entity(out, i as i32 + 1, e);
             }
         }
         for (i, e) in self.vols.iter().chain(unclassified).enumerate() {
-            entity(out, i as i32 + 1, e)?;
+            entity(out, i as i32 + 1, e);
         }
-        out.end("Entities")
+        out.end("Entities");
     }
 
-    fn nodes<W: Write>(&self, out: &mut Out<W>) -> io::Result<()> {
+    fn nodes<W: Write>(&self, out: &mut Out<W>) {
         let m = self.m;
         let nv = m.num_vertices();
         // Blocks: (dimension, entity index) in the order curves, surfaces, volumes.
@@ -369,48 +384,48 @@ impl<'a> Model<'a> {
             counts[b].1 += 1;
         }
         counts.retain(|c| c.1 > 0);
-        out.begin("Nodes")?;
-        out.size(counts.len(), true)?;
-        out.size(nv, false)?;
-        out.size(nv.min(1), false)?;
-        out.size(nv, false)?;
-        out.eol()?;
+        out.begin("Nodes");
+        out.size(counts.len(), true);
+        out.size(nv, false);
+        out.size(nv.min(1), false);
+        out.size(nv, false);
+        out.eol();
         let order = Grouping::new(nv, counts.len(), |v| block_of(&counts, self.node_entity[v]));
         for (b, &(key, n)) in counts.iter().enumerate() {
-            out.int((key >> NODE_DIM_SHIFT) as i32, true)?;
-            out.int((key & ((1 << NODE_DIM_SHIFT) - 1)) as i32 + 1, false)?;
-            out.int(0, false)?;
-            out.size(n, false)?;
-            out.eol()?;
+            out.int((key >> NODE_DIM_SHIFT) as i32, true);
+            out.int((key & ((1 << NODE_DIM_SHIFT) - 1)) as i32 + 1, false);
+            out.int(0, false);
+            out.size(n, false);
+            out.eol();
             order.each(b, |v| {
-                out.size(v + 1, true)?;
-                out.eol()
-            })?;
+                out.size(v + 1, true);
+                out.eol();
+            });
             order.each(b, |v| {
                 let p = &m.positions[3 * v..3 * v + 3];
-                out.f64(p[0], true)?;
-                out.f64(p[1], false)?;
-                out.f64(p[2], false)?;
-                out.eol()
-            })?;
+                out.f64(p[0], true);
+                out.f64(p[1], false);
+                out.f64(p[2], false);
+                out.eol();
+            });
         }
-        out.end("Nodes")
+        out.end("Nodes");
     }
 
-    fn elements<W: Write>(&self, out: &mut Out<W>, edges: &[u32]) -> io::Result<()> {
+    fn elements<W: Write>(&self, out: &mut Out<W>, edges: &[u32]) {
         let m = self.m;
         let (nt, nf, ne) = (m.num_tetrahedra(), m.num_triangles(), edges.len() / 2);
         let blocks = self.curves.len() + self.surfs.len() + self.vols.len();
-        out.begin("Elements")?;
-        out.size(blocks, true)?;
-        out.size(nt + nf + ne, false)?;
-        out.size((nt + nf + ne).min(1), false)?;
-        out.size(nt + nf + ne, false)?;
-        out.eol()?;
-        self.element_blocks(out, 1, MSH_LINE, edges, 2, nt + nf + 1, self.curves.len(), |i| self.edge_entity(i))?;
-        self.element_blocks(out, 2, MSH_TRIANGLE, &m.triangles, 3, nt + 1, self.surfs.len(), |i| self.tri_entity(i))?;
-        self.element_blocks(out, 3, MSH_TETRAHEDRON, &m.tetrahedra, 4, 1, self.vols.len(), |i| self.tet_entity(i))?;
-        out.end("Elements")
+        out.begin("Elements");
+        out.size(blocks, true);
+        out.size(nt + nf + ne, false);
+        out.size((nt + nf + ne).min(1), false);
+        out.size(nt + nf + ne, false);
+        out.eol();
+        self.element_blocks(out, 1, MSH_LINE, edges, 2, nt + nf + 1, self.curves.len(), |i| self.edge_entity(i));
+        self.element_blocks(out, 2, MSH_TRIANGLE, &m.triangles, 3, nt + 1, self.surfs.len(), |i| self.tri_entity(i));
+        self.element_blocks(out, 3, MSH_TETRAHEDRON, &m.tetrahedra, 4, 1, self.vols.len(), |i| self.tet_entity(i));
+        out.end("Elements");
     }
 
     /// The element blocks of one dimension: `conn` holds `k` vertices per element, element
@@ -426,7 +441,7 @@ impl<'a> Model<'a> {
         first_tag: usize,
         nent: usize,
         entity: impl Fn(usize) -> usize,
-    ) -> io::Result<()> {
+    ) {
         let n = conn.len() / k;
         let mut counts = vec![0usize; nent];
         for i in 0..n {
@@ -434,20 +449,19 @@ impl<'a> Model<'a> {
         }
         let order = Grouping::new(n, nent, entity);
         for (e, &c) in counts.iter().enumerate() {
-            out.int(dim, true)?;
-            out.int(e as i32 + 1, false)?;
-            out.int(ty, false)?;
-            out.size(c, false)?;
-            out.eol()?;
+            out.int(dim, true);
+            out.int(e as i32 + 1, false);
+            out.int(ty, false);
+            out.size(c, false);
+            out.eol();
             order.each(e, |i| {
-                out.size(first_tag + i, true)?;
+                out.size(first_tag + i, true);
                 for &v in &conn[k * i..k * i + k] {
-                    out.size(v as usize + 1, false)?;
+                    out.size(v as usize + 1, false);
                 }
-                out.eol()
-            })?;
+                out.eol();
+            });
         }
-        Ok(())
     }
 }
 
@@ -456,30 +470,23 @@ fn surf_key(m: &Mesh, k: usize) -> (i32, i32, i32) {
     (m.triangle_labels[k], m.triangle_subdomains[2 * k], m.triangle_subdomains[2 * k + 1])
 }
 
-impl<W: Write> Out<W> {
-    /// Closing line of an ASCII-only section.
-    fn end_ascii(&mut self, name: &str) -> io::Result<()> {
-        writeln!(self.w, "$End{name}")
-    }
-}
-
 /// One entity line: tag, box (a point would have 3 numbers; none is written), physical tags,
 /// bounding entities.
-fn entity<W: Write>(out: &mut Out<W>, tag: i32, e: &Entity) -> io::Result<()> {
-    out.int(tag, true)?;
+fn entity<W: Write>(out: &mut Out<W>, tag: i32, e: &Entity) {
+    out.int(tag, true);
     for x in e.bbox() {
-        out.f64(x, false)?;
+        out.f64(x, false);
     }
     let phys = usize::from(e.physical != 0);
-    out.size(phys, false)?;
+    out.size(phys, false);
     if phys == 1 {
-        out.int(e.physical, false)?;
+        out.int(e.physical, false);
     }
-    out.size(e.bounding.len(), false)?;
+    out.size(e.bounding.len(), false);
     for &b in &e.bounding {
-        out.int(b, false)?;
+        out.int(b, false);
     }
-    out.eol()
+    out.eol();
 }
 
 /// Index of node key `ne` in the block list (sorted by key).
@@ -524,23 +531,22 @@ impl<F: Fn(usize) -> usize> Grouping<F> {
     }
 
     /// Calls `f` on the elements of block `b`, in increasing order.
-    fn each(&self, b: usize, mut f: impl FnMut(usize) -> io::Result<()>) -> io::Result<()> {
+    fn each(&self, b: usize, mut f: impl FnMut(usize)) {
         match &self.sorted {
             Some((order, start)) => {
                 for &i in &order[start[b]..start[b + 1]] {
-                    f(i as usize)?;
+                    f(i as usize);
                 }
             }
             None => {
                 let all = self.blocks <= 1;
                 for i in 0..self.n {
                     if all || (self.block)(i) == b {
-                        f(i)?;
+                        f(i);
                     }
                 }
             }
         }
-        Ok(())
     }
 }
 
@@ -614,11 +620,7 @@ mod tests {
         assert!(g.sorted.is_some());
         for b in 0..23 {
             let mut got = Vec::new();
-            g.each(b, |i| {
-                got.push(i);
-                Ok(())
-            })
-            .unwrap();
+            g.each(b, |i| got.push(i));
             let want: Vec<usize> = (0..1000).filter(|&i| keys[i] == b).collect();
             assert_eq!(got, want);
         }
