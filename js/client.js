@@ -6,6 +6,7 @@ import { isNode, importNodeBuiltin } from './env.js';
 import { abortError, BudgetExceededError, messageOf } from './errors.js';
 import { optionsForWorker } from './domain.js';
 import { MeshResult } from './result.js';
+import { loadWasm } from './wasm.js';
 import * as msg from './protocol.js';
 
 /** Default milliseconds between an abort and terminating a worker that did not stop. */
@@ -214,11 +215,15 @@ export class WorkerMesher {
             case msg.SNAPSHOT:
               callHook('onSnapshot', onSnapshot, m.snapshot);
               break;
+            // The result's writers run in this thread's wasm instance: it is loaded (once)
+            // before the result is handed out; if it cannot be, the writers say why.
             case msg.DONE:
-              settle(resolve, new MeshResult(m.data));
+              loadWasm().catch(() => {}).then(() => settle(resolve, new MeshResult(m.data)));
               break;
             case msg.BUDGET:
-              settle(reject, new BudgetExceededError(m.message, new MeshResult(m.data)));
+              loadWasm()
+                .catch(() => {})
+                .then(() => settle(reject, new BudgetExceededError(m.message, new MeshResult(m.data))));
               break;
             case msg.ABORTED:
               settle(reject, abortError(signal));

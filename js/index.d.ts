@@ -194,6 +194,12 @@ export class MeshResult {
   toOff(): Uint8Array;
   /** Binary `.stl` bytes of the surface triangles. */
   toStl(): Uint8Array;
+  /**
+   * Gmsh MSH 4.1 bytes (ASCII, or gmsh's binary variant with `binary: true`): physical groups
+   * are the subdomain labels (tetrahedra, `subdomain_L`) and the patch ids (triangles,
+   * `patch_P`), as the CLI's `--out FILE.msh [--msh-binary]` writes them.
+   */
+  toMsh(options?: { binary?: boolean }): Uint8Array;
 }
 
 /** `maxVertices` or `timeLimit` stopped the run; `result` is the partial mesh. */

@@ -24,8 +24,8 @@
 //
 // The mesh data's typed arrays are transferred, not copied: after posting, the worker's
 // copies are detached. The file writers (toMedit, ...) run on the main thread over these
-// arrays (js/writers.js), so no wasm state outlives a job and the worker needs no
-// "dispose" message.
+// arrays (the binding's stateless meshFile, js/result.js), so no wasm state outlives a job
+// and the worker needs no "dispose" message.
 
 import { ARRAY_KEYS, SNAPSHOT_ARRAY_KEYS } from './result.js';
 

@@ -1,6 +1,11 @@
 // The result of a run: typed arrays with documented strides, statistics, and file writers.
+//
+// The writers are the library's own (src/io/), called through the binding's stateless
+// `meshFile(arrays, format, binary)` in this thread's wasm instance: one implementation per
+// format, natively and here. The arrays a format needs are copied into wasm memory for the
+// call; the file comes back in 64 KiB chunks, joined here into one Uint8Array.
 
-import { toMedit, toOff, toStl, toVtu } from './writers.js';
+import { loadedBinding } from './wasm.js';
 
 /** The names of the result's typed arrays, in the order the worker transfers them. */
 export const ARRAY_KEYS = [
@@ -16,9 +21,25 @@ export const ARRAY_KEYS = [
 /** The names of a snapshot's typed arrays (a partial mesh during a run: js/run.js). */
 export const SNAPSHOT_ARRAY_KEYS = ['positions', 'tetrahedra', 'tetrahedronLabels', 'triangles', 'triangleSubdomains', 'triangleLabels'];
 
+/** The file of `m` in `format` (see meshFile in src/wasm/mod.rs) as one Uint8Array. */
+function writeFile(m, format, binary = false) {
+  const chunks = loadedBinding().meshFile(m, format, binary);
+  let n = 0;
+  for (const c of chunks) n += c.length;
+  if (chunks.length === 1) return chunks[0];
+  const out = new Uint8Array(n);
+  let at = 0;
+  for (const c of chunks) {
+    out.set(c, at);
+    at += c.length;
+  }
+  return out;
+}
+
 /**
  * A mesh: plain typed arrays (own properties, so that the object structured-clones) and
- * writers that run on them in the calling thread.
+ * writers that run on them in the calling thread (its wasm instance, loaded before a result
+ * is handed out).
  */
 export class MeshResult {
   /**
@@ -54,21 +75,37 @@ export class MeshResult {
 
   /** Medit `.mesh` bytes (ASCII). */
   toMedit() {
-    return toMedit(this);
+    return writeFile(this, 'mesh');
   }
 
   /** VTK `.vtu` bytes (XML, ASCII). */
   toVtu() {
-    return toVtu(this);
+    return writeFile(this, 'vtu');
   }
 
   /** `.off` bytes of the boundary and interface triangles. */
   toOff() {
-    return toOff(this);
+    return writeFile(this, 'off');
   }
 
   /** Binary `.stl` bytes of the boundary and interface triangles. */
   toStl() {
-    return toStl(this);
+    return writeFile(this, 'stl');
+  }
+
+  /**
+   * Gmsh MSH 4.1 bytes: physical groups = subdomain labels (tetrahedra) and patch ids
+   * (triangles).
+   * @param {{ binary?: boolean }} [options] `binary: true` for gmsh's binary variant
+   */
+  toMsh(options = {}) {
+    if (options === null || typeof options !== 'object') throw new Error('toMsh(options): options must be an object { binary }');
+    for (const k of Object.keys(options)) {
+      if (k !== 'binary') throw new Error(`unknown key ${k} in toMsh()'s options (known: binary)`);
+    }
+    if (options.binary !== undefined && typeof options.binary !== 'boolean') {
+      throw new Error(`toMsh({ binary }): binary must be true or false, got ${String(options.binary)}`);
+    }
+    return writeFile(this, 'msh', options.binary === true);
   }
 }

@@ -9,6 +9,7 @@ const WASM_URL = new URL('../pkg/delmesh_bg.wasm', import.meta.url);
 
 let loading = null;
 let poisoned = null;
+let loaded = false;
 
 /**
  * The initialised binding (`Mesher`, `version`, `implicitShapes`, `wasmMemoryMb`): the first
@@ -29,6 +30,7 @@ export function loadWasm() {
           source = await fs.readFile(WASM_URL);
         }
         await init({ module_or_path: source });
+        loaded = true;
       } catch (e) {
         loading = null;
         throw new Error(`delmesh: could not load ${WASM_URL.href}: ${e && e.message ? e.message : e}`, { cause: e });
@@ -37,6 +39,23 @@ export function loadWasm() {
     })();
   }
   return loading;
+}
+
+/**
+ * The binding, when `loadWasm()` has finished in this thread (the result's writers call it
+ * synchronously).
+ * @returns {typeof binding}
+ * @throws {Error} when it is not loaded (or unusable after a trap), saying what to do.
+ */
+export function loadedBinding() {
+  if (poisoned !== null) throw new Error(poisoned);
+  if (!loaded) {
+    throw new Error(
+      "delmesh: the WebAssembly module is not loaded in this thread, and the result's writers run in it: " +
+        'await version() (or a mesh() call) here first',
+    );
+  }
+  return binding;
 }
 
 /**

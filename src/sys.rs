@@ -16,8 +16,9 @@ pub fn peak_rss_mb() -> Option<f64> {
     }
 }
 
-/// Seconds since an arbitrary origin, monotonic where the platform allows (native:
-/// `Instant`; WebAssembly: `performance.now()` or `Date.now()`).
+/// Seconds since an arbitrary origin, monotonic (native: `Instant`; WebAssembly:
+/// `performance.now()`, which a page, a worker and Node all have, unlike `Date.now()`, which
+/// jumps with the wall clock).
 pub fn now_seconds() -> f64 {
     #[cfg(not(target_arch = "wasm32"))]
     {
@@ -28,6 +29,14 @@ pub fn now_seconds() -> f64 {
     }
     #[cfg(target_arch = "wasm32")]
     {
-        js_sys::Date::now() / 1000.0
+        performance_now() / 1000.0
     }
+}
+
+#[cfg(target_arch = "wasm32")]
+#[wasm_bindgen::prelude::wasm_bindgen]
+extern "C" {
+    /// `performance.now()` of the global scope (window, worker or Node), milliseconds.
+    #[wasm_bindgen(js_namespace = performance, js_name = now)]
+    fn performance_now() -> f64;
 }

@@ -72,10 +72,9 @@ impl std::error::Error for ReadError {}
 
 /// Checks that a mesh's arrays agree with each other, as the writers assume: strides
 /// (positions 3, tetrahedra 4, triangles 3, triangle sides 2), one label per element, one
-/// dimension per vertex, every index a vertex. Arrays that are all empty pass; so do
-/// `vertex_dimensions`, `tetrahedron_labels`, `triangle_subdomains` and `triangle_labels`
-/// left empty when `surface` is true (what the OFF and STL writers read: positions and
-/// triangles only).
+/// dimension per vertex, every index a vertex. With `surface` (for the OFF and STL writers,
+/// which read positions and triangles only), `vertex_dimensions`, `tetrahedron_labels`,
+/// `triangle_subdomains` and `triangle_labels` may be left empty.
 ///
 /// # Errors
 /// A message naming the first array that disagrees and how.
@@ -118,4 +117,46 @@ pub fn check_mesh(m: &crate::mesh::Mesh, surface: bool) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Mesh;
+
+    fn tet() -> Mesh {
+        Mesh {
+            positions: vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+            vertex_dimensions: vec![2; 4],
+            tetrahedra: vec![0, 1, 2, 3],
+            tetrahedron_labels: vec![1],
+            triangles: vec![0, 2, 1],
+            triangle_subdomains: vec![1, 0],
+            triangle_labels: vec![1],
+        }
+    }
+
+    #[test]
+    fn check_mesh_names_the_first_inconsistent_array() {
+        assert_eq!(check_mesh(&tet(), false), Ok(()));
+        assert_eq!(check_mesh(&Mesh::default(), false), Ok(()));
+        let cases: [(fn(&mut Mesh), &str); 6] = [
+            (|m| m.positions.push(1.0), "positions: 13 values, not a multiple of 3"),
+            (|m| m.tetrahedra.push(1), "tetrahedra: 5 values"),
+            (|m| m.vertex_dimensions.pop().map(drop).unwrap_or(()), "vertex dimensions: 3 values for 4 vertices"),
+            (|m| m.triangle_labels.clear(), "triangle labels: 0 values for 1 triangles"),
+            (|m| m.triangle_subdomains.push(3), "triangle subdomains: 3 values for 1 triangles"),
+            (|m| m.triangles[2] = 4, "triangles[2] = 4 is not a vertex (there are 4)"),
+        ];
+        for (f, want) in cases {
+            let mut m = tet();
+            f(&mut m);
+            let e = check_mesh(&m, false).unwrap_err();
+            assert!(e.contains(want), "{e} (want {want})");
+        }
+        // The surface writers need positions and triangles only.
+        let m = Mesh { positions: tet().positions, triangles: tet().triangles, ..Default::default() };
+        assert_eq!(check_mesh(&m, true), Ok(()));
+        assert!(check_mesh(&m, false).is_err());
+    }
 }

@@ -3,7 +3,11 @@
 //!
 //! Ownership: a [`WasmMesher`] (JavaScript class `Mesher`) owns its triangulation inside the
 //! wasm memory; call `free()` when done with it (the npm package's worker does). Arrays
-//! returned by its accessors are copies in JavaScript memory, owned by the caller.
+//! returned by its accessors are copies in JavaScript memory, owned by the caller (copied
+//! once, straight from the mesh into a new typed array).
+//!
+//! File writers: [`mesh_file`] (JavaScript `meshFile`) writes any mesh given as typed arrays
+//! (a result that came out of a worker) with the library's writers, without a `Mesher`.
 
 pub mod domain;
 
@@ -346,7 +350,13 @@ impl WasmMesher {
                 Some(v) => Err(JsError::new(&format!("{name} must be a non-negative integer, got {v}"))),
             }
         };
-        let seed = count(opts.seed, "seed")?.unwrap_or(0) as u64;
+        // Not through usize: on wasm32 `as usize` saturates at 2^32 - 1 and the seed would
+        // differ from the native one.
+        let seed = match opts.seed {
+            None => 0,
+            Some(v) if v.is_finite() && v >= 0.0 && v.fract() == 0.0 && v < 18446744073709551616.0 => v as u64,
+            Some(v) => return Err(JsError::new(&format!("seed must be a non-negative integer below 2^64, got {v}"))),
+        };
         let max_vertices = count(opts.max_vertices, "maxVertices")?;
         if let Some(t) = opts.time_limit {
             if !(t.is_finite() && t > 0.0) {
@@ -406,50 +416,48 @@ impl WasmMesher {
         Ok(o.into())
     }
 
+    /// The mesh of the current complex, extracted once per step (the accessors copy from it).
     fn mesh(&mut self) -> &Mesh {
-        if self.mesh.is_none() {
-            self.mesh = Some(self.inner.mesh());
-        }
-        self.mesh.as_ref().unwrap()
+        self.mesh.get_or_insert_with(|| self.inner.mesh())
     }
 
     /// Vertex coordinates, stride 3.
-    pub fn positions(&mut self) -> Vec<f64> {
-        self.mesh().positions.clone()
+    pub fn positions(&mut self) -> js_sys::Float64Array {
+        js_sys::Float64Array::from(&self.mesh().positions[..])
     }
 
     /// Vertex dimensions (2 surface, 3 volume).
     #[wasm_bindgen(js_name = vertexDimensions)]
-    pub fn vertex_dimensions(&mut self) -> Vec<u8> {
-        self.mesh().vertex_dimensions.clone()
+    pub fn vertex_dimensions(&mut self) -> js_sys::Uint8Array {
+        js_sys::Uint8Array::from(&self.mesh().vertex_dimensions[..])
     }
 
     /// Tetrahedra, stride 4.
-    pub fn tetrahedra(&mut self) -> Vec<u32> {
-        self.mesh().tetrahedra.clone()
+    pub fn tetrahedra(&mut self) -> js_sys::Uint32Array {
+        js_sys::Uint32Array::from(&self.mesh().tetrahedra[..])
     }
 
     /// Subdomain per tetrahedron.
     #[wasm_bindgen(js_name = tetrahedronLabels)]
-    pub fn tetrahedron_labels(&mut self) -> Vec<i32> {
-        self.mesh().tetrahedron_labels.clone()
+    pub fn tetrahedron_labels(&mut self) -> js_sys::Int32Array {
+        js_sys::Int32Array::from(&self.mesh().tetrahedron_labels[..])
     }
 
     /// Boundary and interface triangles, stride 3.
-    pub fn triangles(&mut self) -> Vec<u32> {
-        self.mesh().triangles.clone()
+    pub fn triangles(&mut self) -> js_sys::Uint32Array {
+        js_sys::Uint32Array::from(&self.mesh().triangles[..])
     }
 
     /// Subdomains on both sides of each triangle, stride 2.
     #[wasm_bindgen(js_name = triangleSubdomains)]
-    pub fn triangle_subdomains(&mut self) -> Vec<i32> {
-        self.mesh().triangle_subdomains.clone()
+    pub fn triangle_subdomains(&mut self) -> js_sys::Int32Array {
+        js_sys::Int32Array::from(&self.mesh().triangle_subdomains[..])
     }
 
     /// Patch id per triangle.
     #[wasm_bindgen(js_name = triangleLabels)]
-    pub fn triangle_labels(&mut self) -> Vec<i32> {
-        self.mesh().triangle_labels.clone()
+    pub fn triangle_labels(&mut self) -> js_sys::Int32Array {
+        js_sys::Int32Array::from(&self.mesh().triangle_labels[..])
     }
 
     /// Statistics with the CLI's `--stats` keys in camelCase (`wasmMemoryMb` in place of
@@ -458,7 +466,8 @@ impl WasmMesher {
         let t = self.inner.phase_times();
         let domain_s = self.domain_s;
         let surface_only = self.surface_only;
-        let m = self.mesh().clone();
+        let complete = self.stopped.is_none() && self.inner.phase() == Phase::Done;
+        let m: &Mesh = self.mesh();
         let q = m.quality();
         let o = Object::new();
         let num = |x: f64| if x.is_finite() { JsValue::from(x) } else { JsValue::NULL };
@@ -490,7 +499,7 @@ impl WasmMesher {
         }
         set(&o, "dihedralHistogram", hist);
         set(&o, "wasmMemoryMb", wasm_memory_mb());
-        set(&o, "complete", self.stopped.is_none() && self.inner.phase() == Phase::Done);
+        set(&o, "complete", complete);
         o.into()
     }
 
@@ -517,6 +526,12 @@ impl WasmMesher {
     pub fn to_stl(&mut self) -> Vec<u8> {
         to_bytes(|w| crate::io::off::write_stl(w, self.mesh()))
     }
+
+    /// The mesh as Gmsh MSH 4.1 bytes (`binary`: the binary variant).
+    #[wasm_bindgen(js_name = toMsh)]
+    pub fn to_msh(&mut self, binary: bool) -> Vec<u8> {
+        to_bytes(|w| crate::io::msh::write_msh(w, self.mesh(), binary))
+    }
 }
 
 /// The bytes a writer writes, for the `Mesher`'s own writers (tests compare them with the
@@ -525,6 +540,75 @@ fn to_bytes(f: impl FnOnce(&mut Vec<u8>) -> std::io::Result<()>) -> Vec<u8> {
     let mut v = Vec::new();
     let _ = f(&mut v); // writing into a Vec cannot fail
     v
+}
+
+/// Output chunks: each write becomes a new `Uint8Array` (the writers hand over 64 KiB at a
+/// time), so the file never exists whole in wasm memory.
+struct JsChunks(js_sys::Array);
+
+impl std::io::Write for JsChunks {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        self.0.push(&js_sys::Uint8Array::from(b));
+        Ok(b.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// A typed array property of `o` copied into wasm memory; empty when `needed` is false.
+fn array_of<T: Default + Clone>(o: &JsValue, key: &str, needed: bool, to_vec: impl Fn(&JsValue) -> Option<Vec<T>>) -> Result<Vec<T>, JsError> {
+    if !needed {
+        return Ok(Vec::new());
+    }
+    to_vec(&get(o, key)).ok_or_else(|| JsError::new(&format!("mesh.{key} must be a typed array (the result's {key})")))
+}
+
+/// Writes a mesh given as the result's typed arrays (`{ positions, vertexDimensions,
+/// tetrahedra, tetrahedronLabels, triangles, triangleSubdomains, triangleLabels }`, e.g. a
+/// `MeshResult`) in `format` (`"mesh"`, `"vtu"`, `"off"`, `"stl"`, `"msh"`; `binary` for
+/// MSH) and returns the file as an array of `Uint8Array` chunks, in order. Stateless: the
+/// arrays a format needs (OFF and STL: positions and triangles only) are copied into wasm
+/// memory for the call and freed after it; the file itself is streamed out in 64 KiB chunks.
+///
+/// # Errors
+/// A JavaScript `Error` for an unknown format, a missing array, or arrays that disagree
+/// (strides, lengths, indices), naming the first problem.
+#[wasm_bindgen(js_name = meshFile)]
+pub fn mesh_file(mesh: JsValue, format: &str, binary: bool) -> Result<js_sys::Array, JsError> {
+    use crate::io::{medit, msh, off, vtu};
+    let surface = matches!(format, "off" | "stl");
+    if !matches!(format, "mesh" | "vtu" | "msh" | "off" | "stl") {
+        return Err(JsError::new(&format!("unknown mesh file format '{format}' (known: mesh, vtu, msh, off, stl)")));
+    }
+    if !mesh.is_object() {
+        return Err(JsError::new("meshFile(mesh, format): mesh must be an object with the result's typed arrays"));
+    }
+    let f64s = |v: &JsValue| v.dyn_ref::<js_sys::Float64Array>().map(|a| a.to_vec());
+    let u8s = |v: &JsValue| v.dyn_ref::<js_sys::Uint8Array>().map(|a| a.to_vec());
+    let u32s = |v: &JsValue| v.dyn_ref::<js_sys::Uint32Array>().map(|a| a.to_vec());
+    let i32s = |v: &JsValue| v.dyn_ref::<js_sys::Int32Array>().map(|a| a.to_vec());
+    let m = Mesh {
+        positions: array_of(&mesh, "positions", true, f64s)?,
+        vertex_dimensions: array_of(&mesh, "vertexDimensions", !surface, u8s)?,
+        tetrahedra: array_of(&mesh, "tetrahedra", !surface, u32s)?,
+        tetrahedron_labels: array_of(&mesh, "tetrahedronLabels", !surface, i32s)?,
+        triangles: array_of(&mesh, "triangles", true, u32s)?,
+        triangle_subdomains: array_of(&mesh, "triangleSubdomains", !surface, i32s)?,
+        triangle_labels: array_of(&mesh, "triangleLabels", !surface, i32s)?,
+    };
+    crate::io::check_mesh(&m, surface).map_err(|e| JsError::new(&format!("meshFile: {e}")))?;
+    let mut out = JsChunks(js_sys::Array::new());
+    let r = match format {
+        "mesh" => medit::write_medit(&mut out, &m),
+        "vtu" => vtu::write_vtu(&mut out, &m),
+        "msh" => msh::write_msh(&mut out, &m, binary),
+        "off" => off::write_off(&mut out, &m),
+        _ => off::write_stl(&mut out, &m),
+    };
+    r.map_err(|e| JsError::new(&e.to_string()))?;
+    Ok(out.0)
 }
 
 /// Size of this module's wasm memory in MiB.

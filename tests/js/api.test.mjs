@@ -3,9 +3,8 @@
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { mesh, version, implicitShapes, MeshResult } from '../../js/index.js';
-import { Mesher } from '../../pkg/delmesh.js';
+import { Mesher, meshFile } from '../../pkg/delmesh.js';
 import { COARSE, REFERENCE, checkResult, sameArrays, sphereF } from './helpers.mjs';
-import { formatF64 } from '../../js/writers.js';
 
 test('version and implicitShapes', async () => {
   assert.match(await version(), /^\d+\.\d+\.\d+/);
@@ -115,7 +114,7 @@ test('the same options and seed give the same arrays; another seed another mesh'
   assert.ok(a.positions.length !== c.positions.length || a.positions.some((x, i) => x !== c.positions[i]));
 });
 
-test("the JS writers give the binding's bytes (Medit, VTU, OFF, STL)", async () => {
+test("the result's writers (stateless meshFile over its arrays) give the Mesher's own bytes", async () => {
   const cases = [
     { domain: { implicit: 'sphere' }, criteria: COARSE },
     { domain: { implicit: 'nested_spheres' }, criteria: COARSE, seed: 3 },
@@ -139,26 +138,47 @@ test("the JS writers give the binding's bytes (Medit, VTU, OFF, STL)", async () 
       warnings: m.warnings(),
     });
     const name = JSON.stringify(o.domain) + (o.surfaceOnly ? ' surfaceOnly' : '') + (o.maxVertices ? ' partial' : '');
-    for (const [js, rust] of [['toMedit', 'toMedit'], ['toVtu', 'toVtu'], ['toOff', 'toOff'], ['toStl', 'toStl']]) {
-      const a = Buffer.from(r[js]());
-      const b = Buffer.from(m[rust]());
-      assert.ok(a.equals(b), `${name}: ${js} differs from the binding's (${a.length} vs ${b.length} bytes)`);
+    const pairs = [
+      [() => r.toMedit(), () => m.toMedit(), 'toMedit'],
+      [() => r.toVtu(), () => m.toVtu(), 'toVtu'],
+      [() => r.toOff(), () => m.toOff(), 'toOff'],
+      [() => r.toStl(), () => m.toStl(), 'toStl'],
+      [() => r.toMsh(), () => m.toMsh(false), 'toMsh'],
+      [() => r.toMsh({ binary: true }), () => m.toMsh(true), 'toMsh binary'],
+    ];
+    for (const [ours, theirs, what] of pairs) {
+      const a = Buffer.from(ours());
+      const b = Buffer.from(theirs());
+      assert.ok(a.length > 0 && a.equals(b), `${name}: ${what} differs from the Mesher's (${a.length} vs ${b.length} bytes)`);
     }
     m.free();
   }
 });
 
-test("formatF64 prints as Rust's Display (no exponents, shortest round trip)", () => {
-  const cases = [
-    [0, '0'], [-0, '-0'], [1, '1'], [-2.5, '-2.5'], [0.1 + 0.2, '0.30000000000000004'], [1e21, '1000000000000000000000'],
-    [1.5e-7, '0.00000015'], [-2.5e-10, '-0.00000000025'], [1e-6, '0.000001'], [1e-7, '0.0000001'],
-    [123456789012345680000000, '123456789012345690000000'], [NaN, 'NaN'], [Infinity, 'inf'], [-Infinity, '-inf'],
-    [1.2345e25, '12345000000000000000000000'], [-1.000001e-5, '-0.00001000001'],
+test('meshFile writes files of more than one chunk whole, and rejects inconsistent arrays', async () => {
+  const r = await mesh({ domain: { implicit: 'sphere' }, criteria: REFERENCE });
+  const chunks = meshFile(r, 'mesh', false);
+  assert.ok(chunks.length > 10, `${chunks.length} chunks`);
+  const whole = r.toMedit();
+  assert.equal(whole.length, chunks.reduce((n, c) => n + c.length, 0));
+  const text = new TextDecoder().decode(whole);
+  assert.ok(text.startsWith('MeshVersionFormatted 2\n') && text.endsWith('End\n'));
+  assert.equal(text.split('\n').length, 1 + 3 + r.positions.length / 3 + 2 + r.triangles.length / 3 + 2 + r.tetrahedra.length / 4 + 2);
+  const bad = [
+    [{ ...r, positions: r.positions.subarray(1) }, /positions: .* not a multiple of 3/],
+    [{ ...r, tetrahedronLabels: r.tetrahedronLabels.subarray(1) }, /tetrahedron labels: .* for .* tetrahedra \(one each\)/],
+    [{ ...r, triangles: new Uint32Array([0, 1, 1e9]), triangleLabels: new Int32Array([1]), triangleSubdomains: new Int32Array([1, 0]) }, /triangles\[2\] = 1000000000 is not a vertex/],
+    [{ ...r, positions: [0, 0, 0] }, /mesh.positions must be a typed array/],
   ];
-  for (const [x, s] of cases) assert.equal(formatF64(x), s, String(x));
-  // Round trip on random doubles of every magnitude.
-  for (let i = 0; i < 20000; i++) {
-    const x = (Math.random() - 0.5) * 10 ** Math.floor(Math.random() * 60 - 30);
-    assert.equal(Number(formatF64(x)), x);
+  for (const [m, re] of bad) {
+    assert.throws(() => meshFile(m, 'mesh', false), re);
+    assert.throws(() => MeshResult.prototype.toMedit.call(m), re);
   }
+  assert.throws(() => meshFile(r, 'ply', false), /unknown mesh file format 'ply'/);
+  assert.throws(() => r.toMsh({ binary: 1 }), /binary must be true or false/);
+  assert.throws(() => r.toMsh({ ascii: true }), /unknown key ascii/);
+  // OFF and STL read the positions and triangles only.
+  const surf = { positions: r.positions, triangles: r.triangles };
+  assert.ok(Buffer.from(MeshResult.prototype.toOff.call(surf)).equals(Buffer.from(r.toOff())));
+  assert.ok(Buffer.from(MeshResult.prototype.toStl.call(surf)).equals(Buffer.from(r.toStl())));
 });

@@ -21,14 +21,14 @@ const FLAGS = {
 };
 
 /** Runs the release CLI (built by cargo if needed) and returns the bytes of its --out file. */
-function native(opts, ext) {
+function native(opts, ext, extra = []) {
   const out = join(dir, `native${ext}`);
   const args = ['run', '--release', '--quiet', '--bin', 'delmesh', '--', 'mesh', '--implicit', opts.domain.implicit];
   for (const [k, v] of Object.entries(opts.criteria || {})) args.push(FLAGS[k], String(v));
   if (opts.seed !== undefined) args.push('--seed', String(opts.seed));
   if (opts.surfaceOnly) args.push('--surface-only');
   if (opts.maxVertices !== undefined) args.push('--max-vertices', String(opts.maxVertices));
-  args.push('--out', out);
+  args.push('--out', out, ...extra);
   const r = spawnSync('cargo', args, { cwd: ROOT, encoding: 'utf8' });
   const expected = opts.maxVertices !== undefined ? 3 : 0;
   assert.equal(r.status, expected, `cargo ${args.join(' ')} exited with ${r.status}: ${r.stderr}`);
@@ -50,7 +50,7 @@ function firstDifference(a, b, binary) {
   return 'no token differs (whitespace only)';
 }
 
-async function compare(opts, writer, ext) {
+async function compare(opts, writer, ext, { arg, flags = [] } = {}) {
   let r;
   try {
     r = await mesh(opts);
@@ -58,9 +58,10 @@ async function compare(opts, writer, ext) {
     if (!e.result) throw e;
     r = e.result; // a partial mesh (budget)
   }
-  const ours = Buffer.from(r[writer]());
-  const theirs = native(opts, ext);
-  assert.ok(ours.equals(theirs), `${JSON.stringify(opts)} ${writer}: ${firstDifference(ours, theirs, ext === '.stl')}`);
+  const ours = Buffer.from(r[writer](arg));
+  const theirs = native(opts, ext, flags);
+  const binary = ext === '.stl' || flags.includes('--msh-binary');
+  assert.ok(ours.equals(theirs), `${JSON.stringify(opts)} ${writer}: ${firstDifference(ours, theirs, binary)}`);
 }
 
 const CASES = [
@@ -83,3 +84,9 @@ test('native .vtu and .off equal wasm (torus)', async () => {
 });
 
 test('native .stl equals wasm (heart)', () => compare({ domain: { implicit: 'heart' }, criteria: COARSE }, 'toStl', '.stl'));
+
+test('native .msh equals wasm, ASCII and binary (nested spheres: two subdomains)', async () => {
+  const opts = { domain: { implicit: 'nested_spheres' }, criteria: COARSE, seed: 1 };
+  await compare(opts, 'toMsh', '.msh');
+  await compare(opts, 'toMsh', '.msh', { arg: { binary: true }, flags: ['--msh-binary'] });
+});

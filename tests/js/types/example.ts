@@ -25,7 +25,7 @@ async function main(): Promise<void> {
   const tris: Uint32Array = result.triangles;
   const sides: Int32Array = result.triangleSubdomains;
   const patches: Int32Array = result.triangleLabels;
-  const bytes: Uint8Array[] = [result.toMedit(), result.toVtu(), result.toOff(), result.toStl()];
+  const bytes: Uint8Array[] = [result.toMedit(), result.toVtu(), result.toOff(), result.toStl(), result.toMsh(), result.toMsh({ binary: true })];
   const n: number = result.stats.vertices + result.stats.boundaryFacets + result.stats.cells + result.stats.wasmMemoryMb;
   const minAngle: number | null = result.stats.minDihedralDeg;
   console.log(v, shapes, pos, f32, dims, tets, tetLabels, tris, sides, patches, bytes, n, minAngle);
