@@ -67,6 +67,8 @@ async function compare(opts, writer, ext, { arg, flags = [] } = {}) {
 const CASES = [
   { domain: { implicit: 'sphere' }, criteria: REFERENCE, seed: 0 },
   { domain: { implicit: 'sphere' }, criteria: COARSE, seed: 5 },
+  // A seed of 2^32 or more is the same seed in wasm32 (no usize on the way).
+  { domain: { implicit: 'sphere' }, criteria: COARSE, seed: 2 ** 32 + 5 },
   { domain: { implicit: 'torus' }, criteria: COARSE, seed: 0 },
   { domain: { implicit: 'nested_spheres' }, criteria: COARSE, seed: 2 },
   { domain: { implicit: 'tanglecube' }, criteria: COARSE, surfaceOnly: true },
