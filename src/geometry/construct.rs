@@ -2,8 +2,11 @@
 //!
 //! These are computed in plain `f64` and are never used to make a topological decision
 //! (that is [`super::predicates`]' job). They are accurate to a few ulps on well-shaped
-//! elements and degrade gracefully on slivers.
+//! elements and degrade gracefully on slivers, except [`orthocenter_robust`], which is
+//! accurate on every cell or says that it cannot be (a flat cell).
 
+use super::expansion::Expansion;
+use super::predicates::{ldexp, rescale_exponent};
 use glam::DVec3;
 
 /// Signed volume of the tetrahedron `abcd` (positive for the orientation of
@@ -51,6 +54,157 @@ pub fn orthocenter(
         Some(p)
     } else {
         None
+    }
+}
+
+/// A center computed by [`orthocenter_robust`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Center {
+    /// The center, with a bounded error (see [`orthocenter_robust`]).
+    Known(DVec3),
+    /// There is no center (the cell is exactly flat) or it lies beyond the range of doubles:
+    /// a caller must treat it as unknown (never, for instance, as outside the domain).
+    Unknown,
+}
+
+impl Center {
+    /// The point, if known.
+    pub fn point(self) -> Option<DVec3> {
+        match self {
+            Center::Known(p) => Some(p),
+            Center::Unknown => None,
+        }
+    }
+}
+
+/// The relative accuracy [`orthocenter_robust`] guarantees: each coordinate of the center
+/// is within `ROBUST_CENTER_TOLERANCE * |center - a|_inf` of the exact one (plus the rounding
+/// of the final `a + offset`, half an ulp of the coordinate).
+pub const ROBUST_CENTER_TOLERANCE: f64 = 1.0 / (1u64 << 40) as f64;
+
+/// Orthocenter (weighted circumcenter) of four weighted points, accurate on every cell, or
+/// [`Center::Unknown`] when none exists.
+///
+/// A filtered construction: the plain floating-point formula of [`orthocenter`] first, with a
+/// bound on its rounding error (Higham's `gamma_n` times the permanents of the numerator
+/// and the determinant); when the bound does not guarantee [`ROBUST_CENTER_TOLERANCE`]
+/// (nearly flat cells: the determinant cancels), the numerator and the determinant are
+/// computed exactly in expansion arithmetic (Shewchuk), rescaled by a power of two when the
+/// coordinates are far from 1 (no underflow or overflow), and divided once, which puts each
+/// coordinate of the offset from `a` within a few ulps. A determinant that is exactly zero
+/// is a flat cell: [`Center::Unknown`], as is a center beyond the range of doubles. The
+/// same inputs give the same result natively and in WebAssembly (no fused multiply-add, no
+/// rounding-mode change). The exact path allocates; it runs only for nearly flat cells.
+///
+/// Preconditions: finite inputs.
+#[allow(clippy::too_many_arguments)]
+pub fn orthocenter_robust(a: DVec3, wa: f64, b: DVec3, wb: f64, c: DVec3, wc: f64, d: DVec3, wd: f64) -> Center {
+    if let Some(p) = orthocenter_filtered(a, wa, b, wb, c, wc, d, wd) {
+        return Center::Known(p);
+    }
+    orthocenter_exact(a, wa, b, wb, c, wc, d, wd)
+}
+
+/// [`orthocenter_robust`] with zero weights: the circumcenter.
+pub fn circumcenter_robust(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Center {
+    orthocenter_robust(a, 0.0, b, 0.0, c, 0.0, d, 0.0)
+}
+
+/// The floating-point orthocenter when its error bound guarantees the tolerance.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn orthocenter_filtered(a: DVec3, wa: f64, b: DVec3, wb: f64, c: DVec3, wc: f64, d: DVec3, wd: f64) -> Option<DVec3> {
+    const U: f64 = f64::EPSILON / 2.0;
+    let (u, v, t) = (b - a, c - a, d - a);
+    let (du, dv, dt) = (wb - wa, wc - wa, wd - wa);
+    let ru = u.length_squared() - du;
+    let rv = v.length_squared() - dv;
+    let rt = t.length_squared() - dt;
+    let vt = v.cross(t);
+    let tu = t.cross(u);
+    let uv = u.cross(v);
+    let det2 = 2.0 * u.dot(vt);
+    let n = vt * ru + tu * rv + uv * rt;
+    // Permanents: the same formulas on absolute values, sums for differences.
+    let (ua, va, ta) = (u.abs(), v.abs(), t.abs());
+    let pcross = |p: DVec3, q: DVec3| DVec3::new(p.y * q.z + p.z * q.y, p.z * q.x + p.x * q.z, p.x * q.y + p.y * q.x);
+    let (vtp, tup, uvp) = (pcross(va, ta), pcross(ta, ua), pcross(ua, va));
+    let pr = |p: DVec3, w: f64| p.length_squared() + w.abs();
+    let np = vtp * pr(u, du) + tup * pr(v, dv) + uvp * pr(t, dt);
+    let detp = 2.0 * ua.dot(vtp);
+    // Depth (with the rounding of the differences): at most 8 for the determinant, 12 for
+    // the numerator; gamma_n < 1.01 n u, and the permanents' own rounding is covered by the
+    // margin of 16 and 24.
+    let e_det = 16.0 * U * detp;
+    let e_n = np * (24.0 * U);
+    let ad = det2.abs();
+    // Differences far from 1 may underflow (the bounds assume relative errors) or overflow
+    // in degree 4: the exact path rescales them.
+    let scale = super::fmax(super::fmax(ua.max_element(), va.max_element()), ta.max_element());
+    // (Written so that a NaN anywhere fails the test.)
+    let usable = ad > 4.0 * e_det && scale > 1e-60 && scale < 1e60 && np.max_element() < 1e280;
+    if !usable {
+        return None;
+    }
+    let q = n / det2;
+    let qmax = q.abs().max_element();
+    if !qmax.is_finite() {
+        return None;
+    }
+    // |q_i - x_i| <= (e_n_i + |q_i| e_det) / (|det2| - e_det) + u |q_i|.
+    let err = (e_n + q.abs() * e_det) / (ad - e_det) + q.abs() * U;
+    if err.max_element() <= 0.5 * ROBUST_CENTER_TOLERANCE * qmax {
+        Some(a + q)
+    } else {
+        None
+    }
+}
+
+/// The exact path of [`orthocenter_robust`].
+#[allow(clippy::too_many_arguments)]
+#[cold]
+#[inline(never)]
+fn orthocenter_exact(a: DVec3, wa: f64, b: DVec3, wb: f64, c: DVec3, wc: f64, d: DVec3, wd: f64) -> Center {
+    let pts = [a, b, c, d];
+    let ws = [wa, wb, wc, wd];
+    let m = pts.iter().fold(0.0, |m, p| super::fmax(m, p.abs().max_element()));
+    let mw = ws.iter().fold(0.0, |m, w| super::fmax(m, w.abs()));
+    let k = rescale_exponent(super::fmax(m, mw.sqrt())).unwrap_or(0);
+    let sp = |p: DVec3| DVec3::new(ldexp(p.x, k), ldexp(p.y, k), ldexp(p.z, k));
+    let (pts, ws) = if k != 0 { (pts.map(sp), ws.map(|w| ldexp(w, 2 * k))) } else { (pts, ws) };
+    let a = pts[0];
+    let comp = |p: DVec3, i: usize| [p.x, p.y, p.z][i];
+    // Exact differences from a, per point and axis.
+    let e: Vec<[Expansion; 3]> = (1..4).map(|j| [0, 1, 2].map(|i| Expansion::diff(comp(pts[j], i), comp(a, i)))).collect();
+    let r: Vec<Expansion> = (0..3)
+        .map(|j| {
+            let [x, y, z] = &e[j];
+            x.mul(x).add(&y.mul(y)).add(&z.mul(z)).sub(&Expansion::diff(ws[j + 1], ws[0]))
+        })
+        .collect();
+    let cross = |p: &[Expansion; 3], q: &[Expansion; 3]| -> [Expansion; 3] {
+        [
+            p[1].mul(&q[2]).sub(&p[2].mul(&q[1])),
+            p[2].mul(&q[0]).sub(&p[0].mul(&q[2])),
+            p[0].mul(&q[1]).sub(&p[1].mul(&q[0])),
+        ]
+    };
+    let (u, v, t) = (&e[0], &e[1], &e[2]);
+    let vt = cross(v, t);
+    let tu = cross(t, u);
+    let uv = cross(u, v);
+    let det = u[0].mul(&vt[0]).add(&u[1].mul(&vt[1])).add(&u[2].mul(&vt[2]));
+    if det.sign() == 0 {
+        return Center::Unknown;
+    }
+    let det2 = 2.0 * det.estimate();
+    let off = [0, 1, 2].map(|i| vt[i].mul(&r[0]).add(&tu[i].mul(&r[1])).add(&uv[i].mul(&r[2])).estimate() / det2);
+    let p = DVec3::new(a.x + off[0], a.y + off[1], a.z + off[2]);
+    let p = if k != 0 { DVec3::new(ldexp(p.x, -k), ldexp(p.y, -k), ldexp(p.z, -k)) } else { p };
+    if p.is_finite() {
+        Center::Known(p)
+    } else {
+        Center::Unknown
     }
 }
 
@@ -176,6 +330,174 @@ mod tests {
         let p0 = pw(a, w[0]);
         for (p, wp) in [(b, w[1]), (c, w[2]), (d, w[3])] {
             assert!((pw(p, wp) - p0).abs() < 1e-12);
+        }
+    }
+
+    // ----- orthocenter_robust against exact integer arithmetic -----
+
+    struct Lcg(u64);
+    impl Lcg {
+        fn int(&mut self, lo: i64, hi: i64) -> i64 {
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            lo + ((self.0 >> 33) % (hi - lo + 1) as u64) as i64
+        }
+    }
+
+    type I3 = [i128; 3];
+    fn sub3(p: I3, q: I3) -> I3 {
+        [p[0] - q[0], p[1] - q[1], p[2] - q[2]]
+    }
+    fn cross3(p: I3, q: I3) -> I3 {
+        [p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0]]
+    }
+    fn dot3(p: I3, q: I3) -> i128 {
+        p[0] * q[0] + p[1] * q[1] + p[2] * q[2]
+    }
+    /// (g, s, t) with s a + t b = g = gcd(a, b) >= 0.
+    fn egcd(a: i128, b: i128) -> (i128, i128, i128) {
+        if b == 0 {
+            return if a < 0 { (-a, -1, 0) } else { (a, 1, 0) };
+        }
+        let (g, s, t) = egcd(b, a.rem_euclid(b));
+        (g, t, s - a.div_euclid(b) * t)
+    }
+
+    /// A cell a, b, c, d of integer points (|coordinates| <= 2^20, so that products do not
+    /// fit a double's mantissa) whose determinant is the smallest non-zero one the lattice
+    /// allows (height ~ 1 / |normal|: as flat as integer coordinates of that size can be),
+    /// or exactly zero with `flat`.
+    fn flat_cell(r: &mut Lcg, flat: bool) -> [I3; 4] {
+        const L: i64 = 1 << 19;
+        loop {
+            let p = |r: &mut Lcg| [0, 1, 2].map(|_| r.int(-L, L) as i128);
+            let (a, b, c) = (p(r), p(r), p(r));
+            let (u, v) = (sub3(b, a), sub3(c, a));
+            let n = cross3(u, v);
+            if n == [0, 0, 0] {
+                continue;
+            }
+            // x with n . x = gcd(n) (0 when flat), then reduced by the plane's lattice u, v
+            // (in steps: the first solution is huge, and the coefficients are estimated in
+            // doubles).
+            let mut x: I3 = if flat {
+                [0, 0, 0]
+            } else {
+                let (g1, s1, t1) = egcd(n[0], n[1]);
+                let (_, s2, t2) = egcd(g1, n[2]);
+                [s2 * s1, s2 * t1, t2]
+            };
+            let fl = |q: I3| [q[0] as f64, q[1] as f64, q[2] as f64];
+            let dotf = |p: [f64; 3], q: [f64; 3]| p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+            let (uf, vf) = (fl(u), fl(v));
+            let (uu, uv, vv) = (dotf(uf, uf), dotf(uf, vf), dotf(vf, vf));
+            for _ in 0..4 {
+                let xf = fl(x);
+                let (xu, xv) = (dotf(xf, uf), dotf(xf, vf));
+                let den = uu * vv - uv * uv;
+                let al = ((xu * vv - xv * uv) / den).round() as i128;
+                let be = ((xv * uu - xu * uv) / den).round() as i128;
+                x = [0, 1, 2].map(|i| x[i] - al * u[i] - be * v[i]);
+            }
+            let (al, be) = (r.int(0, 1) as i128, r.int(0, 1) as i128);
+            let d = [0, 1, 2].map(|i| a[i] + x[i] + al * u[i] + be * v[i]);
+            if d.iter().all(|&z| z.abs() <= 1 << 20) {
+                return [a, b, c, d];
+            }
+        }
+    }
+
+    /// The exact offset center - a as (numerator per axis, denominator 2 det).
+    fn exact_offset(p: &[I3; 4], w: &[i128; 4]) -> (I3, i128) {
+        let (u, v, t) = (sub3(p[1], p[0]), sub3(p[2], p[0]), sub3(p[3], p[0]));
+        let r = [dot3(u, u) - (w[1] - w[0]), dot3(v, v) - (w[2] - w[0]), dot3(t, t) - (w[3] - w[0])];
+        let (vt, tu, uv) = (cross3(v, t), cross3(t, u), cross3(u, v));
+        let n = [0, 1, 2].map(|i| vt[i] * r[0] + tu[i] * r[1] + uv[i] * r[2]);
+        (n, 2 * dot3(u, vt))
+    }
+
+    /// n / d in f64, to within an ulp or so: quotient and remainder in integers.
+    fn ratio(n: i128, d: i128) -> f64 {
+        let q = n.div_euclid(d);
+        let rem = n.rem_euclid(d);
+        q as f64 + rem as f64 / d as f64
+    }
+
+    fn f(p: I3, scale: f64) -> DVec3 {
+        DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) * scale
+    }
+
+    /// Checks the robust center of a cell (scaled by a power of two `scale`, weights by its
+    /// square) against the exact one; returns whether the plain formula was off by more than
+    /// the tolerance.
+    fn check_center(p: &[I3; 4], w: &[i128; 4], scale: f64) -> bool {
+        let (n, d2) = exact_offset(p, w);
+        let pts = p.map(|q| f(q, scale));
+        let ws = w.map(|x| x as f64 * scale * scale);
+        let got = orthocenter_robust(pts[0], ws[0], pts[1], ws[1], pts[2], ws[2], pts[3], ws[3]);
+        let naive = orthocenter(pts[0], ws[0], pts[1], ws[1], pts[2], ws[2], pts[3], ws[3]);
+        if d2 == 0 {
+            assert_eq!(got, Center::Unknown, "flat cell {p:?}");
+            return false;
+        }
+        let x = n.map(|ni| ratio(ni, d2) * scale);
+        let xmax = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let Center::Known(c) = got else { panic!("cell {p:?} has a center, got Unknown") };
+        let mut naive_bad = naive.is_none();
+        for i in 0..3 {
+            let want = pts[0][i] + x[i];
+            // Tolerance, the final rounding of a + offset, and the reference's own error.
+            let tol = ROBUST_CENTER_TOLERANCE * xmax + 2.0 * f64::EPSILON * (want.abs() + xmax);
+            assert!((c[i] - want).abs() <= tol, "cell {p:?} w {w:?} scale {scale:e}: axis {i}: {} vs {want} (tolerance {tol:e})", c[i]);
+            if let Some(nv) = naive {
+                naive_bad |= !((nv[i] - want).abs() <= tol);
+            }
+        }
+        naive_bad
+    }
+
+    #[test]
+    fn robust_orthocenter_is_exact_on_nearly_flat_cells() {
+        let mut r = Lcg(7);
+        let mut naive_bad = 0;
+        for k in 0..3000 {
+            let p = flat_cell(&mut r, false);
+            let w = if k % 2 == 0 { [0; 4] } else { [0, 1, 2, 3].map(|_| r.int(0, 1 << 40) as i128) };
+            naive_bad += check_center(&p, &w, 1.0) as usize;
+        }
+        // The cells are hard: the plain formula misses the tolerance on most of them.
+        assert!(naive_bad > 1500, "the plain formula failed on only {naive_bad} of 3000 cells");
+    }
+
+    #[test]
+    fn robust_orthocenter_of_flat_cells_is_unknown() {
+        let mut r = Lcg(11);
+        for _ in 0..500 {
+            let p = flat_cell(&mut r, true);
+            check_center(&p, &[0; 4], 1.0);
+            let pts = p.map(|q| f(q, 1.0));
+            assert_eq!(circumcenter_robust(pts[0], pts[1], pts[2], pts[3]), Center::Unknown);
+        }
+        // Four equal points, and collinear points.
+        let o = DVec3::new(0.25, -3.0, 1e10);
+        assert_eq!(circumcenter_robust(o, o, o, o), Center::Unknown);
+        assert_eq!(circumcenter_robust(o, o + DVec3::X, o + 2.0 * DVec3::X, o + 3.0 * DVec3::X), Center::Unknown);
+    }
+
+    #[test]
+    fn robust_orthocenter_on_ordinary_cells_and_extreme_scales() {
+        let mut r = Lcg(3);
+        for k in 0..3000 {
+            let p = if k % 3 == 0 {
+                flat_cell(&mut r, false)
+            } else {
+                let q = |r: &mut Lcg| [0, 1, 2].map(|_| r.int(-1 << 20, 1 << 20) as i128);
+                [q(&mut r), q(&mut r), q(&mut r), q(&mut r)]
+            };
+            // Exact powers of two from 2^-600 (products underflow) to 2^480 (overflow);
+            // weights scale by the square (zero where that would not be a double).
+            let e = [-600, -300, -40, 0, 40, 300, 480][k % 7];
+            let w = if e < -450 { [0; 4] } else { [0, 1, 2, 3].map(|_| r.int(0, 1 << 40) as i128) };
+            check_center(&p, &w, 2f64.powi(e));
         }
     }
 

@@ -89,8 +89,9 @@ impl Expansion {
         }
     }
 
-    /// An approximation of the value (the sum of the components).
-    #[cfg(test)]
+    /// An approximation of the value: the sum of the components, smallest first. The
+    /// components do not overlap, so everything below the largest sums to less than its
+    /// last bit: the estimate is within two ulps of the value.
     pub fn estimate(&self) -> f64 {
         self.0.iter().sum()
     }

@@ -103,7 +103,7 @@ pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
     let my = fmax(fmax(u.y.abs(), v.y.abs()), w.y.abs());
     let mz = fmax(fmax(u.z.abs(), v.z.abs()), w.z.abs());
     let bound = 5e-15 * (mx * my * mz);
-    if bound > 1e-280 {
+    if in_filter_range(bound) {
         if det > bound {
             return Sign::Positive;
         }
@@ -114,10 +114,32 @@ pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
     orient3d_exact(a, b, c, d)
 }
 
+/// Where a filter's error bound can be trusted: above it, no intermediate term has
+/// overflowed (every term is at most the permanent, which is at most 1e295 here); below it,
+/// products may have underflowed to subnormals, whose absolute rounding errors a relative
+/// bound does not cover. Outside, the filter decides nothing and exact arithmetic does.
+#[inline(always)]
+fn in_filter_range(bound: f64) -> bool {
+    bound > 1e-280 && bound < 1e280
+}
+
+/// A static filter's bound, or infinity (the filter never decides) where underflow or
+/// overflow would make it unsafe (see [`in_filter_range`]).
+#[inline]
+fn static_bound(bound: f64) -> f64 {
+    if in_filter_range(bound) {
+        bound
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// The error bound of the static orient3d filter for coordinate differences at most `ext`
-/// per axis (Shewchuk's stage-A bound, permanent bounded by `6 * ex * ey * ez`).
+/// per axis (Shewchuk's stage-A bound, permanent bounded by `6 * ex * ey * ez`). Infinite
+/// (nothing is decided by the static filter) for extents so small that products underflow
+/// or so large that they overflow.
 pub fn orient3d_static_bound(ext: DVec3) -> f64 {
-    5e-15 * (ext.x * ext.y * ext.z)
+    static_bound(5e-15 * (ext.x * ext.y * ext.z))
 }
 
 /// [`orient3d`] with a static filter first (`bound` from [`orient3d_static_bound`] for a box
@@ -138,8 +160,62 @@ pub fn orient3d_static(a: DVec3, b: DVec3, c: DVec3, d: DVec3, bound: f64) -> Si
 #[cold]
 #[inline(never)]
 fn orient3d_exact(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
+    // Expansion arithmetic underflows and overflows too: far from 1, scale by a power of two
+    // first (exact; the determinant scales by its cube, the sign stays).
+    let (a, b, c, d) = match rescale_exponent(max_abs(&[a, b, c, d])) {
+        None => (a, b, c, d),
+        Some(k) => (ldexp3(a, k), ldexp3(b, k), ldexp3(c, k), ldexp3(d, k)),
+    };
     // robust (Shewchuk) computes det[a-d; b-d; c-d] = -(signed volume above).
     Sign::of(robust::orient3d(c3(a), c3(b), c3(c), c3(d))).flip()
+}
+
+/// The largest absolute coordinate of `p`.
+fn max_abs(p: &[DVec3]) -> f64 {
+    p.iter().fold(0.0, |m, q| fmax(m, q.abs().max_element()))
+}
+
+/// `2^k` for `-1022 <= k <= 1023`.
+fn exp2i(k: i32) -> f64 {
+    debug_assert!((-1022..=1023).contains(&k));
+    f64::from_bits(((k + 1023) as u64) << 52)
+}
+
+/// `x * 2^k`, exact unless the result overflows or falls below the normal range.
+pub(crate) fn ldexp(mut x: f64, mut k: i32) -> f64 {
+    while k > 1000 {
+        x *= exp2i(1000);
+        k -= 1000;
+    }
+    while k < -1000 {
+        x *= exp2i(-1000);
+        k += 1000;
+    }
+    x * exp2i(k)
+}
+
+fn ldexp3(p: DVec3, k: i32) -> DVec3 {
+    DVec3::new(ldexp(p.x, k), ldexp(p.y, k), ldexp(p.z, k))
+}
+
+/// The exponent `k` that brings `m * 2^k` into [1/2, 1), when `m` (a largest absolute
+/// coordinate) lies outside [2^-64, 2^64], where exact evaluation of the predicates (degree
+/// 5 at most) could underflow or overflow; `None` inside (and for 0 or non-finite `m`).
+/// Computed from the bits, identically natively and in WebAssembly.
+pub(crate) fn rescale_exponent(m: f64) -> Option<i32> {
+    if !(m.is_finite() && m > 0.0) || (exp2i(-64)..=exp2i(64)).contains(&m) {
+        return None;
+    }
+    let bits = m.to_bits();
+    let e = ((bits >> 52) & 0x7ff) as i32;
+    // m lies in [2^E, 2^(E+1)).
+    let big_e = if e == 0 {
+        let frac = bits & ((1u64 << 52) - 1);
+        (63 - frac.leading_zeros() as i32) - 1074
+    } else {
+        e - 1023
+    };
+    Some(-(big_e + 1))
 }
 
 /// Exact sign of the lifted determinant `D = det[[p_i - p_4, h_i - h_4]]` for the unweighted
@@ -179,16 +255,30 @@ fn lifted_det_weighted(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
     let liftp = |i: usize| d[i].length_squared() + dw[i].abs();
     let permanent = liftp(3) * abcp + liftp(2) * dabp + liftp(1) * cdap + liftp(0) * bcdp;
     let bound = 40.0 * EPS * permanent;
-    if det > bound {
-        return Sign::Positive;
-    }
-    if -det > bound {
-        return Sign::Negative;
+    if in_filter_range(bound) {
+        if det > bound {
+            return Sign::Positive;
+        }
+        if -det > bound {
+            return Sign::Negative;
+        }
     }
     lifted_det_weighted_exact(p, w)
 }
 
 fn lifted_det_weighted_exact(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
+    // Far from 1, scale coordinates by 2^k and weights by 2^2k (exact; the determinant
+    // scales by 2^5k, the sign stays).
+    let mw = w.iter().fold(0.0, |m, x| fmax(m, x.abs()));
+    if let Some(k) = rescale_exponent(fmax(max_abs(p), mw.sqrt())) {
+        let ps = p.map(|q| ldexp3(q, k));
+        let ws = w.map(|x| ldexp(x, 2 * k));
+        return lifted_det_weighted_exact_unscaled(&ps, &ws);
+    }
+    lifted_det_weighted_exact_unscaled(p, w)
+}
+
+fn lifted_det_weighted_exact_unscaled(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
     let e = p[4];
     let dx: Vec<Expansion> = (0..4).map(|i| Expansion::diff(p[i].x, e.x)).collect();
     let dy: Vec<Expansion> = (0..4).map(|i| Expansion::diff(p[i].y, e.y)).collect();
@@ -297,7 +387,7 @@ pub fn insphere_conflict_unperturbed(p: &[DVec3; 5]) -> Option<bool> {
 /// bound with the permanent bounded by `72 * ex * ey * ez * max(e)^2`.
 pub fn insphere_static_bound(ext: DVec3) -> f64 {
     let m = ext.max_element();
-    1.31e-13 * (ext.x * ext.y * ext.z) * (m * m)
+    static_bound(1.31e-13 * (ext.x * ext.y * ext.z) * (m * m))
 }
 
 /// [`insphere_conflict_unperturbed`] with a static filter first: `bound` from
@@ -382,16 +472,22 @@ fn insphere_det(p: &[DVec3; 5]) -> f64 {
     let mz = fmax(fmax(a.z.abs(), b.z.abs()), fmax(c.z.abs(), d.z.abs()));
     let m = fmax(fmax(mx, my), mz);
     let bound = 1.3e-13 * (mx * my * mz) * (m * m);
-    if bound > 1e-280 && (det > bound || det < -bound) {
+    if in_filter_range(bound) && (det > bound || det < -bound) {
         return det;
     }
     insphere_exact(p)
 }
 
+/// Shewchuk's insphere determinant, exact in sign (its magnitude is scaled by `2^5k` when
+/// the points were rescaled to avoid underflow or overflow).
 #[cold]
 #[inline(never)]
 fn insphere_exact(p: &[DVec3; 5]) -> f64 {
-    robust::insphere(c3(p[0]), c3(p[1]), c3(p[2]), c3(p[3]), c3(p[4]))
+    let q = match rescale_exponent(max_abs(p)) {
+        None => *p,
+        Some(k) => p.map(|x| ldexp3(x, k)),
+    };
+    robust::insphere(c3(q[0]), c3(q[1]), c3(q[2]), c3(q[3]), c3(q[4]))
 }
 
 /// The unperturbed conflict test for weighted points: `Some(in conflict)`, or `None` on an
@@ -483,6 +579,7 @@ pub fn hull_conflict(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::{vmax, vmin};
 
     fn rnd(s: &mut u64) -> f64 {
         *s ^= *s << 13;
@@ -568,6 +665,96 @@ mod tests {
                 Sign::Positive => Some(false),
             };
             assert_eq!(got, want, "case {k}");
+        }
+    }
+
+    /// Every filter (static, semi-static, weighted) at scales from 1e-150 to 1e150, on nearly
+    /// degenerate configurations: products of such coordinates underflow or overflow, and a
+    /// filter must then hand over to exact arithmetic, which rescales. The reference is the
+    /// exact evaluation (robust's, and the expansion code) at unit scale of the same points
+    /// scaled by a power of two.
+    #[test]
+    fn filters_are_exact_from_1e_minus_150_to_1e150() {
+        let mut s = 0xfeed_beef_u64;
+        // 1e-103..1e-106 and 1e-62..1e-64 put degree-3 and degree-5 products among the
+        // subnormals, where a filter's relative bound underflows.
+        let scales = [1e-150, 1e-120, 1e-106, 1e-104, 1e-103, 1e-90, 1e-64, 1e-63, 1e-62, 1e-30, 1e-10, 1.0, 1e10, 1e30, 1e60, 1e90, 1e120, 1e150];
+        let mut checked = [0usize; 3];
+        for k in 0..40_000 {
+            let scale = scales[k % scales.len()];
+            let q = |s: &mut u64| DVec3::new(rnd(s), rnd(s), rnd(s)) * scale;
+            let (a, b, c) = (q(&mut s), q(&mut s), q(&mut s));
+            // Near the plane abc, near the sphere of abcd, or anywhere.
+            let mut d = match k % 3 {
+                0 => a + (b - a) * rnd(&mut s) + (c - a) * rnd(&mut s),
+                _ => q(&mut s),
+            };
+            let mut e = q(&mut s);
+            // The power of two that brings the points to unit scale (independent of the code
+            // under test: from log2).
+            let unit = 2f64.powi(-(scale.log2().ceil() as i32));
+            let u = |p: DVec3| p * unit;
+            let o_ref = Sign::of(robust::orient3d(c3(u(a)), c3(u(b)), c3(u(c)), c3(u(d)))).flip();
+            assert_eq!(orient3d(a, b, c, d), o_ref, "orient3d, case {k}, scale {scale:e}");
+            let ext = vmax(vmax(a, b), vmax(c, d)) - vmin(vmin(a, b), vmin(c, d));
+            assert_eq!(orient3d_static(a, b, c, d, orient3d_static_bound(ext)), o_ref, "orient3d_static, case {k}");
+            checked[0] += 1;
+            if o_ref == Sign::Zero {
+                continue;
+            }
+            let (a, b) = if o_ref == Sign::Negative { (b, a) } else { (a, b) };
+            if k % 3 == 1 {
+                // e near the circumsphere of abcd.
+                if let Some(cc) = crate::geometry::construct::circumcenter(a, b, c, d) {
+                    let r = (a - cc).length();
+                    let dir = (e - cc).normalize_or_zero();
+                    e = cc + dir * r;
+                    d = d + DVec3::ZERO;
+                }
+            }
+            let p = [a, b, c, d, e];
+            let pu = p.map(u);
+            let i_ref = Sign::of(robust::insphere(c3(pu[0]), c3(pu[1]), c3(pu[2]), c3(pu[3]), c3(pu[4])));
+            let want = match i_ref {
+                Sign::Zero => None,
+                Sign::Negative => Some(true),
+                Sign::Positive => Some(false),
+            };
+            assert_eq!(insphere_conflict_unperturbed(&p), want, "insphere, case {k}, scale {scale:e}");
+            let ext = vmax(ext, e - vmin(vmin(a, b), vmin(c, d))).abs();
+            let ext = vmax(ext, vmax(vmax(a, b), vmax(c, d)) - e);
+            assert_eq!(insphere_conflict_static(&p, insphere_static_bound(ext)), want, "insphere_static, case {k}");
+            checked[1] += 1;
+            // Weights of the order of the squared scale.
+            let w = [rnd(&mut s), rnd(&mut s), rnd(&mut s), rnd(&mut s), rnd(&mut s)].map(|x| x * 0.01 * scale * scale);
+            let wu = w.map(|x| x * unit * unit);
+            let w_ref = lifted_det_weighted_exact_unscaled(&pu, &wu);
+            let want = match w_ref {
+                Sign::Zero => None,
+                Sign::Negative => Some(true),
+                Sign::Positive => Some(false),
+            };
+            assert_eq!(power_conflict_unperturbed(&p, &w), want, "weighted, case {k}, scale {scale:e}");
+            checked[2] += 1;
+        }
+        assert!(checked.iter().all(|&n| n > 20_000), "{checked:?}");
+    }
+
+    #[test]
+    fn rescale_exponent_brings_extremes_to_unit_scale() {
+        assert_eq!(rescale_exponent(1.0), None);
+        assert_eq!(rescale_exponent(1e19), None);
+        assert_eq!(rescale_exponent(0.0), None);
+        assert_eq!(rescale_exponent(f64::INFINITY), None);
+        for m in [1e-300, 1e-150, 3e-20, 2e19, 1e150, 1e300, f64::MAX, 5e-324, 1e-310] {
+            let k = rescale_exponent(m).unwrap();
+            let x = ldexp(m, k);
+            assert!((0.5..1.0).contains(&x), "{m:e} * 2^{k} = {x}");
+        }
+        // Exact: scaling back gives the same double.
+        for m in [1e-300, 1e-310, 1e300] {
+            let k = rescale_exponent(m).unwrap();
+            assert_eq!(ldexp(ldexp(m, k), -k), m);
         }
     }
 

@@ -168,13 +168,13 @@ impl Entity {
     }
 
     fn cover(&mut self, p: &[f64]) {
-        for k in 0..3 {
+        for ((lo, hi), &x) in self.lo.iter_mut().zip(&mut self.hi).zip(p) {
             // Comparisons rather than f64::min (a call to fmin in WebAssembly).
-            if p[k] < self.lo[k] {
-                self.lo[k] = p[k];
+            if x < *lo {
+                *lo = x;
             }
-            if p[k] > self.hi[k] {
-                self.hi[k] = p[k];
+            if x > *hi {
+                *hi = x;
             }
         }
     }
