@@ -37,7 +37,15 @@ const SIZE_CRITERIA = ['facetSize', 'facetDistance', 'cellSize'];
 const NUMBER_CRITERIA = ['facetAngle', 'cellRadiusEdgeRatio'];
 
 const isObject = (x) => x !== null && typeof x === 'object';
-const describe = (v) => (typeof v === 'string' ? JSON.stringify(v) : Array.isArray(v) ? 'an array' : typeof v === 'object' ? String(v) : `${typeof v} ${String(v)}`);
+/** A value for a message; never throws (String() does on objects with a bad toString or prototype). */
+const safeString = (v) => {
+  try {
+    return String(v);
+  } catch {
+    return 'an object';
+  }
+};
+const describe = (v) => (typeof v === 'string' ? JSON.stringify(v) : Array.isArray(v) ? 'an array' : typeof v === 'object' ? safeString(v) : `${typeof v} ${safeString(v)}`);
 
 /**
  * Checks the shape of the options that this layer reads, and the types of the values whose

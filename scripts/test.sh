@@ -106,6 +106,14 @@ stage_demo() {
     node --test tests/browser/demo.spec.mjs
 }
 
+# Every fuzz target briefly (fuzz/README.md): 3 s each with the seeded mutation engine, which
+# needs no tool beyond cargo; the JavaScript options target runs over pkg/. A crash fails the
+# stage and leaves its input in fuzz/artifacts/.
+stage_fuzz() {
+    need_pkg
+    bash scripts/fuzz.sh 3
+}
+
 # --- run ------------------------------------------------------------------------------------
 
 # stage_selected NAME: true when NAME was asked for on the command line (or nothing was).
@@ -119,7 +127,7 @@ stage_selected() {
 }
 
 SELECTED=("$@")
-STAGES=(native wasm_build wasm_node wasm_browser npm_build js browser demo)
+STAGES=(native wasm_build wasm_node wasm_browser npm_build js browser demo fuzz)
 for s in "${SELECTED[@]}"; do
     case " ${STAGES[*]} " in
         *" $s "*) ;;
@@ -136,6 +144,7 @@ if stage_selected npm_build; then run_stage npm_build "npm run build (wasm-pack 
 if stage_selected js; then run_stage js "node --test tests/js/ (JavaScript API, worker_threads, native vs wasm, npm pack, tsc)"; fi
 if stage_selected browser; then run_stage browser "node --test tests/browser/ (packed package and Vite app in Chromium)"; fi
 if stage_selected demo; then run_stage demo "node --test tests/browser/demo.spec.mjs (the demo page in Chromium)"; fi
+if stage_selected fuzz; then run_stage fuzz "bash scripts/fuzz.sh 3 (every fuzz target, 3 s each)"; fi
 
 echo
 echo "=== timings"

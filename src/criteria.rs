@@ -40,8 +40,11 @@ pub enum SizingField {
         /// Bound elsewhere.
         default: f64,
     },
-    /// A function of the point; values that are not positive and finite are errors at the
-    /// first evaluation that produces them.
+    /// A function of the point. A value that is not positive and finite is an error:
+    /// [`Criteria::check_facet`] and [`Criteria::check_cell`] return it (a
+    /// [`CriteriaError`] naming the criterion, the value and the point) at the first
+    /// evaluation that produces it. [`Criteria::facet_is_bad`] and [`Criteria::cell_is_bad`]
+    /// cannot report it: there a NaN bound never refines and a bound `<= 0` always does.
     Function(Arc<dyn Fn(DVec3) -> f64 + Send + Sync>),
 }
 
@@ -95,6 +98,24 @@ impl SizingField {
         }
     }
 
+    /// [`SizingField::at`], checked: a value that is not positive and finite (only a
+    /// function can give one; constants are checked by [`Criteria::validate`]) is an error
+    /// naming `criterion` and the point.
+    ///
+    /// # Errors
+    /// A [`CriteriaError`] with the value.
+    pub fn try_at(&self, p: DVec3, label: Label, criterion: &str) -> Result<f64, CriteriaError> {
+        checked_value(self.at(p, label), p, criterion)
+    }
+
+    /// [`SizingField::at_surface`], checked as [`SizingField::try_at`].
+    ///
+    /// # Errors
+    /// A [`CriteriaError`] with the value.
+    pub fn try_at_surface(&self, p: DVec3, sides: (Label, Label), criterion: &str) -> Result<f64, CriteriaError> {
+        checked_value(self.at_surface(p, sides), p, criterion)
+    }
+
     /// The smallest constant value (for reports and defaults); `None` for functions.
     pub fn min_constant(&self) -> Option<f64> {
         match self {
@@ -123,6 +144,22 @@ impl SizingField {
             }
             _ => Ok(()),
         }
+    }
+}
+
+/// `v` when it is a positive finite bound, else the error of a sizing function's value.
+fn checked_value(v: f64, p: DVec3, criterion: &str) -> Result<f64, CriteriaError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(CriteriaError::new(
+            criterion,
+            v,
+            &format!(
+                "a positive finite length: the sizing function returned it at ({}, {}, {}); make it positive everywhere in the domain",
+                p.x, p.y, p.z
+            ),
+        ))
     }
 }
 
@@ -300,6 +337,33 @@ impl Criteria {
         None
     }
 
+    /// [`Criteria::facet_is_bad`] with the sizing functions' values checked.
+    ///
+    /// # Errors
+    /// A [`CriteriaError`] when `facet_size` or `facet_distance` is a function that returns a
+    /// value that is not positive and finite at the facet's surface Delaunay ball center.
+    pub fn check_facet(&self, f: &FacetInfo) -> Result<Option<(f64, Failure)>, CriteriaError> {
+        if let Some(s @ SizingField::Function(_)) = &self.facet_size {
+            s.try_at_surface(f.center, f.sides, "facet_size")?;
+        }
+        if let Some(d @ SizingField::Function(_)) = &self.facet_distance {
+            d.try_at_surface(f.center, f.sides, "facet_distance")?;
+        }
+        Ok(self.facet_is_bad(f))
+    }
+
+    /// [`Criteria::cell_is_bad`] with the sizing function's value checked.
+    ///
+    /// # Errors
+    /// A [`CriteriaError`] when `cell_size` is a function that returns a value that is not
+    /// positive and finite at `cc`.
+    pub fn check_cell(&self, tet: &[DVec3; 4], cc: DVec3, r: f64, label: Label) -> Result<Option<(f64, Failure)>, CriteriaError> {
+        if let Some(s @ SizingField::Function(_)) = &self.cell_size {
+            s.try_at(cc, label, "cell_size")?;
+        }
+        Ok(self.cell_is_bad(tet, cc, r, label))
+    }
+
     /// Tests a cell of subdomain `label` with circumcenter `cc` and circumradius `r`.
     pub fn cell_is_bad(&self, tet: &[DVec3; 4], cc: DVec3, r: f64, label: Label) -> Option<(f64, Failure)> {
         if let Some(s) = &self.cell_size {
@@ -338,6 +402,27 @@ mod tests {
         assert_eq!(c.validate().unwrap().len(), 2);
         let c = Criteria { facet_angle: Some(30.0), cell_radius_edge_ratio: Some(2.0), ..Default::default() };
         assert!(c.validate().unwrap().is_empty());
+    }
+
+    #[test]
+    fn sizing_function_values_that_are_not_positive_and_finite_are_errors() {
+        let f = SizingField::Function(Arc::new(|p: DVec3| if p.x > 0.0 { 0.1 } else if p.x < -0.5 { f64::NAN } else { -1.0 }));
+        let c = Criteria { facet_size: Some(f.clone()), cell_size: Some(f), ..Default::default() };
+        let tri = [DVec3::ZERO, DVec3::X, DVec3::Y];
+        let at = |x: f64| FacetInfo { tri, center: DVec3::new(x, 0.0, 0.0), radius: 0.05, sides: (1, 0) };
+        assert_eq!(c.check_facet(&at(0.5)), Ok(None));
+        let e = c.check_facet(&at(-0.2)).unwrap_err();
+        assert_eq!((e.criterion.as_str(), e.value), ("facet_size", -1.0));
+        assert!(e.to_string().contains("(-0.2, 0, 0)"), "{e}");
+        let e = c.check_facet(&at(-0.7)).unwrap_err();
+        assert!(e.value.is_nan());
+        let tet = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+        assert!(c.check_cell(&tet, DVec3::splat(0.5), 0.87, 1).unwrap().is_some());
+        let e = c.check_cell(&tet, DVec3::splat(-0.6), 0.87, 1).unwrap_err();
+        assert_eq!(e.criterion, "cell_size");
+        // Constants are validated up front and pass here.
+        let k = Criteria { facet_size: Some(0.5.into()), ..Default::default() };
+        assert_eq!(k.check_facet(&at(-0.7)), Ok(None));
     }
 
     #[test]

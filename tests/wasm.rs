@@ -12,8 +12,27 @@ mod pointsets;
 #[path = "common/delaunay_cases.rs"]
 mod cases;
 
+#[allow(dead_code)]
+#[path = "../fuzz/src/lib.rs"]
+mod fuzz_targets;
+
 use cases::*;
 use wasm_bindgen_test::wasm_bindgen_test;
+
+/// Fuzz regressions (tests/fuzz_regressions.rs) in wasm32: coordinates of 1e-300 beside
+/// coordinates of 1 (big-integer fallback of the predicates).
+#[wasm_bindgen_test]
+fn fuzz_triangulation_tiny_coordinates() {
+    for input in [
+        &include_bytes!("data/bad/triangulation_tiny_coordinates_orient3d_zero.bin")[..],
+        &include_bytes!("data/bad/triangulation_tiny_coordinates_remove_out_of_bounds.bin")[..],
+        &include_bytes!("data/bad/triangulation_tiny_coordinates_1.bin")[..],
+        &include_bytes!("data/bad/triangulation_tiny_coordinates_2.bin")[..],
+        &include_bytes!("data/bad/triangulation_tiny_coordinates_3.bin")[..],
+    ] {
+        fuzz_targets::triangulation(input);
+    }
+}
 
 #[wasm_bindgen_test]
 fn random_points_in_a_cube() {

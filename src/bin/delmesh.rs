@@ -36,7 +36,7 @@ usage: delmesh delaunay (--points FILE.xyz | --random N [--seed S]) [--increment
                   seconds, points_per_s, peak_rss_mb";
 
 /// A command-line usage error: printed on one line, exit code 2.
-struct UsageError(String);
+pub(crate) struct UsageError(pub(crate) String);
 
 impl<T: std::fmt::Display> From<T> for UsageError {
     fn from(e: T) -> Self {
@@ -127,11 +127,22 @@ fn main() -> ExitCode {
     }
 }
 
-fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
-    if f.flag("--help") || f.flag("-h") {
-        println!("{DELAUNAY_HELP}");
-        return Ok(ExitCode::SUCCESS);
-    }
+/// The flags of `delmesh delaunay`, parsed and checked.
+struct DelaunayArgs {
+    points_file: Option<String>,
+    random: Option<usize>,
+    seed: u64,
+    incremental: bool,
+    weighted: bool,
+    out: Option<String>,
+    stats: bool,
+}
+
+/// Parses and checks the flags of `delmesh delaunay` (no file is read or written).
+///
+/// # Errors
+/// A [`UsageError`] naming the flag.
+fn delaunay_args(mut f: Flags) -> Result<DelaunayArgs, UsageError> {
     let points_file = f.value("--points")?;
     let random: Option<usize> = f.parsed("--random", "a number of points")?;
     let seed: u64 = f.parsed("--seed", "a non-negative integer")?.unwrap_or(0);
@@ -145,6 +156,38 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
             return Err(UsageError(format!("--out {o}: only .mesh output is supported here")));
         }
     }
+    Ok(DelaunayArgs { points_file, random, seed, incremental, weighted, out, stats })
+}
+
+/// Parses a whole command line (without the program name) and checks it without running
+/// anything: what the fuzz target `cli_options` (fuzz/) runs on arbitrary arguments.
+///
+/// # Errors
+/// The [`UsageError`] that running it would print.
+#[allow(dead_code)]
+pub(crate) fn check_command_line(mut args: Vec<String>) -> Result<(), UsageError> {
+    if args.is_empty() {
+        return Err(UsageError("no command".into()));
+    }
+    let cmd = args.remove(0);
+    let mut f = Flags { args };
+    if f.flag("--help") || f.flag("-h") {
+        return Ok(());
+    }
+    match cmd.as_str() {
+        "mesh" => mesh_args(f).map(drop),
+        "delaunay" => delaunay_args(f).map(drop),
+        "version" | "--version" | "help" | "--help" | "-h" => Ok(()),
+        other => Err(UsageError(format!("unknown command '{other}' (commands: mesh, delaunay, version)"))),
+    }
+}
+
+fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
+    if f.flag("--help") || f.flag("-h") {
+        println!("{DELAUNAY_HELP}");
+        return Ok(ExitCode::SUCCESS);
+    }
+    let DelaunayArgs { points_file, random, seed, incremental, weighted, out, stats } = delaunay_args(f)?;
     let out = out.as_deref().map(OutFile::open).transpose()?;
     let (points, weights) = match (points_file, random) {
         (Some(_), Some(_)) => return Err(UsageError("give either --points or --random, not both".into())),
@@ -262,6 +305,126 @@ fn positive(f: &mut Flags, name: &str) -> Result<Option<f64>, UsageError> {
     }
 }
 
+/// The flags of `delmesh mesh`, parsed and checked (everything that needs no file).
+struct MeshArgs {
+    implicit: Option<String>,
+    inputs: Vec<String>,
+    image: Option<String>,
+    accept_defects: bool,
+    weld: Option<f64>,
+    iso: Option<f64>,
+    inside: Option<String>,
+    interpolation: Option<String>,
+    facet_angle: Option<f64>,
+    facet_size: Option<f64>,
+    facet_distance: Option<f64>,
+    rer: Option<f64>,
+    cell_size: Option<f64>,
+    surface_only: bool,
+    seed: u64,
+    max_vertices: Option<usize>,
+    time_limit: Option<f64>,
+    reb: Option<f64>,
+    out: Option<String>,
+    msh_binary: bool,
+    stats: bool,
+}
+
+/// Parses and checks the flags of `delmesh mesh` (no file is read or written: the fuzz
+/// target `cli_options` runs this on arbitrary arguments).
+///
+/// # Errors
+/// A [`UsageError`] naming the flag.
+fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
+    let implicit = f.value("--implicit")?;
+    let inputs = f.values("--input")?;
+    let image = f.value("--image")?;
+    let accept_defects = f.flag("--accept-defects");
+    let weld: Option<f64> = f.parsed("--weld", "a length")?;
+    let iso: Option<f64> = f.parsed("--iso", "a number")?;
+    let inside = f.value("--inside")?;
+    let interpolation = f.value("--label-interpolation")?;
+    let facet_angle = f.parsed::<f64>("--facet-angle", "an angle in degrees")?;
+    let facet_size = positive(&mut f, "--facet-size")?;
+    let facet_distance = positive(&mut f, "--facet-distance")?;
+    let rer = positive(&mut f, "--cell-radius-edge-ratio")?;
+    let cell_size = positive(&mut f, "--cell-size")?;
+    let surface_only = f.flag("--surface-only");
+    let seed: u64 = f.parsed("--seed", "a non-negative integer")?.unwrap_or(0);
+    let max_vertices: Option<usize> = f.parsed("--max-vertices", "a number of vertices")?;
+    let time_limit = positive(&mut f, "--time-limit")?;
+    let reb = positive(&mut f, "--relative-error-bound")?;
+    let out = f.value("--out")?;
+    let msh_binary = f.flag("--msh-binary");
+    let stats = f.flag("--stats");
+    f.finish()?;
+    if let Some(a) = facet_angle {
+        if !(a.is_finite() && a > 0.0 && a < 90.0) {
+            return Err(UsageError(format!("--facet-angle must be in (0, 90) degrees, got {a}")));
+        }
+    }
+    if let Some(o) = &out {
+        let ok = [".mesh", ".vtu", ".off", ".stl", ".msh"].iter().any(|e| o.ends_with(e));
+        if !ok {
+            return Err(UsageError(format!("--out {o}: the extension must be .mesh, .vtu, .off, .stl or .msh")));
+        }
+    }
+    if msh_binary && !out.as_deref().is_some_and(|o| o.ends_with(".msh")) {
+        return Err(UsageError("--msh-binary applies to --out FILE.msh".into()));
+    }
+    if let Some(w) = weld {
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(UsageError(format!("--weld must be a non-negative length, got {w}")));
+        }
+    }
+    let image_only = iso.is_some() || inside.is_some() || interpolation.is_some();
+    if image_only && image.is_none() {
+        return Err(UsageError("--iso, --inside and --label-interpolation apply to --image".into()));
+    }
+    if (accept_defects || weld.is_some()) && inputs.is_empty() {
+        return Err(UsageError("--accept-defects and --weld apply to --input".into()));
+    }
+    let given = implicit.is_some() as u8 + (!inputs.is_empty()) as u8 + image.is_some() as u8;
+    if given == 0 {
+        return Err(UsageError("give a domain: --implicit NAME, --input FILE or --image FILE".into()));
+    }
+    if given > 1 {
+        return Err(UsageError("give only one kind of domain: --implicit, --input or --image".into()));
+    }
+    for spec in &inputs {
+        let (_, labels) = parse_input_spec(spec)?;
+        if labels.is_none() && inputs.len() > 1 {
+            return Err(UsageError(format!(
+                "--input {spec}: with several surfaces give each the subdomains on its two sides, \
+                 FILE:INSIDE,OUTSIDE (e.g. --input outer.off:1,0 --input inner.off:2,1)"
+            )));
+        }
+    }
+    Ok(MeshArgs {
+        implicit,
+        inputs,
+        image,
+        accept_defects,
+        weld,
+        iso,
+        inside,
+        interpolation,
+        facet_angle,
+        facet_size,
+        facet_distance,
+        rer,
+        cell_size,
+        surface_only,
+        seed,
+        max_vertices,
+        time_limit,
+        reb,
+        out,
+        msh_binary,
+        stats,
+    })
+}
+
 /// The `--out` file, opened (created if missing, not truncated) before any work, so that a
 /// path that cannot be written fails at once; a file this run created is removed again
 /// unless [`OutFile::write`] wrote it.
@@ -327,66 +490,34 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         println!("{MESH_HELP}");
         return Ok(ExitCode::SUCCESS);
     }
-    let implicit = f.value("--implicit")?;
-    let inputs = f.values("--input")?;
-    let image = f.value("--image")?;
-    let accept_defects = f.flag("--accept-defects");
-    let weld: Option<f64> = f.parsed("--weld", "a length")?;
-    let iso: Option<f64> = f.parsed("--iso", "a number")?;
-    let inside = f.value("--inside")?;
-    let interpolation = f.value("--label-interpolation")?;
-    let facet_angle = f.parsed::<f64>("--facet-angle", "an angle in degrees")?;
-    let facet_size = positive(&mut f, "--facet-size")?;
-    let facet_distance = positive(&mut f, "--facet-distance")?;
-    let rer = positive(&mut f, "--cell-radius-edge-ratio")?;
-    let cell_size = positive(&mut f, "--cell-size")?;
-    let surface_only = f.flag("--surface-only");
-    let seed: u64 = f.parsed("--seed", "a non-negative integer")?.unwrap_or(0);
-    let max_vertices: Option<usize> = f.parsed("--max-vertices", "a number of vertices")?;
-    let time_limit = positive(&mut f, "--time-limit")?;
-    let reb = positive(&mut f, "--relative-error-bound")?;
-    let out = f.value("--out")?;
-    let msh_binary = f.flag("--msh-binary");
-    let stats = f.flag("--stats");
-    f.finish()?;
-    if let Some(a) = facet_angle {
-        if !(a.is_finite() && a > 0.0 && a < 90.0) {
-            return Err(UsageError(format!("--facet-angle must be in (0, 90) degrees, got {a}")));
-        }
-    }
-    if let Some(o) = &out {
-        let ok = [".mesh", ".vtu", ".off", ".stl", ".msh"].iter().any(|e| o.ends_with(e));
-        if !ok {
-            return Err(UsageError(format!("--out {o}: the extension must be .mesh, .vtu, .off, .stl or .msh")));
-        }
-    }
-    if msh_binary && !out.as_deref().is_some_and(|o| o.ends_with(".msh")) {
-        return Err(UsageError("--msh-binary applies to --out FILE.msh".into()));
-    }
-    if let Some(w) = weld {
-        if !(w.is_finite() && w >= 0.0) {
-            return Err(UsageError(format!("--weld must be a non-negative length, got {w}")));
-        }
-    }
+    let MeshArgs {
+        implicit,
+        inputs,
+        image,
+        accept_defects,
+        weld,
+        iso,
+        inside,
+        interpolation,
+        facet_angle,
+        facet_size,
+        facet_distance,
+        rer,
+        cell_size,
+        surface_only,
+        seed,
+        max_vertices,
+        time_limit,
+        reb,
+        out,
+        msh_binary,
+        stats,
+    } = mesh_args(f)?;
     // Opened before any reading or meshing: an output path that cannot be written fails now.
     let out_file = out.as_deref().map(OutFile::open).transpose()?;
     let rel = reb.unwrap_or(delmesh::domain::labeled::DEFAULT_RELATIVE_ERROR);
-    let image_only = iso.is_some() || inside.is_some() || interpolation.is_some();
-    if image_only && image.is_none() {
-        return Err(UsageError("--iso, --inside and --label-interpolation apply to --image".into()));
-    }
-    if (accept_defects || weld.is_some()) && inputs.is_empty() {
-        return Err(UsageError("--accept-defects and --weld apply to --input".into()));
-    }
     // Files are read before the clock starts: reading input is not part of any phase.
     let read = |path: &str| std::fs::read(path).map_err(|e| UsageError(format!("{path}: {e}")));
-    let given = implicit.is_some() as u8 + (!inputs.is_empty()) as u8 + image.is_some() as u8;
-    if given == 0 {
-        return Err(UsageError("give a domain: --implicit NAME, --input FILE or --image FILE".into()));
-    }
-    if given > 1 {
-        return Err(UsageError("give only one kind of domain: --implicit, --input or --image".into()));
-    }
     let mut surfaces_bytes = Vec::new();
     for spec in &inputs {
         let (path, labels) = parse_input_spec(spec)?;

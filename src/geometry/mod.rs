@@ -1,6 +1,7 @@
 //! Geometry kernel: exact predicates (the only place topological decisions are made) and
 //! approximate constructions.
 
+pub(crate) mod bigint;
 pub mod construct;
 pub(crate) mod expansion;
 pub mod predicates;

@@ -23,6 +23,7 @@
 //! Because the perturbation depends only on a point's rank, all decisions of one triangulation
 //! are consistent with one perturbed (generic) point set.
 
+use super::bigint::Big;
 use super::expansion::Expansion;
 use glam::DVec3;
 use robust::Coord3D;
@@ -160,14 +161,102 @@ pub fn orient3d_static(a: DVec3, b: DVec3, c: DVec3, d: DVec3, bound: f64) -> Si
 #[cold]
 #[inline(never)]
 fn orient3d_exact(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
-    // Expansion arithmetic underflows and overflows too: far from 1, scale by a power of two
-    // first (exact; the determinant scales by its cube, the sign stays).
-    let (a, b, c, d) = match rescale_exponent(max_abs(&[a, b, c, d])) {
-        None => (a, b, c, d),
-        Some(k) => (ldexp3(a, k), ldexp3(b, k), ldexp3(c, k), ldexp3(d, k)),
+    let (a, b, c, d) = match exact_plan(&[a, b, c, d], &[]) {
+        Exact::Integers => return orient3d_integers(a, b, c, d),
+        // Scaled by a power of two (exact; the determinant scales by its cube).
+        Exact::Expansions(k) => (ldexp3(a, k), ldexp3(b, k), ldexp3(c, k), ldexp3(d, k)),
     };
     // robust (Shewchuk) computes det[a-d; b-d; c-d] = -(signed volume above).
     Sign::of(robust::orient3d(c3(a), c3(b), c3(c), c3(d))).flip()
+}
+
+/// How an exact fallback evaluates: expansion arithmetic on the inputs scaled by `2^k`
+/// (weights by `2^2k`), which brings the largest to [1/2, 1), or, when the inputs' magnitudes
+/// span so much that expansion products could underflow, big integers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Exact {
+    Expansions(i32),
+    Integers,
+}
+
+/// Expansions are exact when no product underflows: every exact intermediate is a multiple
+/// of the product of its factors' last bits, at least `(2^-52 min|x|)^5` for the degree-5
+/// predicates, so with the largest input scaled to [1/2, 1), non-zero coordinates down to
+/// 2^-150 (and weights down to 2^-300) keep every bit above 2^-1074.
+fn exact_plan(p: &[DVec3], w: &[f64]) -> Exact {
+    let mw = w.iter().fold(0.0, |m, x| fmax(m, x.abs()));
+    let m = fmax(max_abs(p), mw.sqrt());
+    let Some(k) = unit_exponent(m) else {
+        return Exact::Expansions(0);
+    };
+    let min_nonzero = |it: &mut dyn Iterator<Item = f64>| it.filter(|x| *x != 0.0).map(f64::abs).fold(f64::INFINITY, |a, b| if b < a { b } else { a });
+    let mc = min_nonzero(&mut p.iter().flat_map(|q| [q.x, q.y, q.z]));
+    let mwn = min_nonzero(&mut w.iter().copied());
+    // Compared in the scaled units, without scaling (that could underflow): x 2^k < 2^-150.
+    if (mc.is_finite() && mc < ldexp(1.0, -150 - k)) || (mwn.is_finite() && mwn < ldexp(ldexp(1.0, -300 - k), -k)) {
+        return Exact::Integers;
+    }
+    Exact::Expansions(k)
+}
+
+/// The exponent `k` with `m * 2^k` in [1/2, 1) (`None` for 0 or non-finite `m`), from the
+/// bits: identical natively and in WebAssembly.
+fn unit_exponent(m: f64) -> Option<i32> {
+    if !(m.is_finite() && m > 0.0) {
+        return None;
+    }
+    let bits = m.to_bits();
+    let e = ((bits >> 52) & 0x7ff) as i32;
+    // m lies in [2^E, 2^(E+1)).
+    let big_e = if e == 0 {
+        let frac = bits & ((1u64 << 52) - 1);
+        (63 - frac.leading_zeros() as i32) - 1074
+    } else {
+        e - 1023
+    };
+    Some(-(big_e + 1))
+}
+
+/// Exact orient3d in big integers (any finite inputs).
+fn orient3d_integers(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
+    let ia = big3(a);
+    let (u, v, t) = (sub_big3(&big3(b), &ia), sub_big3(&big3(c), &ia), sub_big3(&big3(d), &ia));
+    let cross_x = v[1].mul(&t[2]).sub(&v[2].mul(&t[1]));
+    let cross_y = v[2].mul(&t[0]).sub(&v[0].mul(&t[2]));
+    let cross_z = v[0].mul(&t[1]).sub(&v[1].mul(&t[0]));
+    let det = u[0].mul(&cross_x).add(&u[1].mul(&cross_y)).add(&u[2].mul(&cross_z));
+    Sign::from_i32(det.sign())
+}
+
+fn big3(p: DVec3) -> [Big; 3] {
+    [Big::from_f64(p.x), Big::from_f64(p.y), Big::from_f64(p.z)]
+}
+
+fn sub_big3(p: &[Big; 3], q: &[Big; 3]) -> [Big; 3] {
+    [p[0].sub(&q[0]), p[1].sub(&q[1]), p[2].sub(&q[2])]
+}
+
+/// The lifted determinant of [`lifted_det_weighted`] (Shewchuk's insphere when all weights
+/// are zero) in big integers: `(|d|^2 - dw_d) abc - (|c|^2 - dw_c) dab + (|b|^2 - dw_b) cda
+/// - (|a|^2 - dw_a) bcd` on the points translated to `p[4]`.
+fn lifted_det_integers(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
+    let e = big3(p[4]);
+    let q: Vec<[Big; 3]> = (0..4).map(|i| sub_big3(&big3(p[i]), &e)).collect();
+    // Weights are squared lengths: scaled by 2^2148 to match the coordinates' 2^1074.
+    let we = Big::from_f64_scaled(w[4], 1074);
+    let lift = |i: usize| {
+        let [x, y, z] = &q[i];
+        x.mul(x).add(&y.mul(y)).add(&z.mul(z)).sub(&Big::from_f64_scaled(w[i], 1074).sub(&we))
+    };
+    let xy = |i: usize, j: usize| q[i][0].mul(&q[j][1]).sub(&q[j][0].mul(&q[i][1]));
+    let (ab, bc, cd, da, ac, bd) = (xy(0, 1), xy(1, 2), xy(2, 3), xy(3, 0), xy(0, 2), xy(1, 3));
+    let z = |i: usize| &q[i][2];
+    let abc = z(0).mul(&bc).sub(&z(1).mul(&ac)).add(&z(2).mul(&ab));
+    let bcd = z(1).mul(&cd).sub(&z(2).mul(&bd)).add(&z(3).mul(&bc));
+    let cda = z(2).mul(&da).add(&z(3).mul(&ac)).add(&z(0).mul(&cd));
+    let dab = z(3).mul(&ab).add(&z(0).mul(&bd)).add(&z(1).mul(&da));
+    let det = lift(3).mul(&abc).sub(&lift(2).mul(&dab)).add(&lift(1).mul(&cda).sub(&lift(0).mul(&bcd)));
+    Sign::from_i32(det.sign())
 }
 
 /// The largest absolute coordinate of `p`.
@@ -199,23 +288,13 @@ fn ldexp3(p: DVec3, k: i32) -> DVec3 {
 }
 
 /// The exponent `k` that brings `m * 2^k` into [1/2, 1), when `m` (a largest absolute
-/// coordinate) lies outside [2^-64, 2^64], where exact evaluation of the predicates (degree
-/// 5 at most) could underflow or overflow; `None` inside (and for 0 or non-finite `m`).
-/// Computed from the bits, identically natively and in WebAssembly.
+/// coordinate) lies outside [2^-64, 2^64], where exact evaluation in expansions (degree 5 at
+/// most) could underflow or overflow; `None` inside (and for 0 or non-finite `m`).
 pub(crate) fn rescale_exponent(m: f64) -> Option<i32> {
-    if !(m.is_finite() && m > 0.0) || (exp2i(-64)..=exp2i(64)).contains(&m) {
+    if (exp2i(-64)..=exp2i(64)).contains(&m) {
         return None;
     }
-    let bits = m.to_bits();
-    let e = ((bits >> 52) & 0x7ff) as i32;
-    // m lies in [2^E, 2^(E+1)).
-    let big_e = if e == 0 {
-        let frac = bits & ((1u64 << 52) - 1);
-        (63 - frac.leading_zeros() as i32) - 1074
-    } else {
-        e - 1023
-    };
-    Some(-(big_e + 1))
+    unit_exponent(m)
 }
 
 /// Exact sign of the lifted determinant `D = det[[p_i - p_4, h_i - h_4]]` for the unweighted
@@ -267,15 +346,16 @@ fn lifted_det_weighted(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
 }
 
 fn lifted_det_weighted_exact(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
-    // Far from 1, scale coordinates by 2^k and weights by 2^2k (exact; the determinant
-    // scales by 2^5k, the sign stays).
-    let mw = w.iter().fold(0.0, |m, x| fmax(m, x.abs()));
-    if let Some(k) = rescale_exponent(fmax(max_abs(p), mw.sqrt())) {
-        let ps = p.map(|q| ldexp3(q, k));
-        let ws = w.map(|x| ldexp(x, 2 * k));
-        return lifted_det_weighted_exact_unscaled(&ps, &ws);
+    // Coordinates scaled by 2^k and weights by 2^2k (exact; the determinant scales by
+    // 2^5k, the sign stays), or big integers.
+    match exact_plan(p, w) {
+        Exact::Integers => lifted_det_integers(p, w),
+        Exact::Expansions(k) => {
+            let ps = p.map(|q| ldexp3(q, k));
+            let ws = w.map(|x| ldexp(x, 2 * k));
+            lifted_det_weighted_exact_unscaled(&ps, &ws)
+        }
     }
-    lifted_det_weighted_exact_unscaled(p, w)
 }
 
 fn lifted_det_weighted_exact_unscaled(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
@@ -483,9 +563,9 @@ fn insphere_det(p: &[DVec3; 5]) -> f64 {
 #[cold]
 #[inline(never)]
 fn insphere_exact(p: &[DVec3; 5]) -> f64 {
-    let q = match rescale_exponent(max_abs(p)) {
-        None => *p,
-        Some(k) => p.map(|x| ldexp3(x, k)),
+    let q = match exact_plan(p, &[]) {
+        Exact::Integers => return lifted_det_integers(p, &[0.0; 5]).as_i32() as f64,
+        Exact::Expansions(k) => p.map(|x| ldexp3(x, k)),
     };
     robust::insphere(c3(q[0]), c3(q[1]), c3(q[2]), c3(q[3]), c3(q[4]))
 }
@@ -738,6 +818,45 @@ mod tests {
             checked[2] += 1;
         }
         assert!(checked.iter().all(|&n| n > 20_000), "{checked:?}");
+    }
+
+    /// Inputs spanning more than 2^150 in magnitude: expansion products would underflow,
+    /// big integers decide. The exact signs are known by construction.
+    #[test]
+    fn mixed_magnitudes_are_decided_exactly() {
+        let o = DVec3::ZERO;
+        for t in [1e-200, 1e-160, 3e-308, 5e-324, 1e-100] {
+            // det = 1 * t * t: below the smallest double for t <= 1e-162.
+            let (b, c, d) = (DVec3::X, DVec3::new(0.0, t, 0.0), DVec3::new(0.0, 0.0, t));
+            assert_eq!(orient3d(o, b, c, d), Sign::Positive, "t = {t:e}");
+            assert_eq!(orient3d(o, b, d, c), Sign::Negative, "t = {t:e}");
+            assert_eq!(orient3d_integers(o, b, c, d), Sign::Positive);
+            // A fourth point a tiny step off the plane z = 0 of three unit-size points.
+            let q = [DVec3::new(0.25, 0.5, 0.0), DVec3::new(1.5, 0.25, 0.0), DVec3::new(0.5, 1.75, 0.0)];
+            let e = DVec3::new(t, -t, t);
+            assert_eq!(orient3d(q[0], q[1], q[2], e), orient3d_integers(q[0], q[1], q[2], e));
+            // In-sphere of the unit corner tetrahedron: the point (t, t, t) is inside; (-t, 0, 0)
+            // outside; the sign of the lifted determinant is exact either way.
+            let p = [o, DVec3::X, DVec3::Y, DVec3::Z, DVec3::splat(t)];
+            assert_eq!(insphere_conflict_unperturbed(&p), Some(true), "t = {t:e}");
+            let p = [o, DVec3::X, DVec3::Y, DVec3::Z, DVec3::new(-t, 0.0, 0.0)];
+            assert_eq!(insphere_conflict_unperturbed(&p), Some(false), "t = {t:e}");
+            // A weight of t^2 at the origin: the query at the origin, weighted t^2 too, is on
+            // the orthosphere only in exact arithmetic.
+            let p = [o, DVec3::X, DVec3::Y, DVec3::Z, o];
+            let w = [t * t, 0.0, 0.0, 0.0, t * t];
+            assert_eq!(power_conflict_unperturbed(&p, &w), None, "t = {t:e}");
+        }
+        // The integer path agrees with expansions wherever both are exact.
+        let mut s = 99u64;
+        for _ in 0..3000 {
+            let mut p = [rp(&mut s), rp(&mut s), rp(&mut s), rp(&mut s), rp(&mut s)];
+            p[3] = p[0] + (p[1] - p[0]) * rnd(&mut s) + (p[2] - p[0]) * rnd(&mut s);
+            assert_eq!(orient3d_integers(p[0], p[1], p[2], p[3]), Sign::of(robust::orient3d(c3(p[0]), c3(p[1]), c3(p[2]), c3(p[3]))).flip());
+            let w = [rnd(&mut s), 0.0, rnd(&mut s) * 0.1, 0.0, rnd(&mut s)];
+            assert_eq!(lifted_det_integers(&p, &[0.0; 5]), Sign::of(robust::insphere(c3(p[0]), c3(p[1]), c3(p[2]), c3(p[3]), c3(p[4]))));
+            assert_eq!(lifted_det_integers(&p, &w), lifted_det_weighted_exact_unscaled(&p, &w));
+        }
     }
 
     #[test]

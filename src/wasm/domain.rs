@@ -190,8 +190,16 @@ impl OracleDomain {
         if let Some(f) = bb.dyn_ref::<Function>() {
             bb = f.call0(o).map_err(|e| threw("oracle.bbox", &e))?;
         }
-        let arr = Array::from(&bb);
-        let vals: Vec<f64> = (0..arr.length()).filter_map(|i| arr.get(i).as_f64()).collect();
+        // Only arrays and Float64Arrays: Array.from on anything else may throw (undefined,
+        // null) or run user code (iterators) outside a catch (found by fuzz/js_options.mjs).
+        let vals: Vec<f64> = if Array::is_array(&bb) {
+            let arr: Array = bb.clone().unchecked_into();
+            (0..arr.length()).filter_map(|i| arr.get(i).as_f64()).collect()
+        } else if let Some(a) = bb.dyn_ref::<js_sys::Float64Array>() {
+            a.to_vec()
+        } else {
+            Vec::new()
+        };
         if vals.len() != 6 || vals.iter().any(|x| !x.is_finite()) || (0..3).any(|k| vals[k] >= vals[k + 3]) {
             return Err(DomainError::new(
                 "oracle.bbox must be [minX, minY, minZ, maxX, maxY, maxZ] (finite, min < max), or a function returning it",
