@@ -8,7 +8,10 @@
 //! built in memory. Medit `.mesh` ([`medit`]), VTU ([`vtu`]), OFF and binary STL ([`off`]),
 //! Gmsh MSH 4.1 ASCII and binary ([`msh`]).
 
-pub mod image;
+/// The 3D image type, now in [`crate::model::image`] (re-exported for compatibility).
+pub mod image {
+    pub use crate::model::image::*;
+}
 pub mod medit;
 pub mod msh;
 pub mod off;
@@ -17,21 +20,8 @@ mod text;
 pub mod vtu;
 pub mod xyz;
 
-use crate::geometry::DVec3;
+pub use crate::model::TriangleMesh;
 use std::fmt;
-
-/// An indexed triangle surface as read from a file: vertex positions, triangles (indices into
-/// `vertices`, counter-clockwise seen from outside when the file is consistently oriented)
-/// and one patch id per triangle (0 when the format has none).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct TriangleMesh {
-    /// Vertex positions.
-    pub vertices: Vec<DVec3>,
-    /// Triangles.
-    pub triangles: Vec<[u32; 3]>,
-    /// Patch id per triangle.
-    pub patches: Vec<i32>,
-}
 
 /// A malformed input file.
 #[derive(Clone, Debug, PartialEq)]
