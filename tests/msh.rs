@@ -370,3 +370,27 @@ fn cli_leaves_no_file_behind_when_meshing_fails_and_keeps_an_existing_one() {
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "old contents");
 }
+
+/// With --out the mesher is given up for the extraction and the statistics come from the
+/// mesh: the same numbers as without --out.
+#[test]
+fn cli_stats_are_the_same_with_and_without_out() {
+    let out = scratch("stats.msh");
+    let base = ["mesh", "--implicit", "nested_spheres", "--facet-size", "0.2", "--facet-distance", "0.05", "--cell-size", "0.2", "--stats"];
+    let run = |extra: &[&str]| {
+        let o = support::delmesh(&[&base[..], extra].concat());
+        assert!(o.status.success(), "{}", support::text(&o.stderr));
+        let line = support::text(&o.stdout);
+        // Everything but the times, the memory and the output's own keys.
+        line.trim()
+            .trim_matches(|c| c == '{' || c == '}')
+            .split(',')
+            .filter(|kv| ["\"vertices\"", "\"boundary_facets\"", "\"cells\"", "\"subdomains\"", "\"min_", "\"max_", "\"dihedral", "\"complete\""].iter().any(|k| kv.starts_with(k)))
+            .map(|s| s.to_string())
+            .collect::<Vec<_>>()
+    };
+    let a = run(&[]);
+    let b = run(&["--out", out.to_str().unwrap()]);
+    assert_eq!(a.len(), 10, "{a:?}");
+    assert_eq!(a, b);
+}

@@ -643,12 +643,15 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         eprint!("\r\x1b[2K");
     }
     let times = mesher.phase_times();
-    // Extracting the mesh and writing it (--stats: extract_s and write_s).
+    // Extracting the mesh and writing it (--stats: extract_s and write_s). The mesher is
+    // given up for the extraction (Mesher::into_mesh frees its queues and domain first and
+    // its complex after): the statistics then come from the mesh, the same numbers.
     let mut output_s = None;
+    let mut summary = None;
     if let Some(o) = out_file {
         use delmesh::io::{medit, msh, off, vtu};
         let t0 = Instant::now();
-        let mesh = mesher.mesh();
+        let mesh = mesher.into_mesh();
         let t1 = Instant::now();
         let path = o.path.clone();
         o.write(|w| {
@@ -665,9 +668,13 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             }
         })?;
         output_s = Some(((t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()));
+        if stats {
+            summary = Some((mesh.num_vertices(), mesh.num_triangles(), mesh.num_tetrahedra(), mesh.subdomains().len(), mesh.quality()));
+        }
+    } else if stats {
+        summary = Some(mesher.summary());
     }
-    if stats {
-        let (nv, ntri, ntet, nsub, q) = mesher.summary();
+    if let Some((nv, ntri, ntet, nsub, q)) = summary {
         let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { "null".into() };
         let refine_s = times.init + times.surface + times.cell_scan + times.volume;
         let mut t = format!("\"domain\":{},\"init\":{},\"surface\":{}", num(domain_s), num(times.init), num(times.surface));

@@ -283,6 +283,18 @@ impl Mesher {
         (self.complex, self.domain)
     }
 
+    /// Gives up the mesher and extracts its mesh: the queues and the domain are freed before
+    /// the extraction and the complex right after it, so that memory holds the complex and
+    /// the output arrays at most (with [`Mesher::mesh`] it holds the whole mesher besides).
+    pub fn into_mesh(self) -> Mesh {
+        let (complex, domain) = self.into_parts();
+        drop(domain);
+        match complex {
+            Some(c) => Mesh::from_complex(&c),
+            None => Mesh::default(),
+        }
+    }
+
     /// The triangulation (read-only; empty before initialization).
     pub fn triangulation(&self) -> &Triangulation {
         static EMPTY: std::sync::OnceLock<Triangulation> = std::sync::OnceLock::new();
