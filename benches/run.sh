@@ -25,6 +25,8 @@
 #   BENCH_OUT   folder of CGAL's built drivers (default /tmp/delmesh-cgal-bench)
 #   CGAL_DATA   input data (elephant.off, liver.inr.gz, ...) for the file cases (CGAL reads them there)
 #               (default $CGAL_BENCH/../data)
+#   WRITE_MESH  when set, CGAL and delmesh also write their mesh (--out benches/out/meshes/
+#               CASE.IMPL.mesh, Medit), inside the measured time and peak RSS
 set -uo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -185,16 +187,25 @@ run_one() {
     "$(python3 -c "print($t1 - $t0)")" >&2
 }
 
+# --out arguments for WRITE_MESH runs (mesh cases only).
+out_args() {
+  [[ -n "${WRITE_MESH:-}" && "${CASE_KIND[$1]}" == mesh ]] || return 0
+  mkdir -p "$OUT/meshes"
+  echo "--out $OUT/meshes/${CASE_NAME[$1]}.$2.mesh"
+}
+
 for rep in $(seq 1 "$REPS"); do
   for i in "${SELECTED[@]}"; do
     name=${CASE_NAME[$i]}
     if want cgal && [[ -z "$CGAL_MISSING" && "${CASE_CGAL[$i]}" != - ]]; then
       read -r -a cg <<< "${CASE_CGAL[$i]}"
-      run_one "$i" cgal "$rep" "$BENCH_OUT/${cg[0]}" "${cg[@]:1}" --case "$name" --rep "$rep"
+      # shellcheck disable=SC2046
+      run_one "$i" cgal "$rep" "$BENCH_OUT/${cg[0]}" "${cg[@]:1}" --case "$name" --rep "$rep" $(out_args "$i" cgal)
     fi
     read -r -a dm <<< "${CASE_DM[$i]}"
     if want delmesh && [[ -z "$DM_MISSING" && "${CASE_DM[$i]}" != - ]]; then
-      run_one "$i" delmesh "$rep" "$DELMESH" "${dm[@]}"
+      # shellcheck disable=SC2046
+      run_one "$i" delmesh "$rep" "$DELMESH" "${dm[@]}" $(out_args "$i" delmesh)
     fi
     read -r -a wa <<< "${CASE_WASM[$i]}"
     if [[ "$WASM" == ok && "${CASE_WASM[$i]}" != - ]]; then

@@ -295,11 +295,20 @@ fn image_domain(d: &JsValue, bytes: &JsValue, rel: f64) -> Result<Box<dyn Domain
 /// A meshing run, stepped from JavaScript. JavaScript name: `Mesher`.
 #[wasm_bindgen(js_name = Mesher)]
 pub struct WasmMesher {
-    inner: Mesher,
+    /// The run; `None` once it has finished (done or stopped by a budget): its mesh is then
+    /// extracted with [`Mesher::into_mesh`], which frees the queues and the domain before
+    /// the extraction and the triangulation after it (wasm memory never shrinks, so what
+    /// matters is the peak).
+    inner: Option<Mesher>,
     mesh: Option<Mesh>,
     domain_s: f64,
     surface_only: bool,
     stopped: Option<String>,
+    /// Kept from the run when it finishes.
+    warnings: Vec<String>,
+    times: crate::refine::PhaseTimes,
+    phase: Phase,
+    last: Option<crate::refine::Progress>,
 }
 
 fn phase_name(p: Phase) -> &'static str {
@@ -314,6 +323,20 @@ fn phase_name(p: Phase) -> &'static str {
 
 fn set(o: &Object, k: &str, v: impl Into<JsValue>) {
     let _ = Reflect::set(o, &k.into(), &v.into());
+}
+
+/// `{ phase, vertices, facets, cells, queueFacets, queueCells, elapsedS }` (the caller adds
+/// `done` and `budgetExceeded`).
+fn progress_object(p: &crate::refine::Progress) -> Object {
+    let o = Object::new();
+    set(&o, "phase", phase_name(p.phase));
+    set(&o, "vertices", p.vertices as f64);
+    set(&o, "facets", p.facets as f64);
+    set(&o, "cells", p.cells as f64);
+    set(&o, "queueFacets", p.queue_facets as f64);
+    set(&o, "queueCells", p.queue_cells as f64);
+    set(&o, "elapsedS", p.elapsed_s);
+    o
 }
 
 #[wasm_bindgen(js_class = Mesher)]
@@ -372,17 +395,25 @@ impl WasmMesher {
         };
         let inner = Mesher::new(domain, criteria, options).map_err(|e| JsError::new(&js_names(&e.to_string())))?;
         Ok(WasmMesher {
-            inner,
+            inner: Some(inner),
             mesh: None,
             domain_s,
             surface_only: opts.surface_only,
             stopped: None,
+            warnings: Vec::new(),
+            times: Default::default(),
+            phase: Phase::Init,
+            last: None,
         })
     }
 
     /// Warnings (criteria that may not terminate, default sizes used).
     pub fn warnings(&self) -> Vec<String> {
-        self.inner.warnings().iter().map(|w| js_names(w)).collect()
+        let w = match &self.inner {
+            Some(m) => m.warnings(),
+            None => &self.warnings,
+        };
+        w.iter().map(|w| js_names(w)).collect()
     }
 
     /// Does up to `maxInsertions` insertions and returns `{ phase, vertices, facets, cells,
@@ -392,33 +423,48 @@ impl WasmMesher {
     /// # Errors
     /// A JavaScript `Error` when the domain's callback failed (its message names it).
     pub fn step(&mut self, max_insertions: u32) -> Result<JsValue, JsError> {
+        let Some(inner) = self.inner.as_mut() else {
+            // Finished: the last progress again.
+            let o = progress_object(self.last.as_ref().expect("a finished run has a last progress"));
+            set(&o, "done", true);
+            if let Some(m) = &self.stopped {
+                set(&o, "budgetExceeded", m.clone());
+            }
+            return Ok(o.into());
+        };
         self.mesh = None;
-        let r = self.inner.step(max_insertions.max(1) as usize);
-        let p = self.inner.progress();
-        let o = Object::new();
-        set(&o, "phase", phase_name(p.phase));
-        set(&o, "vertices", p.vertices as f64);
-        set(&o, "facets", p.facets as f64);
-        set(&o, "cells", p.cells as f64);
-        set(&o, "queueFacets", p.queue_facets as f64);
-        set(&o, "queueCells", p.queue_cells as f64);
-        set(&o, "elapsedS", p.elapsed_s);
-        match r {
-            Ok(p) => set(&o, "done", p.phase == Phase::Done),
+        let r = inner.step(max_insertions.max(1) as usize);
+        let p = inner.progress();
+        let o = progress_object(&p);
+        let finished = match r {
+            Ok(p) => {
+                set(&o, "done", p.phase == Phase::Done);
+                p.phase == Phase::Done
+            }
             Err(e @ (MeshError::MaxVertices { .. } | MeshError::TimeLimit { .. })) => {
                 let m = e.to_string();
                 set(&o, "done", true);
                 set(&o, "budgetExceeded", m.clone());
                 self.stopped = Some(m);
+                true
             }
             Err(e) => return Err(JsError::new(&e.to_string())),
+        };
+        if finished {
+            let m = self.inner.take().expect("the run");
+            self.warnings = m.warnings().to_vec();
+            self.times = m.phase_times();
+            self.phase = m.phase();
+            self.last = Some(p);
+            self.mesh = Some(m.into_mesh());
         }
         Ok(o.into())
     }
 
     /// The mesh of the current complex, extracted once per step (the accessors copy from it).
     fn mesh(&mut self) -> &Mesh {
-        self.mesh.get_or_insert_with(|| self.inner.mesh())
+        let inner = &self.inner;
+        self.mesh.get_or_insert_with(|| inner.as_ref().map(|m| m.mesh()).unwrap_or_default())
     }
 
     /// Vertex coordinates, stride 3.
@@ -463,10 +509,13 @@ impl WasmMesher {
     /// Statistics with the CLI's `--stats` keys in camelCase (`wasmMemoryMb` in place of
     /// RSS).
     pub fn stats(&mut self) -> JsValue {
-        let t = self.inner.phase_times();
+        let (t, phase) = match &self.inner {
+            Some(m) => (m.phase_times(), m.phase()),
+            None => (self.times, self.phase),
+        };
         let domain_s = self.domain_s;
         let surface_only = self.surface_only;
-        let complete = self.stopped.is_none() && self.inner.phase() == Phase::Done;
+        let complete = self.stopped.is_none() && phase == Phase::Done;
         let m: &Mesh = self.mesh();
         let q = m.quality();
         let o = Object::new();
