@@ -78,17 +78,17 @@ fn failure(o: JsValue) -> String {
 
 /// Checks strides and index ranges; returns (vertices, tetrahedra, triangles).
 fn check_buffers(m: &mut WasmMesher) -> (usize, usize, usize) {
-    let pos = m.positions();
-    let tets = m.tetrahedra();
-    let tris = m.triangles();
+    let pos = m.positions().to_vec();
+    let tets = m.tetrahedra().to_vec();
+    let tris = m.triangles().to_vec();
     assert_eq!(pos.len() % 3, 0);
     assert_eq!(tets.len() % 4, 0);
     assert_eq!(tris.len() % 3, 0);
     let (nv, nt, nf) = (pos.len() / 3, tets.len() / 4, tris.len() / 3);
-    assert_eq!(m.vertex_dimensions().len(), nv);
-    assert_eq!(m.tetrahedron_labels().len(), nt);
-    assert_eq!(m.triangle_subdomains().len(), 2 * nf);
-    assert_eq!(m.triangle_labels().len(), nf);
+    assert_eq!(m.vertex_dimensions().to_vec().len(), nv);
+    assert_eq!(m.tetrahedron_labels().to_vec().len(), nt);
+    assert_eq!(m.triangle_subdomains().to_vec().len(), 2 * nf);
+    assert_eq!(m.triangle_labels().to_vec().len(), nf);
     assert!(tets.iter().chain(tris.iter()).all(|&v| (v as usize) < nv));
     assert!(pos.iter().all(|x| x.is_finite()));
     let stats = m.stats();
@@ -105,9 +105,9 @@ fn builtin_sphere_strides_and_labels() {
     assert_eq!(get(&p, "phase").as_string().as_deref(), Some("done"));
     let (nv, nt, nf) = check_buffers(&mut m);
     assert!(nv > 1000 && nt > 3000 && nf > 500, "{nv} {nt} {nf}");
-    assert!(m.tetrahedron_labels().iter().all(|&l| l == 1));
-    assert!(m.triangle_subdomains().chunks(2).all(|s| s == [1, 0]));
-    assert!(m.vertex_dimensions().iter().all(|&d| d == 2 || d == 3));
+    assert!(m.tetrahedron_labels().to_vec().iter().all(|&l| l == 1));
+    assert!(m.triangle_subdomains().to_vec().chunks(2).all(|s| s == [1, 0]));
+    assert!(m.vertex_dimensions().to_vec().iter().all(|&d| d == 2 || d == 3));
     let medit = String::from_utf8(m.to_medit()).unwrap();
     assert!(medit.starts_with("MeshVersionFormatted 2\nDimension 3\nVertices\n"));
     assert_eq!(m.to_stl().len(), 84 + 50 * nf);
@@ -120,9 +120,9 @@ fn nested_spheres_have_interfaces() {
     let mut m = new_mesher(options(obj(&[("implicit", "nested_spheres".into())])));
     run(&mut m).unwrap();
     check_buffers(&mut m);
-    let labels: std::collections::BTreeSet<i32> = m.tetrahedron_labels().into_iter().collect();
+    let labels: std::collections::BTreeSet<i32> = m.tetrahedron_labels().to_vec().into_iter().collect();
     assert!(labels.len() >= 2, "{labels:?}");
-    assert!(m.triangle_subdomains().chunks(2).any(|s| s[0] != 0 && s[1] != 0));
+    assert!(m.triangle_subdomains().to_vec().chunks(2).any(|s| s[0] != 0 && s[1] != 0));
 }
 
 #[wasm_bindgen_test]
@@ -139,9 +139,9 @@ fn function_and_batch_oracles_agree() {
     );
     let mut b = new_mesher(options(obj(&[("batch", batch.into()), ("boundingRadius", 2.0.into())])));
     run(&mut b).unwrap();
-    assert_eq!(a.positions(), b.positions());
-    assert_eq!(a.tetrahedra(), b.tetrahedra());
-    assert_eq!(a.triangles(), b.triangles());
+    assert_eq!(a.positions().to_vec(), b.positions().to_vec());
+    assert_eq!(a.tetrahedra().to_vec(), b.tetrahedra().to_vec());
+    assert_eq!(a.triangles().to_vec(), b.triangles().to_vec());
     let max = get(&js_sys::global(), "__maxBatch").as_f64().unwrap();
     assert!(max > 100.0, "largest batch {max}");
 }
@@ -155,7 +155,7 @@ fn label_batch_gives_two_subdomains() {
     let mut m = new_mesher(options(obj(&[("labelBatch", lb.into()), ("boundingRadius", 1.5.into())])));
     run(&mut m).unwrap();
     check_buffers(&mut m);
-    let labels: std::collections::BTreeSet<i32> = m.tetrahedron_labels().into_iter().collect();
+    let labels: std::collections::BTreeSet<i32> = m.tetrahedron_labels().to_vec().into_iter().collect();
     assert_eq!(labels.into_iter().collect::<Vec<_>>(), vec![1, 2]);
 }
 
