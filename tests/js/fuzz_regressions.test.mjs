@@ -1,12 +1,12 @@
 // Inputs that crashed the js_options fuzz target (fuzz/js_options.mjs): each must now be
-// rejected with an Error naming the option, not an internal TypeError. The first two are
+// rejected with a DelmeshError naming the option, not an internal TypeError. The first two are
 // kept in tests/data/bad/ as the fuzzer wrote them (JSON, special numbers spelled <...>).
 
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { mesh } from '../../js/index.js';
+import { mesh, DelmeshError } from '../../js/index.js';
 import { ROOT } from './helpers.mjs';
 
 function bad(name) {
@@ -17,7 +17,8 @@ function bad(name) {
 
 async function rejectsWithError(options, re) {
   await assert.rejects(mesh(options), (e) => {
-    assert.equal(e.constructor, Error, `${e.name}: ${e.message}`);
+    assert.ok(e instanceof DelmeshError, `${e.name}: ${e.message}`);
+    assert.ok(['INVALID_OPTION', 'INVALID_INPUT'].includes(e.code), `code ${e.code}: ${e.message}`);
     assert.match(e.message, re);
     return true;
   });
