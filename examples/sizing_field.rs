@@ -21,6 +21,7 @@ fn main() {
     let mut m = Mesher::new(d, c, MeshOptions::default()).unwrap();
     m.run().unwrap();
     let mesh = m.mesh();
-    std::fs::write(&out, delmesh::io::medit::mesh_to_medit(&mesh)).unwrap();
+    let file = std::io::BufWriter::new(std::fs::File::create(&out).unwrap());
+    delmesh::io::medit::write_medit(file, &mesh).unwrap();
     eprintln!("{} vertices, {} tetrahedra -> {out}", mesh.num_vertices(), mesh.num_tetrahedra());
 }

@@ -7,7 +7,7 @@ import { isNode, importNodeBuiltin } from './env.js';
 import { abortError, BudgetExceededError, DelmeshError, fromBinding, messageOf } from './errors.js';
 import { optionsForWorker } from './domain.js';
 import { MeshResult } from './result.js';
-import { compiledModule } from './wasm.js';
+import { compiledModule, loadWasm } from './wasm.js';
 import * as msg from './protocol.js';
 
 /** Default milliseconds between an abort and terminating a worker that did not stop. */
@@ -276,11 +276,17 @@ export class WorkerMesher {
             case msg.SNAPSHOT:
               callHook('onSnapshot', onSnapshot, m.snapshot);
               break;
+            // The result's writers run in this thread's wasm instance: it is loaded (once)
+            // before the result is handed out; if it cannot be, the writers say why.
             case msg.DONE:
-              end(resolve, new MeshResult(m.data));
+              loadWasm()
+                .catch(() => {})
+                .then(() => end(resolve, new MeshResult(m.data)));
               break;
             case msg.BUDGET:
-              end(reject, new BudgetExceededError(m.message, new MeshResult(m.data)));
+              loadWasm()
+                .catch(() => {})
+                .then(() => end(reject, new BudgetExceededError(m.message, new MeshResult(m.data))));
               break;
             case msg.ABORTED:
               end(reject, abortError(signal));

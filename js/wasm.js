@@ -18,6 +18,7 @@ let compiling = null;
 let given = null;
 let loading = null;
 let poisoned = null;
+let loaded = false;
 let lastPanic;
 
 function loadError(e) {
@@ -82,6 +83,7 @@ export function loadWasm() {
       try {
         const module = await compiledModule();
         await init({ module_or_path: module });
+        loaded = true;
       } catch (e) {
         loading = null;
         throw e instanceof DelmeshError ? e : loadError(e);
@@ -101,6 +103,24 @@ export function takePanicMessage() {
   const m = lastPanic;
   lastPanic = undefined;
   return m;
+}
+
+/**
+ * The binding, when `loadWasm()` has finished in this thread (the result's writers call it
+ * synchronously).
+ * @returns {typeof binding}
+ * @throws {Error} when it is not loaded (or unusable after a trap), saying what to do.
+ */
+export function loadedBinding() {
+  if (poisoned !== null) throw new DelmeshError('INTERNAL', poisoned);
+  if (!loaded) {
+    throw new DelmeshError(
+      'UNSUPPORTED_ENVIRONMENT',
+      "delmesh: the WebAssembly module is not loaded in this thread, and the result's writers run in it: " +
+        'await version() (or a mesh() call) here first',
+    );
+  }
+  return binding;
 }
 
 /**

@@ -36,7 +36,7 @@ usage: delmesh delaunay (--points FILE.xyz | --random N [--seed S]) [--increment
                   seconds, points_per_s, peak_rss_mb";
 
 /// A command-line usage error: printed on one line, exit code 2.
-struct UsageError(String);
+pub(crate) struct UsageError(pub(crate) String);
 
 impl<T: std::fmt::Display> From<T> for UsageError {
     fn from(e: T) -> Self {
@@ -139,11 +139,22 @@ fn main() -> ExitCode {
     }
 }
 
-fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
-    if f.flag("--help") || f.flag("-h") {
-        println!("{DELAUNAY_HELP}");
-        return Ok(ExitCode::SUCCESS);
-    }
+/// The flags of `delmesh delaunay`, parsed and checked.
+struct DelaunayArgs {
+    points_file: Option<String>,
+    random: Option<usize>,
+    seed: u64,
+    incremental: bool,
+    weighted: bool,
+    out: Option<String>,
+    stats: bool,
+}
+
+/// Parses and checks the flags of `delmesh delaunay` (no file is read or written).
+///
+/// # Errors
+/// A [`UsageError`] naming the flag.
+fn delaunay_args(mut f: Flags) -> Result<DelaunayArgs, UsageError> {
     let points_file = f.value("--points")?;
     let random: Option<usize> = f.parsed("--random", "a number of points")?;
     let seed: u64 = f.parsed("--seed", "a non-negative integer")?.unwrap_or(0);
@@ -157,6 +168,39 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
             return Err(UsageError(format!("--out {o}: only .mesh output is supported here")));
         }
     }
+    Ok(DelaunayArgs { points_file, random, seed, incremental, weighted, out, stats })
+}
+
+/// Parses a whole command line (without the program name) and checks it without running
+/// anything: what the fuzz target `cli_options` (fuzz/) runs on arbitrary arguments.
+///
+/// # Errors
+/// The [`UsageError`] that running it would print.
+#[allow(dead_code)]
+pub(crate) fn check_command_line(mut args: Vec<String>) -> Result<(), UsageError> {
+    if args.is_empty() {
+        return Err(UsageError("no command".into()));
+    }
+    let cmd = args.remove(0);
+    let mut f = Flags { args };
+    if f.flag("--help") || f.flag("-h") {
+        return Ok(());
+    }
+    match cmd.as_str() {
+        "mesh" => mesh_args(f).map(drop),
+        "delaunay" => delaunay_args(f).map(drop),
+        "version" | "--version" | "help" | "--help" | "-h" => Ok(()),
+        other => Err(UsageError(format!("unknown command '{other}' (commands: mesh, delaunay, version)"))),
+    }
+}
+
+fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
+    if f.flag("--help") || f.flag("-h") {
+        println!("{DELAUNAY_HELP}");
+        return Ok(ExitCode::SUCCESS);
+    }
+    let DelaunayArgs { points_file, random, seed, incremental, weighted, out, stats } = delaunay_args(f)?;
+    let out = out.as_deref().map(OutFile::open).transpose()?;
     let (points, weights) = match (points_file, random) {
         (Some(_), Some(_)) => return Err(UsageError("give either --points or --random, not both".into())),
         (None, None) => return Err(UsageError("give --points FILE.xyz or --random N".into())),
@@ -188,9 +232,8 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
                 .into(),
         ));
     }
-    if let Some(path) = &out {
-        let text = delmesh::io::medit::triangulation_to_medit(&tri);
-        std::fs::write(path, text).map_err(|e| UsageError(format!("{path}: {e}")))?;
+    if let Some(o) = out {
+        o.write(|w| delmesh::io::medit::write_triangulation_medit(w, &tri))?;
     }
     if stats {
         let rss = delmesh::sys::peak_rss_mb()
@@ -218,7 +261,8 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     [--edge-distance L] [--edge-min-size L] [--facet-min-size L]
                     [--cell-min-size L] [--manifold [with-boundary]]
                     [--seed N] [--max-vertices N] [--time-limit S]
-                    [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl)] [--stats]
+                    [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl|msh)]
+                    [--msh-binary] [--stats]
 
   --implicit NAME   a built-in shape: sphere, ellipsoid, torus, tanglecube, chair, klein,
                     heart, nested_spheres
@@ -258,11 +302,16 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
   --time-limit S    stop after S seconds of refinement (exit code 3, as above)
   --relative-error-bound E
                     bisection precision relative to the bounding radius (default 1e-3)
-  --out FILE        write the mesh: .mesh (Medit), .vtu (VTK), .off or .stl (surface)
+  --out FILE        write the mesh: .mesh (Medit), .vtu (VTK), .msh (Gmsh 4.1: physical
+                    groups = subdomains and patches), .off or .stl (surface); the folder
+                    must exist (checked before meshing)
+  --msh-binary      write the .msh file in gmsh's binary variant (default ASCII)
   --stats           print one JSON line: vertices, boundary_facets, cells, subdomains, time_s
                     (per phase), refine_s, total_s, vertices_per_s, peak_rss_mb,
                     min_dihedral_deg, max_dihedral_deg, dihedral_lt_5, dihedral_lt_10,
-                    min_facet_angle_deg, corners, feature_edges, polylines, complete";
+                    min_facet_angle_deg, corners, feature_edges, polylines, complete; with
+                    --out also extract_s and write_s (seconds extracting the mesh and
+                    writing the file)";
 
 /// `FILE` or `FILE:INSIDE,OUTSIDE` (the labels are parsed from the last `:`, so paths may
 /// contain colons).
@@ -287,15 +336,45 @@ fn positive(f: &mut Flags, name: &str) -> Result<Option<f64>, UsageError> {
     }
 }
 
-fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
-    use delmesh::criteria::{Criteria, SizingField};
-    use delmesh::domain::build::{build_domain, Caller, DomainSpec, ImageInput, ImageMode, SurfaceInput, SurfaceSource};
-    use delmesh::refine::{MeshOptions, Mesher, Phase};
-    use std::io::IsTerminal;
-    if f.flag("--help") || f.flag("-h") {
-        println!("{MESH_HELP}");
-        return Ok(ExitCode::SUCCESS);
-    }
+/// The flags of `delmesh mesh`, parsed and checked (everything that needs no file).
+struct MeshArgs {
+    implicit: Option<String>,
+    inputs: Vec<String>,
+    image: Option<String>,
+    accept_defects: bool,
+    weld: Option<f64>,
+    iso: Option<f64>,
+    inside: Option<String>,
+    interpolation: Option<String>,
+    facet_angle: Option<f64>,
+    facet_size: Option<f64>,
+    facet_distance: Option<f64>,
+    rer: Option<f64>,
+    cell_size: Option<f64>,
+    surface_only: bool,
+    seed: u64,
+    max_vertices: Option<usize>,
+    time_limit: Option<f64>,
+    reb: Option<f64>,
+    features: Option<f64>,
+    polylines_file: Option<String>,
+    edge_size: Option<f64>,
+    edge_distance: Option<f64>,
+    edge_min_size: Option<f64>,
+    facet_min_size: Option<f64>,
+    cell_min_size: Option<f64>,
+    manifold: delmesh::refine::Manifold,
+    out: Option<String>,
+    msh_binary: bool,
+    stats: bool,
+}
+
+/// Parses and checks the flags of `delmesh mesh` (no file is read or written: the fuzz
+/// target `cli_options` runs this on arbitrary arguments).
+///
+/// # Errors
+/// A [`UsageError`] naming the flag.
+fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let implicit = f.value("--implicit")?;
     let inputs = f.values("--input")?;
     let image = f.value("--image")?;
@@ -335,6 +414,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         Some(Some(v)) => return Err(UsageError(format!("--manifold takes no value or 'with-boundary', got '{v}'"))),
     };
     let out = f.value("--out")?;
+    let msh_binary = f.flag("--msh-binary");
     let stats = f.flag("--stats");
     f.finish()?;
     if let Some(a) = facet_angle {
@@ -343,10 +423,13 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         }
     }
     if let Some(o) = &out {
-        let ok = [".mesh", ".vtu", ".off", ".stl"].iter().any(|e| o.ends_with(e));
+        let ok = [".mesh", ".vtu", ".off", ".stl", ".msh"].iter().any(|e| o.ends_with(e));
         if !ok {
-            return Err(UsageError(format!("--out {o}: the extension must be .mesh, .vtu, .off or .stl")));
+            return Err(UsageError(format!("--out {o}: the extension must be .mesh, .vtu, .off, .stl or .msh")));
         }
+    }
+    if msh_binary && !out.as_deref().is_some_and(|o| o.ends_with(".msh")) {
+        return Err(UsageError("--msh-binary applies to --out FILE.msh".into()));
     }
     if let Some(w) = weld {
         if !(w.is_finite() && w >= 0.0) {
@@ -360,8 +443,6 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     if (accept_defects || weld.is_some()) && inputs.is_empty() {
         return Err(UsageError("--accept-defects and --weld apply to --input".into()));
     }
-    // Files are read before the clock starts: reading input is not part of any phase.
-    let read = |path: &str| std::fs::read(path).map_err(|e| UsageError(format!("{path}: {e}")));
     let given = implicit.is_some() as u8 + (!inputs.is_empty()) as u8 + image.is_some() as u8;
     if given == 0 {
         return Err(UsageError("give a domain: --implicit NAME, --input FILE or --image FILE".into()));
@@ -369,6 +450,149 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     if given > 1 {
         return Err(UsageError("give only one kind of domain: --implicit, --input or --image".into()));
     }
+    for spec in &inputs {
+        let (_, labels) = parse_input_spec(spec)?;
+        if labels.is_none() && inputs.len() > 1 {
+            return Err(UsageError(format!(
+                "--input {spec}: with several surfaces give each the subdomains on its two sides, \
+                 FILE:INSIDE,OUTSIDE (e.g. --input outer.off:1,0 --input inner.off:2,1)"
+            )));
+        }
+    }
+    Ok(MeshArgs {
+        implicit,
+        inputs,
+        image,
+        accept_defects,
+        weld,
+        iso,
+        inside,
+        interpolation,
+        facet_angle,
+        facet_size,
+        facet_distance,
+        rer,
+        cell_size,
+        surface_only,
+        seed,
+        max_vertices,
+        time_limit,
+        reb,
+        features,
+        polylines_file,
+        edge_size,
+        edge_distance,
+        edge_min_size,
+        facet_min_size,
+        cell_min_size,
+        manifold,
+        out,
+        msh_binary,
+        stats,
+    })
+}
+
+/// The `--out` file, opened (created if missing, not truncated) before any work, so that a
+/// path that cannot be written fails at once; a file this run created is removed again
+/// unless [`OutFile::write`] wrote it.
+struct OutFile {
+    path: String,
+    file: Option<std::fs::File>,
+    created: bool,
+}
+
+impl OutFile {
+    fn open(path: &str) -> Result<OutFile, UsageError> {
+        let p = std::path::Path::new(path);
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => std::path::Path::new("."),
+        };
+        if !dir.is_dir() {
+            return Err(UsageError(format!(
+                "--out {path}: the folder {} does not exist: create it first, or write elsewhere",
+                dir.display()
+            )));
+        }
+        if p.is_dir() {
+            return Err(UsageError(format!("--out {path}: is a folder: give a file name")));
+        }
+        let created = !p.exists();
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(p)
+            .map_err(|e| UsageError(format!("--out {path}: cannot write there ({e}): choose another path")))?;
+        Ok(OutFile { path: path.to_string(), file: Some(file), created })
+    }
+
+    /// Truncates the file and streams `write` into it through a buffer.
+    fn write(mut self, write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>) -> Result<(), UsageError> {
+        let file = self.file.take().expect("OutFile written once");
+        let err = |e: std::io::Error| UsageError(format!("{}: {e}", self.path));
+        file.set_len(0).map_err(err)?;
+        let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
+        write(&mut w).map_err(err)?;
+        w.into_inner().map_err(|e| err(e.into_error()))?;
+        self.created = false;
+        Ok(())
+    }
+}
+
+impl Drop for OutFile {
+    fn drop(&mut self) {
+        if self.created {
+            drop(self.file.take());
+            let _ = std::fs::remove_file(&self.path);
+        }
+    }
+}
+
+fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
+    use delmesh::criteria::{Criteria, SizingField};
+    use delmesh::domain::build::{build_domain, Caller, DomainSpec, ImageInput, ImageMode, SurfaceInput, SurfaceSource};
+    use delmesh::refine::{MeshOptions, Mesher, Phase};
+    use std::io::IsTerminal;
+    if f.flag("--help") || f.flag("-h") {
+        println!("{MESH_HELP}");
+        return Ok(ExitCode::SUCCESS);
+    }
+    let MeshArgs {
+        implicit,
+        inputs,
+        image,
+        accept_defects,
+        weld,
+        iso,
+        inside,
+        interpolation,
+        facet_angle,
+        facet_size,
+        facet_distance,
+        rer,
+        cell_size,
+        surface_only,
+        seed,
+        max_vertices,
+        time_limit,
+        reb,
+        features,
+        polylines_file,
+        edge_size,
+        edge_distance,
+        edge_min_size,
+        facet_min_size,
+        cell_min_size,
+        manifold,
+        out,
+        msh_binary,
+        stats,
+    } = mesh_args(f)?;
+    // Opened before any reading or meshing: an output path that cannot be written fails now.
+    let out_file = out.as_deref().map(OutFile::open).transpose()?;
+    // Files are read before the clock starts: reading input is not part of any phase.
+    let read = |path: &str| std::fs::read(path).map_err(|e| UsageError(format!("{path}: {e}")));
     let mut surfaces_bytes = Vec::new();
     for spec in &inputs {
         let (path, labels) = parse_input_spec(spec)?;
@@ -526,34 +750,59 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         eprint!("\r\x1b[2K");
     }
     let times = mesher.phase_times();
-    if let Some(path) = &out {
-        let mesh = mesher.mesh();
-        let r = if path.ends_with(".mesh") {
-            std::fs::write(path, delmesh::io::medit::mesh_to_medit(&mesh))
-        } else if path.ends_with(".vtu") {
-            std::fs::write(path, delmesh::io::vtu::mesh_to_vtu(&mesh))
-        } else if path.ends_with(".off") {
-            std::fs::write(path, delmesh::io::off::mesh_to_off(&mesh))
-        } else {
-            std::fs::write(path, delmesh::io::off::mesh_to_stl(&mesh))
-        };
-        r.map_err(|e| UsageError(format!("{path}: {e}")))?;
+    // Extracting the mesh and writing it (--stats: extract_s and write_s). The mesher is
+    // given up for the extraction (Mesher::into_mesh frees its queues and domain first and
+    // its complex after): the statistics then come from the mesh, the same numbers.
+    let mut output_s = None;
+    let mut summary = None;
+    let mut fc = mesher.feature_counts();
+    if let Some(o) = out_file {
+        use delmesh::io::{medit, msh, off, vtu};
+        let t0 = Instant::now();
+        let mesh = mesher.into_mesh();
+        let t1 = Instant::now();
+        let path = o.path.clone();
+        o.write(|w| {
+            if path.ends_with(".mesh") {
+                medit::write_medit(w, &mesh)
+            } else if path.ends_with(".vtu") {
+                vtu::write_vtu(w, &mesh)
+            } else if path.ends_with(".off") {
+                off::write_off(w, &mesh)
+            } else if path.ends_with(".msh") {
+                msh::write_msh(w, &mesh, msh_binary)
+            } else {
+                off::write_stl(w, &mesh)
+            }
+        })?;
+        output_s = Some(((t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()));
+        if stats {
+            summary = Some((mesh.num_vertices(), mesh.num_triangles(), mesh.num_tetrahedra(), mesh.subdomains().len(), mesh.quality()));
+            fc.corners = mesh.num_corners();
+            fc.feature_edges = mesh.num_feature_edges();
+        }
+    } else if stats {
+        summary = Some(mesher.summary());
+        fc = mesher.mesh_feature_counts();
     }
-    if stats {
-        let (nv, ntri, ntet, nsub, q) = mesher.summary();
-        let fc = mesher.mesh_feature_counts();
+    if let Some((nv, ntri, ntet, nsub, q)) = summary {
         let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { "null".into() };
         let refine_s = times.init + times.surface + times.cell_scan + times.volume;
         let mut t = format!("\"domain\":{},\"init\":{},\"surface\":{}", num(domain_s), num(times.init), num(times.surface));
         if !surface_only {
             t.push_str(&format!(",\"cell_scan\":{},\"volume\":{}", num(times.cell_scan), num(times.volume)));
         }
+
         let rss = delmesh::sys::peak_rss_mb().map(|x| format!("{x:.1}")).unwrap_or_else(|| "null".into());
+        let out_t = match output_s {
+            Some((extract, write)) => format!(",\"extract_s\":{},\"write_s\":{}", num(extract), num(write)),
+            None => String::new(),
+        };
         println!(
             "{{\"vertices\":{},\"boundary_facets\":{},\"cells\":{},\"subdomains\":{},\"time_s\":{{{t}}},\
              \"refine_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
-             \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{}}}",
+             \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{}{out_t}}}",
             nv,
             ntri,
             ntet,

@@ -23,6 +23,7 @@
 //! Because the perturbation depends only on a point's rank, all decisions of one triangulation
 //! are consistent with one perturbed (generic) point set.
 
+use super::bigint::Big;
 use super::expansion::Expansion;
 use glam::DVec3;
 use robust::Coord3D;
@@ -103,7 +104,7 @@ pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
     let my = fmax(fmax(u.y.abs(), v.y.abs()), w.y.abs());
     let mz = fmax(fmax(u.z.abs(), v.z.abs()), w.z.abs());
     let bound = 5e-15 * (mx * my * mz);
-    if bound > 1e-280 {
+    if in_filter_range(bound) {
         if det > bound {
             return Sign::Positive;
         }
@@ -114,10 +115,32 @@ pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
     orient3d_exact(a, b, c, d)
 }
 
+/// Where a filter's error bound can be trusted: above it, no intermediate term has
+/// overflowed (every term is at most the permanent, which is at most 1e295 here); below it,
+/// products may have underflowed to subnormals, whose absolute rounding errors a relative
+/// bound does not cover. Outside, the filter decides nothing and exact arithmetic does.
+#[inline(always)]
+fn in_filter_range(bound: f64) -> bool {
+    bound > 1e-280 && bound < 1e280
+}
+
+/// A static filter's bound, or infinity (the filter never decides) where underflow or
+/// overflow would make it unsafe (see [`in_filter_range`]).
+#[inline]
+fn static_bound(bound: f64) -> f64 {
+    if in_filter_range(bound) {
+        bound
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// The error bound of the static orient3d filter for coordinate differences at most `ext`
-/// per axis (Shewchuk's stage-A bound, permanent bounded by `6 * ex * ey * ez`).
+/// per axis (Shewchuk's stage-A bound, permanent bounded by `6 * ex * ey * ez`). Infinite
+/// (nothing is decided by the static filter) for extents so small that products underflow
+/// or so large that they overflow.
 pub fn orient3d_static_bound(ext: DVec3) -> f64 {
-    5e-15 * (ext.x * ext.y * ext.z)
+    static_bound(5e-15 * (ext.x * ext.y * ext.z))
 }
 
 /// [`orient3d`] with a static filter first (`bound` from [`orient3d_static_bound`] for a box
@@ -138,8 +161,140 @@ pub fn orient3d_static(a: DVec3, b: DVec3, c: DVec3, d: DVec3, bound: f64) -> Si
 #[cold]
 #[inline(never)]
 fn orient3d_exact(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
+    let (a, b, c, d) = match exact_plan(&[a, b, c, d], &[]) {
+        Exact::Integers => return orient3d_integers(a, b, c, d),
+        // Scaled by a power of two (exact; the determinant scales by its cube).
+        Exact::Expansions(k) => (ldexp3(a, k), ldexp3(b, k), ldexp3(c, k), ldexp3(d, k)),
+    };
     // robust (Shewchuk) computes det[a-d; b-d; c-d] = -(signed volume above).
     Sign::of(robust::orient3d(c3(a), c3(b), c3(c), c3(d))).flip()
+}
+
+/// How an exact fallback evaluates: expansion arithmetic on the inputs scaled by `2^k`
+/// (weights by `2^2k`), which brings the largest to [1/2, 1), or, when the inputs' magnitudes
+/// span so much that expansion products could underflow, big integers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Exact {
+    Expansions(i32),
+    Integers,
+}
+
+/// Expansions are exact when no product underflows: every exact intermediate is a multiple
+/// of the product of its factors' last bits, at least `(2^-52 min|x|)^5` for the degree-5
+/// predicates, so with the largest input scaled to [1/2, 1), non-zero coordinates down to
+/// 2^-150 (and weights down to 2^-300) keep every bit above 2^-1074.
+fn exact_plan(p: &[DVec3], w: &[f64]) -> Exact {
+    let mw = w.iter().fold(0.0, |m, x| fmax(m, x.abs()));
+    let m = fmax(max_abs(p), mw.sqrt());
+    let Some(k) = unit_exponent(m) else {
+        return Exact::Expansions(0);
+    };
+    let min_nonzero = |it: &mut dyn Iterator<Item = f64>| it.filter(|x| *x != 0.0).map(f64::abs).fold(f64::INFINITY, |a, b| if b < a { b } else { a });
+    let mc = min_nonzero(&mut p.iter().flat_map(|q| [q.x, q.y, q.z]));
+    let mwn = min_nonzero(&mut w.iter().copied());
+    // Compared in the scaled units, without scaling (that could underflow): x 2^k < 2^-150.
+    if (mc.is_finite() && mc < ldexp(1.0, -150 - k)) || (mwn.is_finite() && mwn < ldexp(ldexp(1.0, -300 - k), -k)) {
+        return Exact::Integers;
+    }
+    Exact::Expansions(k)
+}
+
+/// The exponent `k` with `m * 2^k` in [1/2, 1) (`None` for 0 or non-finite `m`), from the
+/// bits: identical natively and in WebAssembly.
+fn unit_exponent(m: f64) -> Option<i32> {
+    if !(m.is_finite() && m > 0.0) {
+        return None;
+    }
+    let bits = m.to_bits();
+    let e = ((bits >> 52) & 0x7ff) as i32;
+    // m lies in [2^E, 2^(E+1)).
+    let big_e = if e == 0 {
+        let frac = bits & ((1u64 << 52) - 1);
+        (63 - frac.leading_zeros() as i32) - 1074
+    } else {
+        e - 1023
+    };
+    Some(-(big_e + 1))
+}
+
+/// Exact orient3d in big integers (any finite inputs).
+fn orient3d_integers(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
+    let ia = big3(a);
+    let (u, v, t) = (sub_big3(&big3(b), &ia), sub_big3(&big3(c), &ia), sub_big3(&big3(d), &ia));
+    let cross_x = v[1].mul(&t[2]).sub(&v[2].mul(&t[1]));
+    let cross_y = v[2].mul(&t[0]).sub(&v[0].mul(&t[2]));
+    let cross_z = v[0].mul(&t[1]).sub(&v[1].mul(&t[0]));
+    let det = u[0].mul(&cross_x).add(&u[1].mul(&cross_y)).add(&u[2].mul(&cross_z));
+    Sign::from_i32(det.sign())
+}
+
+fn big3(p: DVec3) -> [Big; 3] {
+    [Big::from_f64(p.x), Big::from_f64(p.y), Big::from_f64(p.z)]
+}
+
+fn sub_big3(p: &[Big; 3], q: &[Big; 3]) -> [Big; 3] {
+    [p[0].sub(&q[0]), p[1].sub(&q[1]), p[2].sub(&q[2])]
+}
+
+/// The lifted determinant of [`lifted_det_weighted`] (Shewchuk's insphere when all weights
+/// are zero) in big integers: `(|d|^2 - dw_d) abc - (|c|^2 - dw_c) dab + (|b|^2 - dw_b) cda
+/// - (|a|^2 - dw_a) bcd` on the points translated to `p[4]`.
+fn lifted_det_integers(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
+    let e = big3(p[4]);
+    let q: Vec<[Big; 3]> = (0..4).map(|i| sub_big3(&big3(p[i]), &e)).collect();
+    // Weights are squared lengths: scaled by 2^2148 to match the coordinates' 2^1074.
+    let we = Big::from_f64_scaled(w[4], 1074);
+    let lift = |i: usize| {
+        let [x, y, z] = &q[i];
+        x.mul(x).add(&y.mul(y)).add(&z.mul(z)).sub(&Big::from_f64_scaled(w[i], 1074).sub(&we))
+    };
+    let xy = |i: usize, j: usize| q[i][0].mul(&q[j][1]).sub(&q[j][0].mul(&q[i][1]));
+    let (ab, bc, cd, da, ac, bd) = (xy(0, 1), xy(1, 2), xy(2, 3), xy(3, 0), xy(0, 2), xy(1, 3));
+    let z = |i: usize| &q[i][2];
+    let abc = z(0).mul(&bc).sub(&z(1).mul(&ac)).add(&z(2).mul(&ab));
+    let bcd = z(1).mul(&cd).sub(&z(2).mul(&bd)).add(&z(3).mul(&bc));
+    let cda = z(2).mul(&da).add(&z(3).mul(&ac)).add(&z(0).mul(&cd));
+    let dab = z(3).mul(&ab).add(&z(0).mul(&bd)).add(&z(1).mul(&da));
+    let det = lift(3).mul(&abc).sub(&lift(2).mul(&dab)).add(&lift(1).mul(&cda).sub(&lift(0).mul(&bcd)));
+    Sign::from_i32(det.sign())
+}
+
+/// The largest absolute coordinate of `p`.
+fn max_abs(p: &[DVec3]) -> f64 {
+    p.iter().fold(0.0, |m, q| fmax(m, q.abs().max_element()))
+}
+
+/// `2^k` for `-1022 <= k <= 1023`.
+fn exp2i(k: i32) -> f64 {
+    debug_assert!((-1022..=1023).contains(&k));
+    f64::from_bits(((k + 1023) as u64) << 52)
+}
+
+/// `x * 2^k`, exact unless the result overflows or falls below the normal range.
+pub(crate) fn ldexp(mut x: f64, mut k: i32) -> f64 {
+    while k > 1000 {
+        x *= exp2i(1000);
+        k -= 1000;
+    }
+    while k < -1000 {
+        x *= exp2i(-1000);
+        k += 1000;
+    }
+    x * exp2i(k)
+}
+
+fn ldexp3(p: DVec3, k: i32) -> DVec3 {
+    DVec3::new(ldexp(p.x, k), ldexp(p.y, k), ldexp(p.z, k))
+}
+
+/// The exponent `k` that brings `m * 2^k` into [1/2, 1), when `m` (a largest absolute
+/// coordinate) lies outside [2^-64, 2^64], where exact evaluation in expansions (degree 5 at
+/// most) could underflow or overflow; `None` inside (and for 0 or non-finite `m`).
+pub(crate) fn rescale_exponent(m: f64) -> Option<i32> {
+    if (exp2i(-64)..=exp2i(64)).contains(&m) {
+        return None;
+    }
+    unit_exponent(m)
 }
 
 /// Exact sign of the lifted determinant `D = det[[p_i - p_4, h_i - h_4]]` for the unweighted
@@ -179,16 +334,31 @@ fn lifted_det_weighted(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
     let liftp = |i: usize| d[i].length_squared() + dw[i].abs();
     let permanent = liftp(3) * abcp + liftp(2) * dabp + liftp(1) * cdap + liftp(0) * bcdp;
     let bound = 40.0 * EPS * permanent;
-    if det > bound {
-        return Sign::Positive;
-    }
-    if -det > bound {
-        return Sign::Negative;
+    if in_filter_range(bound) {
+        if det > bound {
+            return Sign::Positive;
+        }
+        if -det > bound {
+            return Sign::Negative;
+        }
     }
     lifted_det_weighted_exact(p, w)
 }
 
 fn lifted_det_weighted_exact(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
+    // Coordinates scaled by 2^k and weights by 2^2k (exact; the determinant scales by
+    // 2^5k, the sign stays), or big integers.
+    match exact_plan(p, w) {
+        Exact::Integers => lifted_det_integers(p, w),
+        Exact::Expansions(k) => {
+            let ps = p.map(|q| ldexp3(q, k));
+            let ws = w.map(|x| ldexp(x, 2 * k));
+            lifted_det_weighted_exact_unscaled(&ps, &ws)
+        }
+    }
+}
+
+fn lifted_det_weighted_exact_unscaled(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
     let e = p[4];
     let dx: Vec<Expansion> = (0..4).map(|i| Expansion::diff(p[i].x, e.x)).collect();
     let dy: Vec<Expansion> = (0..4).map(|i| Expansion::diff(p[i].y, e.y)).collect();
@@ -297,7 +467,7 @@ pub fn insphere_conflict_unperturbed(p: &[DVec3; 5]) -> Option<bool> {
 /// bound with the permanent bounded by `72 * ex * ey * ez * max(e)^2`.
 pub fn insphere_static_bound(ext: DVec3) -> f64 {
     let m = ext.max_element();
-    1.31e-13 * (ext.x * ext.y * ext.z) * (m * m)
+    static_bound(1.31e-13 * (ext.x * ext.y * ext.z) * (m * m))
 }
 
 /// [`insphere_conflict_unperturbed`] with a static filter first: `bound` from
@@ -382,16 +552,22 @@ fn insphere_det(p: &[DVec3; 5]) -> f64 {
     let mz = fmax(fmax(a.z.abs(), b.z.abs()), fmax(c.z.abs(), d.z.abs()));
     let m = fmax(fmax(mx, my), mz);
     let bound = 1.3e-13 * (mx * my * mz) * (m * m);
-    if bound > 1e-280 && (det > bound || det < -bound) {
+    if in_filter_range(bound) && (det > bound || det < -bound) {
         return det;
     }
     insphere_exact(p)
 }
 
+/// Shewchuk's insphere determinant, exact in sign (its magnitude is scaled by `2^5k` when
+/// the points were rescaled to avoid underflow or overflow).
 #[cold]
 #[inline(never)]
 fn insphere_exact(p: &[DVec3; 5]) -> f64 {
-    robust::insphere(c3(p[0]), c3(p[1]), c3(p[2]), c3(p[3]), c3(p[4]))
+    let q = match exact_plan(p, &[]) {
+        Exact::Integers => return lifted_det_integers(p, &[0.0; 5]).as_i32() as f64,
+        Exact::Expansions(k) => p.map(|x| ldexp3(x, k)),
+    };
+    robust::insphere(c3(q[0]), c3(q[1]), c3(q[2]), c3(q[3]), c3(q[4]))
 }
 
 /// The unperturbed conflict test for weighted points: `Some(in conflict)`, or `None` on an
@@ -483,6 +659,7 @@ pub fn hull_conflict(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::{vmax, vmin};
 
     fn rnd(s: &mut u64) -> f64 {
         *s ^= *s << 13;
@@ -568,6 +745,135 @@ mod tests {
                 Sign::Positive => Some(false),
             };
             assert_eq!(got, want, "case {k}");
+        }
+    }
+
+    /// Every filter (static, semi-static, weighted) at scales from 1e-150 to 1e150, on nearly
+    /// degenerate configurations: products of such coordinates underflow or overflow, and a
+    /// filter must then hand over to exact arithmetic, which rescales. The reference is the
+    /// exact evaluation (robust's, and the expansion code) at unit scale of the same points
+    /// scaled by a power of two.
+    #[test]
+    fn filters_are_exact_from_1e_minus_150_to_1e150() {
+        let mut s = 0xfeed_beef_u64;
+        // 1e-103..1e-106 and 1e-62..1e-64 put degree-3 and degree-5 products among the
+        // subnormals, where a filter's relative bound underflows.
+        let scales = [1e-150, 1e-120, 1e-106, 1e-104, 1e-103, 1e-90, 1e-64, 1e-63, 1e-62, 1e-30, 1e-10, 1.0, 1e10, 1e30, 1e60, 1e90, 1e120, 1e150];
+        let mut checked = [0usize; 3];
+        for k in 0..40_000 {
+            let scale = scales[k % scales.len()];
+            let q = |s: &mut u64| DVec3::new(rnd(s), rnd(s), rnd(s)) * scale;
+            let (a, b, c) = (q(&mut s), q(&mut s), q(&mut s));
+            // Near the plane abc, near the sphere of abcd, or anywhere.
+            let mut d = match k % 3 {
+                0 => a + (b - a) * rnd(&mut s) + (c - a) * rnd(&mut s),
+                _ => q(&mut s),
+            };
+            let mut e = q(&mut s);
+            // The power of two that brings the points to unit scale (independent of the code
+            // under test: from log2).
+            let unit = 2f64.powi(-(scale.log2().ceil() as i32));
+            let u = |p: DVec3| p * unit;
+            let o_ref = Sign::of(robust::orient3d(c3(u(a)), c3(u(b)), c3(u(c)), c3(u(d)))).flip();
+            assert_eq!(orient3d(a, b, c, d), o_ref, "orient3d, case {k}, scale {scale:e}");
+            let ext = vmax(vmax(a, b), vmax(c, d)) - vmin(vmin(a, b), vmin(c, d));
+            assert_eq!(orient3d_static(a, b, c, d, orient3d_static_bound(ext)), o_ref, "orient3d_static, case {k}");
+            checked[0] += 1;
+            if o_ref == Sign::Zero {
+                continue;
+            }
+            let (a, b) = if o_ref == Sign::Negative { (b, a) } else { (a, b) };
+            if k % 3 == 1 {
+                // e near the circumsphere of abcd.
+                if let Some(cc) = crate::geometry::construct::circumcenter(a, b, c, d) {
+                    let r = (a - cc).length();
+                    let dir = (e - cc).normalize_or_zero();
+                    e = cc + dir * r;
+                    d = d + DVec3::ZERO;
+                }
+            }
+            let p = [a, b, c, d, e];
+            let pu = p.map(u);
+            let i_ref = Sign::of(robust::insphere(c3(pu[0]), c3(pu[1]), c3(pu[2]), c3(pu[3]), c3(pu[4])));
+            let want = match i_ref {
+                Sign::Zero => None,
+                Sign::Negative => Some(true),
+                Sign::Positive => Some(false),
+            };
+            assert_eq!(insphere_conflict_unperturbed(&p), want, "insphere, case {k}, scale {scale:e}");
+            let ext = vmax(ext, e - vmin(vmin(a, b), vmin(c, d))).abs();
+            let ext = vmax(ext, vmax(vmax(a, b), vmax(c, d)) - e);
+            assert_eq!(insphere_conflict_static(&p, insphere_static_bound(ext)), want, "insphere_static, case {k}");
+            checked[1] += 1;
+            // Weights of the order of the squared scale.
+            let w = [rnd(&mut s), rnd(&mut s), rnd(&mut s), rnd(&mut s), rnd(&mut s)].map(|x| x * 0.01 * scale * scale);
+            let wu = w.map(|x| x * unit * unit);
+            let w_ref = lifted_det_weighted_exact_unscaled(&pu, &wu);
+            let want = match w_ref {
+                Sign::Zero => None,
+                Sign::Negative => Some(true),
+                Sign::Positive => Some(false),
+            };
+            assert_eq!(power_conflict_unperturbed(&p, &w), want, "weighted, case {k}, scale {scale:e}");
+            checked[2] += 1;
+        }
+        assert!(checked.iter().all(|&n| n > 20_000), "{checked:?}");
+    }
+
+    /// Inputs spanning more than 2^150 in magnitude: expansion products would underflow,
+    /// big integers decide. The exact signs are known by construction.
+    #[test]
+    fn mixed_magnitudes_are_decided_exactly() {
+        let o = DVec3::ZERO;
+        for t in [1e-200, 1e-160, 3e-308, 5e-324, 1e-100] {
+            // det = 1 * t * t: below the smallest double for t <= 1e-162.
+            let (b, c, d) = (DVec3::X, DVec3::new(0.0, t, 0.0), DVec3::new(0.0, 0.0, t));
+            assert_eq!(orient3d(o, b, c, d), Sign::Positive, "t = {t:e}");
+            assert_eq!(orient3d(o, b, d, c), Sign::Negative, "t = {t:e}");
+            assert_eq!(orient3d_integers(o, b, c, d), Sign::Positive);
+            // A fourth point a tiny step off the plane z = 0 of three unit-size points.
+            let q = [DVec3::new(0.25, 0.5, 0.0), DVec3::new(1.5, 0.25, 0.0), DVec3::new(0.5, 1.75, 0.0)];
+            let e = DVec3::new(t, -t, t);
+            assert_eq!(orient3d(q[0], q[1], q[2], e), orient3d_integers(q[0], q[1], q[2], e));
+            // In-sphere of the unit corner tetrahedron: the point (t, t, t) is inside; (-t, 0, 0)
+            // outside; the sign of the lifted determinant is exact either way.
+            let p = [o, DVec3::X, DVec3::Y, DVec3::Z, DVec3::splat(t)];
+            assert_eq!(insphere_conflict_unperturbed(&p), Some(true), "t = {t:e}");
+            let p = [o, DVec3::X, DVec3::Y, DVec3::Z, DVec3::new(-t, 0.0, 0.0)];
+            assert_eq!(insphere_conflict_unperturbed(&p), Some(false), "t = {t:e}");
+            // A weight of t^2 at the origin: the query at the origin, weighted t^2 too, is on
+            // the orthosphere only in exact arithmetic.
+            let p = [o, DVec3::X, DVec3::Y, DVec3::Z, o];
+            let w = [t * t, 0.0, 0.0, 0.0, t * t];
+            assert_eq!(power_conflict_unperturbed(&p, &w), None, "t = {t:e}");
+        }
+        // The integer path agrees with expansions wherever both are exact.
+        let mut s = 99u64;
+        for _ in 0..3000 {
+            let mut p = [rp(&mut s), rp(&mut s), rp(&mut s), rp(&mut s), rp(&mut s)];
+            p[3] = p[0] + (p[1] - p[0]) * rnd(&mut s) + (p[2] - p[0]) * rnd(&mut s);
+            assert_eq!(orient3d_integers(p[0], p[1], p[2], p[3]), Sign::of(robust::orient3d(c3(p[0]), c3(p[1]), c3(p[2]), c3(p[3]))).flip());
+            let w = [rnd(&mut s), 0.0, rnd(&mut s) * 0.1, 0.0, rnd(&mut s)];
+            assert_eq!(lifted_det_integers(&p, &[0.0; 5]), Sign::of(robust::insphere(c3(p[0]), c3(p[1]), c3(p[2]), c3(p[3]), c3(p[4]))));
+            assert_eq!(lifted_det_integers(&p, &w), lifted_det_weighted_exact_unscaled(&p, &w));
+        }
+    }
+
+    #[test]
+    fn rescale_exponent_brings_extremes_to_unit_scale() {
+        assert_eq!(rescale_exponent(1.0), None);
+        assert_eq!(rescale_exponent(1e19), None);
+        assert_eq!(rescale_exponent(0.0), None);
+        assert_eq!(rescale_exponent(f64::INFINITY), None);
+        for m in [1e-300, 1e-150, 3e-20, 2e19, 1e150, 1e300, f64::MAX, 5e-324, 1e-310] {
+            let k = rescale_exponent(m).unwrap();
+            let x = ldexp(m, k);
+            assert!((0.5..1.0).contains(&x), "{m:e} * 2^{k} = {x}");
+        }
+        // Exact: scaling back gives the same double.
+        for m in [1e-300, 1e-310, 1e300] {
+            let k = rescale_exponent(m).unwrap();
+            assert_eq!(ldexp(ldexp(m, k), -k), m);
         }
     }
 

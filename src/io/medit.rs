@@ -1,19 +1,28 @@
 //! Medit `.mesh` (ASCII, version 2) writer, the format CGAL writes: `Vertices` with a
 //! reference each, `Triangles` with a patch reference, `Tetrahedra` with a subdomain
 //! reference, 1-based indices.
+//!
+//! The writers stream into any [`std::io::Write`] through a 64 KiB buffer of their own
+//! (a `BufWriter` around a file costs nothing more).
 
+use super::text::Out;
 use crate::delaunay::{Triangulation, VertexId, VertexState};
-use std::fmt::Write as _;
+use crate::mesh::Mesh;
+use std::io::{self, Write};
 
 /// Writes the finite tetrahedra of a triangulation. Every point given to it is written, in
 /// input order (vertex `i` is line `i` of `Vertices`), so that ids match the input; the
 /// vertex reference is 0 for vertices, 1 for hidden points, 2 for duplicates and 3 for
 /// removed points, which no tetrahedron uses. Tetrahedra are positively oriented, with
 /// reference 1.
-pub fn triangulation_to_medit(t: &Triangulation) -> String {
-    let mut s = String::with_capacity(64 * t.num_points() + 48 * t.num_finite_cells());
-    s.push_str("MeshVersionFormatted 2\nDimension 3\nVertices\n");
-    let _ = writeln!(s, "{}", t.num_points());
+///
+/// # Errors
+/// The first error of `w`.
+pub fn write_triangulation_medit<W: Write>(w: W, t: &Triangulation) -> io::Result<()> {
+    let mut o = Out::new(w);
+    o.str("MeshVersionFormatted 2\nDimension 3\nVertices\n");
+    o.uint(t.num_points() as u64);
+    o.nl();
     for (i, p) in t.points().iter().enumerate() {
         let r = match t.vertex_state(VertexId(i as u32)) {
             VertexState::Vertex | VertexState::Pending => 0,
@@ -21,40 +30,72 @@ pub fn triangulation_to_medit(t: &Triangulation) -> String {
             VertexState::Duplicate => 2,
             VertexState::Removed => 3,
         };
-        let _ = writeln!(s, "{} {} {} {r}", p.x, p.y, p.z);
+        vertex(&mut o, [p.x, p.y, p.z], r);
     }
-    s.push_str("Tetrahedra\n");
-    let _ = writeln!(s, "{}", t.num_finite_cells());
+    o.str("Tetrahedra\n");
+    o.uint(t.num_finite_cells() as u64);
+    o.nl();
     for (_, c) in t.finite_cells() {
-        let _ = writeln!(s, "{} {} {} {} 1", c[0] + 1, c[1] + 1, c[2] + 1, c[3] + 1);
+        element(&mut o, &c, 1);
     }
-    s.push_str("End\n");
-    s
+    o.str("End\n");
+    o.finish()
 }
 
 /// Writes a mesh as Medit `.mesh`: `Vertices` (reference = vertex dimension), `Triangles`
-/// (reference = patch id), `Tetrahedra` (reference = subdomain), 1-based.
-pub fn mesh_to_medit(m: &crate::mesh::Mesh) -> String {
-    let mut s = String::with_capacity(64 * m.num_vertices() + 40 * m.num_tetrahedra() + 32 * m.num_triangles());
-    s.push_str("MeshVersionFormatted 2\nDimension 3\nVertices\n");
-    let _ = writeln!(s, "{}", m.num_vertices());
-    for (i, p) in m.positions.chunks_exact(3).enumerate() {
-        let _ = writeln!(s, "{} {} {} {}", p[0], p[1], p[2], m.vertex_dimensions[i]);
+/// (reference = patch id), `Tetrahedra` (reference = subdomain), 1-based. A section with
+/// no element is left out.
+///
+/// Preconditions: the mesh's arrays are consistent (see [`super::check_mesh`]).
+///
+/// # Errors
+/// The first error of `w`.
+pub fn write_medit<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
+    let mut o = Out::new(w);
+    o.str("MeshVersionFormatted 2\nDimension 3\nVertices\n");
+    o.uint(m.num_vertices() as u64);
+    o.nl();
+    for (p, &d) in m.positions.chunks_exact(3).zip(&m.vertex_dimensions) {
+        vertex(&mut o, [p[0], p[1], p[2]], d as i64);
     }
     if m.num_triangles() > 0 {
-        s.push_str("Triangles\n");
-        let _ = writeln!(s, "{}", m.num_triangles());
-        for (k, t) in m.triangles.chunks_exact(3).enumerate() {
-            let _ = writeln!(s, "{} {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1, m.triangle_labels[k]);
+        o.str("Triangles\n");
+        o.uint(m.num_triangles() as u64);
+        o.nl();
+        for (t, &r) in m.triangles.chunks_exact(3).zip(&m.triangle_labels) {
+            element(&mut o, t, r);
         }
     }
     if m.num_tetrahedra() > 0 {
-        s.push_str("Tetrahedra\n");
-        let _ = writeln!(s, "{}", m.num_tetrahedra());
-        for (k, t) in m.tetrahedra.chunks_exact(4).enumerate() {
-            let _ = writeln!(s, "{} {} {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1, t[3] + 1, m.tetrahedron_labels[k]);
+        o.str("Tetrahedra\n");
+        o.uint(m.num_tetrahedra() as u64);
+        o.nl();
+        for (t, &r) in m.tetrahedra.chunks_exact(4).zip(&m.tetrahedron_labels) {
+            element(&mut o, t, r);
         }
     }
-    s.push_str("End\n");
-    s
+    o.str("End\n");
+    o.finish()
+}
+
+/// A vertex line: `x y z reference`.
+#[inline]
+fn vertex<W: Write>(o: &mut Out<W>, p: [f64; 3], r: i64) {
+    for x in p {
+        o.f64(x);
+        o.sp();
+    }
+    o.int(r);
+    o.nl();
+}
+
+/// An element line: its 0-based vertices written 1-based, then its reference.
+#[inline]
+fn element<W: Write>(o: &mut Out<W>, v: &[u32], r: i32) {
+    for &x in v {
+        o.uint(x as u64 + 1);
+        o.sp();
+    }
+    o.int(r as i64);
+    o.nl();
 }

@@ -3,7 +3,11 @@
 //!
 //! Ownership: a [`WasmMesher`] (JavaScript class `Mesher`) owns its triangulation inside the
 //! wasm memory; call `free()` when done with it (the npm package's worker does). Arrays
-//! returned by its accessors are copies in JavaScript memory, owned by the caller.
+//! returned by its accessors are copies in JavaScript memory, owned by the caller (copied
+//! once, straight from the mesh into a new typed array).
+//!
+//! File writers: [`mesh_file`] (JavaScript `meshFile`) writes any mesh given as typed arrays
+//! (a result that came out of a worker) with the library's writers, without a `Mesher`.
 
 pub mod domain;
 pub mod errors;
@@ -278,11 +282,20 @@ fn features_option(f: &JsValue) -> Result<(Option<f64>, Option<FeatureGraph>), J
 /// A meshing run, stepped from JavaScript. JavaScript name: `Mesher`.
 #[wasm_bindgen(js_name = Mesher)]
 pub struct WasmMesher {
-    inner: Mesher,
+    /// The run; `None` once it has finished (done or stopped by a budget): its mesh is then
+    /// extracted with [`Mesher::into_mesh`], which frees the queues and the domain before
+    /// the extraction and the triangulation after it (wasm memory never shrinks, so what
+    /// matters is the peak).
+    inner: Option<Mesher>,
     mesh: Option<Mesh>,
     domain_s: f64,
     surface_only: bool,
     stopped: Option<String>,
+    /// Kept from the run when it finishes.
+    warnings: Vec<String>,
+    times: crate::refine::PhaseTimes,
+    phase: Phase,
+    last: Option<crate::refine::Progress>,
     /// Where JavaScript sizing functions record a failure (checked after every step).
     sizing_failure: sizing::FailureSlot,
     /// The error that stopped the run: later steps fail with it again.
@@ -303,6 +316,20 @@ fn phase_name(p: Phase) -> &'static str {
 
 fn set(o: &Object, k: &str, v: impl Into<JsValue>) {
     let _ = Reflect::set(o, &k.into(), &v.into());
+}
+
+/// `{ phase, vertices, facets, cells, queueFacets, queueCells, elapsedS }` (the caller adds
+/// `done` and `budgetExceeded`).
+fn progress_object(p: &crate::refine::Progress) -> Object {
+    let o = Object::new();
+    set(&o, "phase", phase_name(p.phase));
+    set(&o, "vertices", p.vertices as f64);
+    set(&o, "facets", p.facets as f64);
+    set(&o, "cells", p.cells as f64);
+    set(&o, "queueFacets", p.queue_facets as f64);
+    set(&o, "queueCells", p.queue_cells as f64);
+    set(&o, "elapsedS", p.elapsed_s);
+    o
 }
 
 #[wasm_bindgen(js_class = Mesher)]
@@ -349,7 +376,13 @@ impl WasmMesher {
                 Some(v) => Err(JsFailure::option(format!("{name} must be a non-negative integer, got {v}"))),
             }
         };
-        let seed = count(opts.seed, "seed")?.unwrap_or(0) as u64;
+        // Not through usize: on wasm32 `as usize` saturates at 2^32 - 1 and the seed would
+        // differ from the native one.
+        let seed = match opts.seed {
+            None => 0,
+            Some(v) if v.is_finite() && v >= 0.0 && v.fract() == 0.0 && v < 18446744073709551616.0 => v as u64,
+            Some(v) => return Err(JsFailure::option(format!("seed must be a non-negative integer below 2^64, got {v}"))),
+        };
         let max_vertices = count(opts.max_vertices, "maxVertices")?;
         if let Some(t) = opts.time_limit {
             if !(t.is_finite() && t > 0.0) {
@@ -367,11 +400,15 @@ impl WasmMesher {
         };
         let inner = Mesher::new(domain, criteria, options).map_err(|e| mesher_error(&e))?;
         Ok(WasmMesher {
-            inner,
+            inner: Some(inner),
             mesh: None,
             domain_s,
             surface_only: opts.surface_only,
             stopped: None,
+            warnings: Vec::new(),
+            times: Default::default(),
+            phase: Phase::Init,
+            last: None,
             sizing_failure,
             failed: None,
             domain_warnings,
@@ -380,7 +417,11 @@ impl WasmMesher {
 
     /// Warnings (defects accepted, criteria that may not terminate, default sizes used).
     pub fn warnings(&self) -> Vec<String> {
-        self.domain_warnings.iter().cloned().chain(self.inner.warnings().iter().map(|w| js_names(w))).collect()
+        let w = match &self.inner {
+            Some(m) => m.warnings(),
+            None => &self.warnings,
+        };
+        self.domain_warnings.iter().cloned().chain(w.iter().map(|w| js_names(w))).collect()
     }
 
     /// Does up to `maxInsertions` insertions and returns `{ phase, vertices, facets, cells,
@@ -395,82 +436,95 @@ impl WasmMesher {
         if let Some(f) = &self.failed {
             return Err(f.clone());
         }
+        let Some(inner) = self.inner.as_mut() else {
+            // Finished: the last progress again.
+            let o = progress_object(self.last.as_ref().expect("a finished run has a last progress"));
+            set(&o, "done", true);
+            if let Some(m) = &self.stopped {
+                set(&o, "budgetExceeded", m.clone());
+            }
+            return Ok(o.into());
+        };
         self.mesh = None;
-        let r = self.inner.step(max_insertions.max(1) as usize);
+        let r = inner.step(max_insertions.max(1) as usize);
         if let Some(f) = self.sizing_failure.borrow_mut().take() {
             self.failed = Some(f.clone());
             return Err(f);
         }
-        let p = self.inner.progress();
-        let o = Object::new();
-        set(&o, "phase", phase_name(p.phase));
-        set(&o, "vertices", p.vertices as f64);
-        set(&o, "facets", p.facets as f64);
-        set(&o, "cells", p.cells as f64);
-        set(&o, "queueFacets", p.queue_facets as f64);
-        set(&o, "queueCells", p.queue_cells as f64);
-        set(&o, "elapsedS", p.elapsed_s);
-        match r {
-            Ok(p) => set(&o, "done", p.phase == Phase::Done),
+        let p = inner.progress();
+        let o = progress_object(&p);
+        let finished = match r {
+            Ok(p) => {
+                set(&o, "done", p.phase == Phase::Done);
+                p.phase == Phase::Done
+            }
             Err(e @ (MeshError::MaxVertices { .. } | MeshError::TimeLimit { .. })) => {
                 let m = e.to_string();
                 set(&o, "done", true);
                 set(&o, "budgetExceeded", m.clone());
                 self.stopped = Some(m);
+                true
             }
             Err(e) => {
                 let f = mesher_error(&e);
                 self.failed = Some(f.clone());
                 return Err(f);
             }
+        };
+        if finished {
+            let m = self.inner.take().expect("the run");
+            self.warnings = m.warnings().to_vec();
+            self.times = m.phase_times();
+            self.phase = m.phase();
+            self.last = Some(p);
+            self.mesh = Some(m.into_mesh());
         }
         Ok(o.into())
     }
 
+    /// The mesh of the current complex, extracted once per step (the accessors copy from it).
     fn mesh(&mut self) -> &Mesh {
-        if self.mesh.is_none() {
-            self.mesh = Some(self.inner.mesh());
-        }
-        self.mesh.as_ref().unwrap()
+        let inner = &self.inner;
+        self.mesh.get_or_insert_with(|| inner.as_ref().map(|m| m.mesh()).unwrap_or_default())
     }
 
     /// Vertex coordinates, stride 3.
-    pub fn positions(&mut self) -> Vec<f64> {
-        self.mesh().positions.clone()
+    pub fn positions(&mut self) -> js_sys::Float64Array {
+        js_sys::Float64Array::from(&self.mesh().positions[..])
     }
 
     /// Vertex dimensions (2 surface, 3 volume).
     #[wasm_bindgen(js_name = vertexDimensions)]
-    pub fn vertex_dimensions(&mut self) -> Vec<u8> {
-        self.mesh().vertex_dimensions.clone()
+    pub fn vertex_dimensions(&mut self) -> js_sys::Uint8Array {
+        js_sys::Uint8Array::from(&self.mesh().vertex_dimensions[..])
     }
 
     /// Tetrahedra, stride 4.
-    pub fn tetrahedra(&mut self) -> Vec<u32> {
-        self.mesh().tetrahedra.clone()
+    pub fn tetrahedra(&mut self) -> js_sys::Uint32Array {
+        js_sys::Uint32Array::from(&self.mesh().tetrahedra[..])
     }
 
     /// Subdomain per tetrahedron.
     #[wasm_bindgen(js_name = tetrahedronLabels)]
-    pub fn tetrahedron_labels(&mut self) -> Vec<i32> {
-        self.mesh().tetrahedron_labels.clone()
+    pub fn tetrahedron_labels(&mut self) -> js_sys::Int32Array {
+        js_sys::Int32Array::from(&self.mesh().tetrahedron_labels[..])
     }
 
     /// Boundary and interface triangles, stride 3.
-    pub fn triangles(&mut self) -> Vec<u32> {
-        self.mesh().triangles.clone()
+    pub fn triangles(&mut self) -> js_sys::Uint32Array {
+        js_sys::Uint32Array::from(&self.mesh().triangles[..])
     }
 
     /// Subdomains on both sides of each triangle, stride 2.
     #[wasm_bindgen(js_name = triangleSubdomains)]
-    pub fn triangle_subdomains(&mut self) -> Vec<i32> {
-        self.mesh().triangle_subdomains.clone()
+    pub fn triangle_subdomains(&mut self) -> js_sys::Int32Array {
+        js_sys::Int32Array::from(&self.mesh().triangle_subdomains[..])
     }
 
     /// Patch id per triangle.
     #[wasm_bindgen(js_name = triangleLabels)]
-    pub fn triangle_labels(&mut self) -> Vec<i32> {
-        self.mesh().triangle_labels.clone()
+    pub fn triangle_labels(&mut self) -> js_sys::Int32Array {
+        js_sys::Int32Array::from(&self.mesh().triangle_labels[..])
     }
 
     /// Feature edges (between consecutive protecting balls), stride 2.
@@ -488,10 +542,14 @@ impl WasmMesher {
     /// Statistics with the CLI's `--stats` keys in camelCase (`wasmMemoryMb` in place of
     /// RSS).
     pub fn stats(&mut self) -> JsValue {
-        let t = self.inner.phase_times();
+        let (t, phase) = match &self.inner {
+            Some(m) => (m.phase_times(), m.phase()),
+            None => (self.times, self.phase),
+        };
         let domain_s = self.domain_s;
         let surface_only = self.surface_only;
-        let m = self.mesh().clone();
+        let complete = self.stopped.is_none() && phase == Phase::Done;
+        let m: &Mesh = self.mesh();
         let q = m.quality();
         let o = Object::new();
         let num = |x: f64| if x.is_finite() { JsValue::from(x) } else { JsValue::NULL };
@@ -526,33 +584,117 @@ impl WasmMesher {
         set(&o, "featureEdges", m.num_feature_edges() as f64);
         set(&o, "polylines", self.inner.feature_counts().polylines as f64);
         set(&o, "wasmMemoryMb", wasm_memory_mb());
-        set(&o, "complete", self.stopped.is_none() && self.inner.phase() == Phase::Done);
+        set(&o, "complete", complete);
         o.into()
     }
 
     /// The mesh as Medit `.mesh` bytes.
     #[wasm_bindgen(js_name = toMedit)]
     pub fn to_medit(&mut self) -> Vec<u8> {
-        crate::io::medit::mesh_to_medit(self.mesh()).into_bytes()
+        to_bytes(|w| crate::io::medit::write_medit(w, self.mesh()))
     }
 
     /// The mesh as `.vtu` bytes.
     #[wasm_bindgen(js_name = toVtu)]
     pub fn to_vtu(&mut self) -> Vec<u8> {
-        crate::io::vtu::mesh_to_vtu(self.mesh()).into_bytes()
+        to_bytes(|w| crate::io::vtu::write_vtu(w, self.mesh()))
     }
 
     /// The surface as `.off` bytes.
     #[wasm_bindgen(js_name = toOff)]
     pub fn to_off(&mut self) -> Vec<u8> {
-        crate::io::off::mesh_to_off(self.mesh()).into_bytes()
+        to_bytes(|w| crate::io::off::write_off(w, self.mesh()))
     }
 
     /// The surface as binary `.stl` bytes.
     #[wasm_bindgen(js_name = toStl)]
     pub fn to_stl(&mut self) -> Vec<u8> {
-        crate::io::off::mesh_to_stl(self.mesh())
+        to_bytes(|w| crate::io::off::write_stl(w, self.mesh()))
     }
+
+    /// The mesh as Gmsh MSH 4.1 bytes (`binary`: the binary variant).
+    #[wasm_bindgen(js_name = toMsh)]
+    pub fn to_msh(&mut self, binary: bool) -> Vec<u8> {
+        to_bytes(|w| crate::io::msh::write_msh(w, self.mesh(), binary))
+    }
+}
+
+/// The bytes a writer writes, for the `Mesher`'s own writers (tests compare them with the
+/// result's).
+fn to_bytes(f: impl FnOnce(&mut Vec<u8>) -> std::io::Result<()>) -> Vec<u8> {
+    let mut v = Vec::new();
+    let _ = f(&mut v); // writing into a Vec cannot fail
+    v
+}
+
+/// Output chunks: each write becomes a new `Uint8Array` (the writers hand over 64 KiB at a
+/// time), so the file never exists whole in wasm memory.
+struct JsChunks(js_sys::Array);
+
+impl std::io::Write for JsChunks {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        self.0.push(&js_sys::Uint8Array::from(b));
+        Ok(b.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// A typed array property of `o` copied into wasm memory; empty when `needed` is false.
+fn array_of<T: Default + Clone>(o: &JsValue, key: &str, needed: bool, to_vec: impl Fn(&JsValue) -> Option<Vec<T>>) -> Result<Vec<T>, JsFailure> {
+    if !needed {
+        return Ok(Vec::new());
+    }
+    to_vec(&get(o, key))
+        .ok_or_else(|| JsFailure::new(crate::error::ErrorCode::InvalidInput, format!("mesh.{key} must be a typed array (the result's {key})")))
+}
+
+/// Writes a mesh given as the result's typed arrays (`{ positions, vertexDimensions,
+/// tetrahedra, tetrahedronLabels, triangles, triangleSubdomains, triangleLabels }`, e.g. a
+/// `MeshResult`) in `format` (`"mesh"`, `"vtu"`, `"off"`, `"stl"`, `"msh"`; `binary` for
+/// MSH) and returns the file as an array of `Uint8Array` chunks, in order. Stateless: the
+/// arrays a format needs (OFF and STL: positions and triangles only) are copied into wasm
+/// memory for the call and freed after it; the file itself is streamed out in 64 KiB chunks.
+///
+/// # Errors
+/// A JavaScript `Error` for an unknown format, a missing array, or arrays that disagree
+/// (strides, lengths, indices), naming the first problem.
+#[wasm_bindgen(js_name = meshFile)]
+pub fn mesh_file(mesh: JsValue, format: &str, binary: bool) -> Result<js_sys::Array, JsFailure> {
+    use crate::io::{medit, msh, off, vtu};
+    let surface = matches!(format, "off" | "stl");
+    if !matches!(format, "mesh" | "vtu" | "msh" | "off" | "stl") {
+        return Err(JsFailure::option(format!("unknown mesh file format '{format}' (known: mesh, vtu, msh, off, stl)")));
+    }
+    if !mesh.is_object() {
+        return Err(JsFailure::new(crate::error::ErrorCode::InvalidInput, "meshFile(mesh, format): mesh must be an object with the result's typed arrays"));
+    }
+    let f64s = |v: &JsValue| v.dyn_ref::<js_sys::Float64Array>().map(|a| a.to_vec());
+    let u8s = |v: &JsValue| v.dyn_ref::<js_sys::Uint8Array>().map(|a| a.to_vec());
+    let u32s = |v: &JsValue| v.dyn_ref::<js_sys::Uint32Array>().map(|a| a.to_vec());
+    let i32s = |v: &JsValue| v.dyn_ref::<js_sys::Int32Array>().map(|a| a.to_vec());
+    let m = Mesh {
+        positions: array_of(&mesh, "positions", true, f64s)?,
+        vertex_dimensions: array_of(&mesh, "vertexDimensions", !surface, u8s)?,
+        tetrahedra: array_of(&mesh, "tetrahedra", !surface, u32s)?,
+        tetrahedron_labels: array_of(&mesh, "tetrahedronLabels", !surface, i32s)?,
+        triangles: array_of(&mesh, "triangles", true, u32s)?,
+        triangle_subdomains: array_of(&mesh, "triangleSubdomains", !surface, i32s)?,
+        triangle_labels: array_of(&mesh, "triangleLabels", !surface, i32s)?,
+    };
+    crate::io::check_mesh(&m, surface).map_err(|e| JsFailure::new(crate::error::ErrorCode::InvalidInput, format!("meshFile: {e}")))?;
+    let mut out = JsChunks(js_sys::Array::new());
+    let r = match format {
+        "mesh" => medit::write_medit(&mut out, &m),
+        "vtu" => vtu::write_vtu(&mut out, &m),
+        "msh" => msh::write_msh(&mut out, &m, binary),
+        "off" => off::write_off(&mut out, &m),
+        _ => off::write_stl(&mut out, &m),
+    };
+    r.map_err(|e| JsFailure::new(crate::error::ErrorCode::Internal, e.to_string()))?;
+    Ok(out.0)
 }
 
 /// Size of this module's wasm memory in MiB.
