@@ -269,9 +269,9 @@ fn sizing_function_from_js_equals_the_rust_closure() {
     let mut b = Mesher::new(delmesh::domain::implicit::builtin("sphere", None).unwrap(), c, MeshOptions::default()).unwrap();
     b.run().unwrap();
     let m = b.mesh();
-    assert_eq!(a.positions(), m.positions);
-    assert_eq!(a.tetrahedra(), m.tetrahedra);
-    assert_eq!(a.triangles(), m.triangles);
+    assert_eq!(a.positions().to_vec(), m.positions);
+    assert_eq!(a.tetrahedra().to_vec(), m.tetrahedra);
+    assert_eq!(a.triangles().to_vec(), m.triangles);
 }
 
 #[wasm_bindgen_test]
