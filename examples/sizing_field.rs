@@ -17,6 +17,7 @@ fn main() {
         facet_distance: Some(0.02.into()),
         cell_radius_edge_ratio: Some(2.0),
         cell_size: Some(SizingField::Function(Arc::new(cell_size))),
+        ..Default::default()
     };
     let mut m = Mesher::new(d, c, MeshOptions::default()).unwrap();
     m.run().unwrap();

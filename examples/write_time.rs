@@ -14,6 +14,7 @@ fn main() {
         facet_distance: Some(SizingField::Constant(s / 2.0)),
         cell_radius_edge_ratio: Some(2.0),
         cell_size: Some(SizingField::Constant(s)),
+        ..Default::default()
     };
     let d = delmesh::domain::implicit::builtin("sphere", None).unwrap();
     let mut m = Mesher::new(d, c, MeshOptions::default()).unwrap();

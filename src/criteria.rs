@@ -476,7 +476,7 @@ mod tests {
         let f = SizingField::Function(Arc::new(|p: DVec3| if p.x > 0.0 { 0.1 } else if p.x < -0.5 { f64::NAN } else { -1.0 }));
         let c = Criteria { facet_size: Some(f.clone()), cell_size: Some(f), ..Default::default() };
         let tri = [DVec3::ZERO, DVec3::X, DVec3::Y];
-        let at = |x: f64| FacetInfo { tri, center: DVec3::new(x, 0.0, 0.0), radius: 0.05, sides: (1, 0) };
+        let at = |x: f64| FacetInfo { tri, center: DVec3::new(x, 0.0, 0.0), radius: 0.05, sides: (1, 0), weights: [0.0; 3] };
         assert_eq!(c.check_facet(&at(0.5)), Ok(None));
         let e = c.check_facet(&at(-0.2)).unwrap_err();
         assert_eq!((e.criterion.as_str(), e.value), ("facet_size", -1.0));

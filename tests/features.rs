@@ -166,7 +166,7 @@ fn input_features(m: &TriangleMesh, angle: f64) -> (Vec<[V3; 2]>, Vec<V3>) {
     for (&v, _) in degree.iter().filter(|(_, &d)| d == 2) {
         let ends: Vec<u32> = edges
             .keys()
-            .filter(|&&(a, b)| (a == v || b == v) && creases.iter().any(|c: &[V3; 2]| (c[0] == p(a) && c[1] == p(b))))
+            .filter(|&&(a, b)| (a == v || b == v) && creases.iter().any(|c: &[V3; 2]| c[0] == p(a) && c[1] == p(b)))
             .map(|&(a, b)| if a == v { b } else { a })
             .collect();
         if ends.len() == 2 {

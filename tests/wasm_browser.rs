@@ -265,6 +265,7 @@ fn sizing_function_from_js_equals_the_rust_closure() {
         facet_distance: Some(0.02.into()),
         cell_radius_edge_ratio: Some(2.0),
         cell_size: Some(SizingField::Function(f)),
+        ..Default::default()
     };
     let mut b = Mesher::new(delmesh::domain::implicit::builtin("sphere", None).unwrap(), c, MeshOptions::default()).unwrap();
     b.run().unwrap();

@@ -791,7 +791,10 @@ impl Triangulation {
         }
     }
 
-    /// Orthocenter (circumcenter when unweighted) of a finite cell.
+    /// Orthocenter (circumcenter when unweighted) of a finite cell, accurate on nearly flat
+    /// cells too ([`construct::orthocenter_checked`]); `None` for an infinite cell or an
+    /// exactly flat one (whose orthocenter is at infinity: four coplanar vertices, kept by the
+    /// symbolic perturbation).
     pub fn orthocenter(&self, c: CellId) -> Option<DVec3> {
         let v = self.cells[c.0 as usize].v;
         if v.contains(&INFINITE) {
@@ -799,7 +802,7 @@ impl Triangulation {
         }
         let p = |i: usize| self.pts[v[i] as usize];
         let w = |i: usize| self.wts[v[i] as usize];
-        construct::orthocenter(p(0), w(0), p(1), w(1), p(2), w(2), p(3), w(3))
+        construct::orthocenter_checked(p(0), w(0), p(1), w(1), p(2), w(2), p(3), w(3))
     }
 
     // ----- internal helpers ------------------------------------------------------------

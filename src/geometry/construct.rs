@@ -208,6 +208,35 @@ fn orthocenter_exact(a: DVec3, wa: f64, b: DVec3, wb: f64, c: DVec3, wc: f64, d:
     }
 }
 
+/// [`orthocenter`] where it is accurate, [`orthocenter_robust`] elsewhere: the plain formula
+/// is used when the cell's determinant is not small against its permanent (the same sum on
+/// absolute values: a volume not small against the edges), which keeps the center's error
+/// within about 1e-9 of its distance to `a`; nearly flat cells take the robust construction
+/// (error-bounded filter, exact fallback). `None` only for an exactly flat cell (or one whose
+/// center is beyond the range of doubles).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn orthocenter_checked(a: DVec3, wa: f64, b: DVec3, wb: f64, c: DVec3, wc: f64, d: DVec3, wd: f64) -> Option<DVec3> {
+    let (ba, ca, da) = (b - a, c - a, d - a);
+    let cd = ca.cross(da);
+    let det = ba.dot(cd);
+    let (ua, va, ta) = (ba.abs(), ca.abs(), da.abs());
+    let detp = ua.x * (va.y * ta.z + va.z * ta.y) + ua.y * (va.z * ta.x + va.x * ta.z) + ua.z * (va.x * ta.y + va.y * ta.x);
+    if det.abs() > 1e-6 * detp {
+        let rb = ba.length_squared() - (wb - wa);
+        let rc = ca.length_squared() - (wc - wa);
+        let rd = da.length_squared() - (wd - wa);
+        let db = da.cross(ba);
+        let bc = ba.cross(ca);
+        let x = (cd * rb + db * rc + bc * rd) / (2.0 * det);
+        let p = a + x;
+        if p.is_finite() {
+            return Some(p);
+        }
+    }
+    orthocenter_robust(a, wa, b, wb, c, wc, d, wd).point()
+}
+
 /// Circumcenter of the triangle `abc` in 3D (in its plane); `None` when degenerate.
 #[inline]
 pub fn triangle_circumcenter(a: DVec3, b: DVec3, c: DVec3) -> Option<DVec3> {

@@ -123,6 +123,7 @@ mod tests {
             triangles: vec![0, 2, 1],
             triangle_subdomains: vec![1, 0],
             triangle_labels: vec![1],
+            ..Default::default()
         }
     }
 

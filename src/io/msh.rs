@@ -564,6 +564,7 @@ mod tests {
             triangles: vec![0, 2, 1],
             triangle_subdomains: vec![1, 0],
             triangle_labels: vec![5],
+            ..Default::default()
         }
     }
 
