@@ -90,3 +90,24 @@ fn fandisk_has_no_false_self_intersections() {
     assert!(d.self_intersections.is_empty(), "{:?}", &d.self_intersections[..d.self_intersections.len().min(5)]);
     assert!(!d.is_blocking(), "{}", d.describe(&mesh.vertices));
 }
+
+/// `SizingField::Function` promises an error for a value that is not positive and finite:
+/// the run stops with it (naming the criterion and the point), and stays stopped.
+#[test]
+fn a_sizing_function_with_a_negative_value_stops_the_run() {
+    use delmesh::refine::MeshError;
+    use std::sync::Arc;
+    let f = SizingField::Function(Arc::new(|p: delmesh::geometry::DVec3| if p.x > 0.5 { -1.0 } else { 0.1 }));
+    let c = Criteria { facet_angle: Some(25.0), facet_size: Some(f.clone()), cell_size: Some(f), ..Default::default() };
+    let mut m = Mesher::new(builtin("sphere", None).unwrap(), c, MeshOptions::default()).unwrap();
+    let e = m.run().unwrap_err();
+    match &e {
+        MeshError::Criteria(ce) => {
+            assert!(ce.criterion == "facet_size" || ce.criterion == "cell_size", "{e}");
+            assert_eq!(ce.value, -1.0);
+            assert!(e.to_string().contains("-1"), "{e}");
+        }
+        other => panic!("expected a criteria error, got {other}"),
+    }
+    assert_eq!(m.step(10).unwrap_err(), e);
+}

@@ -432,11 +432,7 @@ impl Mesher {
         let r = match phase {
             Phase::Init => self.initialize(),
             Phase::Surface => self.refine_surface(budget),
-            Phase::CellScan => {
-                self.cell_scan();
-                self.phase = Phase::Volume;
-                Ok(())
-            }
+            Phase::CellScan => self.cell_scan().map(|_| self.phase = Phase::Volume),
             Phase::Volume => self.refine_volume(budget),
             Phase::Done => Ok(()),
         };
@@ -466,6 +462,14 @@ impl Mesher {
         }
         // Protecting balls for sharp features: weighted points, and the surface points that
         // are not inside one.
+        if let (Some(g), Some(f @ crate::criteria::SizingField::Function(_))) = (&self.options.features, &self.criteria.edge_size) {
+            // A sizing function's values along the features, checked where the balls go.
+            for p in g.corners.iter().chain(g.curves.iter().flat_map(|c| c.points.iter())) {
+                if let Err(e) = f.try_at(*p, 0, "edge_size") {
+                    return Err(self.fail(MeshError::Criteria(e)));
+                }
+            }
+        }
         let protection = self.options.features.as_ref().filter(|g| !g.is_empty()).map(|g| {
             let diag = bbox.diagonal();
             let min_size = self.criteria.edge_min_size.unwrap_or(1e-5 * diag);
@@ -532,14 +536,14 @@ impl Mesher {
             });
         }
         self.complex = Some(cx);
-        self.queue_changes();
+        self.queue_changes()?;
         self.phase = Phase::Surface;
         Ok(())
     }
 
     /// Updates the queues from the complex's last changes: destroyed cells and facets leave
     /// them, new bad facets (and, in the volume phase, new bad cells) enter.
-    fn queue_changes(&mut self) {
+    fn queue_changes(&mut self) -> Result<(), MeshError> {
         let cx = self.complex.as_ref().expect("complex");
         let ch = cx.changes();
         for &c in &ch.removed_cells {
@@ -566,20 +570,33 @@ impl Mesher {
                 sides: f.sides,
                 weights: f.verts.map(|x| tri.weight(VertexId(x))),
             };
-            if let Some((prio, _)) = self.criteria.facet_is_bad(&info) {
-                self.fqueue.push(id, prio);
+            match self.criteria.check_facet(&info) {
+                Ok(Some((prio, _))) => self.fqueue.push(id, prio),
+                Ok(None) => {}
+                Err(e) => return Err(self.fail(MeshError::Criteria(e))),
             }
         }
         if self.phase >= Phase::Volume {
+            let cx = self.complex.as_ref().expect("complex");
+            let ch = cx.changes();
             for (k, &c) in ch.new_cells.iter().enumerate() {
                 let cc = ch.new_cell_centers[k];
                 if !cc.x.is_nan() {
-                    if let Some(prio) = cell_priority(&self.criteria, cx, c, cc) {
-                        self.cqueue.push(c, prio);
+                    match cell_priority(&self.criteria, cx, c, cc) {
+                        Ok(Some(prio)) => self.cqueue.push(c, prio),
+                        Ok(None) => {}
+                        Err(e) => return Err(self.fail(MeshError::Criteria(e))),
                     }
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Records `e` as the error that stops the run for good, and returns it.
+    fn fail(&mut self, e: MeshError) -> MeshError {
+        self.failed = Some(e.clone());
+        e
     }
 
     // ----- insertion and restricted-complex update --------------------------------------
@@ -595,7 +612,7 @@ impl Mesher {
             self.failed = Some(e.clone());
             return Err(e);
         }
-        self.queue_changes();
+        self.queue_changes()?;
         if let Some(m) = self.options.max_vertices {
             if self.triangulation().num_vertices() >= m {
                 return Err(MeshError::MaxVertices { limit: m });
@@ -658,15 +675,25 @@ impl Mesher {
         self.check_time(start)
     }
 
-    fn cell_scan(&mut self) {
+    fn cell_scan(&mut self) -> Result<(), MeshError> {
         let cx = self.complex.as_ref().expect("complex");
         let tri = cx.triangulation();
+        let mut err = None;
         for (c, _) in tri.finite_cells() {
             if let Some(cc) = tri.orthocenter(c) {
-                if let Some(prio) = cell_priority(&self.criteria, cx, c.0, cc) {
-                    self.cqueue.push(c.0, prio);
+                match cell_priority(&self.criteria, cx, c.0, cc) {
+                    Ok(Some(prio)) => self.cqueue.push(c.0, prio),
+                    Ok(None) => {}
+                    Err(e) => {
+                        err = Some(e);
+                        break;
+                    }
                 }
             }
+        }
+        match err {
+            Some(e) => Err(self.fail(MeshError::Criteria(e))),
+            None => Ok(()),
         }
     }
 
@@ -911,10 +938,10 @@ pub fn manifold_defects(cx: &Complex, with_boundary: bool) -> ManifoldReport {
 
 /// The refinement priority of cell `c` (orthocenter `cc`) when it is in `Del|Ω` and fails
 /// the cell criteria.
-fn cell_priority(criteria: &Criteria, cx: &Complex, c: u32, cc: DVec3) -> Option<f64> {
+fn cell_priority(criteria: &Criteria, cx: &Complex, c: u32, cc: DVec3) -> Result<Option<f64>, CriteriaError> {
     let l = cx.cell_label(c);
     if l == 0 {
-        return None;
+        return Ok(None);
     }
     let tri = cx.triangulation();
     let v = tri.cell_raw(c);
@@ -927,11 +954,11 @@ fn cell_priority(criteria: &Criteria, cx: &Complex, c: u32, cc: DVec3) -> Option
         // protecting balls of all four vertices) means nothing to refine.
         let p2 = (cc - tet[0]).length_squared() - w0;
         if p2 <= 0.0 {
-            return None;
+            return Ok(None);
         }
         p2.sqrt()
     };
-    criteria.cell_is_bad(&tet, cc, r, l).map(|(prio, _)| prio)
+    Ok(criteria.check_cell(&tet, cc, r, l)?.map(|(prio, _)| prio))
 }
 
 /// Is `p` outside every protecting ball (positive power to every weighted vertex of the

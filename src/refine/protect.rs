@@ -174,8 +174,15 @@ pub fn protect(graph: &FeatureGraph, edge_size: &SizingField, edge_distance: Opt
     out
 }
 
+/// The edge size at `p` (a sizing function's value that is not positive and finite, which
+/// the mesher rejects where it checks it, counts as no bound here).
 fn edge_size_at(f: &SizingField, p: DVec3) -> f64 {
-    f.at(p, 0)
+    let v = f.at(p, 0);
+    if v.is_finite() && v > 0.0 {
+        v
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// The cap at arc length `s` from a curve's caps.
