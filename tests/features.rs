@@ -561,3 +561,48 @@ fn the_manifold_option_repairs_a_coarse_surface() {
     let topo = support::ok(run(delmesh::refine::Manifold::Manifold), "manifold elephant");
     assert_eq!(topo.euler, input_euler(&m));
 }
+
+/// The feature edges (and Medit's corners) reach every volume format: meshio reads them back
+/// as line cells with their polyline ids.
+#[test]
+fn feature_edges_are_written_to_medit_vtu_and_msh() {
+    let m = boxed(1.0, 0.7, 0.5);
+    let run = mesh_with_features(&m, 60.0, crit(0.2, 0.2, 0.02), false);
+    let mesh = &run.mesh;
+    let ne = mesh.num_feature_edges();
+    assert!(ne >= 12);
+    let script = r#"
+import sys, json, collections, meshio
+m = meshio.read(sys.argv[1])
+lines = [(i, b) for i, b in enumerate(m.cells) if b.type == "line"]
+n = sum(len(b.data) for _, b in lines)
+labels = collections.Counter()
+for key in ("medit:ref", "polyline", "gmsh:physical"):
+    if key in m.cell_data:
+        for i, b in lines:
+            for x in m.cell_data[key][i]:
+                labels[int(x)] += 1
+        break
+print(json.dumps({"lines": n, "labels": len(labels)}))
+"#;
+    for ext in ["mesh", "vtu", "msh"] {
+        let path = support::scratch(&format!("box_features.{ext}"));
+        let f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+        match ext {
+            "mesh" => delmesh::io::medit::write_medit(f, mesh),
+            "vtu" => delmesh::io::vtu::write_vtu(f, mesh),
+            _ => delmesh::io::msh::write_msh(f, mesh, false),
+        }
+        .unwrap();
+        let out = std::process::Command::new("python3").arg("-c").arg(script).arg(&path).output().expect("python3 with meshio");
+        assert!(out.status.success(), "{ext}: {}", String::from_utf8_lossy(&out.stderr));
+        let j = Json::parse(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
+        assert_eq!(j.n("lines") as usize, ne, "{ext}: line cells");
+        assert_eq!(j.n("labels") as usize, 12, "{ext}: one label per box edge");
+        if ext == "mesh" {
+            let text = std::fs::read_to_string(&path).unwrap();
+            let k = text.find("Corners\n").expect("a Corners section");
+            assert!(text[k..].starts_with("Corners\n8\n"), "eight corners");
+        }
+    }
+}

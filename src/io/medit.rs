@@ -58,6 +58,15 @@ pub fn write_medit<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
     for (p, &d) in m.positions.chunks_exact(3).zip(&m.vertex_dimensions) {
         vertex(&mut o, [p[0], p[1], p[2]], d as i64);
     }
+    if m.num_feature_edges() > 0 {
+        // The protected sharp features: edges with their polyline ids.
+        o.str("Edges\n");
+        o.uint(m.num_feature_edges() as u64);
+        o.nl();
+        for (e, &r) in m.feature_edges.chunks_exact(2).zip(&m.edge_labels) {
+            element(&mut o, e, r);
+        }
+    }
     if m.num_triangles() > 0 {
         o.str("Triangles\n");
         o.uint(m.num_triangles() as u64);
@@ -72,6 +81,18 @@ pub fn write_medit<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
         o.nl();
         for (t, &r) in m.tetrahedra.chunks_exact(4).zip(&m.tetrahedron_labels) {
             element(&mut o, t, r);
+        }
+    }
+    let corners = m.num_corners();
+    if corners > 0 {
+        o.str("Corners\n");
+        o.uint(corners as u64);
+        o.nl();
+        for (i, &d) in m.vertex_dimensions.iter().enumerate() {
+            if d == 0 {
+                o.uint(i as u64 + 1);
+                o.nl();
+            }
         }
     }
     o.str("End\n");

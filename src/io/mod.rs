@@ -101,7 +101,9 @@ pub fn check_mesh(m: &crate::mesh::Mesh, surface: bool) -> Result<(), String> {
             m.num_triangles()
         ));
     }
-    for (name, a) in [("tetrahedra", &m.tetrahedra), ("triangles", &m.triangles)] {
+    stride("feature edges", m.feature_edges.len(), 2)?;
+    per("edge labels", m.edge_labels.len(), m.num_feature_edges(), "feature edges")?;
+    for (name, a) in [("tetrahedra", &m.tetrahedra), ("triangles", &m.triangles), ("feature edges", &m.feature_edges)] {
         if let Some((i, &v)) = a.iter().enumerate().find(|(_, &v)| v as usize >= nv) {
             return Err(format!("{name}[{i}] = {v} is not a vertex (there are {nv})"));
         }

@@ -36,15 +36,15 @@ const MSH_TRIANGLE: i32 = 2;
 const MSH_TETRAHEDRON: i32 = 4;
 
 /// Writes a mesh as MSH 4.1 (`binary`: the binary variant) into `w` (wrap a file in a
-/// `BufWriter`). Feature edges are not written (the mesh has none yet); see
-/// [`write_msh_with_edges`].
+/// `BufWriter`), its feature edges (`Mesh::feature_edges`) as line elements (see
+/// [`write_msh_with_edges`]).
 ///
 /// Preconditions: the mesh's arrays are consistent (see [`super::check_mesh`]).
 ///
 /// # Errors
 /// The first error of `w`.
 pub fn write_msh<W: Write>(w: W, m: &Mesh, binary: bool) -> io::Result<()> {
-    write_msh_with_edges(w, m, &[], &[], binary)
+    write_msh_with_edges(w, m, &m.feature_edges, &m.edge_labels, binary)
 }
 
 /// Writes a mesh and its feature edges as MSH 4.1.

@@ -17,12 +17,14 @@ use std::io::{self, Write};
 pub fn write_vtu<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
     let nt = m.num_tetrahedra();
     let nf = m.num_triangles();
+    // Feature edges as line cells (VTK_LINE), after the triangles.
+    let ne = m.num_feature_edges();
     let mut o = Out::new(w);
     o.str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
     o.str("<Piece NumberOfPoints=\"");
     o.uint(m.num_vertices() as u64);
     o.str("\" NumberOfCells=\"");
-    o.uint((nt + nf) as u64);
+    o.uint((nt + nf + ne) as u64);
     o.str("\">\n");
     o.str("<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");
     for p in m.positions.chunks_exact(3) {
@@ -34,7 +36,7 @@ pub fn write_vtu<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
         o.nl();
     }
     o.str("</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
-    for t in m.tetrahedra.chunks_exact(4).chain(m.triangles.chunks_exact(3)) {
+    for t in m.tetrahedra.chunks_exact(4).chain(m.triangles.chunks_exact(3)).chain(m.feature_edges.chunks_exact(2)) {
         for (i, &x) in t.iter().enumerate() {
             if i > 0 {
                 o.sp();
@@ -45,8 +47,14 @@ pub fn write_vtu<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
     }
     o.str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
     let mut off = 0u64;
-    for k in 0..nt + nf {
-        off += if k < nt { 4 } else { 3 };
+    for k in 0..nt + nf + ne {
+        off += if k < nt {
+            4
+        } else if k < nt + nf {
+            3
+        } else {
+            2
+        };
         o.uint(off);
         o.nl();
     }
@@ -57,10 +65,16 @@ pub fn write_vtu<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
     for _ in 0..nf {
         o.str("5\n");
     }
+    for _ in 0..ne {
+        o.str("3\n");
+    }
     o.str("</DataArray>\n</Cells>\n<CellData Scalars=\"subdomain\">\n<DataArray type=\"Int32\" Name=\"subdomain\" format=\"ascii\">\n");
     for &x in m.tetrahedron_labels.iter().chain(m.triangle_subdomains.iter().step_by(2)) {
         o.int(x as i64);
         o.nl();
+    }
+    for _ in 0..ne {
+        o.str("0\n");
     }
     o.str("</DataArray>\n<DataArray type=\"Int32\" Name=\"patch\" format=\"ascii\">\n");
     for _ in 0..nt {
@@ -69,6 +83,20 @@ pub fn write_vtu<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
     for &x in &m.triangle_labels {
         o.int(x as i64);
         o.nl();
+    }
+    for _ in 0..ne {
+        o.str("0\n");
+    }
+    if ne > 0 {
+        // The polyline id of each feature edge (0 for the other cells).
+        o.str("</DataArray>\n<DataArray type=\"Int32\" Name=\"polyline\" format=\"ascii\">\n");
+        for _ in 0..nt + nf {
+            o.str("0\n");
+        }
+        for &x in &m.edge_labels {
+            o.int(x as i64);
+            o.nl();
+        }
     }
     o.str("</DataArray>\n</CellData>\n<PointData>\n<DataArray type=\"UInt8\" Name=\"dimension\" format=\"ascii\">\n");
     for &d in &m.vertex_dimensions {

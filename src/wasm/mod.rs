@@ -288,6 +288,8 @@ pub struct WasmMesher {
     /// matters is the peak).
     inner: Option<Mesher>,
     mesh: Option<Mesh>,
+    /// Polylines (feature curves) protected.
+    polylines: usize,
     domain_s: f64,
     surface_only: bool,
     stopped: Option<String>,
@@ -398,10 +400,12 @@ impl WasmMesher {
             manifold,
             ..Default::default()
         };
+        let polylines = options.features.as_ref().map_or(0, |g| g.curves.len());
         let inner = Mesher::new(domain, criteria, options).map_err(|e| mesher_error(&e))?;
         Ok(WasmMesher {
             inner: Some(inner),
             mesh: None,
+            polylines,
             domain_s,
             surface_only: opts.surface_only,
             stopped: None,
@@ -582,7 +586,7 @@ impl WasmMesher {
         set(&o, "dihedralHistogram", hist);
         set(&o, "corners", m.num_corners() as f64);
         set(&o, "featureEdges", m.num_feature_edges() as f64);
-        set(&o, "polylines", self.inner.feature_counts().polylines as f64);
+        set(&o, "polylines", self.polylines as f64);
         set(&o, "wasmMemoryMb", wasm_memory_mb());
         set(&o, "complete", complete);
         o.into()
@@ -683,6 +687,9 @@ pub fn mesh_file(mesh: JsValue, format: &str, binary: bool) -> Result<js_sys::Ar
         triangles: array_of(&mesh, "triangles", true, u32s)?,
         triangle_subdomains: array_of(&mesh, "triangleSubdomains", !surface, i32s)?,
         triangle_labels: array_of(&mesh, "triangleLabels", !surface, i32s)?,
+        // Optional: results without features may not carry them.
+        feature_edges: if surface || get(&mesh, "featureEdges").is_undefined() { Vec::new() } else { array_of(&mesh, "featureEdges", true, u32s)? },
+        edge_labels: if surface || get(&mesh, "edgeLabels").is_undefined() { Vec::new() } else { array_of(&mesh, "edgeLabels", true, i32s)? },
     };
     crate::io::check_mesh(&m, surface).map_err(|e| JsFailure::new(crate::error::ErrorCode::InvalidInput, format!("meshFile: {e}")))?;
     let mut out = JsChunks(js_sys::Array::new());
