@@ -19,7 +19,7 @@
 //! ([`Changes`]) for the driver's queues. [`Complex::sanity_check`] recomputes both
 //! restrictions from scratch and compares.
 //!
-//! The refiner ([`crate::refine`]), the protecting balls ([`crate::features`]) and the
+//! The refiner ([`crate::refine`]), the protecting balls ([`crate::refine::protect`]) and the
 //! optimizers work on one `Complex`; the output [`crate::mesh::Mesh`] is extracted from it.
 
 use crate::delaunay::{CellId, Journal, Triangulation, VertexId, INFINITE};

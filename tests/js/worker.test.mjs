@@ -43,7 +43,9 @@ test('the transfer list holds every array buffer, and posting detaches them', as
   const r = await mesh({ domain: { implicit: 'sphere' }, criteria: COARSE });
   const data = { ...r };
   const list = transferListOf(data);
-  assert.equal(list.length, 7);
+  // positions, vertexDimensions, tetrahedra, tetrahedronLabels, triangles,
+  // triangleSubdomains, triangleLabels, featureEdges, edgeLabels.
+  assert.equal(list.length, 9);
   const { port1, port2 } = new MessageChannel();
   const received = new Promise((ok) => port2.once('message', ok));
   port1.postMessage({ data }, list);
