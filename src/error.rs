@@ -97,7 +97,8 @@ pub enum ErrorCode {
     CallbackFailed,
     /// Probing found no surface in the domain (a sign convention or bounding radius to check).
     NoSurface,
-    /// `max_vertices` or `time_limit` stopped the run; a partial mesh is available.
+    /// `max_vertices`, `time_limit` or `max_memory_mb` stopped the run; a partial mesh is
+    /// available.
     BudgetExceeded,
     /// A bug: an invariant did not hold (please report it with the options that caused it).
     Internal,
@@ -134,7 +135,7 @@ impl crate::refine::MeshError {
             E::Criteria(_) => ErrorCode::InvalidOption,
             E::Triangulation(_) => ErrorCode::Internal,
             E::NoSurface { .. } => ErrorCode::NoSurface,
-            E::MaxVertices { .. } | E::TimeLimit { .. } => ErrorCode::BudgetExceeded,
+            E::MaxVertices { .. } | E::TimeLimit { .. } | E::MemoryLimit { .. } => ErrorCode::BudgetExceeded,
         }
     }
 }

@@ -260,7 +260,7 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     [--features [ANGLE]] [--polylines FILE] [--edge-size L]
                     [--edge-distance L] [--edge-min-size L] [--facet-min-size L]
                     [--cell-min-size L] [--manifold [with-boundary]]
-                    [--seed N] [--max-vertices N] [--time-limit S]
+                    [--seed N] [--max-vertices N] [--time-limit S] [--max-memory-mb M]
                     [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl|msh)]
                     [--msh-binary] [--stats]
 
@@ -300,6 +300,8 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
   --seed N          seed of the initial probing (default 0); the same seed gives the same mesh
   --max-vertices N  stop at N vertices (exit code 3, the partial mesh is written to --out)
   --time-limit S    stop after S seconds of refinement (exit code 3, as above)
+  --max-memory-mb M stop before the mesher's arrays would exceed M MB (MiB) with the partial
+                    mesh's extraction (exit code 3, as above; the input domain not counted)
   --relative-error-bound E
                     bisection precision relative to the bounding radius (default 1e-3)
   --out FILE        write the mesh: .mesh (Medit), .vtu (VTK), .msh (Gmsh 4.1: physical
@@ -355,6 +357,7 @@ struct MeshArgs {
     seed: u64,
     max_vertices: Option<usize>,
     time_limit: Option<f64>,
+    max_memory_mb: Option<f64>,
     reb: Option<f64>,
     features: Option<f64>,
     polylines_file: Option<String>,
@@ -392,6 +395,7 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let seed: u64 = f.parsed("--seed", "a non-negative integer")?.unwrap_or(0);
     let max_vertices: Option<usize> = f.parsed("--max-vertices", "a number of vertices")?;
     let time_limit = positive(&mut f, "--time-limit")?;
+    let max_memory_mb = positive(&mut f, "--max-memory-mb")?;
     let reb = positive(&mut f, "--relative-error-bound")?;
     let features = match f.optional_value("--features") {
         None => None,
@@ -477,6 +481,7 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
         seed,
         max_vertices,
         time_limit,
+        max_memory_mb,
         reb,
         features,
         polylines_file,
@@ -576,6 +581,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         seed,
         max_vertices,
         time_limit,
+        max_memory_mb,
         reb,
         features,
         polylines_file,
@@ -703,6 +709,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         seed,
         max_vertices,
         time_limit,
+        max_memory_mb,
         features: graph,
         manifold,
         ..Default::default()

@@ -22,6 +22,8 @@
 //! The refiner ([`crate::refine`]), the protecting balls ([`crate::refine::protect`]) and the
 //! optimizers work on one `Complex`; the output [`crate::mesh::Mesh`] is extracted from it.
 
+mod memory;
+
 use crate::delaunay::{CellId, Journal, Triangulation, VertexId, INFINITE};
 use crate::domain::{Aabb, Domain, DomainError, Label, SegmentQuery, SurfacePoint};
 use crate::geometry::DVec3;

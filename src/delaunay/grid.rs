@@ -70,6 +70,21 @@ impl LocateGrid {
         (v != EMPTY).then_some(v)
     }
 
+    /// Bytes of the slots.
+    pub(super) fn memory_bytes(&self) -> u64 {
+        self.slots.capacity() as u64 * std::mem::size_of::<u32>() as u64
+    }
+
+    /// The bytes a refinement adds (eight times the slots) if it happens within the next
+    /// `records` records; 0 otherwise.
+    pub(super) fn growth_bytes(&self, records: usize) -> u64 {
+        if self.res < 256 && self.count + records > 2 * self.slots.len() {
+            8 * self.memory_bytes()
+        } else {
+            0
+        }
+    }
+
     /// Records cell `c` (containing a vertex at `p`). The grid refines itself when it holds
     /// about two records per slot.
     #[inline]

@@ -32,6 +32,7 @@ mod bulk;
 mod check;
 mod grid;
 mod insert;
+pub(crate) mod memory;
 mod remove;
 
 pub use bulk::{brio_order, hilbert_sort, random_order, random_points};

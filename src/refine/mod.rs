@@ -18,6 +18,7 @@
 //! bars, a web worker and cancellation can drive it; [`Mesher::run`] loops over it. Budgets
 //! (`max_vertices`, `time_limit`) stop with an error and keep the partial mesh.
 
+pub mod memory;
 pub mod protect;
 pub mod queue;
 
@@ -43,6 +44,10 @@ pub struct MeshOptions {
     pub max_vertices: Option<usize>,
     /// Stop with [`MeshError::TimeLimit`] after this many seconds of refinement.
     pub time_limit: Option<f64>,
+    /// Stop with [`MeshError::MemoryLimit`] before the mesher's large structures would
+    /// exceed this many MB (MiB), with room left to extract the partial mesh (see
+    /// [`memory`]; the domain's own data is not counted).
+    pub max_memory_mb: Option<f64>,
     /// Extra initial points on the surface, inserted with the probed ones.
     pub initial_points: Vec<DVec3>,
     /// Sharp features to protect (corners and curves; see [`protect`]).
@@ -58,6 +63,7 @@ impl Default for MeshOptions {
             seed: 0,
             max_vertices: None,
             time_limit: None,
+            max_memory_mb: None,
             initial_points: Vec::new(),
             features: None,
             manifold: Manifold::Off,
@@ -152,12 +158,18 @@ pub enum MeshError {
         /// The budget, seconds.
         limit: f64,
     },
+    /// The next growth of the mesher's arrays would exceed the memory budget; the partial
+    /// mesh is available.
+    MemoryLimit {
+        /// The budget, MB (MiB).
+        limit_mb: f64,
+    },
 }
 
 impl MeshError {
     /// Did a budget stop the run (so that a partial mesh is available)?
     pub fn is_budget(&self) -> bool {
-        matches!(self, MeshError::MaxVertices { .. } | MeshError::TimeLimit { .. })
+        matches!(self, MeshError::MaxVertices { .. } | MeshError::TimeLimit { .. } | MeshError::MemoryLimit { .. })
     }
 }
 
@@ -182,6 +194,12 @@ impl fmt::Display for MeshError {
                 f,
                 "stopped at the time limit ({limit} s) before the criteria were met: the mesh is \
                  partial; raise the time limit or relax the criteria"
+            ),
+            MeshError::MemoryLimit { limit_mb } => write!(
+                f,
+                "stopped at the memory budget ({limit_mb} MB) before the criteria were met: the mesh \
+                 is partial; raise max_memory_mb (in WebAssembly at most about 3500-4000 MB fit in \
+                 the 4 GiB of wasm32: mesh natively beyond) or give larger sizes"
             ),
         }
     }
@@ -432,7 +450,10 @@ impl Mesher {
         let r = match phase {
             Phase::Init => self.initialize(),
             Phase::Surface => self.refine_surface(budget),
-            Phase::CellScan => self.cell_scan().map(|_| self.phase = Phase::Volume),
+            Phase::CellScan => self.cell_scan().map(|_| {
+                self.reserve_for_volume();
+                self.phase = Phase::Volume
+            }),
             Phase::Volume => self.refine_volume(budget),
             Phase::Done => Ok(()),
         };
@@ -538,7 +559,7 @@ impl Mesher {
         self.complex = Some(cx);
         self.queue_changes()?;
         self.phase = Phase::Surface;
-        Ok(())
+        self.check_initial_memory()
     }
 
     /// Updates the queues from the complex's last changes: destroyed cells and facets leave
@@ -604,6 +625,7 @@ impl Mesher {
     /// Inserts the prepared point (`triangulation().cavity()` is its conflict zone) as a
     /// vertex of dimension `dim`, updating both restricted complexes and the queues.
     fn commit(&mut self, dim: u8) -> Result<(), MeshError> {
+        self.make_room()?;
         let cx = self.complex.as_mut().expect("complex");
         let v = cx.triangulation_mut().commit_insertion()?;
         cx.set_vertex_dimension(v.0, dim, -1);
@@ -632,7 +654,7 @@ impl Mesher {
 
     /// Refines the worst bad facet. Returns false when there is none.
     fn refine_one_facet(&mut self) -> Result<bool, MeshError> {
-        let Some((_, id)) = self.fqueue.pop() else {
+        let Some((prio, id)) = self.fqueue.pop() else {
             return Ok(false);
         };
         let cx = self.complex.as_mut().expect("complex");
@@ -647,7 +669,13 @@ impl Mesher {
             // inserted there. Inserting it would make an edge of 1e-16 that the angle
             // criterion then refines around forever.
             Prepared::Cavity if nearest_cavity_vertex(tri, f.center) > 1e-3 * f.radius && outside_balls(tri, f.center) => {
-                self.commit(DIM_SURFACE)?;
+                if let Err(e) = self.commit(DIM_SURFACE) {
+                    // The memory budget stops before the insertion: the facet waits again.
+                    if matches!(e, MeshError::MemoryLimit { .. }) {
+                        self.fqueue.push(id, prio);
+                    }
+                    return Err(e);
+                }
             }
             // The center is already a vertex (or cannot be inserted): nothing to gain; do not
             // let it block anything again.
@@ -748,7 +776,13 @@ impl Mesher {
                 self.cqueue.push(c, prio);
                 continue;
             }
-            self.commit(DIM_VOLUME)?;
+            if let Err(e) = self.commit(DIM_VOLUME) {
+                // The memory budget stops before the insertion: the cell waits again.
+                if matches!(e, MeshError::MemoryLimit { .. }) {
+                    self.cqueue.push(c, prio);
+                }
+                return Err(e);
+            }
         }
         Ok(())
     }

@@ -92,6 +92,29 @@ impl IndexedHeap {
         }
     }
 
+    /// Bytes held (capacities of the heap and of the position per id).
+    pub fn memory_bytes(&self) -> u64 {
+        (self.heap.capacity() * std::mem::size_of::<(f32, u32)>() + self.pos.capacity() * std::mem::size_of::<u32>()) as u64
+    }
+
+    /// Reserves the positions of ids below `n` (exactly), so that queuing them does not grow
+    /// the position array by doubling.
+    pub fn reserve_ids(&mut self, n: usize) {
+        if n > self.pos.capacity() {
+            self.pos.reserve_exact(n - self.pos.len());
+        }
+    }
+
+    /// The bytes [`IndexedHeap::reserve_ids`]`(n)` would add.
+    pub fn id_growth_bytes(&self, n: usize) -> u64 {
+        (n.saturating_sub(self.pos.capacity()) * std::mem::size_of::<u32>()) as u64
+    }
+
+    /// The bytes the next doubling of the heap would add.
+    pub fn heap_growth_bytes(&self) -> u64 {
+        2 * (self.heap.capacity() * std::mem::size_of::<(f32, u32)>()) as u64
+    }
+
     /// Removes everything.
     pub fn clear(&mut self) {
         for &(_, id) in &self.heap {
