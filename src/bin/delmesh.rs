@@ -711,11 +711,21 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     for w in mesher.warnings() {
         eprintln!("delmesh: warning: {w}");
     }
+    // Warnings found while meshing (protecting balls, manifold repair) are printed as they come.
+    let mut warned = mesher.warnings().len();
     let bar = std::io::stderr().is_terminal();
     let mut last_bar = Instant::now();
     let mut budget_error = None;
     loop {
-        match mesher.step(256) {
+        let r = mesher.step(256);
+        for w in &mesher.warnings()[warned..] {
+            if bar {
+                eprint!("\r\x1b[2K");
+            }
+            eprintln!("delmesh: warning: {w}");
+        }
+        warned = mesher.warnings().len();
+        match r {
             Ok(p) => {
                 if bar && last_bar.elapsed().as_secs_f64() > 0.1 {
                     last_bar = Instant::now();

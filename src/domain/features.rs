@@ -134,7 +134,7 @@ impl Curve {
 pub fn point_segment_distance(p: DVec3, a: DVec3, b: DVec3) -> f64 {
     let d = b - a;
     let l2 = d.length_squared();
-    let t = if l2 > 0.0 { ((p - a).dot(d) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if l2 > 0.0 { crate::geometry::fclamp((p - a).dot(d) / l2, 0.0, 1.0) } else { 0.0 };
     (a + d * t - p).length()
 }
 

@@ -429,13 +429,10 @@ impl Mesher {
     fn step_inner(&mut self, budget: usize) -> Result<(), MeshError> {
         let t0 = crate::sys::now_seconds();
         let phase = self.phase;
-        let r = match phase {
-            Phase::Init => self.initialize(),
-            Phase::Surface => self.refine_surface(budget),
-            Phase::CellScan => self.cell_scan().map(|_| self.phase = Phase::Volume),
-            Phase::Volume => self.refine_volume(budget),
-            Phase::Done => Ok(()),
-        };
+        let r = self.run_phase(phase, budget);
+        if phase != Phase::Done && self.phase == Phase::Done {
+            self.check_feature_edges();
+        }
         let dt = crate::sys::now_seconds() - t0;
         match phase {
             Phase::Init => self.times.init += dt,
@@ -445,6 +442,31 @@ impl Mesher {
             Phase::Done => {}
         }
         r
+    }
+
+    /// At the end of refinement: warns if a feature edge is no longer an edge of the mesh
+    /// (the protection's conditions make that impossible in exact arithmetic; a lost edge would
+    /// be missing from the output's feature edges).
+    fn check_feature_edges(&mut self) {
+        let Some(cx) = &self.complex else { return };
+        let lost = cx.feature_edges_sorted().iter().filter(|((a, b), _)| !cx.is_edge(*a, *b)).count();
+        if lost > 0 {
+            self.warnings.push(format!(
+                "{lost} of {} feature edges are not edges of the final mesh: the features are not fully \
+                 protected there; try a smaller edge_size",
+                cx.num_feature_edges()
+            ));
+        }
+    }
+
+    fn run_phase(&mut self, phase: Phase, budget: usize) -> Result<(), MeshError> {
+        match phase {
+            Phase::Init => self.initialize(),
+            Phase::Surface => self.refine_surface(budget),
+            Phase::CellScan => self.cell_scan().map(|_| self.phase = Phase::Volume),
+            Phase::Volume => self.refine_volume(budget),
+            Phase::Done => Ok(()),
+        }
     }
 
     // ----- initialization --------------------------------------------------------------

@@ -35,7 +35,10 @@
 use crate::criteria::SizingField;
 use crate::domain::features::{Curve, FeatureGraph};
 use crate::geometry::DVec3;
-use std::collections::HashMap;
+use crate::complex::{FixedMap, FixedHasher};
+use crate::geometry::{fmax, fmin};
+
+type FixedSet<K> = std::collections::HashSet<K, std::hash::BuildHasherDefault<FixedHasher>>;
 
 /// Radius of a curve ball as a fraction of its shorter adjacent gap (between 1/2, for the
 /// overlap, and cos 30 degrees, for balls two apart around a bend of up to 60 degrees).
@@ -133,18 +136,28 @@ pub fn protect(graph: &FeatureGraph, edge_size: &SizingField, edge_distance: Opt
             return out;
         }
         let mut progressed = false;
-        for (i, gap) in bad {
-            let target = (0.5 * gap).max(min_size);
+        // The spacing around each ball now: its longest gap along a chain.
+        let mut spacing = vec![0.0f64; out.balls.len()];
+        for ch in &out.chains {
+            for w in ch.windows(2) {
+                let d = (out.balls[w[0] as usize].center - out.balls[w[1] as usize].center).length();
+                spacing[w[0] as usize] = fmax(spacing[w[0] as usize], d);
+                spacing[w[1] as usize] = fmax(spacing[w[1] as usize], d);
+            }
+        }
+        for (i, want) in bad {
+            let target = fmax(want, min_size);
             match out.balls[i as usize].feature {
                 Feature::Corner(c) => {
                     let cur = rc[c as usize];
+                    let target = fmax(RADIUS_RATIO * want, min_size);
                     if target < cur * 0.99 && cur > min_size {
                         corner_cap[c as usize] = target;
                         progressed = true;
                     }
                 }
                 Feature::Curve(k, s) => {
-                    let cur = out.balls[i as usize].radius / CURVE_SHARE;
+                    let cur = spacing[i as usize];
                     if target < cur * 0.99 && cur > min_size {
                         caps[k as usize].push(Cap { s, h: target });
                         progressed = true;
@@ -187,7 +200,7 @@ fn edge_size_at(f: &SizingField, p: DVec3) -> f64 {
 
 /// The cap at arc length `s` from a curve's caps.
 fn cap_at(caps: &[Cap], s: f64) -> f64 {
-    caps.iter().map(|c| c.h + GRADING * (s - c.s).abs()).fold(f64::INFINITY, f64::min)
+    caps.iter().map(|c| c.h + GRADING * (s - c.s).abs()).fold(f64::INFINITY, fmin)
 }
 
 /// Arc lengths of a curve that must be centers: its ends and its bends (all bends without
@@ -242,7 +255,7 @@ const LFS_SHARE: f64 = 0.6;
 struct Lfs<'a> {
     graph: &'a FeatureGraph,
     /// (curve, segment index) per grid cell.
-    grid: crate::complex::FixedMap<(i64, i64, i64), Vec<(u32, u32)>>,
+    grid: FixedMap<(i64, i64, i64), Vec<(u32, u32)>>,
     cell: f64,
 }
 
@@ -258,7 +271,7 @@ impl<'a> Lfs<'a> {
         }
         let mean = if n > 0 { (total / n as f64).max(1e-300) } else { 1.0 };
         let cell = search.filter(|x| x.is_finite() && *x > 0.0).map_or(mean, |x| x.max(mean * 1e-3));
-        let mut grid: crate::complex::FixedMap<(i64, i64, i64), Vec<(u32, u32)>> = Default::default();
+        let mut grid: FixedMap<(i64, i64, i64), Vec<(u32, u32)>> = Default::default();
         let key = |x: f64| (x / cell).floor() as i64;
         for (k, c) in graph.curves.iter().enumerate() {
             for m in 0..c.points.len() - 1 {
@@ -444,10 +457,10 @@ fn build(
     let spacing = |k: usize, s: f64, rc: &[f64]| -> f64 {
         let c = &graph.curves[k];
         let e = edge_size_at(edge_size, c.point_at(s));
-        let mut v = e.min(cap_at(&caps[k], s));
+        let mut v = fmin(e, cap_at(&caps[k], s));
         let d = lfs.distance(k, s, rc, e / LFS_SHARE);
-        v = v.min(LFS_SHARE * d);
-        v.max(min_size)
+        v = fmin(v, LFS_SHARE * d);
+        fmax(v, min_size)
     };
     // The first curve ball next to a corner sits just outside the corner's ball, at
     // `r_c + rho / 2` for its radius `rho` (so its center is clear of the corner's ball and
@@ -621,12 +634,33 @@ fn radii(graph: &FeatureGraph, out: &mut Protection, min_size: f64) {
                 } else {
                     CURVE_SHARE * d
                 };
-                need[x] = need[x].max(n);
+                need[x] = fmax(need[x], n);
             }
         }
     }
+    // A ball next to a much shorter gap would hold its neighbour's center: cap it at 0.9 of
+    // its shortest gap (consecutive balls still overlap while adjacent gaps differ by less
+    // than a factor of about 2; beyond, the check caps the spacing).
+    let mut shortest = vec![f64::INFINITY; out.balls.len()];
+    let mut by_corner = vec![false; out.balls.len()];
+    for ch in &out.chains {
+        for w in ch.windows(2) {
+            let (a, b) = (w[0] as usize, w[1] as usize);
+            let d = (out.balls[a].center - out.balls[b].center).length();
+            shortest[a] = fmin(shortest[a], d);
+            shortest[b] = fmin(shortest[b], d);
+            by_corner[a] |= b < nc;
+            by_corner[b] |= a < nc;
+        }
+    }
+    // (A ball next to a corner keeps what the corner's ball leaves uncovered.)
     for i in nc..out.balls.len() {
-        out.balls[i].radius = need[i].max(min_size * CURVE_SHARE);
+        if by_corner[i] {
+            shortest[i] = f64::INFINITY;
+        }
+    }
+    for i in nc..out.balls.len() {
+        out.balls[i].radius = fmax(fmin(need[i], 0.9 * shortest[i]), min_size * CURVE_SHARE);
     }
     // Isolated corners: clear of every other ball.
     let mut used = vec![false; nc];
@@ -653,35 +687,44 @@ fn radii(graph: &FeatureGraph, out: &mut Protection, min_size: f64) {
     }
 }
 
-/// The balls that break a condition, each with the distance it should shrink to (the gap
-/// that failed).
+/// The balls that break a condition, each with the spacing wanted around it.
 fn violations(p: &Protection) -> Vec<(u32, f64)> {
     let n = p.balls.len();
-    let mut consecutive: std::collections::HashSet<(u32, u32)> = std::collections::HashSet::new();
+    let mut consecutive: FixedSet<(u32, u32)> = FixedSet::default();
     let mut bad: Vec<f64> = vec![f64::INFINITY; n];
+    // Each ball's shortest gap along a chain.
+    let mut shortest = vec![f64::INFINITY; n];
+    for ch in &p.chains {
+        for w in ch.windows(2) {
+            let d = (p.balls[w[0] as usize].center - p.balls[w[1] as usize].center).length();
+            shortest[w[0] as usize] = fmin(shortest[w[0] as usize], d);
+            shortest[w[1] as usize] = fmin(shortest[w[1] as usize], d);
+        }
+    }
     for ch in &p.chains {
         for w in ch.windows(2) {
             let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
             consecutive.insert((a, b));
             let (ba, bb) = (&p.balls[a as usize], &p.balls[b as usize]);
             let d = (ba.center - bb.center).length();
-            let small = ba.radius.min(bb.radius);
+            let small = fmin(ba.radius, bb.radius);
             let m = MARGIN * small;
-            if ba.radius + bb.radius < d + 0.5 * m || ba.radius.max(bb.radius) > d - 0.5 * m {
-                // A gap much longer than its neighbour's: shrink the spacing around the
-                // larger ball.
-                let big = if ba.radius >= bb.radius { a } else { b };
-                bad[big as usize] = bad[big as usize].min(2.0 * small / CURVE_SHARE);
+            if ba.radius + bb.radius < d + 0.5 * m || fmax(ba.radius, bb.radius) > d - 0.5 * m {
+                // Gaps of too different lengths side by side: around both balls, a spacing
+                // close to the shorter gap (the longer one gets split).
+                let want = 1.2 * fmin(shortest[a as usize], shortest[b as usize]);
+                bad[a as usize] = fmin(bad[a as usize], want);
+                bad[b as usize] = fmin(bad[b as usize], want);
             }
         }
     }
-    let rmax = p.balls.iter().map(|b| b.radius).fold(0.0, f64::max);
+    let rmax = p.balls.iter().map(|b| b.radius).fold(0.0, fmax);
     if rmax <= 0.0 {
         return Vec::new();
     }
     let cell = 2.0 * rmax;
     let key = |q: DVec3| ((q.x / cell).floor() as i64, (q.y / cell).floor() as i64, (q.z / cell).floor() as i64);
-    let mut grid: HashMap<(i64, i64, i64), Vec<u32>> = HashMap::new();
+    let mut grid: FixedMap<(i64, i64, i64), Vec<u32>> = FixedMap::default();
     for (i, b) in p.balls.iter().enumerate() {
         grid.entry(key(b.center)).or_default().push(i as u32);
     }
@@ -697,10 +740,11 @@ fn violations(p: &Protection) -> Vec<(u32, f64)> {
                         }
                         let c = &p.balls[j as usize];
                         let d = (b.center - c.center).length();
-                        let m = 0.5 * MARGIN * b.radius.min(c.radius);
+                        let m = 0.5 * MARGIN * fmin(b.radius, c.radius);
                         if b.radius + c.radius > d - m && !consecutive.contains(&(i as u32, j)) {
-                            bad[i] = bad[i].min(d);
-                            bad[j as usize] = bad[j as usize].min(d);
+                            // Smaller balls, from a spacing of half their distance.
+                            bad[i] = fmin(bad[i], 0.5 * d);
+                            bad[j as usize] = fmin(bad[j as usize], 0.5 * d);
                         }
                     }
                 }
