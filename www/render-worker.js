@@ -10,8 +10,10 @@
 //   { type: 'sample', id }                          draw now and count the drawn pixels
 // worker -> page
 //   { type: 'ready', software }                     the context exists
-//   { type: 'frame', ms, drawn, meshId, seq, frames } after each frame: its cost, the surface
-//                                                   triangles drawn, what it showed
+//   { type: 'frame', ms, drawn, featureEdges, corners, meshId, seq, frames }
+//                                                   after each frame: its cost, the surface
+//                                                   triangles, feature edges and corners
+//                                                   drawn, what it showed
 //   { type: 'quality', meshId, quality }            minimum dihedral angle per tetrahedron
 //   { type: 'sample', id, result }
 //   { type: 'error', message }                      no WebGL2 here, or a shader failed
@@ -45,6 +47,7 @@ function frame() {
   const t0 = performance.now();
   r.render();
   const drawn = r.drawnCount;
+  const { drawnFeatureEdges: featureEdges, drawnCorners: corners } = r;
   const fresh = r.freshUpload;
   r.freshUpload = false;
   const meshId = r.meshId;
@@ -52,7 +55,7 @@ function frame() {
   afterTask.push(() => {
     const ms = performance.now() - t0;
     const subset = r.measured(ms, drawn, fresh);
-    post({ type: 'frame', ms, drawn, meshId, seq, frames: r.frames });
+    post({ type: 'frame', ms, drawn, featureEdges, corners, meshId, seq, frames: r.frames });
     clearTimeout(restTimer);
     // At rest, once nothing has moved for a moment: every triangle.
     if (subset) {

@@ -16,6 +16,12 @@
 // Frame budget: while the page is busy (meshing), frames draw a uniform subset of the surface
 // (a prefix of the spread order) sized from the measured cost per triangle, so that snapshots
 // and orbiting stay fluid; at rest every triangle is drawn.
+//
+// Sharp features: the feature edges are quads a few pixels wide (one instance per edge,
+// widened in screen space) and the corners dots, drawn last over everything with a dark rim,
+// pulled toward the eye by a few pixels' worth of depth so that they win against the
+// triangles they lie on while the far side of the part still hides them. With a cut, the ones
+// in front of the plane (on the part cut away) are drawn faded: the cut keeps the outline.
 
 import { cameraMatrices } from './camera.js';
 
@@ -31,6 +37,14 @@ const QUALITY_STOPS = [
   [0.35, 0.75, 0.35],
   [0.2, 0.45, 0.85],
 ];
+
+/** The feature edges' colour (amber; tests count its pixels) and the corners' (near white). */
+export const FEATURE_COLOR = [1.0, 0.76, 0.08];
+const CORNER_COLOR = [0.97, 0.97, 0.95];
+/** CSS pixels: the half width of a feature line, the radius of a corner dot, the depth lift. */
+const FEATURE_HALF_WIDTH = 1.6;
+const CORNER_RADIUS = 4;
+const FEATURE_LIFT = 4;
 
 const COMMON = `#version 300 es
 precision highp float;
@@ -177,6 +191,63 @@ void main() {
 }
 `;
 
+// The feature edges and corners: one quad (two triangles) per instance.
+const FEATURE_VS = `${COMMON}
+layout(location = 0) in vec3 aA;  // one end of the edge (per instance)
+layout(location = 1) in vec3 aB;  // the other end; a corner has aA == aB
+uniform vec2 uViewport;           // the drawing buffer's size, pixels
+uniform float uHalf;              // half width of a line, or radius of a dot, pixels
+uniform float uLift;              // the share of its distance to the eye the overlay moves toward it
+uniform int uDot;                 // 1: corners, a square around aA
+out vec2 vQuad;                   // (along or x, across or y), in [-1, 1]
+out vec3 vModel;
+void main() {
+  // Two triangles over the quad's corners (t, s): (0,-1) (1,-1) (1,1) (0,-1) (1,1) (0,1).
+  int c = gl_VertexID;
+  float t = (c == 1 || c == 2 || c == 4) ? 1.0 : 0.0;
+  float s = (c == 2 || c == 4 || c == 5) ? 1.0 : -1.0;
+  // Toward the eye along the ray through the point: the same pixel, nearer.
+  vec4 va = uView * vec4(aA, 1.0);
+  vec4 vb = uView * vec4(aB, 1.0);
+  va.xyz *= 1.0 - uLift;
+  vb.xyz *= 1.0 - uLift;
+  vec4 pa = uProj * va;
+  vec4 pb = uProj * vb;
+  if (pa.w <= 1e-6 || pb.w <= 1e-6) { gl_Position = vec4(2.0, 2.0, 2.0, 1.0); return; }
+  vec4 p = t == 0.0 ? pa : pb;
+  vec2 off;
+  if (uDot == 1) {
+    off = vec2(2.0 * t - 1.0, s);
+  } else {
+    vec2 d = (pb.xy / pb.w - pa.xy / pa.w) * uViewport;
+    float l = length(d);
+    d = l > 1e-6 ? d / l : vec2(1.0, 0.0);
+    // Across the edge, and past both ends by the half width: a curve's edges join.
+    off = vec2(-d.y, d.x) * s + d * (2.0 * t - 1.0);
+  }
+  vQuad = vec2(2.0 * t - 1.0, s);
+  vModel = t == 0.0 ? aA : aB;
+  p.xy += off * (2.0 * uHalf / uViewport) * p.w;
+  gl_Position = p;
+}
+`;
+
+const FEATURE_FS = `${COMMON}
+in vec2 vQuad;
+in vec3 vModel;
+uniform int uDot;
+uniform vec3 uColor;
+out vec4 outColor;
+void main() {
+  float r = uDot == 1 ? length(vQuad) : abs(vQuad.y);
+  if (r > 1.0) discard;
+  // A dark rim keeps the line readable on every patch colour.
+  vec3 col = mix(uColor, uColor * 0.2, smoothstep(0.55, 0.9, r));
+  // In front of the cut plane (the part cut away): faded.
+  outColor = vec4(col, uClip != 0 && side(vModel) > 0.0 ? 0.4 : 1.0);
+}
+`;
+
 // ---- GL helpers ----------------------------------------------------------------------------
 
 function compile(gl, type, src) {
@@ -293,6 +364,10 @@ export class Renderer {
     /** Surface triangles drawn, as the frame budget allows (see `measured`). */
     this.maxTriangles = Infinity;
     this.drawnCount = 0;
+    /** The feature edges and corners uploaded, and drawn by the last frame. */
+    this.featureCount = { edges: 0, corners: 0 };
+    this.drawnFeatureEdges = 0;
+    this.drawnCorners = 0;
     this.uploadedTriangles = 0;
     /** Estimated milliseconds per surface triangle drawn (0: not known yet). */
     this.msPerTriangle = 0;
@@ -303,10 +378,13 @@ export class Renderer {
     const gl = this.gl;
     this.surfaceProgram = program(gl, SURFACE_VS, FS);
     this.tetProgram = program(gl, TETS_VS, FS);
+    this.featureProgram = program(gl, FEATURE_VS, FEATURE_FS);
     this.vao = gl.createVertexArray(); // no attributes: every tetrahedron vertex is pulled
     this.surface = this.createSurfaceBuffers();
+    this.features = { edges: this.createFeatureBuffers(24, 12), corners: this.createFeatureBuffers(12, 0) };
     this.tex = {};
     this.uploaded = false;
+    this.featuresUploaded = false;
     this.volumeUploaded = false;
     this.selection = null;
   }
@@ -323,6 +401,7 @@ export class Renderer {
     this.counts = { vertices: mesh.positions.length / 3, triangles: mesh.triangles.length / 3, tetrahedra: (mesh.tetrahedra?.length ?? 0) / 4 };
     this.quality = null;
     this.uploaded = false;
+    this.featuresUploaded = false;
     this.volumeUploaded = false;
     this.selection = null;
   }
@@ -331,6 +410,7 @@ export class Renderer {
     this.mesh = null;
     this.meshId = 0;
     this.counts = { vertices: 0, triangles: 0, tetrahedra: 0 };
+    this.featureCount = { edges: 0, corners: 0 };
     this.quality = null;
     this.selection = null;
   }
@@ -359,6 +439,59 @@ export class Renderer {
     gl.bindVertexArray(null);
     gl.bindBuffer(gl.ARRAY_BUFFER, null);
     return { vao, pos, ids };
+  }
+
+  /**
+   * A vertex array of per-instance endpoints (attributes 0 and 1, `stride` bytes apart per
+   * instance, the second `second` bytes into it): edges (24, 12), corners (12, 0: both the same).
+   */
+  createFeatureBuffers(stride, second) {
+    const gl = this.gl;
+    const vao = gl.createVertexArray();
+    const buf = gl.createBuffer();
+    gl.bindVertexArray(vao);
+    gl.bindBuffer(gl.ARRAY_BUFFER, buf);
+    for (const [loc, offset] of [[0, 0], [1, second]]) {
+      gl.enableVertexAttribArray(loc);
+      gl.vertexAttribPointer(loc, 3, gl.FLOAT, false, stride, offset);
+      gl.vertexAttribDivisor(loc, 1);
+    }
+    gl.bindVertexArray(null);
+    gl.bindBuffer(gl.ARRAY_BUFFER, null);
+    return { vao, buf };
+  }
+
+  /** The feature edges (both ends of each) and the corners (vertexDimensions 0), centred. */
+  uploadFeatures(mesh) {
+    const gl = this.gl;
+    const p = mesh.positions;
+    const [cx, cy, cz] = this.center;
+    const e = mesh.featureEdges || new Uint32Array(0);
+    const ends = new Float32Array(3 * e.length);
+    for (let k = 0; k < e.length; k++) {
+      const v = 3 * e[k];
+      ends[3 * k] = p[v] - cx;
+      ends[3 * k + 1] = p[v + 1] - cy;
+      ends[3 * k + 2] = p[v + 2] - cz;
+    }
+    const dims = mesh.vertexDimensions;
+    let nc = 0;
+    if (dims) for (let i = 0; i < dims.length; i++) if (dims[i] === 0) nc++;
+    const corners = new Float32Array(3 * nc);
+    if (nc > 0) {
+      for (let i = 0, k = 0; i < dims.length; i++) {
+        if (dims[i] !== 0) continue;
+        corners[k++] = p[3 * i] - cx;
+        corners[k++] = p[3 * i + 1] - cy;
+        corners[k++] = p[3 * i + 2] - cz;
+      }
+    }
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.features.edges.buf);
+    gl.bufferData(gl.ARRAY_BUFFER, ends, gl.STATIC_DRAW);
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.features.corners.buf);
+    gl.bufferData(gl.ARRAY_BUFFER, corners, gl.STATIC_DRAW);
+    gl.bindBuffer(gl.ARRAY_BUFFER, null);
+    this.featureCount = { edges: e.length >> 1, corners: nc };
   }
 
   /**
@@ -494,6 +627,19 @@ export class Renderer {
       gl.bindVertexArray(this.vao);
       gl.drawArrays(gl.TRIANGLES, 0, 12);
     }
+    const fp = this.featureProgram;
+    gl.useProgram(fp.p);
+    gl.uniformMatrix4fv(fp.u.uView, false, off);
+    gl.uniformMatrix4fv(fp.u.uProj, false, off);
+    gl.uniform2f(fp.u.uViewport, 1, 1);
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.features.edges.buf);
+    gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(6), gl.STATIC_DRAW);
+    gl.bindBuffer(gl.ARRAY_BUFFER, null);
+    gl.bindVertexArray(this.features.edges.vao);
+    for (const dot of [0, 1]) {
+      gl.uniform1i(fp.u.uDot, dot);
+      gl.drawArraysInstanced(gl.TRIANGLES, 0, 6, 1);
+    }
     gl.bindVertexArray(null);
     gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
   }
@@ -518,7 +664,13 @@ export class Renderer {
     gl.viewport(0, 0, w, h);
     gl.clearColor(BACKGROUND[0], BACKGROUND[1], BACKGROUND[2], 1);
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+    this.drawnFeatureEdges = 0;
+    this.drawnCorners = 0;
     if (!this.mesh) return;
+    if (!this.featuresUploaded) {
+      this.uploadFeatures(this.mesh);
+      this.featuresUploaded = true;
+    }
 
     const { view, proj } = cameraMatrices(st.camera, st.up, this.radius, w / h);
     const o = st;
@@ -612,6 +764,38 @@ export class Renderer {
       gl.disable(gl.BLEND);
       gl.depthMask(true);
     }
+
+    const fc = this.featureCount;
+    if (o.featureEdges && fc.edges + fc.corners > 0) {
+      const pr = this.featureProgram;
+      const dpr = st.dpr || 1;
+      gl.useProgram(pr.p);
+      gl.uniformMatrix4fv(pr.u.uView, false, view);
+      gl.uniformMatrix4fv(pr.u.uProj, false, proj);
+      gl.uniform4fv(pr.u.uPlane, plane);
+      gl.uniform1i(pr.u.uClip, clip);
+      gl.uniform2f(pr.u.uViewport, w, h);
+      // A pixel at distance z from the eye is 2 z tan(fov / 2) / h across.
+      gl.uniform1f(pr.u.uLift, (FEATURE_LIFT * dpr * 2 * Math.tan(st.camera.fov / 2)) / h);
+      gl.enable(gl.BLEND);
+      gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
+      gl.depthMask(false);
+      const draw = (buffers, dot, half, color, count) => {
+        if (count === 0) return;
+        gl.uniform1i(pr.u.uDot, dot);
+        gl.uniform1f(pr.u.uHalf, half * dpr);
+        gl.uniform3fv(pr.u.uColor, color);
+        gl.bindVertexArray(buffers.vao);
+        gl.drawArraysInstanced(gl.TRIANGLES, 0, 6, count);
+      };
+      draw(this.features.edges, 0, FEATURE_HALF_WIDTH, FEATURE_COLOR, fc.edges);
+      draw(this.features.corners, 1, CORNER_RADIUS, CORNER_COLOR, fc.corners);
+      gl.bindVertexArray(null);
+      gl.disable(gl.BLEND);
+      gl.depthMask(true);
+      this.drawnFeatureEdges = fc.edges;
+      this.drawnCorners = fc.corners;
+    }
   }
 
   /**
@@ -677,8 +861,9 @@ export class Renderer {
 
   /**
    * Draws now and counts the pixels that differ from the background (tests: the canvas is
-   * not blank). Reads the drawing buffer in the same task as the draw.
-   * @returns {{ width: number, height: number, foreground: number, colors: number }}
+   * not blank), and those of the feature edges' colour. Reads the drawing buffer in the same
+   * task as the draw.
+   * @returns {{ width: number, height: number, foreground: number, colors: number, featurePixels: number }}
    */
   sample() {
     this.full();
@@ -689,14 +874,18 @@ export class Renderer {
     const px = new Uint8Array(4 * w * h);
     gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
     const bg = BACKGROUND.map((x) => Math.round(x * 255));
+    const fe = FEATURE_COLOR.map((x) => Math.round(x * 255));
     let fg = 0;
+    let featurePixels = 0;
     const colors = new Set();
     for (let i = 0; i < px.length; i += 4) {
       if (Math.abs(px[i] - bg[0]) + Math.abs(px[i + 1] - bg[1]) + Math.abs(px[i + 2] - bg[2]) > 24) {
         fg++;
         if (colors.size < 4096) colors.add((px[i] >> 3) | ((px[i + 1] >> 3) << 5) | ((px[i + 2] >> 3) << 10));
       }
+      // The patch palette never comes this close (its blue is at least half its red).
+      if (Math.abs(px[i] - fe[0]) + Math.abs(px[i + 1] - fe[1]) + Math.abs(px[i + 2] - fe[2]) < 60) featurePixels++;
     }
-    return { width: w, height: h, foreground: fg, colors: colors.size };
+    return { width: w, height: h, foreground: fg, colors: colors.size, featurePixels };
   }
 }

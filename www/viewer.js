@@ -8,13 +8,15 @@
 // `setMesh` takes any object with delmesh's arrays (a result or a snapshot; a snapshot's
 // buffers may be transferred); `set` changes view options; `sample` (async) counts the drawn
 // pixels; `quality` is the minimum dihedral angle per tetrahedron once the worker computed it.
+// Sharp features (`featureEdges`, and the corners: `vertexDimensions` 0) are drawn as lines and
+// points over the surface (option `featureEdges`).
 
 import { boundingBox, countBelow } from './quality.js';
 import { cameraMatrices } from './camera.js';
 
 export { BACKGROUND, QUALITY_MAX_DEG } from './render.js';
 
-const MESH_KEYS = ['positions', 'triangles', 'triangleLabels', 'triangleSubdomains', 'tetrahedra', 'tetrahedronLabels'];
+const MESH_KEYS = ['positions', 'triangles', 'triangleLabels', 'triangleSubdomains', 'tetrahedra', 'tetrahedronLabels', 'featureEdges', 'vertexDimensions'];
 
 export class Viewer {
   /**
@@ -36,12 +38,16 @@ export class Viewer {
     this.seq = 0;
     this.waiting = [];
     this.samples = new Map();
-    this.counts = { vertices: 0, triangles: 0, tetrahedra: 0 };
+    this.counts = { vertices: 0, triangles: 0, tetrahedra: 0, featureEdges: 0 };
+    /** The feature edges and corners the last frame drew. */
+    this.drawnFeatureEdges = 0;
+    this.drawnCorners = 0;
     this.quality = null;
     this.qualityWanted = false;
     this.options = {
       colorBy: 'patch',
       edges: true,
+      featureEdges: true,
       clip: false,
       clipAxis: 2,
       clipPos: 0.5,
@@ -90,8 +96,10 @@ export class Viewer {
       this.frameCost = m.ms;
       this.frames = m.frames;
       this.shownMeshId = m.meshId;
-      if (m.drawn !== this.drawnTriangles) {
+      if (m.drawn !== this.drawnTriangles || m.featureEdges !== this.drawnFeatureEdges || m.corners !== this.drawnCorners) {
         this.drawnTriangles = m.drawn;
+        this.drawnFeatureEdges = m.featureEdges;
+        this.drawnCorners = m.corners;
         this.changed();
       }
       this.waiting = this.waiting.filter((w) => {
@@ -134,9 +142,11 @@ export class Viewer {
         camera: { ...this.camera, target: [...this.camera.target] },
         width: Math.max(1, Math.round(this.size[0] * dpr)),
         height: Math.max(1, Math.round(this.size[1] * dpr)),
+        dpr,
         up: o.up,
         colorBy: o.colorBy,
         edges: o.edges,
+        featureEdges: o.featureEdges,
         clip: o.clip,
         clipAxis: o.clipAxis,
         clipMode: o.clipMode,
@@ -151,7 +161,7 @@ export class Viewer {
 
   /**
    * Shows a mesh: `{ positions, triangles, triangleLabels, triangleSubdomains, tetrahedra,
-   * tetrahedronLabels }` (a MeshResult or a snapshot).
+   * tetrahedronLabels, featureEdges?, vertexDimensions? }` (a MeshResult or a snapshot).
    * @param {object} mesh
    * @param {{ fit?: boolean, quality?: boolean, transfer?: boolean }} [opts] `fit`: frame the
    *   mesh; `quality`: compute per-tetrahedron quality even if nothing shows it yet;
@@ -170,7 +180,12 @@ export class Viewer {
       const b = this.bbox;
       this.bbox = [Math.min(b[0], box[0]), Math.min(b[1], box[1]), Math.min(b[2], box[2]), Math.max(b[3], box[3]), Math.max(b[4], box[4]), Math.max(b[5], box[5])];
     }
-    this.counts = { vertices: mesh.positions.length / 3, triangles: mesh.triangles.length / 3, tetrahedra: (mesh.tetrahedra?.length ?? 0) / 4 };
+    this.counts = {
+      vertices: mesh.positions.length / 3,
+      triangles: mesh.triangles.length / 3,
+      tetrahedra: (mesh.tetrahedra?.length ?? 0) / 4,
+      featureEdges: (mesh.featureEdges?.length ?? 0) / 2,
+    };
     // The worker gets its own arrays: these (transferred), or copies made with slice (a plain
     // memory copy) and transferred, which costs the page less than posting them to be cloned.
     const arrays = {};
@@ -190,7 +205,7 @@ export class Viewer {
   clear() {
     this.mesh = null;
     this.meshId++;
-    this.counts = { vertices: 0, triangles: 0, tetrahedra: 0 };
+    this.counts = { vertices: 0, triangles: 0, tetrahedra: 0, featureEdges: 0 };
     this.quality = null;
     this.worker.postMessage({ type: 'clear' });
     this.sendState();
@@ -218,8 +233,8 @@ export class Viewer {
 
   /**
    * Draws now (in the worker) and counts the pixels that differ from the background (tests:
-   * the canvas is not blank).
-   * @returns {Promise<{ width: number, height: number, foreground: number, colors: number }>}
+   * the canvas is not blank), and those of the feature edges' colour.
+   * @returns {Promise<{ width: number, height: number, foreground: number, colors: number, featurePixels: number }>}
    */
   sample() {
     const id = this.seq * 1000 + this.samples.size + 1;
@@ -239,6 +254,8 @@ export class Viewer {
       frames: this.frames,
       software: this.software,
       drawnTriangles: this.drawnTriangles,
+      drawnFeatureEdges: this.drawnFeatureEdges,
+      drawnCorners: this.drawnCorners,
     };
   }
 
