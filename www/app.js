@@ -1,8 +1,9 @@
 // The demo page: settings form (kept in the URL), a gallery, runs in the package's module
 // worker with live progress and snapshots of the growing mesh, statistics, histogram,
-// downloads, file upload and drag & drop. `document.body.dataset.state` is `loading`, then
-// `ready`, and `running`, `done`, `error` or `cancelled` (tests and embedding pages wait for
-// it).
+// downloads, file upload and drag & drop, sharp features of surfaces (drawn as lines).
+// `document.body.dataset.state` is `loading`, then `ready`, and `running`, `done`, `error` or
+// `cancelled` (tests and embedding pages wait for it); `document.body.dataset.featureEdges`
+// the number of feature edges the viewer draws (0 when hidden or none).
 //
 // Responsiveness while meshing: the viewer keeps each frame within a budget (js: viewer.js,
 // `setBusy`), and a snapshot is only shown when the viewer is idle and the last frame's cost
@@ -31,6 +32,9 @@ const el = {
   fileBox: $('file-box'),
   file: $('file'),
   fileName: $('file-name'),
+  features: $('features'),
+  featureAngle: $('featureAngle'),
+  featuresRow: $('features-row'),
   surfaceOnly: $('surfaceOnly'),
   seed: $('seed'),
   maxVertices: $('maxVertices'),
@@ -168,13 +172,22 @@ function readForm() {
   }
   const criteria = {};
   for (const k of S.CRITERIA) criteria[k] = readNumber(criteriaInput[k], problems);
+  // The toggle's angle, when checked; checked where features do not apply, it is kept in
+  // the URL but not used (meshOptions).
+  let features = null;
+  if (el.features.checked) {
+    const raw = el.featureAngle.value.trim();
+    const a = raw === '' ? NaN : Number(raw);
+    if (S.validFeatureAngle(a)) features = a;
+    else if (S.featuresApply(domain, page.file)) problems.push(`the sharp features' angle must be in (0, 180) degrees, got ${raw || 'nothing'}`);
+  }
   const seed = readNumber(el.seed, problems);
   if (seed !== null && !Number.isInteger(seed)) problems.push('seed must be a non-negative integer');
   const maxVertices = readNumber(el.maxVertices, problems);
   if (maxVertices !== null && !(Number.isInteger(maxVertices) && maxVertices > 0)) problems.push('maxVertices must be a positive integer');
   const timeLimit = readNumber(el.timeLimit, problems);
   if (timeLimit !== null && !(timeLimit > 0)) problems.push('timeLimit must be a positive number of seconds');
-  const settings = { domain, criteria, surfaceOnly: el.surfaceOnly.checked, seed: seed || 0, maxVertices, timeLimit };
+  const settings = { domain, criteria, features, surfaceOnly: el.surfaceOnly.checked, seed: seed || 0, maxVertices, timeLimit };
   return { settings, problems };
 }
 
@@ -190,6 +203,7 @@ function writeForm(settings) {
     el.boundingRadius.value = String(d.boundingRadius);
   }
   writeCriteria(settings.criteria);
+  setFeatures(settings.features);
   el.surfaceOnly.checked = settings.surfaceOnly;
   el.seed.value = String(settings.seed || 0);
   el.maxVertices.value = settings.maxVertices ? String(settings.maxVertices) : '';
@@ -201,6 +215,37 @@ function writeForm(settings) {
 function showDomainBox() {
   el.sourceBox.hidden = el.kind.value !== S.FUNCTION;
   el.fileBox.hidden = el.kind.value !== S.FILE;
+  updateFeaturesUi();
+}
+
+/** The sharp-features toggle: checked with this angle, or unchecked (null). */
+function setFeatures(angle) {
+  el.features.checked = typeof angle === 'number';
+  if (typeof angle === 'number') el.featureAngle.value = String(angle);
+  updateFeaturesUi();
+}
+
+/**
+ * The sharp-features toggle is enabled for surface files (and a file not chosen yet), and
+ * disabled elsewhere with a tooltip saying why; the edge size only with features on.
+ */
+function updateFeaturesUi() {
+  const kind = el.kind.value;
+  const applies = S.featuresApply({ kind }, page.file);
+  el.features.disabled = !applies;
+  el.featureAngle.disabled = !applies || !el.features.checked;
+  criteriaInput.edgeSize.disabled = !applies || !el.features.checked;
+  el.featuresRow.classList.toggle('disabled', !applies);
+  const tip = applies
+    ? null
+    : kind === S.FILE
+      ? 'Sharp features are detected on surfaces (OFF, STL, OBJ, PLY), not on images'
+      : 'Sharp features are detected on surfaces: choose “Surface or image file…” and an OFF, STL, OBJ or PLY file';
+  el.featuresRow.title = tip ?? '';
+  for (const label of el.featuresRow.querySelectorAll('label')) {
+    if (label.dataset.tip === undefined) label.dataset.tip = label.title;
+    label.title = tip ?? label.dataset.tip;
+  }
 }
 
 /** Criteria scaled to the domain in the form. */
@@ -237,6 +282,7 @@ function checkSourceNow() {
 function showFileOptions() {
   $('surface-options').hidden = page.file?.kind !== 'surface';
   $('image-options').hidden = page.file?.kind !== 'image';
+  updateFeaturesUi();
 }
 
 function readFileOptions(problems) {
@@ -284,6 +330,7 @@ async function loadFile(file, preset = null) {
   showFileOptions();
   el.fileName.textContent = `${file.name} (${kind.kind}, ${kind.format.toUpperCase()}, ${describeBytes(bytes.length)})`;
   if (preset) {
+    setFeatures(preset.features ?? null);
     writeCriteria({ ...S.defaultCriteria(null), ...preset.criteria });
     page.criteriaEdited = true;
     updateUrl();
@@ -508,6 +555,10 @@ const STAT_ROWS = [
   ['boundaryFacets', 'Surface triangles', fmt, 'boundary and interface triangles'],
   ['cells', 'Tetrahedra', fmt],
   ['subdomains', 'Subdomains', fmt],
+  // Sharp features: shown when the mesh has any (FEATURE_STATS).
+  ['corners', 'Corners', fmt, 'vertices at the corners of the sharp features (vertexDimensions 0)'],
+  ['featureEdges', 'Feature edges', fmt, 'mesh edges along the sharp features (featureEdges)'],
+  ['polylines', 'Feature curves', fmt, 'the curves of the sharp features: between corners, or closed loops'],
   ['minFacetAngleDeg', 'Smallest triangle angle', deg, 'the smallest angle of the surface triangles'],
   ['minDihedralDeg', 'Smallest dihedral angle', deg, 'over the 6 dihedral angles of every tetrahedron'],
   ['maxDihedralDeg', 'Largest dihedral angle', deg, 'over the 6 dihedral angles of every tetrahedron'],
@@ -531,10 +582,13 @@ function statLabel(label, key, tip) {
   return dt;
 }
 
+const FEATURE_STATS = ['corners', 'featureEdges', 'polylines'];
+
 function showStats(s) {
   const rows = [];
+  const features = FEATURE_STATS.some((k) => s[k] > 0);
   for (const [key, label, show, tip] of STAT_ROWS) {
-    if (!(key in s)) continue;
+    if (!(key in s) || (!features && FEATURE_STATS.includes(key))) continue;
     const dd = document.createElement('dd');
     dd.dataset.stat = key;
     dd.dataset.value = String(s[key]);
@@ -587,6 +641,7 @@ function viewOptions() {
   return {
     colorBy: $('colorBy').value,
     edges: $('edges').checked,
+    featureEdges: $('featureEdges').checked,
     clip: $('clip').checked,
     clipAxis: Number($('clipAxis').value),
     clipPos: Number($('clipPos').value) / 1000,
@@ -605,8 +660,12 @@ function onViewChange(info) {
       ? ''
       : `${fmt(info.vertices)} vertices · ${fmt(info.triangles)} triangles · ${fmt(info.tetrahedra)} tetrahedra` +
         (info.software ? ' · software rendering' : '');
+  if (info.featureEdges > 0) el.viewInfo.textContent += ` · ${fmt(info.featureEdges)} feature edges`;
   // While meshing, a large surface may be previewed with a subset of its triangles.
   if (info.drawnTriangles > 0 && info.drawnTriangles < info.triangles) el.viewInfo.textContent += ` · preview of ${fmt(info.drawnTriangles)} triangles`;
+  // The test hook: the feature edges drawn at the last frame.
+  const fe = String(info.drawnFeatureEdges);
+  if (document.body.dataset.featureEdges !== fe) document.body.dataset.featureEdges = fe;
   el.legend.hidden = !(o.colorBy === 'quality' || o.slivers);
   el.sliverCount.textContent =
     info.tetrahedra === 0
@@ -618,7 +677,7 @@ function onViewChange(info) {
 }
 
 function installToolbar() {
-  for (const id of ['colorBy', 'edges', 'clip', 'clipAxis', 'clipPos', 'clipFlip', 'clipMode', 'slivers', 'sliverAngle', 'up']) {
+  for (const id of ['colorBy', 'edges', 'featureEdges', 'clip', 'clipAxis', 'clipPos', 'clipFlip', 'clipMode', 'slivers', 'sliverAngle', 'up']) {
     $(id).addEventListener('input', () => {
       page.viewer?.set(viewOptions());
       if (id === 'sliverAngle') drawHistogram();
@@ -682,7 +741,11 @@ function installForm() {
       updateUrl();
     });
   }
-  for (const input of [el.surfaceOnly, el.seed, el.maxVertices, el.timeLimit]) input.addEventListener('input', updateUrl);
+  for (const input of [el.surfaceOnly, el.seed, el.maxVertices, el.timeLimit, el.featureAngle]) input.addEventListener('input', updateUrl);
+  el.features.addEventListener('input', () => {
+    updateFeaturesUi();
+    updateUrl();
+  });
   $('defaults').addEventListener('click', applyDefaults);
   el.file.addEventListener('change', () => {
     const f = el.file.files && el.file.files[0];

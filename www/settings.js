@@ -10,8 +10,11 @@ const FALLBACK_RADIUS = 2;
 export const FUNCTION = 'function';
 export const FILE = 'file';
 
-/** The criteria fields, in CGAL's names. */
-export const CRITERIA = ['facetAngle', 'facetSize', 'facetDistance', 'cellRadiusEdgeRatio', 'cellSize'];
+/** The criteria fields, in CGAL's names. `edgeSize` is used with sharp features only. */
+export const CRITERIA = ['facetAngle', 'facetSize', 'facetDistance', 'cellRadiusEdgeRatio', 'cellSize', 'edgeSize'];
+
+/** The angle of sharp-feature detection that `features: true` means (degrees; CGAL's default). */
+export const FEATURE_ANGLE = 60;
 
 /** Sample functions for the editor: the body of f(x, y, z), negative inside. */
 export const PRESETS = [
@@ -46,8 +49,9 @@ export const PRESETS = [
 
 /**
  * The gallery: each entry meshes in a few seconds with one click. A `sample` is a file of
- * tests/data/ (served at ./data/), meshed with `criteria` and the domain options
- * `domainOptions`; a `source` is the body of f(x, y, z) with its bounding radius.
+ * tests/data/ (served at ./data/), meshed with `criteria`, the domain options `domainOptions`
+ * and `features` (the detection angle of a surface's sharp features, or none); a `source` is
+ * the body of f(x, y, z) with its bounding radius.
  */
 export const GALLERY = [
   {
@@ -55,8 +59,10 @@ export const GALLERY = [
     title: 'CAD part',
     subtitle: 'fandisk.off, sharp creases',
     sample: 'fandisk.off',
-    criteria: { facetAngle: 25, facetSize: 0.02, facetDistance: 0.001, cellRadiusEdgeRatio: 3, cellSize: 0.03 },
-    // Sharp features (issue 11) will be one more domain option here, e.g. { features: true }.
+    // Its creases and corners protected (features detected at 60 degrees), edges along them
+    // at most 0.01 long: about 9,000 vertices in 1.5 s (wasm, in Node).
+    features: FEATURE_ANGLE,
+    criteria: { facetAngle: 25, facetSize: 0.02, facetDistance: 0.001, cellRadiusEdgeRatio: 3, cellSize: 0.03, edgeSize: 0.01 },
     domainOptions: {},
   },
   {
@@ -84,10 +90,11 @@ const round3 = (x) => Number(x.toPrecision(3));
 /**
  * Criteria scaled to a bounding radius R, CGAL's sphere example at R = 2 (facetSize 0.1,
  * facetDistance 0.025, cellSize 0.1). With no radius (a file not read yet), sizes are left out:
- * the mesher then picks sizes scaled to the domain and says so in a warning.
+ * the mesher then picks sizes scaled to the domain and says so in a warning. `edgeSize` is
+ * left out: the mesher then uses the facet size along the features.
  */
 export function defaultCriteria(radius) {
-  const c = { facetAngle: 30, facetSize: null, facetDistance: null, cellRadiusEdgeRatio: 2, cellSize: null };
+  const c = { facetAngle: 30, facetSize: null, facetDistance: null, cellRadiusEdgeRatio: 2, cellSize: null, edgeSize: null };
   if (radius > 0) {
     c.facetSize = round3(radius / 20);
     c.facetDistance = round3(radius / 80);
@@ -103,11 +110,22 @@ export function domainRadius(domain) {
   return null;
 }
 
-/** The settings of a fresh page. */
+/**
+ * The settings of a fresh page. `features`: the angle of sharp-feature detection (degrees), or
+ * null for none; it applies to surface files only (see `featuresApply`).
+ */
 export function defaultSettings() {
   const domain = { kind: 'implicit', name: 'sphere' };
-  return { domain, criteria: defaultCriteria(domainRadius(domain)), surfaceOnly: false, seed: 0, maxVertices: null, timeLimit: null };
+  return { domain, criteria: defaultCriteria(domainRadius(domain)), features: null, surfaceOnly: false, seed: 0, maxVertices: null, timeLimit: null };
 }
+
+/** Whether a domain can have its sharp features detected: a surface file (or a file not chosen yet). */
+export function featuresApply(domain, file) {
+  return domain.kind === FILE && (file === null || file === undefined || file.kind === 'surface');
+}
+
+/** Whether `angle` is a detection angle the mesher takes: degrees in (0, 180). */
+export const validFeatureAngle = (angle) => typeof angle === 'number' && angle > 0 && angle < 180;
 
 function parseNumber(params, key, problems, { integer = false, positive = false } = {}) {
   const raw = params.get(key);
@@ -133,9 +151,28 @@ function parseFlag(params, key, problems) {
 }
 
 /**
+ * Features from a URL parameter: `features` bare (or `true`, `yes`) is the default angle,
+ * `features=45` that angle (degrees in (0, 180)), `features=false` (`no`, `0`, `none`) none.
+ */
+function parseFeatures(params, problems) {
+  const raw = params.get('features');
+  if (raw === null) return undefined;
+  const t = raw.trim().toLowerCase();
+  if (t === '' || t === 'true' || t === 'yes') return FEATURE_ANGLE;
+  if (t === 'false' || t === 'no' || t === '0' || t === 'none') return null;
+  const v = Number(t);
+  if (!validFeatureAngle(v)) {
+    problems.push(`the link's features=${raw} is not true, false or an angle in (0, 180) degrees: ignored`);
+    return undefined;
+  }
+  return v;
+}
+
+/**
  * Settings from a URL query (`location.search`): `implicit` or `source` (+ `boundingRadius`),
- * the criteria, `surfaceOnly`, `seed`, `maxVertices`, `timeLimit`, and `run`. A criterion
- * given empty (`cellSize=`) or `none` is not used; one not given gets its default.
+ * the criteria, `features`, `surfaceOnly`, `seed`, `maxVertices`, `timeLimit`, and `run`. A
+ * criterion given empty (`cellSize=`) or `none` is not used; one not given gets its default
+ * (`edgeSize` empty: the facet size). `features` is a flag (the default angle) or an angle.
  * @param {string} search
  * @param {string[]} shapes the built-in shapes' names
  * @returns {{ settings: object, run: boolean, problems: string[] }}
@@ -159,6 +196,8 @@ export function fromQuery(search, shapes) {
     const v = parseNumber(params, k, problems, { positive: k !== 'facetAngle' });
     if (v !== undefined) settings.criteria[k] = v;
   }
+  const features = parseFeatures(params, problems);
+  if (features !== undefined) settings.features = features;
   const so = parseFlag(params, 'surfaceOnly', problems);
   if (so !== undefined) settings.surfaceOnly = so;
   const seed = parseNumber(params, 'seed', problems, { integer: true });
@@ -173,7 +212,8 @@ export function fromQuery(search, shapes) {
 /**
  * The URL query of settings (without `?`). Every criterion is written, an unused one as an
  * empty value, so that a link does not depend on this page's defaults. A file domain has no
- * parameters (the file stays in the page).
+ * parameters (the file stays in the page). `features` is written bare for the default angle
+ * (as the CLI's `--features`), with its angle otherwise, and not at all when off.
  */
 export function toQuery(settings, { run = false } = {}) {
   const p = new URLSearchParams();
@@ -187,12 +227,13 @@ export function toQuery(settings, { run = false } = {}) {
     const v = settings.criteria[k];
     p.set(k, v === null || v === undefined ? '' : String(v));
   }
+  if (typeof settings.features === 'number') p.set('features', settings.features === FEATURE_ANGLE ? '' : String(settings.features));
   if (settings.surfaceOnly) p.set('surfaceOnly', '');
   if (settings.seed) p.set('seed', String(settings.seed));
   if (settings.maxVertices) p.set('maxVertices', String(settings.maxVertices));
   if (settings.timeLimit) p.set('timeLimit', String(settings.timeLimit));
-  // `surfaceOnly` is a flag, written bare; an unused criterion keeps its `=`.
-  let q = p.toString().replace(/(^|&)surfaceOnly=(&|$)/, '$1surfaceOnly$2');
+  // `surfaceOnly` and `features` are flags, written bare; an unused criterion keeps its `=`.
+  let q = p.toString().replace(/(^|&)(surfaceOnly|features)=(?=&|$)/g, '$1$2');
   if (run) q += (q ? '&' : '') + 'run';
   return q;
 }
@@ -254,12 +295,16 @@ export function meshOptions(settings, file) {
     }
     Object.assign(domain, file.domainOptions || {});
   }
+  // Sharp features on a surface file only (the toggle says so for other domains); edgeSize
+  // only with them.
+  const features = typeof settings.features === 'number' && d.kind === FILE && file.kind === 'surface';
   const criteria = {};
   for (const k of CRITERIA) {
     const v = settings.criteria[k];
-    if (v !== null && v !== undefined) criteria[k] = v;
+    if (v !== null && v !== undefined && (k !== 'edgeSize' || features)) criteria[k] = v;
   }
   const o = { domain, criteria, seed: settings.seed || 0 };
+  if (features) o.features = settings.features === FEATURE_ANGLE ? true : { angle: settings.features };
   if (settings.surfaceOnly) o.surfaceOnly = true;
   if (settings.maxVertices) o.maxVertices = settings.maxVertices;
   if (settings.timeLimit) o.timeLimit = settings.timeLimit;

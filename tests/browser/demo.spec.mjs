@@ -5,7 +5,9 @@
 // (a `longtask` PerformanceObserver) and is cancelled by a real click, acknowledged within
 // 200 ms; no stale state after a new run, a cancel or an error; the layout at 1400x900; the
 // gallery; a function with a syntax error; a broken file (input and drag & drop); settings
-// from the URL, `run` on load. Chromium renders with SwiftShader (no GPU), as in CI.
+// from the URL, `run` on load; sharp features (the fandisk gallery entry: corners, feature
+// edges drawn over the surface and through the cut; the toggle and the edge size in the URL).
+// Chromium renders with SwiftShader (no GPU), as in CI.
 //
 // Run by `bash scripts/test.sh demo` (node --test tests/browser/demo.spec.mjs). Not named
 // *.test.mjs, so that the `browser` stage (node --test tests/browser/) does not run it again.
@@ -17,6 +19,7 @@ import { mkdirSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { DEMO, serve } from '../../scripts/serve.mjs';
 import { ROOT, launch } from './browser.mjs';
+import * as S from '../../www/settings.js';
 
 const SHOTS = join(ROOT, 'target', 'demo-screenshots');
 const RUN_MS = 120000;
@@ -501,6 +504,10 @@ test('sample files: a surface (elephant.off) and a labelled image (liver.inr.gz)
     assert.ok(s.vertices > 0 && s.cells > 0 && s.boundaryFacets > 0, `${name}: ${JSON.stringify(s)}`);
     await assertDrawn(page, name);
     await page.screenshot({ path: join(SHOTS, `${name.replace(/\..*/, '')}.png`) });
+    // Sharp features are detected on surfaces: the toggle is off for the image, and says why.
+    const image = name.endsWith('.inr.gz');
+    assert.equal(await page.isDisabled('#features'), image, `${name}: the features toggle is ${image ? 'disabled' : 'enabled'}`);
+    if (image) assert.match(await page.getAttribute('#features-row', 'title'), /detected on surfaces/);
   }
   assertNoPageErrors();
   await page.close();
@@ -626,10 +633,162 @@ test('the gallery: a CAD part, a labelled image and a JavaScript function, one c
     assert.ok(s.cells > 10000 && s.complete === true, `${id}: ${JSON.stringify(s)}`);
     if (id === 'liver') assert.ok(s.subdomains >= 2, `the liver image has several tissues: ${s.subdomains}`);
     if (id === 'fandisk') assert.match(await page.textContent('#file-name'), /fandisk\.off/);
+    if (id === 'fandisk') assert.ok(s.corners > 0 && s.featureEdges > 0, `the CAD part keeps its corners and creases: ${JSON.stringify(s)}`);
     if (id === 'function') assert.equal(await page.inputValue('#domain-kind'), 'function');
     await assertDrawn(page, `gallery ${id}`);
     await page.screenshot({ path: join(SHOTS, `gallery-${id}.png`) });
   }
   assertNoPageErrors();
   await page.close();
+});
+
+/** The page's result's feature arrays, counted: edges (pairs), corners (vertexDimensions 0). */
+const resultFeatures = (page) =>
+  page.evaluate(() => {
+    const r = window.__delmeshDemo.result;
+    return { edges: r.featureEdges.length / 2, labels: r.edgeLabels.length, corners: r.vertexDimensions.filter((d) => d === 0).length };
+  });
+const featureEdgesHook = (page) => page.evaluate(() => document.body.dataset.featureEdges);
+
+test('sharp features: the fandisk gallery entry keeps corners and creases, drawn over the surface and through the cut; the toggle is off for other domains', async () => {
+  const page = await open();
+  // The sphere is not a surface file: no features, and the toggle says why.
+  assert.equal(await page.isDisabled('#features'), true);
+  assert.equal(await page.isDisabled('#edgeSize'), true, 'the edge size goes with the features');
+  assert.match(await page.getAttribute('#features-row', 'title'), /features are detected on surfaces/i);
+  assert.match(await page.locator('#features').locator('xpath=..').innerText(), /Sharp features\s+features/);
+  assert.match(await page.locator('#edgeSize').locator('xpath=..').innerText(), /edge size\s+edgeSize/i);
+  assert.equal(await featureEdgesHook(page), '0');
+
+  await page.click('[data-gallery=fandisk]');
+  await page.waitForFunction(() => window.__delmeshDemo.runs > 0, null, { timeout: 30000 });
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  assert.equal(await page.isChecked('#features'), true, 'the gallery entry turns features on');
+  assert.equal(await page.isEnabled('#features'), true);
+  assert.equal(await page.inputValue('#featureAngle'), '60');
+  assert.equal(await page.inputValue('#edgeSize'), '0.01');
+  const s = await stats(page);
+  console.log(`# fandisk with features: ${s.vertices} vertices, ${s.cells} tetrahedra, ${s.corners} corners, ${s.featureEdges} feature edges, ${s.polylines} polylines in ${s.totalS} s`);
+  assert.ok(s.corners > 0 && s.featureEdges > 0 && s.polylines > 0, JSON.stringify(s));
+  const f = await resultFeatures(page);
+  assert.deepEqual(f, { edges: s.featureEdges, labels: s.featureEdges, corners: s.corners }, 'the statistics count the result arrays');
+  // Drawn: every feature edge, in their colour.
+  assert.equal(await featureEdgesHook(page), String(s.featureEdges));
+  assert.equal(await page.evaluate(() => window.__delmeshDemo.viewer.info().drawnCorners), s.corners);
+  const on = await assertDrawn(page, 'fandisk with feature edges');
+  console.log(`# feature-edge pixels: ${on.featurePixels} of ${on.foreground} drawn`);
+  assert.ok(on.featurePixels > 500, `the feature edges show: ${JSON.stringify(on)}`);
+  assert.match(await page.textContent('#view-info'), new RegExp(`${s.featureEdges.toLocaleString('en-US')} feature edges`));
+  await page.screenshot({ path: join(SHOTS, 'features.png') });
+  // The viewer's checkbox hides them, and shows them again.
+  await page.uncheck('#featureEdges');
+  const off = await sample(page);
+  assert.equal(await featureEdgesHook(page), '0');
+  assert.ok(off.featurePixels < on.featurePixels / 20, `hidden: ${off.featurePixels} pixels of their colour left (${on.featurePixels} shown)`);
+  await page.check('#featureEdges');
+  assert.ok((await sample(page)).featurePixels > 500);
+  assert.equal(await featureEdgesHook(page), String(s.featureEdges));
+  // Through the cut: still drawn, the part cut away as faded lines.
+  await page.check('#clip');
+  await page.selectOption('#clipAxis', '0');
+  await page.fill('#clipPos', '500');
+  await page.dispatchEvent('#clipPos', 'input');
+  const cut = await assertDrawn(page, 'fandisk cut, with feature edges');
+  assert.ok(cut.featurePixels > 200, `the feature edges show with the cut: ${JSON.stringify(cut)}`);
+  assert.equal(await featureEdgesHook(page), String(s.featureEdges));
+  await page.screenshot({ path: join(SHOTS, 'features-cut.png') });
+  await page.uncheck('#clip');
+  // The link holds them: `features` bare (the default angle) and the edge size.
+  const search = await page.evaluate(() => location.search);
+  assert.match(search, /(\?|&)features(&|$)/);
+  assert.match(search, /(\?|&)edgeSize=0\.01(&|$)/);
+  // Without features the statistics have no feature rows and nothing is drawn.
+  await page.uncheck('#features');
+  assert.equal(await page.isDisabled('#edgeSize'), true);
+  assert.doesNotMatch(await page.evaluate(() => location.search), /features/);
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  const plain = await stats(page);
+  assert.equal(plain.corners, undefined, `no feature rows: ${JSON.stringify(plain)}`);
+  assert.deepEqual(await resultFeatures(page), { edges: 0, labels: 0, corners: 0 });
+  assert.equal(await featureEdgesHook(page), '0');
+  assertNoPageErrors();
+  await page.close();
+});
+
+test('the URL holds sharp features and the edge size: features=45 and edgeSize round-trip, features bare is 60, bad values are named', async () => {
+  // The settings module alone: every way of writing them reads back the same.
+  for (const features of [null, 60, 45, 120.5]) {
+    for (const edgeSize of [null, 0.004]) {
+      const settings = S.defaultSettings();
+      settings.features = features;
+      settings.criteria.edgeSize = edgeSize;
+      const q = S.toQuery(settings);
+      const back = S.fromQuery(`?${q}`, ['sphere']);
+      assert.deepEqual(back.problems, [], q);
+      assert.deepEqual(back.settings, settings, q);
+    }
+  }
+  // Features go to a surface file's run only, the edge size with them.
+  const settings = { ...S.defaultSettings(), features: 45, domain: { kind: S.FILE } };
+  settings.criteria.edgeSize = 0.004;
+  const surface = { name: 'a.off', bytes: new Uint8Array(1), kind: 'surface', format: 'off' };
+  const o = S.meshOptions(settings, surface);
+  assert.deepEqual([o.features, o.criteria.edgeSize], [{ angle: 45 }, 0.004]);
+  assert.equal(S.meshOptions({ ...settings, features: 60 }, surface).features, true);
+  const image = S.meshOptions(settings, { ...surface, kind: 'image', format: 'inr' });
+  assert.deepEqual([image.features, image.criteria.edgeSize], [undefined, undefined]);
+  const sphere = S.meshOptions({ ...settings, domain: { kind: 'implicit', name: 'sphere' } }, null);
+  assert.deepEqual([sphere.features, sphere.criteria.edgeSize], [undefined, undefined]);
+
+  // In the page: from the link into the form, and back into the link.
+  const page = await open('?implicit=sphere&features=45&edgeSize=0.004');
+  assert.equal(await page.isChecked('#features'), true);
+  assert.equal(await page.inputValue('#featureAngle'), '45');
+  assert.equal(await page.inputValue('#edgeSize'), '0.004');
+  let search = await page.evaluate(() => location.search);
+  assert.match(search, /(\?|&)features=45(&|$)/);
+  assert.match(search, /(\?|&)edgeSize=0\.004(&|$)/);
+  assert.match(await page.getAttribute('#share', 'href'), /features=45.*&run$/);
+  // Kept while the sphere cannot use them; a surface file can.
+  assert.equal(await page.isDisabled('#features'), true);
+  await page.selectOption('#domain-kind', 'file');
+  assert.equal(await page.isEnabled('#features'), true, 'a file not chosen yet may be a surface');
+  assert.equal(await page.isEnabled('#featureAngle'), true);
+  assert.equal(await page.isEnabled('#edgeSize'), true);
+  await page.fill('#featureAngle', '50');
+  search = await page.evaluate(() => location.search);
+  assert.match(search, /(\?|&)features=50(&|$)/);
+  // The sample meshes with features at that angle (a file gets the defaults: edge size empty,
+  // which is the facet size).
+  await page.click('[data-sample="fandisk.off"]');
+  await page.waitForFunction(() => document.getElementById('file-name').textContent.startsWith('fandisk.off'));
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  assert.equal(await page.inputValue('#edgeSize'), '');
+  const s = await stats(page);
+  assert.ok(s.corners > 0 && s.featureEdges > 0, JSON.stringify(s));
+  assert.match(await page.evaluate(() => location.search), /(\?|&)features=50(&|$)/);
+  await page.close();
+
+  // `features` bare: the default angle, written back bare.
+  const p2 = await open('?implicit=torus&features&edgeSize=');
+  assert.equal(await p2.isChecked('#features'), true);
+  assert.equal(await p2.inputValue('#featureAngle'), '60');
+  assert.equal(await p2.inputValue('#edgeSize'), '');
+  search = await p2.evaluate(() => location.search);
+  assert.match(search, /(\?|&)features(&|$)/);
+  assert.match(search, /(\?|&)edgeSize=(&|$)/);
+  await p2.close();
+  // Off, and a bad angle: named in a warning, not used.
+  const p3 = await open('?features=false');
+  assert.equal(await p3.isChecked('#features'), false);
+  assert.doesNotMatch(await p3.evaluate(() => location.search), /features/);
+  await p3.close();
+  const p4 = await open('?features=500&edgeSize=-1');
+  assert.equal(await p4.isChecked('#features'), false);
+  const warnings = await p4.textContent('#warnings');
+  assert.match(warnings, /features=500 is not true, false or an angle in \(0, 180\) degrees/);
+  assert.match(warnings, /edgeSize=-1 is not a positive number/);
+  await p4.close();
+  assertNoPageErrors();
 });
