@@ -80,6 +80,7 @@ if (cmd === 'delaunay') {
     domain = { implicit: val('--implicit') };
   }
   const options = { domain, criteria, seed: num('--seed') ?? 0, surfaceOnly: args.includes('--surface-only') };
+  if (val('--max-memory-mb') !== undefined) options.maxMemoryMb = num('--max-memory-mb');
   const fi = args.indexOf('--features');
   if (fi >= 0) {
     const a = Number(args[fi + 1]);
@@ -99,6 +100,7 @@ if (cmd === 'delaunay') {
     min_dihedral_deg: s.minDihedralDeg, max_dihedral_deg: s.maxDihedralDeg, dihedral_lt_5: s.dihedralLt5,
     dihedral_lt_10: s.dihedralLt10, min_facet_angle_deg: s.minFacetAngleDeg, corners: s.corners,
     feature_edges: s.featureEdges, polylines: s.polylines, complete: s.complete,
+    ...(p.budgetExceeded ? { budget_exceeded: p.budgetExceeded } : {}),
   }));
   m.free();
 } else {

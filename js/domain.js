@@ -33,7 +33,7 @@ const ORACLE_KEYS = ['bbox', 'isInDomainBatch', 'intersectSegment', 'initialPoin
 /** What a `module` may export, and the binding's domain key for each. */
 const MODULE_EXPORTS = { f: 'function', batch: 'batch', label: 'label', labelBatch: 'labelBatch' };
 
-const NUMBER_OPTIONS = ['seed', 'maxVertices', 'timeLimit', 'relativeErrorBound'];
+const NUMBER_OPTIONS = ['seed', 'maxVertices', 'timeLimit', 'maxMemoryMb', 'relativeErrorBound'];
 /** Size criteria: a number, per subdomain, or a sizing function (one line per criterion). */
 export const SIZE_CRITERIA = ['facetSize', 'facetDistance', 'cellSize', 'edgeSize', 'edgeDistance'];
 const NUMBER_CRITERIA = ['facetAngle', 'cellRadiusEdgeRatio', 'edgeMinSize', 'facetMinSize', 'cellMinSize'];

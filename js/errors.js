@@ -36,7 +36,7 @@ export class DelmeshError extends Error {
 }
 
 /**
- * The run stopped at `maxVertices` or `timeLimit` before the criteria were met. `result`
+ * The run stopped at `maxVertices`, `timeLimit` or `maxMemoryMb` before the criteria were met. `result`
  * holds the partial mesh, shaped like a normal result. Its code is `BUDGET_EXCEEDED`.
  */
 export class BudgetExceededError extends DelmeshError {

@@ -178,6 +178,12 @@ export interface MeshOptions {
   maxVertices?: number;
   /** Stop after this many seconds of refinement: as `maxVertices`. */
   timeLimit?: number;
+  /**
+   * Stop, as `maxVertices`, before the mesher's arrays would grow past this many MB (MiB),
+   * with room left to extract the partial mesh (default 3500: under the 4 GiB of wasm32
+   * memory; the domain's own data is not counted).
+   */
+  maxMemoryMb?: number;
   /** Bisection precision relative to the bounding radius (default 1e-3). */
   relativeErrorBound?: number;
   /** Protect sharp features (see {@link FeaturesOption}). */
@@ -386,7 +392,7 @@ export class MeshResult {
  * message); `INVALID_INPUT` a file or arrays that cannot be meshed as given;
  * `CALLBACK_FAILED` a callback (an oracle, a sizing function, `onProgress`...) threw or
  * returned an invalid value; `NO_SURFACE` probing found no surface; `BUDGET_EXCEEDED`
- * `maxVertices` or `timeLimit` (a {@link BudgetExceededError}); `WORKER_FAILED` the worker
+ * `maxVertices`, `timeLimit` or `maxMemoryMb` (a {@link BudgetExceededError}); `WORKER_FAILED` the worker
  * crashed (a new one is started); `TERMINATED` the mesher was terminated;
  * `UNSUPPORTED_ENVIRONMENT` the wasm could not be loaded, no `Worker`, or a
  * Content-Security-Policy forbids `source`; `INTERNAL` a bug (a trap).
@@ -423,7 +429,7 @@ export class DelmeshError extends Error {
   details?: SizingFailureDetails | { criterion: string } | Record<string, unknown>;
 }
 
-/** `maxVertices` or `timeLimit` stopped the run; `result` is the partial mesh. */
+/** `maxVertices`, `timeLimit` or `maxMemoryMb` stopped the run; `result` is the partial mesh. */
 export class BudgetExceededError extends DelmeshError {
   name: 'BudgetExceededError';
   code: 'BUDGET_EXCEEDED';

@@ -93,7 +93,7 @@ function defaultWorker(options) {
  * Meshes a domain.
  *
  * @param {object} options `{ domain, criteria, seed, surfaceOnly, maxVertices, timeLimit,
- *   relativeErrorBound }`
+ *   maxMemoryMb, relativeErrorBound }`
  * @param {object} [callbacks] `{ onProgress, onWarning, onSnapshot, snapshotEveryMs, signal,
  *   worker, transfer, abortGraceMs }`
  * @returns {Promise<MeshResult>}

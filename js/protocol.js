@@ -19,7 +19,7 @@
 //   { type: 'warning', id, message }     once per warning
 //   { type: 'snapshot', id, snapshot }   the partial mesh, typed arrays transferred (js/run.js)
 //   { type: 'done', id, data }           the mesh: typed arrays (transferred), stats, warnings
-//   { type: 'budget', id, message, data } stopped at maxVertices / timeLimit: partial mesh
+//   { type: 'budget', id, message, data } stopped at maxVertices / timeLimit / maxMemoryMb: partial mesh
 //   { type: 'aborted', id }              stopped after a 'cancel'
 //   { type: 'error', id, message, code, details?, fatal }
 //                                        invalid options, or a callback that failed, with the

@@ -16,6 +16,10 @@ pub mod sizing;
 
 use crate::domain::build::{build_domain, Caller, DomainSpec};
 use crate::domain::labeled::{Bounds, DEFAULT_RELATIVE_ERROR};
+
+/// The default of `maxMemoryMb`: under the 4 GiB (4096 MiB) of wasm32 memory, with room for
+/// what the budget does not count (the domain's data, the allocator's holes, the bindings).
+const DEFAULT_MAX_MEMORY_MB: f64 = 3500.0;
 use crate::domain::{Domain, DomainError};
 use errors::JsFailure;
 use crate::geometry::DVec3;
@@ -62,6 +66,8 @@ struct OptionsJs {
     max_vertices: Option<f64>,
     #[serde(default)]
     time_limit: Option<f64>,
+    #[serde(default)]
+    max_memory_mb: Option<f64>,
     #[serde(default)]
     relative_error_bound: Option<f64>,
 }
@@ -115,6 +121,7 @@ fn js_names(s: &str) -> String {
         ("cell_size", "cellSize"),
         ("max_vertices", "maxVertices"),
         ("time_limit", "timeLimit"),
+        ("max_memory_mb", "maxMemoryMb"),
     ] {
         s = s.replace(a, b);
     }
@@ -337,7 +344,7 @@ fn progress_object(p: &crate::refine::Progress) -> Object {
 #[wasm_bindgen(js_class = Mesher)]
 impl WasmMesher {
     /// Creates a run from an options object `{ domain, criteria, seed, surfaceOnly,
-    /// maxVertices, timeLimit, relativeErrorBound }` (see the package's README).
+    /// maxVertices, timeLimit, maxMemoryMb, relativeErrorBound }` (see the package's README).
     ///
     /// # Errors
     /// A JavaScript `Error` naming the invalid option, with a stable `code` (see
@@ -347,7 +354,7 @@ impl WasmMesher {
         check_keys(
             &options,
             "options",
-            &["domain", "criteria", "seed", "surfaceOnly", "maxVertices", "timeLimit", "relativeErrorBound", "features", "manifold"],
+            &["domain", "criteria", "seed", "surfaceOnly", "maxVertices", "timeLimit", "maxMemoryMb", "relativeErrorBound", "features", "manifold"],
         )?;
         let (detect, polylines) = features_option(&get(&options, "features"))?;
         let manifold = match get(&options, "manifold") {
@@ -391,11 +398,17 @@ impl WasmMesher {
                 return Err(JsFailure::option(format!("timeLimit must be a positive number of seconds, got {t}")));
             }
         }
+        let max_memory_mb = match opts.max_memory_mb {
+            None => DEFAULT_MAX_MEMORY_MB,
+            Some(m) if m.is_finite() && m > 0.0 => m,
+            Some(m) => return Err(JsFailure::option(format!("maxMemoryMb must be a positive number of MB (MiB), got {m}"))),
+        };
         let options = MeshOptions {
             surface_only: opts.surface_only,
             seed,
             max_vertices,
             time_limit: opts.time_limit,
+            max_memory_mb: Some(max_memory_mb),
             features: graph,
             manifold,
             ..Default::default()
@@ -462,8 +475,8 @@ impl WasmMesher {
                 set(&o, "done", p.phase == Phase::Done);
                 p.phase == Phase::Done
             }
-            Err(e @ (MeshError::MaxVertices { .. } | MeshError::TimeLimit { .. })) => {
-                let m = e.to_string();
+            Err(e @ (MeshError::MaxVertices { .. } | MeshError::TimeLimit { .. } | MeshError::MemoryLimit { .. })) => {
+                let m = js_names(&e.to_string());
                 set(&o, "done", true);
                 set(&o, "budgetExceeded", m.clone());
                 self.stopped = Some(m);

@@ -113,6 +113,9 @@ test('bad criteria and options: the message names the option', async () => {
   await rejects({ domain: { implicit: 'sphere' }, seed: '1' }, [/options.seed must be a number/]);
   await rejects({ domain: { implicit: 'sphere' }, maxVertices: 1.5 }, [/maxVertices must be a non-negative integer/]);
   await rejects({ domain: { implicit: 'sphere' }, timeLimit: 0 }, [/timeLimit must be a positive number/]);
+  await rejects({ domain: { implicit: 'sphere' }, maxMemoryMb: 0 }, [/maxMemoryMb must be a positive number/]);
+  await rejects({ domain: { implicit: 'sphere' }, maxMemoryMb: -5 }, [/maxMemoryMb must be a positive number/]);
+  await rejects({ domain: { implicit: 'sphere' }, maxMemoryMb: '100' }, [/options.maxMemoryMb must be a number/]);
   await rejects({ domain: { implicit: 'sphere' }, surfaceOnly: 'yes' }, [/options.surfaceOnly must be true or false/]);
   await rejects(null, [/options must be an object/]);
 });

@@ -32,9 +32,10 @@ function native(opts, ext, extra = []) {
   if (opts.seed !== undefined) args.push('--seed', String(opts.seed));
   if (opts.surfaceOnly) args.push('--surface-only');
   if (opts.maxVertices !== undefined) args.push('--max-vertices', String(opts.maxVertices));
+  if (opts.maxMemoryMb !== undefined) args.push('--max-memory-mb', String(opts.maxMemoryMb));
   args.push('--out', out, ...extra);
   const r = spawnSync('cargo', args, { cwd: ROOT, encoding: 'utf8' });
-  const expected = opts.maxVertices !== undefined ? 3 : 0;
+  const expected = opts.maxVertices !== undefined || opts.maxMemoryMb !== undefined ? 3 : 0;
   assert.equal(r.status, expected, `cargo ${args.join(' ')} exited with ${r.status}: ${r.stderr}`);
   return readFileSync(out);
 }
@@ -78,6 +79,9 @@ const CASES = [
   { domain: { implicit: 'nested_spheres' }, criteria: COARSE, seed: 2 },
   { domain: { implicit: 'tanglecube' }, criteria: COARSE, surfaceOnly: true },
   { domain: { implicit: 'chair' }, criteria: COARSE, maxVertices: 1500 },
+  // The memory budget counts capacities with the same element sizes on both targets: it
+  // stops at the same insertion.
+  { domain: { implicit: 'sphere' }, criteria: REFERENCE, maxMemoryMb: 4 },
 ];
 
 for (const opts of CASES) {

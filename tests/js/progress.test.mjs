@@ -107,6 +107,23 @@ for (const worker of [false, true]) {
     assert.ok(e.result.toMedit().length > 1000);
   });
 
+  test(`${where}: maxMemoryMb rejects with BudgetExceededError and the partial mesh`, async () => {
+    const e = await rejection(mesh({ domain: { implicit: 'sphere' }, criteria: REFERENCE, maxMemoryMb: 4 }, { worker }));
+    assert.ok(e instanceof BudgetExceededError, String(e));
+    assert.equal(e.code, 'BUDGET_EXCEEDED');
+    assert.match(e.message, /memory budget \(4 MB\)/);
+    assert.match(e.message, /maxMemoryMb/);
+    const { nv } = checkResult(assert, e.result);
+    assert.equal(e.result.stats.complete, false);
+    // The whole run has about 25,500 vertices; 4 MB stops it on the surface.
+    assert.ok(nv > 500 && nv < 5000, `${nv} vertices`);
+    assert.ok(e.result.toMedit().length > 1000);
+    // A larger budget gets further.
+    const f = await rejection(mesh({ domain: { implicit: 'sphere' }, criteria: REFERENCE, maxMemoryMb: 8 }, { worker }));
+    assert.ok(f instanceof BudgetExceededError, String(f));
+    assert.ok(checkResult(assert, f.result).nv > nv);
+  });
+
   test(`${where}: timeLimit rejects with BudgetExceededError and the partial mesh`, async () => {
     const e = await rejection(mesh({ domain: { implicit: 'sphere' }, criteria: { ...REFERENCE, facetSize: 0.01, cellSize: 0.01 }, timeLimit: 0.3 }, { worker }));
     assert.ok(e instanceof BudgetExceededError, String(e));

@@ -79,6 +79,7 @@ const options: MeshOptions = {
   surfaceOnly: false,
   maxVertices: 100000,
   timeLimit: 10,
+  maxMemoryMb: 2000,
   relativeErrorBound: 1e-3,
 };
 
