@@ -55,11 +55,11 @@ impl Complex {
             + vec_bytes(&self.results)
     }
 
-    /// The bytes that the next doubling of the arrays that grow with the surface (the
-    /// facets, their map, the free list) would add: those grow on their own, between the
-    /// reservations of [`Complex::reserve_slots`].
-    pub fn facet_growth_bytes(&self) -> u64 {
-        2 * (vec_bytes(&self.facets) + vec_bytes(&self.free_facets) + map_bytes(&self.facet_of))
+    /// The bytes of the arrays that grow with the surface (the facets, their map, the free
+    /// list): those grow on their own, by doubling, between the reservations of
+    /// [`Complex::reserve_slots`].
+    pub fn facet_bytes(&self) -> u64 {
+        vec_bytes(&self.facets) + vec_bytes(&self.free_facets) + map_bytes(&self.facet_of)
     }
 
     /// Reserves room for `cells` cells and `points` points in all, in the triangulation

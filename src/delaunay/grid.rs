@@ -75,14 +75,20 @@ impl LocateGrid {
         self.slots.capacity() as u64 * std::mem::size_of::<u32>() as u64
     }
 
-    /// The bytes a refinement adds (eight times the slots) if it happens within the next
-    /// `records` records; 0 otherwise.
+    /// The bytes that the refinements happening within the next `records` records add, at
+    /// their peak (the last one's old slots are still there while the new ones fill): 0 if
+    /// there is none.
     pub(super) fn growth_bytes(&self, records: usize) -> u64 {
-        if self.res < 256 && self.count + records > 2 * self.slots.len() {
-            8 * self.memory_bytes()
-        } else {
-            0
+        let (mut res, mut slots, mut old) = (self.res, self.slots.len(), 0);
+        while res < 256 && self.count + records > 2 * slots {
+            old = slots;
+            res *= 2;
+            slots = res * res * res;
         }
+        if old == 0 {
+            return 0;
+        }
+        (slots + old) as u64 * std::mem::size_of::<u32>() as u64 - self.memory_bytes()
     }
 
     /// Records cell `c` (containing a vertex at `p`). The grid refines itself when it holds

@@ -96,6 +96,13 @@ impl Triangulation {
 }
 
 impl Triangulation {
+    /// The live cells that committing the prepared insertion adds: its cavity's boundary
+    /// facets (one new cell each) less the cavity's cells (recycled for the first of them).
+    /// The cell array grows only if the live cells then exceed [`Triangulation::cell_slots`].
+    pub fn prepared_new_cells(&self) -> usize {
+        self.bnd.len().saturating_sub(self.cavity.len())
+    }
+
     /// Forgets a prepared insertion (its conflict zone and the visit marks it left), as if
     /// it had never been prepared.
     pub fn cancel_insertion(&mut self) {

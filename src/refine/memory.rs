@@ -68,22 +68,31 @@ impl Mesher {
 
     /// The highest memory the mesher can reach after growing its arrays to `cells` and
     /// `points` slots and before they grow again: the arrays as grown, the growth that may
-    /// happen on its own meanwhile (the surface facets, the queues' heaps and the locate
-    /// grid, counted as if all doubled), and the larger of the copy of the old cell array
-    /// during its growth and the extraction of the output mesh (the latter with the queues
-    /// still there, as when a page takes a snapshot of a running mesh).
+    /// happen on its own meanwhile, and the larger of the copy of the old cell array during
+    /// its growth and the extraction of the output mesh (the latter with the queues still
+    /// there, as when a page takes a snapshot of a running mesh).
+    ///
+    /// What grows on its own (the surface facets and their map, the queues' heaps, the
+    /// locate grid) is taken to grow with the mesh: by the ratio `r` of the new slots to what
+    /// is in use now, so that a vector of capacity `cap` reaches at most `k cap` with `k` the
+    /// power of two at or above `r` (at least 2: one doubling in any case), and peaks at
+    /// `1.5 k cap` while its last doubling copies. The grid's refinements are counted
+    /// exactly.
     fn projected_peak(&self, cells: usize, points: usize) -> u64 {
         let cx = self.complex.as_ref().expect("complex");
         let tri = cx.triangulation();
         let cells = cells.max(tri.cell_slots());
         let points = points.max(tri.point_slots());
         let grown = self.memory_bytes() + cx.slot_growth_bytes(cells, points) + self.cqueue.id_growth_bytes(cells);
-        let on_its_own = cx.facet_growth_bytes()
-            + 2 * self.fqueue.memory_bytes()
-            + self.cqueue.heap_growth_bytes()
+        let r = (cells as f64 / tri.num_cells().max(1) as f64).max(points as f64 / tri.num_points().max(1) as f64).max(1.0);
+        let k = ((r.ceil() as u64).next_power_of_two()).max(2);
+        let extra = |bytes: u64| bytes * (3 * k / 2 - 1);
+        let on_its_own = extra(cx.facet_bytes())
+            + extra(self.fqueue.memory_bytes())
+            + extra(self.cqueue.heap_bytes())
             + tri.grid_growth_bytes(points - tri.num_points());
         let copy = if cells > tri.cell_slots() { tri.cell_slots() as u64 * Complex::slot_bytes().0 } else { 0 };
-        let triangles = 2 * cx.num_surface_facets() + 1024;
+        let triangles = (2.0 * cx.num_surface_facets() as f64 * r) as usize + 1024;
         let extraction = extraction_bytes(cells, points, triangles);
         grown + on_its_own + copy.max(extraction)
     }
@@ -97,8 +106,8 @@ impl Mesher {
     }
 
     /// Checks the memory budget before the insertion prepared in the triangulation (its
-    /// cavity) is committed, and makes room for its new cells (at most two per cavity cell,
-    /// plus two) and its point when the arrays are full: they grow by a quarter (or to the
+    /// cavity) is committed, and makes room for its new cells (its cavity's boundary facets
+    /// less the cavity's recycled cells) and its point when the arrays are full: they grow by a quarter (or to the
     /// volume estimate's size). One comparison when they are not full.
     ///
     /// # Errors
@@ -108,7 +117,7 @@ impl Mesher {
     pub(super) fn make_room(&mut self) -> Result<(), MeshError> {
         let cx = self.complex.as_ref().expect("complex");
         let tri = cx.triangulation();
-        let need_cells = tri.num_cells() + 2 * tri.cavity().len() + 2;
+        let need_cells = tri.num_cells() + tri.prepared_new_cells();
         let need_points = tri.num_points() + 1;
         let (cs, ps) = (tri.cell_slots(), tri.point_slots());
         if need_cells <= cs && need_points <= ps {
@@ -123,14 +132,48 @@ impl Mesher {
         };
         let cells = grow(cs, need_cells);
         let points = grow(ps, need_points);
-        if let Some(limit) = self.memory_limit() {
-            if self.projected_peak(cells, points) > limit {
-                self.complex.as_mut().expect("complex").triangulation_mut().cancel_insertion();
-                return Err(MeshError::MemoryLimit { limit_mb: self.options.max_memory_mb.unwrap_or(0.0) });
-            }
-        }
+        let (cells, points) = match self.memory_limit() {
+            None => (cells, points),
+            // Short of a whole step, as much of it as fits: the last growth before the budget
+            // stops the run uses what the budget leaves.
+            Some(limit) => match self.largest_fitting((need_cells.max(cs), need_points.max(ps)), (cells, points), limit) {
+                Some(grown) => grown,
+                None => {
+                    self.complex.as_mut().expect("complex").triangulation_mut().cancel_insertion();
+                    return Err(MeshError::MemoryLimit { limit_mb: self.options.max_memory_mb.unwrap_or(0.0) });
+                }
+            },
+        };
         self.grow_to(cells, points);
         Ok(())
+    }
+
+    /// The largest sizes between `from` and `to` (cells, points; both scaled together) whose
+    /// [`Mesher::projected_peak`] fits in `limit` bytes: `to` if it fits, None if not even
+    /// `from` does. A bisection (the projected peak grows with both sizes), taken only when
+    /// the arrays grow.
+    fn largest_fitting(&self, from: (usize, usize), to: (usize, usize), limit: u64) -> Option<(usize, usize)> {
+        if self.projected_peak(to.0, to.1) <= limit {
+            return Some(to);
+        }
+        if self.projected_peak(from.0, from.1) > limit {
+            return None;
+        }
+        let at = |t: f64| {
+            let lerp = |a: usize, b: usize| a + ((b.saturating_sub(a)) as f64 * t) as usize;
+            (lerp(from.0, to.0), lerp(from.1, to.1))
+        };
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for _ in 0..24 {
+            let mid = 0.5 * (lo + hi);
+            let (c, p) = at(mid);
+            if self.projected_peak(c, p) <= limit {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(at(lo))
     }
 
     /// Checks that what initialization built fits the budget with room for its extraction.
@@ -149,12 +192,13 @@ impl Mesher {
 
     /// At the start of the volume phase, reserves the large arrays for the mesh the criteria
     /// predict, so that they do not grow during refinement: with a cell size `s`, volume
-    /// refinement adds about `0.73 ∫ dV / s³` vertices over `Del|Ω` (the integral is summed
+    /// refinement adds about `0.70 ∫ dV / s³` vertices over `Del|Ω` (the integral is summed
     /// over its cells, the size taken at each cell's orthocenter; for a sizing function, at
     /// most 4096 cells are sampled), and about 4.5 cells per unit of the integral (6.4 per
     /// vertex). Beyond the reservation the arrays grow by a quarter. Nothing is reserved
-    /// without a cell size, or when the estimate does not fit the memory budget (the arrays
-    /// then grow step by step until the budget stops the run).
+    /// without a cell size. When the estimate does not fit the memory budget, the arrays are
+    /// reserved as large as the budget allows: the run then fills them without growing and
+    /// stops at the budget (in WebAssembly, no copies and no holes left behind on the way).
     pub(super) fn reserve_for_volume(&mut self) {
         if self.phase != Phase::CellScan && self.phase != Phase::Volume {
             return;
@@ -191,11 +235,16 @@ impl Mesher {
         }
         let points = tri.num_points() + (VERTICES_PER_SIZE_VOLUME * integral) as usize;
         let cells = tri.num_cells() + (CELLS_PER_SIZE_VOLUME * integral) as usize;
-        if let Some(limit) = self.memory_limit() {
-            if self.projected_peak(cells, points) > limit {
-                return;
+        let (cells, points) = match self.memory_limit() {
+            None => (cells, points),
+            Some(limit) => {
+                let now = (tri.cell_slots(), tri.point_slots());
+                match self.largest_fitting(now, (cells.max(now.0), points.max(now.1)), limit) {
+                    Some(fit) => fit,
+                    None => return,
+                }
             }
-        }
+        };
         self.grow_to(cells, points);
     }
 }

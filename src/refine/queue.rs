@@ -110,9 +110,9 @@ impl IndexedHeap {
         (n.saturating_sub(self.pos.capacity()) * std::mem::size_of::<u32>()) as u64
     }
 
-    /// The bytes the next doubling of the heap would add.
-    pub fn heap_growth_bytes(&self) -> u64 {
-        2 * (self.heap.capacity() * std::mem::size_of::<(f32, u32)>()) as u64
+    /// Bytes of the heap alone (it grows by doubling as entries are pushed).
+    pub fn heap_bytes(&self) -> u64 {
+        (self.heap.capacity() * std::mem::size_of::<(f32, u32)>()) as u64
     }
 
     /// Removes everything.
