@@ -103,6 +103,13 @@ impl Triangulation {
         self.bnd.len().saturating_sub(self.cavity.len())
     }
 
+    /// How many more new cells the prepared insertion makes than any insertion before it:
+    /// the scratch buffers of insertion and of the complex's update (per new cell: its
+    /// orthocenter, label, dual segment queries, journal entries...) grow to hold them.
+    pub fn prepared_scratch_growth(&self) -> usize {
+        self.bnd.len().saturating_sub(self.new_cells.capacity())
+    }
+
     /// Forgets a prepared insertion (its conflict zone and the visit marks it left), as if
     /// it had never been prepared.
     pub fn cancel_insertion(&mut self) {

@@ -41,8 +41,17 @@ const CELLS_PER_SIZE_VOLUME: f64 = 4.5;
 /// Growth of the arrays past the estimate (or without one): a quarter.
 const GROWTH_NUM: usize = 5;
 const GROWTH_DEN: usize = 4;
+/// The largest share of the cell slots that the cell queue is taken to hold: measured 0.42
+/// (sphere, cell size 0.05) and 0.50 (0.025) of the cells at its longest.
+const CELL_QUEUE_SHARE: f64 = 0.6;
 /// The smallest growth, in slots.
 const MIN_GROWTH: usize = 1024;
+/// Bytes that the scratch buffers of an insertion and of the complex's update grow by per
+/// new cell beyond the largest insertion so far (see
+/// [`crate::delaunay::Triangulation::prepared_scratch_growth`]): measured about 280 on the
+/// sphere (the first volume insertion there has a cavity of 9,276 cells), with room for
+/// the buffers' doubling.
+const SCRATCH_BYTES_PER_NEW_CELL: u64 = 512;
 
 /// Bytes of the output mesh extracted from a complex of at most `cells` cells (all counted as
 /// tetrahedra), `points` points and `triangles` triangles, with the extraction's own
@@ -72,27 +81,34 @@ impl Mesher {
     /// its growth and the extraction of the output mesh (the latter with the queues still
     /// there, as when a page takes a snapshot of a running mesh).
     ///
-    /// What grows on its own (the surface facets and their map, the queues' heaps, the
-    /// locate grid) is taken to grow with the mesh: by the ratio `r` of the new slots to what
-    /// is in use now, so that a vector of capacity `cap` reaches at most `k cap` with `k` the
+    /// What grows on its own: the surface (facets, their map, the facet queue) grows with
+    /// the points during surface refinement, by the ratio `r` of the new point slots to the
+    /// points now, so that a vector of capacity `cap` reaches at most `k cap` with `k` the
     /// power of two at or above `r` (at least 2: one doubling in any case), and peaks at
-    /// `1.5 k cap` while its last doubling copies. The grid's refinements are counted
-    /// exactly.
+    /// `1.5 k cap` while its last doubling copies; the cell queue's heap grows to hold
+    /// [`CELL_QUEUE_SHARE`] of the cells; the grid's refinements are counted exactly.
     fn projected_peak(&self, cells: usize, points: usize) -> u64 {
         let cx = self.complex.as_ref().expect("complex");
         let tri = cx.triangulation();
         let cells = cells.max(tri.cell_slots());
         let points = points.max(tri.point_slots());
         let grown = self.memory_bytes() + cx.slot_growth_bytes(cells, points) + self.cqueue.id_growth_bytes(cells);
-        let r = (cells as f64 / tri.num_cells().max(1) as f64).max(points as f64 / tri.num_points().max(1) as f64).max(1.0);
-        let k = ((r.ceil() as u64).next_power_of_two()).max(2);
-        let extra = |bytes: u64| bytes * (3 * k / 2 - 1);
-        let on_its_own = extra(cx.facet_bytes())
-            + extra(self.fqueue.memory_bytes())
-            + extra(self.cqueue.heap_bytes())
+        // The surface grows with the points while the surface is refined, and little after
+        // (volume refinement refines only the facets that its points encroach); the cell
+        // queue holds up to a share of the cells.
+        let ratio = |new: usize, now: usize| (new as f64 / now.max(1) as f64).max(1.0);
+        let r_surface = match self.phase {
+            Phase::Init | Phase::Surface => ratio(points, tri.num_points()),
+            _ => 1.0,
+        };
+        let k = |r: f64| ((r.ceil() as u64).next_power_of_two()).max(2);
+        let extra = |bytes: u64, r: f64| bytes * (3 * k(r) / 2 - 1);
+        let on_its_own = extra(cx.facet_bytes(), r_surface)
+            + extra(self.fqueue.memory_bytes(), r_surface)
+            + self.cqueue.heap_growth_bytes_to((CELL_QUEUE_SHARE * cells as f64) as usize)
             + tri.grid_growth_bytes(points - tri.num_points());
         let copy = if cells > tri.cell_slots() { tri.cell_slots() as u64 * Complex::slot_bytes().0 } else { 0 };
-        let triangles = (2.0 * cx.num_surface_facets() as f64 * r) as usize + 1024;
+        let triangles = (2.0 * cx.num_surface_facets() as f64 * r_surface) as usize + 1024;
         let extraction = extraction_bytes(cells, points, triangles);
         grown + on_its_own + copy.max(extraction)
     }
@@ -120,9 +136,11 @@ impl Mesher {
         let need_cells = tri.num_cells() + tri.prepared_new_cells();
         let need_points = tri.num_points() + 1;
         let (cs, ps) = (tri.cell_slots(), tri.point_slots());
-        if need_cells <= cs && need_points <= ps {
+        let scratch_cells = tri.prepared_scratch_growth();
+        if need_cells <= cs && need_points <= ps && scratch_cells == 0 {
             return Ok(());
         }
+        let scratch = scratch_cells as u64 * SCRATCH_BYTES_PER_NEW_CELL;
         let grow = |slots: usize, need: usize| {
             if need <= slots {
                 slots
@@ -136,7 +154,7 @@ impl Mesher {
             None => (cells, points),
             // Short of a whole step, as much of it as fits: the last growth before the budget
             // stops the run uses what the budget leaves.
-            Some(limit) => match self.largest_fitting((need_cells.max(cs), need_points.max(ps)), (cells, points), limit) {
+            Some(limit) => match self.largest_fitting((need_cells.max(cs), need_points.max(ps)), (cells, points), limit.saturating_sub(scratch)) {
                 Some(grown) => grown,
                 None => {
                     self.complex.as_mut().expect("complex").triangulation_mut().cancel_insertion();

@@ -115,6 +115,19 @@ impl IndexedHeap {
         (self.heap.capacity() * std::mem::size_of::<(f32, u32)>()) as u64
     }
 
+    /// The bytes the heap adds, at the peak of its growth (the old array still there while
+    /// the last doubling copies it), until it holds `entries` entries: 0 if it has room.
+    pub fn heap_growth_bytes_to(&self, entries: usize) -> u64 {
+        let mut cap = self.heap.capacity().max(4);
+        if entries <= self.heap.capacity() {
+            return 0;
+        }
+        while cap < entries {
+            cap *= 2;
+        }
+        (cap + cap / 2 - self.heap.capacity()) as u64 * std::mem::size_of::<(f32, u32)>() as u64
+    }
+
     /// Removes everything.
     pub fn clear(&mut self) {
         for &(_, id) in &self.heap {
