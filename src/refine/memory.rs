@@ -257,7 +257,11 @@ impl Mesher {
             None => (cells, points),
             Some(limit) => {
                 let now = (tri.cell_slots(), tri.point_slots());
-                match self.largest_fitting(now, (cells.max(now.0), points.max(now.1)), limit) {
+                // Room for the scratch buffers of the first volume insertions, whose cavities
+                // are large (a point inside a ball meshed only at its surface: about half the
+                // cells on the sphere).
+                let scratch = tri.num_cells() as u64 * SCRATCH_BYTES_PER_NEW_CELL;
+                match self.largest_fitting(now, (cells.max(now.0), points.max(now.1)), limit.saturating_sub(scratch)) {
                     Some(fit) => fit,
                     None => return,
                 }
