@@ -6,7 +6,7 @@
 //! insertion natively and in WebAssembly, and every run the same way.
 //!
 //! The large arrays (cells, points, the complex's per-cell and per-point arrays, the cell
-//! queue's positions) grow only here, in steps that the mesher chooses: before an insertion
+//! queue's positions and heap) grow only here, in steps that the mesher chooses: before an insertion
 //! whose new cells or point would not fit ([`Mesher::make_room`], one comparison per
 //! insertion otherwise), and once at the start of the volume phase, to the size the criteria
 //! and the domain's volume predict ([`Mesher::reserve_for_volume`]). A growth that would take
@@ -41,9 +41,6 @@ const CELLS_PER_SIZE_VOLUME: f64 = 4.5;
 /// Growth of the arrays past the estimate (or without one): a quarter.
 const GROWTH_NUM: usize = 5;
 const GROWTH_DEN: usize = 4;
-/// The largest share of the cell slots that the cell queue is taken to hold: measured 0.42
-/// (sphere, cell size 0.05) and 0.50 (0.025) of the cells at its longest.
-const CELL_QUEUE_SHARE: f64 = 0.6;
 /// The smallest growth, in slots.
 const MIN_GROWTH: usize = 1024;
 /// Bytes that the scratch buffers of an insertion and of the complex's update grow by per
@@ -85,17 +82,18 @@ impl Mesher {
     /// the points during surface refinement, by the ratio `r` of the new point slots to the
     /// points now, so that a vector of capacity `cap` reaches at most `k cap` with `k` the
     /// power of two at or above `r` (at least 2: one doubling in any case), and peaks at
-    /// `1.5 k cap` while its last doubling copies; the cell queue's heap grows to hold
-    /// [`CELL_QUEUE_SHARE`] of the cells; the grid's refinements are counted exactly.
+    /// `1.5 k cap` while its last doubling copies; the grid's refinements are counted
+    /// exactly. The cell queue is reserved with the cell slots (it held up to 0.84 of the
+    /// cells on the sphere at 0.007: doubling it would cost more).
     fn projected_peak(&self, cells: usize, points: usize) -> u64 {
         let cx = self.complex.as_ref().expect("complex");
         let tri = cx.triangulation();
         let cells = cells.max(tri.cell_slots());
         let points = points.max(tri.point_slots());
-        let grown = self.memory_bytes() + cx.slot_growth_bytes(cells, points) + self.cqueue.id_growth_bytes(cells);
+        let grown = self.memory_bytes() + cx.slot_growth_bytes(cells, points) + self.cqueue.all_growth_bytes(cells);
         // The surface grows with the points while the surface is refined, and little after
-        // (volume refinement refines only the facets that its points encroach); the cell
-        // queue holds up to a share of the cells.
+        // (volume refinement refines only the facets that its points encroach). The cell
+        // queue has room for every cell slot (it grows with them): it never grows on its own.
         let ratio = |new: usize, now: usize| (new as f64 / now.max(1) as f64).max(1.0);
         let r_surface = match self.phase {
             Phase::Init | Phase::Surface => ratio(points, tri.num_points()),
@@ -105,7 +103,6 @@ impl Mesher {
         let extra = |bytes: u64, r: f64| bytes * (3 * k(r) / 2 - 1);
         let on_its_own = extra(cx.facet_bytes(), r_surface)
             + extra(self.fqueue.memory_bytes(), r_surface)
-            + self.cqueue.heap_growth_bytes_to((CELL_QUEUE_SHARE * cells as f64) as usize)
             + tri.grid_growth_bytes(points - tri.num_points());
         let copy = if cells > tri.cell_slots() { tri.cell_slots() as u64 * Complex::slot_bytes().0 } else { 0 };
         let triangles = (2.0 * cx.num_surface_facets() as f64 * r_surface) as usize + 1024;
@@ -113,10 +110,10 @@ impl Mesher {
         grown + on_its_own + copy.max(extraction)
     }
 
-    /// Grows the large arrays to `cells` and `points` slots (and the cell queue's positions
+    /// Grows the large arrays to `cells` and `points` slots (and the cell queue's positions and heap
     /// with them).
     fn grow_to(&mut self, cells: usize, points: usize) {
-        self.cqueue.reserve_ids(cells);
+        self.cqueue.reserve_all(cells);
         let cx = self.complex.as_mut().expect("complex");
         cx.reserve_slots(cells, points);
     }

@@ -105,6 +105,20 @@ impl IndexedHeap {
         }
     }
 
+    /// Reserves the positions of ids below `n` and room for `n` entries in the heap
+    /// (exactly): a queue of ids below `n` (each queued at most once) then never grows.
+    pub fn reserve_all(&mut self, n: usize) {
+        self.reserve_ids(n);
+        if n > self.heap.capacity() {
+            self.heap.reserve_exact(n - self.heap.len());
+        }
+    }
+
+    /// The bytes [`IndexedHeap::reserve_all`]`(n)` would add.
+    pub fn all_growth_bytes(&self, n: usize) -> u64 {
+        self.id_growth_bytes(n) + (n.saturating_sub(self.heap.capacity()) * std::mem::size_of::<(f32, u32)>()) as u64
+    }
+
     /// The bytes [`IndexedHeap::reserve_ids`]`(n)` would add.
     pub fn id_growth_bytes(&self, n: usize) -> u64 {
         (n.saturating_sub(self.pos.capacity()) * std::mem::size_of::<u32>()) as u64
@@ -113,19 +127,6 @@ impl IndexedHeap {
     /// Bytes of the heap alone (it grows by doubling as entries are pushed).
     pub fn heap_bytes(&self) -> u64 {
         (self.heap.capacity() * std::mem::size_of::<(f32, u32)>()) as u64
-    }
-
-    /// The bytes the heap adds, at the peak of its growth (the old array still there while
-    /// the last doubling copies it), until it holds `entries` entries: 0 if it has room.
-    pub fn heap_growth_bytes_to(&self, entries: usize) -> u64 {
-        let mut cap = self.heap.capacity().max(4);
-        if entries <= self.heap.capacity() {
-            return 0;
-        }
-        while cap < entries {
-            cap *= 2;
-        }
-        (cap + cap / 2 - self.heap.capacity()) as u64 * std::mem::size_of::<(f32, u32)>() as u64
     }
 
     /// Removes everything.
