@@ -470,6 +470,7 @@ impl Complex {
     /// When the oracle fails. The complex is then inconsistent (the new cells are not all
     /// labelled) and must not be used again: drivers stop (the mesher marks itself failed).
     pub fn update(&mut self, domain: &dyn Domain) -> Result<(), DomainError> {
+        self.trim_scratch();
         let j = self.tri.take_journal();
         if j.rebuilt {
             self.tri.recycle_journal(j);
@@ -488,6 +489,28 @@ impl Complex {
         let r = self.label_cells(&new_cells, domain).and_then(|_| self.scan_facets(&new_cells, domain));
         self.changes.new_cells = new_cells;
         r
+    }
+
+    /// Releases scratch buffers left far larger than an update needs by a scan of the whole
+    /// triangulation (the first scan or a rebuild: every cell at once), so they do not stay
+    /// in the run's peak memory. Small buffers are kept (no reallocation per update).
+    fn trim_scratch(&mut self) {
+        fn trim<T>(v: &mut Vec<T>) {
+            if v.capacity() * std::mem::size_of::<T>() > 1 << 18 && v.len() * 4 < v.capacity() {
+                *v = Vec::new();
+            }
+        }
+        trim(&mut self.new_pts);
+        trim(&mut self.new_labels);
+        trim(&mut self.queries);
+        trim(&mut self.query_facets);
+        trim(&mut self.results);
+        let ch = &mut self.changes;
+        trim(&mut ch.removed_cells);
+        trim(&mut ch.removed_facets);
+        trim(&mut ch.new_cells);
+        trim(&mut ch.new_cell_centers);
+        trim(&mut ch.new_facets);
     }
 
     /// Removes what the destroyed cells carried (labels, surface facets).

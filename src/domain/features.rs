@@ -465,19 +465,36 @@ pub struct Detected {
 /// with the subdomains on its two sides. See the module documentation for the rules; `angle`
 /// is in degrees.
 pub fn detect(verts: &[DVec3], tris: &[[u32; 3]], sides: &[(i32, i32)], angle_deg: f64) -> Detected {
-    // Weld equal positions.
-    let mut id_of: BTreeMap<[u64; 3], u32> = BTreeMap::new();
+    // Flat sorted arrays rather than maps of vectors: detection runs once, on inputs of up to
+    // millions of triangles, and its scratch memory counts in the run's peak.
+    //
+    // Weld equal positions: ids in the order of first occurrence.
+    let pos_keys: Vec<[u64; 3]> = verts.iter().map(|&p| key(p)).collect();
+    let mut order: Vec<u32> = (0..verts.len() as u32).collect();
+    order.sort_unstable_by(|&i, &j| pos_keys[i as usize].cmp(&pos_keys[j as usize]).then(i.cmp(&j)));
+    let mut rep: Vec<u32> = vec![0; verts.len()];
+    for (k, &i) in order.iter().enumerate() {
+        rep[i as usize] = if k > 0 && pos_keys[order[k - 1] as usize] == pos_keys[i as usize] {
+            rep[order[k - 1] as usize]
+        } else {
+            i
+        };
+    }
+    drop((order, pos_keys));
     let mut pos: Vec<DVec3> = Vec::new();
-    let weld: Vec<u32> = verts
-        .iter()
-        .map(|&p| {
-            *id_of.entry(key(p)).or_insert_with(|| {
-                pos.push(p);
-                (pos.len() - 1) as u32
-            })
-        })
-        .collect();
+    let mut weld: Vec<u32> = vec![0; verts.len()];
+    for i in 0..verts.len() {
+        let r = rep[i] as usize;
+        weld[i] = if r == i {
+            pos.push(verts[i]);
+            (pos.len() - 1) as u32
+        } else {
+            weld[r]
+        };
+    }
+    drop(rep);
     let t: Vec<[u32; 3]> = tris.iter().map(|x| x.map(|i| weld[i as usize])).collect();
+    drop(weld);
     let normals: Vec<DVec3> = t
         .iter()
         .map(|x| {
@@ -485,44 +502,79 @@ pub fn detect(verts: &[DVec3], tris: &[[u32; 3]], sides: &[(i32, i32)], angle_de
             (b - a).cross(c - a).normalize_or_zero()
         })
         .collect();
-    // Edges with their triangles.
-    let mut edges: BTreeMap<(u32, u32), Vec<u32>> = BTreeMap::new();
+    // Edges with their triangles: (a, b, triangle) with a < b, sorted; `groups[g]..groups[g+1]`
+    // is one edge's triangles (in triangle order).
+    let mut ed: Vec<(u32, u32, u32)> = Vec::with_capacity(3 * t.len());
     for (k, x) in t.iter().enumerate() {
         for e in 0..3 {
             let (a, b) = (x[e], x[(e + 1) % 3]);
             if a != b {
-                edges.entry((a.min(b), a.max(b))).or_default().push(k as u32);
+                ed.push((a.min(b), a.max(b), k as u32));
             }
         }
     }
+    ed.sort_unstable();
+    let mut groups: Vec<u32> = Vec::new();
+    for k in 0..ed.len() {
+        if k == 0 || (ed[k].0, ed[k].1) != (ed[k - 1].0, ed[k - 1].1) {
+            groups.push(k as u32);
+        }
+    }
+    groups.push(ed.len() as u32);
+    let tris_of = |g: usize| -> &[(u32, u32, u32)] { &ed[groups[g] as usize..groups[g + 1] as usize] };
     let cos_limit = angle_deg.to_radians().cos();
-    let mut feature: BTreeMap<(u32, u32), Vec<u32>> = BTreeMap::new();
-    for (&e, ts) in &edges {
+    // The feature edges (sorted) and the edge group of each.
+    let mut feature: Vec<((u32, u32), u32)> = Vec::new();
+    let mut sharp_group = vec![false; groups.len() - 1];
+    for g in 0..groups.len() - 1 {
+        let ts = tris_of(g);
         let sharp = match ts.len() {
             2 => {
-                let (n0, n1) = (normals[ts[0] as usize], normals[ts[1] as usize]);
-                // Orientation-independent when the two triangles belong to surfaces of
-                // opposite orientation? Both are oriented outward of their own inside: the
-                // dihedral is measured with the normals as given.
-                let subs: std::collections::BTreeSet<i32> =
-                    ts.iter().flat_map(|&k| [sides[k as usize].0, sides[k as usize].1]).collect();
-                n0.dot(n1) < cos_limit || subs.len() > 2
+                let (n0, n1) = (normals[ts[0].2 as usize], normals[ts[1].2 as usize]);
+                // Both triangles are oriented outward of their own inside: the dihedral is
+                // measured with the normals as given. More than two subdomains around the
+                // edge make it a feature too.
+                let mut subs = [sides[ts[0].2 as usize].0, sides[ts[0].2 as usize].1, sides[ts[1].2 as usize].0, sides[ts[1].2 as usize].1];
+                subs.sort_unstable();
+                let distinct = 1 + subs.windows(2).filter(|w| w[0] != w[1]).count();
+                n0.dot(n1) < cos_limit || distinct > 2
             }
             _ => true,
         };
         if sharp {
-            feature.insert(e, ts.clone());
+            sharp_group[g] = true;
+            feature.push(((ts[0].0, ts[0].1), g as u32));
         }
     }
-    // Feature degree per vertex and the turning test.
-    let mut fdeg: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
-    for &(a, b) in feature.keys() {
-        fdeg.entry(a).or_default().push(b);
-        fdeg.entry(b).or_default().push(a);
+    let feature_index = |a: u32, b: u32| -> usize {
+        feature.binary_search_by(|f| f.0.cmp(&(a.min(b), a.max(b)))).expect("a feature edge of the chain")
+    };
+    // Feature neighbours per vertex (compressed rows, in the order of the feature edges).
+    let mut fstart = vec![0u32; pos.len() + 1];
+    for &((a, b), _) in &feature {
+        fstart[a as usize + 1] += 1;
+        fstart[b as usize + 1] += 1;
     }
+    for v in 0..pos.len() {
+        fstart[v + 1] += fstart[v];
+    }
+    let mut fnb = vec![0u32; fstart[pos.len()] as usize];
+    let mut fill = fstart.clone();
+    for &((a, b), _) in &feature {
+        fnb[fill[a as usize] as usize] = b;
+        fill[a as usize] += 1;
+        fnb[fill[b as usize] as usize] = a;
+        fill[b as usize] += 1;
+    }
+    drop(fill);
+    let fdeg = |v: u32| -> &[u32] { &fnb[fstart[v as usize] as usize..fstart[v as usize + 1] as usize] };
     let turn_limit = CORNER_TURN_DEG.to_radians();
     let mut is_corner = vec![false; pos.len()];
-    for (&v, nb) in &fdeg {
+    for v in 0..pos.len() as u32 {
+        let nb = fdeg(v);
+        if nb.is_empty() {
+            continue;
+        }
         if nb.len() != 2 {
             is_corner[v as usize] = true;
         } else {
@@ -536,22 +588,35 @@ pub fn detect(verts: &[DVec3], tris: &[[u32; 3]], sides: &[(i32, i32)], angle_de
     }
     // Isolated corners (cone apices): vertices on no feature edge whose triangles' normals
     // spread over more than the angle.
-    let mut vtris: Vec<Vec<u32>> = vec![Vec::new(); pos.len()];
-    for (k, x) in t.iter().enumerate() {
+    let mut tstart = vec![0u32; pos.len() + 1];
+    for x in &t {
         for &v in x {
-            vtris[v as usize].push(k as u32);
+            tstart[v as usize + 1] += 1;
         }
     }
     for v in 0..pos.len() {
-        if fdeg.contains_key(&(v as u32)) || vtris[v].len() < 3 {
+        tstart[v + 1] += tstart[v];
+    }
+    let mut vtris = vec![0u32; tstart[pos.len()] as usize];
+    let mut fill = tstart.clone();
+    for (k, x) in t.iter().enumerate() {
+        for &v in x {
+            vtris[fill[v as usize] as usize] = k as u32;
+            fill[v as usize] += 1;
+        }
+    }
+    drop(fill);
+    for v in 0..pos.len() {
+        let vt = &vtris[tstart[v] as usize..tstart[v + 1] as usize];
+        if !fdeg(v as u32).is_empty() || vt.len() < 3 {
             continue;
         }
-        let ns: Vec<DVec3> = vtris[v].iter().map(|&k| normals[k as usize]).collect();
-        let spread = ns.iter().enumerate().any(|(i, a)| ns[i + 1..].iter().any(|b| a.dot(*b) < cos_limit));
+        let spread = vt.iter().enumerate().any(|(i, &a)| vt[i + 1..].iter().any(|&b| normals[a as usize].dot(normals[b as usize]) < cos_limit));
         if spread {
             is_corner[v] = true;
         }
     }
+    drop((vtris, tstart));
     // Patches: triangles connected across non-feature edges.
     let mut parent: Vec<u32> = (0..t.len() as u32).collect();
     fn root(p: &mut [u32], mut x: u32) -> u32 {
@@ -561,22 +626,29 @@ pub fn detect(verts: &[DVec3], tris: &[[u32; 3]], sides: &[(i32, i32)], angle_de
         }
         x
     }
-    for (e, ts) in &edges {
-        if feature.contains_key(e) || ts.len() != 2 {
+    for g in 0..groups.len() - 1 {
+        let ts = tris_of(g);
+        if sharp_group[g] || ts.len() != 2 {
             continue;
         }
-        let (a, b) = (root(&mut parent, ts[0]), root(&mut parent, ts[1]));
+        let (a, b) = (root(&mut parent, ts[0].2), root(&mut parent, ts[1].2));
         if a != b {
             parent[a.max(b) as usize] = a.min(b);
         }
     }
-    let mut patch_of_root: BTreeMap<u32, i32> = BTreeMap::new();
+    // Patch ids from 1 in the order of each patch's first triangle.
+    let mut patch_of_root = vec![0i32; t.len()];
     let mut patches = vec![0; t.len()];
+    let mut npatches = 0;
     for k in 0..t.len() as u32 {
-        let r = root(&mut parent, k);
-        let n = patch_of_root.len() as i32 + 1;
-        patches[k as usize] = *patch_of_root.entry(r).or_insert(n);
+        let r = root(&mut parent, k) as usize;
+        if patch_of_root[r] == 0 {
+            npatches += 1;
+            patch_of_root[r] = npatches;
+        }
+        patches[k as usize] = patch_of_root[r];
     }
+    drop((parent, patch_of_root));
     // Chain feature edges into curves.
     let mut g = FeatureGraph::default();
     let mut corner_id = vec![u32::MAX; pos.len()];
@@ -586,27 +658,29 @@ pub fn detect(verts: &[DVec3], tris: &[[u32; 3]], sides: &[(i32, i32)], angle_de
             g.corners.push(pos[v]);
         }
     }
-    let mut used: std::collections::BTreeSet<(u32, u32)> = std::collections::BTreeSet::new();
+    let mut used = vec![false; feature.len()];
     let curve_patches = |vs: &[u32]| -> Vec<i32> {
         let mut ps: Vec<i32> = vs
             .windows(2)
-            .flat_map(|w| feature[&(w[0].min(w[1]), w[0].max(w[1]))].iter().map(|&k| patches[k as usize]))
+            .flat_map(|w| tris_of(feature[feature_index(w[0], w[1])].1 as usize).iter().map(|x| patches[x.2 as usize]))
             .collect();
         ps.sort_unstable();
         ps.dedup();
         ps
     };
-    let walk = |start: u32, first: u32, used: &mut std::collections::BTreeSet<(u32, u32)>| -> Vec<u32> {
+    let walk = |start: u32, first: u32, used: &mut [bool]| -> Vec<u32> {
         let mut chain = vec![start, first];
-        used.insert((start.min(first), start.max(first)));
+        used[feature_index(start, first)] = true;
         let mut prev = start;
         let mut cur = first;
         while !is_corner[cur as usize] && cur != start {
-            let nb = &fdeg[&cur];
+            let nb = fdeg(cur);
             let next = if nb[0] == prev { nb[1] } else { nb[0] };
-            if !used.insert((cur.min(next), cur.max(next))) {
+            let e = feature_index(cur, next);
+            if used[e] {
                 break;
             }
+            used[e] = true;
             chain.push(next);
             prev = cur;
             cur = next;
@@ -618,11 +692,10 @@ pub fn detect(verts: &[DVec3], tris: &[[u32; 3]], sides: &[(i32, i32)], angle_de
         if !is_corner[v as usize] {
             continue;
         }
-        let Some(nb) = fdeg.get(&v) else { continue };
-        let mut nb = nb.clone();
+        let mut nb = fdeg(v).to_vec();
         nb.sort_unstable();
         for w in nb {
-            if used.contains(&(v.min(w), v.max(w))) {
+            if used[feature_index(v, w)] {
                 continue;
             }
             let chain = walk(v, w, &mut used);
@@ -633,10 +706,11 @@ pub fn detect(verts: &[DVec3], tris: &[[u32; 3]], sides: &[(i32, i32)], angle_de
         }
     }
     // Closed loops (no corner on them).
-    for (&(a, b), _) in &feature {
-        if used.contains(&(a, b)) {
+    for k in 0..feature.len() {
+        if used[k] {
             continue;
         }
+        let (a, b) = feature[k].0;
         let chain = walk(a, b, &mut used);
         let pts: Vec<DVec3> = chain.iter().map(|&x| pos[x as usize]).collect();
         let ps = curve_patches(&chain);
