@@ -5,7 +5,7 @@
 //! elements and degrade gracefully on slivers, except [`orthocenter_robust`], which is
 //! accurate on every cell or says that it cannot be (a flat cell).
 
-use super::expansion::Expansion;
+use super::expansion::{Dd, Expansion};
 use super::predicates::{ldexp, rescale_exponent};
 use glam::DVec3;
 
@@ -102,7 +102,71 @@ pub fn orthocenter_robust(a: DVec3, wa: f64, b: DVec3, wb: f64, c: DVec3, wc: f6
     if let Some(p) = orthocenter_filtered(a, wa, b, wb, c, wc, d, wd) {
         return Center::Known(p);
     }
+    if let Some(p) = orthocenter_double_double(a, wa, b, wb, c, wc, d, wd) {
+        return Center::Known(p);
+    }
     orthocenter_exact(a, wa, b, wb, c, wc, d, wd)
+}
+
+/// The orthocenter in double-double arithmetic when its error bound guarantees the
+/// tolerance: the second stage for nearly flat cells (common on the planar faces of CAD
+/// parts), whose determinant cancels beyond what doubles resolve but rarely beyond twice
+/// that. Allocates nothing (the exact stage does).
+///
+/// Error bound: the differences are exact; every other operation is a double-double sum or
+/// product, whose absolute error is at most `E = 8 u^2` times the sum or product of its
+/// operands' magnitudes (`u = 2^-53`), so an expression of depth `k` errs by at most about
+/// `k E` times its permanent (the same expression on magnitudes). Depths: 6 for the
+/// determinant, 10 for the numerators; the bounds below take 16 and 24 (the permanents,
+/// computed in doubles, err by far less than the margin).
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn orthocenter_double_double(a: DVec3, wa: f64, b: DVec3, wb: f64, c: DVec3, wc: f64, d: DVec3, wd: f64) -> Option<DVec3> {
+    const U: f64 = f64::EPSILON / 2.0;
+    const E: f64 = 8.0 * U * U;
+    let dv = |p: DVec3| [Dd::diff(p.x, a.x), Dd::diff(p.y, a.y), Dd::diff(p.z, a.z)];
+    let (u, v, t) = (dv(b), dv(c), dv(d));
+    let (du, dvw, dt) = (Dd::diff(wb, wa), Dd::diff(wc, wa), Dd::diff(wd, wa));
+    let sq = |p: &[Dd; 3]| p[0].mul(p[0]).add(p[1].mul(p[1])).add(p[2].mul(p[2]));
+    let (ru, rv, rt) = (sq(&u).sub(du), sq(&v).sub(dvw), sq(&t).sub(dt));
+    let cross = |p: &[Dd; 3], q: &[Dd; 3]| {
+        [p[1].mul(q[2]).sub(p[2].mul(q[1])), p[2].mul(q[0]).sub(p[0].mul(q[2])), p[0].mul(q[1]).sub(p[1].mul(q[0]))]
+    };
+    let (vt, tu, uv) = (cross(&v, &t), cross(&t, &u), cross(&u, &v));
+    let det = u[0].mul(vt[0]).add(u[1].mul(vt[1])).add(u[2].mul(vt[2]));
+    let n = [0, 1, 2].map(|i| vt[i].mul(ru).add(tu[i].mul(rv)).add(uv[i].mul(rt)));
+    // Permanents in doubles.
+    let (ua, va, ta) = ((b - a).abs(), (c - a).abs(), (d - a).abs());
+    let pcross = |p: DVec3, q: DVec3| DVec3::new(p.y * q.z + p.z * q.y, p.z * q.x + p.x * q.z, p.x * q.y + p.y * q.x);
+    let (vtp, tup, uvp) = (pcross(va, ta), pcross(ta, ua), pcross(ua, va));
+    let pr = |p: DVec3, w: f64| p.length_squared() + w.abs();
+    let np = vtp * pr(ua, wb - wa) + tup * pr(va, wc - wa) + uvp * pr(ta, wd - wa);
+    let detp = ua.dot(vtp);
+    let e_det = 16.0 * E * detp;
+    let e_n = np * (24.0 * E);
+    let ad = det.value().abs();
+    // As in the first stage: magnitudes where the error model holds (no underflow of the
+    // low parts, no overflow in degree 4); the exact stage rescales the others.
+    let scale = super::fmax(super::fmax(ua.max_element(), va.max_element()), ta.max_element());
+    let usable = ad > 4.0 * e_det && scale > 1e-60 && scale < 1e60 && np.max_element() < 1e280;
+    if !usable {
+        return None;
+    }
+    let det2 = 2.0 * det.value();
+    let q = DVec3::new(n[0].value(), n[1].value(), n[2].value()) / det2;
+    let qmax = q.abs().max_element();
+    if !qmax.is_finite() {
+        return None;
+    }
+    // With q = n / 2 det and x = N / 2 D: q - x = q (D - det) / D + (n - N) / 2 D, so
+    // |q_i - x_i| <= (|q_i| e_det + e_n_i / 2) / (|det| - e_det) + 3 u |q_i| (the roundings
+    // of the two values and of the division).
+    let err = (q.abs() * e_det + e_n * 0.5) / (ad - e_det) + q.abs() * (3.0 * U);
+    if err.max_element() <= 0.5 * ROBUST_CENTER_TOLERANCE * qmax {
+        Some(a + q)
+    } else {
+        None
+    }
 }
 
 /// [`orthocenter_robust`] with zero weights: the circumcenter.
@@ -495,6 +559,34 @@ mod tests {
         }
         // The cells are hard: the plain formula misses the tolerance on most of them.
         assert!(naive_bad > 1500, "the plain formula failed on only {naive_bad} of 3000 cells");
+    }
+
+    #[test]
+    fn the_double_double_stage_is_within_tolerance_where_it_answers() {
+        let mut r = Lcg(19);
+        let mut answered = 0;
+        for k in 0..3000 {
+            let p = flat_cell(&mut r, false);
+            let w = if k % 2 == 0 { [0; 4] } else { [0, 1, 2, 3].map(|_| r.int(0, 1 << 40) as i128) };
+            let scale = [1.0, 2f64.powi(-30), 2f64.powi(25)][k % 3];
+            let pts = p.map(|q| f(q, scale));
+            let ws = w.map(|x| x as f64 * scale * scale);
+            let Some(c) = orthocenter_double_double(pts[0], ws[0], pts[1], ws[1], pts[2], ws[2], pts[3], ws[3]) else {
+                continue;
+            };
+            answered += 1;
+            let (n, d2) = exact_offset(&p, &w);
+            let x = n.map(|ni| ratio(ni, d2) * scale);
+            let xmax = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for i in 0..3 {
+                let want = pts[0][i] + x[i];
+                let tol = ROBUST_CENTER_TOLERANCE * xmax + 2.0 * f64::EPSILON * (want.abs() + xmax);
+                assert!((c[i] - want).abs() <= tol, "cell {p:?} w {w:?}: axis {i}: {} vs {want}", c[i]);
+            }
+        }
+        // The cells are as flat as their integer coordinates allow: doubles fail on most of
+        // them (the test above), double-doubles must settle most.
+        assert!(answered > 2000, "the double-double stage answered only {answered} of 3000");
     }
 
     #[test]

@@ -8,7 +8,48 @@
 //! both guarantee). Overflow and underflow are not handled: callers keep inputs in the
 //! validated coordinate range (see [`crate::geometry::MAX_COORDINATE`]).
 //!
-//! This is the slow exact fallback of the filtered predicates; it allocates.
+//! This is the slow exact fallback of the filtered predicates.
+
+use smallvec::{smallvec, SmallVec};
+
+/// A double-double number `hi + lo` (`|lo|` about `2^-53 |hi|` at most): the middle stage of
+/// the filtered constructions and predicates. Each sum or product errs by at most `8 u^2`
+/// times the sum or product of its operands' magnitudes (`u = 2^-53`), as long as nothing
+/// underflows.
+#[derive(Clone, Copy)]
+pub(crate) struct Dd(pub f64, pub f64);
+
+impl Dd {
+    /// The exact difference of two doubles.
+    #[inline]
+    pub(crate) fn diff(a: f64, b: f64) -> Dd {
+        let (s, e) = two_sum(a, -b);
+        Dd(s, e)
+    }
+    #[inline]
+    pub(crate) fn add(self, y: Dd) -> Dd {
+        let (s, e) = two_sum(self.0, y.0);
+        let (h, l) = two_sum(s, e + (self.1 + y.1));
+        Dd(h, l)
+    }
+    #[inline]
+    pub(crate) fn sub(self, y: Dd) -> Dd {
+        self.add(Dd(-y.0, -y.1))
+    }
+    #[inline]
+    pub(crate) fn mul(self, y: Dd) -> Dd {
+        let (p, e) = two_product(self.0, y.0);
+        let (h, l) = two_sum(p, e + (self.0 * y.1 + self.1 * y.0));
+        Dd(h, l)
+    }
+    #[inline]
+    pub(crate) fn value(self) -> f64 {
+        self.0 + self.1
+    }
+}
+
+/// Products longer than this many components are compressed.
+const COMPRESS_ABOVE: usize = 16;
 
 /// Splitter for Dekker's product: 2^27 + 1.
 const SPLITTER: f64 = 134_217_729.0;
@@ -42,17 +83,22 @@ pub(crate) fn two_product(a: f64, b: f64) -> (f64, f64) {
     (x, alo * blo - err3)
 }
 
+/// Components, inline up to 16 (the common lengths of the predicates' expansions): the exact
+/// fallbacks then allocate nothing, which matters most in WebAssembly, whose allocator is
+/// slow.
+type Comps = SmallVec<[f64; 16]>;
+
 /// An exact sum of non-overlapping doubles, smallest first. Empty means zero.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Expansion(Vec<f64>);
+pub struct Expansion(Comps);
 
 impl Expansion {
     /// The exact value `a`.
     pub fn from_f64(a: f64) -> Self {
         if a == 0.0 {
-            Expansion(Vec::new())
+            Expansion(Comps::new())
         } else {
-            Expansion(vec![a])
+            Expansion(smallvec![a])
         }
     }
 
@@ -70,7 +116,7 @@ impl Expansion {
     }
 
     fn from_pair(hi: f64, lo: f64) -> Self {
-        let mut v = Vec::with_capacity(2);
+        let mut v = Comps::with_capacity(2);
         if lo != 0.0 {
             v.push(lo);
         }
@@ -112,7 +158,7 @@ impl Expansion {
             return self.clone();
         }
         // Merge the components by magnitude, then accumulate.
-        let mut merged = Vec::with_capacity(e.len() + f.len());
+        let mut merged = Comps::with_capacity(e.len() + f.len());
         let (mut i, mut j) = (0, 0);
         while i < e.len() && j < f.len() {
             if e[i].abs() < f[j].abs() {
@@ -127,7 +173,7 @@ impl Expansion {
         merged.extend_from_slice(&f[j..]);
         // Linear expansion sum (Shewchuk's linear_expansion_sum with zero elimination):
         // robust for any merged order by magnitude.
-        let mut h = Vec::with_capacity(merged.len());
+        let mut h = Comps::with_capacity(merged.len());
         let mut q = merged[0];
         let mut qq: f64;
         if merged.len() == 1 {
@@ -169,9 +215,9 @@ impl Expansion {
     pub fn scale(&self, b: f64) -> Expansion {
         let e = &self.0;
         if e.is_empty() || b == 0.0 {
-            return Expansion(Vec::new());
+            return Expansion(Comps::new());
         }
-        let mut h = Vec::with_capacity(2 * e.len());
+        let mut h = Comps::with_capacity(2 * e.len());
         let (mut q, hh) = two_product(e[0], b);
         if hh != 0.0 {
             h.push(hh);
@@ -204,11 +250,55 @@ impl Expansion {
         } else {
             (other, self)
         };
-        let mut acc = Expansion(Vec::new());
+        let mut acc = Expansion(Comps::new());
         for &c in &small.0 {
             acc = acc.add(&big.scale(c));
+            // Without compression the components of a product of sums grow as the product
+            // of the lengths; compressed, they stay about as many as the value's bits need.
+            if acc.0.len() > COMPRESS_ABOVE {
+                acc.compress();
+            }
         }
         acc
+    }
+
+    /// Shewchuk's compression: the same value in fewer components (non-adjacent ones, the
+    /// largest last). Exact: every step is an error-free sum.
+    fn compress(&mut self) {
+        let e = &mut self.0;
+        let m = e.len();
+        if m < 2 {
+            return;
+        }
+        // From the largest down: carry the running sum, leave the parts that no longer fit
+        // in it at the top of the buffer (in place: slot `bottom` is always already read).
+        let mut q = e[m - 1];
+        let mut bottom = m - 1;
+        for i in (0..m - 1).rev() {
+            let (s, r) = two_sum(q, e[i]);
+            if r != 0.0 {
+                e[bottom] = s;
+                bottom -= 1;
+                q = r;
+            } else {
+                q = s;
+            }
+        }
+        e[bottom] = q;
+        // From the smallest up: re-sum, keeping each non-zero rounding error.
+        let mut top = 0;
+        let mut q = e[bottom];
+        for i in bottom + 1..m {
+            let (s, r) = two_sum(e[i], q);
+            if r != 0.0 {
+                e[top] = r;
+                top += 1;
+            }
+            q = s;
+        }
+        e[top] = q;
+        e.truncate(if q == 0.0 { top } else { top + 1 });
+        self.compress_order();
     }
 
     /// Restores the invariant "non-overlapping, increasing magnitude, no zeros" after
@@ -221,7 +311,7 @@ impl Expansion {
         }
         // Rebuild by repeated exact addition of single components (rare path).
         let comps = std::mem::take(&mut self.0);
-        let mut acc = Expansion(Vec::new());
+        let mut acc = Expansion(Comps::new());
         for c in comps {
             acc = acc.add_component(c);
         }
@@ -230,7 +320,7 @@ impl Expansion {
 
     /// Exact sum with one double (Shewchuk's grow_expansion_zeroelim); keeps the order.
     fn add_component(&self, b: f64) -> Expansion {
-        let mut h = Vec::with_capacity(self.0.len() + 1);
+        let mut h = Comps::with_capacity(self.0.len() + 1);
         let mut q = b;
         for &e in &self.0 {
             let (s, hh) = two_sum(q, e);
@@ -279,6 +369,29 @@ mod tests {
             let exact = (a as i128) * (b as i128) - (c as i128) * (d as i128);
             assert_eq!(e.sign(), exact.signum() as i32);
             assert_eq!(e.estimate(), exact as f64);
+        }
+    }
+
+    #[test]
+    fn compression_keeps_the_value_in_fewer_components() {
+        let mut s = 5u64;
+        for _ in 0..300 {
+            // A degree-4 product of exact differences at very different scales: long.
+            let f = |s: &mut u64, k: f64| Expansion::diff(rng(s) * k, rng(s) * k * 1e-12).add(&Expansion::from_f64(rng(s) * 1e-30));
+            let (x, y, z, w) = (f(&mut s, 1.0), f(&mut s, 1e8), f(&mut s, 1e-7), f(&mut s, 3.0));
+            let p = x.mul(&y).mul(&z).mul(&w);
+            let q = w.mul(&z).mul(&y).mul(&x);
+            assert_eq!(p.sub(&q).sign(), 0, "two orders of one product");
+            let mut c = p.clone();
+            c.compress();
+            assert_eq!(c.sub(&p).sign(), 0, "compression changed the value");
+            assert_eq!(c.sign(), p.sign());
+            assert!(c.0.len() <= p.0.len());
+            assert!(c.0.windows(2).all(|w| w[0].abs() <= w[1].abs()), "order kept");
+            assert!(c.0.iter().all(|&v| v != 0.0), "no zeros");
+            // x*y*z*w - (x*y)*(z*w) == 0 (products of compressed factors).
+            let r = x.mul(&y).mul(&z.mul(&w));
+            assert_eq!(p.sub(&r).sign(), 0);
         }
     }
 

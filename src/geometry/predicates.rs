@@ -24,7 +24,7 @@
 //! are consistent with one perturbed (generic) point set.
 
 use super::bigint::Big;
-use super::expansion::Expansion;
+use super::expansion::{Dd, Expansion};
 use glam::DVec3;
 use robust::Coord3D;
 
@@ -341,8 +341,37 @@ fn lifted_det_weighted(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
         if -det > bound {
             return Sign::Negative;
         }
+        // Double-double stage: the same determinant with exact differences; its bound (the
+        // depth is about 8 double-double operations, 40 taken) is 2^-50 of the first one.
+        if bound > 1e-200 {
+            let dd = lifted_det_weighted_dd(p, w);
+            let bound_dd = 40.0 * 8.0 * EPS * EPS * permanent;
+            if dd > bound_dd {
+                return Sign::Positive;
+            }
+            if -dd > bound_dd {
+                return Sign::Negative;
+            }
+        }
     }
     lifted_det_weighted_exact(p, w)
+}
+
+/// The weighted lifted determinant in double-double arithmetic (its value, rounded).
+#[inline(never)]
+fn lifted_det_weighted_dd(p: &[DVec3; 5], w: &[f64; 5]) -> f64 {
+    let e = p[4];
+    let d = [0, 1, 2, 3].map(|i| [Dd::diff(p[i].x, e.x), Dd::diff(p[i].y, e.y), Dd::diff(p[i].z, e.z)]);
+    let lift = |i: usize| d[i][0].mul(d[i][0]).add(d[i][1].mul(d[i][1])).add(d[i][2].mul(d[i][2])).sub(Dd::diff(w[i], w[4]));
+    let [a, b, c, dd] = d;
+    let m2 = |p: &[Dd; 3], q: &[Dd; 3]| p[0].mul(q[1]).sub(q[0].mul(p[1]));
+    let (ab, bc, cd, da, ac, bd) = (m2(&a, &b), m2(&b, &c), m2(&c, &dd), m2(&dd, &a), m2(&a, &c), m2(&b, &dd));
+    let abc = a[2].mul(bc).sub(b[2].mul(ac)).add(c[2].mul(ab));
+    let bcd = b[2].mul(cd).sub(c[2].mul(bd)).add(dd[2].mul(bc));
+    let cda = c[2].mul(da).add(dd[2].mul(ac)).add(a[2].mul(cd));
+    let dab = dd[2].mul(ab).add(a[2].mul(bd)).add(b[2].mul(da));
+    let det = lift(3).mul(abc).sub(lift(2).mul(dab)).add(lift(1).mul(cda).sub(lift(0).mul(bcd)));
+    det.value()
 }
 
 fn lifted_det_weighted_exact(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
@@ -892,6 +921,54 @@ mod tests {
             assert_eq!(lifted_det_weighted_exact(&p, &w0), u);
             assert_eq!(lifted_det_weighted(&p, &wt), u);
         }
+    }
+
+    /// Weighted points at ulp-level distances from their orthosphere, where the double
+    /// filter fails: every sign the double-double stage gives must be the exact one, and it
+    /// must settle most of them.
+    #[test]
+    fn the_double_double_power_test_agrees_with_exact_near_degeneracy() {
+        let mut s = 0x2545f4914f6cdd1du64;
+        let (mut decided, mut tried) = (0, 0);
+        for k in 0..50_000 {
+            let scale = [1.0, 1e-5, 1e5][k % 3];
+            let mut p = [rp(&mut s) * scale, rp(&mut s) * scale, rp(&mut s) * scale, rp(&mut s) * scale, DVec3::ZERO];
+            if orient3d(p[0], p[1], p[2], p[3]) != Sign::Positive {
+                p.swap(0, 1);
+            }
+            let mut w = [0.0; 5];
+            for x in w.iter_mut().take(4) {
+                *x = (rnd(&mut s).abs() * 0.1 * scale) * scale;
+            }
+            // The query on the orthosphere: power equal to its weight, rounded.
+            let Some(o) = crate::geometry::construct::orthocenter(p[0], w[0], p[1], w[1], p[2], w[2], p[3], w[3]) else {
+                continue;
+            };
+            let r2 = (o - p[0]).length_squared() - w[0];
+            let dir = rp(&mut s).normalize_or_zero();
+            p[4] = o + dir * (r2.abs().sqrt() * 0.5);
+            w[4] = (p[4] - o).length_squared() - r2 + [0.0, 1e-16, -1e-15][k % 3] * r2.abs();
+            let exact = lifted_det_weighted_exact(&p, &w);
+            tried += 1;
+            let dd = lifted_det_weighted_dd(&p, &w);
+            // The bound of lifted_det_weighted's second stage, recomputed.
+            let e = p[4];
+            let d: Vec<DVec3> = (0..4).map(|i| p[i] - e).collect();
+            let perm: f64 = (0..4)
+                .map(|i| {
+                    let (j, k2, l) = ((i + 1) % 4, (i + 2) % 4, (i + 3) % 4);
+                    let m = d[j].abs().dot(d[k2].abs().cross(d[l].abs()).abs()) * 6.0;
+                    (d[i].length_squared() + (w[i] - w[4]).abs()) * m
+                })
+                .sum();
+            let bound = 40.0 * 8.0 * EPS * EPS * perm;
+            if dd.abs() > bound {
+                decided += 1;
+                assert_eq!(Sign::of(dd), exact, "case {k}: dd {dd:e} bound {bound:e}");
+            }
+            assert_eq!(lifted_det_weighted(&p, &w), exact, "case {k}");
+        }
+        assert!(decided * 2 > tried, "the double-double stage settled {decided} of {tried}");
     }
 
     #[test]
