@@ -112,7 +112,51 @@ pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
             return Sign::Negative;
         }
     }
+    if exactly_flat(u, v, w) || b == c || b == d || c == d {
+        return Sign::Zero;
+    }
+    if in_filter_range(bound) {
+        // Double-double stage on the exact differences: depth 5, bound 16 (8 u^2) times the
+        // permanent's bound above.
+        if bound > 1e-200 {
+            let dd = orient3d_dd(a, b, c, d);
+            let bound_dd = 16.0 * 8.0 * EPS * EPS * 6.0 * (mx * my * mz);
+            if dd > bound_dd {
+                return Sign::Positive;
+            }
+            if dd < -bound_dd {
+                return Sign::Negative;
+            }
+        }
+    }
     orient3d_exact(a, b, c, d)
+}
+
+/// Is the determinant of the rows `u, v, w` (differences of doubles, so each zero component
+/// is an exact zero: a difference of doubles vanishes only when they are equal) zero for a
+/// reason read off its zero pattern: a zero column (four points with one coordinate in
+/// common, as on the axis-aligned planar faces of CAD parts), a zero row (two equal points),
+/// or two rows along the same axis (three points on a line parallel to it)?
+#[inline]
+fn exactly_flat(u: DVec3, v: DVec3, w: DVec3) -> bool {
+    let z = |p: DVec3| (p.x == 0.0) as u8 | ((p.y == 0.0) as u8) << 1 | ((p.z == 0.0) as u8) << 2;
+    let (zu, zv, zw) = (z(u), z(v), z(w));
+    let on_axis = |m: u8| m == 0b110 || m == 0b101 || m == 0b011;
+    zu & zv & zw != 0
+        || zu == 0b111
+        || zv == 0b111
+        || zw == 0b111
+        || (on_axis(zu) && (zu == zv || zu == zw))
+        || (on_axis(zv) && zv == zw)
+}
+
+/// The orientation determinant in double-double arithmetic (its value, rounded).
+#[inline(never)]
+fn orient3d_dd(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
+    let df = |p: DVec3| [Dd::diff(p.x, a.x), Dd::diff(p.y, a.y), Dd::diff(p.z, a.z)];
+    let (u, v, w) = (df(b), df(c), df(d));
+    let m = |i: usize, j: usize| v[i].mul(w[j]).sub(v[j].mul(w[i]));
+    u[0].mul(m(1, 2)).sub(u[1].mul(m(0, 2))).add(u[2].mul(m(0, 1))).value()
 }
 
 /// Where a filter's error bound can be trusted: above it, no intermediate term has
@@ -715,6 +759,7 @@ mod tests {
     fn semi_static_filters_agree_with_exact_near_degeneracy() {
         let mut s = 0x1234_5678_9abc_def1u64;
         let mut near_zero = 0;
+        let mut dd_decided = 0;
         for k in 0..200_000 {
             let scale = [1.0, 1e-6, 1e6, 3.7e-3][k % 4];
             let base = rp(&mut s) * scale;
@@ -729,6 +774,14 @@ mod tests {
             let c = base + v;
             let o = orient3d(a, b, c, d);
             assert_eq!(o, orient3d_exact(a, b, c, d));
+            // The double-double stage alone, at the bound orient3d uses: never a wrong sign.
+            let m = |f: fn(DVec3) -> f64| fmax(fmax(f(b - a).abs(), f(c - a).abs()), f(d - a).abs());
+            let bound_dd = 16.0 * 8.0 * EPS * EPS * 6.0 * m(|p| p.x) * m(|p| p.y) * m(|p| p.z);
+            let dd = orient3d_dd(a, b, c, d);
+            if dd.abs() > bound_dd {
+                dd_decided += 1;
+                assert_eq!(Sign::of(dd), o, "case {k}");
+            }
             if o == Sign::Zero || orient3d_exact(a, b, c, d) == Sign::Zero {
                 near_zero += 1;
             }
@@ -746,6 +799,28 @@ mod tests {
             assert_eq!(orient3d(a, b, c, d), Sign::Zero);
         }
         let _ = near_zero;
+        assert!(dd_decided > 50_000, "the double-double stage decided only {dd_decided}");
+    }
+
+    /// Points whose coordinates come from a pool of three values per axis (shared
+    /// coordinates, equal points, axis-parallel lines: the zero patterns `orient3d` reads
+    /// off before any arithmetic) agree with the exact sign.
+    #[test]
+    fn zero_patterns_agree_with_exact() {
+        let mut s = 0xfeed_beef_u64;
+        let mut zeros = 0;
+        for _ in 0..50_000 {
+            let pool: Vec<[f64; 3]> = (0..3).map(|_| [rnd(&mut s) * 0.37, rnd(&mut s) * 1.9, rnd(&mut s) * 1e-3]).collect();
+            let mut pick = |s: &mut u64| {
+                let i = |s: &mut u64| ((rnd(s).abs() * 3.0) as usize).min(2);
+                DVec3::new(pool[i(s)][0], pool[i(s)][1], pool[i(s)][2])
+            };
+            let (a, b, c, d) = (pick(&mut s), pick(&mut s), pick(&mut s), pick(&mut s));
+            let o = orient3d(a, b, c, d);
+            assert_eq!(o, orient3d_exact(a, b, c, d), "{a} {b} {c} {d}");
+            zeros += (o == Sign::Zero) as usize;
+        }
+        assert!(zeros > 5_000, "only {zeros} degenerate cases");
     }
 
     #[test]
