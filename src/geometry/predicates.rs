@@ -24,7 +24,7 @@
 //! are consistent with one perturbed (generic) point set.
 
 use super::bigint::Big;
-use super::expansion::Expansion;
+use super::expansion::{Dd, Expansion};
 use glam::DVec3;
 use robust::Coord3D;
 
@@ -112,7 +112,51 @@ pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
             return Sign::Negative;
         }
     }
+    if exactly_flat(u, v, w) || b == c || b == d || c == d {
+        return Sign::Zero;
+    }
+    if in_filter_range(bound) {
+        // Double-double stage on the exact differences: depth 5, bound 16 (8 u^2) times the
+        // permanent's bound above.
+        if bound > 1e-200 {
+            let dd = orient3d_dd(a, b, c, d);
+            let bound_dd = 16.0 * 8.0 * EPS * EPS * 6.0 * (mx * my * mz);
+            if dd > bound_dd {
+                return Sign::Positive;
+            }
+            if dd < -bound_dd {
+                return Sign::Negative;
+            }
+        }
+    }
     orient3d_exact(a, b, c, d)
+}
+
+/// Is the determinant of the rows `u, v, w` (differences of doubles, so each zero component
+/// is an exact zero: a difference of doubles vanishes only when they are equal) zero for a
+/// reason read off its zero pattern: a zero column (four points with one coordinate in
+/// common, as on the axis-aligned planar faces of CAD parts), a zero row (two equal points),
+/// or two rows along the same axis (three points on a line parallel to it)?
+#[inline]
+fn exactly_flat(u: DVec3, v: DVec3, w: DVec3) -> bool {
+    let z = |p: DVec3| (p.x == 0.0) as u8 | ((p.y == 0.0) as u8) << 1 | ((p.z == 0.0) as u8) << 2;
+    let (zu, zv, zw) = (z(u), z(v), z(w));
+    let on_axis = |m: u8| m == 0b110 || m == 0b101 || m == 0b011;
+    zu & zv & zw != 0
+        || zu == 0b111
+        || zv == 0b111
+        || zw == 0b111
+        || (on_axis(zu) && (zu == zv || zu == zw))
+        || (on_axis(zv) && zv == zw)
+}
+
+/// The orientation determinant in double-double arithmetic (its value, rounded).
+#[inline(never)]
+fn orient3d_dd(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
+    let df = |p: DVec3| [Dd::diff(p.x, a.x), Dd::diff(p.y, a.y), Dd::diff(p.z, a.z)];
+    let (u, v, w) = (df(b), df(c), df(d));
+    let m = |i: usize, j: usize| v[i].mul(w[j]).sub(v[j].mul(w[i]));
+    u[0].mul(m(1, 2)).sub(u[1].mul(m(0, 2))).add(u[2].mul(m(0, 1))).value()
 }
 
 /// Where a filter's error bound can be trusted: above it, no intermediate term has
@@ -341,8 +385,37 @@ fn lifted_det_weighted(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
         if -det > bound {
             return Sign::Negative;
         }
+        // Double-double stage: the same determinant with exact differences; its bound (the
+        // depth is about 8 double-double operations, 40 taken) is 2^-50 of the first one.
+        if bound > 1e-200 {
+            let dd = lifted_det_weighted_dd(p, w);
+            let bound_dd = 40.0 * 8.0 * EPS * EPS * permanent;
+            if dd > bound_dd {
+                return Sign::Positive;
+            }
+            if -dd > bound_dd {
+                return Sign::Negative;
+            }
+        }
     }
     lifted_det_weighted_exact(p, w)
+}
+
+/// The weighted lifted determinant in double-double arithmetic (its value, rounded).
+#[inline(never)]
+fn lifted_det_weighted_dd(p: &[DVec3; 5], w: &[f64; 5]) -> f64 {
+    let e = p[4];
+    let d = [0, 1, 2, 3].map(|i| [Dd::diff(p[i].x, e.x), Dd::diff(p[i].y, e.y), Dd::diff(p[i].z, e.z)]);
+    let lift = |i: usize| d[i][0].mul(d[i][0]).add(d[i][1].mul(d[i][1])).add(d[i][2].mul(d[i][2])).sub(Dd::diff(w[i], w[4]));
+    let [a, b, c, dd] = d;
+    let m2 = |p: &[Dd; 3], q: &[Dd; 3]| p[0].mul(q[1]).sub(q[0].mul(p[1]));
+    let (ab, bc, cd, da, ac, bd) = (m2(&a, &b), m2(&b, &c), m2(&c, &dd), m2(&dd, &a), m2(&a, &c), m2(&b, &dd));
+    let abc = a[2].mul(bc).sub(b[2].mul(ac)).add(c[2].mul(ab));
+    let bcd = b[2].mul(cd).sub(c[2].mul(bd)).add(dd[2].mul(bc));
+    let cda = c[2].mul(da).add(dd[2].mul(ac)).add(a[2].mul(cd));
+    let dab = dd[2].mul(ab).add(a[2].mul(bd)).add(b[2].mul(da));
+    let det = lift(3).mul(abc).sub(lift(2).mul(dab)).add(lift(1).mul(cda).sub(lift(0).mul(bcd)));
+    det.value()
 }
 
 fn lifted_det_weighted_exact(p: &[DVec3; 5], w: &[f64; 5]) -> Sign {
@@ -686,6 +759,7 @@ mod tests {
     fn semi_static_filters_agree_with_exact_near_degeneracy() {
         let mut s = 0x1234_5678_9abc_def1u64;
         let mut near_zero = 0;
+        let mut dd_decided = 0;
         for k in 0..200_000 {
             let scale = [1.0, 1e-6, 1e6, 3.7e-3][k % 4];
             let base = rp(&mut s) * scale;
@@ -700,6 +774,14 @@ mod tests {
             let c = base + v;
             let o = orient3d(a, b, c, d);
             assert_eq!(o, orient3d_exact(a, b, c, d));
+            // The double-double stage alone, at the bound orient3d uses: never a wrong sign.
+            let m = |f: fn(DVec3) -> f64| fmax(fmax(f(b - a).abs(), f(c - a).abs()), f(d - a).abs());
+            let bound_dd = 16.0 * 8.0 * EPS * EPS * 6.0 * m(|p| p.x) * m(|p| p.y) * m(|p| p.z);
+            let dd = orient3d_dd(a, b, c, d);
+            if dd.abs() > bound_dd {
+                dd_decided += 1;
+                assert_eq!(Sign::of(dd), o, "case {k}");
+            }
             if o == Sign::Zero || orient3d_exact(a, b, c, d) == Sign::Zero {
                 near_zero += 1;
             }
@@ -717,6 +799,28 @@ mod tests {
             assert_eq!(orient3d(a, b, c, d), Sign::Zero);
         }
         let _ = near_zero;
+        assert!(dd_decided > 50_000, "the double-double stage decided only {dd_decided}");
+    }
+
+    /// Points whose coordinates come from a pool of three values per axis (shared
+    /// coordinates, equal points, axis-parallel lines: the zero patterns `orient3d` reads
+    /// off before any arithmetic) agree with the exact sign.
+    #[test]
+    fn zero_patterns_agree_with_exact() {
+        let mut s = 0xfeed_beef_u64;
+        let mut zeros = 0;
+        for _ in 0..50_000 {
+            let pool: Vec<[f64; 3]> = (0..3).map(|_| [rnd(&mut s) * 0.37, rnd(&mut s) * 1.9, rnd(&mut s) * 1e-3]).collect();
+            let mut pick = |s: &mut u64| {
+                let i = |s: &mut u64| ((rnd(s).abs() * 3.0) as usize).min(2);
+                DVec3::new(pool[i(s)][0], pool[i(s)][1], pool[i(s)][2])
+            };
+            let (a, b, c, d) = (pick(&mut s), pick(&mut s), pick(&mut s), pick(&mut s));
+            let o = orient3d(a, b, c, d);
+            assert_eq!(o, orient3d_exact(a, b, c, d), "{a} {b} {c} {d}");
+            zeros += (o == Sign::Zero) as usize;
+        }
+        assert!(zeros > 5_000, "only {zeros} degenerate cases");
     }
 
     #[test]
@@ -892,6 +996,54 @@ mod tests {
             assert_eq!(lifted_det_weighted_exact(&p, &w0), u);
             assert_eq!(lifted_det_weighted(&p, &wt), u);
         }
+    }
+
+    /// Weighted points at ulp-level distances from their orthosphere, where the double
+    /// filter fails: every sign the double-double stage gives must be the exact one, and it
+    /// must settle most of them.
+    #[test]
+    fn the_double_double_power_test_agrees_with_exact_near_degeneracy() {
+        let mut s = 0x2545f4914f6cdd1du64;
+        let (mut decided, mut tried) = (0, 0);
+        for k in 0..50_000 {
+            let scale = [1.0, 1e-5, 1e5][k % 3];
+            let mut p = [rp(&mut s) * scale, rp(&mut s) * scale, rp(&mut s) * scale, rp(&mut s) * scale, DVec3::ZERO];
+            if orient3d(p[0], p[1], p[2], p[3]) != Sign::Positive {
+                p.swap(0, 1);
+            }
+            let mut w = [0.0; 5];
+            for x in w.iter_mut().take(4) {
+                *x = (rnd(&mut s).abs() * 0.1 * scale) * scale;
+            }
+            // The query on the orthosphere: power equal to its weight, rounded.
+            let Some(o) = crate::geometry::construct::orthocenter(p[0], w[0], p[1], w[1], p[2], w[2], p[3], w[3]) else {
+                continue;
+            };
+            let r2 = (o - p[0]).length_squared() - w[0];
+            let dir = rp(&mut s).normalize_or_zero();
+            p[4] = o + dir * (r2.abs().sqrt() * 0.5);
+            w[4] = (p[4] - o).length_squared() - r2 + [0.0, 1e-16, -1e-15][k % 3] * r2.abs();
+            let exact = lifted_det_weighted_exact(&p, &w);
+            tried += 1;
+            let dd = lifted_det_weighted_dd(&p, &w);
+            // The bound of lifted_det_weighted's second stage, recomputed.
+            let e = p[4];
+            let d: Vec<DVec3> = (0..4).map(|i| p[i] - e).collect();
+            let perm: f64 = (0..4)
+                .map(|i| {
+                    let (j, k2, l) = ((i + 1) % 4, (i + 2) % 4, (i + 3) % 4);
+                    let m = d[j].abs().dot(d[k2].abs().cross(d[l].abs()).abs()) * 6.0;
+                    (d[i].length_squared() + (w[i] - w[4]).abs()) * m
+                })
+                .sum();
+            let bound = 40.0 * 8.0 * EPS * EPS * perm;
+            if dd.abs() > bound {
+                decided += 1;
+                assert_eq!(Sign::of(dd), exact, "case {k}: dd {dd:e} bound {bound:e}");
+            }
+            assert_eq!(lifted_det_weighted(&p, &w), exact, "case {k}");
+        }
+        assert!(decided * 2 > tried, "the double-double stage settled {decided} of {tried}");
     }
 
     #[test]
