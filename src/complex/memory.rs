@@ -62,6 +62,12 @@ impl Complex {
         vec_bytes(&self.facets) + vec_bytes(&self.free_facets) + map_bytes(&self.facet_of)
     }
 
+    /// The new cells that the scratch buffers of an update hold without growing (they are
+    /// trimmed after an unusually large insertion: see `Complex::update`).
+    pub fn scratch_cells(&self) -> usize {
+        self.changes.new_cell_centers.capacity().min(self.changes.new_cells.capacity())
+    }
+
     /// Reserves room for `cells` cells and `points` points in all, in the triangulation
     /// ([`crate::delaunay::Triangulation::reserve_slots`]) and in the complex's own arrays
     /// (exactly, so that they never grow by doubling up to these counts).

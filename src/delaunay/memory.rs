@@ -103,11 +103,11 @@ impl Triangulation {
         self.bnd.len().saturating_sub(self.cavity.len())
     }
 
-    /// How many more new cells the prepared insertion makes than any insertion before it:
-    /// the scratch buffers of insertion and of the complex's update (per new cell: its
-    /// orthocenter, label, dual segment queries, journal entries...) grow to hold them.
-    pub fn prepared_scratch_growth(&self) -> usize {
-        self.bnd.len().saturating_sub(self.new_cells.capacity())
+    /// How many more new cells the prepared insertion makes than the scratch buffers of
+    /// insertion hold (per new cell: journal entries, links...), given that the caller's own
+    /// scratch buffers hold `room`: those grow to hold them.
+    pub fn prepared_scratch_growth(&self, room: usize) -> usize {
+        self.bnd.len().saturating_sub(self.new_cells.capacity().min(room))
     }
 
     /// Forgets a prepared insertion (its conflict zone and the visit marks it left), as if

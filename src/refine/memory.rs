@@ -133,7 +133,7 @@ impl Mesher {
         let need_cells = tri.num_cells() + tri.prepared_new_cells();
         let need_points = tri.num_points() + 1;
         let (cs, ps) = (tri.cell_slots(), tri.point_slots());
-        let scratch_cells = tri.prepared_scratch_growth();
+        let scratch_cells = tri.prepared_scratch_growth(cx.scratch_cells());
         if need_cells <= cs && need_points <= ps && scratch_cells == 0 {
             return Ok(());
         }
