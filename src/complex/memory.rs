@@ -7,19 +7,22 @@ use crate::delaunay::memory::{vec_bytes, CELL_SLOT_BYTES, POINT_SLOT_BYTES};
 use crate::domain::Label;
 use std::mem::size_of;
 
-/// Bytes of a hash map's table: its buckets (a power of two, 8/7 of the capacity) of one
-/// entry and one control byte each. The allocator's and the SIMD group's few extra bytes are
-/// left out (they differ between targets).
+/// Bytes of a hash map's table, from its length (not its capacity, which counts the
+/// tombstones of removed entries: their number depends on the SIMD group width, 16 natively
+/// and 8 in WebAssembly, and the count must be the same on every target): the buckets
+/// (a power of two, at least 8/7 of the entries) of one entry and one control byte each,
+/// doubled, as a table that has grown by doubling can be up to twice that (it never
+/// shrinks).
 pub(crate) fn map_bytes<K, V>(m: &FixedMap<K, V>) -> u64 {
-    let cap = m.capacity() as u64;
-    let buckets = if cap == 0 {
+    let n = m.len() as u64;
+    let buckets = if n == 0 {
         0
-    } else if cap < 7 {
-        cap + 1
+    } else if n < 7 {
+        8
     } else {
-        cap / 7 * 8
+        (n * 8 / 7 + 1).next_power_of_two()
     };
-    buckets * (size_of::<(K, V)>() as u64 + 1)
+    2 * buckets * (size_of::<(K, V)>() as u64 + 1)
 }
 
 /// Bytes of the complex's arrays per cell slot: label, flags, scan position.
