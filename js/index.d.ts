@@ -34,7 +34,8 @@ export interface Criteria {
   /** Upper bound on the circumradius of the tetrahedra. */
   cellSize?: Size;
   /** With features: spacing of the protecting balls along creases and polylines (default: the facet size). */
-  edgeSize?: Size;
+  /** Per polyline (ids as in `edgeLabels`) with `{ default, byPolyline }`. */
+  edgeSize?: number | { default: number; byPolyline?: Record<string, number> } | SizingFunction | SizingBatch;
   /** With features: how far a feature edge may stray from its polyline (default: every bend is a vertex). */
   edgeDistance?: Size;
   /** Protecting balls shrink no further than this (near small angles and nearly touching features). */

@@ -369,6 +369,38 @@ fn a_box_keeps_its_twelve_creases_and_eight_corners() {
     assert_eq!(patches.len(), 6, "patches {patches:?}");
 }
 
+/// Average length of the feature edges of each polyline id.
+fn spacing_by_polyline(mesh: &Mesh) -> std::collections::BTreeMap<i32, (usize, f64)> {
+    let mut by: std::collections::BTreeMap<i32, (usize, f64)> = std::collections::BTreeMap::new();
+    for (k, e) in mesh.feature_edges.chunks(2).enumerate() {
+        let (a, b) = (vertex(mesh, e[0]), vertex(mesh, e[1]));
+        let l = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+        let x = by.entry(mesh.edge_labels[k]).or_default();
+        x.0 += 1;
+        x.1 += l;
+    }
+    by.values_mut().for_each(|x| x.1 /= x.0 as f64);
+    by
+}
+
+#[test]
+fn edge_size_per_polyline() {
+    let m = boxed(1.0, 0.7, 0.5);
+    let mut c = crit(0.1, 0.1, 0.01);
+    // Polyline 3 sampled four times finer than the others.
+    c.edge_size = Some(SizingField::PerSubdomain { values: vec![(3, 0.025)], default: 0.1 });
+    let run = check_part("box, per-polyline edge size", &m, c, false);
+    let by = spacing_by_polyline(&run.mesh);
+    assert_eq!(by.len(), 12);
+    let (n3, s3) = by[&3];
+    assert!(s3 <= 0.025 * 1.05, "polyline 3: average edge {s3} for edge size 0.025 ({n3} edges)");
+    for (&id, &(n, s)) in &by {
+        if id != 3 {
+            assert!(s > 0.05 && s <= 0.1 * 1.05, "polyline {id}: average edge {s} for edge size 0.1 ({n} edges)");
+        }
+    }
+}
+
 #[test]
 fn a_cylinder_keeps_its_rims() {
     let m = cylinder(0.5, 1.0, 48);
@@ -510,6 +542,15 @@ fn cli_features_flags_and_stats() {
     let j = stats(&o);
     assert_eq!(j.get("polylines").and_then(|v| v.num()), Some(1.0));
     assert_eq!(j.get("feature_edges").and_then(|v| v.num()), Some(96.0));
+    // The same circle with its own edge size (polyline 1): about 2 pi / 0.05 edges (every
+    // bend of the 96-gon stays a vertex: at least 96).
+    let o = support::delmesh(&[
+        "mesh", "--implicit", "sphere", "--polylines", pl.to_str().unwrap(), "--edge-size", "0.1", "--edge-size-polyline",
+        "1:0.03", "--facet-angle", "25", "--facet-size", "0.1", "--facet-distance", "0.01", "--surface-only", "--stats",
+    ]);
+    let j = stats(&o);
+    let fe = j.get("feature_edges").and_then(|v| v.num()).unwrap();
+    assert!(fe >= 2.0 * std::f64::consts::PI / 0.03 * 0.95, "{fe} feature edges on the circle at edge size 0.03");
     assert_eq!(j.get("corners").and_then(|v| v.num()), Some(0.0));
 }
 
@@ -535,6 +576,14 @@ fn cli_feature_errors_are_one_line_and_exit_2() {
     std::fs::write(&pl, "2 0 0 0 1 0\n").unwrap();
     bad(&["mesh", "--implicit", "sphere", "--polylines", pl.to_str().unwrap()], "line 1");
     bad(&["mesh", "--input", fandisk, "--manifold", "sideways"], "with-boundary");
+    bad(&["mesh", "--input", fandisk, "--features", "--edge-size", "0.1", "--edge-size-polyline", "3=0.1"], "expects ID:L");
+    bad(&["mesh", "--input", fandisk, "--features", "--edge-size", "0.1", "--edge-size-polyline", "0:0.1"], "expects ID:L");
+    bad(&["mesh", "--input", fandisk, "--features", "--edge-size", "0.1", "--edge-size-polyline", "2:-1"], "expects ID:L");
+    bad(&["mesh", "--input", fandisk, "--features", "--edge-size-polyline", "2:0.01"], "needs --edge-size");
+    bad(
+        &["mesh", "--input", fandisk, "--features", "--edge-size", "0.1", "--edge-size-polyline", "2:0.01", "--edge-size-polyline", "2:0.02"],
+        "given twice",
+    );
 }
 
 #[test]

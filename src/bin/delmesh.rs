@@ -290,6 +290,9 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
   --polylines FILE  protect these curves too (any domain): one polyline per line,
                     'N x1 y1 z1 ... xN yN zN' (CGAL's format); their ends are corners
   --edge-size L     spacing of the protecting balls along features (default: the facet size)
+  --edge-size-polyline ID:L
+                    (repeatable) spacing L along polyline ID instead (ids from 1 as the
+                    mesh's edge labels number them: Medit Edges references, VTU polyline)
   --edge-distance L let feature edges skip polyline bends while within L of the polyline
                     (default: every bend is a vertex)
   --edge-min-size L, --facet-min-size L, --cell-min-size L
@@ -359,6 +362,8 @@ struct MeshArgs {
     features: Option<f64>,
     polylines_file: Option<String>,
     edge_size: Option<f64>,
+    /// `--edge-size-polyline ID:L`: (polyline id, size) pairs.
+    edge_size_polylines: Vec<(i32, f64)>,
     edge_distance: Option<f64>,
     edge_min_size: Option<f64>,
     facet_min_size: Option<f64>,
@@ -403,6 +408,27 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     };
     let polylines_file = f.value("--polylines")?;
     let edge_size = positive(&mut f, "--edge-size")?;
+    let mut edge_size_polylines: Vec<(i32, f64)> = Vec::new();
+    for v in f.values("--edge-size-polyline")? {
+        let parsed = v.split_once(':').and_then(|(a, b)| Some((a.trim().parse::<i32>().ok()?, b.trim().parse::<f64>().ok()?)));
+        match parsed {
+            Some((id, l)) if id >= 1 && l.is_finite() && l > 0.0 => {
+                if edge_size_polylines.iter().any(|&(j, _)| j == id) {
+                    return Err(UsageError(format!("--edge-size-polyline {v}: polyline {id} is given twice")));
+                }
+                edge_size_polylines.push((id, l));
+            }
+            _ => {
+                return Err(UsageError(format!(
+                    "--edge-size-polyline expects ID:L (a polyline id from 1, as the mesh's edge labels number them, and a positive size), got '{v}'"
+                )))
+            }
+        }
+    }
+    if !edge_size_polylines.is_empty() && edge_size.is_none() {
+        return Err(UsageError("--edge-size-polyline needs --edge-size (the size along the other polylines)".into()));
+    }
+    edge_size_polylines.sort_by_key(|&(id, _)| id);
     let edge_distance = positive(&mut f, "--edge-distance")?;
     let edge_min_size = positive(&mut f, "--edge-min-size")?;
     let facet_min_size = positive(&mut f, "--facet-min-size")?;
@@ -481,6 +507,7 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
         features,
         polylines_file,
         edge_size,
+        edge_size_polylines,
         edge_distance,
         edge_min_size,
         facet_min_size,
@@ -580,6 +607,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         features,
         polylines_file,
         edge_size,
+        edge_size_polylines,
         edge_distance,
         edge_min_size,
         facet_min_size,
@@ -692,7 +720,14 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         facet_distance: facet_distance.map(SizingField::Constant),
         cell_radius_edge_ratio: rer,
         cell_size: cell_size.map(SizingField::Constant),
-        edge_size: edge_size.map(SizingField::Constant),
+        edge_size: edge_size.map(|e| {
+            if edge_size_polylines.is_empty() {
+                SizingField::Constant(e)
+            } else {
+                // Per polyline: the labels of the field are polyline ids.
+                SizingField::PerSubdomain { values: edge_size_polylines.clone(), default: e }
+            }
+        }),
         edge_distance: edge_distance.map(SizingField::Constant),
         edge_min_size,
         facet_min_size,

@@ -187,10 +187,12 @@ pub fn protect(graph: &FeatureGraph, edge_size: &SizingField, edge_distance: Opt
     out
 }
 
-/// The edge size at `p` (a sizing function's value that is not positive and finite, which
-/// the mesher rejects where it checks it, counts as no bound here).
-fn edge_size_at(f: &SizingField, p: DVec3) -> f64 {
-    let v = f.at(p, 0);
+/// The edge size at `p` on curve `curve` (a sizing function's value that is not positive and
+/// finite, which the mesher rejects where it checks it, counts as no bound here). Per-label
+/// edge sizes are per polyline: the label is the curve's polyline id (`curve + 1`, as in the
+/// mesh's `edge_labels`); `None` (a corner) takes the default.
+fn edge_size_at(f: &SizingField, p: DVec3, curve: Option<usize>) -> f64 {
+    let v = f.at(p, curve.map_or(0, |k| k as i32 + 1));
     if v.is_finite() && v > 0.0 {
         v
     } else {
@@ -390,8 +392,13 @@ impl<'a> Lfs<'a> {
 /// features not ending at the corner, and of the arc length to the first bend (or end) of
 /// every curve ending there (the first curve ball must fit between the corner's ball and it).
 fn corner_radii(graph: &FeatureGraph, edge_size: &SizingField, required: &[Vec<f64>], min_size: f64) -> Vec<f64> {
-    let mut r: Vec<f64> = graph.corners.iter().map(|&c| RADIUS_RATIO * edge_size_at(edge_size, c)).collect();
+    let mut r: Vec<f64> = graph.corners.iter().map(|&c| RADIUS_RATIO * edge_size_at(edge_size, c, None)).collect();
     for (k, c) in graph.curves.iter().enumerate() {
+        // A curve's own edge size bounds the balls of its end corners too.
+        for end in [c.start, c.end].into_iter().flatten() {
+            let e = RADIUS_RATIO * edge_size_at(edge_size, graph.corners[end as usize], Some(k));
+            r[end as usize] = r[end as usize].min(e);
+        }
         let req = &required[k];
         let first = req.get(1).copied().unwrap_or(c.length());
         let last = c.length() - req.get(req.len().wrapping_sub(2)).copied().unwrap_or(0.0);
@@ -456,7 +463,7 @@ fn build(
     // The spacing along curve k at arc length s, with corner radii `rc`.
     let spacing = |k: usize, s: f64, rc: &[f64]| -> f64 {
         let c = &graph.curves[k];
-        let e = edge_size_at(edge_size, c.point_at(s));
+        let e = edge_size_at(edge_size, c.point_at(s), Some(k));
         let mut v = fmin(e, cap_at(&caps[k], s));
         let d = lfs.distance(k, s, rc, e / LFS_SHARE);
         v = fmin(v, LFS_SHARE * d);

@@ -1,7 +1,7 @@
 //! Criteria from JavaScript, with sizing fields given as JavaScript functions.
 //!
 //! A size criterion (`facetSize`, `facetDistance`, `cellSize`) is a number, `{ default,
-//! bySubdomain }`, a function `(x, y, z) => size`, or `{ batch: (points, out) => void }`
+//! bySubdomain }` (`edgeSize`: `{ default, byPolyline }`, polyline ids as in `edgeLabels`), a function `(x, y, z) => size`, or `{ batch: (points, out) => void }`
 //! (points: a Float64Array, stride 3; write one size per point into `out`, a Float64Array, or
 //! return an array of that length). Both function forms become [`SizingField::Function`].
 //! A criterion is added to the binding by one line of [`SIZE_CRITERIA`] (`edgeSize` and
@@ -230,13 +230,16 @@ fn size_field(v: &JsValue, name: &'static str, failure: &FailureSlot) -> Result<
         let f = get(v, "batch").dyn_into::<Function>().map_err(|_| shape())?;
         return Ok(Some(function_field(f, true, name, failure)));
     }
-    if let Some(k) = keys.iter().find(|k| *k != "default" && *k != "bySubdomain") {
-        return Err(JsFailure::option(format!("unknown key criteria.{name}.{k} (known: default, bySubdomain)")));
+    // Edge sizes go per polyline (ids as in the result's edgeLabels), the others per
+    // subdomain: both are the labels of one per-label field.
+    let (by_key, what) = if name == "edgeSize" { ("byPolyline", "polyline id") } else { ("bySubdomain", "subdomain number") };
+    if let Some(k) = keys.iter().find(|k| *k != "default" && *k != by_key) {
+        return Err(JsFailure::option(format!("unknown key criteria.{name}.{k} (known: default, {by_key})")));
     }
     let Some(default) = get(v, "default").as_f64() else {
         return Err(shape());
     };
-    let by = get(v, "bySubdomain");
+    let by = get(v, by_key);
     let mut values = Vec::new();
     if !by.is_undefined() {
         if !by.is_object() {
@@ -246,9 +249,9 @@ fn size_field(v: &JsValue, name: &'static str, failure: &FailureSlot) -> Result<
             let k = k.as_string().unwrap_or_default();
             let l: i32 = k
                 .parse()
-                .map_err(|_| JsFailure::option(format!("criteria.{name}.bySubdomain: '{k}' is not a subdomain number")))?;
+                .map_err(|_| JsFailure::option(format!("criteria.{name}.{by_key}: '{k}' is not a {what}")))?;
             let Some(x) = get(&by, &k).as_f64() else {
-                return Err(JsFailure::option(format!("criteria.{name}.bySubdomain[\"{k}\"] must be a number")));
+                return Err(JsFailure::option(format!("criteria.{name}.{by_key}[\"{k}\"] must be a number")));
             };
             values.push((l, x));
         }

@@ -88,3 +88,25 @@ test('sizing functions run in the calling thread: worker: true says what to do; 
   assert.equal(e.code, 'INVALID_OPTION');
   assert.match(e.message, /criteria\.cellSize must be a number, .*a function \(x, y, z\) => size or \{ batch/);
 });
+
+test('edgeSize per polyline: { default, byPolyline } samples that polyline at its own size; bySubdomain is refused there', async () => {
+  // The sphere's equator as a 96-gon polyline (id 1 in edgeLabels).
+  const ring = [];
+  for (let k = 0; k <= 96; k++) {
+    const t = ((k % 96) / 96) * 2 * Math.PI;
+    ring.push(Math.cos(t), Math.sin(t), 0);
+  }
+  const base = { facetAngle: 25, facetSize: 0.1, facetDistance: 0.01 };
+  const run = (edgeSize) => mesh({ domain: { implicit: 'sphere' }, surfaceOnly: true, features: { polylines: [ring] }, criteria: { ...base, edgeSize } });
+  const coarse = await run(0.1);
+  const fine = await run({ default: 0.1, byPolyline: { 1: 0.03 } });
+  const other = await run({ default: 0.1, byPolyline: { 2: 0.03 } });
+  const edges = (r) => r.featureEdges.length / 2;
+  assert.equal(edges(coarse), 96, 'every bend of the 96-gon is a vertex');
+  assert.ok(edges(fine) >= ((2 * Math.PI) / 0.03) * 0.95, `${edges(fine)} edges at size 0.03`);
+  assert.equal(edges(other), edges(coarse), 'a size for another polyline id changes nothing here');
+  assert.ok(fine.edgeLabels.every((l) => l === 1));
+  const e = await rejection(run({ default: 0.1, bySubdomain: { 1: 0.03 } }));
+  assert.equal(e.code, 'INVALID_OPTION');
+  assert.match(e.message, /unknown key criteria\.edgeSize\.bySubdomain \(known: default, byPolyline\)/);
+});
