@@ -50,6 +50,15 @@ struct Flags {
 }
 
 impl Flags {
+    /// A flag that may be given once: a second occurrence is an error (not "unknown flag",
+    /// and not silently the first or the last of the two).
+    fn once(&self, name: &str, what: &str) -> Result<(), UsageError> {
+        if self.args.iter().any(|a| a == name) {
+            return Err(UsageError(format!("{name} is given twice{what}: give it once")));
+        }
+        Ok(())
+    }
+
     fn flag(&mut self, name: &str) -> bool {
         if let Some(i) = self.args.iter().position(|a| a == name) {
             self.args.remove(i);
@@ -59,7 +68,24 @@ impl Flags {
         }
     }
 
+    /// A flag without a value, given at most once.
+    fn switch(&mut self, name: &str) -> Result<bool, UsageError> {
+        let on = self.flag(name);
+        if on {
+            self.once(name, "")?;
+        }
+        Ok(on)
+    }
+
     fn value(&mut self, name: &str) -> Result<Option<String>, UsageError> {
+        let v = self.next_value(name)?;
+        if let Some(v) = &v {
+            self.once(name, &format!(" (first {name} {v})"))?;
+        }
+        Ok(v)
+    }
+
+    fn next_value(&mut self, name: &str) -> Result<Option<String>, UsageError> {
         let Some(i) = self.args.iter().position(|a| a == name) else {
             return Ok(None);
         };
@@ -74,7 +100,7 @@ impl Flags {
     /// Every value of a repeatable flag, in order.
     fn values(&mut self, name: &str) -> Result<Vec<String>, UsageError> {
         let mut out = Vec::new();
-        while let Some(v) = self.value(name)? {
+        while let Some(v) = self.next_value(name)? {
             out.push(v);
         }
         Ok(out)
@@ -82,14 +108,12 @@ impl Flags {
 
     /// A flag with an optional value: `Some(None)` when given alone, `Some(Some(v))` when the
     /// next argument is a value (does not start with `--`), `None` when absent.
-    fn optional_value(&mut self, name: &str) -> Option<Option<String>> {
-        let i = self.args.iter().position(|a| a == name)?;
+    fn optional_value(&mut self, name: &str) -> Result<Option<Option<String>>, UsageError> {
+        let Some(i) = self.args.iter().position(|a| a == name) else { return Ok(None) };
         self.args.remove(i);
-        if i < self.args.len() && !self.args[i].starts_with("--") {
-            Some(Some(self.args.remove(i)))
-        } else {
-            Some(None)
-        }
+        let v = if i < self.args.len() && !self.args[i].starts_with("--") { Some(self.args.remove(i)) } else { None };
+        self.once(name, "")?;
+        Ok(Some(v))
     }
 
     fn parsed<T: std::str::FromStr>(&mut self, name: &str, what: &str) -> Result<Option<T>, UsageError> {
@@ -158,10 +182,10 @@ fn delaunay_args(mut f: Flags) -> Result<DelaunayArgs, UsageError> {
     let points_file = f.value("--points")?;
     let random: Option<usize> = f.parsed("--random", "a number of points")?;
     let seed: u64 = f.parsed("--seed", "a non-negative integer")?.unwrap_or(0);
-    let incremental = f.flag("--incremental");
-    let weighted = f.flag("--weights");
+    let incremental = f.switch("--incremental")?;
+    let weighted = f.switch("--weights")?;
     let out = f.value("--out")?;
-    let stats = f.flag("--stats");
+    let stats = f.switch("--stats")?;
     f.finish()?;
     if let Some(o) = &out {
         if !o.ends_with(".mesh") {
@@ -378,7 +402,7 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let implicit = f.value("--implicit")?;
     let inputs = f.values("--input")?;
     let image = f.value("--image")?;
-    let accept_defects = f.flag("--accept-defects");
+    let accept_defects = f.switch("--accept-defects")?;
     let weld: Option<f64> = f.parsed("--weld", "a length")?;
     let iso: Option<f64> = f.parsed("--iso", "a number")?;
     let inside = f.value("--inside")?;
@@ -388,12 +412,12 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let facet_distance = positive(&mut f, "--facet-distance")?;
     let rer = positive(&mut f, "--cell-radius-edge-ratio")?;
     let cell_size = positive(&mut f, "--cell-size")?;
-    let surface_only = f.flag("--surface-only");
+    let surface_only = f.switch("--surface-only")?;
     let seed: u64 = f.parsed("--seed", "a non-negative integer")?.unwrap_or(0);
     let max_vertices: Option<usize> = f.parsed("--max-vertices", "a number of vertices")?;
     let time_limit = positive(&mut f, "--time-limit")?;
     let reb = positive(&mut f, "--relative-error-bound")?;
-    let features = match f.optional_value("--features") {
+    let features = match f.optional_value("--features")? {
         None => None,
         Some(None) => Some(60.0),
         Some(Some(v)) => match v.parse::<f64>() {
@@ -407,15 +431,15 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let edge_min_size = positive(&mut f, "--edge-min-size")?;
     let facet_min_size = positive(&mut f, "--facet-min-size")?;
     let cell_min_size = positive(&mut f, "--cell-min-size")?;
-    let manifold = match f.optional_value("--manifold") {
+    let manifold = match f.optional_value("--manifold")? {
         None => delmesh::refine::Manifold::Off,
         Some(None) => delmesh::refine::Manifold::Manifold,
         Some(Some(v)) if v == "with-boundary" => delmesh::refine::Manifold::WithBoundary,
         Some(Some(v)) => return Err(UsageError(format!("--manifold takes no value or 'with-boundary', got '{v}'"))),
     };
     let out = f.value("--out")?;
-    let msh_binary = f.flag("--msh-binary");
-    let stats = f.flag("--stats");
+    let msh_binary = f.switch("--msh-binary")?;
+    let stats = f.switch("--stats")?;
     f.finish()?;
     if let Some(a) = facet_angle {
         if !(a.is_finite() && a > 0.0 && a < 90.0) {
