@@ -16,7 +16,8 @@
 //! | OBJ | [`obj`] | `v`, `f` with `i`, `i/t`, `i//n`, `i/t/n` and negative indices; `g`/`o` groups are patches |
 //! | PLY | [`ply`] | ASCII, binary little and big endian; `x y z` of any numeric type, `vertex_indices` lists |
 //!
-//! Polygons are triangulated by a fan from their first vertex. Vertices with exactly equal
+//! Polygons are triangulated by a fan from their first vertex when convex, by ear clipping in
+//! their plane when not (a concave fan overlaps itself). Vertices with exactly equal
 //! coordinates are merged ([`merge_exact`]; an STL cube's 36 vertex records become 8
 //! vertices); [`weld`] merges within a tolerance. Triangles that merging makes degenerate (a
 //! repeated index) are kept, for the domain to report: [`degenerate_triangles`] lists them.

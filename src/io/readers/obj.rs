@@ -1,7 +1,7 @@
 //! Wavefront OBJ: the `v` and `f` statements of a polygonal model.
 //!
 //! * `v x y z [w | r g b]`: a vertex; only `x y z` are used.
-//! * `f a b c ...`: a polygon, fan-triangulated from its first vertex. Each reference is `i`,
+//! * `f a b c ...`: a polygon, triangulated as the readers do (fan or ear clipping). Each reference is `i`,
 //!   `i/t`, `i//n` or `i/t/n`; only `i` is used. Indices start at 1; a negative index counts
 //!   back from the last vertex defined so far (`-1` is the latest); 0 is an error, and so is
 //!   an index beyond the vertices of the whole file (checked at the end, so forward
@@ -18,7 +18,7 @@
 //! Vertices are merged exactly.
 
 use super::text::{
-    at_line, bad_point, empty_file, fan, is_space, lines, parse_f64, parse_i64, show,
+    at_line, bad_point, empty_file, fan_polygon, retriangulate, is_space, lines, parse_f64, parse_i64, show,
 };
 use super::weld::merged_mesh;
 use crate::geometry::DVec3;
@@ -46,6 +46,7 @@ pub fn read_obj(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
     }
     let mut vertices: Vec<DVec3> = Vec::new();
     let mut triangles: Vec<[u32; 3]> = Vec::new();
+    let mut polygons: super::text::Polygons = Vec::new();
     let mut patches: Vec<i32> = Vec::new();
     let mut groups: HashMap<Vec<u8>, i32> = HashMap::new();
     let mut group: Vec<u8> = Vec::new();
@@ -156,7 +157,7 @@ pub fn read_obj(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
                         id
                     }
                 };
-                fan(&poly, &mut triangles);
+                fan_polygon(&poly, &mut triangles, &mut polygons);
                 patches.resize(triangles.len(), id);
             }
             b"g" | b"o" => {
@@ -202,5 +203,6 @@ pub fn read_obj(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
             ));
         }
     }
+    retriangulate(&vertices, &mut triangles, &polygons);
     Ok(merged_mesh(&vertices, &triangles, patches))
 }

@@ -7,11 +7,11 @@
 //!   is 3; `4OFF` and `OFF BINARY` are errors. The keyword may be missing (the file then
 //!   starts with the counts).
 //! * `#` starts a comment that runs to the end of its line.
-//! * Polygons are triangulated by a fan from their first vertex; a face with fewer than 3
+//! * Polygons are triangulated (fan, or ear clipping when concave); a face with fewer than 3
 //!   vertices is an error. Indices are 0-based and checked against `nv`.
 //! * Tokens after the last face are ignored.
 
-use super::text::{at_line, bad_point, empty_file, fan, parse_f64, parse_u64, show, Tokens};
+use super::text::{at_line, bad_point, empty_file, fan_polygon, retriangulate, parse_f64, parse_u64, show, Tokens};
 use super::weld::merged_mesh;
 use crate::geometry::DVec3;
 use crate::io::ReadError;
@@ -163,6 +163,7 @@ pub fn read_off(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
         t.skip_line();
     }
     let mut triangles = Vec::with_capacity((nf as usize).min(bytes.len() / 8));
+    let mut polygons: super::text::Polygons = Vec::new();
     let mut poly: Vec<u32> = Vec::new();
     for f in 0..nf {
         let tok = t.next_token().ok_or_else(|| {
@@ -217,11 +218,12 @@ pub fn read_off(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
             }
             poly.push(idx as u32);
         }
-        fan(&poly, &mut triangles);
+        fan_polygon(&poly, &mut triangles, &mut polygons);
         t.skip_line();
     }
     debug_assert!(vertices.len() == nv32 as usize);
     let patches = vec![0; triangles.len()];
+    retriangulate(&vertices, &mut triangles, &polygons);
     Ok(merged_mesh(&vertices, &triangles, patches))
 }
 

@@ -7,7 +7,7 @@
 //!   `int8 uint8 int16 uint16 int32 uint32 float32 float64`; any other name is an error.
 //! * Element `vertex` must have scalar properties `x`, `y`, `z` (of any numeric type);
 //!   element `face` must have an integer list `vertex_indices` (or `vertex_index`), with any
-//!   integer count type (usually `uchar` or `int`). Polygons are fan-triangulated; a face
+//!   integer count type (usually `uchar` or `int`). Polygons are triangulated (fan, or ear clipping when concave); a face
 //!   with fewer than 3 vertices is an error; indices are 0-based and checked against the
 //!   vertex count.
 //! * Every other property and element (normals, colors, `edge`, `material`, ...) is read
@@ -19,7 +19,7 @@
 //! ASCII) before anything is allocated. Vertices are merged exactly.
 
 use super::text::{
-    at_line, at_offset, bad_point, empty_file, fan, is_space, parse_f64, parse_i64, show, Tokens,
+    at_line, at_offset, bad_point, empty_file, fan_polygon, retriangulate, is_space, parse_f64, parse_i64, show, Tokens,
 };
 use super::weld::merged_mesh;
 use crate::geometry::DVec3;
@@ -390,6 +390,7 @@ pub fn read_ply(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
     };
     let mut vertices: Vec<DVec3> = Vec::new();
     let mut triangles: Vec<[u32; 3]> = Vec::new();
+    let mut polygons: super::text::Polygons = Vec::new();
     let mut poly: Vec<u32> = Vec::new();
     for (ei, el) in h.elements.iter().enumerate() {
         if el.props.is_empty() || el.count == 0 {
@@ -510,7 +511,7 @@ pub fn read_ply(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
                             }
                         }
                         if is_indices {
-                            fan(&poly, &mut triangles);
+                            fan_polygon(&poly, &mut triangles, &mut polygons);
                         }
                     }
                 }
@@ -526,5 +527,6 @@ pub fn read_ply(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
     }
     debug_assert_eq!(vertices.len() as u64, nv);
     let patches = vec![0; triangles.len()];
+    retriangulate(&vertices, &mut triangles, &polygons);
     Ok(merged_mesh(&vertices, &triangles, patches))
 }

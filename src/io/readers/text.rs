@@ -201,9 +201,116 @@ pub(crate) fn fan(poly: &[u32], out: &mut Vec<[u32; 3]>) {
     }
 }
 
+/// The polygons (more than 3 vertices) whose fans a reader appended: where each fan starts
+/// in the triangle list, and the polygon. [`retriangulate`] replaces the fans of concave
+/// polygons once every vertex is known.
+pub(crate) type Polygons = Vec<(usize, Vec<u32>)>;
+
+/// [`fan`], remembering a polygon of more than 3 vertices in `polys` for [`retriangulate`].
+pub(crate) fn fan_polygon(poly: &[u32], out: &mut Vec<[u32; 3]>, polys: &mut Polygons) {
+    if poly.len() > 3 {
+        polys.push((out.len(), poly.to_vec()));
+    }
+    fan(poly, out);
+}
+
+/// Replaces the fan of each polygon in `polys` that is not convex (a fan triangle turned
+/// against the polygon's normal, or flat) by an ear-clipping triangulation in the polygon's
+/// plane, with the same number of triangles: a concave polygon's fan overlaps itself (and
+/// would be reported as a self-intersecting surface). Convex polygons keep their fan.
+pub(crate) fn retriangulate(verts: &[DVec3], out: &mut [[u32; 3]], polys: &Polygons) {
+    for (start, poly) in polys {
+        if poly.iter().any(|&i| i as usize >= verts.len()) {
+            continue;
+        }
+        let p = |i: u32| verts[i as usize];
+        // Newell's normal: robust for non-planar and concave polygons.
+        let mut n = DVec3::ZERO;
+        for k in 0..poly.len() {
+            let (a, b) = (p(poly[k]), p(poly[(k + 1) % poly.len()]));
+            n += DVec3::new((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+        }
+        let fan_ok = out[*start..*start + poly.len() - 2]
+            .iter()
+            .all(|t| (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])).dot(n) > 0.0);
+        if fan_ok || n == DVec3::ZERO {
+            continue;
+        }
+        // Project on the plane of the normal's largest coordinate, counter-clockwise.
+        let ax = if n.x.abs() >= n.y.abs() && n.x.abs() >= n.z.abs() { 0 } else if n.y.abs() >= n.z.abs() { 1 } else { 2 };
+        let sign = if n[ax] >= 0.0 { 1.0 } else { -1.0 };
+        let q = |i: u32| {
+            let v = p(i);
+            match ax {
+                0 => (v.y, v.z * sign),
+                1 => (v.z, v.x * sign),
+                _ => (v.x, v.y * sign),
+            }
+        };
+        let cross = |a: (f64, f64), b: (f64, f64), c: (f64, f64)| (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0);
+        let mut ring: Vec<u32> = poly.clone();
+        let mut tris = Vec::with_capacity(poly.len() - 2);
+        while ring.len() > 3 {
+            let m = ring.len();
+            let mut ear = None;
+            for k in 0..m {
+                let (a, b, c) = (ring[(k + m - 1) % m], ring[k], ring[(k + 1) % m]);
+                let (qa, qb, qc) = (q(a), q(b), q(c));
+                if cross(qa, qb, qc) <= 0.0 {
+                    continue;
+                }
+                let blocked = ring.iter().any(|&o| {
+                    if o == a || o == b || o == c {
+                        return false;
+                    }
+                    let qo = q(o);
+                    cross(qa, qb, qo) >= 0.0 && cross(qb, qc, qo) >= 0.0 && cross(qc, qa, qo) >= 0.0
+                });
+                if !blocked {
+                    ear = Some(k);
+                    break;
+                }
+            }
+            // No ear (a degenerate or self-overlapping polygon): cut at the first vertex.
+            let k = ear.unwrap_or(0);
+            tris.push([ring[(k + m - 1) % m], ring[k], ring[(k + 1) % m]]);
+            ring.remove(k);
+        }
+        tris.push([ring[0], ring[1], ring[2]]);
+        out[*start..*start + tris.len()].copy_from_slice(&tris);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn concave_polygons_are_ear_clipped_and_convex_ones_keep_their_fan() {
+        // An L-shaped hexagon in the z = 0 plane, counter-clockwise seen from +z; its fan
+        // from vertex 0 (the reflex corner is vertex 3) overlaps itself.
+        let v: Vec<DVec3> = [(0., 0.), (2., 0.), (2., 1.), (1., 1.), (1., 2.), (0., 2.)]
+            .iter()
+            .map(|&(x, y)| DVec3::new(x, y, 0.0))
+            .collect();
+        for poly in [vec![0u32, 1, 2, 3, 4, 5], vec![2, 3, 4, 5, 0, 1]] {
+            let (mut out, mut polys) = (Vec::new(), Vec::new());
+            fan_polygon(&poly, &mut out, &mut polys);
+            retriangulate(&v, &mut out, &polys);
+            assert_eq!(out.len(), 4);
+            let mut area = 0.0;
+            for t in &out {
+                let c = (v[t[1] as usize] - v[t[0] as usize]).cross(v[t[2] as usize] - v[t[0] as usize]);
+                assert!(c.z > 0.0, "{poly:?}: triangle {t:?} is turned over or flat");
+                area += c.z / 2.0;
+            }
+            assert!((area - 3.0).abs() < 1e-12, "{poly:?}: area {area}");
+        }
+        let (mut out, mut polys) = (Vec::new(), Vec::new());
+        fan_polygon(&[0, 1, 2, 5], &mut out, &mut polys);
+        retriangulate(&v, &mut out, &polys);
+        assert_eq!(out, vec![[0, 1, 2], [0, 2, 5]]);
+    }
 
     #[test]
     fn tokens_track_lines_and_comments() {
