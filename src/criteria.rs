@@ -190,11 +190,19 @@ impl CriteriaError {
 
 impl fmt::Display for CriteriaError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} = {} is invalid: expected {}", self.criterion, self.value, self.expected)
+        let v = self.value;
+        if v != 0.0 && v.is_finite() && (v.abs() < 1e-4 || v.abs() >= 1e9) {
+            write!(f, "{} = {v:e} is invalid: expected {}", self.criterion, self.expected)
+        } else {
+            write!(f, "{} = {v} is invalid: expected {}", self.criterion, self.expected)
+        }
     }
 }
 
 impl std::error::Error for CriteriaError {}
+
+/// The smallest radius-edge ratio of any tetrahedron: the regular one's, sqrt(6)/4.
+pub const MIN_RADIUS_EDGE_RATIO: f64 = 0.612_372_435_695_794_5;
 
 /// The refinement criteria. `None` = not used.
 #[derive(Clone, Debug, Default)]
@@ -277,6 +285,16 @@ impl Criteria {
         if let Some(r) = self.cell_radius_edge_ratio {
             if !(r.is_finite() && r > 0.0) {
                 return Err(CriteriaError::new("cell_radius_edge_ratio", r, "a positive ratio (2 or more guarantees termination)"));
+            }
+            if r < MIN_RADIUS_EDGE_RATIO {
+                // No tetrahedron has a smaller ratio than the regular one: refinement could
+                // never end (it would only stop at a budget, or exhaust memory).
+                return Err(CriteriaError::new(
+                    "cell_radius_edge_ratio",
+                    r,
+                    "a ratio of at least 0.6124 (the regular tetrahedron's, sqrt(6)/4: no tetrahedron has less); \
+                     2 or more guarantees termination",
+                ));
             }
             if r < 2.0 {
                 warnings.push(format!(

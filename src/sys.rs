@@ -40,3 +40,24 @@ extern "C" {
     #[wasm_bindgen(js_namespace = performance, js_name = now)]
     fn performance_now() -> f64;
 }
+
+/// The memory this process can use, in bytes: the machine's physical memory (Linux:
+/// `MemTotal`), 4 GiB in WebAssembly (a 32-bit address space), `None` where unknown. Used
+/// to refuse runs whose size estimate is far beyond it before they allocate.
+pub fn memory_bytes() -> Option<f64> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        Some(4.0 * 1024.0 * 1024.0 * 1024.0)
+    }
+    #[cfg(all(not(target_arch = "wasm32"), target_os = "linux"))]
+    {
+        let s = std::fs::read_to_string("/proc/meminfo").ok()?;
+        let line = s.lines().find(|l| l.starts_with("MemTotal:"))?;
+        let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+        Some(kb * 1024.0)
+    }
+    #[cfg(all(not(target_arch = "wasm32"), not(target_os = "linux")))]
+    {
+        None
+    }
+}

@@ -236,6 +236,21 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
             if n == 0 {
                 return Err(UsageError("--random needs at least 1 point".into()));
             }
+            // About 300 bytes per point (coordinates, weights, cells, the build's buffers):
+            // refused before allocating when far beyond the machine's memory, instead of an
+            // allocation failure (abort) later.
+            if let Some(mem) = delmesh::sys::memory_bytes() {
+                let need = n as f64 * 300.0;
+                if need > mem {
+                    return Err(UsageError(format!(
+                        "--random {n}: a triangulation of {n} points needs about {:.0} GB of memory and this machine \
+                         has {:.0} GB: give at most about {} points",
+                        need / 1e9,
+                        mem / 1e9,
+                        (mem / 300.0 / 1e6).floor() * 1e6
+                    )));
+                }
+            }
             delmesh::delaunay::random_points(n, seed, weighted)
         }
     };
@@ -333,7 +348,8 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
   --stats           print one JSON line: vertices, boundary_facets, cells, subdomains, time_s
                     (per phase), refine_s, total_s, vertices_per_s, peak_rss_mb,
                     min_dihedral_deg, max_dihedral_deg, dihedral_lt_5, dihedral_lt_10,
-                    min_facet_angle_deg, corners, feature_edges, polylines, complete; with
+                    min_facet_angle_deg, corners, feature_edges, polylines, complete,
+                    volume_mismatch (the mesh's volume differs from the input's), warnings; with
                     --out also extract_s and write_s (seconds extracting the mesh and
                     writing the file)";
 
@@ -441,6 +457,24 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let msh_binary = f.switch("--msh-binary")?;
     let stats = f.switch("--stats")?;
     f.finish()?;
+    if let Some(e) = reb {
+        let min = delmesh::domain::labeled::MIN_RELATIVE_ERROR;
+        if !(min..1.0).contains(&e) {
+            return Err(UsageError(format!(
+                "--relative-error-bound {e:e} is out of range: give a value in [{min:e}, 1) (finer than doubles \
+                 resolve, bisection could not reach it; the default is 1e-3)"
+            )));
+        }
+    }
+    if let Some(r) = rer {
+        let min = delmesh::criteria::MIN_RADIUS_EDGE_RATIO;
+        if r < min {
+            return Err(UsageError(format!(
+                "--cell-radius-edge-ratio {r} is impossible: no tetrahedron has a ratio below the regular \
+                 tetrahedron's {min:.4} (sqrt(6)/4); give 2 or more (termination is guaranteed from 2)"
+            )));
+        }
+    }
     if let Some(a) = facet_angle {
         if !(a.is_finite() && a > 0.0 && a < 90.0) {
             return Err(UsageError(format!("--facet-angle must be in (0, 90) degrees, got {a}")));
@@ -702,6 +736,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     for w in &built.warnings {
         eprintln!("delmesh: warning: {w}");
     }
+    let built_warnings = built.warnings.len();
     let domain = built.domain;
     if let Some(detected) = built.features {
         match &mut graph {
@@ -784,6 +819,8 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         eprint!("\r\x1b[2K");
     }
     let times = mesher.phase_times();
+    let volume_mismatch = mesher.warnings().iter().any(|w| w.starts_with(delmesh::refine::verify::VOLUME_WARNING));
+    let warnings_total = built_warnings + mesher.warnings().len();
     // Extracting the mesh and writing it (--stats: extract_s and write_s). The mesher is
     // given up for the extraction (Mesher::into_mesh frees its queues and domain first and
     // its complex after): the statistics then come from the mesh, the same numbers.
@@ -836,7 +873,8 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             "{{\"vertices\":{},\"boundary_facets\":{},\"cells\":{},\"subdomains\":{},\"time_s\":{{{t}}},\
              \"refine_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
-             \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{}{out_t}}}",
+             \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{},\
+             \"volume_mismatch\":{},\"warnings\":{}{out_t}}}",
             nv,
             ntri,
             ntet,
@@ -853,6 +891,8 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             fc.feature_edges,
             fc.polylines,
             budget_error.is_none(),
+            volume_mismatch,
+            warnings_total,
         );
     }
     if let Some(e) = budget_error {

@@ -160,6 +160,37 @@ impl fmt::Display for BuildError {
 
 impl std::error::Error for BuildError {}
 
+/// A warning when the points are so far from the origin for their extent that doubles
+/// resolve them only coarsely (a unit model shifted by 1e15 lives on a grid of 0.125): the
+/// mesh's vertices would be snapped to that grid.
+pub fn far_from_origin(points: impl Iterator<Item = crate::geometry::DVec3>, name: &str) -> Option<String> {
+    use crate::geometry::DVec3;
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for p in points {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let size = (hi - lo).length();
+    let far = lo.abs().max(hi.abs()).max_element();
+    if !(size.is_finite() && far.is_finite() && size > 0.0) {
+        return None;
+    }
+    // The spacing of doubles at the farthest coordinate, against the model's size.
+    let resolution = far * f64::EPSILON;
+    if resolution <= 1e-7 * size {
+        return None;
+    }
+    Some(format!(
+        "{name}: the coordinates are far from the origin for the model's size ({} against a size of {}): \
+         doubles resolve only {} there ({:.0e} of the size), so mesh vertices are placed on that grid; \
+         translate the model near the origin (and back after meshing)",
+        crate::criteria::length(far),
+        crate::criteria::length(size),
+        crate::criteria::length(resolution),
+        resolution / size
+    ))
+}
+
 /// The triangles of an array-given surface, checked: every index names a vertex.
 fn checked_mesh(mesh: TriangleMesh, name: &str) -> Result<TriangleMesh, BuildError> {
     let n = mesh.vertices.len();
@@ -227,9 +258,12 @@ pub fn build_domain(spec: DomainSpec, relative_error: Option<f64>, caller: Calle
                 }
                 parts.push(Surface { mesh, inside: s.inside, outside: s.outside });
             }
+            let mut warnings = Vec::new();
+            if let Some(w) = far_from_origin(parts.iter().flat_map(|p| p.mesh.vertices.iter().copied()), &description) {
+                warnings.push(w);
+            }
             let mut d = PolyhedralDomain::complex_with_hint(parts, accept_defects, &description, caller.accept_defects())
                 .map_err(|e| BuildError::input(e.message))?;
-            let mut warnings = Vec::new();
             if accept_defects && d.defects.is_blocking() {
                 warnings.push(format!("meshing despite input defects ({})", caller.accept_defects()));
             }

@@ -57,6 +57,11 @@ pub struct LabeledDomain<F> {
     name: String,
 }
 
+/// The smallest relative error bound accepted: a few units in the last place of a double
+/// (2.2e-16). Bisection also stops where a midpoint is one of its ends (the interval cannot
+/// shrink further), so that a bound finer than the coordinates' resolution cannot loop.
+pub const MIN_RELATIVE_ERROR: f64 = 1e-15;
+
 /// CGAL's default relative error bound for bisection.
 pub const DEFAULT_RELATIVE_ERROR: f64 = 1e-3;
 
@@ -81,6 +86,12 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> LabeledDomain<F> {
         if !(relative_error.is_finite() && relative_error > 0.0 && relative_error < 1.0) {
             return Err(DomainError::new(format!(
                 "the relative error bound must be in (0, 1), got {relative_error}"
+            )));
+        }
+        if relative_error < MIN_RELATIVE_ERROR {
+            return Err(DomainError::new(format!(
+                "the relative error bound {relative_error:e} is below what double precision resolves: give \
+                 at least {MIN_RELATIVE_ERROR:e} (the default is {DEFAULT_RELATIVE_ERROR:e})"
             )));
         }
         Ok(LabeledDomain {
@@ -129,6 +140,10 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> Domain for LabeledDomain<F> {
         let tol2 = self.tolerance * self.tolerance;
         while (b - a).length_squared() > tol2 {
             let m = (a + b) * 0.5;
+            if m == a || m == b {
+                // Floating-point resolution: the interval cannot shrink further.
+                break;
+            }
             let lm = self.eval(m)?;
             if lm == la {
                 a = m;
@@ -225,6 +240,35 @@ impl<F: Fn(&[DVec3], &mut [Label]) -> Result<(), DomainError>> Domain for BatchL
     }
 }
 
+/// How much of its bounding sphere a domain reaches: the labels of [`SPHERE_PROBES`] points
+/// spread evenly just inside the sphere, in one batch. Returns how many are inside the domain
+/// (label not 0) and the first of them. A domain whose inside reaches its bounding sphere is
+/// cut by it (the mesh has a piece of the sphere as boundary); one that is inside at every
+/// probe is most likely larger than its sphere (or inside everywhere: `() => -1`).
+///
+/// # Errors
+/// As [`Domain::label_batch`] (the domain's function failed).
+pub fn sphere_reach(domain: &dyn Domain, center: DVec3, radius: f64) -> Result<(usize, Option<DVec3>), DomainError> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let r = radius * (1.0 - 1e-6);
+    let points: Vec<DVec3> = (0..SPHERE_PROBES)
+        .map(|k| {
+            let z = 1.0 - 2.0 * (k as f64 + 0.5) / SPHERE_PROBES as f64;
+            let s = (1.0 - z * z).sqrt();
+            let a = golden * k as f64;
+            center + DVec3::new(s * a.cos(), s * a.sin(), z) * r
+        })
+        .collect();
+    let mut labels = vec![0; points.len()];
+    domain.label_batch(&points, &mut labels)?;
+    let inside = labels.iter().filter(|&&l| l != 0).count();
+    let first = labels.iter().position(|&l| l != 0).map(|k| points[k]);
+    Ok((inside, first))
+}
+
+/// The number of points [`sphere_reach`] probes.
+pub const SPHERE_PROBES: usize = 200;
+
 /// Bisection of many segments at once: each step evaluates the midpoints of all segments
 /// still longer than `tolerance` in one batch.
 pub fn bisect_lockstep(
@@ -240,7 +284,13 @@ pub fn bisect_lockstep(
     let mut mids = Vec::new();
     let mut labels = Vec::new();
     while !active.is_empty() {
-        active.retain(|&i| (state[i].1 - state[i].0).length_squared() > tol2);
+        // A segment stops at the tolerance, or where its midpoint is one of its ends
+        // (floating-point resolution).
+        active.retain(|&i| {
+            let (a, b) = (state[i].0, state[i].1);
+            let m = (a + b) * 0.5;
+            (b - a).length_squared() > tol2 && m != a && m != b
+        });
         if active.is_empty() {
             break;
         }

@@ -222,6 +222,14 @@ pub trait Domain {
         0
     }
 
+    /// The volume of each subdomain (label, volume; label 0 left out) when the domain knows
+    /// it from its input: a triangle surface's enclosed volume, an image's voxels. The mesher
+    /// compares the result with it (a mesh that misses or adds a part of the domain is
+    /// reported, never silently complete). `None` (the default) when unknown.
+    fn known_volumes(&self) -> Option<Vec<(Label, f64)>> {
+        None
+    }
+
     /// A short description for messages, e.g. `implicit 'sphere'`.
     fn describe(&self) -> String {
         "domain".into()

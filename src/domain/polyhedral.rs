@@ -52,6 +52,9 @@ pub struct SurfaceDefects {
     pub reoriented: usize,
     /// Number of connected components turned inside out (negative volume), now fixed.
     pub inverted_components: usize,
+    /// Components nested inside an odd number of others: cavities (holes in the solid),
+    /// oriented inward (see [`check_and_orient`]).
+    pub cavities: usize,
 }
 
 impl SurfaceDefects {
@@ -209,15 +212,28 @@ pub fn check_and_orient(mesh: &mut TriangleMesh) -> SurfaceDefects {
         }
         ncomp += 1;
     }
-    // Signed volume per component; negative: inside out.
+    // Signed volume per component (about a point near the surface, for precision far from
+    // the origin); negative: inside out.
+    let o = v.first().copied().unwrap_or(DVec3::ZERO);
     let mut vol = vec![0.0f64; ncomp as usize];
     for (i, t) in mesh.triangles.iter().enumerate() {
-        let (a, b, c) = (v[t[0] as usize], v[t[1] as usize], v[t[2] as usize]);
+        let (a, b, c) = (v[t[0] as usize] - o, v[t[1] as usize] - o, v[t[2] as usize] - o);
         vol[comp[i] as usize] += a.dot(b.cross(c)) / 6.0;
     }
+    // Several closed components in one surface are read by nesting parity, as CGAL's
+    // polyhedral domain reads them: a component inside an odd number of others bounds a
+    // cavity (its normal points into the hole), inside an even number a solid (outward).
+    let depth = nesting_depths(mesh, &comp, ncomp as usize);
     for (c, &vc) in vol.iter().enumerate() {
-        if vc < 0.0 {
-            d.inverted_components += 1;
+        let cavity = depth[c] % 2 == 1;
+        if cavity {
+            d.cavities += 1;
+        }
+        // A cavity's component wants a negative volume, a solid's a positive one.
+        if (vc < 0.0) != cavity {
+            if !cavity {
+                d.inverted_components += 1;
+            }
             for (i, t) in mesh.triangles.iter_mut().enumerate() {
                 if comp[i] as usize == c {
                     t.swap(1, 2);
@@ -227,6 +243,140 @@ pub fn check_and_orient(mesh: &mut TriangleMesh) -> SurfaceDefects {
     }
     d.self_intersections = self_intersections(mesh, &d.degenerate_triangles, 100);
     d
+}
+
+/// The winding number of the closed triangle set `tris` around `p` (the sum of the
+/// triangles' solid angles over 4 pi, rounded): +-1 inside a closed component, 0 outside,
+/// whatever the orientation's sign convention (taken in absolute value by the callers).
+fn winding_number(verts: &[DVec3], tris: impl Iterator<Item = [u32; 3]>, p: DVec3) -> i64 {
+    let mut sum = 0.0;
+    for t in tris {
+        let (a, b, c) = (verts[t[0] as usize] - p, verts[t[1] as usize] - p, verts[t[2] as usize] - p);
+        let (la, lb, lc) = (a.length(), b.length(), c.length());
+        let num = a.dot(b.cross(c));
+        let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+        sum += 2.0 * num.atan2(den);
+    }
+    (sum / (4.0 * std::f64::consts::PI)).round() as i64
+}
+
+/// For each connected component (`comp[t]`, `n` of them), how many other components enclose
+/// it: the winding number of each other component around a point of this one (the centroid
+/// of its first triangle), for the components whose box holds that point.
+fn nesting_depths(mesh: &TriangleMesh, comp: &[u32], n: usize) -> Vec<usize> {
+    let mut depth = vec![0usize; n];
+    if n < 2 {
+        return depth;
+    }
+    let v = &mesh.vertices;
+    let mut lo = vec![DVec3::splat(f64::INFINITY); n];
+    let mut hi = vec![DVec3::splat(f64::NEG_INFINITY); n];
+    let mut sample: Vec<Option<DVec3>> = vec![None; n];
+    let mut members: Vec<Vec<[u32; 3]>> = vec![Vec::new(); n];
+    for (i, t) in mesh.triangles.iter().enumerate() {
+        let c = comp[i] as usize;
+        let p = t.map(|k| v[k as usize]);
+        for q in p {
+            lo[c] = lo[c].min(q);
+            hi[c] = hi[c].max(q);
+        }
+        let area = (p[1] - p[0]).cross(p[2] - p[0]).length();
+        if sample[c].is_none() && area > 0.0 {
+            sample[c] = Some((p[0] + p[1] + p[2]) / 3.0);
+        }
+        members[c].push(*t);
+    }
+    for c in 0..n {
+        let Some(p) = sample[c] else { continue };
+        for o in 0..n {
+            if o == c || p.cmplt(lo[o]).any() || p.cmpgt(hi[o]).any() {
+                continue;
+            }
+            if winding_number(v, members[o].iter().copied(), p) != 0 {
+                depth[c] += 1;
+            }
+        }
+    }
+    depth
+}
+
+/// The subdomains on the surfaces' sides must describe one bounded domain:
+/// * the outermost surfaces (inside no other) have subdomain 0 outside: the region beyond
+///   every surface is unbounded, and 0 is "outside the domain";
+/// * a triangle given twice (two surfaces sharing a face) has the same subdomain on each of
+///   its sides in both.
+fn check_sides(verts: &[DVec3], tris: &[[u32; 3]], sides: &[(Label, Label)], surface_of: &[u32], name: &str) -> Result<(), PolyhedralError> {
+    let err = |message: String| PolyhedralError { message, defects: None };
+    let ns = surface_of.last().map_or(0, |&s| s as usize + 1);
+    let mut first = vec![usize::MAX; ns];
+    for (t, &s) in surface_of.iter().enumerate() {
+        if first[s as usize] == usize::MAX {
+            first[s as usize] = t;
+        }
+    }
+    for s in 0..ns {
+        let t0 = first[s];
+        if t0 == usize::MAX || sides[t0].1 == 0 {
+            continue;
+        }
+        let p = tris[t0].map(|k| verts[k as usize]);
+        let c = (p[0] + p[1] + p[2]) / 3.0;
+        let enclosed = (0..ns).any(|o| {
+            o != s && winding_number(verts, tris.iter().zip(surface_of).filter(|(_, &so)| so as usize == o).map(|(t, _)| *t), c) != 0
+        });
+        if !enclosed {
+            let (i, o) = sides[t0];
+            return Err(err(format!(
+                "{name}{}: the outside of this surface is subdomain {o}, but nothing encloses it: the region \
+                 outside every surface is unbounded and must be 0 (outside the domain); give it the \
+                 subdomains INSIDE,0 (e.g. FILE:{},0{})",
+                if ns > 1 { format!(" (surface {})", s + 1) } else { String::new() },
+                if i != 0 { i } else { o },
+                if i == 0 { ", or swap the two labels" } else { "" },
+            )));
+        }
+    }
+    if ns < 2 {
+        return Ok(());
+    }
+    // Triangles with the same three corners, found by sorting their corners' coordinates.
+    let key = |t: &[u32; 3]| -> ([[u64; 3]; 3], bool) {
+        let mut c = t.map(|k| verts[k as usize].to_array().map(f64::to_bits));
+        // Sorting three items: count swaps for the orientation's parity.
+        let mut odd = false;
+        for (a, b) in [(0, 1), (1, 2), (0, 1)] {
+            if c[a] > c[b] {
+                c.swap(a, b);
+                odd = !odd;
+            }
+        }
+        (c, odd)
+    };
+    let mut keyed: Vec<([[u64; 3]; 3], bool, usize)> = tris.iter().enumerate().map(|(i, t)| {
+        let (k, odd) = key(t);
+        (k, odd, i)
+    }).collect();
+    keyed.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.2.cmp(&b.2)));
+    for w in keyed.windows(2) {
+        if w[0].0 != w[1].0 {
+            continue;
+        }
+        // (behind, in front) of the triangle in its sorted corner order.
+        let side = |&(_, odd, i): &([[u64; 3]; 3], bool, usize)| if odd { (sides[i].1, sides[i].0) } else { sides[i] };
+        let (a, b) = (side(&w[0]), side(&w[1]));
+        if a != b {
+            let (s1, s2) = (surface_of[w[0].2] + 1, surface_of[w[1].2] + 1);
+            let p = verts[tris[w[0].2][0] as usize];
+            return Err(err(format!(
+                "{name}: surfaces {s1} and {s2} share a triangle (at {:.6} {:.6} {:.6}) with different subdomains \
+                 on its sides ({} and {} on one side, {} and {} on the other): the subdomains would depend on \
+                 which surface is read first; give each shared face once, or label the surfaces so that both \
+                 agree",
+                p.x, p.y, p.z, a.0, b.0, a.1, b.1
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Exact test: does segment `[a, b]` touch triangle `t` (including its edges, vertices, and a
@@ -672,6 +822,8 @@ pub struct PolyhedralDomain {
     name: String,
     /// The defects found (empty unless accepted).
     pub defects: SurfaceDefects,
+    /// Each subdomain's enclosed volume (closed surfaces only).
+    volumes: Option<Vec<(Label, f64)>>,
 }
 
 /// Why a polyhedral domain could not be built.
@@ -725,6 +877,7 @@ impl PolyhedralDomain {
         let mut tris = Vec::new();
         let mut sides = Vec::new();
         let mut patches = Vec::new();
+        let mut surface_of: Vec<u32> = Vec::new();
         let mut all = SurfaceDefects::default();
         for (si, mut s) in surfaces.into_iter().enumerate() {
             if s.mesh.triangles.is_empty() {
@@ -766,6 +919,7 @@ impl PolyhedralDomain {
                 }
                 tris.push([t[0] + base, t[1] + base, t[2] + base]);
                 sides.push((s.inside, s.outside));
+                surface_of.push(si as u32);
                 patches.push(s.mesh.patches.get(k).copied().unwrap_or(0) + 1000 * si as i32 + 1);
             }
             all.boundary_edges.extend(d.boundary_edges);
@@ -781,6 +935,24 @@ impl PolyhedralDomain {
                 defects: Some(all),
             });
         }
+        check_sides(&verts, &tris, &sides, &surface_of, name)?;
+        // The volume of each subdomain (for the check of the result), when the surfaces are
+        // closed: each triangle, oriented outward from its inside, adds to its inside and
+        // takes from its outside.
+        let volumes = if all.is_blocking() {
+            None
+        } else {
+            let o = verts[tris[0][0] as usize];
+            let mut by: std::collections::BTreeMap<Label, f64> = Default::default();
+            for (t, &(i, out)) in tris.iter().zip(&sides) {
+                let (a, b, c) = (verts[t[0] as usize] - o, verts[t[1] as usize] - o, verts[t[2] as usize] - o);
+                let v = a.dot(b.cross(c)) / 6.0;
+                *by.entry(i).or_insert(0.0) += v;
+                *by.entry(out).or_insert(0.0) -= v;
+            }
+            by.remove(&0);
+            Some(by.into_iter().collect::<Vec<_>>())
+        };
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
         for p in &verts {
@@ -804,6 +976,7 @@ impl PolyhedralDomain {
             bbox,
             name: name.to_string(),
             defects: all,
+            volumes,
         })
     }
 
@@ -1212,6 +1385,10 @@ impl Domain for PolyhedralDomain {
 
     fn bipolar(&self) -> bool {
         false
+    }
+
+    fn known_volumes(&self) -> Option<Vec<(Label, f64)>> {
+        self.volumes.clone()
     }
 
     fn describe(&self) -> String {

@@ -20,6 +20,7 @@
 
 pub mod protect;
 pub mod queue;
+pub mod verify;
 
 use crate::complex::{Complex, DIM_CORNER, DIM_CURVE, DIM_SURFACE, DIM_VOLUME};
 use crate::domain::features::FeatureGraph;
@@ -203,6 +204,13 @@ impl From<TriangulationError> for MeshError {
 
 pub use crate::complex::{FixedHasher, FixedMap, OUTWARD};
 
+/// Sizes given per subdomain must name subdomains of the domain, when it knows them.
+fn check_subdomain_labels(criteria: &Criteria, domain: &dyn Domain) -> Result<(), MeshError> {
+    let Some(known) = domain.known_volumes() else { return Ok(()) };
+    let labels: Vec<crate::domain::Label> = known.iter().map(|(l, _)| *l).collect();
+    verify::check_labels(criteria, &labels).map_err(MeshError::Criteria)
+}
+
 /// Timing of each phase, seconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PhaseTimes {
@@ -273,6 +281,13 @@ impl Mesher {
         } else {
             0.1 * ext.x * ext.y * ext.z / (size * size * size)
         };
+        // Far beyond what the machine can hold (about 1 KB per vertex, ten times over, as
+        // the estimate is rough): refused unless the caller set a vertex budget.
+        let capacity = crate::sys::memory_bytes().unwrap_or(f64::INFINITY) / 1000.0;
+        if estimate > 10.0 * capacity && options.max_vertices.is_none() {
+            return Err(MeshError::Criteria(verify::too_small(&criteria, size, estimate, capacity)));
+        }
+        check_subdomain_labels(&criteria, domain.as_ref())?;
         if estimate > 2e7 && options.max_vertices.is_none() {
             warnings.push(format!(
                 "the sizes are very small for this domain: the mesh may need more than {:.0e} vertices; \
@@ -429,9 +444,10 @@ impl Mesher {
     fn step_inner(&mut self, budget: usize) -> Result<(), MeshError> {
         let t0 = crate::sys::now_seconds();
         let phase = self.phase;
-        let r = self.run_phase(phase, budget);
+        let mut r = self.run_phase(phase, budget);
         if phase != Phase::Done && self.phase == Phase::Done {
             self.check_feature_edges();
+            r = r.and_then(|_| self.check_result());
         }
         let dt = crate::sys::now_seconds() - t0;
         match phase {
@@ -457,6 +473,19 @@ impl Mesher {
                 cx.num_feature_edges()
             ));
         }
+    }
+
+    /// At the end of refinement: an empty mesh is an error, a volume that differs from the
+    /// domain's known one a warning (see [`verify`]).
+    fn check_result(&mut self) -> Result<(), MeshError> {
+        let Some(cx) = &self.complex else { return Ok(()) };
+        if verify::is_empty(cx) {
+            return Err(self.fail(MeshError::NoSurface { domain: self.domain.describe() }));
+        }
+        if let Some(w) = verify::volume_warning(cx, self.domain.as_ref()) {
+            self.warnings.push(w);
+        }
+        Ok(())
     }
 
     fn run_phase(&mut self, phase: Phase, budget: usize) -> Result<(), MeshError> {
@@ -556,6 +585,12 @@ impl Mesher {
             return Err(MeshError::NoSurface {
                 domain: self.domain.describe(),
             });
+        }
+        if let Some(m) = self.options.max_vertices {
+            let n = cx.triangulation().num_vertices();
+            if n >= m {
+                self.warnings.push(verify::budget_below_initial(n, m));
+            }
         }
         self.complex = Some(cx);
         self.queue_changes()?;

@@ -11,13 +11,50 @@ use crate::geometry::DVec3;
 use js_sys::{Array, Float64Array, Function, Int32Array, Reflect};
 use wasm_bindgen::{JsCast, JsValue};
 
+thread_local! {
+    /// When callbacks must stop ([`crate::sys::now_seconds`]), or infinity: set by the
+    /// binding around the steps where a budget cannot be checked between oracle calls.
+    static DEADLINE: std::cell::Cell<f64> = const { std::cell::Cell::new(f64::INFINITY) };
+}
+
+/// The message of the error a callback domain returns once the deadline has passed.
+pub const DEADLINE_PASSED: &str = "the time limit passed while the domain's callbacks were running";
+
+/// Sets the deadline of every callback domain (infinity: none). Initialization probes the
+/// domain with tens of thousands of calls in one step: with a deadline, the callbacks
+/// themselves stop it when the time limit passes.
+pub fn set_deadline(t: f64) {
+    DEADLINE.with(|d| d.set(t));
+}
+
+#[inline]
+fn check_deadline() -> Result<(), DomainError> {
+    let d = DEADLINE.with(|d| d.get());
+    if d.is_finite() && crate::sys::now_seconds() > d {
+        return Err(DomainError::new(DEADLINE_PASSED));
+    }
+    Ok(())
+}
+
 /// The message of a thrown JavaScript value (an `Error`'s message, or its string form).
 pub fn js_message(e: &JsValue) -> String {
     if let Some(err) = e.dyn_ref::<js_sys::Error>() {
         return String::from(err.message());
     }
-    e.as_string()
-        .unwrap_or_else(|| js_sys::JSON::stringify(e).map(String::from).unwrap_or_else(|_| "unknown error".into()))
+    if let Some(s) = e.as_string() {
+        return s;
+    }
+    // JSON.stringify gives `undefined` (not a string) for undefined, functions and symbols:
+    // never convert that into a Rust string unchecked.
+    if e.is_undefined() {
+        return "undefined".into();
+    }
+    match js_sys::JSON::stringify(e).ok().and_then(|s| s.as_string()) {
+        Some(s) => s,
+        None if e.is_function() => "a function".into(),
+        None if e.is_symbol() => "a symbol".into(),
+        None => format!("{e:?}"),
+    }
 }
 
 /// How messages name a callback by default: "the domain's `function` callback".
@@ -40,6 +77,7 @@ fn threw(who: &str, e: &JsValue) -> DomainError {
 
 /// A scalar callback's value at `p`: a finite or infinite number, not NaN.
 fn scalar_at(f: &Function, who: &str, p: DVec3) -> Result<f64, DomainError> {
+    check_deadline()?;
     let v = f
         .call3(&JsValue::NULL, &p.x.into(), &p.y.into(), &p.z.into())
         .map_err(|e| threw(who, &e))?;
@@ -50,11 +88,17 @@ fn scalar_at(f: &Function, who: &str, p: DVec3) -> Result<f64, DomainError> {
             p.x, p.y, p.z
         ))),
         None => Err(DomainError::new(format!(
-            "{who} returned a non-number ({}) at ({}, {}, {})",
+            "{who} returned a non-number ({}) at ({}, {}, {}){}",
             js_message(&v),
             p.x,
             p.y,
-            p.z
+            p.z,
+            if v.is_undefined() {
+                ": it must return a number, negative inside (a `source` is a function body: it needs `return`, \
+                 e.g. 'return x * x + y * y + z * z - 1')"
+            } else {
+                ""
+            }
         ))),
     }
 }
@@ -84,18 +128,32 @@ fn flat(points: &[DVec3]) -> Float64Array {
 /// Calls a batch callback `(points, out) => void | values` and returns the values: either
 /// what it wrote into `out` or, if it returned an array-like, that (of the right length).
 fn call_batch(f: &Function, who: &str, points: &[DVec3], int_out: bool) -> Result<Vec<f64>, DomainError> {
+    check_deadline()?;
     let n = points.len();
     let pts = flat(points);
+    // `out` starts filled with a value no callback writes (NaN; i32::MIN for labels, which
+    // are at most i32::MAX in magnitude): an entry left unwritten is an error, not a zero.
     let (out, ret) = if int_out {
         let out = Int32Array::new_with_length(n as u32);
+        out.fill(i32::MIN, 0, n as u32);
         let r = f.call2(&JsValue::NULL, &pts, &out).map_err(|e| threw(who, &e))?;
-        (out.to_vec().into_iter().map(|x| x as f64).collect::<Vec<f64>>(), r)
+        (out.to_vec().into_iter().map(|x| if x == i32::MIN { f64::NAN } else { x as f64 }).collect::<Vec<f64>>(), r)
     } else {
         let out = Float64Array::new_with_length(n as u32);
+        out.fill(f64::NAN, 0, n as u32);
         let r = f.call2(&JsValue::NULL, &pts, &out).map_err(|e| threw(who, &e))?;
         (out.to_vec(), r)
     };
     if ret.is_undefined() || ret.is_null() {
+        if let Some(k) = out.iter().position(|x| x.is_nan()) {
+            let p = points[k];
+            return Err(DomainError::new(format!(
+                "{who} left out[{k}] unwritten (or wrote NaN{}) for point {k} ({}, {}, {}) of {n}: write one \
+                 value per point into out (out[k] for the point at points[3k..3k+3]), or return an array of {n} values",
+                if int_out { ", or -2147483648" } else { "" },
+                p.x, p.y, p.z
+            )));
+        }
         return Ok(out);
     }
     // A returned array-like replaces `out`.
@@ -330,6 +388,15 @@ impl Domain for OracleDomain {
                 let p = point_of(&arr.get(i), "each of oracle.initialPoints")?;
                 out.push(SurfacePoint { point: p, sides: (1, 0), patch: -1 });
             }
+        }
+        // Points outside the box are outside the domain: meshing from them gives nothing.
+        if let Some((k, p)) = out.iter().enumerate().find(|(_, s)| !self.bbox.contains(s.point)) {
+            let (lo, hi) = (self.bbox.min, self.bbox.max);
+            return Err(DomainError::new(format!(
+                "oracle.initialPoints returned point {k} ({}, {}, {}) outside oracle.bbox [{}, {}, {}, {}, {}, {}]: \
+                 initial points must lie on the surface, inside the box (or enlarge bbox)",
+                p.point.x, p.point.y, p.point.z, lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+            )));
         }
         Ok(out)
     }

@@ -42,7 +42,7 @@ fn string(d: &JsValue, key: &str) -> Result<Option<String>, JsFailure> {
     if v.is_undefined() || v.is_null() {
         return Ok(None);
     }
-    v.as_string().map(Some).ok_or_else(|| JsFailure::option(format!("domain.{key} must be a string")))
+    v.as_string().map(Some).ok_or_else(|| JsFailure::option(format!("domain.{key} must be a string, got {}", shown(&v))))
 }
 
 /// An optional number option.
@@ -51,7 +51,21 @@ fn number(d: &JsValue, key: &str) -> Result<Option<f64>, JsFailure> {
     if v.is_undefined() || v.is_null() {
         return Ok(None);
     }
-    v.as_f64().map(Some).ok_or_else(|| JsFailure::option(format!("domain.{key} must be a number")))
+    v.as_f64().map(Some).ok_or_else(|| {
+        let hint = match v.as_string().map(|t| t.trim().parse::<f64>()) {
+            Some(Ok(x)) => format!(": write {key}: {x} (a number, not a string)"),
+            _ => String::new(),
+        };
+        JsFailure::option(format!("domain.{key} must be a number, got {}{hint}", shown(&v)))
+    })
+}
+
+/// A value as messages show it: strings quoted, with its type.
+fn shown(v: &JsValue) -> String {
+    match v.as_string() {
+        Some(t) => format!("'{t}' (a string)"),
+        None => format!("{} ({})", super::domain::js_message(v), v.js_typeof().as_string().unwrap_or_default()),
+    }
 }
 
 /// Is `v` a typed array of numbers (not BigInt) or a plain array?
@@ -176,7 +190,12 @@ pub fn surface_spec(d: &JsValue, surf: &JsValue) -> Result<DomainSpec, JsFailure
     let accept_defects = match accept.as_bool() {
         Some(b) => b,
         None if accept.is_undefined() => false,
-        None => return Err(JsFailure::option("domain.acceptDefects must be true or false")),
+        None => {
+            return Err(JsFailure::option(format!(
+                "domain.acceptDefects must be true or false, got {}",
+                shown(&accept)
+            )))
+        }
     };
     Ok(DomainSpec::Surfaces {
         surfaces: vec![SurfaceInput { source, name: name.clone(), inside: 1, outside: 0 }],

@@ -181,7 +181,9 @@ fn make_domain(d: &JsValue, rel: f64, features: Option<f64>) -> Result<(Box<dyn 
             2 => domain::batch_domain(f, false, b, rel, n),
             _ => domain::batch_domain(f, true, b, rel, n),
         };
-        return Ok((r.map_err(domain_error)?, Vec::new(), None));
+        let dom = r.map_err(domain_error)?;
+        let warnings = bounding_sphere_check(dom.as_ref(), b, key)?;
+        return Ok((dom, warnings, None));
     }
     let o = get(d, "oracle");
     if o.is_object() {
@@ -208,6 +210,33 @@ fn make_domain(d: &JsValue, rel: f64, features: Option<f64>) -> Result<(Box<dyn 
         return built(inputs::image_spec(d, &img)?);
     }
     Err(JsFailure::option("options.domain has none of: implicit, function, batch, label, labelBatch, oracle, surface, image"))
+}
+
+/// A callback domain must lie inside its bounding sphere: inside at every probe of the
+/// sphere (`() => -1`, a unit sphere with `boundingRadius: 0.5`) is an error, since the mesh
+/// would be the bounding sphere; inside at some probes is a warning (the sphere cuts it).
+fn bounding_sphere_check(dom: &dyn Domain, b: Bounds, key: &str) -> Result<Vec<String>, JsFailure> {
+    let Bounds::Sphere { center, radius } = b else { return Ok(Vec::new()) };
+    let (inside, first) = crate::domain::labeled::sphere_reach(dom, center, radius).map_err(domain_error)?;
+    let n = crate::domain::labeled::SPHERE_PROBES;
+    let at = first.map(|p| format!(" (e.g. at {:.4}, {:.4}, {:.4})", p.x, p.y, p.z)).unwrap_or_default();
+    if inside == n {
+        return Err(JsFailure::new(
+            crate::error::ErrorCode::InvalidInput,
+            format!(
+                "domain.{key} is inside the domain at every one of {n} points of its bounding sphere (boundingRadius \
+                 {radius}){at}: the mesh would be the bounding sphere itself. Give a boundingRadius (and center) that \
+                 encloses the object, and check the sign convention (negative inside)"
+            ),
+        ));
+    }
+    if inside > 0 {
+        return Ok(vec![format!(
+            "domain.{key} reaches its bounding sphere (boundingRadius {radius}) at {inside} of {n} probes{at}: the mesh \
+             is cut by the sphere there; give a larger boundingRadius if the object is larger"
+        )]);
+    }
+    Ok(Vec::new())
 }
 
 /// `options.features`: `true` (detect creases at 60 degrees), `{ angle?, polylines? }`
@@ -288,6 +317,8 @@ pub struct WasmMesher {
     /// matters is the peak).
     inner: Option<Mesher>,
     mesh: Option<Mesh>,
+    /// `timeLimit`, seconds.
+    time_limit: Option<f64>,
     /// Polylines (feature curves) protected.
     polylines: usize,
     domain_s: f64,
@@ -361,6 +392,13 @@ impl WasmMesher {
         let opts: OptionsJs =
             serde_wasm_bindgen::from_value(options.clone()).map_err(|e| JsFailure::option(format!("invalid options: {e}")))?;
         let rel = opts.relative_error_bound.unwrap_or(DEFAULT_RELATIVE_ERROR);
+        if !(rel.is_finite() && (crate::domain::labeled::MIN_RELATIVE_ERROR..1.0).contains(&rel)) {
+            return Err(JsFailure::option(format!(
+                "relativeErrorBound must be in [{:e}, 1) (finer than doubles resolve, bisection could not reach it; \
+                 the default is {DEFAULT_RELATIVE_ERROR:e}), got {rel}",
+                crate::domain::labeled::MIN_RELATIVE_ERROR
+            )));
+        }
         let t0 = crate::sys::now_seconds();
         let (domain, domain_warnings, detected) = make_domain(&get(&options, "domain"), rel, detect)?;
         let mut graph = polylines;
@@ -405,6 +443,7 @@ impl WasmMesher {
         Ok(WasmMesher {
             inner: Some(inner),
             mesh: None,
+            time_limit: opts.time_limit,
             polylines,
             domain_s,
             surface_only: opts.surface_only,
@@ -450,7 +489,22 @@ impl WasmMesher {
             return Ok(o.into());
         };
         self.mesh = None;
+        // Initialization is one step of many oracle calls: the callbacks stop it at the time
+        // limit (the later phases check the clock between insertions, and an insertion
+        // interrupted inside would leave the complex inconsistent: only here).
+        let deadline = match (self.time_limit, inner.phase()) {
+            (Some(t), Phase::Init) => crate::sys::now_seconds() + (t - inner.progress().elapsed_s).max(0.0),
+            _ => f64::INFINITY,
+        };
+        domain::set_deadline(deadline);
         let r = inner.step(max_insertions.max(1) as usize);
+        domain::set_deadline(f64::INFINITY);
+        let r = match (r, self.time_limit) {
+            (Err(MeshError::Domain(e)), Some(limit)) if e.message.contains(domain::DEADLINE_PASSED) => {
+                Err(MeshError::TimeLimit { limit })
+            }
+            (r, _) => r,
+        };
         if let Some(f) = self.sizing_failure.borrow_mut().take() {
             self.failed = Some(f.clone());
             return Err(f);

@@ -1,0 +1,146 @@
+//! Checks of a finished mesh against what the domain knows of itself (issue 14): a result
+//! that does not match its input is reported, never silently complete.
+//!
+//! * An empty result (no cell of `Del|Ω`, or no surface facet in surface-only mode) is an
+//!   error ([`super::MeshError::NoSurface`]): refinement never added a part of the domain.
+//! * When the domain knows its subdomains' volumes ([`Domain::known_volumes`]: a triangle
+//!   surface's enclosed volume, an image's voxels), the mesh's volumes are compared with
+//!   them: a difference of more than [`VOLUME_TOLERANCE`] of the whole (or of a subdomain's
+//!   own volume, for one that is not a sliver of the whole) is a warning naming the volumes
+//!   and what to do. A part of the domain left out, a cavity filled, a plate meshed as one
+//!   tetrahedron: all change the volume by far more than any approximation error of a
+//!   surface mesh within its facet distance.
+
+use crate::complex::Complex;
+use crate::domain::{Domain, Label};
+use crate::criteria::{Criteria, CriteriaError, SizingField};
+use std::collections::BTreeMap;
+
+/// How the volume warning starts (callers test for it: the CLI's `volume_mismatch`).
+pub const VOLUME_WARNING: &str = "the mesh does not match its domain";
+
+/// The largest relative volume difference accepted without a warning.
+pub const VOLUME_TOLERANCE: f64 = 0.05;
+
+/// The volume of each subdomain of the complex's `Del|Ω` (label 0 left out).
+pub fn mesh_volumes(cx: &Complex) -> BTreeMap<Label, f64> {
+    let tri = cx.triangulation();
+    let mut out = BTreeMap::new();
+    for c in tri.cells() {
+        let l = cx.cell_label(c.0);
+        if l == 0 {
+            continue;
+        }
+        let v = tri.cell_raw(c.0).map(|x| tri.point(crate::VertexId(x)));
+        let vol = (v[1] - v[0]).dot((v[2] - v[0]).cross(v[3] - v[0])).abs() / 6.0;
+        *out.entry(l).or_insert(0.0) += vol;
+    }
+    out
+}
+
+/// A warning when the mesh's volumes differ from the domain's known ones (see the module
+/// documentation), or `None`.
+pub fn volume_warning(cx: &Complex, domain: &dyn Domain) -> Option<String> {
+    if cx.surface_only() {
+        return None;
+    }
+    let known = domain.known_volumes()?;
+    let total_known: f64 = known.iter().map(|(_, v)| v.abs()).sum();
+    if !(total_known.is_finite() && total_known > 0.0) {
+        return None;
+    }
+    let mesh = mesh_volumes(cx);
+    let total_mesh: f64 = mesh.values().sum();
+    let rel = (total_mesh - total_known).abs() / total_known;
+    let mut worst: Option<(Label, f64, f64, f64)> = None;
+    for &(l, v) in &known {
+        let m = mesh.get(&l).copied().unwrap_or(0.0);
+        // Subdomains smaller than a hundredth of the whole are only checked through the total.
+        if v.abs() < 0.01 * total_known {
+            continue;
+        }
+        let r = (m - v).abs() / v.abs();
+        if r > 2.0 * VOLUME_TOLERANCE && worst.is_none_or(|w| r > w.3) {
+            worst = Some((l, m, v, r));
+        }
+    }
+    if rel <= VOLUME_TOLERANCE && worst.is_none() {
+        return None;
+    }
+    let g = crate::criteria::length;
+    let mut msg = format!(
+        "{VOLUME_WARNING}: its volume is {} where the domain's is {} ({:+.1}%)",
+        crate::criteria::length(total_mesh),
+        crate::criteria::length(total_known),
+        100.0 * (total_mesh - total_known) / total_known
+    );
+    if let Some((l, m, v, _)) = worst {
+        msg.push_str(&format!("; subdomain {l}: {} for {}", g(m), g(v)));
+    }
+    msg.push_str(
+        ": parts thinner than the sizes may be missing or filled; give smaller sizes (facet_size, \
+         facet_distance, cell_size) and check the input's sides (nested or overlapping surfaces)",
+    );
+    Some(msg)
+}
+
+/// Is the finished complex empty (nothing of the domain in the mesh)?
+pub fn is_empty(cx: &Complex) -> bool {
+    if cx.surface_only() {
+        cx.num_surface_facets() == 0
+    } else {
+        cx.num_domain_cells() == 0
+    }
+}
+
+/// The error for sizes that would need far more vertices than the machine holds: names the
+/// smallest size criterion, the estimate and the fix.
+pub fn too_small(criteria: &Criteria, size: f64, estimate: f64, capacity: f64) -> CriteriaError {
+    let name = [("facet_size", &criteria.facet_size), ("cell_size", &criteria.cell_size)]
+        .iter()
+        .find(|(_, f)| f.as_ref().and_then(|f| f.min_constant()) == Some(size))
+        .map_or("facet_size", |(n, _)| n);
+    CriteriaError {
+        criterion: name.to_string(),
+        value: size,
+        expected: format!(
+            "a size this domain can be meshed with: it would need about {estimate:.0e} vertices, far beyond \
+             this machine's memory (about {capacity:.0e}); give larger sizes, or set a vertex budget \
+             (--max-vertices, maxVertices) to run anyway"
+        ),
+    }
+}
+
+/// The warning when the initial points alone reach the vertex budget.
+pub fn budget_below_initial(n: usize, budget: usize) -> String {
+    format!(
+        "initialization alone placed {n} vertices, at or over the vertex budget of {budget}: the run \
+         stops with the initial points only (no refinement); raise the vertex budget above {n}"
+    )
+}
+
+/// Every label of a per-subdomain size must be one of the domain's `labels`.
+pub fn check_labels(criteria: &Criteria, labels: &[Label]) -> Result<(), CriteriaError> {
+    for (name, f) in [
+        ("facet_size", &criteria.facet_size),
+        ("facet_distance", &criteria.facet_distance),
+        ("cell_size", &criteria.cell_size),
+        ("edge_size", &criteria.edge_size),
+        ("edge_distance", &criteria.edge_distance),
+    ] {
+        if let Some(SizingField::PerSubdomain { values, .. }) = f {
+            if let Some((l, _)) = values.iter().find(|(l, _)| !labels.contains(l)) {
+                let known: Vec<String> = labels.iter().map(|l| l.to_string()).collect();
+                return Err(CriteriaError {
+                    criterion: format!("{name}.bySubdomain"),
+                    value: *l as f64,
+                    expected: format!(
+                        "a subdomain of the domain (its subdomains: {}); remove the entry for {l} or fix its label",
+                        known.join(", ")
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
+}
