@@ -130,8 +130,14 @@ fn domain_error(e: DomainError) -> JsFailure {
 /// A refinement error for JavaScript: its code, and a criterion named as JavaScript names it.
 fn mesher_error(e: &MeshError) -> JsFailure {
     if let MeshError::Criteria(c) = e {
-        let name = sizing::js_criterion(&c.criterion).map(|n| format!("criteria.{n}")).unwrap_or_else(|| c.criterion.clone());
-        return JsFailure::new(c.code(), format!("invalid criteria: {name} = {} is invalid: expected {}", c.value, c.expected))
+        // `cell_size.bySubdomain` (an unknown label) is named `criteria.cellSize.bySubdomain`.
+        let (base, suffix) = c.criterion.split_once('.').map_or((c.criterion.as_str(), ""), |(b, s)| (b, s));
+        let name = sizing::js_criterion(base)
+            .map(|n| if suffix.is_empty() { format!("criteria.{n}") } else { format!("criteria.{n}.{suffix}") })
+            .unwrap_or_else(|| c.criterion.clone());
+        let v = c.value;
+        let shown = if v != 0.0 && v.is_finite() && (v.abs() < 1e-4 || v.abs() >= 1e9) { format!("{v:e}") } else { format!("{v}") };
+        return JsFailure::new(c.code(), format!("invalid criteria: {name} = {shown} is invalid: expected {}", c.expected))
             .detail("criterion", name.trim_start_matches("criteria.").to_string());
     }
     JsFailure::new(e.code(), e.to_string())
@@ -217,7 +223,9 @@ fn make_domain(d: &JsValue, rel: f64, features: Option<f64>) -> Result<(Box<dyn 
 /// would be the bounding sphere; inside at some probes is a warning (the sphere cuts it).
 fn bounding_sphere_check(dom: &dyn Domain, b: Bounds, key: &str) -> Result<Vec<String>, JsFailure> {
     let Bounds::Sphere { center, radius } = b else { return Ok(Vec::new()) };
-    let (inside, first) = crate::domain::labeled::sphere_reach(dom, center, radius).map_err(domain_error)?;
+    // A callback failing here fails as it would in the first step.
+    let (inside, first) = crate::domain::labeled::sphere_reach(dom, center, radius)
+        .map_err(|e| mesher_error(&MeshError::Domain(e)))?;
     let n = crate::domain::labeled::SPHERE_PROBES;
     let at = first.map(|p| format!(" (e.g. at {:.4}, {:.4}, {:.4})", p.x, p.y, p.z)).unwrap_or_default();
     if inside == n {

@@ -91,7 +91,7 @@ test('a function returning undefined, and a source without return, name the func
 test('an unknown bySubdomain label is an error naming it and the subdomains', async () => {
   await rejects(
     { domain: { surface: CUBE, format: 'off' }, criteria: { ...BOX_CRITERIA, cellSize: { default: 0.3, bySubdomain: { 7: 0.1 } } } },
-    [/bySubdomain/, /7/, /subdomains: 1/],
+    [/criteria\.cellSize\.bySubdomain = 7 is invalid/, /subdomains: 1/],
   );
   // A label the domain has is fine.
   const r = await mesh({ domain: { surface: CUBE, format: 'off' }, criteria: { ...BOX_CRITERIA, cellSize: { default: 0.3, bySubdomain: { 1: 0.2 } } } });
@@ -144,7 +144,7 @@ test('an impossible radius-edge ratio is refused', async () => {
 });
 
 test('absurd sizes are refused unless a vertex budget is set', async () => {
-  await rejects({ domain: { implicit: 'sphere' }, criteria: { facetSize: 1e-12 } }, [/vertices/, /maxVertices/]);
+  await rejects({ domain: { implicit: 'sphere' }, criteria: { facetSize: 1e-12 } }, [/criteria\.facetSize = 1e-12/, /vertices/, /maxVertices/]);
 });
 
 test('a slow JavaScript oracle with timeLimit stops during initialization, not after it', async () => {
