@@ -11,29 +11,123 @@ use crate::geometry::DVec3;
 use js_sys::{Array, Float64Array, Function, Int32Array, Reflect};
 use wasm_bindgen::{JsCast, JsValue};
 
+// Initialization is one call of the mesher that probes the domain with tens of thousands of
+// oracle calls. With JavaScript callbacks the binding runs it in slices instead: while it
+// lasts, the callback domains remember every answer (`Memo`) and, once a slice's time is up
+// (after at least one new call), fail with `SLICE_ENDED`; the binding then returns to the
+// caller (whose loop yields to the event loop and checks its abort signal) and the next step
+// starts initialization again, answered from memory up to where it stopped. The same answers
+// in the same order: the result does not depend on where the slices end. A time limit that
+// passes during a callback stops the run (`DEADLINE_PASSED`).
 thread_local! {
-    /// When callbacks must stop ([`crate::sys::now_seconds`]), or infinity: set by the
-    /// binding around the steps where a budget cannot be checked between oracle calls.
     static DEADLINE: std::cell::Cell<f64> = const { std::cell::Cell::new(f64::INFINITY) };
+    static SLICE_END: std::cell::Cell<f64> = const { std::cell::Cell::new(f64::INFINITY) };
+    static SLICE_CALLS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+    static MEMO_ON: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
 
-/// The message of the error a callback domain returns once the deadline has passed.
+/// The message of the error a callback domain returns once the time limit has passed.
 pub const DEADLINE_PASSED: &str = "the time limit passed while the domain's callbacks were running";
+/// The message of the error that ends a slice of initialization (not an error of the run).
+pub const SLICE_ENDED: &str = "the step's time slice ended while the domain's callbacks were running";
 
-/// Sets the deadline of every callback domain (infinity: none). Initialization probes the
-/// domain with tens of thousands of calls in one step: with a deadline, the callbacks
-/// themselves stop it when the time limit passes.
-pub fn set_deadline(t: f64) {
-    DEADLINE.with(|d| d.set(t));
+/// Before a step: the time limit (`deadline`, infinity for none) and, during
+/// initialization, the end of this slice (`slice_end`) with answers remembered (`memo`).
+pub fn begin_step(deadline: f64, slice_end: f64, memo: bool) {
+    DEADLINE.with(|d| d.set(deadline));
+    SLICE_END.with(|d| d.set(slice_end));
+    SLICE_CALLS.with(|c| c.set(0));
+    MEMO_ON.with(|m| m.set(memo));
+}
+
+/// After a step: no deadline, no slice, no memory.
+pub fn end_step() {
+    begin_step(f64::INFINITY, f64::INFINITY, false);
 }
 
 #[inline]
 fn check_deadline() -> Result<(), DomainError> {
     let d = DEADLINE.with(|d| d.get());
-    if d.is_finite() && crate::sys::now_seconds() > d {
-        return Err(DomainError::new(DEADLINE_PASSED));
+    let e = SLICE_END.with(|d| d.get());
+    if d.is_finite() || e.is_finite() {
+        let now = crate::sys::now_seconds();
+        if now > d {
+            return Err(DomainError::new(DEADLINE_PASSED));
+        }
+        let calls = SLICE_CALLS.with(|c| c.get());
+        if now > e && calls > 0 {
+            return Err(DomainError::new(SLICE_ENDED));
+        }
+        SLICE_CALLS.with(|c| c.set(calls + 1));
     }
     Ok(())
+}
+
+/// A callback domain's remembered answers (during initialization only; freed after).
+#[derive(Default)]
+struct Memo {
+    map: std::cell::RefCell<std::collections::HashMap<[u64; 3], Label>>,
+}
+
+impl Memo {
+    fn on(&self) -> bool {
+        let on = MEMO_ON.with(|m| m.get());
+        if !on && !self.map.borrow().is_empty() {
+            *self.map.borrow_mut() = Default::default();
+        }
+        on
+    }
+
+    fn key(p: DVec3) -> [u64; 3] {
+        [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
+    }
+
+    /// The label of `p`, remembered or from `f`.
+    fn label(&self, p: DVec3, f: impl FnOnce() -> Result<Label, DomainError>) -> Result<Label, DomainError> {
+        if !self.on() {
+            return f();
+        }
+        if let Some(&l) = self.map.borrow().get(&Self::key(p)) {
+            return Ok(l);
+        }
+        let l = f()?;
+        self.map.borrow_mut().insert(Self::key(p), l);
+        Ok(l)
+    }
+
+    /// Labels of `points`: the remembered ones, the others from one call of `f` on them.
+    fn labels(
+        &self,
+        points: &[DVec3],
+        out: &mut [Label],
+        f: impl FnOnce(&[DVec3], &mut [Label]) -> Result<(), DomainError>,
+    ) -> Result<(), DomainError> {
+        if !self.on() {
+            return f(points, out);
+        }
+        let mut missing = Vec::new();
+        {
+            let map = self.map.borrow();
+            for (k, p) in points.iter().enumerate() {
+                match map.get(&Self::key(*p)) {
+                    Some(&l) => out[k] = l,
+                    None => missing.push(k),
+                }
+            }
+        }
+        if missing.is_empty() {
+            return Ok(());
+        }
+        let pts: Vec<DVec3> = missing.iter().map(|&k| points[k]).collect();
+        let mut got = vec![0; pts.len()];
+        f(&pts, &mut got)?;
+        let mut map = self.map.borrow_mut();
+        for (j, &k) in missing.iter().enumerate() {
+            out[k] = got[j];
+            map.insert(Self::key(points[k]), got[j]);
+        }
+        Ok(())
+    }
 }
 
 /// The message of a thrown JavaScript value (an `Error`'s message, or its string form).
@@ -186,7 +280,10 @@ fn call_batch(f: &Function, who: &str, points: &[DVec3], int_out: bool) -> Resul
 pub fn function_domain(f: Function, bounds: Bounds, rel: f64, name: Option<String>) -> Result<Box<dyn Domain>, DomainError> {
     let (who, description) = names("function", name);
     let d = LabeledDomain::new(
-        move |p| Ok((scalar_at(&f, &who, p)? < 0.0) as Label),
+        {
+            let memo = Memo::default();
+            move |p| memo.label(p, || Ok((scalar_at(&f, &who, p)? < 0.0) as Label))
+        },
         bounds,
         rel,
         description,
@@ -197,10 +294,13 @@ pub fn function_domain(f: Function, bounds: Bounds, rel: f64, name: Option<Strin
 /// `{ label: (x, y, z) => int }`.
 pub fn label_domain(f: Function, bounds: Bounds, rel: f64, name: Option<String>) -> Result<Box<dyn Domain>, DomainError> {
     let (who, description) = names("label", name);
+    let memo = Memo::default();
     let d = LabeledDomain::new(
         move |p| {
-            let v = scalar_at(&f, &who, p)?;
-            label_of(v, &who, p)
+            memo.label(p, || {
+                let v = scalar_at(&f, &who, p)?;
+                label_of(v, &who, p)
+            })
         },
         bounds,
         rel,
@@ -213,19 +313,22 @@ pub fn label_domain(f: Function, bounds: Bounds, rel: f64, name: Option<String>)
 /// Int32Array) => void }`.
 pub fn batch_domain(f: Function, labels: bool, bounds: Bounds, rel: f64, name: Option<String>) -> Result<Box<dyn Domain>, DomainError> {
     let (who, description) = names(if labels { "labelBatch" } else { "batch" }, name);
+    let memo = Memo::default();
     let d = BatchLabeledDomain::new(
         move |pts: &[DVec3], out: &mut [Label]| {
-            let v = call_batch(&f, &who, pts, labels)?;
-            for (k, (x, o)) in v.iter().zip(out.iter_mut()).enumerate() {
-                if x.is_nan() {
-                    return Err(DomainError::new(format!(
-                        "{who} returned NaN for point {k} ({}, {}, {})",
-                        pts[k].x, pts[k].y, pts[k].z
-                    )));
+            memo.labels(pts, out, |pts, out| {
+                let v = call_batch(&f, &who, pts, labels)?;
+                for (k, (x, o)) in v.iter().zip(out.iter_mut()).enumerate() {
+                    if x.is_nan() {
+                        return Err(DomainError::new(format!(
+                            "{who} returned NaN for point ({}, {}, {})",
+                            pts[k].x, pts[k].y, pts[k].z
+                        )));
+                    }
+                    *o = if labels { label_of(*x, &who, pts[k])? } else { (*x < 0.0) as Label };
                 }
-                *o = if labels { label_of(*x, &who, pts[k])? } else { (*x < 0.0) as Label };
-            }
-            Ok(())
+                Ok(())
+            })
         },
         bounds,
         rel,
@@ -242,6 +345,7 @@ pub struct OracleDomain {
     initial: Option<Function>,
     bipolar: bool,
     tolerance: f64,
+    memo: Memo,
 }
 
 fn get(o: &JsValue, k: &str) -> JsValue {
@@ -302,6 +406,7 @@ impl OracleDomain {
             initial,
             bipolar,
             tolerance: rel * bbox.diagonal() * 0.5,
+            memo: Memo::default(),
         })
     }
 }
@@ -318,11 +423,13 @@ impl Domain for OracleDomain {
     }
 
     fn label_batch(&self, points: &[DVec3], out: &mut [Label]) -> Result<(), DomainError> {
-        let v = call_batch(&self.is_in, &callback("oracle.isInDomainBatch"), points, true)?;
-        for (k, (x, o)) in v.iter().zip(out.iter_mut()).enumerate() {
-            *o = label_of(*x, &callback("oracle.isInDomainBatch"), points[k])?;
-        }
-        Ok(())
+        self.memo.labels(points, out, |points, out| {
+            let v = call_batch(&self.is_in, &callback("oracle.isInDomainBatch"), points, true)?;
+            for (k, (x, o)) in v.iter().zip(out.iter_mut()).enumerate() {
+                *o = label_of(*x, &callback("oracle.isInDomainBatch"), points[k])?;
+            }
+            Ok(())
+        })
     }
 
     fn intersect_segment(&self, q: &SegmentQuery) -> Result<Option<SurfacePoint>, DomainError> {

@@ -218,6 +218,10 @@ fn make_domain(d: &JsValue, rel: f64, features: Option<f64>) -> Result<(Box<dyn 
     Err(JsFailure::option("options.domain has none of: implicit, function, batch, label, labelBatch, oracle, surface, image"))
 }
 
+/// The longest a step of initialization runs JavaScript callbacks before it returns to the
+/// caller (and its loop to the event loop): seconds.
+const INIT_SLICE_S: f64 = 0.1;
+
 /// A callback domain must lie inside its bounding sphere: inside at every probe of the
 /// sphere (`() => -1`, a unit sphere with `boundingRadius: 0.5`) is an error, since the mesh
 /// would be the bounding sphere; inside at some probes is a warning (the sphere cuts it).
@@ -500,17 +504,22 @@ impl WasmMesher {
         // Initialization is one step of many oracle calls: the callbacks stop it at the time
         // limit (the later phases check the clock between insertions, and an insertion
         // interrupted inside would leave the complex inconsistent: only here).
-        let deadline = match (self.time_limit, inner.phase()) {
-            (Some(t), Phase::Init) => crate::sys::now_seconds() + (t - inner.progress().elapsed_s).max(0.0),
+        // Initialization runs in slices of INIT_SLICE_S (see `domain::begin_step`).
+        let init = inner.phase() == Phase::Init;
+        let now = crate::sys::now_seconds();
+        let deadline = match (self.time_limit, init) {
+            (Some(t), true) => now + (t - inner.progress().elapsed_s).max(0.0),
             _ => f64::INFINITY,
         };
-        domain::set_deadline(deadline);
+        domain::begin_step(deadline, if init { now + INIT_SLICE_S } else { f64::INFINITY }, init);
         let r = inner.step(max_insertions.max(1) as usize);
-        domain::set_deadline(f64::INFINITY);
+        domain::end_step();
         let r = match (r, self.time_limit) {
             (Err(MeshError::Domain(e)), Some(limit)) if e.message.contains(domain::DEADLINE_PASSED) => {
                 Err(MeshError::TimeLimit { limit })
             }
+            // The slice ended: initialization goes on at the next step.
+            (Err(MeshError::Domain(e)), _) if e.message.contains(domain::SLICE_ENDED) => Ok(inner.progress()),
             (r, _) => r,
         };
         if let Some(f) = self.sizing_failure.borrow_mut().take() {

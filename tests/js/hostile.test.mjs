@@ -173,3 +173,32 @@ test('initial points outside the oracle box are refused, not an empty complete m
   };
   await rejects({ domain: { oracle }, criteria: COARSE }, [/initialPoints/, /outside oracle\.bbox/]);
 });
+
+test('in the calling thread, an abort stops initialization (run in slices) at once', async () => {
+  let calls = 0;
+  const slow = (x, y, z) => {
+    calls++;
+    const t = performance.now() + 0.5;
+    while (performance.now() < t);
+    return x * x + y * y + z * z - 1;
+  };
+  const ac = new AbortController();
+  setTimeout(() => ac.abort(), 300);
+  const e = await rejection(mesh({ domain: { function: slow, boundingRadius: 2 }, criteria: COARSE }, { signal: ac.signal }));
+  assert.equal(e.name, 'AbortError', String(e));
+  assert.ok(calls < 20000, `${calls} calls`);
+});
+
+test('initialization in slices gives the same mesh as in one step', async () => {
+  // A function slow enough that initialization spans several slices, and the same function
+  // at full speed (one slice): the same arrays.
+  const slowish = (x, y, z) => {
+    const t = performance.now() + 0.01;
+    while (performance.now() < t);
+    return sphereF(x, y, z);
+  };
+  const a = await mesh({ domain: { function: slowish, boundingRadius: 2 }, criteria: COARSE });
+  const b = await mesh({ domain: { function: sphereF, boundingRadius: 2 }, criteria: COARSE });
+  assert.deepEqual(a.positions, b.positions);
+  assert.deepEqual(a.tetrahedra, b.tetrahedra);
+});
