@@ -307,3 +307,47 @@ fn a_vertex_budget_below_the_initial_points_says_so() {
     assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(err.contains("initialization alone placed") && err.contains("raise the vertex budget above"), "{err}");
 }
+
+/// A labeled image of a ball of label 1 (radius `r` voxels) holding a ball of label 2, in an
+/// `n`^3 image of unit voxels; meshed with sizes `s`. Returns the mesher's warnings.
+fn image_ball_warnings(n: usize, r: f64, s: f64) -> Vec<String> {
+    use delmesh::model::image::{Image3, Voxels};
+    let c = (n as f64 - 1.0) / 2.0;
+    let mut v = vec![0u8; n * n * n];
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let d = ((i as f64 - c).powi(2) + (j as f64 - c).powi(2) + (k as f64 - c).powi(2)).sqrt();
+                v[(k * n + j) * n + i] = if d < r / 2.0 { 2 } else if d < r { 1 } else { 0 };
+            }
+        }
+    }
+    let img = Image3 { dims: [n; 3], spacing: delmesh::geometry::DVec3::ONE, origin: delmesh::geometry::DVec3::ZERO, voxels: Voxels::U8(v) };
+    let d = delmesh::domain::image::labeled_image_domain(
+        std::sync::Arc::new(img),
+        delmesh::domain::image::LabelInterpolation::Smooth,
+        1e-3,
+        "ball image",
+    )
+    .unwrap();
+    let c = delmesh::criteria::Criteria {
+        facet_angle: Some(30.0),
+        facet_size: Some(s.into()),
+        facet_distance: Some((s / 5.0).into()),
+        cell_radius_edge_ratio: Some(2.0),
+        cell_size: Some(s.into()),
+        ..Default::default()
+    };
+    let mut m = delmesh::refine::Mesher::new(d, c, Default::default()).unwrap();
+    m.run().unwrap();
+    m.warnings().to_vec()
+}
+
+#[test]
+fn an_image_mesh_is_checked_against_the_voxel_volumes() {
+    let fine = image_ball_warnings(24, 9.0, 1.5);
+    assert!(!fine.iter().any(|w| w.starts_with(delmesh::refine::verify::VOLUME_WARNING)), "{fine:?}");
+    // Sizes far beyond the inner ball: it is missed or mangled, and that is said.
+    let coarse = image_ball_warnings(24, 9.0, 40.0);
+    assert!(coarse.iter().any(|w| w.starts_with(delmesh::refine::verify::VOLUME_WARNING)), "{coarse:?}");
+}

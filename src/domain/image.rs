@@ -249,6 +249,30 @@ fn corners(img: &Image3, p: DVec3) -> [(f64, f64); 8] {
     out
 }
 
+/// Each nonzero label's volume: its voxels' boxes, where a voxel on the image's border reaches
+/// one voxel further out (labels are not faded at the border: they extend to the domain's
+/// box, [`image_bounds`]).
+fn label_volumes(img: &Image3) -> Vec<(Label, f64)> {
+    let w = |i: usize, n: usize| -> f64 { 1.0 + (i == 0) as u8 as f64 + (i + 1 == n) as u8 as f64 };
+    let mut by: std::collections::BTreeMap<Label, f64> = Default::default();
+    let [nx, ny, nz] = img.dims;
+    for k in 0..nz {
+        let wk = w(k, nz);
+        for j in 0..ny {
+            let wjk = w(j, ny) * wk;
+            let row = (k * ny + j) * nx;
+            for i in 0..nx {
+                let l = img.voxels.get(row + i) as Label;
+                if l != 0 {
+                    *by.entry(l).or_insert(0.0) += w(i, nx) * wjk;
+                }
+            }
+        }
+    }
+    let cell = img.spacing.x * img.spacing.y * img.spacing.z;
+    by.into_iter().map(|(l, v)| (l, v * cell)).collect()
+}
+
 /// A multi-domain from a labeled image. The image is compacted into bricks and released when
 /// `img` is its only owner.
 ///
@@ -268,11 +292,16 @@ pub fn labeled_image_domain(
              image give an iso-value",
         ));
     }
+    let volumes = label_volumes(&img);
     let labels = Arc::new(BrickedLabels::new(&img));
     drop(img);
     let d: Box<dyn Domain> = match interpolation {
-        LabelInterpolation::Nearest => Box::new(LabeledDomain::new(move |p| Ok(labels.nearest(p)), bounds, relative_error, name)?),
-        LabelInterpolation::Smooth => Box::new(LabeledDomain::new(move |p| Ok(labels.smooth(p)), bounds, relative_error, name)?),
+        LabelInterpolation::Nearest => {
+            Box::new(LabeledDomain::new(move |p| Ok(labels.nearest(p)), bounds, relative_error, name)?.with_known_volumes(volumes))
+        }
+        LabelInterpolation::Smooth => {
+            Box::new(LabeledDomain::new(move |p| Ok(labels.smooth(p)), bounds, relative_error, name)?.with_known_volumes(volumes))
+        }
     };
     Ok(d)
 }

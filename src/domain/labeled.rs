@@ -55,6 +55,8 @@ pub struct LabeledDomain<F> {
     bounds: Bounds,
     tolerance: f64,
     name: String,
+    /// The subdomains' volumes when known (an image's voxels).
+    volumes: Option<Vec<(Label, f64)>>,
 }
 
 /// The smallest relative error bound accepted: a few units in the last place of a double
@@ -99,7 +101,14 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> LabeledDomain<F> {
             bounds,
             tolerance: relative_error * r,
             name: name.into(),
+            volumes: None,
         })
+    }
+
+    /// The same domain, knowing its subdomains' volumes (see [`Domain::known_volumes`]).
+    pub fn with_known_volumes(mut self, volumes: Vec<(Label, f64)>) -> Self {
+        self.volumes = Some(volumes);
+        self
     }
 
     /// The bounds.
@@ -158,6 +167,10 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> Domain for LabeledDomain<F> {
             sides: (la, lb),
             patch: -1,
         }))
+    }
+
+    fn known_volumes(&self) -> Option<Vec<(Label, f64)>> {
+        self.volumes.clone()
     }
 
     fn describe(&self) -> String {
