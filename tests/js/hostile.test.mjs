@@ -202,3 +202,22 @@ test('initialization in slices gives the same mesh as in one step', async () => 
   assert.deepEqual(a.positions, b.positions);
   assert.deepEqual(a.tetrahedra, b.tetrahedra);
 });
+
+test('a surface far from the origin for its size is warned about', async () => {
+  const far = boxesOff([[[1e15, 1e15, 1e15], [1e15 + 1, 1e15 + 1, 1e15 + 1], false]]);
+  const r = await mesh({ domain: { surface: far, format: 'off' }, criteria: BOX_CRITERIA });
+  assert.ok(r.warnings.some((w) => /far from the origin/.test(w) && /translate the model/.test(w)), JSON.stringify(r.warnings));
+});
+
+test('a concave OBJ polygon is triangulated properly, not reported as a self-intersection', async () => {
+  let s = '';
+  for (const z of [0, 1]) for (const [x, y] of [[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]]) s += `v ${x} ${y} ${z}\n`;
+  s += 'f 6 5 4 3 2 1\nf 7 8 9 10 11 12\n';
+  for (let k = 0; k < 6; k++) {
+    const [a, b] = [k + 1, ((k + 1) % 6) + 1];
+    s += `f ${a} ${b} ${b + 6} ${a + 6}\n`;
+  }
+  const r = await mesh({ domain: { surface: new TextEncoder().encode(s), format: 'obj' }, criteria: BOX_CRITERIA });
+  const v = volume(r);
+  assert.ok(Math.abs(v - 3) < 0.1, `volume ${v}`);
+});
