@@ -70,10 +70,24 @@ fn get(o: &JsValue, k: &str) -> JsValue {
     Reflect::get(o, &k.into()).unwrap_or(JsValue::UNDEFINED)
 }
 
+/// A value as messages show it: strings quoted, arrays and objects as JSON, with the type.
+fn shown(v: &JsValue) -> String {
+    match v.as_string() {
+        Some(t) => format!("'{t}' (a string)"),
+        None => format!("{} ({})", domain::js_message(v), v.js_typeof().as_string().unwrap_or_default()),
+    }
+}
+
 fn bounds_of(d: &JsValue) -> Result<Bounds, JsFailure> {
     let r = get(d, "boundingRadius");
     let Some(radius) = r.as_f64() else {
-        return Err(JsFailure::option("domain.boundingRadius is required: the radius of a sphere that contains the object"));
+        if r.is_undefined() {
+            return Err(JsFailure::option("domain.boundingRadius is required: the radius of a sphere that contains the object"));
+        }
+        return Err(JsFailure::option(format!(
+            "domain.boundingRadius must be a number (the radius of a sphere that contains the object), got {}",
+            shown(&r)
+        )));
     };
     let c = get(d, "center");
     let center = if c.is_undefined() || c.is_null() {
@@ -82,8 +96,8 @@ fn bounds_of(d: &JsValue) -> Result<Bounds, JsFailure> {
         let a = js_sys::Array::from(&c);
         let f = |i| a.get(i).as_f64();
         match (f(0), f(1), f(2)) {
-            (Some(x), Some(y), Some(z)) => DVec3::new(x, y, z),
-            _ => return Err(JsFailure::option("domain.center must be [x, y, z]")),
+            (Some(x), Some(y), Some(z)) if a.length() == 3 => DVec3::new(x, y, z),
+            _ => return Err(JsFailure::option(format!("domain.center must be [x, y, z] (three numbers), got {}", shown(&c)))),
         }
     };
     Ok(Bounds::Sphere { center, radius })
@@ -180,7 +194,11 @@ fn make_domain(d: &JsValue, rel: f64, features: Option<f64>) -> Result<(Box<dyn 
         check_keys(d, "domain", &[key, "boundingRadius", "center", "name"])?;
         let b = bounds_of(d)?;
         // `name`: how messages call the function (the package names a `source` or a module's export).
-        let n = get(d, "name").as_string();
+        let nv = get(d, "name");
+        let n = nv.as_string();
+        if n.is_none() && !nv.is_undefined() {
+            return Err(JsFailure::option(format!("domain.name must be a string (how messages name the function), got {}", shown(&nv))));
+        }
         let r = match kind {
             0 => domain::function_domain(f, b, rel, n),
             1 => domain::label_domain(f, b, rel, n),

@@ -221,3 +221,10 @@ test('a concave OBJ polygon is triangulated properly, not reported as a self-int
   const v = volume(r);
   assert.ok(Math.abs(v - 3) < 0.1, `volume ${v}`);
 });
+
+test('mistyped callback domain keys name the field and the value', async () => {
+  const f = sphereF;
+  await rejects({ domain: { function: f, boundingRadius: '2' }, criteria: COARSE }, [/domain\.boundingRadius must be a number/, /'2' \(a string\)/], 'INVALID_OPTION');
+  await rejects({ domain: { function: f, boundingRadius: 2, center: [0, 0] }, criteria: COARSE }, [/domain\.center must be \[x, y, z\]/, /\[0,0\]/], 'INVALID_OPTION');
+  await rejects({ domain: { function: f, boundingRadius: 2, name: 5 }, criteria: COARSE }, [/domain\.name must be a string/, /5/], 'INVALID_OPTION');
+});
