@@ -351,3 +351,12 @@ fn an_image_mesh_is_checked_against_the_voxel_volumes() {
     let coarse = image_ball_warnings(24, 9.0, 40.0);
     assert!(coarse.iter().any(|w| w.starts_with(delmesh::refine::verify::VOLUME_WARNING)), "{coarse:?}");
 }
+
+#[test]
+fn malformed_input_labels_say_how_to_write_them() {
+    let cube = write("cube.off", &boxes_off(&[([0.0; 3], [1.0; 3], false)]));
+    for spec in [format!("{cube}:1"), format!("{cube}:a,b")] {
+        let e = cli_error(&["mesh", "--input", &spec]);
+        assert!(e.contains("FILE:INSIDE,OUTSIDE"), "{e}");
+    }
+}

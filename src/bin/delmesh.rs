@@ -660,7 +660,16 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
                  FILE:INSIDE,OUTSIDE (e.g. --input outer.off:1,0 --input inner.off:2,1)"
             )));
         }
-        surfaces_bytes.push((path.to_string(), labels.unwrap_or((1, 0)), read(path)?));
+        let bytes = match read(path) {
+            Err(UsageError(m)) if labels.is_none() && path.contains(':') && !std::path::Path::new(path).exists() => {
+                return Err(UsageError(format!(
+                    "{m}; to give the subdomains on the surface's sides write FILE:INSIDE,OUTSIDE with two integers \
+                     (e.g. --input outer.off:1,0)"
+                )))
+            }
+            r => r?,
+        };
+        surfaces_bytes.push((path.to_string(), labels.unwrap_or((1, 0)), bytes));
     }
     let image_bytes = match &image {
         Some(p) => Some((p.clone(), read(p)?)),
