@@ -70,10 +70,24 @@ fn get(o: &JsValue, k: &str) -> JsValue {
     Reflect::get(o, &k.into()).unwrap_or(JsValue::UNDEFINED)
 }
 
+/// A value as messages show it: strings quoted, arrays and objects as JSON, with the type.
+fn shown(v: &JsValue) -> String {
+    match v.as_string() {
+        Some(t) => format!("'{t}' (a string)"),
+        None => format!("{} ({})", domain::js_message(v), v.js_typeof().as_string().unwrap_or_default()),
+    }
+}
+
 fn bounds_of(d: &JsValue) -> Result<Bounds, JsFailure> {
     let r = get(d, "boundingRadius");
     let Some(radius) = r.as_f64() else {
-        return Err(JsFailure::option("domain.boundingRadius is required: the radius of a sphere that contains the object"));
+        if r.is_undefined() {
+            return Err(JsFailure::option("domain.boundingRadius is required: the radius of a sphere that contains the object"));
+        }
+        return Err(JsFailure::option(format!(
+            "domain.boundingRadius must be a number (the radius of a sphere that contains the object), got {}",
+            shown(&r)
+        )));
     };
     let c = get(d, "center");
     let center = if c.is_undefined() || c.is_null() {
@@ -82,8 +96,8 @@ fn bounds_of(d: &JsValue) -> Result<Bounds, JsFailure> {
         let a = js_sys::Array::from(&c);
         let f = |i| a.get(i).as_f64();
         match (f(0), f(1), f(2)) {
-            (Some(x), Some(y), Some(z)) => DVec3::new(x, y, z),
-            _ => return Err(JsFailure::option("domain.center must be [x, y, z]")),
+            (Some(x), Some(y), Some(z)) if a.length() == 3 => DVec3::new(x, y, z),
+            _ => return Err(JsFailure::option(format!("domain.center must be [x, y, z] (three numbers), got {}", shown(&c)))),
         }
     };
     Ok(Bounds::Sphere { center, radius })
@@ -130,8 +144,14 @@ fn domain_error(e: DomainError) -> JsFailure {
 /// A refinement error for JavaScript: its code, and a criterion named as JavaScript names it.
 fn mesher_error(e: &MeshError) -> JsFailure {
     if let MeshError::Criteria(c) = e {
-        let name = sizing::js_criterion(&c.criterion).map(|n| format!("criteria.{n}")).unwrap_or_else(|| c.criterion.clone());
-        return JsFailure::new(c.code(), format!("invalid criteria: {name} = {} is invalid: expected {}", c.value, c.expected))
+        // `cell_size.bySubdomain` (an unknown label) is named `criteria.cellSize.bySubdomain`.
+        let (base, suffix) = c.criterion.split_once('.').map_or((c.criterion.as_str(), ""), |(b, s)| (b, s));
+        let name = sizing::js_criterion(base)
+            .map(|n| if suffix.is_empty() { format!("criteria.{n}") } else { format!("criteria.{n}.{suffix}") })
+            .unwrap_or_else(|| c.criterion.clone());
+        let v = c.value;
+        let shown = if v != 0.0 && v.is_finite() && (v.abs() < 1e-4 || v.abs() >= 1e9) { format!("{v:e}") } else { format!("{v}") };
+        return JsFailure::new(c.code(), format!("invalid criteria: {name} = {shown} is invalid: expected {}", c.expected))
             .detail("criterion", name.trim_start_matches("criteria.").to_string());
     }
     JsFailure::new(e.code(), e.to_string())
@@ -174,14 +194,20 @@ fn make_domain(d: &JsValue, rel: f64, features: Option<f64>) -> Result<(Box<dyn 
         check_keys(d, "domain", &[key, "boundingRadius", "center", "name"])?;
         let b = bounds_of(d)?;
         // `name`: how messages call the function (the package names a `source` or a module's export).
-        let n = get(d, "name").as_string();
+        let nv = get(d, "name");
+        let n = nv.as_string();
+        if n.is_none() && !nv.is_undefined() {
+            return Err(JsFailure::option(format!("domain.name must be a string (how messages name the function), got {}", shown(&nv))));
+        }
         let r = match kind {
             0 => domain::function_domain(f, b, rel, n),
             1 => domain::label_domain(f, b, rel, n),
             2 => domain::batch_domain(f, false, b, rel, n),
             _ => domain::batch_domain(f, true, b, rel, n),
         };
-        return Ok((r.map_err(domain_error)?, Vec::new(), None));
+        let dom = r.map_err(domain_error)?;
+        let warnings = bounding_sphere_check(dom.as_ref(), b, key)?;
+        return Ok((dom, warnings, None));
     }
     let o = get(d, "oracle");
     if o.is_object() {
@@ -208,6 +234,39 @@ fn make_domain(d: &JsValue, rel: f64, features: Option<f64>) -> Result<(Box<dyn 
         return built(inputs::image_spec(d, &img)?);
     }
     Err(JsFailure::option("options.domain has none of: implicit, function, batch, label, labelBatch, oracle, surface, image"))
+}
+
+/// The longest a step of initialization runs JavaScript callbacks before it returns to the
+/// caller (and its loop to the event loop): seconds.
+const INIT_SLICE_S: f64 = 0.1;
+
+/// A callback domain must lie inside its bounding sphere: inside at every probe of the
+/// sphere (`() => -1`, a unit sphere with `boundingRadius: 0.5`) is an error, since the mesh
+/// would be the bounding sphere; inside at some probes is a warning (the sphere cuts it).
+fn bounding_sphere_check(dom: &dyn Domain, b: Bounds, key: &str) -> Result<Vec<String>, JsFailure> {
+    let Bounds::Sphere { center, radius } = b else { return Ok(Vec::new()) };
+    // A callback failing here fails as it would in the first step.
+    let (inside, first) = crate::domain::labeled::sphere_reach(dom, center, radius)
+        .map_err(|e| mesher_error(&MeshError::Domain(e)))?;
+    let n = crate::domain::labeled::SPHERE_PROBES;
+    let at = first.map(|p| format!(" (e.g. at {:.4}, {:.4}, {:.4})", p.x, p.y, p.z)).unwrap_or_default();
+    if inside == n {
+        return Err(JsFailure::new(
+            crate::error::ErrorCode::InvalidInput,
+            format!(
+                "domain.{key} is inside the domain at every one of {n} points of its bounding sphere (boundingRadius \
+                 {radius}){at}: the mesh would be the bounding sphere itself. Give a boundingRadius (and center) that \
+                 encloses the object, and check the sign convention (negative inside)"
+            ),
+        ));
+    }
+    if inside > 0 {
+        return Ok(vec![format!(
+            "domain.{key} reaches its bounding sphere (boundingRadius {radius}) at {inside} of {n} probes{at}: the mesh \
+             is cut by the sphere there; give a larger boundingRadius if the object is larger"
+        )]);
+    }
+    Ok(Vec::new())
 }
 
 /// `options.features`: `true` (detect creases at 60 degrees), `{ angle?, polylines? }`
@@ -288,6 +347,8 @@ pub struct WasmMesher {
     /// matters is the peak).
     inner: Option<Mesher>,
     mesh: Option<Mesh>,
+    /// `timeLimit`, seconds.
+    time_limit: Option<f64>,
     /// Polylines (feature curves) protected.
     polylines: usize,
     domain_s: f64,
@@ -361,6 +422,13 @@ impl WasmMesher {
         let opts: OptionsJs =
             serde_wasm_bindgen::from_value(options.clone()).map_err(|e| JsFailure::option(format!("invalid options: {e}")))?;
         let rel = opts.relative_error_bound.unwrap_or(DEFAULT_RELATIVE_ERROR);
+        if !(rel.is_finite() && (crate::domain::labeled::MIN_RELATIVE_ERROR..1.0).contains(&rel)) {
+            return Err(JsFailure::option(format!(
+                "relativeErrorBound must be in [{:e}, 1) (finer than doubles resolve, bisection could not reach it; \
+                 the default is {DEFAULT_RELATIVE_ERROR:e}), got {rel}",
+                crate::domain::labeled::MIN_RELATIVE_ERROR
+            )));
+        }
         let t0 = crate::sys::now_seconds();
         let (domain, domain_warnings, detected) = make_domain(&get(&options, "domain"), rel, detect)?;
         let mut graph = polylines;
@@ -405,6 +473,7 @@ impl WasmMesher {
         Ok(WasmMesher {
             inner: Some(inner),
             mesh: None,
+            time_limit: opts.time_limit,
             polylines,
             domain_s,
             surface_only: opts.surface_only,
@@ -450,7 +519,27 @@ impl WasmMesher {
             return Ok(o.into());
         };
         self.mesh = None;
+        // Initialization is one step of many oracle calls: the callbacks stop it at the time
+        // limit (the later phases check the clock between insertions, and an insertion
+        // interrupted inside would leave the complex inconsistent: only here).
+        // Initialization runs in slices of INIT_SLICE_S (see `domain::begin_step`).
+        let init = inner.phase() == Phase::Init;
+        let now = crate::sys::now_seconds();
+        let deadline = match (self.time_limit, init) {
+            (Some(t), true) => now + (t - inner.progress().elapsed_s).max(0.0),
+            _ => f64::INFINITY,
+        };
+        domain::begin_step(deadline, if init { now + INIT_SLICE_S } else { f64::INFINITY }, init);
         let r = inner.step(max_insertions.max(1) as usize);
+        domain::end_step();
+        let r = match (r, self.time_limit) {
+            (Err(MeshError::Domain(e)), Some(limit)) if e.message.contains(domain::DEADLINE_PASSED) => {
+                Err(MeshError::TimeLimit { limit })
+            }
+            // The slice ended: initialization goes on at the next step.
+            (Err(MeshError::Domain(e)), _) if e.message.contains(domain::SLICE_ENDED) => Ok(inner.progress()),
+            (r, _) => r,
+        };
         if let Some(f) = self.sizing_failure.borrow_mut().take() {
             self.failed = Some(f.clone());
             return Err(f);
