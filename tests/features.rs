@@ -580,6 +580,7 @@ fn cli_feature_errors_are_one_line_and_exit_2() {
     bad(&["mesh", "--input", fandisk, "--features", "--edge-size", "0.1", "--edge-size-polyline", "0:0.1"], "expects ID:L");
     bad(&["mesh", "--input", fandisk, "--features", "--edge-size", "0.1", "--edge-size-polyline", "2:-1"], "expects ID:L");
     bad(&["mesh", "--input", fandisk, "--features", "--edge-size-polyline", "2:0.01"], "needs --edge-size");
+    bad(&["mesh", "--input", fandisk, "--features", "--edge-size", "0.1", "--edge-size-polyline", "36:0.01"], "1 to 35");
     bad(
         &["mesh", "--input", fandisk, "--features", "--edge-size", "0.1", "--edge-size-polyline", "2:0.01", "--edge-size-polyline", "2:0.02"],
         "given twice",

@@ -288,6 +288,7 @@ impl Mesher {
             return Err(MeshError::Criteria(verify::too_small(&criteria, size, estimate, capacity)));
         }
         check_subdomain_labels(&criteria, domain.as_ref())?;
+        verify::check_polyline_ids(&criteria, options.features.as_ref().map_or(0, |g| g.curves.len())).map_err(MeshError::Criteria)?;
         if estimate > 2e7 && options.max_vertices.is_none() {
             warnings.push(format!(
                 "the sizes are very small for this domain: the mesh may need more than {:.0e} vertices; \

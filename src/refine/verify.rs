@@ -119,13 +119,13 @@ pub fn budget_below_initial(n: usize, budget: usize) -> String {
     )
 }
 
-/// Every label of a per-subdomain size must be one of the domain's `labels`.
+/// Every label of a per-subdomain size must be one of the domain's `labels` (the edge size's
+/// labels are polyline ids: [`check_polyline_ids`]).
 pub fn check_labels(criteria: &Criteria, labels: &[Label]) -> Result<(), CriteriaError> {
     for (name, f) in [
         ("facet_size", &criteria.facet_size),
         ("facet_distance", &criteria.facet_distance),
         ("cell_size", &criteria.cell_size),
-        ("edge_size", &criteria.edge_size),
         ("edge_distance", &criteria.edge_distance),
     ] {
         if let Some(SizingField::PerSubdomain { values, .. }) = f {
@@ -140,6 +140,24 @@ pub fn check_labels(criteria: &Criteria, labels: &[Label]) -> Result<(), Criteri
                     ),
                 });
             }
+        }
+    }
+    Ok(())
+}
+
+/// Every polyline id of a per-polyline edge size must be one of the `polylines` curves
+/// (ids from 1, as the mesh's edge labels number them).
+pub fn check_polyline_ids(criteria: &Criteria, polylines: usize) -> Result<(), CriteriaError> {
+    if let Some(SizingField::PerSubdomain { values, .. }) = &criteria.edge_size {
+        if let Some((l, _)) = values.iter().find(|(l, _)| *l < 1 || *l as usize > polylines) {
+            return Err(CriteriaError {
+                criterion: "edge_size.byPolyline".into(),
+                value: *l as f64,
+                expected: format!(
+                    "a polyline id of the features (1 to {polylines}, as the mesh's edge labels number them); \
+                     remove the entry for {l} or fix its id"
+                ),
+            });
         }
     }
     Ok(())

@@ -100,13 +100,13 @@ test('edgeSize per polyline: { default, byPolyline } samples that polyline at it
   const run = (edgeSize) => mesh({ domain: { implicit: 'sphere' }, surfaceOnly: true, features: { polylines: [ring] }, criteria: { ...base, edgeSize } });
   const coarse = await run(0.1);
   const fine = await run({ default: 0.1, byPolyline: { 1: 0.03 } });
-  const other = await run({ default: 0.1, byPolyline: { 2: 0.03 } });
   const edges = (r) => r.featureEdges.length / 2;
   assert.equal(edges(coarse), 96, 'every bend of the 96-gon is a vertex');
   assert.ok(edges(fine) >= ((2 * Math.PI) / 0.03) * 0.95, `${edges(fine)} edges at size 0.03`);
-  assert.equal(edges(other), edges(coarse), 'a size for another polyline id changes nothing here');
   assert.ok(fine.edgeLabels.every((l) => l === 1));
-  const e = await rejection(run({ default: 0.1, bySubdomain: { 1: 0.03 } }));
+  let e = await rejection(run({ default: 0.1, byPolyline: { 2: 0.03 } }));
+  assert.match(e.message, /edge_?[sS]ize.*2.*polyline id of the features \(1 to 1/);
+  e = await rejection(run({ default: 0.1, bySubdomain: { 1: 0.03 } }));
   assert.equal(e.code, 'INVALID_OPTION');
   assert.match(e.message, /unknown key criteria\.edgeSize\.bySubdomain \(known: default, byPolyline\)/);
 });
