@@ -50,6 +50,15 @@ struct Flags {
 }
 
 impl Flags {
+    /// A flag that may be given once: a second occurrence is an error (not "unknown flag",
+    /// and not silently the first or the last of the two).
+    fn once(&self, name: &str, what: &str) -> Result<(), UsageError> {
+        if self.args.iter().any(|a| a == name) {
+            return Err(UsageError(format!("{name} is given twice{what}: give it once")));
+        }
+        Ok(())
+    }
+
     fn flag(&mut self, name: &str) -> bool {
         if let Some(i) = self.args.iter().position(|a| a == name) {
             self.args.remove(i);
@@ -59,7 +68,24 @@ impl Flags {
         }
     }
 
+    /// A flag without a value, given at most once.
+    fn switch(&mut self, name: &str) -> Result<bool, UsageError> {
+        let on = self.flag(name);
+        if on {
+            self.once(name, "")?;
+        }
+        Ok(on)
+    }
+
     fn value(&mut self, name: &str) -> Result<Option<String>, UsageError> {
+        let v = self.next_value(name)?;
+        if let Some(v) = &v {
+            self.once(name, &format!(" (first {name} {v})"))?;
+        }
+        Ok(v)
+    }
+
+    fn next_value(&mut self, name: &str) -> Result<Option<String>, UsageError> {
         let Some(i) = self.args.iter().position(|a| a == name) else {
             return Ok(None);
         };
@@ -74,7 +100,7 @@ impl Flags {
     /// Every value of a repeatable flag, in order.
     fn values(&mut self, name: &str) -> Result<Vec<String>, UsageError> {
         let mut out = Vec::new();
-        while let Some(v) = self.value(name)? {
+        while let Some(v) = self.next_value(name)? {
             out.push(v);
         }
         Ok(out)
@@ -82,14 +108,12 @@ impl Flags {
 
     /// A flag with an optional value: `Some(None)` when given alone, `Some(Some(v))` when the
     /// next argument is a value (does not start with `--`), `None` when absent.
-    fn optional_value(&mut self, name: &str) -> Option<Option<String>> {
-        let i = self.args.iter().position(|a| a == name)?;
+    fn optional_value(&mut self, name: &str) -> Result<Option<Option<String>>, UsageError> {
+        let Some(i) = self.args.iter().position(|a| a == name) else { return Ok(None) };
         self.args.remove(i);
-        if i < self.args.len() && !self.args[i].starts_with("--") {
-            Some(Some(self.args.remove(i)))
-        } else {
-            Some(None)
-        }
+        let v = if i < self.args.len() && !self.args[i].starts_with("--") { Some(self.args.remove(i)) } else { None };
+        self.once(name, "")?;
+        Ok(Some(v))
     }
 
     fn parsed<T: std::str::FromStr>(&mut self, name: &str, what: &str) -> Result<Option<T>, UsageError> {
@@ -158,10 +182,10 @@ fn delaunay_args(mut f: Flags) -> Result<DelaunayArgs, UsageError> {
     let points_file = f.value("--points")?;
     let random: Option<usize> = f.parsed("--random", "a number of points")?;
     let seed: u64 = f.parsed("--seed", "a non-negative integer")?.unwrap_or(0);
-    let incremental = f.flag("--incremental");
-    let weighted = f.flag("--weights");
+    let incremental = f.switch("--incremental")?;
+    let weighted = f.switch("--weights")?;
     let out = f.value("--out")?;
-    let stats = f.flag("--stats");
+    let stats = f.switch("--stats")?;
     f.finish()?;
     if let Some(o) = &out {
         if !o.ends_with(".mesh") {
@@ -211,6 +235,21 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
         (None, Some(n)) => {
             if n == 0 {
                 return Err(UsageError("--random needs at least 1 point".into()));
+            }
+            // About 300 bytes per point (coordinates, weights, cells, the build's buffers):
+            // refused before allocating when far beyond the machine's memory, instead of an
+            // allocation failure (abort) later.
+            if let Some(mem) = delmesh::sys::memory_bytes() {
+                let need = n as f64 * 300.0;
+                if need > mem {
+                    return Err(UsageError(format!(
+                        "--random {n}: a triangulation of {n} points needs about {:.0} GB of memory and this machine \
+                         has {:.0} GB: give at most about {} points",
+                        need / 1e9,
+                        mem / 1e9,
+                        (mem / 300.0 / 1e6).floor() * 1e6
+                    )));
+                }
             }
             delmesh::delaunay::random_points(n, seed, weighted)
         }
@@ -290,6 +329,9 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
   --polylines FILE  protect these curves too (any domain): one polyline per line,
                     'N x1 y1 z1 ... xN yN zN' (CGAL's format); their ends are corners
   --edge-size L     spacing of the protecting balls along features (default: the facet size)
+  --edge-size-polyline ID:L
+                    (repeatable) spacing L along polyline ID instead (ids from 1 as the
+                    mesh's edge labels number them: Medit Edges references, VTU polyline)
   --edge-distance L let feature edges skip polyline bends while within L of the polyline
                     (default: every bend is a vertex)
   --edge-min-size L, --facet-min-size L, --cell-min-size L
@@ -311,7 +353,8 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
   --stats           print one JSON line: vertices, boundary_facets, cells, subdomains, time_s
                     (per phase), refine_s, total_s, vertices_per_s, peak_rss_mb,
                     min_dihedral_deg, max_dihedral_deg, dihedral_lt_5, dihedral_lt_10,
-                    min_facet_angle_deg, corners, feature_edges, polylines, complete; with
+                    min_facet_angle_deg, corners, feature_edges, polylines, complete,
+                    volume_mismatch (the mesh's volume differs from the input's), warnings; with
                     --out also extract_s and write_s (seconds extracting the mesh and
                     writing the file)";
 
@@ -362,6 +405,8 @@ struct MeshArgs {
     features: Option<f64>,
     polylines_file: Option<String>,
     edge_size: Option<f64>,
+    /// `--edge-size-polyline ID:L`: (polyline id, size) pairs.
+    edge_size_polylines: Vec<(i32, f64)>,
     edge_distance: Option<f64>,
     edge_min_size: Option<f64>,
     facet_min_size: Option<f64>,
@@ -381,7 +426,7 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let implicit = f.value("--implicit")?;
     let inputs = f.values("--input")?;
     let image = f.value("--image")?;
-    let accept_defects = f.flag("--accept-defects");
+    let accept_defects = f.switch("--accept-defects")?;
     let weld: Option<f64> = f.parsed("--weld", "a length")?;
     let iso: Option<f64> = f.parsed("--iso", "a number")?;
     let inside = f.value("--inside")?;
@@ -391,13 +436,13 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let facet_distance = positive(&mut f, "--facet-distance")?;
     let rer = positive(&mut f, "--cell-radius-edge-ratio")?;
     let cell_size = positive(&mut f, "--cell-size")?;
-    let surface_only = f.flag("--surface-only");
+    let surface_only = f.switch("--surface-only")?;
     let seed: u64 = f.parsed("--seed", "a non-negative integer")?.unwrap_or(0);
     let max_vertices: Option<usize> = f.parsed("--max-vertices", "a number of vertices")?;
     let time_limit = positive(&mut f, "--time-limit")?;
     let max_memory_mb = positive(&mut f, "--max-memory-mb")?;
     let reb = positive(&mut f, "--relative-error-bound")?;
-    let features = match f.optional_value("--features") {
+    let features = match f.optional_value("--features")? {
         None => None,
         Some(None) => Some(60.0),
         Some(Some(v)) => match v.parse::<f64>() {
@@ -407,20 +452,59 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     };
     let polylines_file = f.value("--polylines")?;
     let edge_size = positive(&mut f, "--edge-size")?;
+    let mut edge_size_polylines: Vec<(i32, f64)> = Vec::new();
+    for v in f.values("--edge-size-polyline")? {
+        let parsed = v.split_once(':').and_then(|(a, b)| Some((a.trim().parse::<i32>().ok()?, b.trim().parse::<f64>().ok()?)));
+        match parsed {
+            Some((id, l)) if id >= 1 && l.is_finite() && l > 0.0 => {
+                if edge_size_polylines.iter().any(|&(j, _)| j == id) {
+                    return Err(UsageError(format!("--edge-size-polyline {v}: polyline {id} is given twice")));
+                }
+                edge_size_polylines.push((id, l));
+            }
+            _ => {
+                return Err(UsageError(format!(
+                    "--edge-size-polyline expects ID:L (a polyline id from 1, as the mesh's edge labels number them, and a positive size), got '{v}'"
+                )))
+            }
+        }
+    }
+    if !edge_size_polylines.is_empty() && edge_size.is_none() {
+        return Err(UsageError("--edge-size-polyline needs --edge-size (the size along the other polylines)".into()));
+    }
+    edge_size_polylines.sort_by_key(|&(id, _)| id);
     let edge_distance = positive(&mut f, "--edge-distance")?;
     let edge_min_size = positive(&mut f, "--edge-min-size")?;
     let facet_min_size = positive(&mut f, "--facet-min-size")?;
     let cell_min_size = positive(&mut f, "--cell-min-size")?;
-    let manifold = match f.optional_value("--manifold") {
+    let manifold = match f.optional_value("--manifold")? {
         None => delmesh::refine::Manifold::Off,
         Some(None) => delmesh::refine::Manifold::Manifold,
         Some(Some(v)) if v == "with-boundary" => delmesh::refine::Manifold::WithBoundary,
         Some(Some(v)) => return Err(UsageError(format!("--manifold takes no value or 'with-boundary', got '{v}'"))),
     };
     let out = f.value("--out")?;
-    let msh_binary = f.flag("--msh-binary");
-    let stats = f.flag("--stats");
+    let msh_binary = f.switch("--msh-binary")?;
+    let stats = f.switch("--stats")?;
     f.finish()?;
+    if let Some(e) = reb {
+        let min = delmesh::domain::labeled::MIN_RELATIVE_ERROR;
+        if !(min..1.0).contains(&e) {
+            return Err(UsageError(format!(
+                "--relative-error-bound {e:e} is out of range: give a value in [{min:e}, 1) (finer than doubles \
+                 resolve, bisection could not reach it; the default is 1e-3)"
+            )));
+        }
+    }
+    if let Some(r) = rer {
+        let min = delmesh::criteria::MIN_RADIUS_EDGE_RATIO;
+        if r < min {
+            return Err(UsageError(format!(
+                "--cell-radius-edge-ratio {r} is impossible: no tetrahedron has a ratio below the regular \
+                 tetrahedron's {min:.4} (sqrt(6)/4); give 2 or more (termination is guaranteed from 2)"
+            )));
+        }
+    }
     if let Some(a) = facet_angle {
         if !(a.is_finite() && a > 0.0 && a < 90.0) {
             return Err(UsageError(format!("--facet-angle must be in (0, 90) degrees, got {a}")));
@@ -486,6 +570,7 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
         features,
         polylines_file,
         edge_size,
+        edge_size_polylines,
         edge_distance,
         edge_min_size,
         facet_min_size,
@@ -586,6 +671,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         features,
         polylines_file,
         edge_size,
+        edge_size_polylines,
         edge_distance,
         edge_min_size,
         facet_min_size,
@@ -608,7 +694,16 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
                  FILE:INSIDE,OUTSIDE (e.g. --input outer.off:1,0 --input inner.off:2,1)"
             )));
         }
-        surfaces_bytes.push((path.to_string(), labels.unwrap_or((1, 0)), read(path)?));
+        let bytes = match read(path) {
+            Err(UsageError(m)) if labels.is_none() && path.contains(':') && !std::path::Path::new(path).exists() => {
+                return Err(UsageError(format!(
+                    "{m}; to give the subdomains on the surface's sides write FILE:INSIDE,OUTSIDE with two integers \
+                     (e.g. --input outer.off:1,0)"
+                )))
+            }
+            r => r?,
+        };
+        surfaces_bytes.push((path.to_string(), labels.unwrap_or((1, 0)), bytes));
     }
     let image_bytes = match &image {
         Some(p) => Some((p.clone(), read(p)?)),
@@ -684,6 +779,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     for w in &built.warnings {
         eprintln!("delmesh: warning: {w}");
     }
+    let built_warnings = built.warnings.len();
     let domain = built.domain;
     if let Some(detected) = built.features {
         match &mut graph {
@@ -698,7 +794,14 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         facet_distance: facet_distance.map(SizingField::Constant),
         cell_radius_edge_ratio: rer,
         cell_size: cell_size.map(SizingField::Constant),
-        edge_size: edge_size.map(SizingField::Constant),
+        edge_size: edge_size.map(|e| {
+            if edge_size_polylines.is_empty() {
+                SizingField::Constant(e)
+            } else {
+                // Per polyline: the labels of the field are polyline ids.
+                SizingField::PerSubdomain { values: edge_size_polylines.clone(), default: e }
+            }
+        }),
         edge_distance: edge_distance.map(SizingField::Constant),
         edge_min_size,
         facet_min_size,
@@ -767,6 +870,8 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         eprint!("\r\x1b[2K");
     }
     let times = mesher.phase_times();
+    let volume_mismatch = mesher.warnings().iter().any(|w| w.starts_with(delmesh::refine::verify::VOLUME_WARNING));
+    let warnings_total = built_warnings + mesher.warnings().len();
     // Extracting the mesh and writing it (--stats: extract_s and write_s). The mesher is
     // given up for the extraction (Mesher::into_mesh frees its queues and domain first and
     // its complex after): the statistics then come from the mesh, the same numbers.
@@ -819,7 +924,8 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             "{{\"vertices\":{},\"boundary_facets\":{},\"cells\":{},\"subdomains\":{},\"time_s\":{{{t}}},\
              \"refine_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
-             \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{}{out_t}}}",
+             \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{},\
+             \"volume_mismatch\":{},\"warnings\":{}{out_t}}}",
             nv,
             ntri,
             ntet,
@@ -836,6 +942,8 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             fc.feature_edges,
             fc.polylines,
             budget_error.is_none(),
+            volume_mismatch,
+            warnings_total,
         );
     }
     if let Some(e) = budget_error {

@@ -21,6 +21,7 @@
 pub mod memory;
 pub mod protect;
 pub mod queue;
+pub mod verify;
 
 use crate::complex::{Complex, DIM_CORNER, DIM_CURVE, DIM_SURFACE, DIM_VOLUME};
 use crate::domain::features::FeatureGraph;
@@ -221,6 +222,13 @@ impl From<TriangulationError> for MeshError {
 
 pub use crate::complex::{FixedHasher, FixedMap, OUTWARD};
 
+/// Sizes given per subdomain must name subdomains of the domain, when it knows them.
+fn check_subdomain_labels(criteria: &Criteria, domain: &dyn Domain) -> Result<(), MeshError> {
+    let Some(known) = domain.known_volumes() else { return Ok(()) };
+    let labels: Vec<crate::domain::Label> = known.iter().map(|(l, _)| *l).collect();
+    verify::check_labels(criteria, &labels).map_err(MeshError::Criteria)
+}
+
 /// Timing of each phase, seconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PhaseTimes {
@@ -291,6 +299,14 @@ impl Mesher {
         } else {
             0.1 * ext.x * ext.y * ext.z / (size * size * size)
         };
+        // Far beyond what the machine can hold (about 1 KB per vertex, ten times over, as
+        // the estimate is rough): refused unless the caller set a vertex budget.
+        let capacity = crate::sys::memory_bytes().unwrap_or(f64::INFINITY) / 1000.0;
+        if estimate > 10.0 * capacity && options.max_vertices.is_none() {
+            return Err(MeshError::Criteria(verify::too_small(&criteria, size, estimate, capacity)));
+        }
+        check_subdomain_labels(&criteria, domain.as_ref())?;
+        verify::check_polyline_ids(&criteria, options.features.as_ref().map_or(0, |g| g.curves.len())).map_err(MeshError::Criteria)?;
         if estimate > 2e7 && options.max_vertices.is_none() {
             warnings.push(format!(
                 "the sizes are very small for this domain: the mesh may need more than {:.0e} vertices; \
@@ -447,9 +463,10 @@ impl Mesher {
     fn step_inner(&mut self, budget: usize) -> Result<(), MeshError> {
         let t0 = crate::sys::now_seconds();
         let phase = self.phase;
-        let r = self.run_phase(phase, budget);
+        let mut r = self.run_phase(phase, budget);
         if phase != Phase::Done && self.phase == Phase::Done {
             self.check_feature_edges();
+            r = r.and_then(|_| self.check_result());
         }
         let dt = crate::sys::now_seconds() - t0;
         match phase {
@@ -475,6 +492,19 @@ impl Mesher {
                 cx.num_feature_edges()
             ));
         }
+    }
+
+    /// At the end of refinement: an empty mesh is an error, a volume that differs from the
+    /// domain's known one a warning (see [`verify`]).
+    fn check_result(&mut self) -> Result<(), MeshError> {
+        let Some(cx) = &self.complex else { return Ok(()) };
+        if verify::is_empty(cx) {
+            return Err(self.fail(MeshError::NoSurface { domain: self.domain.describe() }));
+        }
+        if let Some(w) = verify::volume_warning(cx, self.domain.as_ref()) {
+            self.warnings.push(w);
+        }
+        Ok(())
     }
 
     fn run_phase(&mut self, phase: Phase, budget: usize) -> Result<(), MeshError> {
@@ -577,6 +607,12 @@ impl Mesher {
             return Err(MeshError::NoSurface {
                 domain: self.domain.describe(),
             });
+        }
+        if let Some(m) = self.options.max_vertices {
+            let n = cx.triangulation().num_vertices();
+            if n >= m {
+                self.warnings.push(verify::budget_below_initial(n, m));
+            }
         }
         self.complex = Some(cx);
         self.queue_changes()?;
