@@ -16,6 +16,8 @@
 //! * [`complex`]: the mesh complex (the triangulation with `Del|Ω`, `Del|S`, vertex
 //!   dimensions and feature edges), kept up to date from the triangulation's journal;
 //! * [`refine`]: restricted Delaunay refinement on the complex;
+//! * [`optimize`]: mesh optimization after refinement (ODT, Lloyd, sliver perturbation and
+//!   exudation) on the complex;
 //! * [`mesh`]: the output as flat buffers extracted from the complex, with quality statistics;
 //! * [`io`]: readers and writers.
 
@@ -28,6 +30,7 @@ pub mod geometry;
 pub mod io;
 pub mod mesh;
 pub mod model;
+pub mod optimize;
 pub mod refine;
 pub mod rng;
 pub mod sys;

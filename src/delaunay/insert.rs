@@ -845,7 +845,10 @@ impl Triangulation {
         let c = self.locate_raw(p, hint.map(|c| c.0).unwrap_or(NO_CELL));
         let cvs = self.cells[c as usize].v;
         if !cvs.contains(&INFINITE) {
-            if cvs.iter().any(|&u| self.pts[u as usize] == p && (w <= self.wts[u as usize] || !self.weighted)) {
+            // A point on a vertex is that vertex again unless it is heavier (a weighted
+            // point, even in a triangulation that has none yet).
+            let weighted = self.weighted || w != 0.0;
+            if cvs.iter().any(|&u| self.pts[u as usize] == p && (w <= self.wts[u as usize] || !weighted)) {
                 return Ok(None);
             }
             let was_weighted = self.weighted;

@@ -3,7 +3,6 @@
 use super::insert::Outcome;
 use super::*;
 use crate::geometry::predicates::{orient3d, Sign};
-use std::collections::HashMap;
 
 /// A face of a cell as (sorted vertex triple, orientation parity).
 fn oriented_face(t: [u32; 4], k: usize) -> ([u32; 3], bool) {
@@ -144,8 +143,9 @@ impl Triangulation {
             return Ok(false);
         }
         let map = |s: u32| if s == INFINITE { INFINITE } else { link[s as usize] };
-        // Index the small triangulation's faces.
-        let mut faces: HashMap<([u32; 3], bool), (u32, usize)> = HashMap::new();
+        // Index the small triangulation's faces (sorted, for binary search: the fill is
+        // on the hot path of vertex moves).
+        let mut faces: Vec<(([u32; 3], bool), u32, u8)> = Vec::with_capacity(small.cells.len() * 4);
         for c in 0..small.cells.len() {
             let t = small.cells[c].v;
             if t[0] == DEAD {
@@ -153,46 +153,48 @@ impl Triangulation {
             }
             let tb = [map(t[0]), map(t[1]), map(t[2]), map(t[3])];
             for k in 0..4 {
-                faces.insert(oriented_face(tb, k), (c as u32, k));
+                faces.push((oriented_face(tb, k), c as u32, k as u8));
             }
         }
+        faces.sort_unstable_by_key(|f| f.0);
         // Boundary facets of the hole: faces of star cells opposite v.
         // For each: (outer cell link, the small cell on the hole side and its face index).
-        let mut in_hole: HashMap<u32, u32> = HashMap::new(); // small cell -> big cell
+        let ns = small.cells.len();
+        let mut in_hole = vec![false; ns];
+        // Per small cell, the faces on the hole's boundary (bit k: face k).
+        let mut bmask = vec![0u8; ns];
         let mut boundary: Vec<(u32, u32, usize)> = Vec::new(); // (outer link, small cell, face)
         for &c in star {
             let t = self.cells[c as usize].v;
             let k = t.iter().position(|&x| x == v).unwrap();
             let key = oriented_face(t, k);
-            let Some(&(sc, sk)) = faces.get(&key) else {
+            let Ok(i) = faces.binary_search_by_key(&key, |f| f.0) else {
                 // Should not happen with consistent predicates.
                 return Err(TriangulationError::NotThreeDimensional {
                     operation: "remove a vertex (inconsistent link triangulation)",
                 });
             };
+            let (sc, sk) = (faces[i].1, faces[i].2 as usize);
             boundary.push((self.cells[c as usize].n[k] & LINK, sc, sk));
-            in_hole.insert(sc, NO_CELL);
+            in_hole[sc as usize] = true;
+            bmask[sc as usize] |= 1 << sk;
         }
         // Flood fill inside the hole across faces that are not hole boundary facets.
-        let bset: std::collections::HashSet<(u32, usize)> =
-            boundary.iter().map(|&(_, sc, sk)| (sc, sk)).collect();
-        let mut stack: Vec<u32> = in_hole.keys().copied().collect();
-        stack.sort_unstable();
+        let mut stack: Vec<u32> = (0..ns as u32).filter(|&c| in_hole[c as usize]).collect();
         while let Some(sc) = stack.pop() {
             for k in 0..4 {
-                if bset.contains(&(sc, k)) {
+                if bmask[sc as usize] & (1 << k) != 0 {
                     continue;
                 }
                 let n = small.cells[sc as usize].n[k] >> 2;
-                if let std::collections::hash_map::Entry::Vacant(e) = in_hole.entry(n) {
-                    e.insert(NO_CELL);
+                if !in_hole[n as usize] {
+                    in_hole[n as usize] = true;
                     stack.push(n);
                 }
             }
         }
         // Replace the star by the fill.
-        let mut small_cells: Vec<u32> = in_hole.keys().copied().collect();
-        small_cells.sort_unstable();
+        let small_cells: Vec<u32> = (0..ns as u32).filter(|&c| in_hole[c as usize]).collect();
         if self.journal_on && !self.journal.rebuilt {
             for &c in star {
                 self.journal.destroyed.push((c, self.cells[c as usize].v));
@@ -202,27 +204,29 @@ impl Triangulation {
             self.free_cell(c);
         }
         self.new_cells.clear();
+        // Small cell -> its cell in the triangulation.
+        let mut big = vec![NO_CELL; ns];
         for &sc in &small_cells {
             let nc = self.alloc_cell()?;
             let t = small.cells[sc as usize].v;
             let tb = [map(t[0]), map(t[1]), map(t[2]), map(t[3])];
             self.set_cell(nc, tb);
-            in_hole.insert(sc, nc);
+            big[sc as usize] = nc;
             self.new_cells.push(nc);
         }
         for &sc in &small_cells {
-            let nc = in_hole[&sc];
+            let nc = big[sc as usize];
             for k in 0..4 {
-                if bset.contains(&(sc, k)) {
+                if bmask[sc as usize] & (1 << k) != 0 {
                     continue;
                 }
                 let l = small.cells[sc as usize].n[k];
-                let nn = in_hole[&(l >> 2)];
+                let nn = big[(l >> 2) as usize];
                 self.cells[nc as usize].n[k] = (nn << 2) | (l & 3);
             }
         }
         for &(outer, sc, sk) in &boundary {
-            let nc = in_hole[&sc];
+            let nc = big[sc as usize];
             self.link(nc, sk, outer >> 2, (outer & 3) as usize);
         }
         for &nc in &self.new_cells {
@@ -350,6 +354,60 @@ impl Triangulation {
                 return Err(TriangulationError::MoveOntoVertex { vertex: id, other });
             }
         }
+        let out = self.insert_vertex(id, c)?;
+        Ok(match self.record_outcome(id, out) {
+            Insertion::Inserted(_) => VertexState::Vertex,
+            Insertion::Hidden(_) => VertexState::Hidden,
+            _ => VertexState::Duplicate,
+        })
+    }
+
+    /// Inserts the removed vertex `v` again, at `p` with weight `w`, under its own id (and so
+    /// with its own symbolic-perturbation rank): the second half of a move that the caller
+    /// splits in two, to inspect the triangulation without `v` in between (e.g. the conflict
+    /// zones of candidate positions, [`Triangulation::conflict_zone`]). `hint` is a cell
+    /// near `p`. Returns the vertex's state afterwards (a weighted point can be hidden).
+    ///
+    /// # Errors
+    /// [`TriangulationError::NotAVertex`] when `v` is not a removed vertex;
+    /// [`TriangulationError::InvalidPoint`], [`TriangulationError::InvalidWeight`];
+    /// [`TriangulationError::MoveOntoVertex`] when another vertex is exactly at `p` (with the
+    /// same weight). After an error `v` stays removed and nothing changed.
+    pub fn reinsert(&mut self, v: VertexId, p: DVec3, w: f64, hint: Option<CellId>) -> Result<VertexState, TriangulationError> {
+        let id = v.0;
+        if (id as usize) >= self.vcell.len() || self.vcell[id as usize] != V_REMOVED {
+            return Err(TriangulationError::NotAVertex { vertex: id });
+        }
+        if !crate::geometry::is_valid_point(p) {
+            return Err(TriangulationError::InvalidPoint { index: id as usize, point: p.to_array() });
+        }
+        if !(w.is_finite() && (0.0..=1e60).contains(&w)) {
+            return Err(TriangulationError::InvalidWeight { index: id as usize, weight: w });
+        }
+        if !self.is_3d() {
+            return Err(TriangulationError::NotThreeDimensional { operation: "reinsert a vertex" });
+        }
+        self.clear_marks();
+        self.cover(p);
+        let h = match hint {
+            Some(c) => c.0,
+            None => self.grid_hint(p),
+        };
+        let c = self.locate_raw(p, h);
+        let on_vertex = self.cells[c as usize]
+            .v
+            .iter()
+            .find(|&&u| u != INFINITE && self.pts[u as usize] == p)
+            .copied();
+        if let Some(other) = on_vertex {
+            if !(self.weighted || w != 0.0) || self.wts[other as usize] == w {
+                return Err(TriangulationError::MoveOntoVertex { vertex: id, other });
+            }
+        }
+        self.weighted |= w != 0.0;
+        self.pts[id as usize] = p;
+        self.wts[id as usize] = w;
+        self.vcell[id as usize] = V_PENDING;
         let out = self.insert_vertex(id, c)?;
         Ok(match self.record_outcome(id, out) {
             Insertion::Inserted(_) => VertexState::Vertex,

@@ -1,0 +1,656 @@
+//! Mesh optimization (CGALmesh section 2.7): after refinement, stages that remove the slivers
+//! Delaunay refinement leaves, working on the mesh complex.
+//!
+//! * [`Stage::Odt`] and [`Stage::Lloyd`]: global smoothing, every free vertex moved per
+//!   iteration (`global.rs`; Chen and Xu 2004, Alliez et al. 2005; Du, Faber, Gunzburger
+//!   1999, Du and Wang 2003);
+//! * [`Stage::Perturb`]: sliver perturbation (`perturb.rs`; Tournois et al. 2009, Li 2000);
+//! * [`Stage::Exude`]: sliver exudation by vertex weights (`exude.rs`; Cheng et al. 2000).
+//!
+//! Defaults follow CGAL's `make_mesh_3`: perturb then exude, ODT and Lloyd only when asked
+//! (in the order Lloyd, ODT, perturb, exude). Corner and curve vertices (dimensions 0 and 1)
+//! never move and keep their weights; surface vertices move on the surface; every change is
+//! judged against the rules of the complex and undone when it breaks one (`local.rs`): no
+//! stage lowers the smallest dihedral angle, the boundary stays a closed manifold with the
+//! same Euler characteristic made of facets on the surface that meet the facet criteria,
+//! and feature edges stay edges.
+//!
+//! [`Optimizer::step`] does a bounded amount of work (like [`crate::refine::Mesher::step`])
+//! so that a progress bar, a web worker and cancellation can drive it; every stage stops at
+//! its time limit.
+
+// NaN-aware comparisons (`!(x < y)`) are meant.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+mod exude;
+mod global;
+mod local;
+mod perturb;
+pub mod quality;
+
+use crate::complex::Complex;
+use crate::criteria::Criteria;
+use crate::domain::{Domain, DomainError};
+use crate::error::TriangulationError;
+use crate::refine::queue::IndexedHeap;
+use quality::{complex_quality, cos_min_dihedral, deg_of_cos};
+use std::fmt;
+
+/// An optimization stage.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Stage {
+    /// Lloyd smoothing (centroidal Voronoi tessellation).
+    Lloyd,
+    /// Optimal Delaunay triangulation smoothing.
+    Odt,
+    /// Sliver perturbation.
+    Perturb,
+    /// Sliver exudation.
+    Exude,
+}
+
+impl Stage {
+    /// Lower-case name (`lloyd`, `odt`, `perturb`, `exude`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Lloyd => "lloyd",
+            Stage::Odt => "odt",
+            Stage::Perturb => "perturb",
+            Stage::Exude => "exude",
+        }
+    }
+
+    /// Is this a global (smoothing) stage?
+    pub fn is_global(self) -> bool {
+        matches!(self, Stage::Lloyd | Stage::Odt)
+    }
+}
+
+/// Parameters of one stage, with CGAL's names and meanings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StageOptions {
+    /// Seconds the stage may run; 0: no limit.
+    pub time_limit: f64,
+    /// Degrees: the stage stops once every dihedral angle is at least this; 0: no target
+    /// (local stages go as high as their moves carry them; global stages ignore it).
+    pub sliver_bound: f64,
+    /// Global stages: iterations at most; 0: no limit.
+    pub max_iterations: usize,
+    /// Global stages: stop when no vertex moved more than this fraction of its shortest
+    /// incident edge in the last iteration.
+    pub convergence: f64,
+    /// Global stages: a vertex that moved less than this fraction of its shortest incident
+    /// edge is frozen (not moved again).
+    pub freeze_bound: f64,
+}
+
+impl Default for StageOptions {
+    fn default() -> Self {
+        StageOptions { time_limit: 0.0, sliver_bound: 0.0, max_iterations: 0, convergence: 0.02, freeze_bound: 0.01 }
+    }
+}
+
+impl StageOptions {
+    /// Checks the values.
+    ///
+    /// # Errors
+    /// A message naming the invalid parameter.
+    pub fn validate(&self, stage: Stage) -> Result<(), String> {
+        let n = stage.name();
+        if !(self.time_limit.is_finite() && self.time_limit >= 0.0) {
+            return Err(format!("{n}: time limit {} must be a non-negative number of seconds (0: none)", self.time_limit));
+        }
+        if !(self.sliver_bound.is_finite() && (0.0..90.0).contains(&self.sliver_bound)) {
+            return Err(format!("{n}: sliver bound {} must be an angle in degrees in [0, 90) (0: none)", self.sliver_bound));
+        }
+        if !(self.convergence.is_finite() && self.convergence >= 0.0) {
+            return Err(format!("{n}: convergence {} must be a non-negative fraction", self.convergence));
+        }
+        if !(self.freeze_bound.is_finite() && self.freeze_bound >= 0.0) {
+            return Err(format!("{n}: freeze bound {} must be a non-negative fraction", self.freeze_bound));
+        }
+        Ok(())
+    }
+}
+
+/// Which stages run, and their parameters. The default is CGAL's: perturb and exude.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OptimizeOptions {
+    /// Lloyd smoothing (off by default).
+    pub lloyd: Option<StageOptions>,
+    /// ODT smoothing (off by default).
+    pub odt: Option<StageOptions>,
+    /// Sliver perturbation (on by default).
+    pub perturb: Option<StageOptions>,
+    /// Sliver exudation (on by default).
+    pub exude: Option<StageOptions>,
+    /// Seed of the random moves.
+    pub seed: u64,
+}
+
+impl Default for OptimizeOptions {
+    fn default() -> Self {
+        OptimizeOptions { lloyd: None, odt: None, perturb: Some(StageOptions::default()), exude: Some(StageOptions::default()), seed: 0 }
+    }
+}
+
+impl OptimizeOptions {
+    /// No stage at all.
+    pub fn none() -> Self {
+        OptimizeOptions { lloyd: None, odt: None, perturb: None, exude: None, seed: 0 }
+    }
+
+    /// The stages that run, in order.
+    pub fn stages(&self) -> Vec<(Stage, StageOptions)> {
+        [(Stage::Lloyd, self.lloyd), (Stage::Odt, self.odt), (Stage::Perturb, self.perturb), (Stage::Exude, self.exude)]
+            .into_iter()
+            .filter_map(|(s, o)| o.map(|o| (s, o)))
+            .collect()
+    }
+
+    /// Checks every stage's parameters.
+    ///
+    /// # Errors
+    /// A message naming the stage and parameter.
+    pub fn validate(&self) -> Result<(), String> {
+        for (s, o) in self.stages() {
+            o.validate(s)?;
+        }
+        Ok(())
+    }
+}
+
+/// Why a stage stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StopReason {
+    /// Nothing more to do: every angle above the bound, or no move improves.
+    Done,
+    /// Its time limit.
+    TimeLimit,
+    /// Global stages: no vertex moved more than the convergence fraction.
+    Converged,
+    /// Global stages: the iteration limit.
+    MaxIterations,
+}
+
+impl StopReason {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            StopReason::Done => "done",
+            StopReason::TimeLimit => "time_limit",
+            StopReason::Converged => "converged",
+            StopReason::MaxIterations => "max_iterations",
+        }
+    }
+}
+
+/// What a stage did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StageStats {
+    /// The stage.
+    pub stage: Stage,
+    /// Seconds spent in it.
+    pub seconds: f64,
+    /// Distinct vertices it moved (or re-weighted).
+    pub vertices_moved: usize,
+    /// Moves (or weight changes) kept.
+    pub moves: usize,
+    /// Global stages: iterations done.
+    pub iterations: usize,
+    /// Smallest dihedral angle of the mesh before and after, degrees (NaN without cells).
+    pub min_dihedral_before: f64,
+    /// See `min_dihedral_before`.
+    pub min_dihedral_after: f64,
+    /// Dihedral angles below 10 degrees before and after.
+    pub dihedral_lt_10_before: u64,
+    /// See `dihedral_lt_10_before`.
+    pub dihedral_lt_10_after: u64,
+    /// Why it stopped (`None` while running).
+    pub stop: Option<StopReason>,
+}
+
+/// Why optimization failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum OptimizeError {
+    /// The oracle failed (e.g. a user callback threw); the complex may be inconsistent.
+    Domain(DomainError),
+    /// The triangulation refused an operation (a bug).
+    Triangulation(TriangulationError),
+    /// Invalid parameters.
+    Options(String),
+}
+
+impl fmt::Display for OptimizeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            OptimizeError::Domain(e) => write!(f, "domain error during optimization: {e}"),
+            OptimizeError::Triangulation(e) => write!(f, "triangulation error during optimization (a bug, please report it): {e}"),
+            OptimizeError::Options(m) => write!(f, "invalid optimization options: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for OptimizeError {}
+
+impl From<DomainError> for OptimizeError {
+    fn from(e: DomainError) -> Self {
+        OptimizeError::Domain(e)
+    }
+}
+
+impl From<TriangulationError> for OptimizeError {
+    fn from(e: TriangulationError) -> Self {
+        OptimizeError::Triangulation(e)
+    }
+}
+
+/// A snapshot of an optimization run, returned by [`Optimizer::step`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OptimizeProgress {
+    /// The stage running (the last one when done; `None` when no stage runs).
+    pub stage: Option<Stage>,
+    /// Index of that stage among those that run, and their number.
+    pub stage_index: usize,
+    /// Number of stages that run.
+    pub stages: usize,
+    /// Moves kept by the current stage so far.
+    pub moves: usize,
+    /// Seconds spent optimizing so far.
+    pub elapsed_s: f64,
+    /// Every stage has finished.
+    pub done: bool,
+}
+
+/// The bad cells of a local stage: those of `Del|Ω` whose smallest dihedral angle is below
+/// the bound, worst first, kept up to date from the complex's changes; cells (by their
+/// vertices) that no move improved are left out until the bound changes.
+pub(crate) struct BadCells {
+    heap: IndexedHeap,
+    failed: crate::complex::FixedMap<[u32; 4], ()>,
+    bound_cos: f64,
+}
+
+impl BadCells {
+    fn new() -> Self {
+        BadCells { heap: IndexedHeap::new(), failed: Default::default(), bound_cos: 1.0 }
+    }
+
+    fn sorted(v: [u32; 4]) -> [u32; 4] {
+        let mut v = v;
+        v.sort_unstable();
+        v
+    }
+
+    fn consider(&mut self, cx: &Complex, c: u32) {
+        if cx.cell_label(c) == 0 {
+            return;
+        }
+        let tri = cx.triangulation();
+        let v = tri.cell_raw(c);
+        if v.contains(&crate::delaunay::INFINITE) {
+            return;
+        }
+        let q = cos_min_dihedral(v.map(|x| tri.point(crate::VertexId(x))));
+        if q > self.bound_cos && !self.failed.contains_key(&Self::sorted(v)) {
+            self.heap.push(c, q);
+        }
+    }
+
+    /// Queues every bad cell for bound `bound_cos` (a cosine).
+    fn rebuild(&mut self, cx: &Complex, bound_cos: f64) {
+        self.bound_cos = bound_cos;
+        self.heap.clear();
+        let n = cx.triangulation().cell_capacity();
+        for c in 0..n as u32 {
+            if cx.triangulation().is_cell(crate::CellId(c)) {
+                self.consider(cx, c);
+            }
+        }
+    }
+
+    /// Follows the complex's last changes.
+    fn apply_changes(&mut self, cx: &Complex) {
+        let ch = cx.changes();
+        for &c in &ch.removed_cells {
+            self.heap.remove(c);
+        }
+        for &c in &ch.new_cells {
+            self.consider(cx, c);
+        }
+    }
+
+    /// The worst bad cell (its vertices and cosine), taken out of the queue.
+    fn pop(&mut self, cx: &Complex) -> Option<([u32; 4], f64)> {
+        while let Some((_, c)) = self.heap.pop() {
+            let tri = cx.triangulation();
+            if !tri.is_cell(crate::CellId(c)) || cx.cell_label(c) == 0 {
+                continue;
+            }
+            let v = tri.cell_raw(c);
+            let q = cos_min_dihedral(v.map(|x| tri.point(crate::VertexId(x))));
+            if q > self.bound_cos {
+                return Some((v, q));
+            }
+        }
+        None
+    }
+
+    fn fail(&mut self, v: [u32; 4]) {
+        self.failed.insert(Self::sorted(v), ());
+    }
+
+    fn reset_failed(&mut self) {
+        self.failed.clear();
+    }
+}
+
+/// Degrees between the bounds of successive rounds.
+const BOUND_STEP: f64 = 2.0;
+/// The lowest first bound (degrees).
+const FIRST_BOUND: f64 = 6.0;
+/// The target of a local stage without a sliver bound (degrees).
+pub const DEFAULT_TARGET: f64 = 24.0;
+/// Rounds that may pass without raising the smallest angle before a stage without a sliver
+/// bound stops.
+const STALL_ROUNDS: usize = 3;
+
+/// The rounds of a local stage: the bad cells below a bound are worked on worst first; when
+/// none is left the bound rises by [`BOUND_STEP`], from just above the mesh's smallest angle
+/// up to the stage's sliver bound, or to [`DEFAULT_TARGET`] when it has none (CGAL's "no
+/// target"). The stage stops at the target, after a round in which no change was kept, or,
+/// without a sliver bound, after [`STALL_ROUNDS`] rounds that did not raise the smallest
+/// angle (the worst cells resist, and polishing the others costs time).
+pub(crate) struct Rounds {
+    bad: BadCells,
+    /// Current bound, degrees.
+    bound: f64,
+    target: f64,
+    explicit: bool,
+    started: bool,
+    kept: usize,
+    tried: usize,
+    stalled: usize,
+    best: f64,
+}
+
+impl Rounds {
+    fn new(opts: &StageOptions) -> Rounds {
+        let explicit = opts.sliver_bound > 0.0;
+        Rounds {
+            bad: BadCells::new(),
+            bound: 0.0,
+            target: if explicit { opts.sliver_bound } else { DEFAULT_TARGET },
+            explicit,
+            started: false,
+            kept: 0,
+            tried: 0,
+            stalled: 0,
+            best: 0.0,
+        }
+    }
+
+    /// A change was kept.
+    fn kept(&mut self) {
+        self.kept += 1;
+    }
+
+    /// The next bad cell (its vertices and cosine), moving to the next round when needed;
+    /// `None` when the stage is done.
+    fn next(&mut self, cx: &Complex) -> Option<([u32; 4], f64)> {
+        if !self.started {
+            self.started = true;
+            let now = deg_of_cos(complex_quality(cx).0);
+            self.best = now;
+            self.bound = ((now / BOUND_STEP).floor() * BOUND_STEP + BOUND_STEP).max(FIRST_BOUND).min(self.target);
+            self.bad.rebuild(cx, quality::cos_deg(self.bound));
+        }
+        loop {
+            if let Some(x) = self.bad.pop(cx) {
+                self.tried += 1;
+                return Some(x);
+            }
+            if !self.end_round(cx) {
+                return None;
+            }
+        }
+    }
+
+    /// Ends a round; returns whether another one starts.
+    fn end_round(&mut self, cx: &Complex) -> bool {
+        let now = deg_of_cos(complex_quality(cx).0);
+        if self.tried > 0 && self.kept == 0 || self.bound >= self.target {
+            return false;
+        }
+        if now > self.best + 1e-9 {
+            self.best = now;
+            self.stalled = 0;
+        } else if self.tried > 0 {
+            self.stalled += 1;
+            if !self.explicit && self.stalled >= STALL_ROUNDS {
+                return false;
+            }
+        }
+        self.bound = (self.bound + BOUND_STEP).min(self.target);
+        self.kept = 0;
+        self.tried = 0;
+        self.bad.reset_failed();
+        self.bad.rebuild(cx, quality::cos_deg(self.bound));
+        true
+    }
+}
+
+enum Running {
+    Perturb(perturb::Perturber),
+    Exude(exude::Exuder),
+    Global(global::Smoother),
+}
+
+/// The optimization driver: runs the stages in order on a complex. See the module
+/// documentation.
+pub struct Optimizer {
+    stages: Vec<(Stage, StageOptions)>,
+    criteria: Option<Criteria>,
+    seed: u64,
+    cur: usize,
+    running: Option<Running>,
+    engine: Option<local::Engine>,
+    stats: Vec<StageStats>,
+    stage_elapsed: f64,
+    elapsed: f64,
+    failed: Option<OptimizeError>,
+}
+
+impl Optimizer {
+    /// An optimizer running the stages of `options`. New boundary facets must meet the
+    /// facet criteria of `criteria` when given (those the refinement met).
+    ///
+    /// # Errors
+    /// [`OptimizeError::Options`] for invalid parameters.
+    pub fn new(options: &OptimizeOptions, criteria: Option<&Criteria>) -> Result<Optimizer, OptimizeError> {
+        options.validate().map_err(OptimizeError::Options)?;
+        Ok(Optimizer {
+            stages: options.stages(),
+            criteria: criteria.cloned(),
+            seed: options.seed,
+            cur: 0,
+            running: None,
+            engine: None,
+            stats: Vec::new(),
+            stage_elapsed: 0.0,
+            elapsed: 0.0,
+            failed: None,
+        })
+    }
+
+    /// Statistics of the stages started so far.
+    pub fn stats(&self) -> &[StageStats] {
+        &self.stats
+    }
+
+    /// Seconds spent in `stage` (0 when it did not run).
+    pub fn seconds(&self, stage: Stage) -> f64 {
+        self.stats.iter().filter(|s| s.stage == stage).map(|s| s.seconds).sum()
+    }
+
+    /// Seconds spent optimizing.
+    pub fn elapsed(&self) -> f64 {
+        self.elapsed
+    }
+
+    /// Has every stage finished?
+    pub fn is_done(&self) -> bool {
+        self.cur >= self.stages.len()
+    }
+
+    /// The current state.
+    pub fn progress(&self) -> OptimizeProgress {
+        let i = self.cur.min(self.stages.len().saturating_sub(1));
+        OptimizeProgress {
+            stage: self.stages.get(i).map(|s| s.0),
+            stage_index: i,
+            stages: self.stages.len(),
+            moves: self.stats.get(self.cur).map_or(0, |s| s.moves),
+            elapsed_s: self.elapsed,
+            done: self.is_done(),
+        }
+    }
+
+    /// Runs every stage to its end.
+    ///
+    /// # Errors
+    /// As [`Optimizer::step`].
+    pub fn run(&mut self, cx: &mut Complex, domain: &dyn Domain) -> Result<OptimizeProgress, OptimizeError> {
+        loop {
+            let p = self.step(cx, domain, 256)?;
+            if p.done {
+                return Ok(p);
+            }
+        }
+    }
+
+    /// Does about `budget` vertex attempts of the current stage (a stage's start and end,
+    /// which measure the mesh, count as one step) and reports progress. The complex is
+    /// valid between steps, so a caller may stop at any of them and keep the mesh.
+    ///
+    /// # Errors
+    /// [`OptimizeError::Domain`] when the oracle fails; the complex may then be
+    /// inconsistent and every later call returns the same error.
+    pub fn step(&mut self, cx: &mut Complex, domain: &dyn Domain, budget: usize) -> Result<OptimizeProgress, OptimizeError> {
+        if let Some(e) = &self.failed {
+            return Err(e.clone());
+        }
+        let t0 = crate::sys::now_seconds();
+        let active = self.cur;
+        let r = self.step_inner(cx, domain, budget.max(1));
+        let dt = crate::sys::now_seconds() - t0;
+        self.elapsed += dt;
+        if let Some(s) = self.stats.get_mut(active) {
+            s.seconds += dt;
+        }
+        if let Err(e) = r {
+            self.failed = Some(e.clone());
+            return Err(e);
+        }
+        Ok(self.progress())
+    }
+
+    fn step_inner(&mut self, cx: &mut Complex, domain: &dyn Domain, budget: usize) -> Result<(), OptimizeError> {
+        let Some(&(stage, opts)) = self.stages.get(self.cur) else { return Ok(()) };
+        if cx.surface_only() || cx.num_domain_cells() == 0 {
+            // Nothing to optimize: the stages only move tetrahedra.
+            let (q, lt10) = complex_quality(cx);
+            let d = if q > -1.5 { deg_of_cos(q) } else { f64::NAN };
+            for &(s, _) in &self.stages[self.cur..] {
+                self.stats.push(StageStats {
+                    stage: s,
+                    seconds: 0.0,
+                    vertices_moved: 0,
+                    moves: 0,
+                    iterations: 0,
+                    min_dihedral_before: d,
+                    min_dihedral_after: d,
+                    dihedral_lt_10_before: lt10,
+                    dihedral_lt_10_after: lt10,
+                    stop: Some(StopReason::Done),
+                });
+            }
+            self.cur = self.stages.len();
+            return Ok(());
+        }
+        if self.running.is_none() {
+            // Start the stage: measure the mesh.
+            if self.engine.is_none() {
+                self.engine = Some(local::Engine::new(cx, self.criteria.as_ref()));
+            }
+            let (q, lt10) = complex_quality(cx);
+            self.stats.push(StageStats {
+                stage,
+                seconds: 0.0,
+                vertices_moved: 0,
+                moves: 0,
+                iterations: 0,
+                min_dihedral_before: deg_of_cos(q),
+                min_dihedral_after: f64::NAN,
+                dihedral_lt_10_before: lt10,
+                dihedral_lt_10_after: 0,
+                stop: None,
+            });
+            self.stage_elapsed = 0.0;
+            let seed = self.seed.wrapping_add(self.cur as u64);
+            self.running = Some(match stage {
+                Stage::Perturb => Running::Perturb(perturb::Perturber::new(&opts, seed)),
+                Stage::Exude => Running::Exude(exude::Exuder::new(&opts)),
+                Stage::Lloyd | Stage::Odt => Running::Global(global::Smoother::new(stage, &opts, cx, q)),
+            });
+            return Ok(());
+        }
+        let t0 = crate::sys::now_seconds();
+        let eng = self.engine.as_mut().expect("engine");
+        // Small slices, so that the time limit is seen often.
+        let slice = budget.min(16);
+        let mut left = budget;
+        let mut stop = None;
+        while left > 0 {
+            let n = slice.min(left);
+            left -= n;
+            let finished = match self.running.as_mut().expect("running") {
+                Running::Perturb(p) => p.step(eng, cx, domain, n)?.then_some(StopReason::Done),
+                Running::Exude(x) => x.step(eng, cx, domain, n)?.then_some(StopReason::Done),
+                Running::Global(g) => g.step(eng, cx, domain, n)?,
+            };
+            if finished.is_some() {
+                stop = finished;
+                break;
+            }
+            let spent = self.stage_elapsed + (crate::sys::now_seconds() - t0);
+            if opts.time_limit > 0.0 && spent >= opts.time_limit {
+                stop = Some(StopReason::TimeLimit);
+                break;
+            }
+        }
+        self.stage_elapsed += crate::sys::now_seconds() - t0;
+        let (moves, moved) = match self.running.as_ref().expect("running") {
+            Running::Perturb(p) => (p.moves, p.moved.iter().filter(|&&m| m).count()),
+            Running::Exude(x) => (x.moves, x.moved.iter().filter(|&&m| m).count()),
+            Running::Global(g) => (g.moves, g.moved_count()),
+        };
+        let iterations = match self.running.as_ref().expect("running") {
+            Running::Global(g) => g.iterations,
+            _ => 0,
+        };
+        let s = self.stats.last_mut().expect("stage stats");
+        s.moves = moves;
+        s.vertices_moved = moved;
+        s.iterations = iterations;
+        if let Some(r) = stop {
+            let (q, lt10) = complex_quality(cx);
+            s.min_dihedral_after = deg_of_cos(q);
+            s.dihedral_lt_10_after = lt10;
+            s.stop = Some(r);
+            self.running = None;
+            self.cur += 1;
+        }
+        Ok(())
+    }
+}
