@@ -221,7 +221,7 @@ export class WorkerMesher {
               settle(reject, new BudgetExceededError(m.message, new MeshResult(m.data)));
               break;
             case msg.ABORTED:
-              settle(reject, abortError(signal));
+              settle(reject, abortError(signal, undefined, m.data ? new MeshResult(m.data) : undefined));
               break;
             case msg.ERROR:
               if (m.fatal) this.dropWorker();

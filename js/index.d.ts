@@ -86,9 +86,36 @@ export interface MeshOptions {
   timeLimit?: number;
   /** Bisection precision relative to the bounding radius (default 1e-3). */
   relativeErrorBound?: number;
+  /**
+   * Mesh optimization after refinement (CGAL's `make_mesh_3` defaults: perturb, then
+   * exude; ODT and Lloyd off). Each stage: `true`, `false`, or its parameters. Stages run in
+   * the order Lloyd, ODT, perturb, exude.
+   */
+  optimize?: {
+    lloyd?: boolean | StageOptions;
+    odt?: boolean | StageOptions;
+    perturb?: boolean | StageOptions;
+    exude?: boolean | StageOptions;
+  };
 }
 
-export type Phase = 'init' | 'surface' | 'cellScan' | 'volume' | 'done';
+/** An optimization stage's parameters (CGAL's names and meanings). */
+export interface StageOptions {
+  /** Seconds the stage may run (default 0: no limit). */
+  timeLimit?: number;
+  /** Degrees: stop once every dihedral angle is at least this (default 0: as high as the moves go). */
+  sliverBound?: number;
+  /** ODT, Lloyd: iterations at most (default 0: no limit). */
+  maxIterations?: number;
+  /** ODT, Lloyd: stop when no vertex moved more than this fraction of its shortest edge (default 0.02). */
+  convergence?: number;
+  /** ODT, Lloyd: freeze vertices that moved less than this fraction of their shortest edge (default 0.01). */
+  freezeBound?: number;
+}
+
+export type Stage = 'lloyd' | 'odt' | 'perturb' | 'exude';
+
+export type Phase = 'init' | 'surface' | 'cellScan' | 'volume' | 'optimize' | 'done';
 
 export interface Progress {
   phase: Phase;
@@ -97,9 +124,13 @@ export interface Progress {
   cells: number;
   queueFacets: number;
   queueCells: number;
-  /** Seconds of refinement so far. */
+  /** Seconds of refinement (and optimization) so far. */
   elapsedS: number;
   done: boolean;
+  /** During the optimization (phase 'optimize'): the stage running, its index and the number of stages. */
+  stage?: Stage;
+  stageIndex?: number;
+  stages?: number;
 }
 
 /**
@@ -128,7 +159,10 @@ export interface MeshCallbacks {
   onSnapshot?: (snapshot: Snapshot) => void;
   /** Milliseconds between snapshots (default 1000); reading one costs about as much as reading the result. */
   snapshotEveryMs?: number;
-  /** Cancels between steps; the promise rejects with a DOMException named `AbortError`. */
+  /**
+   * Cancels between steps; the promise rejects with a DOMException named `AbortError`. During
+   * the optimization stages the exception's `result` is the mesh as it was (complete and valid).
+   */
   signal?: AbortSignal;
   /**
    * Mesh in a worker (true) or in the calling thread (false). Default: a module Web Worker in
@@ -145,10 +179,17 @@ export interface MeshStats {
   boundaryFacets: number;
   cells: number;
   subdomains: number;
-  /** Seconds per phase. */
-  timeS: { domain: number; init: number; surface: number; cellScan?: number; volume?: number };
+  /** Seconds per phase and optimization stage. */
+  timeS: { domain: number; init: number; surface: number; cellScan?: number; volume?: number; lloyd?: number; odt?: number; perturb?: number; exude?: number };
   refineS: number;
+  /** Seconds of optimization (all stages). */
+  optimizeS: number;
+  /** Domain, refinement and optimization. */
   totalS: number;
+  /** One entry per optimization stage that ran. */
+  stages: StageStats[];
+  /** The dihedral histogram after refinement, before optimization (absent when none ran). */
+  dihedralHistogramBefore?: number[];
   verticesPerS: number;
   /** null when there are no tetrahedra. */
   minDihedralDeg: number | null;
@@ -162,6 +203,21 @@ export interface MeshStats {
   wasmMemoryMb: number;
   /** False for a partial mesh (a budget stopped the run). */
   complete: boolean;
+}
+
+/** What an optimization stage did. */
+export interface StageStats {
+  stage: Stage;
+  seconds: number;
+  verticesMoved: number;
+  moves: number;
+  iterations: number;
+  minDihedralBefore: number | null;
+  minDihedralAfter: number | null;
+  dihedralLt10Before: number;
+  dihedralLt10After: number;
+  /** 'done', 'time_limit', 'converged', 'max_iterations' (or 'running' after a cancel). */
+  stop: string;
 }
 
 /** A mesh. Arrays are plain typed arrays, owned by the caller. */

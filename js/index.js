@@ -75,7 +75,7 @@ async function meshInThisThread(options, { onProgress, onWarning, onSnapshot, sn
     throw e;
   }
   if (hookError !== null) throw hookError;
-  if (r.outcome === 'aborted') throw abortError(signal);
+  if (r.outcome === 'aborted') throw abortError(signal, undefined, r.data ? new MeshResult(r.data) : undefined);
   const result = new MeshResult(r.data);
   if (r.outcome === 'budget') throw new BudgetExceededError(r.message, result);
   return result;

@@ -17,7 +17,8 @@
 //   { type: 'snapshot', id, snapshot }   the partial mesh, typed arrays transferred (js/run.js)
 //   { type: 'done', id, data }           the mesh: typed arrays (transferred), stats, warnings
 //   { type: 'budget', id, message, data } stopped at maxVertices / timeLimit: partial mesh
-//   { type: 'aborted', id }              stopped after a 'cancel'
+//   { type: 'aborted', id, data? }       stopped after a 'cancel' (with the mesh when it was
+//                                        cancelled during the optimization stages)
 //   { type: 'error', id, message, fatal } invalid options, or a callback that failed; with
 //                                        fatal: true the wasm module trapped (a bug) and the
 //                                        main thread replaces the worker

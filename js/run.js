@@ -39,9 +39,13 @@ export function nextBudget(budget, inserted, elapsedMs, targetMs, phaseChanged) 
 
 const PROGRESS_KEYS = ['phase', 'vertices', 'facets', 'cells', 'queueFacets', 'queueCells', 'elapsedS', 'done'];
 
+/** Set during the optimization stages (phase 'optimize'). */
+const OPTIMIZE_KEYS = ['stage', 'stageIndex', 'stages'];
+
 function progressOf(p) {
   const o = {};
   for (const k of PROGRESS_KEYS) o[k] = p[k];
+  for (const k of OPTIMIZE_KEYS) if (p[k] !== undefined) o[k] = p[k];
   return o;
 }
 
@@ -100,7 +104,8 @@ function trapError(e, panicMessage) {
  *   first step, then at most every `snapshotEveryMs` between steps; never after the last step
  * @param {number} [hooks.snapshotEveryMs] default 1000
  * @returns {Promise<{ outcome: 'done', data: object } | { outcome: 'budget', message: string,
- *   data: object } | { outcome: 'aborted' }>}
+ *   data: object } | { outcome: 'aborted', data?: object }>} (an abort during the optimization
+ *   stages carries the mesh as it was after the last step)
  * @throws {Error} invalid options or a failed callback (the binding's message); with
  *   `fatal: true` after a trap
  */
@@ -142,7 +147,17 @@ export async function runMesher(options, hooks) {
     const snapshotEveryMs = hooks.snapshotEveryMs === undefined ? 1000 : hooks.snapshotEveryMs;
     let lastSnapshot = -Infinity;
     for (;;) {
-      if (hooks.stopRequested()) return { outcome: 'aborted' };
+      if (hooks.stopRequested()) {
+        // Cancelled while optimizing: the mesh after the last step is complete and valid.
+        if (phase !== 'optimize') return { outcome: 'aborted' };
+        let data;
+        try {
+          data = readResult(m);
+        } catch (e) {
+          throw wrap(e);
+        }
+        return { outcome: 'aborted', data };
+      }
       const t0 = nowMs();
       let p;
       try {

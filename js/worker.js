@@ -51,7 +51,8 @@ async function runJob(id, options, snapshotEveryMs) {
       snapshotEveryMs,
     });
     if (r.outcome === 'aborted') {
-      post({ type: msg.ABORTED, id });
+      if (r.data) post({ type: msg.ABORTED, id, data: r.data }, msg.transferListOf(r.data));
+      else post({ type: msg.ABORTED, id });
     } else if (r.outcome === 'budget') {
       post({ type: msg.BUDGET, id, message: r.message, data: r.data }, msg.transferListOf(r.data));
     } else {

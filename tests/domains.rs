@@ -76,6 +76,15 @@ fn run(domain: Box<dyn Domain>, c: Criteria) -> (Mesher, Mesh) {
     (m, mesh)
 }
 
+/// The mesh after the default optimization (perturb, then exude), as the CLI makes it.
+fn optimized(m: Mesher) -> Mesh {
+    let c = m.criteria().clone();
+    let (cx, d) = m.into_parts();
+    let mut cx = cx.expect("a complex");
+    let mut o = delmesh::optimize::Optimizer::new(&Default::default(), Some(&c)).expect("default options");
+    o.run(&mut cx, d.as_ref()).unwrap_or_else(|e| panic!("optimization failed: {e}"));
+    Mesh::from_complex(&cx)
+}
 
 /// Runs the CLI expecting success; returns the `--stats` JSON line.
 fn delmesh_ok(args: &[&str]) -> Json {
@@ -977,7 +986,7 @@ fn degenerate_triangles_need_accept_defects() {
     );
     let cli = mesh_from_medit(out);
     let vc = assert_unit_cube_mesh(&cli, "CLI, --accept-defects");
-    assert_eq!(cli.num_tetrahedra(), mesh.num_tetrahedra(), "CLI and library differ");
+    assert_eq!(cli.num_tetrahedra(), optimized(m).num_tetrahedra(), "CLI and library differ");
     eprintln!("cube with degenerate triangles, accepted: volume {v:.5} (library), {vc:.5} (CLI)");
 }
 
@@ -1139,9 +1148,10 @@ fn nested_icospheres_make_a_two_subdomain_complex() {
             cv[&l]
         );
     }
+    let lib = optimized(m);
     assert_eq!(
         (cli.num_vertices(), cli.num_tetrahedra(), cli.num_triangles()),
-        (mesh.num_vertices(), mesh.num_tetrahedra(), mesh.num_triangles()),
+        (lib.num_vertices(), lib.num_tetrahedra(), lib.num_triangles()),
         "CLI and library meshes differ"
     );
     // The interface read back is the inner sphere.

@@ -838,6 +838,7 @@ const MESH_KEYS: &[&str] = &[
     "subdomains",
     "time_s",
     "refine_s",
+    "optimize_s",
     "total_s",
     "vertices_per_s",
     "peak_rss_mb",
@@ -846,6 +847,7 @@ const MESH_KEYS: &[&str] = &[
     "dihedral_lt_5",
     "dihedral_lt_10",
     "min_facet_angle_deg",
+    "stages",
 ];
 
 fn assert_has_keys(j: &Json, keys: &[&str]) {
@@ -882,7 +884,8 @@ fn cli_mesh_stats_match_the_library() {
     let j = stats_line(&o);
     assert_has_keys(&j, MESH_KEYS);
     let t = j.get("time_s").unwrap();
-    assert_eq!(t.keys(), vec!["domain", "init", "surface", "cell_scan", "volume"]);
+    // Refinement phases, then the default optimization stages (perturb, then exude).
+    assert_eq!(t.keys(), vec!["domain", "init", "surface", "cell_scan", "volume", "perturb", "exude"]);
     let phases: f64 = ["init", "surface", "cell_scan", "volume"].iter().map(|k| t.n(k)).sum();
     for k in t.keys() {
         assert!(t.n(k) >= 0.0, "time_s.{k} = {}", t.n(k));
@@ -892,8 +895,36 @@ fn cli_mesh_stats_match_the_library() {
         "refine_s {} vs sum of phases {phases}",
         j.n("refine_s")
     );
-    assert!(j.n("total_s") >= j.n("refine_s") - 1e-6);
-    assert!(j.n("refine_s") > 0.0);
+    let stages = match j.get("stages") {
+        Some(Json::Arr(a)) => a,
+        other => panic!("stages: {other:?}"),
+    };
+    let names: Vec<&str> = stages
+        .iter()
+        .map(|s| match s.get("stage") {
+            Some(Json::Str(x)) => x.as_str(),
+            _ => "?",
+        })
+        .collect();
+    assert_eq!(names, vec!["perturb", "exude"]);
+    let stage_s: f64 = stages.iter().map(|s| s.n("seconds")).sum();
+    assert!((j.n("optimize_s") - stage_s).abs() < 1e-5, "optimize_s {} vs stages {stage_s}", j.n("optimize_s"));
+    assert!((t.n("perturb") - stages[0].n("seconds")).abs() < 1e-6);
+    assert!(
+        (j.n("total_s") - (t.n("domain") + j.n("refine_s") + j.n("optimize_s"))).abs() < 1e-5,
+        "total_s {} is domain + refine + optimize",
+        j.n("total_s")
+    );
+    let mut before = f64::NAN;
+    for (k, st) in stages.iter().enumerate() {
+        assert!(st.n("vertices_moved") >= 0.0 && st.n("min_dihedral_after") >= st.n("min_dihedral_before") - 1e-9);
+        if k > 0 {
+            assert!((st.n("min_dihedral_before") - before).abs() < 1e-6, "stages follow each other");
+        }
+        before = st.n("min_dihedral_after");
+    }
+    assert!(stages[0].n("vertices_moved") > 0.0);
+    assert!((j.n("min_dihedral_deg") - before).abs() < 1e-5, "the last stage's result is the mesh's");
     let vps = j.n("vertices") / j.n("refine_s");
     assert!(
         (j.n("vertices_per_s") - vps).abs() <= 0.01 * vps + 1.0,
@@ -902,8 +933,8 @@ fn cli_mesh_stats_match_the_library() {
     );
     assert!(j.n("peak_rss_mb") > 0.0);
 
-    // The library, same criteria and seed.
-    let (_, mesh) = run(
+    // The library, same criteria and seed, then the default optimization (as the CLI).
+    let (m, _) = run(
         "sphere",
         c,
         MeshOptions {
@@ -911,6 +942,12 @@ fn cli_mesh_stats_match_the_library() {
             ..Default::default()
         },
     );
+    let criteria = m.criteria().clone();
+    let (cx, d) = m.into_parts();
+    let mut cx = cx.unwrap();
+    let mut o = delmesh::optimize::Optimizer::new(&delmesh::optimize::OptimizeOptions { seed: 3, ..Default::default() }, Some(&criteria)).unwrap();
+    o.run(&mut cx, d.as_ref()).unwrap();
+    let mesh = Mesh::from_complex(&cx);
     assert_eq!(j.n("vertices") as usize, mesh.num_vertices());
     assert_eq!(j.n("boundary_facets") as usize, mesh.num_triangles());
     assert_eq!(j.n("cells") as usize, mesh.num_tetrahedra());

@@ -424,3 +424,89 @@ fn invalid_stage_options_are_errors() {
     let bad = StageOptions { time_limit: -1.0, ..Default::default() };
     assert!(Optimizer::new(&OptimizeOptions { exude: Some(bad), ..Default::default() }, None).is_err());
 }
+
+// ----- the command line ------------------------------------------------------------------
+
+fn cli(args: &[&str]) -> std::process::Output {
+    support::delmesh(args)
+}
+
+const COARSE_FLAGS: [&str; 10] = [
+    "--facet-angle",
+    "30",
+    "--facet-size",
+    "0.12",
+    "--facet-distance",
+    "0.02",
+    "--cell-radius-edge-ratio",
+    "2",
+    "--cell-size",
+    "0.12",
+];
+
+fn stage_names(j: &Json) -> Vec<String> {
+    match j.get("stages") {
+        Some(Json::Arr(a)) => a
+            .iter()
+            .map(|s| match s.get("stage") {
+                Some(Json::Str(x)) => x.clone(),
+                other => panic!("stage name {other:?}"),
+            })
+            .collect(),
+        other => panic!("stages: {other:?}"),
+    }
+}
+
+fn stats_of(args: &[&str]) -> Json {
+    let mut a = vec!["mesh", "--implicit", "sphere", "--stats"];
+    a.extend_from_slice(&COARSE_FLAGS);
+    a.extend_from_slice(args);
+    let o = cli(&a);
+    assert!(o.status.success(), "{a:?}: exit {:?}: {}", o.status.code(), support::text(&o.stderr));
+    let out = support::text(&o.stdout);
+    ok(Json::parse(out.trim()), "the --stats line")
+}
+
+#[test]
+fn cli_stage_flags_choose_the_stages() {
+    let j = stats_of(&[]);
+    assert_eq!(stage_names(&j), vec!["perturb", "exude"]);
+    let t = j.get("time_s").unwrap();
+    assert!(t.get("perturb").is_some() && t.get("exude").is_some() && t.get("odt").is_none());
+    let j = stats_of(&["--no-perturb", "--no-exude"]);
+    assert!(stage_names(&j).is_empty());
+    assert_eq!(j.n("optimize_s"), 0.0);
+    let j = stats_of(&["--odt", "--lloyd", "--max-iterations", "2", "--no-exude"]);
+    assert_eq!(stage_names(&j), vec!["lloyd", "odt", "perturb"]);
+    let j = stats_of(&["--no-exude", "--optimize-time-limit", "0.000001"]);
+    match j.get("stages") {
+        Some(Json::Arr(a)) => assert!(matches!(a[0].get("stop"), Some(Json::Str(s)) if s == "time_limit"), "{:?}", a[0]),
+        other => panic!("{other:?}"),
+    }
+    let j = stats_of(&["--no-exude", "--sliver-bound", "12"]);
+    match j.get("stages") {
+        Some(Json::Arr(a)) => assert!(a[0].n("min_dihedral_after") >= 12.0, "{:?}", a[0]),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn cli_bad_optimization_flags_are_usage_errors() {
+    for bad in [
+        &["--sliver-bound", "95"][..],
+        &["--sliver-bound", "x"],
+        &["--max-iterations", "-1"],
+        &["--convergence", "-0.5"],
+        &["--freeze-bound", "nan"],
+        &["--optimize-time-limit", "0"],
+        &["--odt", "--max-iterations"],
+    ] {
+        let mut a = vec!["mesh", "--implicit", "sphere"];
+        a.extend_from_slice(bad);
+        let o = cli(&a);
+        assert_eq!(o.status.code(), Some(2), "{a:?}");
+        let e = support::text(&o.stderr);
+        assert_eq!(e.lines().count(), 1, "{a:?}: {e}");
+        assert!(e.starts_with("delmesh: error: --"), "{a:?}: {e}");
+    }
+}

@@ -204,6 +204,9 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     [--cell-radius-edge-ratio R] [--cell-size L] [--surface-only]
                     [--seed N] [--max-vertices N] [--time-limit S]
                     [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl)] [--stats]
+                    [--odt] [--lloyd] [--no-perturb] [--no-exude] [--optimize-time-limit S]
+                    [--sliver-bound DEG] [--max-iterations N] [--convergence F]
+                    [--freeze-bound F]
 
   --implicit NAME   a built-in shape: sphere, ellipsoid, torus, tanglecube, chair, klein,
                     heart, nested_spheres
@@ -230,9 +233,67 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     bisection precision relative to the bounding radius (default 1e-3)
   --out FILE        write the mesh: .mesh (Medit), .vtu (VTK), .off or .stl (surface)
   --stats           print one JSON line: vertices, boundary_facets, cells, subdomains, time_s
-                    (per phase), refine_s, total_s, vertices_per_s, peak_rss_mb,
-                    min_dihedral_deg, max_dihedral_deg, dihedral_lt_5, dihedral_lt_10,
-                    min_facet_angle_deg";
+                    (per phase and optimization stage), refine_s, optimize_s, total_s,
+                    vertices_per_s, peak_rss_mb, min_dihedral_deg, max_dihedral_deg,
+                    dihedral_lt_5, dihedral_lt_10, min_facet_angle_deg, stages (per stage:
+                    seconds, vertices moved, min dihedral before and after)
+optimization (after refinement, as CGAL's make_mesh_3: sliver perturbation, then exudation):
+  --odt, --lloyd    also smooth globally first (Lloyd, then ODT)
+  --no-perturb      skip the sliver perturbation
+  --no-exude        skip the sliver exudation
+  --optimize-time-limit S
+                    seconds each stage may run (default: no limit)
+  --sliver-bound DEG
+                    stop once every dihedral angle is at least DEG (default: as high as
+                    the moves go)
+  --max-iterations N, --convergence F, --freeze-bound F
+                    ODT and Lloyd: at most N iterations (default: no limit); stop when no
+                    vertex moved more than F times its shortest edge (default 0.02);
+                    freeze vertices that moved less than F times it (default 0.01)";
+
+/// The optimization flags (see `MESH_HELP`).
+fn optimize_options(f: &mut Flags, seed: u64) -> Result<delmesh::optimize::OptimizeOptions, UsageError> {
+    use delmesh::optimize::{OptimizeOptions, StageOptions};
+    let odt = f.flag("--odt");
+    let lloyd = f.flag("--lloyd");
+    let no_perturb = f.flag("--no-perturb");
+    let no_exude = f.flag("--no-exude");
+    let mut s = StageOptions::default();
+    if let Some(t) = f.parsed::<f64>("--optimize-time-limit", "a number of seconds")? {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(UsageError(format!("--optimize-time-limit must be a positive number of seconds, got {t}")));
+        }
+        s.time_limit = t;
+    }
+    if let Some(b) = f.parsed::<f64>("--sliver-bound", "an angle in degrees")? {
+        if !(b.is_finite() && b > 0.0 && b < 90.0) {
+            return Err(UsageError(format!("--sliver-bound must be an angle in (0, 90) degrees, got {b}")));
+        }
+        s.sliver_bound = b;
+    }
+    if let Some(n) = f.parsed::<usize>("--max-iterations", "a number of iterations")? {
+        s.max_iterations = n;
+    }
+    for (flag, slot) in [("--convergence", 0), ("--freeze-bound", 1)] {
+        if let Some(x) = f.parsed::<f64>(flag, "a fraction")? {
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(UsageError(format!("{flag} must be a non-negative fraction, got {x}")));
+            }
+            if slot == 0 {
+                s.convergence = x;
+            } else {
+                s.freeze_bound = x;
+            }
+        }
+    }
+    Ok(OptimizeOptions {
+        lloyd: lloyd.then_some(s),
+        odt: odt.then_some(s),
+        perturb: (!no_perturb).then_some(s),
+        exude: (!no_exude).then_some(s),
+        seed,
+    })
+}
 
 /// `FILE` or `FILE:INSIDE,OUTSIDE` (the labels are parsed from the last `:`, so paths may
 /// contain colons).
@@ -285,6 +346,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     let reb = positive(&mut f, "--relative-error-bound")?;
     let out = f.value("--out")?;
     let stats = f.flag("--stats");
+    let optimize = optimize_options(&mut f, seed)?;
     f.finish()?;
     if let Some(a) = facet_angle {
         if !(a.is_finite() && a > 0.0 && a < 90.0) {
@@ -444,8 +506,45 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         eprint!("\r\x1b[2K");
     }
     let times = mesher.phase_times();
+    let criteria = mesher.criteria().clone();
+    let (complex, domain) = mesher.into_parts();
+    let Some(mut complex) = complex else {
+        return Err(UsageError("meshing produced no complex".into()));
+    };
+    // Optimization of a complete volume mesh (a budget stop keeps the partial mesh as it
+    // is; a surface mesh has no tetrahedra to optimize).
+    let mut optimizer = None;
+    if budget_error.is_none() && !surface_only {
+        let mut o = delmesh::optimize::Optimizer::new(&optimize, Some(&criteria)).map_err(|e| UsageError(e.to_string()))?;
+        loop {
+            match o.step(&mut complex, domain.as_ref(), 64) {
+                Ok(p) => {
+                    if bar && last_bar.elapsed().as_secs_f64() > 0.1 {
+                        last_bar = Instant::now();
+                        if let Some(s) = p.stage {
+                            eprint!("\r\x1b[2K[{}] stage {}/{}, {} moves", s.name(), p.stage_index + 1, p.stages, p.moves);
+                        }
+                    }
+                    if p.done {
+                        break;
+                    }
+                }
+                Err(e) => {
+                    if bar {
+                        eprintln!();
+                    }
+                    eprintln!("delmesh: error: {e}");
+                    return Ok(ExitCode::from(2));
+                }
+            }
+        }
+        optimizer = Some(o);
+    }
+    if bar {
+        eprint!("\r\x1b[2K");
+    }
     if let Some(path) = &out {
-        let mesh = mesher.mesh();
+        let mesh = delmesh::mesh::Mesh::from_complex(&complex);
         let r = if path.ends_with(".mesh") {
             std::fs::write(path, delmesh::io::medit::mesh_to_medit(&mesh))
         } else if path.ends_with(".vtu") {
@@ -458,25 +557,49 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         r.map_err(|e| UsageError(format!("{path}: {e}")))?;
     }
     if stats {
-        let (nv, ntri, ntet, nsub, q) = mesher.summary();
+        let (nv, ntri, ntet, nsub, q) = delmesh::mesh::Mesh::summary_of_complex(&complex);
         let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { "null".into() };
         let refine_s = times.init + times.surface + times.cell_scan + times.volume;
         let mut t = format!("\"domain\":{},\"init\":{},\"surface\":{}", num(domain_s), num(times.init), num(times.surface));
         if !surface_only {
             t.push_str(&format!(",\"cell_scan\":{},\"volume\":{}", num(times.cell_scan), num(times.volume)));
         }
+        let mut optimize_s = 0.0;
+        let mut stages = Vec::new();
+        if let Some(o) = &optimizer {
+            optimize_s = o.elapsed();
+            for st in o.stats() {
+                t.push_str(&format!(",\"{}\":{}", st.stage.name(), num(st.seconds)));
+                stages.push(format!(
+                    "{{\"stage\":\"{}\",\"seconds\":{},\"vertices_moved\":{},\"moves\":{},\"iterations\":{},\
+                     \"min_dihedral_before\":{},\"min_dihedral_after\":{},\"dihedral_lt_10_before\":{},\
+                     \"dihedral_lt_10_after\":{},\"stop\":\"{}\"}}",
+                    st.stage.name(),
+                    num(st.seconds),
+                    st.vertices_moved,
+                    st.moves,
+                    st.iterations,
+                    num(st.min_dihedral_before),
+                    num(st.min_dihedral_after),
+                    st.dihedral_lt_10_before,
+                    st.dihedral_lt_10_after,
+                    st.stop.map_or("running", |r| r.name()),
+                ));
+            }
+        }
         let rss = delmesh::sys::peak_rss_mb().map(|x| format!("{x:.1}")).unwrap_or_else(|| "null".into());
         println!(
             "{{\"vertices\":{},\"boundary_facets\":{},\"cells\":{},\"subdomains\":{},\"time_s\":{{{t}}},\
-             \"refine_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
+             \"refine_s\":{},\"optimize_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
-             \"min_facet_angle_deg\":{},\"complete\":{}}}",
+             \"min_facet_angle_deg\":{},\"complete\":{},\"stages\":[{}]}}",
             nv,
             ntri,
             ntet,
             nsub,
             num(refine_s),
-            num(refine_s + domain_s),
+            num(optimize_s),
+            num(refine_s + domain_s + optimize_s),
             nv as f64 / refine_s.max(1e-12),
             num(q.min_dihedral_deg),
             num(q.max_dihedral_deg),
@@ -484,6 +607,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             q.dihedral_lt_10,
             num(q.min_facet_angle_deg),
             budget_error.is_none(),
+            stages.join(","),
         );
     }
     if let Some(e) = budget_error {

@@ -32,6 +32,8 @@ pub(super) struct Exuder {
     rounds: Rounds,
     pub moves: usize,
     pub moved: Vec<bool>,
+    /// Distinct vertices moved.
+    pub moved_count: usize,
     // Scratch.
     pts: Vec<DVec3>,
     hints: Vec<(DVec3, Label)>,
@@ -45,6 +47,7 @@ impl Exuder {
             rounds: Rounds::new(opts),
             moves: 0,
             moved: Vec::new(),
+            moved_count: 0,
             pts: Vec::new(),
             hints: Vec::new(),
             near: Vec::new(),
@@ -94,7 +97,10 @@ impl Exuder {
         if self.moved.len() <= v as usize {
             self.moved.resize(cx.triangulation().num_points().max(v as usize + 1), false);
         }
-        self.moved[v as usize] = true;
+        if !self.moved[v as usize] {
+            self.moved[v as usize] = true;
+            self.moved_count += 1;
+        }
         Ok(true)
     }
 

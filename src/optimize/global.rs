@@ -41,8 +41,10 @@ pub(super) struct Smoother {
     opts: StageOptions,
     /// The worst cosine when the stage started: no move may make a cell worse.
     ceiling: f64,
-    /// Density per vertex (`h^-5`).
+    /// Density per vertex (`h^-5`, by multiplications: the same number in WebAssembly).
     density: Vec<f64>,
+    /// Mean edge length at each vertex when the stage started.
+    size: Vec<f64>,
     frozen: Vec<bool>,
     moved: Vec<bool>,
     /// This iteration's moves: vertex and target.
@@ -52,6 +54,7 @@ pub(super) struct Smoother {
     largest: f64,
     pub iterations: usize,
     pub moves: usize,
+    moved_count: usize,
 }
 
 impl Smoother {
@@ -72,16 +75,14 @@ impl Smoother {
                 }
             }
         }
-        let density = sum
-            .iter()
-            .zip(&cnt)
-            .map(|(&s, &k)| if k > 0 && s > 0.0 { (s / k as f64).powi(-5) } else { 0.0 })
-            .collect();
+        let size: Vec<f64> = sum.iter().zip(&cnt).map(|(&s, &k)| if k > 0 && s > 0.0 { s / k as f64 } else { 0.0 }).collect();
+        let density = size.iter().map(|&h| if h > 0.0 { 1.0 / (h * h * h * h * h) } else { 0.0 }).collect();
         Smoother {
             kind,
             opts: *opts,
             ceiling: worst_cos.max(-1.0),
             density,
+            size,
             frozen: vec![false; n],
             moved: vec![false; n],
             targets: Vec::new(),
@@ -89,12 +90,13 @@ impl Smoother {
             largest: 0.0,
             iterations: 0,
             moves: 0,
+            moved_count: 0,
         }
     }
 
     /// Distinct vertices moved.
     pub fn moved_count(&self) -> usize {
-        self.moved.iter().filter(|&&m| m).count()
+        self.moved_count
     }
 
     /// Up to `budget` moves; `Some(reason)` when the stage is done.
@@ -176,7 +178,10 @@ impl Smoother {
             return Ok(());
         }
         self.moves += 1;
-        self.moved[v as usize] = true;
+        if !self.moved[v as usize] {
+            self.moved[v as usize] = true;
+            self.moved_count += 1;
+        }
         Ok(())
     }
 
@@ -187,6 +192,7 @@ impl Smoother {
         let n = tri.num_points();
         if self.density.len() < n {
             self.density.resize(n, 0.0);
+            self.size.resize(n, 0.0);
             self.frozen.resize(n, false);
             self.moved.resize(n, false);
         }
@@ -318,7 +324,7 @@ impl Smoother {
                     // Keep the tangential part of the move; the oracle finds the surface.
                     let t = p + (t - p) - nrm * (t - p).dot(nrm);
                     if t.is_finite() {
-                        surface_moves.push((x.0, t, nrm, self.density[i].powf(-0.2)));
+                        surface_moves.push((x.0, t, nrm, self.size[i]));
                     }
                 }
             }

@@ -297,16 +297,24 @@ impl BadCells {
         }
     }
 
-    /// Queues every bad cell for bound `bound_cos` (a cosine).
-    fn rebuild(&mut self, cx: &Complex, bound_cos: f64) {
+    /// Queues every bad cell for bound `bound_cos` (a cosine); returns the worst cosine of
+    /// the domain's cells (-1 without any).
+    fn rebuild(&mut self, cx: &Complex, bound_cos: f64) -> f64 {
         self.bound_cos = bound_cos;
         self.heap.clear();
-        let n = cx.triangulation().cell_capacity();
-        for c in 0..n as u32 {
-            if cx.triangulation().is_cell(crate::CellId(c)) {
-                self.consider(cx, c);
+        let tri = cx.triangulation();
+        let mut worst = -1.0f64;
+        for (c, v) in tri.finite_cells() {
+            if cx.cell_label(c.0) == 0 {
+                continue;
+            }
+            let q = cos_min_dihedral(v.map(|x| tri.point(crate::VertexId(x))));
+            worst = worst.max(q);
+            if q > self.bound_cos && !self.failed.contains_key(&Self::sorted(v)) {
+                self.heap.push(c.0, q);
             }
         }
+        worst
     }
 
     /// Follows the complex's last changes.
@@ -371,6 +379,7 @@ pub(crate) struct Rounds {
     kept: usize,
     tried: usize,
     stalled: usize,
+    /// The smallest worst cosine seen (the best smallest angle).
     best: f64,
 }
 
@@ -400,9 +409,14 @@ impl Rounds {
     fn next(&mut self, cx: &Complex) -> Option<([u32; 4], f64)> {
         if !self.started {
             self.started = true;
-            let now = deg_of_cos(complex_quality(cx).0);
-            self.best = now;
-            self.bound = ((now / BOUND_STEP).floor() * BOUND_STEP + BOUND_STEP).max(FIRST_BOUND).min(self.target);
+            self.best = quality::worst_cos(cx);
+            // The first bound above the mesh's smallest angle (compared as cosines: the
+            // same decision natively and in WebAssembly).
+            let mut b = FIRST_BOUND.min(self.target);
+            while b < self.target && quality::cos_deg(b) >= self.best {
+                b += BOUND_STEP;
+            }
+            self.bound = b.min(self.target);
             self.bad.rebuild(cx, quality::cos_deg(self.bound));
         }
         loop {
@@ -418,24 +432,25 @@ impl Rounds {
 
     /// Ends a round; returns whether another one starts.
     fn end_round(&mut self, cx: &Complex) -> bool {
-        let now = deg_of_cos(complex_quality(cx).0);
         if self.tried > 0 && self.kept == 0 || self.bound >= self.target {
             return false;
         }
-        if now > self.best + 1e-9 {
+        // The next round's queue, and the smallest angle now (one pass over the cells).
+        let tried = self.tried;
+        self.bound = (self.bound + BOUND_STEP).min(self.target);
+        self.kept = 0;
+        self.tried = 0;
+        self.bad.reset_failed();
+        let now = self.bad.rebuild(cx, quality::cos_deg(self.bound));
+        if now < self.best {
             self.best = now;
             self.stalled = 0;
-        } else if self.tried > 0 {
+        } else if tried > 0 {
             self.stalled += 1;
             if !self.explicit && self.stalled >= STALL_ROUNDS {
                 return false;
             }
         }
-        self.bound = (self.bound + BOUND_STEP).min(self.target);
-        self.kept = 0;
-        self.tried = 0;
-        self.bad.reset_failed();
-        self.bad.rebuild(cx, quality::cos_deg(self.bound));
         true
     }
 }
@@ -457,7 +472,6 @@ pub struct Optimizer {
     engine: Option<local::Engine>,
     stats: Vec<StageStats>,
     stage_elapsed: f64,
-    elapsed: f64,
     failed: Option<OptimizeError>,
 }
 
@@ -478,7 +492,6 @@ impl Optimizer {
             engine: None,
             stats: Vec::new(),
             stage_elapsed: 0.0,
-            elapsed: 0.0,
             failed: None,
         })
     }
@@ -493,9 +506,9 @@ impl Optimizer {
         self.stats.iter().filter(|s| s.stage == stage).map(|s| s.seconds).sum()
     }
 
-    /// Seconds spent optimizing.
+    /// Seconds spent optimizing: the sum of the stages' seconds.
     pub fn elapsed(&self) -> f64 {
-        self.elapsed
+        self.stats.iter().map(|s| s.seconds).sum()
     }
 
     /// Has every stage finished?
@@ -511,7 +524,7 @@ impl Optimizer {
             stage_index: i,
             stages: self.stages.len(),
             moves: self.stats.get(self.cur).map_or(0, |s| s.moves),
-            elapsed_s: self.elapsed,
+            elapsed_s: self.elapsed(),
             done: self.is_done(),
         }
     }
@@ -540,14 +553,7 @@ impl Optimizer {
         if let Some(e) = &self.failed {
             return Err(e.clone());
         }
-        let t0 = crate::sys::now_seconds();
-        let active = self.cur;
         let r = self.step_inner(cx, domain, budget.max(1));
-        let dt = crate::sys::now_seconds() - t0;
-        self.elapsed += dt;
-        if let Some(s) = self.stats.get_mut(active) {
-            s.seconds += dt;
-        }
         if let Err(e) = r {
             self.failed = Some(e.clone());
             return Err(e);
@@ -556,7 +562,9 @@ impl Optimizer {
     }
 
     fn step_inner(&mut self, cx: &mut Complex, domain: &dyn Domain, budget: usize) -> Result<(), OptimizeError> {
-        let Some(&(stage, opts)) = self.stages.get(self.cur) else { return Ok(()) };
+        if self.cur >= self.stages.len() {
+            return Ok(());
+        }
         if cx.surface_only() || cx.num_domain_cells() == 0 {
             // Nothing to optimize: the stages only move tetrahedra.
             let (q, lt10) = complex_quality(cx);
@@ -579,32 +587,10 @@ impl Optimizer {
             return Ok(());
         }
         if self.running.is_none() {
-            // Start the stage: measure the mesh.
-            if self.engine.is_none() {
-                self.engine = Some(local::Engine::new(cx, self.criteria.as_ref()));
-            }
-            let (q, lt10) = complex_quality(cx);
-            self.stats.push(StageStats {
-                stage,
-                seconds: 0.0,
-                vertices_moved: 0,
-                moves: 0,
-                iterations: 0,
-                min_dihedral_before: deg_of_cos(q),
-                min_dihedral_after: f64::NAN,
-                dihedral_lt_10_before: lt10,
-                dihedral_lt_10_after: 0,
-                stop: None,
-            });
-            self.stage_elapsed = 0.0;
-            let seed = self.seed.wrapping_add(self.cur as u64);
-            self.running = Some(match stage {
-                Stage::Perturb => Running::Perturb(perturb::Perturber::new(&opts, seed)),
-                Stage::Exude => Running::Exude(exude::Exuder::new(&opts)),
-                Stage::Lloyd | Stage::Odt => Running::Global(global::Smoother::new(stage, &opts, cx, q)),
-            });
+            self.start_stage(cx);
             return Ok(());
         }
+        let (_, opts) = self.stages[self.cur];
         let t0 = crate::sys::now_seconds();
         let eng = self.engine.as_mut().expect("engine");
         // Small slices, so that the time limit is seen often.
@@ -629,17 +615,13 @@ impl Optimizer {
                 break;
             }
         }
-        self.stage_elapsed += crate::sys::now_seconds() - t0;
-        let (moves, moved) = match self.running.as_ref().expect("running") {
-            Running::Perturb(p) => (p.moves, p.moved.iter().filter(|&&m| m).count()),
-            Running::Exude(x) => (x.moves, x.moved.iter().filter(|&&m| m).count()),
-            Running::Global(g) => (g.moves, g.moved_count()),
+        let (moves, moved, iterations) = match self.running.as_ref().expect("running") {
+            Running::Perturb(p) => (p.moves, p.moved_count, 0),
+            Running::Exude(x) => (x.moves, x.moved_count, 0),
+            Running::Global(g) => (g.moves, g.moved_count(), g.iterations),
         };
-        let iterations = match self.running.as_ref().expect("running") {
-            Running::Global(g) => g.iterations,
-            _ => 0,
-        };
-        let s = self.stats.last_mut().expect("stage stats");
+        let i = self.stats.len() - 1;
+        let s = &mut self.stats[i];
         s.moves = moves;
         s.vertices_moved = moved;
         s.iterations = iterations;
@@ -651,6 +633,44 @@ impl Optimizer {
             self.running = None;
             self.cur += 1;
         }
+        let dt = crate::sys::now_seconds() - t0;
+        self.stats[i].seconds += dt;
+        self.stage_elapsed += dt;
+        // The next stage starts in the same step, so that between steps the stage named by
+        // the progress has begun (and has its statistics).
+        if stop.is_some() && self.cur < self.stages.len() {
+            self.start_stage(cx);
+        }
         Ok(())
+    }
+
+    /// Starts the current stage: measures the mesh and sets its state up.
+    fn start_stage(&mut self, cx: &Complex) {
+        let t0 = crate::sys::now_seconds();
+        let (stage, opts) = self.stages[self.cur];
+        if self.engine.is_none() {
+            self.engine = Some(local::Engine::new(cx, self.criteria.as_ref()));
+        }
+        let (q, lt10) = complex_quality(cx);
+        let seed = self.seed.wrapping_add(self.cur as u64);
+        self.running = Some(match stage {
+            Stage::Perturb => Running::Perturb(perturb::Perturber::new(&opts, seed)),
+            Stage::Exude => Running::Exude(exude::Exuder::new(&opts)),
+            Stage::Lloyd | Stage::Odt => Running::Global(global::Smoother::new(stage, &opts, cx, q)),
+        });
+        let seconds = crate::sys::now_seconds() - t0;
+        self.stage_elapsed = seconds;
+        self.stats.push(StageStats {
+            stage,
+            seconds,
+            vertices_moved: 0,
+            moves: 0,
+            iterations: 0,
+            min_dihedral_before: deg_of_cos(q),
+            min_dihedral_after: f64::NAN,
+            dihedral_lt_10_before: lt10,
+            dihedral_lt_10_after: 0,
+            stop: None,
+        });
     }
 }

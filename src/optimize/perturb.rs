@@ -33,6 +33,8 @@ pub(super) struct Perturber {
     /// Moves kept in total.
     pub moves: usize,
     pub moved: Vec<bool>,
+    /// Distinct vertices moved.
+    pub moved_count: usize,
     cands: Vec<DVec3>,
     /// Number of directed candidates at the front of `cands`.
     directed: usize,
@@ -45,6 +47,7 @@ impl Perturber {
             rng: Rng::new(seed ^ 0x5EED_9E27),
             moves: 0,
             moved: Vec::new(),
+            moved_count: 0,
             cands: Vec::new(),
             directed: 0,
         }
@@ -142,7 +145,10 @@ impl Perturber {
         if self.moved.len() <= v as usize {
             self.moved.resize(cx.triangulation().num_points().max(v as usize + 1), false);
         }
-        self.moved[v as usize] = true;
+        if !self.moved[v as usize] {
+            self.moved[v as usize] = true;
+            self.moved_count += 1;
+        }
         Ok(true)
     }
 

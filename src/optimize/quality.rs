@@ -99,6 +99,57 @@ pub fn cell_points(cx: &Complex, c: u32) -> [DVec3; 4] {
     tri.cell_raw(c).map(|v| tri.point(crate::VertexId(v)))
 }
 
+/// The dihedral angles of the cells of `Del|Ω` in 10-degree bins (0-10, ..., 170-180), as
+/// [`crate::mesh::Quality::dihedral_histogram`] counts them, binned by comparing cosines
+/// (no `acos`: cheap enough to take before optimization on a large mesh).
+pub fn dihedral_histogram(cx: &Complex) -> [u64; 18] {
+    let bounds: Vec<f64> = (1..18).map(|k| cos_deg(10.0 * k as f64)).collect();
+    let tri = cx.triangulation();
+    let mut h = [0u64; 18];
+    for (c, v) in tri.finite_cells() {
+        if cx.cell_label(c.0) == 0 {
+            continue;
+        }
+        let p = v.map(|x| tri.point(crate::VertexId(x)));
+        for x in cos_dihedrals(p) {
+            // The angle is at least 10 k degrees where its cosine is at most cos(10 k).
+            let k = bounds.partition_point(|&b| x <= b);
+            h[k] += 1;
+        }
+    }
+    h
+}
+
+/// The cosines of the six dihedral angles of `p` (all 1 when it is degenerate).
+pub fn cos_dihedrals(p: [DVec3; 4]) -> [f64; 6] {
+    let n = [
+        (p[2] - p[1]).cross(p[3] - p[1]),
+        (p[3] - p[0]).cross(p[2] - p[0]),
+        (p[1] - p[0]).cross(p[3] - p[0]),
+        (p[2] - p[0]).cross(p[1] - p[0]),
+    ];
+    let l = n.map(|x| x.length_squared());
+    if !(l.iter().all(|&x| x > 0.0) && l.iter().sum::<f64>().is_finite()) {
+        return [1.0; 6];
+    }
+    let r = l.map(|x| 1.0 / x.sqrt());
+    let c = |i: usize, j: usize| (-n[i].dot(n[j]) * (r[i] * r[j])).clamp(-1.0, 1.0);
+    [c(0, 1), c(0, 2), c(0, 3), c(1, 2), c(1, 3), c(2, 3)]
+}
+
+/// The largest cosine of the smallest dihedral angle over the cells of `Del|Ω` (-1 without
+/// cells): the mesh's smallest angle, as a cosine.
+pub fn worst_cos(cx: &Complex) -> f64 {
+    let tri = cx.triangulation();
+    let mut worst = -1.0f64;
+    for (c, v) in tri.finite_cells() {
+        if cx.cell_label(c.0) != 0 {
+            worst = max(worst, cos_min_dihedral(v.map(|x| tri.point(crate::VertexId(x)))));
+        }
+    }
+    worst
+}
+
 /// Statistics of the cells of `Del|Ω`: (cosine of the smallest dihedral angle over all of
 /// them, number of dihedral angles below 10 degrees). A complex without cells gives
 /// (-1, 0).
@@ -144,6 +195,21 @@ mod tests {
         assert_eq!(cos_min_dihedral([DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::X + DVec3::Y]), 1.0);
         let reg = [DVec3::new(1.0, 1.0, 1.0), DVec3::new(1.0, -1.0, -1.0), DVec3::new(-1.0, 1.0, -1.0), DVec3::new(-1.0, -1.0, 1.0)];
         assert!((cos_min_dihedral(reg) - 1.0 / 3.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn six_cosines_are_the_six_angles() {
+        let mut rng = crate::rng::Rng::new(3);
+        for _ in 0..500 {
+            let p = [0; 4].map(|_| DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()));
+            let mut a: Vec<f64> = dihedral_angles_deg(p[0], p[1], p[2], p[3]).to_vec();
+            let mut b: Vec<f64> = cos_dihedrals(p).iter().map(|&c| deg_of_cos(c)).collect();
+            a.sort_by(f64::total_cmp);
+            b.sort_by(f64::total_cmp);
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() < 1e-6 * (1.0 + x), "{a:?} vs {b:?}");
+            }
+        }
     }
 
     #[test]

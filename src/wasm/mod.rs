@@ -6,6 +6,7 @@
 //! returned by its accessors are copies in JavaScript memory, owned by the caller.
 
 pub mod domain;
+mod optimize;
 
 use crate::criteria::{Criteria, SizingField};
 use crate::domain::labeled::{Bounds, DEFAULT_RELATIVE_ERROR};
@@ -75,6 +76,10 @@ struct OptionsJs {
     time_limit: Option<f64>,
     #[serde(default)]
     relative_error_bound: Option<f64>,
+    /// Read separately (stage options: booleans or objects).
+    #[serde(default)]
+    #[allow(dead_code)]
+    optimize: serde::de::IgnoredAny,
 }
 
 fn size_field(s: Option<SizeJs>, name: &str) -> Result<Option<SizingField>, JsError> {
@@ -291,7 +296,7 @@ fn image_domain(d: &JsValue, bytes: &JsValue, rel: f64) -> Result<Box<dyn Domain
 /// A meshing run, stepped from JavaScript. JavaScript name: `Mesher`.
 #[wasm_bindgen(js_name = Mesher)]
 pub struct WasmMesher {
-    inner: Mesher,
+    inner: optimize::Run,
     mesh: Option<Mesh>,
     domain_s: f64,
     surface_only: bool,
@@ -321,7 +326,7 @@ impl WasmMesher {
     /// A JavaScript `Error` naming the invalid option.
     #[wasm_bindgen(constructor)]
     pub fn new(options: JsValue) -> Result<WasmMesher, JsError> {
-        check_keys(&options, "options", &["domain", "criteria", "seed", "surfaceOnly", "maxVertices", "timeLimit", "relativeErrorBound"])?;
+        check_keys(&options, "options", &["domain", "criteria", "seed", "surfaceOnly", "maxVertices", "timeLimit", "relativeErrorBound", "optimize"])?;
         let criteria = get(&options, "criteria");
         if criteria.is_object() {
             check_keys(&criteria, "criteria", &["facetAngle", "facetSize", "facetDistance", "cellRadiusEdgeRatio", "cellSize"])?;
@@ -347,6 +352,7 @@ impl WasmMesher {
             }
         };
         let seed = count(opts.seed, "seed")?.unwrap_or(0) as u64;
+        let optimize = optimize::options(&options, seed)?;
         let max_vertices = count(opts.max_vertices, "maxVertices")?;
         if let Some(t) = opts.time_limit {
             if !(t.is_finite() && t > 0.0) {
@@ -361,6 +367,7 @@ impl WasmMesher {
             ..Default::default()
         };
         let inner = Mesher::new(domain, criteria, options).map_err(|e| JsError::new(&js_names(&e.to_string())))?;
+        let inner = optimize::Run::new(inner, optimize);
         Ok(WasmMesher {
             inner,
             mesh: None,
@@ -385,6 +392,7 @@ impl WasmMesher {
         self.mesh = None;
         let r = self.inner.step(max_insertions.max(1) as usize);
         let p = self.inner.progress();
+        let finished = self.inner.finished();
         let o = Object::new();
         set(&o, "phase", phase_name(p.phase));
         set(&o, "vertices", p.vertices as f64);
@@ -394,7 +402,10 @@ impl WasmMesher {
         set(&o, "queueCells", p.queue_cells as f64);
         set(&o, "elapsedS", p.elapsed_s);
         match r {
-            Ok(p) => set(&o, "done", p.phase == Phase::Done),
+            Ok(()) => {
+                set(&o, "done", finished);
+                self.inner.decorate_progress(&o);
+            }
             Err(e @ (MeshError::MaxVertices { .. } | MeshError::TimeLimit { .. })) => {
                 let m = e.to_string();
                 set(&o, "done", true);
@@ -474,10 +485,11 @@ impl WasmMesher {
             set(&ts, "cellScan", t.cell_scan);
             set(&ts, "volume", t.volume);
         }
+        let optimize_s = self.inner.decorate_stats(&o, &ts);
         set(&o, "timeS", ts);
         let refine = t.init + t.surface + t.cell_scan + t.volume;
         set(&o, "refineS", refine);
-        set(&o, "totalS", refine + domain_s);
+        set(&o, "totalS", refine + domain_s + optimize_s);
         set(&o, "verticesPerS", m.num_vertices() as f64 / refine.max(1e-12));
         set(&o, "minDihedralDeg", num(q.min_dihedral_deg));
         set(&o, "maxDihedralDeg", num(q.max_dihedral_deg));

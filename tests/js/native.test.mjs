@@ -28,6 +28,15 @@ function native(opts, ext) {
   if (opts.seed !== undefined) args.push('--seed', String(opts.seed));
   if (opts.surfaceOnly) args.push('--surface-only');
   if (opts.maxVertices !== undefined) args.push('--max-vertices', String(opts.maxVertices));
+  // The optimization stages: the CLI gives every stage the same parameters.
+  const o = opts.optimize || {};
+  if (o.lloyd) args.push('--lloyd');
+  if (o.odt) args.push('--odt');
+  if (o.perturb === false) args.push('--no-perturb');
+  if (o.exude === false) args.push('--no-exude');
+  const params = Object.values(o).find((s) => typeof s === 'object') || {};
+  if (params.maxIterations !== undefined) args.push('--max-iterations', String(params.maxIterations));
+  if (params.sliverBound !== undefined) args.push('--sliver-bound', String(params.sliverBound));
   args.push('--out', out);
   const r = spawnSync('cargo', args, { cwd: ROOT, encoding: 'utf8' });
   const expected = opts.maxVertices !== undefined ? 3 : 0;
@@ -70,6 +79,10 @@ const CASES = [
   { domain: { implicit: 'nested_spheres' }, criteria: COARSE, seed: 2 },
   { domain: { implicit: 'tanglecube' }, criteria: COARSE, surfaceOnly: true },
   { domain: { implicit: 'chair' }, criteria: COARSE, maxVertices: 1500 },
+  // Every optimization stage (Lloyd, ODT, perturb, exude), and some off.
+  { domain: { implicit: 'sphere' }, criteria: COARSE, seed: 1, optimize: { lloyd: { maxIterations: 2 }, odt: { maxIterations: 2 } } },
+  { domain: { implicit: 'torus' }, criteria: COARSE, seed: 3, optimize: { perturb: false } },
+  { domain: { implicit: 'nested_spheres' }, criteria: COARSE, optimize: { perturb: { sliverBound: 14 }, exude: { sliverBound: 14 } } },
 ];
 
 for (const opts of CASES) {

@@ -24,7 +24,7 @@ for (const worker of [false, true]) {
       assert.equal(s.triangles.length, 3 * s.triangleLabels.length);
       assert.equal(s.triangleSubdomains.length, 2 * s.triangleLabels.length);
       assert.ok(s.tetrahedra.every((v) => v < n) && s.triangles.every((v) => v < n), 'indices in range');
-      assert.ok(['init', 'surface', 'cellScan', 'volume'].includes(s.phase), s.phase);
+      assert.ok(['init', 'surface', 'cellScan', 'volume', 'optimize'].includes(s.phase), s.phase);
     }
     for (let i = 1; i < snaps.length; i++) assert.ok(snaps[i].vertices >= snaps[i - 1].vertices);
     assert.ok(snaps.at(-1).vertices <= r.stats.vertices);
