@@ -49,7 +49,7 @@ fn sphere_source() -> Function {
 }
 
 /// The message of a failed constructor or step.
-fn message(e: wasm_bindgen::JsError) -> String {
+fn message(e: impl Into<JsValue>) -> String {
     let v: JsValue = e.into();
     get(&v, "message").as_string().unwrap()
 }
@@ -78,17 +78,17 @@ fn failure(o: JsValue) -> String {
 
 /// Checks strides and index ranges; returns (vertices, tetrahedra, triangles).
 fn check_buffers(m: &mut WasmMesher) -> (usize, usize, usize) {
-    let pos = m.positions();
-    let tets = m.tetrahedra();
-    let tris = m.triangles();
+    let pos = m.positions().to_vec();
+    let tets = m.tetrahedra().to_vec();
+    let tris = m.triangles().to_vec();
     assert_eq!(pos.len() % 3, 0);
     assert_eq!(tets.len() % 4, 0);
     assert_eq!(tris.len() % 3, 0);
     let (nv, nt, nf) = (pos.len() / 3, tets.len() / 4, tris.len() / 3);
-    assert_eq!(m.vertex_dimensions().len(), nv);
-    assert_eq!(m.tetrahedron_labels().len(), nt);
-    assert_eq!(m.triangle_subdomains().len(), 2 * nf);
-    assert_eq!(m.triangle_labels().len(), nf);
+    assert_eq!(m.vertex_dimensions().to_vec().len(), nv);
+    assert_eq!(m.tetrahedron_labels().to_vec().len(), nt);
+    assert_eq!(m.triangle_subdomains().to_vec().len(), 2 * nf);
+    assert_eq!(m.triangle_labels().to_vec().len(), nf);
     assert!(tets.iter().chain(tris.iter()).all(|&v| (v as usize) < nv));
     assert!(pos.iter().all(|x| x.is_finite()));
     let stats = m.stats();
@@ -105,9 +105,9 @@ fn builtin_sphere_strides_and_labels() {
     assert_eq!(get(&p, "phase").as_string().as_deref(), Some("done"));
     let (nv, nt, nf) = check_buffers(&mut m);
     assert!(nv > 1000 && nt > 3000 && nf > 500, "{nv} {nt} {nf}");
-    assert!(m.tetrahedron_labels().iter().all(|&l| l == 1));
-    assert!(m.triangle_subdomains().chunks(2).all(|s| s == [1, 0]));
-    assert!(m.vertex_dimensions().iter().all(|&d| d == 2 || d == 3));
+    assert!(m.tetrahedron_labels().to_vec().iter().all(|&l| l == 1));
+    assert!(m.triangle_subdomains().to_vec().chunks(2).all(|s| s == [1, 0]));
+    assert!(m.vertex_dimensions().to_vec().iter().all(|&d| d == 2 || d == 3));
     let medit = String::from_utf8(m.to_medit()).unwrap();
     assert!(medit.starts_with("MeshVersionFormatted 2\nDimension 3\nVertices\n"));
     assert_eq!(m.to_stl().len(), 84 + 50 * nf);
@@ -120,9 +120,9 @@ fn nested_spheres_have_interfaces() {
     let mut m = new_mesher(options(obj(&[("implicit", "nested_spheres".into())])));
     run(&mut m).unwrap();
     check_buffers(&mut m);
-    let labels: std::collections::BTreeSet<i32> = m.tetrahedron_labels().into_iter().collect();
+    let labels: std::collections::BTreeSet<i32> = m.tetrahedron_labels().to_vec().into_iter().collect();
     assert!(labels.len() >= 2, "{labels:?}");
-    assert!(m.triangle_subdomains().chunks(2).any(|s| s[0] != 0 && s[1] != 0));
+    assert!(m.triangle_subdomains().to_vec().chunks(2).any(|s| s[0] != 0 && s[1] != 0));
 }
 
 #[wasm_bindgen_test]
@@ -139,9 +139,9 @@ fn function_and_batch_oracles_agree() {
     );
     let mut b = new_mesher(options(obj(&[("batch", batch.into()), ("boundingRadius", 2.0.into())])));
     run(&mut b).unwrap();
-    assert_eq!(a.positions(), b.positions());
-    assert_eq!(a.tetrahedra(), b.tetrahedra());
-    assert_eq!(a.triangles(), b.triangles());
+    assert_eq!(a.positions().to_vec(), b.positions().to_vec());
+    assert_eq!(a.tetrahedra().to_vec(), b.tetrahedra().to_vec());
+    assert_eq!(a.triangles().to_vec(), b.triangles().to_vec());
     let max = get(&js_sys::global(), "__maxBatch").as_f64().unwrap();
     assert!(max > 100.0, "largest batch {max}");
 }
@@ -155,7 +155,7 @@ fn label_batch_gives_two_subdomains() {
     let mut m = new_mesher(options(obj(&[("labelBatch", lb.into()), ("boundingRadius", 1.5.into())])));
     run(&mut m).unwrap();
     check_buffers(&mut m);
-    let labels: std::collections::BTreeSet<i32> = m.tetrahedron_labels().into_iter().collect();
+    let labels: std::collections::BTreeSet<i32> = m.tetrahedron_labels().to_vec().into_iter().collect();
     assert_eq!(labels.into_iter().collect::<Vec<_>>(), vec![1, 2]);
 }
 
@@ -240,4 +240,70 @@ fn triangulation_weighted_with_hidden() {
 #[wasm_bindgen_test]
 fn triangulation_lower_dimensional_and_invalid() {
     cases::case_lower_dimensional_and_invalid();
+}
+
+#[wasm_bindgen_test]
+fn sizing_function_from_js_equals_the_rust_closure() {
+    use delmesh::criteria::{Criteria, SizingField};
+    use delmesh::refine::{MeshOptions, Mesher};
+    use std::sync::Arc;
+    // The same field: a JavaScript function through the binding, a Rust closure directly.
+    let js = Function::new_with_args("x, y, z", "return 0.06 + 0.04 * Math.abs(x)");
+    let criteria = obj(&[
+        ("facetAngle", 30.0.into()),
+        ("facetSize", js.clone().into()),
+        ("facetDistance", 0.02.into()),
+        ("cellRadiusEdgeRatio", 2.0.into()),
+        ("cellSize", js.into()),
+    ]);
+    let mut a = new_mesher(obj(&[("domain", obj(&[("implicit", "sphere".into())])), ("criteria", criteria)]));
+    run(&mut a).unwrap();
+    let f = Arc::new(|p: delmesh::geometry::DVec3| 0.06 + 0.04 * p.x.abs());
+    let c = Criteria {
+        facet_angle: Some(30.0),
+        facet_size: Some(SizingField::Function(f.clone())),
+        facet_distance: Some(0.02.into()),
+        cell_radius_edge_ratio: Some(2.0),
+        cell_size: Some(SizingField::Function(f)),
+    };
+    let mut b = Mesher::new(delmesh::domain::implicit::builtin("sphere", None).unwrap(), c, MeshOptions::default()).unwrap();
+    b.run().unwrap();
+    let m = b.mesh();
+    assert_eq!(a.positions().to_vec(), m.positions);
+    assert_eq!(a.tetrahedra().to_vec(), m.tetrahedra);
+    assert_eq!(a.triangles().to_vec(), m.triangles);
+}
+
+#[wasm_bindgen_test]
+fn errors_carry_a_code_and_details() {
+    let code = |o: JsValue| -> (String, JsValue) {
+        let e: JsValue = match WasmMesher::new(o) {
+            Err(e) => e.into(),
+            Ok(mut m) => loop {
+                match m.step(5000) {
+                    Err(e) => break e.into(),
+                    Ok(p) if get(&p, "done").as_bool() == Some(true) => panic!("the run should fail"),
+                    Ok(_) => {}
+                }
+            },
+        };
+        (get(&e, "code").as_string().unwrap(), get(&e, "details"))
+    };
+    let sphere = || obj(&[("implicit", "sphere".into())]);
+    assert_eq!(code(obj(&[("domain", obj(&[("implicit", "cube".into())]))])).0, "INVALID_OPTION");
+    let (c, d) = code(obj(&[("domain", sphere()), ("criteria", obj(&[("facetSize", (-1.0).into())]))]));
+    assert_eq!(c, "INVALID_OPTION");
+    assert_eq!(get(&d, "criterion").as_string().as_deref(), Some("facetSize"));
+    let junk = js_sys::Uint8Array::from(&[1u8, 2, 3][..]);
+    assert_eq!(code(obj(&[("domain", obj(&[("surface", junk.into())]))])).0, "INVALID_INPUT");
+    let f = Function::new_with_args("x, y, z", "return 1");
+    assert_eq!(code(options(obj(&[("function", f.into()), ("boundingRadius", 2.0.into())]))).0, "NO_SURFACE");
+    let bad = Function::new_with_args("x, y, z", "return z > 0.5 ? -1 : 0.1");
+    let (c, d) = code(obj(&[("domain", sphere()), ("criteria", obj(&[("cellSize", bad.into())]))]));
+    assert_eq!(c, "CALLBACK_FAILED");
+    assert_eq!(get(&d, "criterion").as_string().as_deref(), Some("cellSize"));
+    let point = Array::from(&get(&d, "point"));
+    assert_eq!(point.length(), 3);
+    assert!(point.get(2).as_f64().unwrap() > 0.5);
+    assert_eq!(get(&d, "value").as_f64(), Some(-1.0));
 }

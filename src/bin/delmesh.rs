@@ -36,7 +36,7 @@ usage: delmesh delaunay (--points FILE.xyz | --random N [--seed S]) [--increment
                   seconds, points_per_s, peak_rss_mb";
 
 /// A command-line usage error: printed on one line, exit code 2.
-struct UsageError(String);
+pub(crate) struct UsageError(pub(crate) String);
 
 impl<T: std::fmt::Display> From<T> for UsageError {
     fn from(e: T) -> Self {
@@ -127,11 +127,22 @@ fn main() -> ExitCode {
     }
 }
 
-fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
-    if f.flag("--help") || f.flag("-h") {
-        println!("{DELAUNAY_HELP}");
-        return Ok(ExitCode::SUCCESS);
-    }
+/// The flags of `delmesh delaunay`, parsed and checked.
+struct DelaunayArgs {
+    points_file: Option<String>,
+    random: Option<usize>,
+    seed: u64,
+    incremental: bool,
+    weighted: bool,
+    out: Option<String>,
+    stats: bool,
+}
+
+/// Parses and checks the flags of `delmesh delaunay` (no file is read or written).
+///
+/// # Errors
+/// A [`UsageError`] naming the flag.
+fn delaunay_args(mut f: Flags) -> Result<DelaunayArgs, UsageError> {
     let points_file = f.value("--points")?;
     let random: Option<usize> = f.parsed("--random", "a number of points")?;
     let seed: u64 = f.parsed("--seed", "a non-negative integer")?.unwrap_or(0);
@@ -145,6 +156,39 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
             return Err(UsageError(format!("--out {o}: only .mesh output is supported here")));
         }
     }
+    Ok(DelaunayArgs { points_file, random, seed, incremental, weighted, out, stats })
+}
+
+/// Parses a whole command line (without the program name) and checks it without running
+/// anything: what the fuzz target `cli_options` (fuzz/) runs on arbitrary arguments.
+///
+/// # Errors
+/// The [`UsageError`] that running it would print.
+#[allow(dead_code)]
+pub(crate) fn check_command_line(mut args: Vec<String>) -> Result<(), UsageError> {
+    if args.is_empty() {
+        return Err(UsageError("no command".into()));
+    }
+    let cmd = args.remove(0);
+    let mut f = Flags { args };
+    if f.flag("--help") || f.flag("-h") {
+        return Ok(());
+    }
+    match cmd.as_str() {
+        "mesh" => mesh_args(f).map(drop),
+        "delaunay" => delaunay_args(f).map(drop),
+        "version" | "--version" | "help" | "--help" | "-h" => Ok(()),
+        other => Err(UsageError(format!("unknown command '{other}' (commands: mesh, delaunay, version)"))),
+    }
+}
+
+fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
+    if f.flag("--help") || f.flag("-h") {
+        println!("{DELAUNAY_HELP}");
+        return Ok(ExitCode::SUCCESS);
+    }
+    let DelaunayArgs { points_file, random, seed, incremental, weighted, out, stats } = delaunay_args(f)?;
+    let out = out.as_deref().map(OutFile::open).transpose()?;
     let (points, weights) = match (points_file, random) {
         (Some(_), Some(_)) => return Err(UsageError("give either --points or --random, not both".into())),
         (None, None) => return Err(UsageError("give --points FILE.xyz or --random N".into())),
@@ -176,9 +220,8 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
                 .into(),
         ));
     }
-    if let Some(path) = &out {
-        let text = delmesh::io::medit::triangulation_to_medit(&tri);
-        std::fs::write(path, text).map_err(|e| UsageError(format!("{path}: {e}")))?;
+    if let Some(o) = out {
+        o.write(|w| delmesh::io::medit::write_triangulation_medit(w, &tri))?;
     }
     if stats {
         let rss = delmesh::sys::peak_rss_mb()
@@ -203,7 +246,8 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     [--facet-angle DEG] [--facet-size L] [--facet-distance L]
                     [--cell-radius-edge-ratio R] [--cell-size L] [--surface-only]
                     [--seed N] [--max-vertices N] [--time-limit S]
-                    [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl)] [--stats]
+                    [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl|msh)]
+                    [--msh-binary] [--stats]
                     [--odt] [--lloyd] [--no-perturb] [--no-exude] [--optimize-time-limit S]
                     [--sliver-bound DEG] [--max-iterations N] [--convergence F]
                     [--freeze-bound F]
@@ -231,12 +275,17 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
   --time-limit S    stop after S seconds of refinement (exit code 3, as above)
   --relative-error-bound E
                     bisection precision relative to the bounding radius (default 1e-3)
-  --out FILE        write the mesh: .mesh (Medit), .vtu (VTK), .off or .stl (surface)
+  --out FILE        write the mesh: .mesh (Medit), .vtu (VTK), .msh (Gmsh 4.1: physical
+                    groups = subdomains and patches), .off or .stl (surface); the folder
+                    must exist (checked before meshing)
+  --msh-binary      write the .msh file in gmsh's binary variant (default ASCII)
   --stats           print one JSON line: vertices, boundary_facets, cells, subdomains, time_s
                     (per phase and optimization stage), refine_s, optimize_s, total_s,
                     vertices_per_s, peak_rss_mb, min_dihedral_deg, max_dihedral_deg,
-                    dihedral_lt_5, dihedral_lt_10, min_facet_angle_deg, stages (per stage:
-                    seconds, vertices moved, min dihedral before and after)
+                    dihedral_lt_5, dihedral_lt_10, min_facet_angle_deg, complete, stages
+                    (per stage: seconds, vertices moved, min dihedral before and after);
+                    with --out also extract_s and write_s (seconds extracting the mesh and
+                    writing the file)
 optimization (after refinement, as CGAL's make_mesh_3: sliver perturbation, then exudation):
   --odt, --lloyd    also smooth globally first (Lloyd, then ODT)
   --no-perturb      skip the sliver perturbation
@@ -245,7 +294,7 @@ optimization (after refinement, as CGAL's make_mesh_3: sliver perturbation, then
                     seconds each stage may run (default: no limit)
   --sliver-bound DEG
                     stop once every dihedral angle is at least DEG (default: as high as
-                    the moves go)
+                    the moves go, up to 24)
   --max-iterations N, --convergence F, --freeze-bound F
                     ODT and Lloyd: at most N iterations (default: no limit); stop when no
                     vertex moved more than F times its shortest edge (default 0.02);
@@ -318,14 +367,38 @@ fn positive(f: &mut Flags, name: &str) -> Result<Option<f64>, UsageError> {
     }
 }
 
-fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
-    use delmesh::criteria::{Criteria, SizingField};
-    use delmesh::refine::{MeshOptions, Mesher, Phase};
-    use std::io::IsTerminal;
-    if f.flag("--help") || f.flag("-h") {
-        println!("{MESH_HELP}");
-        return Ok(ExitCode::SUCCESS);
-    }
+/// The flags of `delmesh mesh`, parsed and checked (everything that needs no file).
+struct MeshArgs {
+    implicit: Option<String>,
+    inputs: Vec<String>,
+    image: Option<String>,
+    accept_defects: bool,
+    weld: Option<f64>,
+    iso: Option<f64>,
+    inside: Option<String>,
+    interpolation: Option<String>,
+    facet_angle: Option<f64>,
+    facet_size: Option<f64>,
+    facet_distance: Option<f64>,
+    rer: Option<f64>,
+    cell_size: Option<f64>,
+    surface_only: bool,
+    seed: u64,
+    max_vertices: Option<usize>,
+    time_limit: Option<f64>,
+    reb: Option<f64>,
+    out: Option<String>,
+    msh_binary: bool,
+    stats: bool,
+    optimize: delmesh::optimize::OptimizeOptions,
+}
+
+/// Parses and checks the flags of `delmesh mesh` (no file is read or written: the fuzz
+/// target `cli_options` runs this on arbitrary arguments).
+///
+/// # Errors
+/// A [`UsageError`] naming the flag.
+fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let implicit = f.value("--implicit")?;
     let inputs = f.values("--input")?;
     let image = f.value("--image")?;
@@ -345,6 +418,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     let time_limit = positive(&mut f, "--time-limit")?;
     let reb = positive(&mut f, "--relative-error-bound")?;
     let out = f.value("--out")?;
+    let msh_binary = f.flag("--msh-binary");
     let stats = f.flag("--stats");
     let optimize = optimize_options(&mut f, seed)?;
     f.finish()?;
@@ -354,17 +428,19 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         }
     }
     if let Some(o) = &out {
-        let ok = [".mesh", ".vtu", ".off", ".stl"].iter().any(|e| o.ends_with(e));
+        let ok = [".mesh", ".vtu", ".off", ".stl", ".msh"].iter().any(|e| o.ends_with(e));
         if !ok {
-            return Err(UsageError(format!("--out {o}: the extension must be .mesh, .vtu, .off or .stl")));
+            return Err(UsageError(format!("--out {o}: the extension must be .mesh, .vtu, .off, .stl or .msh")));
         }
+    }
+    if msh_binary && !out.as_deref().is_some_and(|o| o.ends_with(".msh")) {
+        return Err(UsageError("--msh-binary applies to --out FILE.msh".into()));
     }
     if let Some(w) = weld {
         if !(w.is_finite() && w >= 0.0) {
             return Err(UsageError(format!("--weld must be a non-negative length, got {w}")));
         }
     }
-    let rel = reb.unwrap_or(delmesh::domain::labeled::DEFAULT_RELATIVE_ERROR);
     let image_only = iso.is_some() || inside.is_some() || interpolation.is_some();
     if image_only && image.is_none() {
         return Err(UsageError("--iso, --inside and --label-interpolation apply to --image".into()));
@@ -372,8 +448,6 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     if (accept_defects || weld.is_some()) && inputs.is_empty() {
         return Err(UsageError("--accept-defects and --weld apply to --input".into()));
     }
-    // Files are read before the clock starts: reading input is not part of any phase.
-    let read = |path: &str| std::fs::read(path).map_err(|e| UsageError(format!("{path}: {e}")));
     let given = implicit.is_some() as u8 + (!inputs.is_empty()) as u8 + image.is_some() as u8;
     if given == 0 {
         return Err(UsageError("give a domain: --implicit NAME, --input FILE or --image FILE".into()));
@@ -381,6 +455,135 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     if given > 1 {
         return Err(UsageError("give only one kind of domain: --implicit, --input or --image".into()));
     }
+    for spec in &inputs {
+        let (_, labels) = parse_input_spec(spec)?;
+        if labels.is_none() && inputs.len() > 1 {
+            return Err(UsageError(format!(
+                "--input {spec}: with several surfaces give each the subdomains on its two sides, \
+                 FILE:INSIDE,OUTSIDE (e.g. --input outer.off:1,0 --input inner.off:2,1)"
+            )));
+        }
+    }
+    Ok(MeshArgs {
+        implicit,
+        inputs,
+        image,
+        accept_defects,
+        weld,
+        iso,
+        inside,
+        interpolation,
+        facet_angle,
+        facet_size,
+        facet_distance,
+        rer,
+        cell_size,
+        surface_only,
+        seed,
+        max_vertices,
+        time_limit,
+        reb,
+        out,
+        msh_binary,
+        stats,
+        optimize,
+    })
+}
+
+/// The `--out` file, opened (created if missing, not truncated) before any work, so that a
+/// path that cannot be written fails at once; a file this run created is removed again
+/// unless [`OutFile::write`] wrote it.
+struct OutFile {
+    path: String,
+    file: Option<std::fs::File>,
+    created: bool,
+}
+
+impl OutFile {
+    fn open(path: &str) -> Result<OutFile, UsageError> {
+        let p = std::path::Path::new(path);
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => std::path::Path::new("."),
+        };
+        if !dir.is_dir() {
+            return Err(UsageError(format!(
+                "--out {path}: the folder {} does not exist: create it first, or write elsewhere",
+                dir.display()
+            )));
+        }
+        if p.is_dir() {
+            return Err(UsageError(format!("--out {path}: is a folder: give a file name")));
+        }
+        let created = !p.exists();
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(p)
+            .map_err(|e| UsageError(format!("--out {path}: cannot write there ({e}): choose another path")))?;
+        Ok(OutFile { path: path.to_string(), file: Some(file), created })
+    }
+
+    /// Truncates the file and streams `write` into it through a buffer.
+    fn write(mut self, write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>) -> Result<(), UsageError> {
+        let file = self.file.take().expect("OutFile written once");
+        let err = |e: std::io::Error| UsageError(format!("{}: {e}", self.path));
+        file.set_len(0).map_err(err)?;
+        let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
+        write(&mut w).map_err(err)?;
+        w.into_inner().map_err(|e| err(e.into_error()))?;
+        self.created = false;
+        Ok(())
+    }
+}
+
+impl Drop for OutFile {
+    fn drop(&mut self) {
+        if self.created {
+            drop(self.file.take());
+            let _ = std::fs::remove_file(&self.path);
+        }
+    }
+}
+
+fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
+    use delmesh::criteria::{Criteria, SizingField};
+    use delmesh::domain::build::{build_domain, Caller, DomainSpec, ImageInput, ImageMode, SurfaceInput, SurfaceSource};
+    use delmesh::refine::{MeshOptions, Mesher, Phase};
+    use std::io::IsTerminal;
+    if f.flag("--help") || f.flag("-h") {
+        println!("{MESH_HELP}");
+        return Ok(ExitCode::SUCCESS);
+    }
+    let MeshArgs {
+        implicit,
+        inputs,
+        image,
+        accept_defects,
+        weld,
+        iso,
+        inside,
+        interpolation,
+        facet_angle,
+        facet_size,
+        facet_distance,
+        rer,
+        cell_size,
+        surface_only,
+        seed,
+        max_vertices,
+        time_limit,
+        reb,
+        out,
+        msh_binary,
+        stats,
+        optimize,
+    } = mesh_args(f)?;
+    // Opened before any reading or meshing: an output path that cannot be written fails now.
+    let out_file = out.as_deref().map(OutFile::open).transpose()?;
+    // Files are read before the clock starts: reading input is not part of any phase.
+    let read = |path: &str| std::fs::read(path).map_err(|e| UsageError(format!("{path}: {e}")));
     let mut surfaces_bytes = Vec::new();
     for spec in &inputs {
         let (path, labels) = parse_input_spec(spec)?;
@@ -396,16 +599,11 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         Some(p) => Some((p.clone(), read(p)?)),
         None => None,
     };
-    let t_domain = Instant::now();
-    let domain: Box<dyn delmesh::domain::Domain> = if let Some(name) = &implicit {
-        delmesh::domain::implicit::builtin(name, reb).map_err(|e| UsageError(e.message))?
+    let spec = if let Some(name) = &implicit {
+        DomainSpec::Implicit { name: name.clone() }
     } else if let Some((path, bytes)) = image_bytes {
-        use delmesh::domain::image::{grey_image_domain, labeled_image_domain, Inside, LabelInterpolation};
-        let fmt = delmesh::io::readers::ImageFormat::from_file_name(&path);
-        let img = delmesh::io::readers::read_image(&bytes, fmt).map_err(|e| UsageError(format!("{path}: {e}")))?;
-        drop(bytes);
-        let img = std::sync::Arc::new(img);
-        let d = match iso {
+        use delmesh::domain::image::{Inside, LabelInterpolation};
+        let mode = match iso {
             Some(v) => {
                 let side = match inside.as_deref() {
                     None | Some("above") => Inside::Above,
@@ -415,39 +613,39 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
                 if interpolation.is_some() {
                     return Err(UsageError("--label-interpolation applies to labeled images (without --iso)".into()));
                 }
-                grey_image_domain(img, v, side, rel, format!("image {path}"))
+                ImageMode::Grey { iso: v, inside: side }
             }
             None => {
                 if inside.is_some() {
                     return Err(UsageError("--inside needs --iso".into()));
                 }
-                let interp = match interpolation.as_deref() {
+                ImageMode::Labels(match interpolation.as_deref() {
                     None | Some("smooth") => LabelInterpolation::Smooth,
                     Some("nearest") => LabelInterpolation::Nearest,
                     Some(x) => return Err(UsageError(format!("--label-interpolation expects nearest or smooth, got '{x}'"))),
-                };
-                labeled_image_domain(img, interp, rel, format!("image {path}"))
+                })
             }
         };
-        d.map_err(|e| UsageError(format!("{path}: {}", e.message)))?
+        let format = delmesh::io::readers::ImageFormat::from_file_name(&path);
+        DomainSpec::Image(ImageInput { bytes, format, description: format!("image {path}"), name: path, mode })
     } else {
-        use delmesh::domain::polyhedral::{PolyhedralDomain, Surface};
-        let mut surfaces = Vec::new();
-        for (path, (ins, outs), bytes) in surfaces_bytes {
-            let fmt = delmesh::io::readers::SurfaceFormat::from_file_name(&path);
-            let mut mesh = delmesh::io::readers::read_surface(&bytes, fmt).map_err(|e| UsageError(format!("{path}: {e}")))?;
-            if let Some(w) = weld {
-                mesh = delmesh::io::readers::weld(&mesh, w);
-            }
-            surfaces.push(Surface { mesh, inside: ins, outside: outs });
-        }
-        let name = inputs.join(" + ");
-        let d = PolyhedralDomain::complex(surfaces, accept_defects, &name).map_err(|e| UsageError(e.message))?;
-        if accept_defects && d.defects.is_blocking() {
-            eprintln!("delmesh: warning: meshing despite input defects (--accept-defects)");
-        }
-        Box::new(d)
+        let surfaces = surfaces_bytes
+            .into_iter()
+            .map(|(path, (ins, outs), bytes)| SurfaceInput {
+                source: SurfaceSource::Bytes { bytes, format: delmesh::io::readers::SurfaceFormat::from_file_name(&path) },
+                name: path,
+                inside: ins,
+                outside: outs,
+            })
+            .collect();
+        DomainSpec::Surfaces { surfaces, accept_defects, weld, description: inputs.join(" + ") }
     };
+    let t_domain = Instant::now();
+    let built = build_domain(spec, reb, Caller::CommandLine).map_err(|e| UsageError(e.message))?;
+    for w in &built.warnings {
+        eprintln!("delmesh: warning: {w}");
+    }
+    let domain = built.domain;
     let domain_s = t_domain.elapsed().as_secs_f64();
     let criteria = Criteria {
         facet_angle,
@@ -507,17 +705,14 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     }
     let times = mesher.phase_times();
     let criteria = mesher.criteria().clone();
-    let (complex, domain) = mesher.into_parts();
-    let Some(mut complex) = complex else {
-        return Err(UsageError("meshing produced no complex".into()));
-    };
+    let (mut complex, domain) = mesher.into_parts();
     // Optimization of a complete volume mesh (a budget stop keeps the partial mesh as it
     // is; a surface mesh has no tetrahedra to optimize).
     let mut optimizer = None;
-    if budget_error.is_none() && !surface_only {
+    if let (Some(cx), None, false) = (complex.as_mut(), &budget_error, surface_only) {
         let mut o = delmesh::optimize::Optimizer::new(&optimize, Some(&criteria)).map_err(|e| UsageError(e.to_string()))?;
         loop {
-            match o.step(&mut complex, domain.as_ref(), 64) {
+            match o.step(cx, domain.as_ref(), 64) {
                 Ok(p) => {
                     if bar && last_bar.elapsed().as_secs_f64() > 0.1 {
                         last_bar = Instant::now();
@@ -540,24 +735,46 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         }
         optimizer = Some(o);
     }
+    drop(domain);
     if bar {
         eprint!("\r\x1b[2K");
     }
-    if let Some(path) = &out {
-        let mesh = delmesh::mesh::Mesh::from_complex(&complex);
-        let r = if path.ends_with(".mesh") {
-            std::fs::write(path, delmesh::io::medit::mesh_to_medit(&mesh))
-        } else if path.ends_with(".vtu") {
-            std::fs::write(path, delmesh::io::vtu::mesh_to_vtu(&mesh))
-        } else if path.ends_with(".off") {
-            std::fs::write(path, delmesh::io::off::mesh_to_off(&mesh))
-        } else {
-            std::fs::write(path, delmesh::io::off::mesh_to_stl(&mesh))
-        };
-        r.map_err(|e| UsageError(format!("{path}: {e}")))?;
+    // Extracting the mesh and writing it (--stats: extract_s and write_s). The complex is
+    // freed once the mesh is extracted: the statistics then come from the mesh, the same
+    // numbers.
+    let mut output_s = None;
+    let mut summary = None;
+    if let Some(o) = out_file {
+        use delmesh::io::{medit, msh, off, vtu};
+        let t0 = Instant::now();
+        let mesh = complex.as_ref().map(delmesh::mesh::Mesh::from_complex).unwrap_or_default();
+        drop(complex);
+        let t1 = Instant::now();
+        let path = o.path.clone();
+        o.write(|w| {
+            if path.ends_with(".mesh") {
+                medit::write_medit(w, &mesh)
+            } else if path.ends_with(".vtu") {
+                vtu::write_vtu(w, &mesh)
+            } else if path.ends_with(".off") {
+                off::write_off(w, &mesh)
+            } else if path.ends_with(".msh") {
+                msh::write_msh(w, &mesh, msh_binary)
+            } else {
+                off::write_stl(w, &mesh)
+            }
+        })?;
+        output_s = Some(((t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()));
+        if stats {
+            summary = Some((mesh.num_vertices(), mesh.num_triangles(), mesh.num_tetrahedra(), mesh.subdomains().len(), mesh.quality()));
+        }
+    } else if stats {
+        summary = Some(match &complex {
+            Some(c) => delmesh::mesh::Mesh::summary_of_complex(c),
+            None => (0, 0, 0, 0, delmesh::mesh::Mesh::default().quality()),
+        });
     }
-    if stats {
-        let (nv, ntri, ntet, nsub, q) = delmesh::mesh::Mesh::summary_of_complex(&complex);
+    if let Some((nv, ntri, ntet, nsub, q)) = summary {
         let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { "null".into() };
         let refine_s = times.init + times.surface + times.cell_scan + times.volume;
         let mut t = format!("\"domain\":{},\"init\":{},\"surface\":{}", num(domain_s), num(times.init), num(times.surface));
@@ -588,11 +805,15 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             }
         }
         let rss = delmesh::sys::peak_rss_mb().map(|x| format!("{x:.1}")).unwrap_or_else(|| "null".into());
+        let out_t = match output_s {
+            Some((extract, write)) => format!(",\"extract_s\":{},\"write_s\":{}", num(extract), num(write)),
+            None => String::new(),
+        };
         println!(
             "{{\"vertices\":{},\"boundary_facets\":{},\"cells\":{},\"subdomains\":{},\"time_s\":{{{t}}},\
              \"refine_s\":{},\"optimize_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
-             \"min_facet_angle_deg\":{},\"complete\":{},\"stages\":[{}]}}",
+             \"min_facet_angle_deg\":{},\"complete\":{}{out_t},\"stages\":[{}]}}",
             nv,
             ntri,
             ntet,

@@ -1,14 +1,15 @@
-//! The optimization stages in the binding: `options.optimize` read from JavaScript, and a
-//! run that refines, then optimizes (CGAL's default: perturb, then exude), stepped by the
+//! The optimization stages in the binding: `options.optimize` read from JavaScript, and the
+//! stages that run after refinement (CGAL's default: perturb, then exude), stepped by the
 //! same `step()` calls. No algorithm lives here.
 
-use super::{get, set};
+use super::errors::JsFailure;
+use super::{check_keys, get, set};
 use crate::complex::Complex;
 use crate::criteria::Criteria;
 use crate::domain::Domain;
 use crate::mesh::Mesh;
-use crate::optimize::{OptimizeError, OptimizeOptions, Optimizer, StageOptions};
-use crate::refine::{MeshError, Mesher, Phase, PhaseTimes, Progress};
+use crate::optimize::{OptimizeError, OptimizeOptions, Optimizer, StageOptions, StageStats};
+use crate::refine::MeshError;
 use js_sys::{Object, Reflect};
 use wasm_bindgen::prelude::*;
 
@@ -23,13 +24,13 @@ const PARAM_KEYS: [&str; 5] = ["timeLimit", "sliverBound", "maxIterations", "con
 /// `{ timeLimit, sliverBound, maxIterations, convergence, freezeBound }` (CGAL's parameters,
 /// seconds and degrees; 0 is "none" for the limits). A stage not given keeps its default
 /// (perturb and exude on, ODT and Lloyd off).
-pub(super) fn options(o: &JsValue, seed: u64) -> Result<OptimizeOptions, JsError> {
+pub(super) fn options(o: &JsValue, seed: u64) -> Result<OptimizeOptions, JsFailure> {
     let mut opts = OptimizeOptions { seed, ..Default::default() };
     let v = get(o, "optimize");
     if v.is_undefined() || v.is_null() {
         return Ok(opts);
     }
-    super::check_keys(&v, "optimize", &STAGE_KEYS)?;
+    check_keys(&v, "optimize", &STAGE_KEYS)?;
     for name in STAGE_KEYS {
         let s = get(&v, name);
         if s.is_undefined() {
@@ -38,7 +39,7 @@ pub(super) fn options(o: &JsValue, seed: u64) -> Result<OptimizeOptions, JsError
         let stage = if let Some(b) = s.as_bool() {
             b.then(StageOptions::default)
         } else if s.is_object() {
-            super::check_keys(&s, &format!("optimize.{name}"), &PARAM_KEYS)?;
+            check_keys(&s, &format!("optimize.{name}"), &PARAM_KEYS)?;
             let mut p = StageOptions::default();
             for key in PARAM_KEYS {
                 let x = get(&s, key);
@@ -46,14 +47,16 @@ pub(super) fn options(o: &JsValue, seed: u64) -> Result<OptimizeOptions, JsError
                     continue;
                 }
                 let Some(n) = x.as_f64() else {
-                    return Err(JsError::new(&format!("optimize.{name}.{key} must be a number")));
+                    return Err(JsFailure::option(format!("optimize.{name}.{key} must be a number")));
                 };
                 match key {
                     "timeLimit" => p.time_limit = n,
                     "sliverBound" => p.sliver_bound = n,
                     "maxIterations" => {
                         if !(n.is_finite() && n >= 0.0 && n.fract() == 0.0) {
-                            return Err(JsError::new(&format!("optimize.{name}.maxIterations must be a non-negative integer (0: no limit), got {n}")));
+                            return Err(JsFailure::option(format!(
+                                "optimize.{name}.maxIterations must be a non-negative integer (0: no limit), got {n}"
+                            )));
                         }
                         p.max_iterations = n as usize;
                     }
@@ -63,7 +66,7 @@ pub(super) fn options(o: &JsValue, seed: u64) -> Result<OptimizeOptions, JsError
             }
             Some(p)
         } else {
-            return Err(JsError::new(&format!(
+            return Err(JsFailure::option(format!(
                 "optimize.{name} must be true, false or an object {{ timeLimit, sliverBound, maxIterations, convergence, freezeBound }}"
             )));
         };
@@ -74,163 +77,134 @@ pub(super) fn options(o: &JsValue, seed: u64) -> Result<OptimizeOptions, JsError
             _ => opts.exude = stage,
         }
     }
-    opts.validate().map_err(|m| JsError::new(&camel(&m)))?;
+    opts.validate().map_err(|m| JsFailure::option(format!("optimize.{}", camel(&m))))?;
     Ok(opts)
 }
 
-/// Messages from the core name parameters in snake_case words; the API's are camelCase.
+/// Messages from the core name parameters in words; the API's are camelCase.
 fn camel(m: &str) -> String {
-    m.replace("time limit", "timeLimit")
-        .replace("sliver bound", "sliverBound")
-        .replace("freeze bound", "freezeBound")
+    m.replace("time limit", "timeLimit").replace("sliver bound", "sliverBound").replace("freeze bound", "freezeBound")
 }
 
-/// A meshing run: refinement, then the optimization stages on its complex.
-pub(super) struct Run {
-    mesher: Option<Mesher>,
-    opt: Option<(Complex, Box<dyn Domain>, Optimizer)>,
+/// The optimization stages of a run: their options before refinement ends, then the
+/// complex, its domain and the optimizer while they run; their statistics after (the
+/// complex and the domain are freed when the last stage ends, as `Mesher::into_mesh` frees
+/// them after refinement).
+pub(super) struct Stages {
     options: OptimizeOptions,
-    // What the mesher said, kept once it is consumed.
-    warnings: Vec<String>,
-    times: PhaseTimes,
-    last: Option<Progress>,
+    run: Option<(Complex, Box<dyn Domain>, Optimizer)>,
+    stats: Vec<StageStats>,
+    elapsed: f64,
     /// The dihedral histogram when refinement finished.
     before: Option<[u64; 18]>,
 }
 
-impl Run {
-    pub fn new(mesher: Mesher, options: OptimizeOptions) -> Run {
-        Run { mesher: Some(mesher), opt: None, options, warnings: Vec::new(), times: PhaseTimes::default(), last: None, before: None }
+impl Stages {
+    pub fn new(options: OptimizeOptions) -> Stages {
+        Stages { options, run: None, stats: Vec::new(), elapsed: 0.0, before: None }
     }
 
-    /// Refinement warnings.
-    pub fn warnings(&self) -> &[String] {
-        match &self.mesher {
-            Some(m) => m.warnings(),
-            None => &self.warnings,
-        }
+    /// Do stages follow the refinement of this run?
+    pub fn wanted(&self, surface_only: bool) -> bool {
+        !surface_only && !self.options.stages().is_empty()
     }
 
-    /// Refinement phase times.
-    pub fn phase_times(&self) -> PhaseTimes {
-        match &self.mesher {
-            Some(m) => m.phase_times(),
-            None => self.times,
-        }
+    /// Are the stages running (refinement is over, the last stage is not)?
+    pub fn running(&self) -> bool {
+        self.run.is_some()
     }
 
-    /// The refinement's phase (`Done` once it finished, optimization or not).
-    pub fn phase(&self) -> Phase {
-        match &self.mesher {
-            Some(m) => m.phase(),
-            None => Phase::Done,
-        }
-    }
-
-    /// The refinement's progress (its last one once optimization runs).
-    pub fn progress(&self) -> Progress {
-        match (&self.mesher, &self.last) {
-            (Some(m), _) => m.progress(),
-            (None, Some(p)) => *p,
-            (None, None) => unreachable!("a run has a mesher or its last progress"),
-        }
-    }
-
-    /// Has every stage finished (refinement and optimization)?
-    pub fn finished(&self) -> bool {
-        match (&self.mesher, &self.opt) {
-            (Some(m), _) => m.phase() == Phase::Done && (self.options.stages().is_empty() || m.surface_only()),
-            (None, Some((_, _, o))) => o.is_done(),
-            (None, None) => true,
-        }
-    }
-
-    /// One step: up to `budget` insertions of refinement, or about [`SLICE_MS`] of
-    /// optimization.
+    /// Takes over the finished refinement's complex and domain and starts the first stage
+    /// (so that the stage a progress event names has begun).
     ///
     /// # Errors
-    /// As [`Mesher::step`]; an optimization failure is reported as the oracle or
-    /// triangulation error it is.
-    pub fn step(&mut self, budget: usize) -> Result<(), MeshError> {
-        if let Some(m) = &mut self.mesher {
-            let p = m.step(budget)?;
-            if p.phase == Phase::Done && !m.surface_only() && !self.options.stages().is_empty() {
-                let m = self.mesher.take().expect("mesher");
-                self.warnings = m.warnings().to_vec();
-                self.times = m.phase_times();
-                self.last = Some(m.progress());
-                let criteria: Criteria = m.criteria().clone();
-                let (cx, domain) = m.into_parts();
-                let cx = cx.expect("a finished refinement has a complex");
-                self.before = Some(crate::optimize::quality::dihedral_histogram(&cx));
-                let mut o = Optimizer::new(&self.options, Some(&criteria)).map_err(mesh_error)?;
-                let mut cx = cx;
-                // Start the first stage now, so that the stage a progress event names has
-                // begun (and has statistics).
-                o.step(&mut cx, domain.as_ref(), 1).map_err(mesh_error)?;
-                self.opt = Some((cx, domain, o));
-            }
-            return Ok(());
-        }
-        let Some((cx, domain, o)) = &mut self.opt else { return Ok(()) };
+    /// As [`Stages::step`].
+    pub fn start(&mut self, complex: Complex, domain: Box<dyn Domain>, criteria: &Criteria) -> Result<(), MeshError> {
+        let mut cx = complex;
+        self.before = Some(crate::optimize::quality::dihedral_histogram(&cx));
+        let mut o = Optimizer::new(&self.options, Some(criteria)).map_err(mesh_error)?;
+        o.step(&mut cx, domain.as_ref(), 1).map_err(mesh_error)?;
+        self.keep(&o);
+        self.run = Some((cx, domain, o));
+        Ok(())
+    }
+
+    fn keep(&mut self, o: &Optimizer) {
+        self.stats = o.stats().to_vec();
+        self.elapsed = o.elapsed();
+    }
+
+    /// About [`SLICE_MS`] of optimization. Returns the mesh when the last stage ended (the
+    /// complex and the domain are then freed).
+    ///
+    /// # Errors
+    /// The oracle's failure, or a triangulation error (a bug), as the mesher reports them.
+    pub fn step(&mut self) -> Result<Option<Mesh>, MeshError> {
+        let Some((cx, domain, o)) = &mut self.run else { return Ok(None) };
         let t0 = crate::sys::now_seconds();
         loop {
             let p = o.step(cx, domain.as_ref(), 8).map_err(mesh_error)?;
-            if p.done || (crate::sys::now_seconds() - t0) * 1000.0 >= SLICE_MS {
-                return Ok(());
+            if p.done {
+                break;
+            }
+            if (crate::sys::now_seconds() - t0) * 1000.0 >= SLICE_MS {
+                let o = &self.run.as_ref().expect("running").2;
+                let (stats, elapsed) = (o.stats().to_vec(), o.elapsed());
+                self.stats = stats;
+                self.elapsed = elapsed;
+                return Ok(None);
             }
         }
+        let (cx, domain, o) = self.run.take().expect("running");
+        self.keep(&o);
+        drop(domain);
+        Ok(Some(Mesh::from_complex(&cx)))
     }
 
-    /// The current mesh.
-    pub fn mesh(&self) -> Mesh {
-        match (&self.mesher, &self.opt) {
-            (Some(m), _) => m.mesh(),
-            (None, Some((cx, _, _))) => Mesh::from_complex(cx),
-            (None, None) => Mesh::default(),
-        }
+    /// The mesh of the complex being optimized.
+    pub fn mesh(&self) -> Option<Mesh> {
+        self.run.as_ref().map(|(cx, _, _)| Mesh::from_complex(cx))
     }
 
-    /// Adds the optimization to a progress object: `phase` becomes `optimize` (`done` after
-    /// the last stage) with the `stage` that runs, and `done` waits for the last stage.
-    pub fn decorate_progress(&self, o: &Object) {
-        if let Some((_, _, opt)) = &self.opt {
+    /// Adds the optimization to a progress object: `phase` is `optimize` while a stage runs,
+    /// with the `stage`, its `stageIndex` and the number of `stages`; `elapsedS` counts it.
+    pub fn decorate_progress(&self, o: &Object, refine_elapsed: f64) {
+        if let Some((_, _, opt)) = &self.run {
             let p = opt.progress();
-            set(o, "phase", if p.done { "done" } else { "optimize" });
+            set(o, "phase", "optimize");
             if let Some(s) = p.stage {
                 set(o, "stage", s.name());
             }
             set(o, "stageIndex", p.stage_index as f64);
             set(o, "stages", p.stages as f64);
-            set(o, "elapsedS", self.last.map_or(0.0, |l| l.elapsed_s) + p.elapsed_s);
-            if !p.done {
-                set(o, "done", false);
-            }
+            set(o, "done", false);
+        } else if let Some(last) = self.stats.last() {
+            set(o, "stage", last.stage.name());
+            set(o, "stageIndex", (self.stats.len() - 1) as f64);
+            set(o, "stages", self.stats.len() as f64);
         }
+        set(o, "elapsedS", refine_elapsed + self.elapsed);
     }
 
-    /// Adds `optimizeS`, the stages' seconds in `timeS` and `stages` to the statistics.
+    /// Adds `optimizeS`, the stages' seconds in `timeS`, `stages` and
+    /// `dihedralHistogramBefore` to the statistics; returns `optimizeS`.
     pub fn decorate_stats(&self, o: &Object, ts: &Object) -> f64 {
         let stages = js_sys::Array::new();
-        let mut total = 0.0;
-        if let Some((_, _, opt)) = &self.opt {
-            total = opt.elapsed();
-            for s in opt.stats() {
-                set(ts, s.stage.name(), s.seconds);
-                let e = Object::new();
-                let num = |x: f64| if x.is_finite() { JsValue::from(x) } else { JsValue::NULL };
-                set(&e, "stage", s.stage.name());
-                set(&e, "seconds", s.seconds);
-                set(&e, "verticesMoved", s.vertices_moved as f64);
-                set(&e, "moves", s.moves as f64);
-                set(&e, "iterations", s.iterations as f64);
-                set(&e, "minDihedralBefore", num(s.min_dihedral_before));
-                set(&e, "minDihedralAfter", num(s.min_dihedral_after));
-                set(&e, "dihedralLt10Before", s.dihedral_lt_10_before as f64);
-                set(&e, "dihedralLt10After", s.dihedral_lt_10_after as f64);
-                set(&e, "stop", s.stop.map_or("running", |r| r.name()));
-                stages.push(&e);
-            }
+        for s in &self.stats {
+            set(ts, s.stage.name(), s.seconds);
+            let e = Object::new();
+            let num = |x: f64| if x.is_finite() { JsValue::from(x) } else { JsValue::NULL };
+            set(&e, "stage", s.stage.name());
+            set(&e, "seconds", s.seconds);
+            set(&e, "verticesMoved", s.vertices_moved as f64);
+            set(&e, "moves", s.moves as f64);
+            set(&e, "iterations", s.iterations as f64);
+            set(&e, "minDihedralBefore", num(s.min_dihedral_before));
+            set(&e, "minDihedralAfter", num(s.min_dihedral_after));
+            set(&e, "dihedralLt10Before", s.dihedral_lt_10_before as f64);
+            set(&e, "dihedralLt10After", s.dihedral_lt_10_after as f64);
+            set(&e, "stop", s.stop.map_or("running", |r| r.name()));
+            stages.push(&e);
         }
         let _ = Reflect::set(o, &"stages".into(), &stages);
         if let Some(h) = self.before {
@@ -240,8 +214,8 @@ impl Run {
             }
             let _ = Reflect::set(o, &"dihedralHistogramBefore".into(), &a);
         }
-        set(o, "optimizeS", total);
-        total
+        set(o, "optimizeS", self.elapsed);
+        self.elapsed
     }
 }
 
