@@ -268,7 +268,12 @@ fn sizing_function_from_js_equals_the_rust_closure() {
     };
     let mut b = Mesher::new(delmesh::domain::implicit::builtin("sphere", None).unwrap(), c, MeshOptions::default()).unwrap();
     b.run().unwrap();
-    let m = b.mesh();
+    // Then the default optimization, as the binding runs it.
+    let criteria = b.criteria().clone();
+    let (cx, d) = b.into_parts();
+    let mut cx = cx.unwrap();
+    delmesh::optimize::Optimizer::new(&Default::default(), Some(&criteria)).unwrap().run(&mut cx, d.as_ref()).unwrap();
+    let m = delmesh::mesh::Mesh::from_complex(&cx);
     assert_eq!(a.positions().to_vec(), m.positions);
     assert_eq!(a.tetrahedra().to_vec(), m.tetrahedra);
     assert_eq!(a.triangles().to_vec(), m.triangles);
