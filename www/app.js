@@ -32,6 +32,8 @@ const el = {
   file: $('file'),
   fileName: $('file-name'),
   surfaceOnly: $('surfaceOnly'),
+  /** The optimization stages' checkboxes, by stage. */
+  stages: Object.fromEntries(S.STAGES.map(([stage]) => [stage, $(`opt-${stage}`)])),
   seed: $('seed'),
   maxVertices: $('maxVertices'),
   timeLimit: $('timeLimit'),
@@ -174,7 +176,8 @@ function readForm() {
   if (maxVertices !== null && !(Number.isInteger(maxVertices) && maxVertices > 0)) problems.push('maxVertices must be a positive integer');
   const timeLimit = readNumber(el.timeLimit, problems);
   if (timeLimit !== null && !(timeLimit > 0)) problems.push('timeLimit must be a positive number of seconds');
-  const settings = { domain, criteria, surfaceOnly: el.surfaceOnly.checked, seed: seed || 0, maxVertices, timeLimit };
+  const optimize = Object.fromEntries(S.STAGES.map(([stage]) => [stage, el.stages[stage].checked]));
+  const settings = { domain, criteria, surfaceOnly: el.surfaceOnly.checked, seed: seed || 0, maxVertices, timeLimit, optimize };
   return { settings, problems };
 }
 
@@ -191,6 +194,7 @@ function writeForm(settings) {
   }
   writeCriteria(settings.criteria);
   el.surfaceOnly.checked = settings.surfaceOnly;
+  for (const [stage, on] of S.STAGES) el.stages[stage].checked = settings.optimize ? settings.optimize[stage] : on;
   el.seed.value = String(settings.seed || 0);
   el.maxVertices.value = settings.maxVertices ? String(settings.maxVertices) : '';
   el.timeLimit.value = settings.timeLimit ? String(settings.timeLimit) : '';
@@ -350,7 +354,8 @@ const PHASE = {
   init: ['initialising', 0, 0.03],
   surface: ['refining the surface', 0.03, 0.45],
   cellScan: ['scanning cells', 0.45, 0.5],
-  volume: ['refining the volume', 0.5, 1],
+  volume: ['refining the volume', 0.5, 0.85],
+  optimize: ['optimizing', 0.85, 1],
   done: ['done', 1, 1],
 };
 
@@ -361,6 +366,7 @@ function onProgress(run, p) {
   let within = 0;
   if (p.phase === 'surface') within = p.facets / Math.max(1, p.facets + p.queueFacets);
   if (p.phase === 'volume') within = p.cells / Math.max(1, p.cells + p.queueCells);
+  if (p.phase === 'optimize') within = p.stageIndex / Math.max(1, p.stages);
   run.fraction = Math.max(run.fraction, a + (b - a) * within);
   // The text at most ten times a second (progress comes about twenty times): less layout.
   const now = performance.now();
@@ -368,10 +374,14 @@ function onProgress(run, p) {
     run.shownProgress = now;
     el.progressBar.value = run.fraction;
     el.progressText.textContent =
-      `${name} · ${fmt(p.vertices)} vertices · ${fmt(p.facets)} facets · ${fmt(p.cells)} cells\n` +
-      `queues ${fmt(p.queueFacets)} facets, ${fmt(p.queueCells)} cells · ${p.elapsedS.toFixed(1)} s`;
+      p.phase === 'optimize'
+        ? `${name}: ${p.stage} (stage ${p.stageIndex + 1} of ${p.stages}) · ${fmt(p.vertices)} vertices · ${fmt(p.cells)} cells\n` +
+          `${p.elapsedS.toFixed(1)} s`
+        : `${name} · ${fmt(p.vertices)} vertices · ${fmt(p.facets)} facets · ${fmt(p.cells)} cells\n` +
+          `queues ${fmt(p.queueFacets)} facets, ${fmt(p.queueCells)} cells · ${p.elapsedS.toFixed(1)} s`;
   }
   el.progress.dataset.phase = p.phase;
+  if (p.stage) el.progress.dataset.stage = p.stage;
   el.progress.dataset.vertices = String(p.vertices);
   el.progress.dataset.cells = String(p.cells);
 }
@@ -514,7 +524,8 @@ const STAT_ROWS = [
   ['dihedralLt5', 'Dihedral angles < 5°', fmt, 'counts angles, 6 per tetrahedron (a sliver has several): compare with the histogram, not with the tetrahedra highlighted in the view'],
   ['dihedralLt10', 'Dihedral angles < 10°', fmt, 'counts angles, 6 per tetrahedron (a sliver has several): compare with the histogram, not with the tetrahedra highlighted in the view'],
   ['refineS', 'Meshing time', (v) => `${v.toFixed(3)} s`, 'refinement, all phases'],
-  ['totalS', 'Total time', (v) => `${v.toFixed(3)} s`, 'reading the domain and refinement'],
+  ['optimizeS', 'Optimization time', (v) => `${v.toFixed(3)} s`, 'every optimization stage'],
+  ['totalS', 'Total time', (v) => `${v.toFixed(3)} s`, 'reading the domain, refinement and optimization'],
   ['verticesPerS', 'Vertices per second', (v) => fmt(Math.round(v))],
   ['wasmMemoryMb', 'WebAssembly memory', (v) => `${v.toFixed(1)} MiB`],
   ['complete', 'Complete', (v) => (v ? 'yes' : 'no (partial mesh)'), 'false when a budget stopped the run'],
@@ -550,6 +561,14 @@ function showStats(s) {
     dd.title = 'seconds per phase';
     rows.push(statLabel('Time per phase, s', 'timeS', 'seconds per phase'), dd);
   }
+  if (Array.isArray(s.stages) && s.stages.length > 0) {
+    const dd = document.createElement('dd');
+    dd.dataset.stat = 'stages';
+    dd.textContent = s.stages
+      .map((x) => `${x.stage} ${deg(x.minDihedralBefore)} → ${deg(x.minDihedralAfter)} (${fmt(x.verticesMoved)} vertices moved)`)
+      .join(', ');
+    rows.push(statLabel('Optimization stages', 'stages', 'smallest dihedral angle before and after each stage'), dd);
+  }
   el.statsList.replaceChildren(...rows);
   drawHistogram();
   el.stats.hidden = false;
@@ -563,7 +582,8 @@ function drawHistogram() {
     el.histogram.textContent = s.cells === 0 ? 'No tetrahedra (surface only).' : 'No histogram in these statistics.';
     return;
   }
-  el.histogram.replaceChildren(histogramSvg(h, Number($('sliverAngle').value) || 0));
+  const before = Array.isArray(s.dihedralHistogramBefore) ? s.dihedralHistogramBefore : undefined;
+  el.histogram.replaceChildren(histogramSvg(h, Number($('sliverAngle').value) || 0, before));
 }
 
 function download(kind) {
@@ -682,7 +702,7 @@ function installForm() {
       updateUrl();
     });
   }
-  for (const input of [el.surfaceOnly, el.seed, el.maxVertices, el.timeLimit]) input.addEventListener('input', updateUrl);
+  for (const input of [el.surfaceOnly, el.seed, el.maxVertices, el.timeLimit, ...Object.values(el.stages)]) input.addEventListener('input', updateUrl);
   $('defaults').addEventListener('click', applyDefaults);
   el.file.addEventListener('change', () => {
     const f = el.file.files && el.file.files[0];

@@ -13,6 +13,14 @@ export const FILE = 'file';
 /** The criteria fields, in CGAL's names. */
 export const CRITERIA = ['facetAngle', 'facetSize', 'facetDistance', 'cellRadiusEdgeRatio', 'cellSize'];
 
+/** The optimization stages (the API's `optimize` keys) and whether each runs by default. */
+export const STAGES = [['lloyd', false], ['odt', false], ['perturb', true], ['exude', true]];
+
+/** The default stages: CGAL's make_mesh_3 (perturb, then exude). */
+export function defaultOptimize() {
+  return Object.fromEntries(STAGES);
+}
+
 /** Sample functions for the editor: the body of f(x, y, z), negative inside. */
 export const PRESETS = [
   { name: 'Sphere', boundingRadius: 2, source: 'return x*x + y*y + z*z - 1;' },
@@ -106,7 +114,7 @@ export function domainRadius(domain) {
 /** The settings of a fresh page. */
 export function defaultSettings() {
   const domain = { kind: 'implicit', name: 'sphere' };
-  return { domain, criteria: defaultCriteria(domainRadius(domain)), surfaceOnly: false, seed: 0, maxVertices: null, timeLimit: null };
+  return { domain, criteria: defaultCriteria(domainRadius(domain)), surfaceOnly: false, seed: 0, maxVertices: null, timeLimit: null, optimize: defaultOptimize() };
 }
 
 function parseNumber(params, key, problems, { integer = false, positive = false } = {}) {
@@ -134,7 +142,8 @@ function parseFlag(params, key, problems) {
 
 /**
  * Settings from a URL query (`location.search`): `implicit` or `source` (+ `boundingRadius`),
- * the criteria, `surfaceOnly`, `seed`, `maxVertices`, `timeLimit`, and `run`. A criterion
+ * the criteria, `surfaceOnly`, `seed`, `maxVertices`, `timeLimit`, the optimization stages
+ * `lloyd`, `odt`, `perturb`, `exude` (flags; absent: the default), and `run`. A criterion
  * given empty (`cellSize=`) or `none` is not used; one not given gets its default.
  * @param {string} search
  * @param {string[]} shapes the built-in shapes' names
@@ -167,6 +176,10 @@ export function fromQuery(search, shapes) {
   if (mv !== undefined) settings.maxVertices = mv;
   const tl = parseNumber(params, 'timeLimit', problems, { positive: true });
   if (tl !== undefined) settings.timeLimit = tl;
+  for (const [stage] of STAGES) {
+    const on = parseFlag(params, stage, problems);
+    if (on !== undefined) settings.optimize[stage] = on;
+  }
   return { settings, run: params.has('run'), problems };
 }
 
@@ -191,6 +204,11 @@ export function toQuery(settings, { run = false } = {}) {
   if (settings.seed) p.set('seed', String(settings.seed));
   if (settings.maxVertices) p.set('maxVertices', String(settings.maxVertices));
   if (settings.timeLimit) p.set('timeLimit', String(settings.timeLimit));
+  // The stages that differ from the default.
+  for (const [stage, on] of STAGES) {
+    const v = settings.optimize ? settings.optimize[stage] : on;
+    if (v !== on) p.set(stage, v ? '1' : '0');
+  }
   // `surfaceOnly` is a flag, written bare; an unused criterion keeps its `=`.
   let q = p.toString().replace(/(^|&)surfaceOnly=(&|$)/, '$1surfaceOnly$2');
   if (run) q += (q ? '&' : '') + 'run';
@@ -263,5 +281,6 @@ export function meshOptions(settings, file) {
   if (settings.surfaceOnly) o.surfaceOnly = true;
   if (settings.maxVertices) o.maxVertices = settings.maxVertices;
   if (settings.timeLimit) o.timeLimit = settings.timeLimit;
+  if (settings.optimize) o.optimize = { ...settings.optimize };
   return o;
 }

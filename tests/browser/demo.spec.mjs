@@ -117,7 +117,12 @@ test('the sphere: statistics, histogram, a drawn canvas, downloads', async () =>
   assert.ok(s.vertices > 0 && s.cells > 0 && s.boundaryFacets > 0, JSON.stringify(s));
   assert.ok(s.minFacetAngleDeg >= 30, `min facet angle ${s.minFacetAngleDeg}`);
   assert.equal(s.complete, true);
-  assert.equal(await page.locator('#histogram svg rect').count(), 18, 'a bar per 10 degrees');
+  assert.equal(await page.locator('#histogram svg rect[data-bin]').count(), 18, 'a bar per 10 degrees');
+  // Optimized by default (perturb, then exude): the histogram before it beside, the stages listed.
+  assert.equal(await page.locator('#histogram svg rect[data-before]').count(), 18, 'the histogram before optimization');
+  assert.ok(s.optimizeS > 0, `optimizeS ${s.optimizeS}`);
+  assert.match(await page.textContent('[data-stat=stages]'), /perturb .* → .*exude/);
+  assert.ok(s.minDihedralDeg > 10, `min dihedral ${s.minDihedralDeg}`);
   assert.match(await page.textContent('[data-testid=progress]'), /done/);
   const snaps = await page.evaluate(() => window.__delmeshDemo.snapshots.length);
   assert.ok(snaps >= 1, `${snaps} snapshots shown during the run`);
@@ -333,6 +338,38 @@ test('a broken file (input, unknown type, drag & drop) shows an error and leaves
   assert.equal(await page.isHidden('#drop'), true, 'the drop overlay is gone');
   await page.screenshot({ path: join(SHOTS, 'broken-file.png') });
   await assertStillWorks(page);
+  assertNoPageErrors();
+  await page.close();
+});
+
+test('optimization toggles: the stages from the URL and the form, the stage in the progress bar', async () => {
+  // No stage: no histogram before optimization, no optimization time.
+  let page = await open('?implicit=sphere&perturb=0&exude=0&run', ['done', 'error']);
+  assert.equal(await state(page), 'done', await errorText(page));
+  assert.equal(await page.isChecked('#opt-perturb'), false);
+  assert.equal(await page.locator('#histogram svg rect[data-before]').count(), 0);
+  assert.equal((await stats(page)).optimizeS, 0);
+  await page.close();
+  // ODT checked in the form: its stage shows in the progress bar while it runs, and in the stages.
+  page = await open('?implicit=torus&facetSize=0.05&cellSize=0.05');
+  await page.check('#opt-odt');
+  assert.match(await page.getAttribute('#share', 'href'), /odt=1/);
+  const seen = page.evaluate(
+    () =>
+      new Promise((resolve) => {
+        const p = document.querySelector('[data-testid=progress]');
+        const stages = new Set();
+        new MutationObserver(() => {
+          if (p.dataset.phase === 'optimize' && p.dataset.stage) stages.add(p.dataset.stage + ': ' + p.textContent.trim().split('\n')[0]);
+          if (document.body.dataset.state === 'done') resolve([...stages]);
+        }).observe(document.body, { attributes: true, subtree: true, childList: true, characterData: true });
+      }),
+  );
+  await page.click('[data-testid=start]');
+  const stages = await seen;
+  assert.ok(stages.some((x) => /^odt: optimizing: odt \(stage 1 of 3\)/.test(x)), stages.join(' | '));
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  assert.match(await page.textContent('[data-stat=stages]'), /^odt .*perturb .*exude/);
   assertNoPageErrors();
   await page.close();
 });
