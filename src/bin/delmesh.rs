@@ -80,6 +80,18 @@ impl Flags {
         Ok(out)
     }
 
+    /// A flag with an optional value: `Some(None)` when given alone, `Some(Some(v))` when the
+    /// next argument is a value (does not start with `--`), `None` when absent.
+    fn optional_value(&mut self, name: &str) -> Option<Option<String>> {
+        let i = self.args.iter().position(|a| a == name)?;
+        self.args.remove(i);
+        if i < self.args.len() && !self.args[i].starts_with("--") {
+            Some(Some(self.args.remove(i)))
+        } else {
+            Some(None)
+        }
+    }
+
     fn parsed<T: std::str::FromStr>(&mut self, name: &str, what: &str) -> Result<Option<T>, UsageError> {
         match self.value(name)? {
             None => Ok(None),
@@ -245,6 +257,9 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     | --image FILE [--iso V [--inside above|below]] [--label-interpolation M])
                     [--facet-angle DEG] [--facet-size L] [--facet-distance L]
                     [--cell-radius-edge-ratio R] [--cell-size L] [--surface-only]
+                    [--features [ANGLE]] [--polylines FILE] [--edge-size L]
+                    [--edge-distance L] [--edge-min-size L] [--facet-min-size L]
+                    [--cell-min-size L] [--manifold [with-boundary]]
                     [--seed N] [--max-vertices N] [--time-limit S]
                     [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl|msh)]
                     [--msh-binary] [--stats]
@@ -270,6 +285,21 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
   criteria          CGAL's facet and cell criteria; a criterion not given is not used; with
                     no size criterion at all, sizes scaled to the domain are used (reported)
   --surface-only    stop after the surface: the output is a triangle mesh
+  --features [ANGLE]
+                    protect sharp features of --input surfaces: creases whose dihedral angle
+                    deviates from flat by more than ANGLE degrees (default 60), boundaries,
+                    edges where surfaces meet, and corners; they come out as chains of mesh
+                    edges and vertices
+  --polylines FILE  protect these curves too (any domain): one polyline per line,
+                    'N x1 y1 z1 ... xN yN zN' (CGAL's format); their ends are corners
+  --edge-size L     spacing of the protecting balls along features (default: the facet size)
+  --edge-distance L let feature edges skip polyline bends while within L of the polyline
+                    (default: every bend is a vertex)
+  --edge-min-size L, --facet-min-size L, --cell-min-size L
+                    elements at or below these sizes are never refined (near small angles)
+  --manifold [with-boundary]
+                    refine until the boundary is a 2-manifold (with-boundary: open
+                    boundaries allowed)
   --seed N          seed of the initial probing (default 0); the same seed gives the same mesh
   --max-vertices N  stop at N vertices (exit code 3, the partial mesh is written to --out)
   --time-limit S    stop after S seconds of refinement (exit code 3, as above)
@@ -282,10 +312,10 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
   --stats           print one JSON line: vertices, boundary_facets, cells, subdomains, time_s
                     (per phase and optimization stage), refine_s, optimize_s, total_s,
                     vertices_per_s, peak_rss_mb, min_dihedral_deg, max_dihedral_deg,
-                    dihedral_lt_5, dihedral_lt_10, min_facet_angle_deg, complete, stages
-                    (per stage: seconds, vertices moved, min dihedral before and after);
-                    with --out also extract_s and write_s (seconds extracting the mesh and
-                    writing the file)
+                    dihedral_lt_5, dihedral_lt_10, min_facet_angle_deg, corners,
+                    feature_edges, polylines, complete, stages (per stage: seconds,
+                    vertices moved, min dihedral before and after); with --out also
+                    extract_s and write_s (seconds extracting the mesh and writing the file)
 optimization (after refinement, as CGAL's make_mesh_3: sliver perturbation, then exudation):
   --odt, --lloyd    also smooth globally first (Lloyd, then ODT)
   --no-perturb      skip the sliver perturbation
@@ -387,6 +417,14 @@ struct MeshArgs {
     max_vertices: Option<usize>,
     time_limit: Option<f64>,
     reb: Option<f64>,
+    features: Option<f64>,
+    polylines_file: Option<String>,
+    edge_size: Option<f64>,
+    edge_distance: Option<f64>,
+    edge_min_size: Option<f64>,
+    facet_min_size: Option<f64>,
+    cell_min_size: Option<f64>,
+    manifold: delmesh::refine::Manifold,
     out: Option<String>,
     msh_binary: bool,
     stats: bool,
@@ -417,6 +455,26 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let max_vertices: Option<usize> = f.parsed("--max-vertices", "a number of vertices")?;
     let time_limit = positive(&mut f, "--time-limit")?;
     let reb = positive(&mut f, "--relative-error-bound")?;
+    let features = match f.optional_value("--features") {
+        None => None,
+        Some(None) => Some(60.0),
+        Some(Some(v)) => match v.parse::<f64>() {
+            Ok(a) if a.is_finite() && a > 0.0 && a < 180.0 => Some(a),
+            _ => return Err(UsageError(format!("--features expects an angle in (0, 180) degrees, got '{v}'"))),
+        },
+    };
+    let polylines_file = f.value("--polylines")?;
+    let edge_size = positive(&mut f, "--edge-size")?;
+    let edge_distance = positive(&mut f, "--edge-distance")?;
+    let edge_min_size = positive(&mut f, "--edge-min-size")?;
+    let facet_min_size = positive(&mut f, "--facet-min-size")?;
+    let cell_min_size = positive(&mut f, "--cell-min-size")?;
+    let manifold = match f.optional_value("--manifold") {
+        None => delmesh::refine::Manifold::Off,
+        Some(None) => delmesh::refine::Manifold::Manifold,
+        Some(Some(v)) if v == "with-boundary" => delmesh::refine::Manifold::WithBoundary,
+        Some(Some(v)) => return Err(UsageError(format!("--manifold takes no value or 'with-boundary', got '{v}'"))),
+    };
     let out = f.value("--out")?;
     let msh_binary = f.flag("--msh-binary");
     let stats = f.flag("--stats");
@@ -483,6 +541,14 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
         max_vertices,
         time_limit,
         reb,
+        features,
+        polylines_file,
+        edge_size,
+        edge_distance,
+        edge_min_size,
+        facet_min_size,
+        cell_min_size,
+        manifold,
         out,
         msh_binary,
         stats,
@@ -575,6 +641,14 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         max_vertices,
         time_limit,
         reb,
+        features,
+        polylines_file,
+        edge_size,
+        edge_distance,
+        edge_min_size,
+        facet_min_size,
+        cell_min_size,
+        manifold,
         out,
         msh_binary,
         stats,
@@ -597,6 +671,30 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     }
     let image_bytes = match &image {
         Some(p) => Some((p.clone(), read(p)?)),
+        None => None,
+    };
+    if features.is_some() && inputs.is_empty() {
+        return Err(UsageError(
+            "--features detects the creases of --input surfaces; for an implicit or image domain \
+             give the curves to protect with --polylines FILE"
+                .into(),
+        ));
+    }
+    let user_polylines = match &polylines_file {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| UsageError(format!("{p}: {e}")))?;
+            Some(delmesh::io::readers::read_polylines(&text).map_err(|e| UsageError(format!("{p}: {e}")))?)
+        }
+        None => None,
+    };
+    if (edge_size.is_some() || edge_distance.is_some() || edge_min_size.is_some()) && features.is_none() && user_polylines.is_none() {
+        return Err(UsageError("--edge-size, --edge-distance and --edge-min-size apply to --features or --polylines".into()));
+    }
+    let mut graph: Option<delmesh::domain::features::FeatureGraph> = match &user_polylines {
+        Some(p) => Some(
+            delmesh::domain::features::FeatureGraph::from_polylines(p)
+                .map_err(|e| UsageError(format!("{}: {e}", polylines_file.as_deref().unwrap_or(""))))?,
+        ),
         None => None,
     };
     let spec = if let Some(name) = &implicit {
@@ -638,7 +736,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
                 outside: outs,
             })
             .collect();
-        DomainSpec::Surfaces { surfaces, accept_defects, weld, description: inputs.join(" + ") }
+        DomainSpec::Surfaces { surfaces, accept_defects, weld, description: inputs.join(" + "), features }
     };
     let t_domain = Instant::now();
     let built = build_domain(spec, reb, Caller::CommandLine).map_err(|e| UsageError(e.message))?;
@@ -646,6 +744,12 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         eprintln!("delmesh: warning: {w}");
     }
     let domain = built.domain;
+    if let Some(detected) = built.features {
+        match &mut graph {
+            Some(g) => g.extend(detected),
+            None => graph = Some(detected),
+        }
+    }
     let domain_s = t_domain.elapsed().as_secs_f64();
     let criteria = Criteria {
         facet_angle,
@@ -653,23 +757,40 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         facet_distance: facet_distance.map(SizingField::Constant),
         cell_radius_edge_ratio: rer,
         cell_size: cell_size.map(SizingField::Constant),
+        edge_size: edge_size.map(SizingField::Constant),
+        edge_distance: edge_distance.map(SizingField::Constant),
+        edge_min_size,
+        facet_min_size,
+        cell_min_size,
     };
     let options = MeshOptions {
         surface_only,
         seed,
         max_vertices,
         time_limit,
+        features: graph,
+        manifold,
         ..Default::default()
     };
     let mut mesher = Mesher::new(domain, criteria, options).map_err(|e| UsageError(e.to_string()))?;
     for w in mesher.warnings() {
         eprintln!("delmesh: warning: {w}");
     }
+    // Warnings found while meshing (protecting balls, manifold repair) are printed as they come.
+    let mut warned = mesher.warnings().len();
     let bar = std::io::stderr().is_terminal();
     let mut last_bar = Instant::now();
     let mut budget_error = None;
     loop {
-        match mesher.step(256) {
+        let r = mesher.step(256);
+        for w in &mesher.warnings()[warned..] {
+            if bar {
+                eprint!("\r\x1b[2K");
+            }
+            eprintln!("delmesh: warning: {w}");
+        }
+        warned = mesher.warnings().len();
+        match r {
             Ok(p) => {
                 if bar && last_bar.elapsed().as_secs_f64() > 0.1 {
                     last_bar = Instant::now();
@@ -705,6 +826,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     }
     let times = mesher.phase_times();
     let criteria = mesher.criteria().clone();
+    let mut fc = mesher.feature_counts();
     let (mut complex, domain) = mesher.into_parts();
     // Optimization of a complete volume mesh (a budget stop keeps the partial mesh as it
     // is; a surface mesh has no tetrahedra to optimize).
@@ -767,12 +889,20 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         output_s = Some(((t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()));
         if stats {
             summary = Some((mesh.num_vertices(), mesh.num_triangles(), mesh.num_tetrahedra(), mesh.subdomains().len(), mesh.quality()));
+            fc.corners = mesh.num_corners();
+            fc.feature_edges = mesh.num_feature_edges();
         }
     } else if stats {
         summary = Some(match &complex {
             Some(c) => delmesh::mesh::Mesh::summary_of_complex(c),
             None => (0, 0, 0, 0, delmesh::mesh::Mesh::default().quality()),
         });
+        if let Some(cx) = &complex {
+            // As Mesher::mesh_feature_counts, on the optimized complex.
+            let tri = cx.triangulation();
+            fc.corners = tri.vertices().filter(|v| cx.vertex_dimension(v.0) == delmesh::complex::DIM_CORNER).count();
+            fc.feature_edges = cx.feature_edges_sorted().iter().filter(|((a, b), _)| cx.is_edge(*a, *b)).count();
+        }
     }
     if let Some((nv, ntri, ntet, nsub, q)) = summary {
         let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { "null".into() };
@@ -813,7 +943,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             "{{\"vertices\":{},\"boundary_facets\":{},\"cells\":{},\"subdomains\":{},\"time_s\":{{{t}}},\
              \"refine_s\":{},\"optimize_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
-             \"min_facet_angle_deg\":{},\"complete\":{}{out_t},\"stages\":[{}]}}",
+             \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{}{out_t},\"stages\":[{}]}}",
             nv,
             ntri,
             ntet,
@@ -827,6 +957,9 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             q.dihedral_lt_5,
             q.dihedral_lt_10,
             num(q.min_facet_angle_deg),
+            fc.corners,
+            fc.feature_edges,
+            fc.polylines,
             budget_error.is_none(),
             stages.join(","),
         );

@@ -113,6 +113,10 @@ pub enum DomainSpec {
         weld: Option<f64>,
         /// How messages name the whole domain (e.g. the paths joined with ` + `).
         description: String,
+        /// Detect sharp features with this angle (degrees; see
+        /// [`crate::domain::features::detect`]): the patches are renumbered by crease and the
+        /// feature graph is returned in [`BuiltDomain::features`].
+        features: Option<f64>,
     },
     /// A 3D image.
     Image(ImageInput),
@@ -124,6 +128,8 @@ pub struct BuiltDomain {
     pub domain: Box<dyn Domain>,
     /// Warnings to show (e.g. defects accepted).
     pub warnings: Vec<String>,
+    /// The sharp features detected (surfaces with `features`).
+    pub features: Option<crate::domain::features::FeatureGraph>,
 }
 
 /// Why a domain could not be built: the message says what and how to fix it.
@@ -186,7 +192,7 @@ pub fn build_domain(spec: DomainSpec, relative_error: Option<f64>, caller: Calle
         DomainSpec::Implicit { name } => {
             // An unknown name, or a relative error out of range: both options.
             let domain = crate::domain::implicit::builtin(&name, relative_error).map_err(|e| BuildError::option(e.message))?;
-            Ok(BuiltDomain { domain, warnings: Vec::new() })
+            Ok(BuiltDomain { domain, warnings: Vec::new(), features: None })
         }
         DomainSpec::Image(img) => {
             let image = read_image(&img.bytes, img.format).map_err(|e| BuildError::input(format!("{}: {e}", img.name)))?;
@@ -197,9 +203,9 @@ pub fn build_domain(spec: DomainSpec, relative_error: Option<f64>, caller: Calle
                 ImageMode::Labels(interp) => labeled_image_domain(image, interp, rel, img.description),
             };
             let domain = d.map_err(|e| BuildError::input(format!("{}: {}", img.name, e.message)))?;
-            Ok(BuiltDomain { domain, warnings: Vec::new() })
+            Ok(BuiltDomain { domain, warnings: Vec::new(), features: None })
         }
-        DomainSpec::Surfaces { surfaces, accept_defects, weld: tol, description } => {
+        DomainSpec::Surfaces { surfaces, accept_defects, weld: tol, description, features } => {
             if surfaces.is_empty() {
                 return Err(BuildError::option(format!("{description}: no surface given")));
             }
@@ -221,13 +227,20 @@ pub fn build_domain(spec: DomainSpec, relative_error: Option<f64>, caller: Calle
                 }
                 parts.push(Surface { mesh, inside: s.inside, outside: s.outside });
             }
-            let d = PolyhedralDomain::complex_with_hint(parts, accept_defects, &description, caller.accept_defects())
+            let mut d = PolyhedralDomain::complex_with_hint(parts, accept_defects, &description, caller.accept_defects())
                 .map_err(|e| BuildError::input(e.message))?;
             let mut warnings = Vec::new();
             if accept_defects && d.defects.is_blocking() {
                 warnings.push(format!("meshing despite input defects ({})", caller.accept_defects()));
             }
-            Ok(BuiltDomain { domain: Box::new(d), warnings })
+            let graph = match features {
+                Some(angle) if !(angle.is_finite() && angle > 0.0 && angle < 180.0) => {
+                    return Err(BuildError::option(format!("the feature angle must be in (0, 180) degrees, got {angle}")));
+                }
+                Some(angle) => Some(d.detect_features(angle)),
+                None => None,
+            };
+            Ok(BuiltDomain { domain: Box::new(d), warnings, features: graph })
         }
     }
 }
@@ -248,7 +261,7 @@ mod tests {
     fn surfaces(mesh: TriangleMesh, accept_defects: bool, caller: Caller) -> Result<BuiltDomain, BuildError> {
         let s = SurfaceInput { source: SurfaceSource::Mesh(mesh), name: "arrays".into(), inside: 1, outside: 0 };
         build_domain(
-            DomainSpec::Surfaces { surfaces: vec![s], accept_defects, weld: None, description: "arrays".into() },
+            DomainSpec::Surfaces { surfaces: vec![s], accept_defects, weld: None, description: "arrays".into(), features: None },
             None,
             caller,
         )

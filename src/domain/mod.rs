@@ -13,6 +13,7 @@
 
 pub mod build;
 pub mod image;
+pub mod features;
 pub mod implicit;
 pub mod labeled;
 pub mod polyhedral;

@@ -18,9 +18,11 @@
 //! bars, a web worker and cancellation can drive it; [`Mesher::run`] loops over it. Budgets
 //! (`max_vertices`, `time_limit`) stop with an error and keep the partial mesh.
 
+pub mod protect;
 pub mod queue;
 
-use crate::complex::{Complex, DIM_SURFACE, DIM_VOLUME};
+use crate::complex::{Complex, DIM_CORNER, DIM_CURVE, DIM_SURFACE, DIM_VOLUME};
+use crate::domain::features::FeatureGraph;
 use crate::criteria::{Criteria, CriteriaError, FacetInfo};
 use crate::delaunay::{CellId, Prepared, Triangulation, VertexId, INFINITE};
 use crate::domain::{Domain, DomainError};
@@ -43,6 +45,10 @@ pub struct MeshOptions {
     pub time_limit: Option<f64>,
     /// Extra initial points on the surface, inserted with the probed ones.
     pub initial_points: Vec<DVec3>,
+    /// Sharp features to protect (corners and curves; see [`protect`]).
+    pub features: Option<FeatureGraph>,
+    /// Refine until the boundary is a 2-manifold (CGAL's `manifold()` options).
+    pub manifold: Manifold,
 }
 
 impl Default for MeshOptions {
@@ -53,8 +59,26 @@ impl Default for MeshOptions {
             max_vertices: None,
             time_limit: None,
             initial_points: Vec::new(),
+            features: None,
+            manifold: Manifold::Off,
         }
     }
+}
+
+/// The manifold guarantee (CGAL's `parameters::manifold()`, `manifold_with_boundary()`,
+/// `non_manifold()`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Manifold {
+    /// No topological condition beyond the criteria.
+    #[default]
+    Off,
+    /// Refine until every boundary edge has two facets and every boundary vertex one
+    /// closed fan of facets around it (feature edges where more than two surfaces meet
+    /// excepted).
+    Manifold,
+    /// As `Manifold`, but open boundaries (edges with one facet, vertices with one open fan)
+    /// are accepted.
+    WithBoundary,
 }
 
 /// The phase a mesher is in.
@@ -208,6 +232,24 @@ pub struct Mesher {
     /// The error that left the complex inconsistent (an oracle failure in the middle of an
     /// update): no step runs again.
     failed: Option<MeshError>,
+    /// Counts of the protected features (corners, curves, feature edges) after
+    /// initialization.
+    feature_counts: FeatureCounts,
+    /// Rounds of the manifold repair so far, and whether a round refined nothing new.
+    manifold_rounds: usize,
+}
+
+/// What the protection of sharp features put in the mesh.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FeatureCounts {
+    /// Corner vertices (dimension 0).
+    pub corners: usize,
+    /// Curves (polylines) protected.
+    pub polylines: usize,
+    /// Feature edges (between consecutive protecting balls).
+    pub feature_edges: usize,
+    /// Protecting balls in all.
+    pub balls: usize,
 }
 
 impl Mesher {
@@ -250,6 +292,8 @@ impl Mesher {
             times: PhaseTimes::default(),
             elapsed: 0.0,
             failed: None,
+            feature_counts: FeatureCounts::default(),
+            manifold_rounds: 0,
         })
     }
 
@@ -261,6 +305,23 @@ impl Mesher {
     /// The criteria in use (with defaults filled in).
     pub fn criteria(&self) -> &Criteria {
         &self.criteria
+    }
+
+    /// What the protection of sharp features put in the mesh at initialization (zeros
+    /// without features).
+    pub fn feature_counts(&self) -> FeatureCounts {
+        self.feature_counts
+    }
+
+    /// Features in the current output: corner vertices, feature edges that are edges of the
+    /// mesh, and the polylines protected (the counts of [`Mesher::mesh`]'s `vertex_dimensions`
+    /// and `feature_edges`, without extracting it).
+    pub fn mesh_feature_counts(&self) -> FeatureCounts {
+        let Some(cx) = &self.complex else { return FeatureCounts::default() };
+        let tri = cx.triangulation();
+        let corners = tri.vertices().filter(|v| cx.vertex_dimension(v.0) == DIM_CORNER).count();
+        let feature_edges = cx.feature_edges_sorted().iter().filter(|((a, b), _)| cx.is_edge(*a, *b)).count();
+        FeatureCounts { corners, feature_edges, ..self.feature_counts }
     }
 
     /// The current phase.
@@ -368,17 +429,10 @@ impl Mesher {
     fn step_inner(&mut self, budget: usize) -> Result<(), MeshError> {
         let t0 = crate::sys::now_seconds();
         let phase = self.phase;
-        let r = match phase {
-            Phase::Init => self.initialize(),
-            Phase::Surface => self.refine_surface(budget),
-            Phase::CellScan => {
-                self.cell_scan();
-                self.phase = Phase::Volume;
-                Ok(())
-            }
-            Phase::Volume => self.refine_volume(budget),
-            Phase::Done => Ok(()),
-        };
+        let r = self.run_phase(phase, budget);
+        if phase != Phase::Done && self.phase == Phase::Done {
+            self.check_feature_edges();
+        }
         let dt = crate::sys::now_seconds() - t0;
         match phase {
             Phase::Init => self.times.init += dt,
@@ -388,6 +442,31 @@ impl Mesher {
             Phase::Done => {}
         }
         r
+    }
+
+    /// At the end of refinement: warns if a feature edge is no longer an edge of the mesh
+    /// (the protection's conditions make that impossible in exact arithmetic; a lost edge would
+    /// be missing from the output's feature edges).
+    fn check_feature_edges(&mut self) {
+        let Some(cx) = &self.complex else { return };
+        let lost = cx.feature_edges_sorted().iter().filter(|((a, b), _)| !cx.is_edge(*a, *b)).count();
+        if lost > 0 {
+            self.warnings.push(format!(
+                "{lost} of {} feature edges are not edges of the final mesh: the features are not fully \
+                 protected there; try a smaller edge_size",
+                cx.num_feature_edges()
+            ));
+        }
+    }
+
+    fn run_phase(&mut self, phase: Phase, budget: usize) -> Result<(), MeshError> {
+        match phase {
+            Phase::Init => self.initialize(),
+            Phase::Surface => self.refine_surface(budget),
+            Phase::CellScan => self.cell_scan().map(|_| self.phase = Phase::Volume),
+            Phase::Volume => self.refine_volume(budget),
+            Phase::Done => Ok(()),
+        }
     }
 
     // ----- initialization --------------------------------------------------------------
@@ -403,7 +482,43 @@ impl Mesher {
                 domain: self.domain.describe(),
             });
         }
-        let mut tri = Triangulation::bulk(&points, None, self.options.seed)?;
+        // Protecting balls for sharp features: weighted points, and the surface points that
+        // are not inside one.
+        if let (Some(g), Some(f @ crate::criteria::SizingField::Function(_))) = (&self.options.features, &self.criteria.edge_size) {
+            // A sizing function's values along the features, checked where the balls go.
+            for p in g.corners.iter().chain(g.curves.iter().flat_map(|c| c.points.iter())) {
+                if let Err(e) = f.try_at(*p, 0, "edge_size") {
+                    return Err(self.fail(MeshError::Criteria(e)));
+                }
+            }
+        }
+        let protection = self.options.features.as_ref().filter(|g| !g.is_empty()).map(|g| {
+            let diag = bbox.diagonal();
+            let min_size = self.criteria.edge_min_size.unwrap_or(1e-5 * diag);
+            let edge_size = self
+                .criteria
+                .edge_size
+                .clone()
+                .unwrap_or(crate::criteria::SizingField::Constant(spacing));
+            protect::protect(g, &edge_size, self.criteria.edge_distance.as_ref(), min_size)
+        });
+        let mut weights = None;
+        let first_ball = if let Some(pr) = &protection {
+            self.warnings.extend(pr.warnings.iter().cloned());
+            let balls = &pr.balls;
+            points.retain(|&p| !inside_any_ball(balls, p, 1.2));
+            let n = points.len();
+            let mut w = vec![0.0; n];
+            for b in balls {
+                points.push(b.center);
+                w.push(b.radius * b.radius);
+            }
+            weights = Some(w);
+            n
+        } else {
+            points.len()
+        };
+        let mut tri = Triangulation::bulk(&points, weights.as_deref(), self.options.seed)?;
         if !tri.is_3d() {
             return Err(MeshError::NoSurface {
                 domain: self.domain.describe(),
@@ -412,6 +527,26 @@ impl Mesher {
         tri.enable_locate_grid(bbox.min, bbox.max);
         let mut cx = Complex::new(tri, DIM_SURFACE, self.options.surface_only);
         cx.set_patch_base(self.domain.max_patch_id());
+        if let Some(pr) = &protection {
+            let g = self.options.features.as_ref().expect("features");
+            for (i, b) in pr.balls.iter().enumerate() {
+                let v = (first_ball + i) as u32;
+                if !cx.triangulation().is_vertex(VertexId(v)) {
+                    return Err(MeshError::Triangulation(TriangulationError::NotAVertex { vertex: v }));
+                }
+                match b.feature {
+                    protect::Feature::Corner(k) => cx.set_vertex_dimension(v, DIM_CORNER, k as i32),
+                    protect::Feature::Curve(k, _) => cx.set_vertex_dimension(v, DIM_CURVE, k as i32),
+                }
+            }
+            let mut edges = 0;
+            for (a, b, k) in pr.edges() {
+                cx.add_feature_edge(first_ball as u32 + a, first_ball as u32 + b, k as i32 + 1);
+                edges += 1;
+            }
+            let corners = g.corners.len();
+            self.feature_counts = FeatureCounts { corners, polylines: g.curves.len(), feature_edges: edges, balls: pr.balls.len() };
+        }
         // Labels of every cell, then the facet scan.
         cx.rescan(self.domain.as_ref())?;
         cx.enable_label_hints();
@@ -423,14 +558,14 @@ impl Mesher {
             });
         }
         self.complex = Some(cx);
-        self.queue_changes();
+        self.queue_changes()?;
         self.phase = Phase::Surface;
         Ok(())
     }
 
     /// Updates the queues from the complex's last changes: destroyed cells and facets leave
     /// them, new bad facets (and, in the volume phase, new bad cells) enter.
-    fn queue_changes(&mut self) {
+    fn queue_changes(&mut self) -> Result<(), MeshError> {
         let cx = self.complex.as_ref().expect("complex");
         let ch = cx.changes();
         for &c in &ch.removed_cells {
@@ -455,21 +590,35 @@ impl Mesher {
                 center: f.center,
                 radius: f.radius,
                 sides: f.sides,
+                weights: f.verts.map(|x| tri.weight(VertexId(x))),
             };
-            if let Some((prio, _)) = self.criteria.facet_is_bad(&info) {
-                self.fqueue.push(id, prio);
+            match self.criteria.check_facet(&info) {
+                Ok(Some((prio, _))) => self.fqueue.push(id, prio),
+                Ok(None) => {}
+                Err(e) => return Err(self.fail(MeshError::Criteria(e))),
             }
         }
         if self.phase >= Phase::Volume {
+            let cx = self.complex.as_ref().expect("complex");
+            let ch = cx.changes();
             for (k, &c) in ch.new_cells.iter().enumerate() {
                 let cc = ch.new_cell_centers[k];
                 if !cc.x.is_nan() {
-                    if let Some(prio) = cell_priority(&self.criteria, cx, c, cc) {
-                        self.cqueue.push(c, prio);
+                    match cell_priority(&self.criteria, cx, c, cc) {
+                        Ok(Some(prio)) => self.cqueue.push(c, prio),
+                        Ok(None) => {}
+                        Err(e) => return Err(self.fail(MeshError::Criteria(e))),
                     }
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Records `e` as the error that stops the run for good, and returns it.
+    fn fail(&mut self, e: MeshError) -> MeshError {
+        self.failed = Some(e.clone());
+        e
     }
 
     // ----- insertion and restricted-complex update --------------------------------------
@@ -485,7 +634,7 @@ impl Mesher {
             self.failed = Some(e.clone());
             return Err(e);
         }
-        self.queue_changes();
+        self.queue_changes()?;
         if let Some(m) = self.options.max_vertices {
             if self.triangulation().num_vertices() >= m {
                 return Err(MeshError::MaxVertices { limit: m });
@@ -519,7 +668,7 @@ impl Mesher {
             // whose surface point was found again, a rounding unit from the vertex already
             // inserted there. Inserting it would make an edge of 1e-16 that the angle
             // criterion then refines around forever.
-            Prepared::Cavity if nearest_cavity_vertex(tri, f.center) > 1e-3 * f.radius => {
+            Prepared::Cavity if nearest_cavity_vertex(tri, f.center) > 1e-3 * f.radius && outside_balls(tri, f.center) => {
                 self.commit(DIM_SURFACE)?;
             }
             // The center is already a vertex (or cannot be inserted): nothing to gain; do not
@@ -533,6 +682,11 @@ impl Mesher {
         let start = crate::sys::now_seconds();
         for k in 0..budget {
             if !self.refine_one_facet()? {
+                // With the manifold option, the surface phase ends only once the boundary is
+                // manifold in a surface-only run (a volume run repairs at its end).
+                if self.options.surface_only && self.manifold_repair() {
+                    continue;
+                }
                 self.phase = if self.options.surface_only { Phase::Done } else { Phase::CellScan };
                 return Ok(());
             }
@@ -543,15 +697,25 @@ impl Mesher {
         self.check_time(start)
     }
 
-    fn cell_scan(&mut self) {
+    fn cell_scan(&mut self) -> Result<(), MeshError> {
         let cx = self.complex.as_ref().expect("complex");
         let tri = cx.triangulation();
+        let mut err = None;
         for (c, _) in tri.finite_cells() {
             if let Some(cc) = tri.orthocenter(c) {
-                if let Some(prio) = cell_priority(&self.criteria, cx, c.0, cc) {
-                    self.cqueue.push(c.0, prio);
+                match cell_priority(&self.criteria, cx, c.0, cc) {
+                    Ok(Some(prio)) => self.cqueue.push(c.0, prio),
+                    Ok(None) => {}
+                    Err(e) => {
+                        err = Some(e);
+                        break;
+                    }
                 }
             }
+        }
+        match err {
+            Some(e) => Err(self.fail(MeshError::Criteria(e))),
+            None => Ok(()),
         }
     }
 
@@ -569,13 +733,16 @@ impl Mesher {
             }
             // Rule 2.
             let Some((prio, c)) = self.cqueue.pop() else {
+                if self.manifold_repair() {
+                    continue;
+                }
                 self.phase = Phase::Done;
                 return Ok(());
             };
             let cx = self.complex.as_mut().expect("complex");
             let Some(p) = cx.triangulation().orthocenter(CellId(c)) else { continue };
             match cx.triangulation_mut().prepare_insertion(p, 0.0, Some(CellId(c)))? {
-                Prepared::Cavity => {}
+                Prepared::Cavity if outside_balls(cx.triangulation(), p) => {}
                 _ => continue,
             }
             // Encroachment: is p inside the surface Delaunay ball of a facet it would destroy?
@@ -606,6 +773,44 @@ impl Mesher {
             self.commit(DIM_VOLUME)?;
         }
         Ok(())
+    }
+
+    /// With the manifold option: queues surface facets where the boundary is not a
+    /// 2-manifold (the largest facet at each bad edge or vertex) and returns true when it
+    /// queued any. Gives up, with a warning, after many rounds or when nothing left can be
+    /// refined.
+    fn manifold_repair(&mut self) -> bool {
+        if self.options.manifold == Manifold::Off {
+            return false;
+        }
+        const MAX_ROUNDS: usize = 200;
+        let cx = self.complex.as_ref().expect("complex");
+        let report = manifold_defects(cx, self.options.manifold == Manifold::WithBoundary);
+        if report.edges == 0 && report.vertices == 0 {
+            return false;
+        }
+        self.manifold_rounds += 1;
+        let mut queued = false;
+        if self.manifold_rounds <= MAX_ROUNDS {
+            for id in report.facets {
+                let f = cx.facet(id);
+                if !f.stuck {
+                    self.fqueue.push(id, f.radius);
+                    queued = true;
+                }
+            }
+        }
+        if !queued {
+            self.warnings.push(format!(
+                "the boundary is not a 2-manifold at {} edges and {} vertices and refinement cannot repair it                  (the facets there cannot be refined further{}): give smaller sizes",
+                report.edges,
+                report.vertices,
+                if self.manifold_rounds > MAX_ROUNDS { ", or the repair took too many rounds" } else { "" }
+            ));
+            // Stop asking.
+            self.options.manifold = Manifold::Off;
+        }
+        queued
     }
 
     // ----- output ------------------------------------------------------------------------
@@ -639,7 +844,7 @@ impl Mesher {
             let tri = cx.triangulation();
             for id in cx.facet_ids() {
                 let f = cx.facet(id);
-                let info = FacetInfo { tri: f.verts.map(|x| tri.point(VertexId(x))), center: f.center, radius: f.radius, sides: f.sides };
+                let info = FacetInfo { tri: f.verts.map(|x| tri.point(VertexId(x))), center: f.center, radius: f.radius, sides: f.sides, weights: f.verts.map(|x| tri.weight(crate::delaunay::VertexId(x))) };
                 if let Some((_, why)) = self.criteria.facet_is_bad(&info) {
                     return Err(format!("final facet {:?} fails the {why:?} criterion (stuck {})", f.key, f.stuck));
                 }
@@ -652,18 +857,156 @@ impl Mesher {
     }
 }
 
+/// Where the boundary of a complex is not a 2-manifold.
+#[derive(Clone, Debug, Default)]
+pub struct ManifoldReport {
+    /// Boundary edges with other than two facets (one allowed `with_boundary`), counted per
+    /// subdomain whose boundary they are on; feature edges excepted.
+    pub edges: usize,
+    /// Boundary vertices whose facets do not form one fan (closed, or open `with_boundary`),
+    /// per subdomain.
+    pub vertices: usize,
+    /// The largest facet at each bad edge and vertex (ids, sorted, distinct).
+    pub facets: Vec<u32>,
+}
+
+/// Checks that the boundary of every subdomain (its facets of `Del|S`) is a 2-manifold: each
+/// edge on two facets (or one, with boundary), each vertex's facets one fan around it.
+/// Feature edges are exempt from the edge test (more than two surfaces may meet there).
+pub fn manifold_defects(cx: &Complex, with_boundary: bool) -> ManifoldReport {
+    use std::collections::BTreeMap;
+    let mut ids: Vec<u32> = cx.facet_ids().collect();
+    ids.sort_unstable();
+    // Per (subdomain, edge): facets; per (subdomain, vertex): the opposite edges.
+    let mut edges: BTreeMap<(i32, u32, u32), Vec<u32>> = BTreeMap::new();
+    let mut links: BTreeMap<(i32, u32), Vec<(u32, u32)>> = BTreeMap::new();
+    for &id in &ids {
+        let f = cx.facet(id);
+        let k = f.key;
+        for l in [f.sides.0, f.sides.1] {
+            if l == 0 || (f.sides.0 == f.sides.1) {
+                continue;
+            }
+            for (a, b, o) in [(k[0], k[1], k[2]), (k[1], k[2], k[0]), (k[0], k[2], k[1])] {
+                edges.entry((l, a, b)).or_default().push(id);
+                links.entry((l, o)).or_default().push((a.min(b), a.max(b)));
+            }
+        }
+    }
+    let mut report = ManifoldReport::default();
+    let largest = |fs: &[u32]| -> u32 {
+        *fs.iter()
+            .max_by(|&&x, &&y| cx.facet(x).radius.total_cmp(&cx.facet(y).radius).then(x.cmp(&y)))
+            .expect("nonempty")
+    };
+    for (&(_, a, b), fs) in &edges {
+        let n = fs.len();
+        let ok = n == 2 || (with_boundary && n == 1) || cx.feature_edge(a, b).is_some();
+        if !ok {
+            report.edges += 1;
+            report.facets.push(largest(fs));
+        }
+    }
+    for (&(l, v), es) in &links {
+        // The link graph: its vertices have degree 2 (closed fan) or it is one path.
+        let mut deg: BTreeMap<u32, u32> = BTreeMap::new();
+        for &(a, b) in es {
+            *deg.entry(a).or_default() += 1;
+            *deg.entry(b).or_default() += 1;
+        }
+        let ends = deg.values().filter(|&&d| d == 1).count();
+        let bad_deg = deg.values().any(|&d| d > 2);
+        // Connected components (union-find over the link's vertices).
+        let verts: Vec<u32> = deg.keys().copied().collect();
+        let mut parent: Vec<usize> = (0..verts.len()).collect();
+        fn root(p: &mut [usize], mut x: usize) -> usize {
+            while p[x] != x {
+                p[x] = p[p[x]];
+                x = p[x];
+            }
+            x
+        }
+        for &(a, b) in es {
+            let (i, j) = (verts.binary_search(&a).unwrap(), verts.binary_search(&b).unwrap());
+            let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
+            if ri != rj {
+                parent[ri.max(rj)] = ri.min(rj);
+            }
+        }
+        let comps = (0..verts.len()).filter(|&i| root(&mut parent, i) == i).count();
+        let fan = comps == 1 && !bad_deg && (ends == 0 || (with_boundary && ends == 2));
+        // A vertex on a feature curve may see more than one fan where several surfaces meet;
+        // only a curve vertex with a single closed or open fan per subdomain is required.
+        let feature_vertex = cx.vertex_dimension(v) <= crate::complex::DIM_CURVE;
+        if !fan && !(feature_vertex && comps == 1) {
+            report.vertices += 1;
+            let fs: Vec<u32> = es
+                .iter()
+                .filter_map(|&(a, b)| cx.facet_id([v, a, b]))
+                .filter(|&id| {
+                    let f = cx.facet(id);
+                    f.sides.0 == l || f.sides.1 == l
+                })
+                .collect();
+            if !fs.is_empty() {
+                report.facets.push(largest(&fs));
+            }
+        }
+    }
+    report.facets.sort_unstable();
+    report.facets.dedup();
+    report
+}
+
 /// The refinement priority of cell `c` (orthocenter `cc`) when it is in `Del|Ω` and fails
 /// the cell criteria.
-fn cell_priority(criteria: &Criteria, cx: &Complex, c: u32, cc: DVec3) -> Option<f64> {
+fn cell_priority(criteria: &Criteria, cx: &Complex, c: u32, cc: DVec3) -> Result<Option<f64>, CriteriaError> {
     let l = cx.cell_label(c);
     if l == 0 {
-        return None;
+        return Ok(None);
     }
     let tri = cx.triangulation();
     let v = tri.cell_raw(c);
     let tet = v.map(|x| tri.point(VertexId(x)));
-    let r = (cc - tet[0]).length();
-    criteria.cell_is_bad(&tet, cc, r, l).map(|(prio, _)| prio)
+    let w0 = tri.weight(VertexId(v[0]));
+    let r = if w0 == 0.0 {
+        (cc - tet[0]).length()
+    } else {
+        // The radius of the orthogonal sphere; none (the orthocenter lies inside the
+        // protecting balls of all four vertices) means nothing to refine.
+        let p2 = (cc - tet[0]).length_squared() - w0;
+        if p2 <= 0.0 {
+            return Ok(None);
+        }
+        p2.sqrt()
+    };
+    Ok(criteria.check_cell(&tet, cc, r, l)?.map(|(prio, _)| prio))
+}
+
+/// Is `p` outside every protecting ball (positive power to every weighted vertex of the
+/// prepared cavity)? Always true in an unweighted triangulation. A Steiner point inside a
+/// ball could break the feature edge the ball protects.
+fn outside_balls(tri: &Triangulation, p: DVec3) -> bool {
+    if !tri.is_weighted() {
+        return true;
+    }
+    for &c in tri.cavity() {
+        for v in tri.cell_raw(c) {
+            if v != INFINITE {
+                let w = tri.weight(VertexId(v));
+                if w > 0.0 && (tri.point(VertexId(v)) - p).length_squared() <= w {
+                    return false;
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Is `p` within `factor` times the radius of one of the balls (brute force: used once, on
+/// the initial points)?
+fn inside_any_ball(balls: &[protect::Ball], p: DVec3, factor: f64) -> bool {
+    balls.iter().any(|b| (b.center - p).length() < factor * b.radius)
 }
 
 /// Distance from `p` to the nearest vertex of the prepared cavity (the nearest vertex of the

@@ -183,6 +183,7 @@ pub fn surface_spec(d: &JsValue, surf: &JsValue) -> Result<DomainSpec, JsFailure
         accept_defects,
         weld,
         description: name,
+        features: None,
     })
 }
 
