@@ -3,7 +3,9 @@
 //! with the same Euler characteristic and components, every boundary vertex lies on the
 //! surface within the oracle's error bound, subdomain volumes stay within 1%, the smallest
 //! dihedral angle never goes down, and corners/curve vertices (and their feature edges and
-//! weights) stay as they were; the same seed gives the same mesh. Everything is measured by
+//! weights) stay as they were, on a synthetic curve and on parts meshed with their sharp
+//! features (a box, a cylinder, fandisk: feature edges stay boundary edges of the mesh); the
+//! same seed gives the same mesh. Everything is measured by
 //! the independent checker (tests/common/checker.rs) on the extracted mesh. Meshes are small
 //! so that the file runs in seconds in the test profile.
 #![cfg(not(target_arch = "wasm32"))]
@@ -368,6 +370,124 @@ fn labeled_image_liver_default_stages() {
     let (mut cx, d) = refine(d, &c, 0);
     let (end, _) = optimize_checked(&mut cx, d.as_ref(), &c, &OptimizeOptions::default(), None, 0.0, 64);
     assert!(end.min_dihedral > 5.0, "{}", end.min_dihedral);
+}
+
+// ----- sharp features (--features): corners, curves, protecting balls and feature edges stay
+
+/// A box [0, a] x [0, b] x [0, c] with outward triangles (12 creases, 8 corners).
+fn boxed(a: f64, b: f64, c: f64) -> delmesh::model::TriangleMesh {
+    let v: Vec<DVec3> = (0..8)
+        .map(|i| DVec3::new(a * (i & 1) as f64, b * ((i >> 1) & 1) as f64, c * ((i >> 2) & 1) as f64))
+        .collect();
+    let mut t = Vec::new();
+    for q in support::CUBE_QUADS {
+        t.push([q[0], q[1], q[2]]);
+        t.push([q[0], q[2], q[3]]);
+    }
+    delmesh::model::TriangleMesh { vertices: v, triangles: t, patches: Vec::new() }
+}
+
+/// Refines a polyhedral part with its sharp features detected at 60 degrees (as `--features`),
+/// then runs `opts` with every check of `optimize_checked` (boundary vertices exactly on the
+/// input surface), and checks the feature edges after every stage as edges of the boundary.
+/// Returns the refined and optimized snapshots.
+fn optimize_part(name: &str, m: delmesh::model::TriangleMesh, edge: f64, size: f64, dist: f64, opts: &OptimizeOptions) -> (Snapshot, Snapshot) {
+    use delmesh::criteria::SizingField;
+    use delmesh::domain::polyhedral::PolyhedralDomain;
+    let tris: Vec<[V3; 3]> = m.triangles.iter().map(|t| t.map(|i| m.vertices[i as usize].to_array())).collect();
+    let surface = hausdorff::TriangleSet::new(tris);
+    let mut d = PolyhedralDomain::new(m, false, name).unwrap();
+    let g = d.detect_features(60.0);
+    let c = Criteria {
+        facet_angle: Some(25.0),
+        facet_size: Some(SizingField::Constant(size)),
+        facet_distance: Some(SizingField::Constant(dist)),
+        cell_radius_edge_ratio: Some(3.0),
+        cell_size: Some(SizingField::Constant(size)),
+        edge_size: Some(SizingField::Constant(edge)),
+        ..Default::default()
+    };
+    let mut mesher = Mesher::new(Box::new(d), c.clone(), MeshOptions { features: Some(g), ..Default::default() }).unwrap();
+    assert_eq!(mesher.run().unwrap().phase, Phase::Done);
+    let (cx, d) = mesher.into_parts();
+    let mut cx = cx.unwrap();
+    let before = snapshot(&cx);
+    let corners = before.mesh.num_corners();
+    assert!(before.mesh.num_feature_edges() > 0, "{name}: no feature edges to keep");
+    assert_feature_edges_on_boundary(name, &before.mesh);
+    let dist = |p: V3| surface.distance(p);
+    let (after, _) = optimize_checked(&mut cx, d.as_ref(), &c, opts, Some(&dist), 1e-9, 64);
+    // optimize_checked compared the fixed vertices, their weights and the feature edge list
+    // after each stage; the extracted mesh still has every feature edge as a boundary edge.
+    assert_eq!(after.mesh.num_corners(), corners, "{name}: corners");
+    assert_eq!(after.mesh.num_feature_edges(), before.mesh.num_feature_edges(), "{name}: feature edges in the mesh");
+    assert_feature_edges_on_boundary(name, &after.mesh);
+    (before, after)
+}
+
+/// Every feature edge of `mesh` is an edge of a boundary triangle, between vertices of
+/// dimension 0 or 1.
+fn assert_feature_edges_on_boundary(name: &str, mesh: &Mesh) {
+    let mut edges = std::collections::BTreeSet::new();
+    for t in tris(mesh) {
+        for i in 0..3 {
+            let (a, b) = (t[i], t[(i + 1) % 3]);
+            edges.insert((a.min(b), a.max(b)));
+        }
+    }
+    for e in mesh.feature_edges.chunks(2) {
+        assert!(edges.contains(&(e[0].min(e[1]), e[0].max(e[1]))), "{name}: feature edge {e:?} is no boundary edge");
+        for &v in e {
+            assert!(mesh.vertex_dimensions[v as usize] <= 1, "{name}: feature edge {e:?} has vertex {v} of dimension {}", mesh.vertex_dimensions[v as usize]);
+        }
+    }
+}
+
+fn read_off(path: &std::path::Path) -> delmesh::model::TriangleMesh {
+    delmesh::io::readers::read_surface(&std::fs::read(path).unwrap(), None).unwrap()
+}
+
+#[test]
+fn box_with_features_every_stage_keeps_corners_and_creases() {
+    let (before, after) = optimize_part("box", boxed(1.0, 0.7, 0.5), 0.1, 0.1, 0.01, &all_stages(2));
+    assert_eq!(after.mesh.num_corners(), 8);
+    assert!(before.min_dihedral < 5.0, "refinement left {} degrees", before.min_dihedral);
+    assert!(after.min_dihedral > 10.0, "optimized smallest dihedral angle {}", after.min_dihedral);
+}
+
+#[test]
+fn fandisk_with_features_default_stages() {
+    let m = read_off(&data("fandisk.off"));
+    let (before, after) = optimize_part("fandisk", m, 0.025, 0.05, 0.005, &OptimizeOptions::default());
+    assert!(after.min_dihedral > before.min_dihedral + 5.0, "{} -> {}", before.min_dihedral, after.min_dihedral);
+    assert!(after.min_dihedral > 10.0, "optimized smallest dihedral angle {}", after.min_dihedral);
+}
+
+/// A closed cylinder of radius r, height h, n sides: two rims (closed curves, no corners).
+fn cylinder(r: f64, h: f64, n: usize) -> delmesh::model::TriangleMesh {
+    let mut v = vec![DVec3::ZERO, DVec3::new(0.0, 0.0, h)];
+    for k in 0..n {
+        let t = k as f64 / n as f64 * std::f64::consts::TAU;
+        v.push(DVec3::new(r * t.cos(), r * t.sin(), 0.0));
+        v.push(DVec3::new(r * t.cos(), r * t.sin(), h));
+    }
+    let mut t = Vec::new();
+    for k in 0..n as u32 {
+        let (a0, a1) = (2 + 2 * k, 3 + 2 * k);
+        let (b0, b1) = (2 + 2 * ((k + 1) % n as u32), 3 + 2 * ((k + 1) % n as u32));
+        t.push([0, b0, a0]);
+        t.push([1, a1, b1]);
+        t.push([a0, b0, b1]);
+        t.push([a0, b1, a1]);
+    }
+    delmesh::model::TriangleMesh { vertices: v, triangles: t, patches: Vec::new() }
+}
+
+#[test]
+fn cylinder_with_features_global_and_sliver_stages() {
+    let (before, after) = optimize_part("cylinder", cylinder(0.5, 1.0, 48), 0.08, 0.08, 0.005, &all_stages(2));
+    assert_eq!(after.mesh.num_corners(), 0);
+    assert!(after.min_dihedral > before.min_dihedral + 5.0, "{} -> {}", before.min_dihedral, after.min_dihedral);
 }
 
 // ----- determinism -----------------------------------------------------------------------
