@@ -4,7 +4,9 @@
   report.py record  --case C --impl I --rep K --kind KIND --rc RC --t0 T --t1 T
                     --timeout S --stdout FILE --stderr FILE --cmd "..."
       One JSON line for one run: {"case","impl","rep","kind","run","commit","wall_s",
-      ...the tool's own keys...}, or with "error" when the run failed.
+      ...the tool's own keys...}, or with "error" when the run failed. With --check FILE
+      (benches/check_mesh.py's line for the mesh the run wrote), its keys are added with the
+      prefix "check_".
 
   report.py summary --results results.jsonl [--run RUN_ID] [--reps N] [--note TEXT]...
       Markdown summary (medians per case and implementation) of one invocation of run.sh
@@ -26,6 +28,7 @@ DT_BYTES_MIN_POINTS = 1_000_000
 MESH_VERTEX_RATIO = (0.75, 1.33)  # delmesh vertices over CGAL's
 MESH_TIME_GOAL = 2.0  # CGAL refinement time over delmesh's
 MESH_RSS_GOAL = 3.0  # CGAL peak RSS over delmesh's
+OPT_DIHEDRAL_MARGIN = 2.0  # optimized min dihedral (degrees): delmesh >= CGAL's + this
 
 # The keys compared, per implementation family ("wasm" prints delmesh's keys).
 KEYS = {
@@ -87,7 +90,23 @@ def record(a):
         head["cmd"] = a.cmd
         if isinstance(tool, dict):  # e.g. a budget stop (exit 3) still prints its stats
             head["partial"] = tool
+    if a.check and os.path.exists(a.check):
+        try:
+            chk = json.loads(open(a.check).read().strip().splitlines()[-1])
+            for k, v in chk.items():
+                if k not in ("file", "case", "impl"):
+                    head["check_" + k] = v
+        except (json.JSONDecodeError, IndexError):
+            head.setdefault("error", "check_mesh.py gave no JSON line")
     print(json.dumps(head, separators=(",", ":")))
+
+
+def total_s(r):
+    """Refinement + optimization seconds: CGAL's t_total, delmesh's refine_s + optimize_s."""
+    if r["impl"] == "cgal":
+        return r.get("t_total")
+    a, b = r.get("refine_s"), r.get("optimize_s")
+    return a + b if isinstance(a, (int, float)) and isinstance(b, (int, float)) else None
 
 
 # --------------------------------------------------------------------------- summary
@@ -320,6 +339,59 @@ def summary(a):
                     warnings.append(f"{c} rep {r['rep']}: delmesh stopped on a budget (complete=false)")
         p("")
 
+    # ---- optimization: CGAL's default perturb + exude against delmesh's default stages,
+    # measured on the written meshes (check_* keys from benches/check_mesh.py).
+    op = [c for c in cases if kind_of[c] == "opt"]
+    if op:
+        p("### Mesh optimization (CGAL `--opt perturb:tl=ref,exude:tl=ref` vs delmesh's default perturb + exude), measured on the written meshes")
+        p("")
+        p(f"| case | vertices d / C | refine s d / C | optimize s d / C | total s d / C "
+          "| total ratio CGAL/d (goal >= 1) "
+          f"| min dihedral ° d / C (goal d >= C + {OPT_DIHEDRAL_MARGIN:g}) "
+          "| #dihedral<10° d / C (goal d <= C) | #dihedral<5° d / C | max dihedral ° d / C "
+          "| inverted d / C | paired total ratio | ok runs d C |")
+        p("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for c in op:
+            D, C = ok_rows(c, "delmesh"), ok_rows(c, "cgal")
+            for rs in (D, C):
+                for r in rs:
+                    r["total_s"] = total_s(r)
+            dtot, ctot = med(D, "total_s"), med(C, "total_s")
+            tr = ratio(ctot, dtot)
+            tr_s = f"{fmt(tr, 2)} ({goals.mark(f'{c}: total time', tr, tr is not None and tr >= 1.0)})"
+            dd, cd = med(D, "check_min_dihedral_deg"), med(C, "check_min_dihedral_deg")
+            margin = dd - cd if dd is not None and cd is not None else None
+            dd_s = (f"{fmt(dd, 2)} / {fmt(cd, 2)} (+{fmt(margin, 2)}: "
+                    f"{goals.mark(f'{c}: min dihedral', margin, margin is not None and margin >= OPT_DIHEDRAL_MARGIN)})")
+            dl, cl = med(D, "check_dihedral_lt_10"), med(C, "check_dihedral_lt_10")
+            ok10 = dl is not None and cl is not None and dl <= cl
+            dl_s = (f"{fmt(dl, thousands=True)} / {fmt(cl, thousands=True)} "
+                    f"({goals.mark(f'{c}: angles below 10', dl if cl is not None else None, ok10)})")
+            p(f"| {c} | {fmt(med(D, 'check_vertices'), thousands=True)} / {fmt(med(C, 'check_vertices'), thousands=True)} "
+              f"| {fmt(med(D, 'refine_s'))} / {fmt(med(C, 't_refine'))} "
+              f"| {fmt(med(D, 'optimize_s'))} / {fmt(med(C, 't_opt'))} "
+              f"| {fmt(dtot)} / {fmt(ctot)} | {tr_s} | {dd_s} | {dl_s} "
+              f"| {fmt(med(D, 'check_dihedral_lt_5'), thousands=True)} / {fmt(med(C, 'check_dihedral_lt_5'), thousands=True)} "
+              f"| {fmt(med(D, 'check_max_dihedral_deg'), 1)} / {fmt(med(C, 'check_max_dihedral_deg'), 1)} "
+              f"| {fmt(med(D, 'check_inverted'))} / {fmt(med(C, 'check_inverted'))} "
+              f"| {fmt(paired(C, D, 'total_s', 'total_s'), 2)} | {nruns(c)} |")
+            for r in D:
+                s_ = r.get("min_dihedral_deg")
+                k_ = r.get("check_min_dihedral_deg")
+                if isinstance(s_, (int, float)) and isinstance(k_, (int, float)) and abs(s_ - k_) > 0.01:
+                    warnings.append(f"{c} rep {r['rep']}: delmesh's own min dihedral {s_} differs from the written mesh's {k_}")
+                if "check_min_dihedral_deg" not in r:
+                    warnings.append(f"{c} rep {r['rep']}: delmesh's mesh was not checked")
+            for r in C:
+                if "check_min_dihedral_deg" not in r:
+                    warnings.append(f"{c} rep {r['rep']}: CGAL's mesh was not checked")
+        p("")
+        p("Optimization columns: refine = delmesh `refine_s` / CGAL `t_refine`; optimize = delmesh "
+          "`optimize_s` / CGAL `t_opt` (perturb_mesh_3 + exude_mesh_3); total = their sum. Angles, "
+          "vertices (of the written file) and inverted tetrahedra are measured by "
+          "benches/check_mesh.py on the Medit files both sides wrote, not taken from the tools.")
+        p("")
+
     # ---- wasm (when the hook is enabled, benches/wasm.mjs prints delmesh's keys)
     wasm_cases = [c for c in cases if by.get((c, "wasm"))]
     if wasm_cases:
@@ -384,6 +456,7 @@ def main():
     for k in ("case", "impl", "kind", "rc", "t0", "t1", "timeout", "stdout", "stderr", "cmd"):
         r.add_argument("--" + k, required=True)
     r.add_argument("--rep", type=int, required=True)
+    r.add_argument("--check")
     s = sub.add_parser("summary")
     s.add_argument("--results", required=True)
     s.add_argument("--run")

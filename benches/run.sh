@@ -50,7 +50,8 @@ log() { echo "[bench] $*" >&2; }
 
 # ------------------------------------------------------------------------------- cases
 # One line per case:  add_case NAME KIND "CGAL driver + args" "delmesh args"
-#   KIND: delaunay | mesh (selects the summary table and the keys compared).
+#   KIND: delaunay | mesh | opt (selects the summary table and the keys compared; opt cases
+#   write their mesh and check it with benches/check_mesh.py).
 #   The CGAL command is a driver in $BENCH_OUT plus its flags (--case/--rep are appended);
 #   the delmesh command is the arguments of target/release/delmesh (and of the wasm runner).
 # Helpers below build both sides of a mesh case from one set of criteria.
@@ -60,11 +61,12 @@ CASE_NAME=() CASE_KIND=() CASE_CGAL=() CASE_DM=() CASE_WASM=()
 add_case() { CASE_NAME+=("$1"); CASE_KIND+=("$2"); CASE_CGAL+=("$3"); CASE_DM+=("$4"); CASE_WASM+=("${5:-$4}"); }
 
 # implicit NAME DOMAIN FACET_ANGLE FACET_SIZE FACET_DISTANCE RADIUS_EDGE_RATIO CELL_SIZE
-# CGAL refinement only (--opt none): delmesh has no optimisation stage to compare yet.
+# Refinement only on both sides: CGAL --opt none, delmesh --no-perturb --no-exude (the
+# optimization cases below compare the default optimization).
 implicit() {
   add_case "$1" mesh \
     "mesh_implicit --domain $2 --facet_angle $3 --facet_size $4 --facet_distance $5 --cell_radius_edge_ratio $6 --cell_size $7 --opt none" \
-    "mesh --implicit $2 --facet-angle $3 --facet-size $4 --facet-distance $5 --cell-radius-edge-ratio $6 --cell-size $7 --stats"
+    "mesh --implicit $2 --facet-angle $3 --facet-size $4 --facet-distance $5 --cell-radius-edge-ratio $6 --cell-size $7 --no-perturb --no-exude --stats"
 }
 
 # Plain 3D Delaunay triangulation of uniform random points in the unit cube (REFERENCE.md §4).
@@ -81,25 +83,25 @@ implicit torus_s0.025     torus      30    0.025 0.01  2   0.025
 # The unit sphere through a JavaScript `batch` oracle (wasm only): compared with the built-in
 # sphere in wasm (goal: within 2x).
 add_case sphere_batch_s0.05 mesh - - \
-  "mesh --js-batch sphere --facet-angle 30 --facet-size 0.05 --facet-distance 0.025 --cell-radius-edge-ratio 2 --cell-size 0.05 --stats"
+  "mesh --js-batch sphere --facet-angle 30 --facet-size 0.05 --facet-distance 0.025 --cell-radius-edge-ratio 2 --cell-size 0.05 --no-perturb --no-exude --stats"
 # Polyhedral (elephant) and labeled image (liver) cases of REFERENCE.md §1. delmesh reads its
 # own copies in tests/data (identical to CGAL's data).
 poly() {
   add_case "$1" mesh \
     "mesh_polyhedral --file $CGAL_DATA/elephant.off --facet_angle 25 --facet_size $2 --facet_distance $3 --cell_radius_edge_ratio 3 --cell_size $2 --opt none" \
-    "mesh --input $ROOT/tests/data/elephant.off --facet-angle 25 --facet-size $2 --facet-distance $3 --cell-radius-edge-ratio 3 --cell-size $2 --stats"
+    "mesh --input $ROOT/tests/data/elephant.off --facet-angle 25 --facet-size $2 --facet-distance $3 --cell-radius-edge-ratio 3 --cell-size $2 --no-perturb --no-exude --stats"
 }
 image() {
   add_case "$1" mesh \
     "mesh_image --file $CGAL_DATA/liver.inr.gz --facet_angle 30 --facet_size $2 --facet_distance $3 --cell_radius_edge_ratio 3 --cell_size $2 --opt none" \
-    "mesh --image $ROOT/tests/data/liver.inr.gz --facet-angle 30 --facet-size $2 --facet-distance $3 --cell-radius-edge-ratio 3 --cell-size $2 --stats"
+    "mesh --image $ROOT/tests/data/liver.inr.gz --facet-angle 30 --facet-size $2 --facet-distance $3 --cell-radius-edge-ratio 3 --cell-size $2 --no-perturb --no-exude --stats"
 }
 # Polyhedral domains with sharp features (CGAL: detect_features(60), edge protection).
 # feat NAME FILE(in tests/data) EDGE SIZE DIST
 feat() {
   add_case "$1" mesh \
     "mesh_features --file $ROOT/tests/data/$2 --feature_angle 60 --edge_size $3 --facet_angle 25 --facet_size $4 --facet_distance $5 --cell_radius_edge_ratio 3 --cell_size $4 --opt none" \
-    "mesh --input $ROOT/tests/data/$2 --features --edge-size $3 --facet-angle 25 --facet-size $4 --facet-distance $5 --cell-radius-edge-ratio 3 --cell-size $4 --stats"
+    "mesh --input $ROOT/tests/data/$2 --features --edge-size $3 --facet-angle 25 --facet-size $4 --facet-distance $5 --cell-radius-edge-ratio 3 --cell-size $4 --no-perturb --no-exude --stats"
 }
 feat fandisk_ex    fandisk.off 0.025 0.05  0.005
 feat fandisk_s0.01 fandisk.off 0.005 0.01  0.001
@@ -108,6 +110,25 @@ poly  elephant_s0.01  0.01  0.002
 poly  elephant_s0.006 0.006 0.002
 image liver_s3        3     1
 image liver_s2        2     0.5
+
+# Mesh optimization (issue 12): CGAL's default optimisation (make_mesh_3's perturb then exude,
+# with their reference time limits) against delmesh's default one (perturb then exude, on by
+# default), refinement + optimization. Both sides write their mesh (Medit) and
+# benches/check_mesh.py measures the dihedral angles on the written file; wasm is not run.
+# optcase NAME "CGAL refinement command" "delmesh arguments"
+optcase() { add_case "$1" opt "$2 --opt perturb:tl=ref,exude:tl=ref" "$3" -; }
+optcase opt_sphere_s0.05 \
+  "mesh_implicit --domain sphere --facet_angle 30 --facet_size 0.05 --facet_distance 0.025 --cell_radius_edge_ratio 2 --cell_size 0.05" \
+  "mesh --implicit sphere --facet-angle 30 --facet-size 0.05 --facet-distance 0.025 --cell-radius-edge-ratio 2 --cell-size 0.05 --stats"
+optcase opt_elephant_s0.01 \
+  "mesh_polyhedral --file $CGAL_DATA/elephant.off --facet_angle 25 --facet_size 0.01 --facet_distance 0.002 --cell_radius_edge_ratio 3 --cell_size 0.01" \
+  "mesh --input $ROOT/tests/data/elephant.off --facet-angle 25 --facet-size 0.01 --facet-distance 0.002 --cell-radius-edge-ratio 3 --cell-size 0.01 --stats"
+optcase opt_liver_s3 \
+  "mesh_image --file $CGAL_DATA/liver.inr.gz --facet_angle 30 --facet_size 3 --facet_distance 1 --cell_radius_edge_ratio 3 --cell_size 3" \
+  "mesh --image $ROOT/tests/data/liver.inr.gz --facet-angle 30 --facet-size 3 --facet-distance 1 --cell-radius-edge-ratio 3 --cell-size 3 --stats"
+optcase opt_fandisk_s0.01 \
+  "mesh_features --file $ROOT/tests/data/fandisk.off --feature_angle 60 --edge_size 0.005 --facet_angle 25 --facet_size 0.01 --facet_distance 0.001 --cell_radius_edge_ratio 3 --cell_size 0.01" \
+  "mesh --input $ROOT/tests/data/fandisk.off --features --edge-size 0.005 --facet-angle 25 --facet-size 0.01 --facet-distance 0.001 --cell-radius-edge-ratio 3 --cell-size 0.01 --stats"
 
 # ------------------------------------------------------------------------------- setup
 mkdir -p "$OUT" "$LOGS"
@@ -187,9 +208,18 @@ run_one() {
   timeout "$TIMEOUT" "$@" >"$base.out" 2>"$base.err"
   rc=$?
   t1=$EPOCHREALTIME
+  # Optimization cases: the written mesh measured by the independent checker, then deleted.
+  local check=()
+  if [[ "$kind" == opt ]]; then
+    local mesh="$OUT/meshes/$name.$impl.mesh"
+    if [[ $rc -eq 0 && -f "$mesh" ]]; then
+      python3 "$ROOT/benches/check_mesh.py" "$mesh" >"$base.check" 2>>"$base.err" && check=(--check "$base.check")
+    fi
+    rm -f "$mesh"
+  fi
   line=$(python3 "$REPORT" record --case "$name" --impl "$impl" --rep "$rep" --kind "$kind" \
            --rc "$rc" --t0 "$t0" --t1 "$t1" --timeout "$TIMEOUT" --stdout "$base.out" --stderr "$base.err" \
-           --cmd "$*")
+           --cmd "$*" "${check[@]}")
   [[ "$line" == \{* ]] || line="{\"case\":\"$name\",\"impl\":\"$impl\",\"rep\":$rep,\"kind\":\"$kind\",\"run\":\"$RUN_ID\",\"error\":\"rc=$rc; report.py record failed\"}"
   echo "$line"
   echo "$line" >> "$RESULTS"
@@ -199,6 +229,12 @@ run_one() {
 
 # --out arguments for WRITE_MESH runs (mesh cases only).
 out_args() {
+  if [[ "${CASE_KIND[$1]}" == opt ]]; then
+    # Optimization cases always write their mesh: it is what check_mesh.py measures.
+    mkdir -p "$OUT/meshes"
+    echo "--out $OUT/meshes/${CASE_NAME[$1]}.$2.mesh"
+    return 0
+  fi
   [[ -n "${WRITE_MESH:-}" && "${CASE_KIND[$1]}" == mesh ]] || return 0
   mkdir -p "$OUT/meshes"
   echo "--out $OUT/meshes/${CASE_NAME[$1]}.$2.mesh"

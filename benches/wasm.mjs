@@ -85,6 +85,13 @@ if (cmd === 'delaunay') {
     const a = Number(args[fi + 1]);
     options.features = Number.isFinite(a) && !String(args[fi + 1]).startsWith('--') ? { angle: a } : true;
   }
+  // The optimization stages, as the CLI's flags (default: perturb and exude).
+  options.optimize = {
+    lloyd: args.includes('--lloyd'),
+    odt: args.includes('--odt'),
+    perturb: !args.includes('--no-perturb'),
+    exude: !args.includes('--no-exude'),
+  };
   const m = new Mesher(options);
   let p;
   do { p = m.step(1 << 20); } while (!p.done);
@@ -94,7 +101,7 @@ if (cmd === 'delaunay') {
   if (t.cellScan !== undefined) { time_s.cell_scan = t.cellScan; time_s.volume = t.volume; }
   console.log(JSON.stringify({
     vertices: s.vertices, boundary_facets: s.boundaryFacets, cells: s.cells, subdomains: s.subdomains,
-    time_s, refine_s: s.refineS, total_s: s.totalS, vertices_per_s: Math.round(s.verticesPerS),
+    time_s, refine_s: s.refineS, optimize_s: s.optimizeS, total_s: s.totalS, vertices_per_s: Math.round(s.verticesPerS),
     peak_rss_mb: +peakMb().toFixed(1), wasm_memory_mb: s.wasmMemoryMb,
     min_dihedral_deg: s.minDihedralDeg, max_dihedral_deg: s.maxDihedralDeg, dihedral_lt_5: s.dihedralLt5,
     dihedral_lt_10: s.dihedralLt10, min_facet_angle_deg: s.minFacetAngleDeg, corners: s.corners,

@@ -205,7 +205,7 @@ export interface StageOptions {
   sliverBound?: number;
   /** ODT, Lloyd: iterations at most (default 0: no limit). */
   maxIterations?: number;
-  /** ODT, Lloyd: stop when no vertex moved more than this fraction of its shortest edge (default 0.02). */
+  /** ODT, Lloyd: stop when the largest 5% of an iteration's moves average less than this fraction of the vertices' shortest edges (default 0.02). */
   convergence?: number;
   /** ODT, Lloyd: freeze vertices that moved less than this fraction of their shortest edge (default 0.01). */
   freezeBound?: number;

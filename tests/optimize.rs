@@ -523,6 +523,21 @@ fn a_time_limit_stops_a_stage_with_a_valid_mesh() {
 }
 
 #[test]
+fn global_stages_without_limits_stop_by_convergence() {
+    // No iteration or time limit: ODT and Lloyd must stop on their own (the largest moves of
+    // an iteration below the convergence fraction), with a valid mesh.
+    let c = criteria(30.0, 0.2, 0.01, 2.0, 0.2);
+    let (mut cx, d) = refine(builtin("torus", None).unwrap(), &c, 0);
+    let free = StageOptions::default();
+    let opts = OptimizeOptions { lloyd: Some(free), odt: Some(free), perturb: None, exude: None, seed: 0 };
+    let (_, stats) = optimize_checked(&mut cx, d.as_ref(), &c, &opts, Some(&torus_distance), BISECTION, 256);
+    for s in stats {
+        assert_eq!(s.stop, Some(delmesh::optimize::StopReason::Converged), "{:?}", s.stage);
+        assert!(s.iterations > 1, "{:?}: {} iterations", s.stage, s.iterations);
+    }
+}
+
+#[test]
 fn surface_only_complexes_are_left_alone() {
     let c = criteria(30.0, 0.12, 0.02, 2.0, 0.12);
     let mut m = Mesher::new(builtin("sphere", None).unwrap(), c.clone(), MeshOptions { surface_only: true, ..Default::default() }).unwrap();

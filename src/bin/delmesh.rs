@@ -326,9 +326,10 @@ optimization (after refinement, as CGAL's make_mesh_3: sliver perturbation, then
                     stop once every dihedral angle is at least DEG (default: as high as
                     the moves go, up to 24)
   --max-iterations N, --convergence F, --freeze-bound F
-                    ODT and Lloyd: at most N iterations (default: no limit); stop when no
-                    vertex moved more than F times its shortest edge (default 0.02);
-                    freeze vertices that moved less than F times it (default 0.01)";
+                    ODT and Lloyd: at most N iterations (default: no limit); stop when
+                    the largest 5% of an iteration's moves average less than F times
+                    the vertices' shortest edges (default 0.02); freeze vertices that
+                    moved less than F times it (default 0.01)";
 
 /// The optimization flags (see `MESH_HELP`).
 fn optimize_options(f: &mut Flags, seed: u64) -> Result<delmesh::optimize::OptimizeOptions, UsageError> {

@@ -19,8 +19,9 @@
 //! vertex's part of each triangle) and are projected back onto the surface. Every move is
 //! judged like the local optimizers' (the boundary rules; the new cells never worse than the
 //! mesh's worst cell when the stage started) and undone when it breaks a rule. A vertex that
-//! moves less than `freeze_bound` times its shortest edge is frozen; the stage stops when no
-//! vertex moved more than `convergence` times its shortest edge, after `max_iterations`, or
+//! moves less than `freeze_bound` times its shortest edge is frozen; the stage stops when the
+//! largest 5% of an iteration's moves average less than `convergence` times the vertices'
+//! shortest edges, after `max_iterations`, or
 //! when every dihedral angle reaches the sliver bound.
 
 use super::local::{Engine, Rules};
@@ -31,6 +32,9 @@ use crate::complex::{Complex, DIM_SURFACE, DIM_VOLUME, OUTWARD};
 use crate::delaunay::{VertexId, VertexState, INFINITE};
 use crate::domain::Domain;
 use crate::geometry::{construct, DVec3};
+
+/// The fraction of the vertices whose moves decide convergence ([`Smoother::big_moves`]).
+const BIG_MOVES: f64 = 0.05;
 
 /// Edges of a cell as pairs of local indices.
 const EDGES: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
@@ -50,8 +54,8 @@ pub(super) struct Smoother {
     /// This iteration's moves: vertex and target.
     targets: Vec<(u32, DVec3)>,
     next: usize,
-    /// Largest move of the iteration relative to the vertex's shortest edge.
-    largest: f64,
+    /// This iteration's moves made, relative to the vertex's shortest edge.
+    rel_moves: Vec<f64>,
     pub iterations: usize,
     pub moves: usize,
     moved_count: usize,
@@ -87,7 +91,7 @@ impl Smoother {
             moved: vec![false; n],
             targets: Vec::new(),
             next: 0,
-            largest: 0.0,
+            rel_moves: Vec::new(),
             iterations: 0,
             moves: 0,
             moved_count: 0,
@@ -104,7 +108,7 @@ impl Smoother {
         if self.next >= self.targets.len() {
             // End of an iteration (or the start).
             if self.iterations > 0 {
-                if self.largest < self.opts.convergence {
+                if self.big_moves() < self.opts.convergence {
                     return Ok(Some(StopReason::Converged));
                 }
                 if self.opts.max_iterations > 0 && self.iterations >= self.opts.max_iterations {
@@ -116,7 +120,7 @@ impl Smoother {
             }
             self.compute_targets(cx, domain)?;
             self.next = 0;
-            self.largest = 0.0;
+            self.rel_moves.clear();
             self.iterations += 1;
             if self.targets.is_empty() {
                 return Ok(Some(StopReason::Converged));
@@ -155,7 +159,6 @@ impl Smoother {
         if !rel.is_finite() {
             return Ok(());
         }
-        self.largest = self.largest.max(rel);
         if rel < self.opts.freeze_bound {
             self.frozen[v as usize] = true;
             return Ok(());
@@ -177,12 +180,27 @@ impl Smoother {
             cx.update(domain)?;
             return Ok(());
         }
+        // Convergence counts the moves made: a vertex whose move was undone (or frozen)
+        // stayed put.
+        self.rel_moves.push(rel);
         self.moves += 1;
         if !self.moved[v as usize] {
             self.moved[v as usize] = true;
             self.moved_count += 1;
         }
         Ok(())
+    }
+
+    /// The mean relative move of the iteration's largest moves: the largest
+    /// [`BIG_MOVES`] of the vertices it tried to move (at least one; vertices that did not
+    /// move count as 0). As CGAL's convergence test, a few vertices going back and forth
+    /// (near the surface, against a refused neighbour) do not keep the stage from stopping
+    /// once the mesh as a whole has settled.
+    fn big_moves(&mut self) -> f64 {
+        let k = ((self.targets.len() as f64 * BIG_MOVES).ceil() as usize).max(1);
+        self.rel_moves.sort_unstable_by(|a, b| b.total_cmp(a));
+        let top = &self.rel_moves[..k.min(self.rel_moves.len())];
+        top.iter().sum::<f64>() / k as f64
     }
 
     /// The targets of every free, unfrozen vertex from the current configuration, in vertex

@@ -76,8 +76,8 @@ pub struct StageOptions {
     pub sliver_bound: f64,
     /// Global stages: iterations at most; 0: no limit.
     pub max_iterations: usize,
-    /// Global stages: stop when no vertex moved more than this fraction of its shortest
-    /// incident edge in the last iteration.
+    /// Global stages: stop when the largest 5% of the last iteration's moves (relative to
+    /// each vertex's shortest incident edge) average less than this fraction.
     pub convergence: f64,
     /// Global stages: a vertex that moved less than this fraction of its shortest incident
     /// edge is frozen (not moved again).
@@ -167,7 +167,7 @@ pub enum StopReason {
     Done,
     /// Its time limit.
     TimeLimit,
-    /// Global stages: no vertex moved more than the convergence fraction.
+    /// Global stages: the largest moves of an iteration fell below the convergence fraction.
     Converged,
     /// Global stages: the iteration limit.
     MaxIterations,

@@ -354,7 +354,7 @@ test('optimization toggles: the stages from the URL and the form, the stage in t
   assert.equal((await stats(page)).optimizeS, 0);
   await page.close();
   // ODT checked in the form: its stage shows in the progress bar while it runs, and in the stages.
-  page = await open('?implicit=torus&facetSize=0.05&cellSize=0.05');
+  page = await open('?implicit=torus&facetSize=0.2&cellSize=0.2');
   await page.check('#opt-odt');
   assert.match(await page.getAttribute('#share', 'href'), /odt=1/);
   const seen = page.evaluate(
