@@ -557,8 +557,12 @@ fn is_single_cycle(edges: &[(u32, u32)]) -> bool {
     steps == edges.len()
 }
 
+/// Hints searched per point by [`label_near`].
+const MAX_HINTS: usize = 16;
+
 /// Labels of `pts` (into `out`), each asked with the nearest of `hints` (points of known
-/// label) as its hint, for domains that use hints.
+/// label; at most [`MAX_HINTS`] of them, evenly sampled) as its hint, for domains that use
+/// hints.
 pub(super) fn label_near(
     domain: &dyn Domain,
     pts: &[DVec3],
@@ -576,9 +580,13 @@ pub(super) fn label_near(
     }
     near.clear();
     let far = (domain.bbox().max * 3.0, 0);
+    // Any hint of the star is a few edges away (what a hint shortens); a large star (at a
+    // corner) is sampled rather than searched whole for every point.
+    let stride = hints.len().div_ceil(MAX_HINTS).max(1);
     for &o in pts {
         let h = hints
             .iter()
+            .step_by(stride)
             .min_by(|a, b| (a.0 - o).length_squared().total_cmp(&(b.0 - o).length_squared()))
             .copied()
             .unwrap_or(far);
