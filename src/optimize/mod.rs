@@ -473,6 +473,9 @@ pub struct Optimizer {
     stats: Vec<StageStats>,
     stage_elapsed: f64,
     failed: Option<OptimizeError>,
+    /// The quality (worst cosine, angles below 10 degrees) measured at the end of the last
+    /// stage, for the next stage's start.
+    last_quality: Option<(f64, u64)>,
 }
 
 impl Optimizer {
@@ -493,6 +496,7 @@ impl Optimizer {
             stats: Vec::new(),
             stage_elapsed: 0.0,
             failed: None,
+            last_quality: None,
         })
     }
 
@@ -627,6 +631,7 @@ impl Optimizer {
         s.iterations = iterations;
         if let Some(r) = stop {
             let (q, lt10) = complex_quality(cx);
+            self.last_quality = Some((q, lt10));
             s.min_dihedral_after = deg_of_cos(q);
             s.dihedral_lt_10_after = lt10;
             s.stop = Some(r);
@@ -636,11 +641,9 @@ impl Optimizer {
         let dt = crate::sys::now_seconds() - t0;
         self.stats[i].seconds += dt;
         self.stage_elapsed += dt;
-        // The next stage starts in the same step, so that between steps the stage named by
-        // the progress has begun (and has its statistics).
-        if stop.is_some() && self.cur < self.stages.len() {
-            self.start_stage(cx);
-        }
+        // The next stage starts in the next step: each whole-mesh pass (a stage's end, the
+        // next one's start) in a step of its own, so that progress keeps coming on large
+        // meshes.
         Ok(())
     }
 
@@ -651,7 +654,8 @@ impl Optimizer {
         if self.engine.is_none() {
             self.engine = Some(local::Engine::new(cx, self.criteria.as_ref()));
         }
-        let (q, lt10) = complex_quality(cx);
+        // The mesh as the previous stage left it (measured at its end), or measured now.
+        let (q, lt10) = self.last_quality.take().unwrap_or_else(|| complex_quality(cx));
         let seed = self.seed.wrapping_add(self.cur as u64);
         self.running = Some(match stage {
             Stage::Perturb => Running::Perturb(perturb::Perturber::new(&opts, seed)),
