@@ -29,7 +29,7 @@ const MAX_EVENTS: usize = 10;
 
 /// The exudation stage. See the module documentation.
 pub(super) struct Exuder {
-    rounds: Rounds,
+    pub(super) rounds: Rounds,
     pub moves: usize,
     pub moved: Vec<bool>,
     /// Distinct vertices moved.

@@ -381,6 +381,8 @@ pub(crate) struct Rounds {
     stalled: usize,
     /// The smallest worst cosine seen (the best smallest angle).
     best: f64,
+    /// The worst cosine of the mesh at the stage's start when the caller measured it.
+    start_cos: Option<f64>,
 }
 
 impl Rounds {
@@ -396,6 +398,7 @@ impl Rounds {
             tried: 0,
             stalled: 0,
             best: 0.0,
+            start_cos: None,
         }
     }
 
@@ -409,7 +412,7 @@ impl Rounds {
     fn next(&mut self, cx: &Complex) -> Option<([u32; 4], f64)> {
         if !self.started {
             self.started = true;
-            self.best = quality::worst_cos(cx);
+            self.best = self.start_cos.take().unwrap_or_else(|| quality::worst_cos(cx));
             // The first bound above the mesh's smallest angle (compared as cosines: the
             // same decision natively and in WebAssembly).
             let mut b = FIRST_BOUND.min(self.target);
@@ -641,9 +644,12 @@ impl Optimizer {
         let dt = crate::sys::now_seconds() - t0;
         self.stats[i].seconds += dt;
         self.stage_elapsed += dt;
-        // The next stage starts in the next step: each whole-mesh pass (a stage's end, the
-        // next one's start) in a step of its own, so that progress keeps coming on large
-        // meshes.
+        // The next stage starts in the same step, so that between steps the stage named by
+        // the progress has begun (and has its statistics); it reuses the quality measured
+        // at this one's end.
+        if stop.is_some() && self.cur < self.stages.len() {
+            self.start_stage(cx);
+        }
         Ok(())
     }
 
@@ -658,8 +664,16 @@ impl Optimizer {
         let (q, lt10) = self.last_quality.take().unwrap_or_else(|| complex_quality(cx));
         let seed = self.seed.wrapping_add(self.cur as u64);
         self.running = Some(match stage {
-            Stage::Perturb => Running::Perturb(perturb::Perturber::new(&opts, seed)),
-            Stage::Exude => Running::Exude(exude::Exuder::new(&opts)),
+            Stage::Perturb => {
+                let mut p = perturb::Perturber::new(&opts, seed);
+                p.rounds.start_cos = Some(q);
+                Running::Perturb(p)
+            }
+            Stage::Exude => {
+                let mut x = exude::Exuder::new(&opts);
+                x.rounds.start_cos = Some(q);
+                Running::Exude(x)
+            }
             Stage::Lloyd | Stage::Odt => Running::Global(global::Smoother::new(stage, &opts, cx, q)),
         });
         let seconds = crate::sys::now_seconds() - t0;

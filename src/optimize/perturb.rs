@@ -28,7 +28,7 @@ const MAX_TRIES: usize = 3;
 
 /// The perturbation stage. See the module documentation.
 pub(super) struct Perturber {
-    rounds: Rounds,
+    pub(super) rounds: Rounds,
     rng: Rng,
     /// Moves kept in total.
     pub moves: usize,

@@ -144,10 +144,12 @@ impl Stages {
         let t0 = crate::sys::now_seconds();
         loop {
             let p = o.step(cx, domain.as_ref(), 8).map_err(mesh_error)?;
-            if p.done {
+            let late = (crate::sys::now_seconds() - t0) * 1000.0 >= SLICE_MS;
+            // The mesh is extracted in a step of its own when this one is over its time.
+            if p.done && !late {
                 break;
             }
-            if (crate::sys::now_seconds() - t0) * 1000.0 >= SLICE_MS {
+            if late {
                 let o = &self.run.as_ref().expect("running").2;
                 let (stats, elapsed) = (o.stats().to_vec(), o.elapsed());
                 self.stats = stats;
