@@ -1,5 +1,6 @@
 //! Meshes the unit sphere with sizes given as Rust functions of the point (graded along x and
-//! z) and writes Medit `.mesh` to the path given (`sizing_field OUT.mesh`). The same fields
+//! z), optimizes it (the default stages) and writes Medit `.mesh` to the path given
+//! (`sizing_field OUT.mesh`). The same fields
 //! written in JavaScript must give the same bytes: tests/js/sizing.test.mjs compares them.
 use delmesh::criteria::{Criteria, SizingField};
 use delmesh::refine::{MeshOptions, Mesher};
@@ -21,7 +22,13 @@ fn main() {
     };
     let mut m = Mesher::new(d, c, MeshOptions::default()).unwrap();
     m.run().unwrap();
-    let mesh = m.mesh();
+    // Then the default optimization, as the JavaScript API runs it.
+    let criteria = m.criteria().clone();
+    let (cx, d) = m.into_parts();
+    let mut cx = cx.unwrap();
+    let mut o = delmesh::optimize::Optimizer::new(&Default::default(), Some(&criteria)).unwrap();
+    o.run(&mut cx, d.as_ref()).unwrap();
+    let mesh = delmesh::mesh::Mesh::from_complex(&cx);
     let file = std::io::BufWriter::new(std::fs::File::create(&out).unwrap());
     delmesh::io::medit::write_medit(file, &mesh).unwrap();
     eprintln!("{} vertices, {} tetrahedra -> {out}", mesh.num_vertices(), mesh.num_tetrahedra());

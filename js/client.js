@@ -255,12 +255,16 @@ export class WorkerMesher {
         timer = setTimeout(() => {
           if (finished) return;
           if (this.worker === w) this.dropWorker();
+          settle(reject, abortError(signal, `the worker did not stop within ${this.abortGraceMs} ms, so it was terminated`));
           finish();
         }, this.abortGraceMs);
       };
+      // The phase of the last progress: an abort during the optimization stages waits (within
+      // the grace period) for the worker's answer, which carries the mesh of that moment.
+      let phase = 'init';
       const onAbort = () => {
         this.cancel(id);
-        settle(reject, abortError(signal));
+        if (phase !== 'optimize') settle(reject, abortError(signal));
         graceTimer();
       };
       const job = {
@@ -268,6 +272,7 @@ export class WorkerMesher {
         handle: (m) => {
           switch (m.type) {
             case msg.PROGRESS:
+              phase = m.progress.phase;
               callHook('onProgress', onProgress, m.progress);
               break;
             case msg.WARNING:
@@ -289,7 +294,14 @@ export class WorkerMesher {
                 .then(() => end(reject, new BudgetExceededError(m.message, new MeshResult(m.data))));
               break;
             case msg.ABORTED:
-              end(reject, abortError(signal));
+              if (m.data) {
+                // Cancelled during the optimization stages: the mesh of that moment.
+                loadWasm()
+                  .catch(() => {})
+                  .then(() => end(reject, abortError(signal, undefined, new MeshResult(m.data))));
+              } else {
+                end(reject, abortError(signal));
+              }
               break;
             case msg.ERROR: {
               if (m.fatal) this.dropWorker();

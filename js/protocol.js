@@ -20,7 +20,8 @@
 //   { type: 'snapshot', id, snapshot }   the partial mesh, typed arrays transferred (js/run.js)
 //   { type: 'done', id, data }           the mesh: typed arrays (transferred), stats, warnings
 //   { type: 'budget', id, message, data } stopped at maxVertices / timeLimit / maxMemoryMb: partial mesh
-//   { type: 'aborted', id }              stopped after a 'cancel'
+//   { type: 'aborted', id, data? }       stopped after a 'cancel' (with the mesh when it was
+//                                        cancelled during the optimization stages)
 //   { type: 'error', id, message, code, details?, fatal }
 //                                        invalid options, or a callback that failed, with the
 //                                        DelmeshError's code and details; with fatal: true the

@@ -16,6 +16,14 @@ export const CRITERIA = ['facetAngle', 'facetSize', 'facetDistance', 'cellRadius
 /** The angle of sharp-feature detection that `features: true` means (degrees; CGAL's default). */
 export const FEATURE_ANGLE = 60;
 
+/** The optimization stages (the API's `optimize` keys) and whether each runs by default. */
+export const STAGES = [['lloyd', false], ['odt', false], ['perturb', true], ['exude', true]];
+
+/** The default stages: CGAL's make_mesh_3 (perturb, then exude). */
+export function defaultOptimize() {
+  return Object.fromEntries(STAGES);
+}
+
 /** Sample functions for the editor: the body of f(x, y, z), negative inside. */
 export const PRESETS = [
   { name: 'Sphere', boundingRadius: 2, source: 'return x*x + y*y + z*z - 1;' },
@@ -116,7 +124,7 @@ export function domainRadius(domain) {
  */
 export function defaultSettings() {
   const domain = { kind: 'implicit', name: 'sphere' };
-  return { domain, criteria: defaultCriteria(domainRadius(domain)), features: null, surfaceOnly: false, seed: 0, maxVertices: null, timeLimit: null };
+  return { domain, criteria: defaultCriteria(domainRadius(domain)), features: null, surfaceOnly: false, seed: 0, maxVertices: null, timeLimit: null, optimize: defaultOptimize() };
 }
 
 /** Whether a domain can have its sharp features detected: a surface file (or a file not chosen yet). */
@@ -170,9 +178,11 @@ function parseFeatures(params, problems) {
 
 /**
  * Settings from a URL query (`location.search`): `implicit` or `source` (+ `boundingRadius`),
- * the criteria, `features`, `surfaceOnly`, `seed`, `maxVertices`, `timeLimit`, and `run`. A
- * criterion given empty (`cellSize=`) or `none` is not used; one not given gets its default
- * (`edgeSize` empty: the facet size). `features` is a flag (the default angle) or an angle.
+ * the criteria, `features`, `surfaceOnly`, `seed`, `maxVertices`, `timeLimit`, the
+ * optimization stages `lloyd`, `odt`, `perturb`, `exude` (flags; absent: the default), and
+ * `run`. A criterion given empty (`cellSize=`) or `none` is not used; one not given gets its
+ * default (`edgeSize` empty: the facet size). `features` is a flag (the default angle) or an
+ * angle.
  * @param {string} search
  * @param {string[]} shapes the built-in shapes' names
  * @returns {{ settings: object, run: boolean, problems: string[] }}
@@ -206,6 +216,10 @@ export function fromQuery(search, shapes) {
   if (mv !== undefined) settings.maxVertices = mv;
   const tl = parseNumber(params, 'timeLimit', problems, { positive: true });
   if (tl !== undefined) settings.timeLimit = tl;
+  for (const [stage] of STAGES) {
+    const on = parseFlag(params, stage, problems);
+    if (on !== undefined) settings.optimize[stage] = on;
+  }
   return { settings, run: params.has('run'), problems };
 }
 
@@ -232,6 +246,11 @@ export function toQuery(settings, { run = false } = {}) {
   if (settings.seed) p.set('seed', String(settings.seed));
   if (settings.maxVertices) p.set('maxVertices', String(settings.maxVertices));
   if (settings.timeLimit) p.set('timeLimit', String(settings.timeLimit));
+  // The stages that differ from the default.
+  for (const [stage, on] of STAGES) {
+    const v = settings.optimize ? settings.optimize[stage] : on;
+    if (v !== on) p.set(stage, v ? '1' : '0');
+  }
   // `surfaceOnly` and `features` are flags, written bare; an unused criterion keeps its `=`.
   let q = p.toString().replace(/(^|&)(surfaceOnly|features)=(?=&|$)/g, '$1$2');
   if (run) q += (q ? '&' : '') + 'run';
@@ -308,5 +327,6 @@ export function meshOptions(settings, file) {
   if (settings.surfaceOnly) o.surfaceOnly = true;
   if (settings.maxVertices) o.maxVertices = settings.maxVertices;
   if (settings.timeLimit) o.timeLimit = settings.timeLimit;
+  if (settings.optimize) o.optimize = { ...settings.optimize };
   return o;
 }

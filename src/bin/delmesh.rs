@@ -302,6 +302,9 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     [--seed N] [--max-vertices N] [--time-limit S] [--max-memory-mb M]
                     [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl|msh)]
                     [--msh-binary] [--stats]
+                    [--odt] [--lloyd] [--no-perturb] [--no-exude] [--optimize-time-limit S]
+                    [--sliver-bound DEG] [--max-iterations N] [--convergence F]
+                    [--freeze-bound F]
 
   --implicit NAME   a built-in shape: sphere, ellipsoid, torus, tanglecube, chair, klein,
                     heart, nested_spheres
@@ -351,12 +354,71 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     must exist (checked before meshing)
   --msh-binary      write the .msh file in gmsh's binary variant (default ASCII)
   --stats           print one JSON line: vertices, boundary_facets, cells, subdomains, time_s
-                    (per phase), refine_s, total_s, vertices_per_s, peak_rss_mb,
-                    min_dihedral_deg, max_dihedral_deg, dihedral_lt_5, dihedral_lt_10,
-                    min_facet_angle_deg, corners, feature_edges, polylines, complete,
-                    volume_mismatch (the mesh's volume differs from the input's), warnings; with
-                    --out also extract_s and write_s (seconds extracting the mesh and
-                    writing the file)";
+                    (per phase and optimization stage), refine_s, optimize_s, total_s,
+                    vertices_per_s, peak_rss_mb, min_dihedral_deg, max_dihedral_deg,
+                    dihedral_lt_5, dihedral_lt_10, min_facet_angle_deg, corners,
+                    feature_edges, polylines, complete, volume_mismatch (the mesh's
+                    volume differs from the input's), warnings, stages (per stage:
+                    seconds, vertices moved, min dihedral before and after); with --out also
+                    extract_s and write_s (seconds extracting the mesh and writing the file)
+optimization (after refinement, as CGAL's make_mesh_3: sliver perturbation, then exudation):
+  --odt, --lloyd    also smooth globally first (Lloyd, then ODT)
+  --no-perturb      skip the sliver perturbation
+  --no-exude        skip the sliver exudation
+  --optimize-time-limit S
+                    seconds each stage may run (default: no limit)
+  --sliver-bound DEG
+                    stop once every dihedral angle is at least DEG (default: as high as
+                    the moves go, up to 24)
+  --max-iterations N, --convergence F, --freeze-bound F
+                    ODT and Lloyd: at most N iterations (default: no limit); stop when
+                    the largest 5% of an iteration's moves average less than F times
+                    the vertices' shortest edges (default 0.02); freeze vertices that
+                    moved less than F times it (default 0.01)";
+
+/// The optimization flags (see `MESH_HELP`).
+fn optimize_options(f: &mut Flags, seed: u64) -> Result<delmesh::optimize::OptimizeOptions, UsageError> {
+    use delmesh::optimize::{OptimizeOptions, StageOptions};
+    let odt = f.switch("--odt")?;
+    let lloyd = f.switch("--lloyd")?;
+    let no_perturb = f.switch("--no-perturb")?;
+    let no_exude = f.switch("--no-exude")?;
+    let mut s = StageOptions::default();
+    if let Some(t) = f.parsed::<f64>("--optimize-time-limit", "a number of seconds")? {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(UsageError(format!("--optimize-time-limit must be a positive number of seconds, got {t}")));
+        }
+        s.time_limit = t;
+    }
+    if let Some(b) = f.parsed::<f64>("--sliver-bound", "an angle in degrees")? {
+        if !(b.is_finite() && b > 0.0 && b < 90.0) {
+            return Err(UsageError(format!("--sliver-bound must be an angle in (0, 90) degrees, got {b}")));
+        }
+        s.sliver_bound = b;
+    }
+    if let Some(n) = f.parsed::<usize>("--max-iterations", "a number of iterations")? {
+        s.max_iterations = n;
+    }
+    for (flag, slot) in [("--convergence", 0), ("--freeze-bound", 1)] {
+        if let Some(x) = f.parsed::<f64>(flag, "a fraction")? {
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(UsageError(format!("{flag} must be a non-negative fraction, got {x}")));
+            }
+            if slot == 0 {
+                s.convergence = x;
+            } else {
+                s.freeze_bound = x;
+            }
+        }
+    }
+    Ok(OptimizeOptions {
+        lloyd: lloyd.then_some(s),
+        odt: odt.then_some(s),
+        perturb: (!no_perturb).then_some(s),
+        exude: (!no_exude).then_some(s),
+        seed,
+    })
+}
 
 /// `FILE` or `FILE:INSIDE,OUTSIDE` (the labels are parsed from the last `:`, so paths may
 /// contain colons).
@@ -415,6 +477,7 @@ struct MeshArgs {
     out: Option<String>,
     msh_binary: bool,
     stats: bool,
+    optimize: delmesh::optimize::OptimizeOptions,
 }
 
 /// Parses and checks the flags of `delmesh mesh` (no file is read or written: the fuzz
@@ -486,6 +549,7 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let out = f.value("--out")?;
     let msh_binary = f.switch("--msh-binary")?;
     let stats = f.switch("--stats")?;
+    let optimize = optimize_options(&mut f, seed)?;
     f.finish()?;
     if let Some(e) = reb {
         let min = delmesh::domain::labeled::MIN_RELATIVE_ERROR;
@@ -579,6 +643,7 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
         out,
         msh_binary,
         stats,
+        optimize,
     })
 }
 
@@ -680,6 +745,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         out,
         msh_binary,
         stats,
+        optimize,
     } = mesh_args(f)?;
     // Opened before any reading or meshing: an output path that cannot be written fails now.
     let out_file = out.as_deref().map(OutFile::open).transpose()?;
@@ -872,16 +938,52 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     let times = mesher.phase_times();
     let volume_mismatch = mesher.warnings().iter().any(|w| w.starts_with(delmesh::refine::verify::VOLUME_WARNING));
     let warnings_total = built_warnings + mesher.warnings().len();
-    // Extracting the mesh and writing it (--stats: extract_s and write_s). The mesher is
-    // given up for the extraction (Mesher::into_mesh frees its queues and domain first and
-    // its complex after): the statistics then come from the mesh, the same numbers.
+    let criteria = mesher.criteria().clone();
+    let mut fc = mesher.feature_counts();
+    let (mut complex, domain) = mesher.into_parts();
+    // Optimization of a complete volume mesh (a budget stop keeps the partial mesh as it
+    // is; a surface mesh has no tetrahedra to optimize).
+    let mut optimizer = None;
+    if let (Some(cx), None, false) = (complex.as_mut(), &budget_error, surface_only) {
+        let mut o = delmesh::optimize::Optimizer::new(&optimize, Some(&criteria)).map_err(|e| UsageError(e.to_string()))?;
+        loop {
+            match o.step(cx, domain.as_ref(), 64) {
+                Ok(p) => {
+                    if bar && last_bar.elapsed().as_secs_f64() > 0.1 {
+                        last_bar = Instant::now();
+                        if let Some(s) = p.stage {
+                            eprint!("\r\x1b[2K[{}] stage {}/{}, {} moves", s.name(), p.stage_index + 1, p.stages, p.moves);
+                        }
+                    }
+                    if p.done {
+                        break;
+                    }
+                }
+                Err(e) => {
+                    if bar {
+                        eprintln!();
+                    }
+                    eprintln!("delmesh: error: {e}");
+                    return Ok(ExitCode::from(2));
+                }
+            }
+        }
+        optimizer = Some(o);
+    }
+    drop(domain);
+    if bar {
+        eprint!("\r\x1b[2K");
+    }
+    // Extracting the mesh and writing it (--stats: extract_s and write_s). The complex is
+    // freed once the mesh is extracted: the statistics then come from the mesh, the same
+    // numbers.
     let mut output_s = None;
     let mut summary = None;
-    let mut fc = mesher.feature_counts();
     if let Some(o) = out_file {
         use delmesh::io::{medit, msh, off, vtu};
         let t0 = Instant::now();
-        let mesh = mesher.into_mesh();
+        let mesh = complex.as_ref().map(delmesh::mesh::Mesh::from_complex).unwrap_or_default();
+        drop(complex);
         let t1 = Instant::now();
         let path = o.path.clone();
         o.write(|w| {
@@ -904,8 +1006,16 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             fc.feature_edges = mesh.num_feature_edges();
         }
     } else if stats {
-        summary = Some(mesher.summary());
-        fc = mesher.mesh_feature_counts();
+        summary = Some(match &complex {
+            Some(c) => delmesh::mesh::Mesh::summary_of_complex(c),
+            None => (0, 0, 0, 0, delmesh::mesh::Mesh::default().quality()),
+        });
+        if let Some(cx) = &complex {
+            // As Mesher::mesh_feature_counts, on the optimized complex.
+            let tri = cx.triangulation();
+            fc.corners = tri.vertices().filter(|v| cx.vertex_dimension(v.0) == delmesh::complex::DIM_CORNER).count();
+            fc.feature_edges = cx.feature_edges_sorted().iter().filter(|((a, b), _)| cx.is_edge(*a, *b)).count();
+        }
     }
     if let Some((nv, ntri, ntet, nsub, q)) = summary {
         let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { "null".into() };
@@ -914,7 +1024,29 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         if !surface_only {
             t.push_str(&format!(",\"cell_scan\":{},\"volume\":{}", num(times.cell_scan), num(times.volume)));
         }
-
+        let mut optimize_s = 0.0;
+        let mut stages = Vec::new();
+        if let Some(o) = &optimizer {
+            optimize_s = o.elapsed();
+            for st in o.stats() {
+                t.push_str(&format!(",\"{}\":{}", st.stage.name(), num(st.seconds)));
+                stages.push(format!(
+                    "{{\"stage\":\"{}\",\"seconds\":{},\"vertices_moved\":{},\"moves\":{},\"iterations\":{},\
+                     \"min_dihedral_before\":{},\"min_dihedral_after\":{},\"dihedral_lt_10_before\":{},\
+                     \"dihedral_lt_10_after\":{},\"stop\":\"{}\"}}",
+                    st.stage.name(),
+                    num(st.seconds),
+                    st.vertices_moved,
+                    st.moves,
+                    st.iterations,
+                    num(st.min_dihedral_before),
+                    num(st.min_dihedral_after),
+                    st.dihedral_lt_10_before,
+                    st.dihedral_lt_10_after,
+                    st.stop.map_or("running", |r| r.name()),
+                ));
+            }
+        }
         let rss = delmesh::sys::peak_rss_mb().map(|x| format!("{x:.1}")).unwrap_or_else(|| "null".into());
         let out_t = match output_s {
             Some((extract, write)) => format!(",\"extract_s\":{},\"write_s\":{}", num(extract), num(write)),
@@ -922,16 +1054,17 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         };
         println!(
             "{{\"vertices\":{},\"boundary_facets\":{},\"cells\":{},\"subdomains\":{},\"time_s\":{{{t}}},\
-             \"refine_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
+             \"refine_s\":{},\"optimize_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
              \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{},\
-             \"volume_mismatch\":{},\"warnings\":{}{out_t}}}",
+             \"volume_mismatch\":{},\"warnings\":{}{out_t},\"stages\":[{}]}}",
             nv,
             ntri,
             ntet,
             nsub,
             num(refine_s),
-            num(refine_s + domain_s),
+            num(optimize_s),
+            num(refine_s + domain_s + optimize_s),
             nv as f64 / refine_s.max(1e-12),
             num(q.min_dihedral_deg),
             num(q.max_dihedral_deg),
@@ -944,6 +1077,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             budget_error.is_none(),
             volume_mismatch,
             warnings_total,
+            stages.join(","),
         );
     }
     if let Some(e) = budget_error {

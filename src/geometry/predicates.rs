@@ -811,7 +811,7 @@ mod tests {
         let mut zeros = 0;
         for _ in 0..50_000 {
             let pool: Vec<[f64; 3]> = (0..3).map(|_| [rnd(&mut s) * 0.37, rnd(&mut s) * 1.9, rnd(&mut s) * 1e-3]).collect();
-            let mut pick = |s: &mut u64| {
+            let pick = |s: &mut u64| {
                 let i = |s: &mut u64| ((rnd(s).abs() * 3.0) as usize).min(2);
                 DVec3::new(pool[i(s)][0], pool[i(s)][1], pool[i(s)][2])
             };

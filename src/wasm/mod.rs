@@ -12,6 +12,7 @@
 pub mod domain;
 pub mod errors;
 pub mod inputs;
+mod optimize;
 pub mod sizing;
 
 use crate::domain::build::{build_domain, Caller, DomainSpec};
@@ -70,6 +71,10 @@ struct OptionsJs {
     max_memory_mb: Option<f64>,
     #[serde(default)]
     relative_error_bound: Option<f64>,
+    /// Read separately (stage options: booleans or objects).
+    #[serde(default)]
+    #[allow(dead_code)]
+    optimize: serde::de::IgnoredAny,
 }
 
 fn get(o: &JsValue, k: &str) -> JsValue {
@@ -372,6 +377,8 @@ pub struct WasmMesher {
     failed: Option<JsFailure>,
     /// The domain builder's warnings (e.g. defects accepted), before the mesher's.
     domain_warnings: Vec<String>,
+    /// The optimization stages after refinement.
+    stages: optimize::Stages,
 }
 
 fn phase_name(p: Phase) -> &'static str {
@@ -415,7 +422,7 @@ impl WasmMesher {
         check_keys(
             &options,
             "options",
-            &["domain", "criteria", "seed", "surfaceOnly", "maxVertices", "timeLimit", "maxMemoryMb", "relativeErrorBound", "features", "manifold"],
+            &["domain", "criteria", "seed", "surfaceOnly", "maxVertices", "timeLimit", "maxMemoryMb", "relativeErrorBound", "features", "manifold", "optimize"],
         )?;
         let (detect, polylines) = features_option(&get(&options, "features"))?;
         let manifold = match get(&options, "manifold") {
@@ -460,6 +467,7 @@ impl WasmMesher {
             Some(v) if v.is_finite() && v >= 0.0 && v.fract() == 0.0 && v < 18446744073709551616.0 => v as u64,
             Some(v) => return Err(JsFailure::option(format!("seed must be a non-negative integer below 2^64, got {v}"))),
         };
+        let stages = optimize::Stages::new(optimize::options(&options, seed)?);
         let max_vertices = count(opts.max_vertices, "maxVertices")?;
         if let Some(t) = opts.time_limit {
             if !(t.is_finite() && t > 0.0) {
@@ -498,6 +506,7 @@ impl WasmMesher {
             sizing_failure,
             failed: None,
             domain_warnings,
+            stages,
         })
     }
 
@@ -523,12 +532,26 @@ impl WasmMesher {
             return Err(f.clone());
         }
         let Some(inner) = self.inner.as_mut() else {
-            // Finished: the last progress again.
-            let o = progress_object(self.last.as_ref().expect("a finished run has a last progress"));
+            // Refinement finished: the optimization stages, or the last progress again.
+            let last = self.last.expect("a finished run has a last progress");
+            if self.stages.running() {
+                self.mesh = None;
+                match self.stages.step() {
+                    Ok(Some(mesh)) => self.mesh = Some(mesh),
+                    Ok(None) => {}
+                    Err(e) => {
+                        let f = mesher_error(&e);
+                        self.failed = Some(f.clone());
+                        return Err(f);
+                    }
+                }
+            }
+            let o = progress_object(&last);
             set(&o, "done", true);
             if let Some(m) = &self.stopped {
                 set(&o, "budgetExceeded", m.clone());
             }
+            self.stages.decorate_progress(&o, last.elapsed_s);
             return Ok(o.into());
         };
         self.mesh = None;
@@ -583,15 +606,33 @@ impl WasmMesher {
             self.times = m.phase_times();
             self.phase = m.phase();
             self.last = Some(p);
-            self.mesh = Some(m.into_mesh());
+            if self.stopped.is_none() && self.stages.wanted(self.surface_only) {
+                // Optimization follows on the complex (the mesh comes from it until the last
+                // stage ends).
+                let criteria = m.criteria().clone();
+                let (cx, domain) = m.into_parts();
+                if let Some(cx) = cx {
+                    if let Err(e) = self.stages.start(cx, domain, &criteria) {
+                        let f = mesher_error(&e);
+                        self.failed = Some(f.clone());
+                        return Err(f);
+                    }
+                }
+                self.stages.decorate_progress(&o, p.elapsed_s);
+            } else {
+                self.mesh = Some(m.into_mesh());
+            }
         }
         Ok(o.into())
     }
 
     /// The mesh of the current complex, extracted once per step (the accessors copy from it).
     fn mesh(&mut self) -> &Mesh {
-        let inner = &self.inner;
-        self.mesh.get_or_insert_with(|| inner.as_ref().map(|m| m.mesh()).unwrap_or_default())
+        let (inner, stages) = (&self.inner, &self.stages);
+        self.mesh.get_or_insert_with(|| match inner {
+            Some(m) => m.mesh(),
+            None => stages.mesh().unwrap_or_default(),
+        })
     }
 
     /// Vertex coordinates, stride 3.
@@ -655,6 +696,8 @@ impl WasmMesher {
         let domain_s = self.domain_s;
         let surface_only = self.surface_only;
         let complete = self.stopped.is_none() && phase == Phase::Done;
+        let (stage_stats, stage_times) = (Object::new(), Object::new());
+        let optimize_s = self.stages.decorate_stats(&stage_stats, &stage_times);
         let m: &Mesh = self.mesh();
         let q = m.quality();
         let o = Object::new();
@@ -671,10 +714,12 @@ impl WasmMesher {
             set(&ts, "cellScan", t.cell_scan);
             set(&ts, "volume", t.volume);
         }
+        Object::assign(&o, &stage_stats);
+        Object::assign(&ts, &stage_times);
         set(&o, "timeS", ts);
         let refine = t.init + t.surface + t.cell_scan + t.volume;
         set(&o, "refineS", refine);
-        set(&o, "totalS", refine + domain_s);
+        set(&o, "totalS", refine + domain_s + optimize_s);
         set(&o, "verticesPerS", m.num_vertices() as f64 / refine.max(1e-12));
         set(&o, "minDihedralDeg", num(q.min_dihedral_deg));
         set(&o, "maxDihedralDeg", num(q.max_dihedral_deg));

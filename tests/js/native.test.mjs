@@ -33,6 +33,15 @@ function native(opts, ext, extra = []) {
   if (opts.surfaceOnly) args.push('--surface-only');
   if (opts.maxVertices !== undefined) args.push('--max-vertices', String(opts.maxVertices));
   if (opts.maxMemoryMb !== undefined) args.push('--max-memory-mb', String(opts.maxMemoryMb));
+  // The optimization stages: the CLI gives every stage the same parameters.
+  const o = opts.optimize || {};
+  if (o.lloyd) args.push('--lloyd');
+  if (o.odt) args.push('--odt');
+  if (o.perturb === false) args.push('--no-perturb');
+  if (o.exude === false) args.push('--no-exude');
+  const params = Object.values(o).find((s) => typeof s === 'object') || {};
+  if (params.maxIterations !== undefined) args.push('--max-iterations', String(params.maxIterations));
+  if (params.sliverBound !== undefined) args.push('--sliver-bound', String(params.sliverBound));
   args.push('--out', out, ...extra);
   const r = spawnSync('cargo', args, { cwd: ROOT, encoding: 'utf8' });
   const expected = opts.maxVertices !== undefined || opts.maxMemoryMb !== undefined ? 3 : 0;
@@ -82,6 +91,10 @@ const CASES = [
   // The memory budget counts capacities with the same element sizes on both targets: it
   // stops at the same insertion.
   { domain: { implicit: 'sphere' }, criteria: REFERENCE, maxMemoryMb: 4 },
+  // Every optimization stage (Lloyd, ODT, perturb, exude), and some off.
+  { domain: { implicit: 'sphere' }, criteria: COARSE, seed: 1, optimize: { lloyd: { maxIterations: 2 }, odt: { maxIterations: 2 } } },
+  { domain: { implicit: 'torus' }, criteria: COARSE, seed: 3, optimize: { perturb: false } },
+  { domain: { implicit: 'nested_spheres' }, criteria: COARSE, optimize: { perturb: { sliverBound: 14 }, exude: { sliverBound: 14 } } },
 ];
 
 for (const opts of CASES) {
