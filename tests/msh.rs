@@ -381,7 +381,9 @@ fn cli_stats_are_the_same_with_and_without_out() {
         let o = support::delmesh(&[&base[..], extra].concat());
         assert!(o.status.success(), "{}", support::text(&o.stderr));
         let line = support::text(&o.stdout);
-        // Everything but the times, the memory and the output's own keys.
+        // Everything but the times, the memory, the output's own keys and the optimization
+        // stages (listed last).
+        let line = line.split(",\"stages\"").next().unwrap_or_default().to_string();
         line.trim()
             .trim_matches(|c| c == '{' || c == '}')
             .split(',')
