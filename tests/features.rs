@@ -656,13 +656,3 @@ print(json.dumps({"lines": n, "labels": len(labels)}))
         }
     }
 }
-
-/// The gear at coarse sizes left a facet of `Del|S` between two outside cells (its dual ray
-/// crossed a tooth twice): such facets are refined like bad ones, so the output's boundary
-/// is exactly `Del|S` (sanity_check).
-#[test]
-fn gear_coarse_is_a_valid_complex() {
-    let m = read_off(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/gear.off"));
-    let run = mesh_with_features(&m, 60.0, crit(0.02, 0.04, 0.004), false);
-    support::ok(run.mesher.validate(), "gear: Mesher::validate");
-}

@@ -95,10 +95,6 @@ pub struct SurfaceFacet {
     /// Its surface Delaunay ball center could not be inserted (it coincides with a vertex):
     /// it is not refined again and does not block cell refinement.
     pub stuck: bool,
-    /// Its two cells have the same label (its dual crosses the surface an even number of
-    /// times, as through a part thinner than the sampling): not a face of the output's
-    /// boundary, so refinement must remove it (the output's boundary is exactly `Del|S`).
-    pub equal_labels: bool,
 }
 
 /// Per-cell flag bits: bits 0-3 mark faces in `Del|S`; `NEW` marks cells created by the
@@ -817,7 +813,6 @@ impl Complex {
         let o = OUTWARD[i];
         let verts = [v[o[0]], v[o[1]], v[o[2]]];
         let radius = self.ball_radius(sp.point, key[0]);
-        let (n, j) = self.tri.neighbor(CellId(c), i);
         let f = SurfaceFacet {
             key,
             verts,
@@ -826,7 +821,6 @@ impl Complex {
             sides: sp.sides,
             patch: sp.patch,
             stuck: false,
-            equal_labels: self.clabel[c as usize] == self.clabel[n.0 as usize],
         };
         let id = match self.free_facets.pop() {
             Some(id) => {
@@ -843,6 +837,7 @@ impl Complex {
             self.changes.removed_facets.push(old);
             self.free_facets.push(old);
         }
+        let (n, j) = self.tri.neighbor(CellId(c), i);
         self.cflags[c as usize] |= 1 << i;
         self.cflags[n.0 as usize] |= 1 << j;
         self.changes.new_facets.push(id);

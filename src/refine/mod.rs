@@ -638,10 +638,7 @@ impl Mesher {
             // facet with a vertex inserted in the volume is refined, so that the boundary
             // mesh only has vertices on the surface.
             let off_surface = f.key.iter().any(|&x| cx.vertex_dimension(x) == DIM_VOLUME);
-            // A facet between two cells of one label is not on the output's boundary: its
-            // surface center is inserted, as for a bad facet (surface_only meshes have no
-            // cell labels to compare).
-            if off_surface || (f.equal_labels && !self.options.surface_only) {
+            if off_surface {
                 self.fqueue.push(id, f.radius);
                 continue;
             }
