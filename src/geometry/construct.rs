@@ -519,27 +519,35 @@ mod tests {
         DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) * scale
     }
 
+    /// The exact center of a non-flat cell scaled by `scale` (weights by its square), per
+    /// axis with its tolerance: `ROBUST_CENTER_TOLERANCE`, the final rounding of a + offset,
+    /// and the reference's own error.
+    fn exact_center(p: &[I3; 4], w: &[i128; 4], scale: f64) -> [(f64, f64); 3] {
+        let (n, d2) = exact_offset(p, w);
+        let x = n.map(|ni| ratio(ni, d2) * scale);
+        let xmax = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let a = f(p[0], scale);
+        [0, 1, 2].map(|i| {
+            let want = a[i] + x[i];
+            (want, ROBUST_CENTER_TOLERANCE * xmax + 2.0 * f64::EPSILON * (want.abs() + xmax))
+        })
+    }
+
     /// Checks the robust center of a cell (scaled by a power of two `scale`, weights by its
     /// square) against the exact one; returns whether the plain formula was off by more than
     /// the tolerance.
     fn check_center(p: &[I3; 4], w: &[i128; 4], scale: f64) -> bool {
-        let (n, d2) = exact_offset(p, w);
         let pts = p.map(|q| f(q, scale));
         let ws = w.map(|x| x as f64 * scale * scale);
         let got = orthocenter_robust(pts[0], ws[0], pts[1], ws[1], pts[2], ws[2], pts[3], ws[3]);
         let naive = orthocenter(pts[0], ws[0], pts[1], ws[1], pts[2], ws[2], pts[3], ws[3]);
-        if d2 == 0 {
+        if exact_offset(p, w).1 == 0 {
             assert_eq!(got, Center::Unknown, "flat cell {p:?}");
             return false;
         }
-        let x = n.map(|ni| ratio(ni, d2) * scale);
-        let xmax = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let Center::Known(c) = got else { panic!("cell {p:?} has a center, got Unknown") };
         let mut naive_bad = naive.is_none();
-        for i in 0..3 {
-            let want = pts[0][i] + x[i];
-            // Tolerance, the final rounding of a + offset, and the reference's own error.
-            let tol = ROBUST_CENTER_TOLERANCE * xmax + 2.0 * f64::EPSILON * (want.abs() + xmax);
+        for (i, (want, tol)) in exact_center(p, w, scale).into_iter().enumerate() {
             assert!((c[i] - want).abs() <= tol, "cell {p:?} w {w:?} scale {scale:e}: axis {i}: {} vs {want} (tolerance {tol:e})", c[i]);
             if let Some(nv) = naive {
                 naive_bad |= !((nv[i] - want).abs() <= tol);
@@ -575,12 +583,7 @@ mod tests {
                 continue;
             };
             answered += 1;
-            let (n, d2) = exact_offset(&p, &w);
-            let x = n.map(|ni| ratio(ni, d2) * scale);
-            let xmax = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            for i in 0..3 {
-                let want = pts[0][i] + x[i];
-                let tol = ROBUST_CENTER_TOLERANCE * xmax + 2.0 * f64::EPSILON * (want.abs() + xmax);
+            for (i, (want, tol)) in exact_center(&p, &w, scale).into_iter().enumerate() {
                 assert!((c[i] - want).abs() <= tol, "cell {p:?} w {w:?}: axis {i}: {} vs {want}", c[i]);
             }
         }
