@@ -12,6 +12,7 @@
 //! implicit-function domains of [`implicit`].
 
 pub mod build;
+mod bvh;
 pub mod image;
 pub mod features;
 pub mod implicit;
