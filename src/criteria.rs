@@ -15,6 +15,7 @@
 //! constants or functions of the point. Each test returns `None` when the element is good and
 //! `Some(priority)` when it must be refined (the larger, the earlier).
 
+use crate::domain::thickness::ThicknessField;
 use crate::domain::{Aabb, Label};
 use crate::geometry::{construct, DVec3};
 use std::fmt;
@@ -333,24 +334,59 @@ impl Criteria {
         self.facet_size.is_some() || self.facet_distance.is_some() || self.cell_size.is_some()
     }
 
+    /// The default facet and cell size for a domain with bounding box `bbox`: 1/40 of its
+    /// diagonal (the facet distance is a tenth of it).
+    pub fn default_size(bbox: &Aabb) -> f64 {
+        bbox.diagonal() / 40.0
+    }
+
     /// Fills in default sizes scaled to `bbox` when no size criterion is given, and returns a
     /// message saying which (for the caller to report), or `None` when nothing changed.
-    pub fn with_default_sizes(&mut self, bbox: &Aabb) -> Option<String> {
+    ///
+    /// With a `thickness` field of the domain (see [`crate::domain::thickness`]) that has
+    /// thin places (thinner than the default facet size, its cap), the sizes follow it there:
+    /// facet and cell size the local thickness, facet distance a third of it, graded away
+    /// from the thin places.
+    pub fn with_default_sizes(&mut self, bbox: &Aabb, thickness: Option<Arc<ThicknessField>>) -> Option<String> {
         if self.has_size() {
             return None;
         }
-        let d = bbox.diagonal();
-        let size = d / 40.0;
-        let dist = d / 400.0;
-        self.facet_size = Some(SizingField::Constant(size));
-        self.facet_distance = Some(SizingField::Constant(dist));
-        self.cell_size = Some(SizingField::Constant(size));
-        Some(format!(
+        let size = Self::default_size(bbox);
+        let dist = size / 10.0;
+        let mut msg = format!(
             "no size criterion given: using facet_size = cell_size = {} and facet_distance = {} \
              (1/40 and 1/400 of the bounding box diagonal)",
             length(size),
             length(dist)
-        ))
+        );
+        match thickness.filter(|f| f.is_thin()) {
+            Some(f) => {
+                let place = f.thinnest().expect("a thin field has a thinnest place");
+                msg.push_str(&format!(
+                    ", lowered to the local thickness where the domain is thinner (on {} of its \
+                     surface; the thinnest, {} thick, near ({}, {}, {})), facet_distance to a third of it",
+                    match 100.0 * f.thin_fraction() {
+                        x if x < 1.0 => "under 1%".to_string(),
+                        x => format!("{x:.0}%"),
+                    },
+                    length(place.thickness),
+                    length(place.point.x),
+                    length(place.point.y),
+                    length(place.point.z)
+                ));
+                let g = f.clone();
+                self.facet_size = Some(SizingField::Function(Arc::new(move |p| g.at(p))));
+                let g = f.clone();
+                self.cell_size = Some(SizingField::Function(Arc::new(move |p| g.at(p))));
+                self.facet_distance = Some(SizingField::Function(Arc::new(move |p| crate::geometry::fmin(dist, f.at(p) / 3.0))));
+            }
+            None => {
+                self.facet_size = Some(SizingField::Constant(size));
+                self.facet_distance = Some(SizingField::Constant(dist));
+                self.cell_size = Some(SizingField::Constant(size));
+            }
+        }
+        Some(msg)
     }
 
     /// A typical target spacing for initial points: the smallest constant facet size, or a
@@ -514,10 +550,10 @@ mod tests {
     fn defaults_only_without_sizes() {
         let b = Aabb::new(DVec3::splat(-1.0), DVec3::splat(1.0));
         let mut c = Criteria::default();
-        assert!(c.with_default_sizes(&b).is_some());
+        assert!(c.with_default_sizes(&b, None).is_some());
         assert!(c.facet_size.is_some() && c.cell_size.is_some() && c.facet_distance.is_some());
         let mut c = Criteria { facet_distance: Some(0.1.into()), ..Default::default() };
-        assert!(c.with_default_sizes(&b).is_none());
+        assert!(c.with_default_sizes(&b, None).is_none());
         assert!(c.facet_size.is_none());
     }
 

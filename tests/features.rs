@@ -656,3 +656,16 @@ print(json.dumps({"lines": n, "labels": len(labels)}))
         }
     }
 }
+
+/// The gear at coarse sizes had a facet of `Del|S` between two outside cells (its dual ray
+/// crossed a tooth twice). Such facets are refined down to a quarter of the facet size: here
+/// none is left, and the complex is valid (its boundary is exactly `Del|S`).
+#[test]
+fn gear_coarse_is_a_valid_complex() {
+    let m = read_off(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/gear.off"));
+    let run = mesh_with_features(&m, 60.0, crit(0.02, 0.04, 0.004), false);
+    support::ok(run.mesher.validate(), "gear: Mesher::validate");
+    let cx = run.mesher.complex().expect("complex");
+    assert_eq!(cx.equal_label_facets().count(), 0);
+    assert!(!run.mesher.warnings().iter().any(|w| w.starts_with(delmesh::refine::verify::THIN_WARNING)), "{:?}", run.mesher.warnings());
+}

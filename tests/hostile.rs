@@ -170,17 +170,34 @@ fn nested_shells_in_one_off_are_a_cavity_by_parity() {
 }
 
 #[test]
-fn a_thin_plate_that_comes_out_wrong_is_reported() {
+fn a_thin_plate_that_default_sizes_cannot_follow_is_refused_with_the_fix() {
+    // The plate: 10 x 10 x 0.01. Sizes that respect its thickness need over a
+    // million vertices: refused (exit 2) with the thickness, where, and the two fixes.
     let path = write("plate.off", &boxes_off(&[([0.0; 3], [10.0, 10.0, 0.01], false)]));
-    let o = delmesh(&["mesh", "--input", &path, "--stats"]);
-    let err = text(&o.stderr);
-    let out = text(&o.stdout);
-    // Either a mesh of the plate's volume (1), or a loud report: never a silent wrong mesh.
-    if o.status.code() == Some(0) && out.contains("\"volume_mismatch\":true") {
-        assert!(err.contains("does not match its domain") && err.contains("the domain's is 1"), "{err}");
-    } else {
-        assert!(o.status.code() == Some(0) && out.contains("\"volume_mismatch\":false"), "exit {:?}: {err}\n{out}", o.status.code());
-    }
+    let e = cli_error(&["mesh", "--input", &path, "--stats"]);
+    assert!(e.contains("has parts 0.01 thick") && e.contains("--max-vertices") && e.contains("smaller sizes"), "{e}");
+    // With sizes given, the user's choice is meshed, and a wrong result is reported.
+    let o = delmesh(&["mesh", "--input", &path, "--facet-size", "0.35", "--facet-distance", "0.035", "--stats"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("\"volume_mismatch\":true"), "{}", text(&o.stdout));
+    assert!(text(&o.stderr).contains("does not match its domain") && text(&o.stderr).contains("the domain's is 1"), "{}", text(&o.stderr));
+}
+
+#[test]
+fn default_sizes_follow_a_thin_plate() {
+    // 1 x 1 x 0.01: the default size (1/40 of the diagonal) is four times the thickness;
+    // meshed with default sizes, the plate keeps its volume.
+    let path = write("plate100.off", &boxes_off(&[([0.0; 3], [1.0, 1.0, 0.01], false)]));
+    let out = support::scratch("plate100.mesh");
+    let (stats, err) = cli_ok(&["mesh", "--input", &path, "--out", out.to_str().unwrap()]);
+    assert!(stats.contains("\"volume_mismatch\":false"), "{stats}\n{err}");
+    assert!(err.contains("lowered to the local thickness") && err.contains("0.01 thick"), "{err}");
+    let vol = support::medit_volume(&out);
+    assert!((vol - 0.01).abs() < 0.0005, "volume {vol}, expected 0.01");
+    // A plate as thick as the default size is not thin: the sizes stay constant.
+    let path = write("plate20.off", &boxes_off(&[([0.0; 3], [1.0, 1.0, 0.05], false)]));
+    let (_, err) = cli_ok(&["mesh", "--input", &path]);
+    assert!(!err.contains("lowered to the local thickness"), "{err}");
 }
 
 #[test]
@@ -359,4 +376,27 @@ fn malformed_input_labels_say_how_to_write_them() {
         let e = cli_error(&["mesh", "--input", &spec]);
         assert!(e.contains("FILE:INSIDE,OUTSIDE"), "{e}");
     }
+}
+
+/// A label function whose volume nobody declares is checked against the volume its initial
+/// grid probe saw: a ball in a spherical shell 0.05 thick, meshed at sizes above the shell's
+/// thickness, comes out as the ball alone and says so; meshed finer than the shell (0.1
+/// thick), and a ball alone, it does not.
+#[test]
+fn a_function_domain_is_checked_against_its_probed_volume() {
+    use delmesh::domain::labeled::{Bounds, LabeledDomain};
+    use delmesh::geometry::DVec3;
+    use delmesh::refine::{verify::VOLUME_WARNING, Mesher};
+    let bounds = Bounds::Sphere { center: DVec3::ZERO, radius: 2.0 };
+    let run = |th: f64, size: f64| {
+        let f = move |p: DVec3| Ok(((p.length() - 1.0).abs() < th / 2.0 || p.length() < 0.5) as i32);
+        let d = LabeledDomain::new(f, bounds, 1e-4, "ball in a shell").unwrap();
+        let mut m = Mesher::new(Box::new(d), support::criteria(25.0, size, size / 10.0, 3.0, size), Default::default()).unwrap();
+        m.run().unwrap();
+        m.warnings().iter().find(|w| w.starts_with(VOLUME_WARNING)).cloned()
+    };
+    let w = run(0.05, 0.1).expect("a mesh without the shell is reported");
+    assert!(w.contains("grid probing of the domain estimates"), "{w}");
+    assert_eq!(run(0.1, 0.05), None);
+    assert_eq!(run(0.0, 0.1), None);
 }

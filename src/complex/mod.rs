@@ -95,6 +95,11 @@ pub struct SurfaceFacet {
     /// Its surface Delaunay ball center could not be inserted (it coincides with a vertex):
     /// it is not refined again and does not block cell refinement.
     pub stuck: bool,
+    /// Its two cells have the same label: its dual crosses the surface an even number of
+    /// times (through a part or a gap thinner than the sampling), so it is in `Del|S` but not
+    /// a face of the output's boundary. Refinement removes such facets down to a bound (see
+    /// `refine`); [`Complex::equal_label_facets`] lists those left.
+    pub equal_labels: bool,
 }
 
 /// Per-cell flag bits: bits 0-3 mark faces in `Del|S`; `NEW` marks cells created by the
@@ -813,6 +818,7 @@ impl Complex {
         let o = OUTWARD[i];
         let verts = [v[o[0]], v[o[1]], v[o[2]]];
         let radius = self.ball_radius(sp.point, key[0]);
+        let (n, j) = self.tri.neighbor(CellId(c), i);
         let f = SurfaceFacet {
             key,
             verts,
@@ -821,6 +827,7 @@ impl Complex {
             sides: sp.sides,
             patch: sp.patch,
             stuck: false,
+            equal_labels: self.clabel[c as usize] == self.clabel[n.0 as usize],
         };
         let id = match self.free_facets.pop() {
             Some(id) => {
@@ -837,7 +844,6 @@ impl Complex {
             self.changes.removed_facets.push(old);
             self.free_facets.push(old);
         }
-        let (n, j) = self.tri.neighbor(CellId(c), i);
         self.cflags[c as usize] |= 1 << i;
         self.cflags[n.0 as usize] |= 1 << j;
         self.changes.new_facets.push(id);
@@ -1056,6 +1062,13 @@ impl Complex {
         false
     }
 
+    /// The facets of `Del|S` between two cells of one label (see
+    /// [`SurfaceFacet::equal_labels`]); none in surface-only mode, which has no cell labels.
+    pub fn equal_label_facets(&self) -> impl Iterator<Item = &SurfaceFacet> + '_ {
+        let on = !self.surface_only;
+        self.facet_of.values().map(|&id| &self.facets[id as usize]).filter(move |f| on && f.equal_labels)
+    }
+
     /// Number of boundary faces (between cells of different labels) whose surface facet
     /// records other sides than the labels of its two cells: places where the dual edge
     /// crosses more than one surface (a layer thinner than the sampling).
@@ -1091,6 +1104,7 @@ impl Complex {
     /// right sides?
     fn check_boundary_is_surface(&self) -> Result<(), String> {
         let mut boundary = 0usize;
+        let mut equal = 0usize;
         for c in self.tri.cells() {
             let c = c.0;
             let lc = self.clabel[c as usize];
@@ -1120,15 +1134,23 @@ impl Complex {
                         Some(_) => {}
                     }
                 } else if let Some(f) = rec {
-                    return Err(format!(
-                        "facet {:?} of Del|S (sides {:?}) lies between two cells labelled {lc}",
-                        f.key, f.sides
-                    ));
+                    // A facet whose dual crosses the surface twice (a part thinner than the
+                    // sampling): in Del|S, not on the boundary, and flagged so.
+                    if !f.equal_labels {
+                        return Err(format!(
+                            "facet {:?} of Del|S (sides {:?}) lies between two cells labelled {lc} but is not flagged so",
+                            f.key, f.sides
+                        ));
+                    }
+                    equal += 1;
                 }
             }
         }
-        if !self.surface_only && boundary != self.facet_of.len() {
-            return Err(format!("{boundary} boundary faces for {} facets of Del|S", self.facet_of.len()));
+        if !self.surface_only && boundary + equal != self.facet_of.len() {
+            return Err(format!(
+                "{boundary} boundary faces and {equal} between equal labels for {} facets of Del|S",
+                self.facet_of.len()
+            ));
         }
         Ok(())
     }

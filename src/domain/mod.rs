@@ -18,6 +18,7 @@ pub mod features;
 pub mod implicit;
 pub mod labeled;
 pub mod polyhedral;
+pub mod thickness;
 
 use crate::geometry::DVec3;
 use std::fmt;
@@ -231,10 +232,79 @@ pub trait Domain {
         None
     }
 
+    /// The local thickness of the domain's surface where it is below `cap` (see
+    /// [`thickness`]), with at most about `max_samples` samples; `None` (the default) when
+    /// the domain cannot tell. Used for default sizes that respect thin parts.
+    fn thickness(&self, cap: f64, max_samples: usize) -> Option<thickness::ThicknessField> {
+        let _ = (cap, max_samples);
+        None
+    }
+
     /// A short description for messages, e.g. `implicit 'sphere'`.
     fn describe(&self) -> String {
         "domain".into()
     }
+}
+
+/// The subdomain volumes estimated from the labels of a probe grid (see
+/// [`probe_initial_points`]): each node stands for the grid cell around it (halved on the
+/// box's faces), so that a domain that does not know its volume can still be checked against
+/// its mesh. The estimate's error is about the cells crossed by the surface, which
+/// [`ProbeVolumes::tolerance`] allows for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProbeVolumes {
+    /// (label, estimated volume), label 0 left out, sorted by label.
+    pub volumes: Vec<(Label, f64)>,
+    /// The volume one grid node stands for.
+    pub cell: f64,
+    /// Grid edges whose two nodes have different labels.
+    pub crossings: usize,
+}
+
+impl ProbeVolumes {
+    /// An allowance for the estimate's error: three standard deviations of a sum of one
+    /// random half-cell error per crossing (the jittered nodes sample the crossed cells
+    /// independently).
+    pub fn tolerance(&self) -> f64 {
+        3.0 * (self.crossings as f64).sqrt() * self.cell
+    }
+}
+
+thread_local! {
+    static LAST_PROBE: std::cell::RefCell<Option<ProbeVolumes>> = const { std::cell::RefCell::new(None) };
+}
+
+/// The volume estimate of the last grid probe run on this thread (see [`ProbeVolumes`]),
+/// taken: the mesher clears it before asking a domain for initial points and takes it
+/// after, so that only a probe of that domain is read.
+pub fn take_probe_volumes() -> Option<ProbeVolumes> {
+    LAST_PROBE.with(|p| p.borrow_mut().take())
+}
+
+fn record_probe_volumes(labels: &[Label], n: usize, step: DVec3, bbox: Aabb) {
+    let cell = step.x * step.y * step.z;
+    if !(cell > 0.0 && cell.is_finite()) || bbox.min == bbox.max {
+        return;
+    }
+    let w = |i: usize| if i == 0 || i + 1 == n { 0.5 } else { 1.0 };
+    let mut vol: std::collections::BTreeMap<Label, f64> = std::collections::BTreeMap::new();
+    let mut crossings = 0;
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                let at = (i * n + j) * n + k;
+                let l = labels[at];
+                if l != 0 {
+                    *vol.entry(l).or_insert(0.0) += w(i) * w(j) * w(k) * cell;
+                }
+                crossings += (i + 1 < n && labels[at + n * n] != l) as usize
+                    + (j + 1 < n && labels[at + n] != l) as usize
+                    + (k + 1 < n && labels[at + 1] != l) as usize;
+            }
+        }
+    }
+    let est = ProbeVolumes { volumes: vol.into_iter().collect(), cell, crossings };
+    LAST_PROBE.with(|p| *p.borrow_mut() = Some(est));
 }
 
 /// Grid probing: label the nodes of a grid over the bounding box (about `extent / size`
@@ -264,6 +334,7 @@ pub fn probe_initial_points<D: Domain + ?Sized>(d: &D, size: f64, seed: u64) -> 
     }
     let mut labels = vec![0; pts.len()];
     d.label_batch(&pts, &mut labels)?;
+    record_probe_volumes(&labels, n, step, d.bbox());
     let idx = |i: usize, j: usize, k: usize| (i * n + j) * n + k;
     let cube = |i: usize, j: usize, k: usize| (i * r + j) * r + k;
     let mut queries = Vec::new();

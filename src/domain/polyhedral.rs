@@ -1126,6 +1126,36 @@ impl PolyhedralDomain {
         Some((s, t, front))
     }
 
+    /// The distance from `p` (a point of triangle `src`) along the unit direction `dir` to the
+    /// first other triangle the segment of length `len` meets, when that triangle faces
+    /// `src` (unit normals within about 37 degrees of parallel, either orientation): the
+    /// opposite wall of a thin part or of a narrow gap. `None` when nothing is met, or when
+    /// the first triangle met is steep (the other face of a crease). See [`super::thickness`].
+    fn facing_hit(&self, src: u32, p: DVec3, dir: DVec3, len: f64, scratch: &mut Vec<u32>) -> Option<f64> {
+        let b = p + dir * len;
+        scratch.clear();
+        self.candidates_uncached(p, b, scratch);
+        let mut best: Option<(f64, u32)> = None;
+        for &t in scratch.iter() {
+            if t == src {
+                continue;
+            }
+            let tr = self.tri(t as usize);
+            if !segment_touches_triangle(p, b, tr) {
+                continue;
+            }
+            let n = (tr[1] - tr[0]).cross(tr[2] - tr[0]);
+            let (da, db) = (n.dot(p - tr[0]), n.dot(b - tr[0]));
+            let s = if da != db { da / (da - db) } else { 0.0 };
+            if s > 0.0 && best.is_none_or(|(bs, _)| s < bs) {
+                best = Some((s, t));
+            }
+        }
+        let (s, t) = best?;
+        let normal = |tr: [DVec3; 3]| (tr[1] - tr[0]).cross(tr[2] - tr[0]).normalize_or_zero();
+        (normal(self.tri(t as usize)).dot(normal(self.tri(src as usize))).abs() >= 0.8).then_some(s * len)
+    }
+
     /// Label by ray casting: the side of the nearest crossing along a few fixed directions
     /// (majority vote; a ray whose nearest crossing is degenerate is replaced).
     fn cast_label(&self, p: DVec3) -> Label {
@@ -1381,6 +1411,14 @@ impl Domain for PolyhedralDomain {
 
     fn known_volumes(&self) -> Option<Vec<(Label, f64)>> {
         self.volumes.clone()
+    }
+
+    fn thickness(&self, cap: f64, max_samples: usize) -> Option<super::thickness::ThicknessField> {
+        let tris: Vec<[DVec3; 3]> = (0..self.tris.len()).map(|i| self.tri(i)).collect();
+        let mut scratch = Vec::new();
+        Some(super::thickness::ThicknessField::sample(&tris, cap, max_samples, |src, p, d, len| {
+            self.facing_hit(src, p, d, len, &mut scratch)
+        }))
     }
 
     fn describe(&self) -> String {

@@ -33,6 +33,17 @@ use crate::geometry::DVec3;
 use crate::mesh::Mesh;
 use queue::IndexedHeap;
 use std::fmt;
+use std::sync::Arc;
+
+/// Without a size criterion and without a vertex budget, a run whose default sizes (which
+/// follow thin parts) need more vertices than this is refused with [`MeshError::TooThin`].
+pub const DEFAULT_SIZE_VERTICES: usize = 1_000_000;
+
+/// Facets between equal labels are refined down to this fraction of the facet size.
+const EQUAL_LABEL_REFINEMENT: f64 = 0.25;
+
+/// Samples of the domain's thickness for default sizes (see `domain::thickness`).
+const THICKNESS_SAMPLES: usize = 400_000;
 
 /// Options of a meshing run besides the criteria.
 #[derive(Clone, Debug)]
@@ -154,6 +165,22 @@ pub enum MeshError {
         /// The budget.
         limit: usize,
     },
+    /// No size was given and the default sizes, which follow the domain's thin parts, would
+    /// need more than [`DEFAULT_SIZE_VERTICES`] vertices (without a vertex budget).
+    TooThin {
+        /// The domain's description.
+        domain: String,
+        /// The thinnest place's thickness.
+        thickness: f64,
+        /// Where it is (a surface point).
+        at: [f64; 3],
+        /// The domain's bounding box diagonal.
+        diagonal: f64,
+        /// Estimated vertex count of the default sizes.
+        estimate: f64,
+        /// The default run's vertex count limit.
+        budget: usize,
+    },
     /// The time budget was reached; the partial mesh is available.
     TimeLimit {
         /// The budget, seconds.
@@ -186,6 +213,39 @@ impl fmt::Display for MeshError {
                  (for a function, check its sign convention, f < 0 inside, and the bounding radius); \
                  give initial points on the surface, or smaller sizes"
             ),
+            MeshError::TooThin { domain, thickness, at, diagonal, estimate, budget } => {
+                let g = crate::criteria::length;
+                write!(
+                    f,
+                    "{domain} has parts {} thick (the thinnest near ({}, {}, {})), 1/{:.0} of its bounding \
+                     box diagonal: default sizes that respect them need about {estimate:.1e} vertices, more \
+                     than a run without sizes makes ({budget}); ",
+                    g(*thickness),
+                    g(at[0]),
+                    g(at[1]),
+                    g(at[2]),
+                    diagonal / thickness,
+                )?;
+                let capacity = crate::sys::memory_bytes().unwrap_or(f64::INFINITY) / 1000.0;
+                if *estimate <= capacity {
+                    write!(
+                        f,
+                        "set a vertex budget (--max-vertices, maxVertices) of about {:.1e} to mesh it so, or ",
+                        (estimate * 1.5).ceil()
+                    )?;
+                } else {
+                    write!(
+                        f,
+                        "that is beyond this machine's memory (about {capacity:.0e} vertices; a thickness that \
+                         goes down to nothing, as at a knife edge, cannot be followed): "
+                    )?;
+                }
+                write!(
+                    f,
+                    "give smaller sizes yourself (facet_size, facet_distance, cell_size; parts thinner than \
+                     the facet size may come out wrong, which a volume warning reports)"
+                )
+            }
             MeshError::MaxVertices { limit } => write!(
                 f,
                 "stopped at the vertex budget ({limit} vertices) before the criteria were met: the \
@@ -263,6 +323,9 @@ pub struct Mesher {
     feature_counts: FeatureCounts,
     /// Rounds of the manifold repair so far, and whether a round refined nothing new.
     manifold_rounds: usize,
+    /// The subdomain volumes estimated by the initial grid probe, when the domain probed
+    /// (for the check of the result of a domain that does not know its volumes).
+    probe_volumes: Option<crate::domain::ProbeVolumes>,
 }
 
 /// What the protection of sharp features put in the mesh.
@@ -287,8 +350,36 @@ impl Mesher {
     pub fn new(domain: Box<dyn Domain>, mut criteria: Criteria, options: MeshOptions) -> Result<Self, MeshError> {
         let mut warnings = criteria.validate().map_err(MeshError::Criteria)?;
         let bbox = domain.bbox();
-        if let Some(m) = criteria.with_default_sizes(&bbox) {
+        // Default sizes follow thin parts (see `domain::thickness`): the domain's thickness
+        // below the default size, when the caller gave no size.
+        let thickness = if criteria.has_size() {
+            None
+        } else {
+            domain.thickness(Criteria::default_size(&bbox), THICKNESS_SAMPLES).filter(|f| f.is_thin()).map(Arc::new)
+        };
+        if let Some(m) = criteria.with_default_sizes(&bbox, thickness.clone()) {
             warnings.push(m);
+        }
+        if let Some(f) = &thickness {
+            let estimate = f.surface_vertices(|p| f.at(p));
+            let budget = options.max_vertices;
+            if estimate > DEFAULT_SIZE_VERTICES as f64 && budget.is_none() {
+                let place = f.thinnest().expect("thin");
+                return Err(MeshError::TooThin {
+                    domain: domain.describe(),
+                    thickness: place.thickness,
+                    at: place.point.to_array(),
+                    diagonal: bbox.diagonal(),
+                    estimate,
+                    budget: DEFAULT_SIZE_VERTICES,
+                });
+            }
+            if let Some(m) = budget.filter(|&m| estimate > m as f64) {
+                warnings.push(format!(
+                    "the default sizes follow this domain's thin parts and need about {estimate:.1e} \
+                     vertices, more than the vertex budget of {m}: the run will stop at the budget"
+                ));
+            }
         }
         // A rough upper estimate of the vertex count from the smallest constant size over the
         // box, to warn before a run that would take very long or exhaust memory.
@@ -328,6 +419,7 @@ impl Mesher {
             failed: None,
             feature_counts: FeatureCounts::default(),
             manifold_rounds: 0,
+            probe_volumes: None,
         })
     }
 
@@ -501,7 +593,10 @@ impl Mesher {
         if verify::is_empty(cx) {
             return Err(self.fail(MeshError::NoSurface { domain: self.domain.describe() }));
         }
-        if let Some(w) = verify::volume_warning(cx, self.domain.as_ref()) {
+        if let Some(w) = verify::volume_warning(cx, self.domain.as_ref(), self.probe_volumes.as_ref()) {
+            self.warnings.push(w);
+        }
+        if let Some(w) = verify::thin_warning(cx) {
             self.warnings.push(w);
         }
         Ok(())
@@ -525,7 +620,9 @@ impl Mesher {
     fn initialize(&mut self) -> Result<(), MeshError> {
         let bbox = self.domain.bbox();
         let spacing = self.criteria.spacing_hint(&bbox);
+        crate::domain::take_probe_volumes();
         let pts = self.domain.initial_points(spacing, self.options.seed)?;
+        self.probe_volumes = crate::domain::take_probe_volumes();
         let mut points: Vec<DVec3> = pts.iter().map(|s| s.point).collect();
         points.extend(self.options.initial_points.iter().copied());
         if points.len() < 4 {
@@ -642,6 +739,16 @@ impl Mesher {
                 self.fqueue.push(id, f.radius);
                 continue;
             }
+            // A facet between two cells of one label: the surface is crossed twice across it
+            // (a part or gap thinner than the sampling). Its surface center is inserted as
+            // for a bad facet while it is larger than a quarter of the facet size there
+            // (never below facet_min_size): thin parts are resolved to 4x the sizes asked
+            // for, no further (the rest is reported at the end), so refinement terminates
+            // even where the thickness goes down to nothing.
+            if f.equal_labels && !self.options.surface_only && f.radius > self.equal_label_floor(f.center, f.sides) {
+                self.fqueue.push(id, f.radius);
+                continue;
+            }
             let info = FacetInfo {
                 tri: f.verts.map(|x| tri.point(VertexId(x))),
                 center: f.center,
@@ -670,6 +777,17 @@ impl Mesher {
             }
         }
         Ok(())
+    }
+
+    /// The radius down to which facets between equal labels are refined (see
+    /// `queue_changes`): a quarter of the facet size at `center` (of the typical spacing
+    /// without one), at least `facet_min_size`.
+    fn equal_label_floor(&self, center: DVec3, sides: (crate::domain::Label, crate::domain::Label)) -> f64 {
+        let size = match &self.criteria.facet_size {
+            Some(s) => s.at_surface(center, sides),
+            None => self.criteria.spacing_hint(&self.domain.bbox()),
+        };
+        crate::geometry::fmax(EQUAL_LABEL_REFINEMENT * size, self.criteria.facet_min_size.unwrap_or(0.0))
     }
 
     /// Records `e` as the error that stops the run for good, and returns it.

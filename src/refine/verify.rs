@@ -12,7 +12,7 @@
 //!   surface mesh within its facet distance.
 
 use crate::complex::Complex;
-use crate::domain::{Domain, Label};
+use crate::domain::{Domain, Label, ProbeVolumes};
 use crate::criteria::{Criteria, CriteriaError, SizingField};
 use std::collections::BTreeMap;
 
@@ -40,18 +40,27 @@ pub fn mesh_volumes(cx: &Complex) -> BTreeMap<Label, f64> {
 
 /// A warning when the mesh's volumes differ from the domain's known ones (see the module
 /// documentation), or `None`.
-pub fn volume_warning(cx: &Complex, domain: &dyn Domain) -> Option<String> {
+///
+/// A domain that does not know its volumes (a function, a callback) is checked against the
+/// estimate of its initial grid probe (`probe`, see [`ProbeVolumes`]), with the estimate's
+/// error allowance added to the tolerance.
+pub fn volume_warning(cx: &Complex, domain: &dyn Domain, probe: Option<&ProbeVolumes>) -> Option<String> {
     if cx.surface_only() {
         return None;
     }
-    let known = domain.known_volumes()?;
+    let (known, slack, whose) = match domain.known_volumes() {
+        Some(k) => (k, 0.0, "the domain's is"),
+        None => {
+            let p = probe?;
+            (p.volumes.clone(), p.tolerance(), "grid probing of the domain estimates")
+        }
+    };
     let total_known: f64 = known.iter().map(|(_, v)| v.abs()).sum();
     if !(total_known.is_finite() && total_known > 0.0) {
         return None;
     }
     let mesh = mesh_volumes(cx);
     let total_mesh: f64 = mesh.values().sum();
-    let rel = (total_mesh - total_known).abs() / total_known;
     let mut worst: Option<(Label, f64, f64, f64)> = None;
     for &(l, v) in &known {
         let m = mesh.get(&l).copied().unwrap_or(0.0);
@@ -60,16 +69,16 @@ pub fn volume_warning(cx: &Complex, domain: &dyn Domain) -> Option<String> {
             continue;
         }
         let r = (m - v).abs() / v.abs();
-        if r > 2.0 * VOLUME_TOLERANCE && worst.is_none_or(|w| r > w.3) {
+        if (m - v).abs() > 2.0 * VOLUME_TOLERANCE * v.abs() + slack && worst.is_none_or(|w| r > w.3) {
             worst = Some((l, m, v, r));
         }
     }
-    if rel <= VOLUME_TOLERANCE && worst.is_none() {
+    if (total_mesh - total_known).abs() <= VOLUME_TOLERANCE * total_known + slack && worst.is_none() {
         return None;
     }
     let g = crate::criteria::length;
     let mut msg = format!(
-        "{VOLUME_WARNING}: its volume is {} where the domain's is {} ({:+.1}%)",
+        "{VOLUME_WARNING}: its volume is {} where {whose} {} ({:+.1}%)",
         crate::criteria::length(total_mesh),
         crate::criteria::length(total_known),
         100.0 * (total_mesh - total_known) / total_known
@@ -82,6 +91,34 @@ pub fn volume_warning(cx: &Complex, domain: &dyn Domain) -> Option<String> {
          facet_distance, cell_size) and check the input's sides (nested or overlapping surfaces)",
     );
     Some(msg)
+}
+
+/// How the warning about facets between equal labels starts.
+pub const THIN_WARNING: &str = "the surface is crossed twice within";
+
+/// A warning when facets of `Del|S` between two cells of one label are left (see
+/// [`crate::complex::SurfaceFacet::equal_labels`]): there the surface passes through a part
+/// or a gap thinner than the sampling, which the mesh misses or fills.
+pub fn thin_warning(cx: &Complex) -> Option<String> {
+    let mut n = 0usize;
+    let mut largest: Option<(f64, crate::geometry::DVec3)> = None;
+    for f in cx.equal_label_facets() {
+        n += 1;
+        if largest.is_none_or(|(r, _)| f.radius > r) {
+            largest = Some((f.radius, f.center));
+        }
+    }
+    let (r, p) = largest?;
+    let g = crate::criteria::length;
+    Some(format!(
+        "{THIN_WARNING} {n} surface facets (the largest of radius {} near ({}, {}, {})): a part or a gap \
+         thinner than the sampling there is missing or filled in the mesh; give smaller sizes there \
+         (facet_size, facet_min_size)",
+        g(r),
+        g(p.x),
+        g(p.y),
+        g(p.z)
+    ))
 }
 
 /// Is the finished complex empty (nothing of the domain in the mesh)?

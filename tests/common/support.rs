@@ -65,3 +65,25 @@ pub fn written(f: impl FnOnce(&mut Vec<u8>) -> std::io::Result<()>) -> Vec<u8> {
 pub fn text_of(f: impl FnOnce(&mut Vec<u8>) -> std::io::Result<()>) -> String {
     String::from_utf8(written(f)).expect("the writer writes UTF-8")
 }
+
+/// The total volume of the tetrahedra of a Medit `.mesh` file, read independently of the
+/// library's writer (sections `Vertices` and `Tetrahedra`, 1-based indices).
+pub fn medit_volume(path: &std::path::Path) -> f64 {
+    let s = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let words: Vec<&str> = s.split_whitespace().collect();
+    let section = |name: &str| words.iter().position(|w| *w == name).unwrap_or_else(|| panic!("no {name} in {}", path.display()));
+    let num = |i: usize| -> f64 { words[i].parse().unwrap_or_else(|_| panic!("not a number: {}", words[i])) };
+    let v = section("Vertices");
+    let nv = num(v + 1) as usize;
+    let pts: Vec<[f64; 3]> = (0..nv).map(|k| [num(v + 2 + 4 * k), num(v + 3 + 4 * k), num(v + 4 + 4 * k)]).collect();
+    let t = section("Tetrahedra");
+    let nt = num(t + 1) as usize;
+    let mut vol = 0.0;
+    for k in 0..nt {
+        let q: Vec<[f64; 3]> = (0..4).map(|j| pts[num(t + 2 + 5 * k + j) as usize - 1]).collect();
+        let d = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        let (u, w, x) = (d(q[1], q[0]), d(q[2], q[0]), d(q[3], q[0]));
+        vol += (u[0] * (w[1] * x[2] - w[2] * x[1]) - u[1] * (w[0] * x[2] - w[2] * x[0]) + u[2] * (w[0] * x[1] - w[1] * x[0])).abs() / 6.0;
+    }
+    vol
+}

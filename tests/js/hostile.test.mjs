@@ -126,11 +126,18 @@ test('two nested shells in one OFF are read by parity (a cavity)', async () => {
   }
 });
 
-test('a thin plate meshed with default sizes is either right or loudly wrong', async () => {
+test('a thin plate that default sizes cannot follow is refused with the thickness and the fix', async () => {
   const surface = boxesOff([[[0, 0, 0], [10, 10, 0.01], false]]);
+  await rejects({ domain: { surface, format: 'off' } }, [/has parts 0\.01 thick/, /maxVertices/, /smaller sizes/], 'INVALID_INPUT');
+});
+
+test('default sizes follow a thin plate: its volume is kept', async () => {
+  const surface = boxesOff([[[0, 0, 0], [1, 1, 0.01], false]]);
   const r = await mesh({ domain: { surface, format: 'off' } });
   const v = volume(r);
-  if (Math.abs(v - 1) > 0.05) assert.ok(r.warnings.some((w) => /does not match its domain/.test(w)), `volume ${v}: ${JSON.stringify(r.warnings)}`);
+  assert.ok(Math.abs(v - 0.01) < 0.0005, `volume ${v}, expected 0.01`);
+  assert.ok(r.warnings.some((w) => /lowered to the local thickness/.test(w)), JSON.stringify(r.warnings));
+  assert.ok(!r.warnings.some((w) => /does not match/.test(w)), JSON.stringify(r.warnings));
 });
 
 // ----- 2. bounded runs --------------------------------------------------------------------
