@@ -399,4 +399,16 @@ fn a_function_domain_is_checked_against_its_probed_volume() {
     assert!(w.contains("grid probing of the domain estimates"), "{w}");
     assert_eq!(run(0.1, 0.05), None);
     assert_eq!(run(0.0, 0.1), None);
+    // The shell alone, thinner than the sampling: no surface is found, and the error says
+    // that the probe saw parts inside (not "check the sign convention").
+    let f = |p: DVec3| Ok(((p.length() - 1.0).abs() < 0.01) as i32);
+    let d = LabeledDomain::new(f, bounds, 1e-4, "thin shell").unwrap();
+    let mut m = Mesher::new(Box::new(d), support::criteria(25.0, 0.1, 0.01, 3.0, 0.1), Default::default()).unwrap();
+    match m.run() {
+        Err(e @ delmesh::refine::MeshError::NoSurface { probed_volume: Some(v), .. }) => {
+            assert!((v - 0.2513).abs() < 0.1, "{v}");
+            assert!(e.to_string().contains("thinner than the sampling") && e.to_string().contains("smaller sizes"), "{e}");
+        }
+        other => panic!("expected NoSurface with a probed volume, got {other:?}"),
+    }
 }

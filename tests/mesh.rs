@@ -547,7 +547,7 @@ fn a_domain_without_surface_is_an_error() {
         let d = implicit_domain(f, bounds, 1e-3, name).unwrap();
         let mut m = Mesher::new(Box::new(d), criteria(30.0, 0.1, 0.01, 2.0, 0.1), MeshOptions::default()).unwrap();
         match m.run() {
-            Err(MeshError::NoSurface { domain }) => {
+            Err(MeshError::NoSurface { domain, .. }) => {
                 assert!(domain.contains(name), "'{domain}' does not name the domain '{name}'")
             }
             other => panic!("{name}: expected NoSurface, got {other:?}"),

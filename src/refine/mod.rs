@@ -159,6 +159,9 @@ pub enum MeshError {
     NoSurface {
         /// The domain's description.
         domain: String,
+        /// The volume inside the domain that its initial grid probe saw (`None`: none, or
+        /// no probe): then the domain has parts, thinner than the sampling.
+        probed_volume: Option<f64>,
     },
     /// The vertex budget was reached; the partial mesh is available.
     MaxVertices {
@@ -207,7 +210,14 @@ impl fmt::Display for MeshError {
             MeshError::Domain(e) => write!(f, "domain error: {e}"),
             MeshError::Criteria(e) => write!(f, "invalid criteria: {e}"),
             MeshError::Triangulation(e) => write!(f, "triangulation error: {e}"),
-            MeshError::NoSurface { domain } => write!(
+            MeshError::NoSurface { domain, probed_volume: Some(v) } => write!(
+                f,
+                "no surface found in {domain}, although its grid probe found parts inside it (volume \
+                 about {}): they are thinner than the sampling, and refinement never met their \
+                 surface; give smaller sizes (facet_size, cell_size), or initial points on the surface",
+                crate::criteria::length(*v)
+            ),
+            MeshError::NoSurface { domain, probed_volume: None } => write!(
                 f,
                 "no surface found in {domain}: its labels do not change between the initial points \
                  (for a function, check its sign convention, f < 0 inside, and the bounding radius); \
@@ -591,7 +601,7 @@ impl Mesher {
     fn check_result(&mut self) -> Result<(), MeshError> {
         let Some(cx) = &self.complex else { return Ok(()) };
         if verify::is_empty(cx) {
-            return Err(self.fail(MeshError::NoSurface { domain: self.domain.describe() }));
+            return Err(self.fail(self.no_surface()));
         }
         if let Some(w) = verify::volume_warning(cx, self.domain.as_ref(), self.probe_volumes.as_ref()) {
             self.warnings.push(w);
@@ -626,9 +636,7 @@ impl Mesher {
         let mut points: Vec<DVec3> = pts.iter().map(|s| s.point).collect();
         points.extend(self.options.initial_points.iter().copied());
         if points.len() < 4 {
-            return Err(MeshError::NoSurface {
-                domain: self.domain.describe(),
-            });
+            return Err(self.no_surface());
         }
         // Protecting balls for sharp features: weighted points, and the surface points that
         // are not inside one.
@@ -668,9 +676,7 @@ impl Mesher {
         };
         let mut tri = Triangulation::bulk(&points, weights.as_deref(), self.options.seed)?;
         if !tri.is_3d() {
-            return Err(MeshError::NoSurface {
-                domain: self.domain.describe(),
-            });
+            return Err(self.no_surface());
         }
         tri.enable_locate_grid(bbox.min, bbox.max);
         let mut cx = Complex::new(tri, DIM_SURFACE, self.options.surface_only);
@@ -701,9 +707,7 @@ impl Mesher {
         if cx.num_surface_facets() == 0 {
             // Refinement only ever starts from restricted facets: with none, the result
             // would be an empty mesh.
-            return Err(MeshError::NoSurface {
-                domain: self.domain.describe(),
-            });
+            return Err(self.no_surface());
         }
         if let Some(m) = self.options.max_vertices {
             let n = cx.triangulation().num_vertices();
@@ -788,6 +792,12 @@ impl Mesher {
             None => self.criteria.spacing_hint(&self.domain.bbox()),
         };
         crate::geometry::fmax(EQUAL_LABEL_REFINEMENT * size, self.criteria.facet_min_size.unwrap_or(0.0))
+    }
+
+    /// [`MeshError::NoSurface`] for this domain, with the volume its probe saw.
+    fn no_surface(&self) -> MeshError {
+        let v: f64 = self.probe_volumes.iter().flat_map(|p| p.volumes.iter().map(|(_, v)| v)).sum();
+        MeshError::NoSurface { domain: self.domain.describe(), probed_volume: (v > 0.0).then_some(v) }
     }
 
     /// Records `e` as the error that stops the run for good, and returns it.
