@@ -14,6 +14,8 @@
 mod checker;
 #[path = "common/hausdorff.rs"]
 mod hausdorff;
+#[path = "common/shapes.rs"]
+mod shapes;
 #[path = "common/support.rs"]
 mod support;
 
@@ -27,6 +29,7 @@ use delmesh::mesh::Mesh;
 use delmesh::optimize::{OptimizeOptions, Optimizer, Stage, StageOptions, StageStats};
 use delmesh::refine::{MeshOptions, Mesher, Phase};
 use delmesh::VertexId;
+use shapes::{boxed, cylinder, read_off};
 use std::collections::BTreeMap;
 use support::{criteria, ok};
 
@@ -374,19 +377,6 @@ fn labeled_image_liver_default_stages() {
 
 // ----- sharp features (--features): corners, curves, protecting balls and feature edges stay
 
-/// A box [0, a] x [0, b] x [0, c] with outward triangles (12 creases, 8 corners).
-fn boxed(a: f64, b: f64, c: f64) -> delmesh::model::TriangleMesh {
-    let v: Vec<DVec3> = (0..8)
-        .map(|i| DVec3::new(a * (i & 1) as f64, b * ((i >> 1) & 1) as f64, c * ((i >> 2) & 1) as f64))
-        .collect();
-    let mut t = Vec::new();
-    for q in support::CUBE_QUADS {
-        t.push([q[0], q[1], q[2]]);
-        t.push([q[0], q[2], q[3]]);
-    }
-    delmesh::model::TriangleMesh { vertices: v, triangles: t, patches: Vec::new() }
-}
-
 /// Refines a polyhedral part with its sharp features detected at 60 degrees (as `--features`),
 /// then runs `opts` with every check of `optimize_checked` (boundary vertices exactly on the
 /// input surface), and checks the feature edges after every stage as edges of the boundary.
@@ -443,10 +433,6 @@ fn assert_feature_edges_on_boundary(name: &str, mesh: &Mesh) {
     }
 }
 
-fn read_off(path: &std::path::Path) -> delmesh::model::TriangleMesh {
-    delmesh::io::readers::read_surface(&std::fs::read(path).unwrap(), None).unwrap()
-}
-
 #[test]
 fn box_with_features_every_stage_keeps_corners_and_creases() {
     let (before, after) = optimize_part("box", boxed(1.0, 0.7, 0.5), 0.1, 0.1, 0.01, &all_stages(2));
@@ -461,26 +447,6 @@ fn fandisk_with_features_default_stages() {
     let (before, after) = optimize_part("fandisk", m, 0.025, 0.05, 0.005, &OptimizeOptions::default());
     assert!(after.min_dihedral > before.min_dihedral + 5.0, "{} -> {}", before.min_dihedral, after.min_dihedral);
     assert!(after.min_dihedral > 10.0, "optimized smallest dihedral angle {}", after.min_dihedral);
-}
-
-/// A closed cylinder of radius r, height h, n sides: two rims (closed curves, no corners).
-fn cylinder(r: f64, h: f64, n: usize) -> delmesh::model::TriangleMesh {
-    let mut v = vec![DVec3::ZERO, DVec3::new(0.0, 0.0, h)];
-    for k in 0..n {
-        let t = k as f64 / n as f64 * std::f64::consts::TAU;
-        v.push(DVec3::new(r * t.cos(), r * t.sin(), 0.0));
-        v.push(DVec3::new(r * t.cos(), r * t.sin(), h));
-    }
-    let mut t = Vec::new();
-    for k in 0..n as u32 {
-        let (a0, a1) = (2 + 2 * k, 3 + 2 * k);
-        let (b0, b1) = (2 + 2 * ((k + 1) % n as u32), 3 + 2 * ((k + 1) % n as u32));
-        t.push([0, b0, a0]);
-        t.push([1, a1, b1]);
-        t.push([a0, b0, b1]);
-        t.push([a0, b1, a1]);
-    }
-    delmesh::model::TriangleMesh { vertices: v, triangles: t, patches: Vec::new() }
 }
 
 #[test]
