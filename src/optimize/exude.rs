@@ -16,7 +16,7 @@
 
 use super::local::{label_near, Engine, Rules, NO_CELL_COS};
 use super::quality::cos_min_dihedral;
-use super::{OptimizeError, Rounds, StageOptions};
+use super::{MoveCount, OptimizeError, Rounds, StageOptions};
 use crate::complex::{face_key, Complex, DIM_CURVE};
 use crate::delaunay::{CellId, VertexId, INFINITE};
 use crate::domain::{Domain, Label};
@@ -30,10 +30,8 @@ const MAX_EVENTS: usize = 10;
 /// The exudation stage. See the module documentation.
 pub(super) struct Exuder {
     pub(super) rounds: Rounds,
-    pub moves: usize,
-    pub moved: Vec<bool>,
-    /// Distinct vertices moved.
-    pub moved_count: usize,
+    /// New weights kept.
+    pub(super) count: MoveCount,
     // Scratch.
     pts: Vec<DVec3>,
     hints: Vec<(DVec3, Label)>,
@@ -45,9 +43,7 @@ impl Exuder {
     pub fn new(opts: &StageOptions) -> Exuder {
         Exuder {
             rounds: Rounds::new(opts),
-            moves: 0,
-            moved: Vec::new(),
-            moved_count: 0,
+            count: MoveCount::default(),
             pts: Vec::new(),
             hints: Vec::new(),
             near: Vec::new(),
@@ -92,15 +88,8 @@ impl Exuder {
             self.rounds.bad.apply_changes(cx);
             return Ok(false);
         }
-        self.moves += 1;
         self.rounds.kept();
-        if self.moved.len() <= v as usize {
-            self.moved.resize(cx.triangulation().num_points().max(v as usize + 1), false);
-        }
-        if !self.moved[v as usize] {
-            self.moved[v as usize] = true;
-            self.moved_count += 1;
-        }
+        self.count.kept(v, cx.triangulation().num_points());
         Ok(true)
     }
 

@@ -458,6 +458,33 @@ impl Rounds {
     }
 }
 
+/// The changes a local stage (perturb, exude) kept: the stage's `moves` and `vertices_moved`
+/// statistics.
+#[derive(Default)]
+pub(crate) struct MoveCount {
+    /// Changes kept in total.
+    pub moves: usize,
+    /// Distinct vertices changed.
+    pub vertices: usize,
+    /// Per vertex id: changed at least once.
+    changed: Vec<bool>,
+}
+
+impl MoveCount {
+    /// A move (or new weight) of vertex `v` was kept; `num_points` is the triangulation's
+    /// number of points.
+    pub(crate) fn kept(&mut self, v: u32, num_points: usize) {
+        self.moves += 1;
+        if self.changed.len() <= v as usize {
+            self.changed.resize(num_points.max(v as usize + 1), false);
+        }
+        if !self.changed[v as usize] {
+            self.changed[v as usize] = true;
+            self.vertices += 1;
+        }
+    }
+}
+
 enum Running {
     Perturb(perturb::Perturber),
     Exude(exude::Exuder),
@@ -623,8 +650,8 @@ impl Optimizer {
             }
         }
         let (moves, moved, iterations) = match self.running.as_ref().expect("running") {
-            Running::Perturb(p) => (p.moves, p.moved_count, 0),
-            Running::Exude(x) => (x.moves, x.moved_count, 0),
+            Running::Perturb(p) => (p.count.moves, p.count.vertices, 0),
+            Running::Exude(x) => (x.count.moves, x.count.vertices, 0),
             Running::Global(g) => (g.moves, g.moved_count(), g.iterations),
         };
         let i = self.stats.len() - 1;
@@ -690,5 +717,20 @@ impl Optimizer {
             dihedral_lt_10_after: 0,
             stop: None,
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MoveCount;
+
+    #[test]
+    fn move_count_counts_changes_and_distinct_vertices() {
+        let mut c = MoveCount::default();
+        // A vertex beyond the point count given (a stale count) still gets its flag.
+        for (v, n) in [(3, 2), (0, 10), (3, 10), (12, 10), (0, 13)] {
+            c.kept(v, n);
+        }
+        assert_eq!((c.moves, c.vertices), (5, 3));
     }
 }

@@ -16,7 +16,7 @@
 
 use super::local::{Engine, Probe, Rules};
 use super::quality::{cos_deg, cos_min_dihedral};
-use super::{OptimizeError, Rounds, StageOptions};
+use super::{MoveCount, OptimizeError, Rounds, StageOptions};
 use crate::complex::{face_key, Complex, OUTWARD, DIM_SURFACE};
 use crate::delaunay::{VertexId, INFINITE};
 use crate::domain::{Domain, DomainError, SegmentQuery};
@@ -30,11 +30,8 @@ const MAX_TRIES: usize = 3;
 pub(super) struct Perturber {
     pub(super) rounds: Rounds,
     rng: Rng,
-    /// Moves kept in total.
-    pub moves: usize,
-    pub moved: Vec<bool>,
-    /// Distinct vertices moved.
-    pub moved_count: usize,
+    /// Moves kept.
+    pub(super) count: MoveCount,
     cands: Vec<DVec3>,
     /// Number of directed candidates at the front of `cands`.
     directed: usize,
@@ -45,9 +42,7 @@ impl Perturber {
         Perturber {
             rounds: Rounds::new(opts),
             rng: Rng::new(seed ^ 0x5EED_9E27),
-            moves: 0,
-            moved: Vec::new(),
-            moved_count: 0,
+            count: MoveCount::default(),
             cands: Vec::new(),
             directed: 0,
         }
@@ -140,15 +135,8 @@ impl Perturber {
         if !kept {
             return Ok(false);
         }
-        self.moves += 1;
         self.rounds.kept();
-        if self.moved.len() <= v as usize {
-            self.moved.resize(cx.triangulation().num_points().max(v as usize + 1), false);
-        }
-        if !self.moved[v as usize] {
-            self.moved[v as usize] = true;
-            self.moved_count += 1;
-        }
+        self.count.kept(v, cx.triangulation().num_points());
         Ok(true)
     }
 
