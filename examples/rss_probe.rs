@@ -9,7 +9,7 @@ fn main() {
     let c = Criteria { facet_angle: Some(30.0), facet_size: Some(s.into()), facet_distance: Some(std::env::args().nth(3).and_then(|x| x.parse::<f64>().ok()).unwrap_or(0.025).into()), cell_radius_edge_ratio: Some(2.0), cell_size: Some(s.into()), ..Default::default() };
     let mut m = Mesher::new(d, c, MeshOptions::default()).unwrap();
     m.step(1).unwrap(); println!("after init {}", hwm());
-    loop { let p = m.step(1000).unwrap(); if p.phase == delmesh::refine::Phase::Surface { continue; } if p.phase == delmesh::refine::Phase::Done { break; } }
+    while m.step(1000).unwrap().phase != delmesh::refine::Phase::Done {}
     println!("after run {} cells cap {} live {} finite {} verts {}", hwm(), m.triangulation().cell_capacity(), m.triangulation().num_cells(), m.triangulation().num_finite_cells(), m.triangulation().num_vertices());
     let mesh = m.mesh(); println!("after mesh {} (tets {})", hwm(), mesh.num_tetrahedra());
     let q = mesh.quality(); println!("after quality {} {}", hwm(), q.min_dihedral_deg);

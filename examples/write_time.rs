@@ -25,7 +25,8 @@ fn main() {
     let mesh = m.mesh();
     println!("meshing {mesh_s:.3} s, extracting {:.3} s, {} tetrahedra", t.elapsed().as_secs_f64(), mesh.num_tetrahedra());
     type W<'a> = &'a mut dyn Write;
-    let writers: [(&str, &dyn Fn(W) -> std::io::Result<()>); 6] = [
+    type Writer<'a> = &'a dyn Fn(W) -> std::io::Result<()>;
+    let writers: [(&str, Writer); 6] = [
         ("mesh", &|w| medit::write_medit(w, &mesh)),
         ("vtu", &|w| vtu::write_vtu(w, &mesh)),
         ("msh", &|w| msh::write_msh(w, &mesh, false)),

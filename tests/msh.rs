@@ -82,14 +82,16 @@ fn python(script: &str, path: &Path, what: &str) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
+/// (dimension, physical tag) -> element tag -> (type, nodes)
+type Elements = BTreeMap<(i32, i32), BTreeMap<usize, (i32, Vec<usize>)>>;
+
 /// What gmsh read.
 #[derive(Default, Debug)]
 struct GmshView {
     nodes: BTreeMap<usize, [f64; 3]>,
     /// (dimension, physical tag) -> name
     groups: BTreeMap<(i32, i32), String>,
-    /// (dimension, physical tag) -> element tag -> (type, nodes)
-    elements: BTreeMap<(i32, i32), BTreeMap<usize, (i32, Vec<usize>)>>,
+    elements: Elements,
     entities: Vec<(i32, i32)>,
     boundaries: BTreeMap<i32, Vec<i32>>,
 }
@@ -134,7 +136,7 @@ fn check_with_gmsh(path: &Path, m: &Mesh, edges: &[u32], edge_labels: &[i32], ph
     }
     let (nt, nf) = (m.num_tetrahedra(), m.num_triangles());
     // Expected: (dim, physical) -> tag -> (type, nodes), from the mesh's arrays.
-    let mut want: BTreeMap<(i32, i32), BTreeMap<usize, (i32, Vec<usize>)>> = BTreeMap::new();
+    let mut want: Elements = BTreeMap::new();
     let mut add = |dim: i32, label: i32, tag: usize, ty: i32, nodes: &[u32]| {
         let nodes = nodes.iter().map(|&v| v as usize + 1).collect();
         want.entry((dim, physical(dim, label))).or_default().insert(tag, (ty, nodes));

@@ -108,8 +108,11 @@ fn euler_and_bad_edges(t: &[[u32; 3]]) -> (i64, usize) {
     (verts.len() as i64 - edges.len() as i64 + t.len() as i64, bad)
 }
 
+/// The fixed vertices (id, position, weight) and the feature edges (with their polyline).
+type Features = (Vec<(u32, DVec3, f64)>, Vec<((u32, u32), i32)>);
+
 /// The fixed vertices' positions and weights, and the feature edges.
-fn features_of(cx: &Complex) -> (Vec<(u32, DVec3, f64)>, Vec<((u32, u32), i32)>) {
+fn features_of(cx: &Complex) -> Features {
     let tri = cx.triangulation();
     let fixed = tri
         .vertices()
@@ -443,7 +446,7 @@ fn box_with_features_every_stage_keeps_corners_and_creases() {
 
 #[test]
 fn fandisk_with_features_default_stages() {
-    let m = read_off(&data("fandisk.off"));
+    let m = read_off(data("fandisk.off"));
     let (before, after) = optimize_part("fandisk", m, 0.025, 0.05, 0.005, &OptimizeOptions::default());
     assert!(after.min_dihedral > before.min_dihedral + 5.0, "{} -> {}", before.min_dihedral, after.min_dihedral);
     assert!(after.min_dihedral > 10.0, "optimized smallest dihedral angle {}", after.min_dihedral);

@@ -1019,7 +1019,7 @@ impl Complex {
         }
         if complete {
             self.check_boundary_is_surface()?;
-            for (&(a, b), _) in &self.feature_edges {
+            for &(a, b) in self.feature_edges.keys() {
                 if !self.is_edge(a, b) {
                     return Err(format!("feature edge ({a}, {b}) is not an edge of the triangulation"));
                 }
@@ -1106,18 +1106,15 @@ impl Complex {
                 }
                 if lc != ln {
                     boundary += 1;
-                    match rec {
-                        None => {
-                            return Err(format!(
-                                "boundary face {:?} between labels {lc} and {ln} is not a facet of Del|S",
-                                face_key(self.tri.cell_raw(c), i)
-                            ))
-                        }
-                        // The facet's sides (from the surface point on its dual) may differ
-                        // from its cells' labels where the dual crosses several surfaces (a
-                        // layer thinner than the sampling): counted by
-                        // `Complex::mislabelled_facets`, not an inconsistency of the complex.
-                        Some(_) => {}
+                    // A facet's sides (from the surface point on its dual) may differ from
+                    // its cells' labels where the dual crosses several surfaces (a layer
+                    // thinner than the sampling): counted by `Complex::mislabelled_facets`,
+                    // not an inconsistency of the complex. A missing facet is one.
+                    if rec.is_none() {
+                        return Err(format!(
+                            "boundary face {:?} between labels {lc} and {ln} is not a facet of Del|S",
+                            face_key(self.tri.cell_raw(c), i)
+                        ));
                     }
                 } else if let Some(f) = rec {
                     return Err(format!(

@@ -202,7 +202,7 @@ impl BrickedLabels {
 /// The image's extent (voxel boxes included), grown by one voxel so that the bounding box's
 /// boundary is outside the domain.
 fn image_bounds(img: &Image3) -> Result<Bounds, DomainError> {
-    if img.dims.iter().any(|&d| d == 0) {
+    if img.dims.contains(&0) {
         return Err(DomainError::new("the image is empty (a dimension is 0)"));
     }
     if !(img.spacing.is_finite() && img.spacing.min_element() > 0.0) {

@@ -550,7 +550,10 @@ mod tests {
         for (i, (want, tol)) in exact_center(p, w, scale).into_iter().enumerate() {
             assert!((c[i] - want).abs() <= tol, "cell {p:?} w {w:?} scale {scale:e}: axis {i}: {} vs {want} (tolerance {tol:e})", c[i]);
             if let Some(nv) = naive {
-                naive_bad |= !((nv[i] - want).abs() <= tol);
+                // NaN-aware: a NaN coordinate is bad.
+                #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                let bad = !((nv[i] - want).abs() <= tol);
+                naive_bad |= bad;
             }
         }
         naive_bad
@@ -632,7 +635,7 @@ mod tests {
         let c = DVec3::new(-1.0, 1.0, -1.0);
         let d = DVec3::new(-1.0, -1.0, 1.0);
         for x in dihedral_angles_deg(a, b, c, d) {
-            assert!((x - 70.528779365509308).abs() < 1e-9, "{x}");
+            assert!((x - 70.52877936550931).abs() < 1e-9, "{x}");
         }
         for x in triangle_angles_deg(a, b, c) {
             assert!((x - 60.0).abs() < 1e-9);

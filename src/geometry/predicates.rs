@@ -893,7 +893,7 @@ mod tests {
                     let r = (a - cc).length();
                     let dir = (e - cc).normalize_or_zero();
                     e = cc + dir * r;
-                    d = d + DVec3::ZERO;
+                    d += DVec3::ZERO;
                 }
             }
             let p = [a, b, c, d, e];

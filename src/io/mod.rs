@@ -133,7 +133,9 @@ mod tests {
     fn check_mesh_names_the_first_inconsistent_array() {
         assert_eq!(check_mesh(&tet(), false), Ok(()));
         assert_eq!(check_mesh(&Mesh::default(), false), Ok(()));
-        let cases: [(fn(&mut Mesh), &str); 6] = [
+        // Each case breaks one array of the tetrahedron and names the message.
+        type Break = fn(&mut Mesh);
+        let cases: [(Break, &str); 6] = [
             (|m| m.positions.push(1.0), "positions: 13 values, not a multiple of 3"),
             (|m| m.tetrahedra.push(1), "tetrahedra: 5 values"),
             (|m| m.vertex_dimensions.pop().map(drop).unwrap_or(()), "vertex dimensions: 3 values for 4 vertices"),

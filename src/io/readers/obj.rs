@@ -108,7 +108,7 @@ pub fn read_obj(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
                     })?;
                     let idx = if i > 0 {
                         let i = i as u64;
-                        if max_ref.map_or(true, |(m, _)| m < i) {
+                        if max_ref.is_none_or(|(m, _)| m < i) {
                             max_ref = Some((i, ln));
                         }
                         if i > u32::MAX as u64 {

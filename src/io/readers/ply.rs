@@ -453,7 +453,7 @@ pub fn read_ply(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
         if el
             .count
             .checked_mul(min_size as u64)
-            .map_or(true, |need| need > left as u64 + slack)
+            .is_none_or(|need| need > left as u64 + slack)
         {
             return Err(cur.err_at(cur.mark(), format!(
                 "element '{name}' declares {} instances of at least {min_size} bytes each, but only {left} bytes of data remain (header line {})",

@@ -46,7 +46,7 @@ pub(crate) fn looks_ascii(bytes: &[u8]) -> bool {
     let rest = &bytes[start..];
     rest.len() >= 5
         && rest[..5].eq_ignore_ascii_case(b"solid")
-        && rest.get(5).map_or(true, |&c| is_space(c))
+        && rest.get(5).is_none_or(|&c| is_space(c))
         && bytes[..bytes.len().min(1024)]
             .iter()
             .all(|&c| (c >= 0x20 && c != 0x7f) || is_space(c))
