@@ -176,6 +176,11 @@ fn a_thin_plate_that_default_sizes_cannot_follow_is_refused_with_the_fix() {
     let path = write("plate.off", &boxes_off(&[([0.0; 3], [10.0, 10.0, 0.01], false)]));
     let e = cli_error(&["mesh", "--input", &path, "--stats"]);
     assert!(e.contains("has parts 0.01 thick") && e.contains("--max-vertices") && e.contains("smaller sizes"), "{e}");
+    // With a vertex budget the default sizes are used, and the run says up front that it
+    // will stop at the budget (exit code 3, a partial mesh).
+    let o = delmesh(&["mesh", "--input", &path, "--max-vertices", "3000"]);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("will stop at the budget"), "{}", text(&o.stderr));
     // With sizes given, the user's choice is meshed, and a wrong result is reported.
     let o = delmesh(&["mesh", "--input", &path, "--facet-size", "0.35", "--facet-distance", "0.035", "--stats"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
