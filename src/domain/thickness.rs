@@ -197,10 +197,21 @@ impl ThicknessField {
     /// The field at `x`: the thickness there, grown by [`GRADING`] with the distance from
     /// thin places, at most the cap.
     pub fn at(&self, x: DVec3) -> f64 {
-        let mut best = self.cap;
         if self.nodes.is_empty() {
-            return best;
+            return self.cap;
         }
+        // The facet size and the facet distance ask at the same point one after the other.
+        let key = (self as *const Self as usize, x.to_array().map(f64::to_bits));
+        if let Some(v) = LAST.with(|l| l.get()).filter(|l| l.0 == key).map(|l| l.1) {
+            return v;
+        }
+        let v = self.search(x);
+        LAST.with(|l| l.set(Some((key, v))));
+        v
+    }
+
+    fn search(&self, x: DVec3) -> f64 {
+        let mut best = self.cap;
         // Nothing is below the thinnest sample: stop as soon as it is reached (on a plate of
         // one thickness, at the first leaf).
         let floor = self.nodes[0].tmin;
@@ -210,7 +221,9 @@ impl ThicknessField {
             top -= 1;
             let nd = &self.nodes[stack[top] as usize];
             let gap = (nd.lo - x).max(x - nd.hi).max(DVec3::ZERO).length();
-            if nd.tmin + GRADING * (gap - nd.rmax).max(0.0) >= best {
+            // Within a 32nd of the best: the answer may be that much above the minimum (the
+            // sizes that much coarser), which the thickness margin of the sizes allows.
+            if (nd.tmin + GRADING * (gap - nd.rmax).max(0.0)) * (1.0 + 1.0 / 32.0) >= best {
                 continue;
             }
             if nd.left == 0 {
@@ -292,6 +305,13 @@ impl ThicknessField {
     }
 }
 
+type Memo = Option<((usize, [u64; 3]), f64)>;
+
+thread_local! {
+    /// The last query of [`ThicknessField::at`] on this thread: (field, point bits) and value.
+    static LAST: std::cell::Cell<Memo> = const { std::cell::Cell::new(None) };
+}
+
 #[inline]
 fn box_gap(nd: &Node, x: DVec3) -> f64 {
     (nd.lo - x).max(x - nd.hi).max(DVec3::ZERO).length_squared()
@@ -352,7 +372,7 @@ mod tests {
     }
 
     #[test]
-    fn the_tree_answers_as_the_brute_force_minimum() {
+    fn the_tree_answers_within_a_32nd_of_the_brute_force_minimum() {
         let mut rng = crate::rng::Rng::new(7);
         let mut f = ThicknessField {
             cap: 1.0,
@@ -379,7 +399,8 @@ mod tests {
         let reference = ThicknessField { pts: p0, t: t0, r: r0, nodes: Vec::new(), ..f.clone() };
         for _ in 0..500 {
             let x = DVec3::new(rng.range_f64(-0.5, 1.5), rng.range_f64(-0.5, 1.5), rng.range_f64(-0.5, 0.7));
-            assert_eq!(f.at(x), brute(&reference, x), "{x}");
+            let (a, b) = (f.at(x), brute(&reference, x));
+            assert!(a >= b && a <= b * (1.0 + 1.0 / 32.0) + 1e-15, "{x}: {a} for {b}");
         }
     }
 }
