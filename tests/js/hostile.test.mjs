@@ -140,6 +140,19 @@ test('default sizes follow a thin plate: its volume is kept', async () => {
   assert.ok(!r.warnings.some((w) => /does not match/.test(w)), JSON.stringify(r.warnings));
 });
 
+test('a function domain is checked against the volume its probe grid saw', async () => {
+  // A ball in a shell 0.05 thick: at size 0.1 the shell is missed, and that is said.
+  const label = (x, y, z) => {
+    const r = Math.hypot(x, y, z);
+    return r < 0.5 || Math.abs(r - 1) < 0.025 ? 1 : 0;
+  };
+  const criteria = { facetAngle: 25, facetSize: 0.1, facetDistance: 0.01, cellRadiusEdgeRatio: 3, cellSize: 0.1 };
+  const r = await mesh({ domain: { label, boundingRadius: 2 }, criteria });
+  assert.ok(r.warnings.some((w) => /grid probing of the domain estimates/.test(w)), JSON.stringify(r.warnings));
+  const ball = await mesh({ domain: { label: (x, y, z) => (Math.hypot(x, y, z) < 0.5 ? 1 : 0), boundingRadius: 2 }, criteria });
+  assert.ok(!ball.warnings.some((w) => /does not match/.test(w)), JSON.stringify(ball.warnings));
+});
+
 // ----- 2. bounded runs --------------------------------------------------------------------
 
 test('a relative error bound below double resolution is refused', async () => {
