@@ -82,7 +82,12 @@ pub struct ThicknessField {
     thin_area: f64,
     area: f64,
     truncated: bool,
+    /// A number no other field of this process has (the key of the last-answer memo: an
+    /// address could be reused by a later field).
+    id: u64,
 }
+
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl ThicknessField {
     /// Samples the thickness of the surface made of `tris` (oriented or not). `cast(tri, p,
@@ -164,7 +169,8 @@ impl ThicknessField {
             }
             level = next;
         }
-        let mut f = ThicknessField { cap, pts, t, r, nodes: Vec::new(), areas, thinnest, thin_area, area, truncated };
+        let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let mut f = ThicknessField { cap, pts, t, r, nodes: Vec::new(), areas, thinnest, thin_area, area, truncated, id };
         f.build();
         f
     }
@@ -201,7 +207,7 @@ impl ThicknessField {
             return self.cap;
         }
         // The facet size and the facet distance ask at the same point one after the other.
-        let key = (self as *const Self as usize, x.to_array().map(f64::to_bits));
+        let key = (self.id, x.to_array().map(f64::to_bits));
         if let Some(v) = LAST.with(|l| l.get()).filter(|l| l.0 == key).map(|l| l.1) {
             return v;
         }
@@ -305,7 +311,7 @@ impl ThicknessField {
     }
 }
 
-type Memo = Option<((usize, [u64; 3]), f64)>;
+type Memo = Option<((u64, [u64; 3]), f64)>;
 
 thread_local! {
     /// The last query of [`ThicknessField::at`] on this thread: (field, point bits) and value.
@@ -385,6 +391,7 @@ mod tests {
             thin_area: 0.0,
             area: 0.0,
             truncated: false,
+            id: 0,
         };
         for _ in 0..2000 {
             f.pts.push(DVec3::new(rng.range_f64(0.0, 1.0), rng.range_f64(0.0, 1.0), rng.range_f64(0.0, 0.2)));
