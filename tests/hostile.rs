@@ -417,3 +417,29 @@ fn a_function_domain_is_checked_against_its_probed_volume() {
         other => panic!("expected NoSurface with a probed volume, got {other:?}"),
     }
 }
+
+/// Natively too, initialization (one call of many evaluations) stops at the time limit: a
+/// label function of 50 us per call would take seconds to probe its grid; with a 0.3 s limit
+/// the run stops with the time-limit error well before, and can be told to go on.
+#[test]
+fn a_slow_label_function_stops_at_the_time_limit_during_initialization() {
+    use delmesh::domain::labeled::{Bounds, LabeledDomain};
+    use delmesh::geometry::DVec3;
+    use delmesh::refine::{MeshError, MeshOptions, Mesher, Phase};
+    let slow = |p: DVec3| {
+        let t = std::time::Instant::now();
+        while t.elapsed().as_micros() < 50 {}
+        Ok((p.length() < 1.0) as i32)
+    };
+    let d = LabeledDomain::new(slow, Bounds::Sphere { center: DVec3::ZERO, radius: 2.0 }, 1e-3, "slow ball").unwrap();
+    let options = MeshOptions { time_limit: Some(0.3), ..Default::default() };
+    let mut m = Mesher::new(Box::new(d), support::criteria(30.0, 0.02, 0.002, 2.0, 0.02), options).unwrap();
+    let t0 = std::time::Instant::now();
+    match m.step(1) {
+        Err(MeshError::TimeLimit { limit }) => assert_eq!(limit, 0.3),
+        other => panic!("expected the time limit, got {other:?}"),
+    }
+    // The grid alone is 49^3 = 117,649 evaluations (5.9 s): stopped within a second or so.
+    assert!(t0.elapsed().as_secs_f64() < 3.0, "{:?}", t0.elapsed());
+    assert_eq!(m.phase(), Phase::Init);
+}

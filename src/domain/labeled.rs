@@ -124,6 +124,7 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> LabeledDomain<F> {
     #[inline]
     fn eval(&self, p: DVec3) -> Result<Label, DomainError> {
         if self.bounds.contains(p) {
+            super::check_call_deadline()?;
             (self.f)(p)
         } else {
             Ok(0)
@@ -210,6 +211,7 @@ impl<F: Fn(&[DVec3], &mut [Label]) -> Result<(), DomainError>> BatchLabeledDomai
         if inside.is_empty() {
             return Ok(());
         }
+        super::check_call_deadline()?;
         if inside.len() == points.len() {
             return (self.f)(points, out);
         }

@@ -307,6 +307,43 @@ fn record_probe_volumes(labels: &[Label], n: usize, step: DVec3, bbox: Aabb) {
     LAST_PROBE.with(|p| *p.borrow_mut() = Some(est));
 }
 
+/// The message of the error a label function's evaluation returns once the deadline set by
+/// [`set_call_deadline`] has passed (the mesher turns it into its time-limit stop).
+pub const CALL_DEADLINE_PASSED: &str = "the time limit passed while the domain's label function was running";
+
+thread_local! {
+    /// (deadline in `sys::now_seconds` time, evaluations since the clock was last read).
+    static CALL_DEADLINE: std::cell::Cell<(f64, u32)> = const { std::cell::Cell::new((f64::INFINITY, 0)) };
+}
+
+/// Sets (a finite time) or clears (infinity) the deadline that label functions of
+/// [`labeled`] domains check on this thread: the mesher sets it around initialization, one
+/// call of many evaluations, so that its time limit stops a slow function there too.
+pub fn set_call_deadline(t: f64) {
+    CALL_DEADLINE.with(|d| d.set((t, 0)));
+}
+
+/// Checks the deadline (the clock is read every 64 evaluations).
+#[inline]
+pub(crate) fn check_call_deadline() -> Result<(), DomainError> {
+    CALL_DEADLINE.with(|d| {
+        let (t, n) = d.get();
+        if t.is_infinite() {
+            return Ok(());
+        }
+        if n < 64 {
+            d.set((t, n + 1));
+            return Ok(());
+        }
+        d.set((t, 0));
+        if crate::sys::now_seconds() > t {
+            Err(DomainError::new(CALL_DEADLINE_PASSED))
+        } else {
+            Ok(())
+        }
+    })
+}
+
 /// Grid probing: label the nodes of a grid over the bounding box (about `extent / size`
 /// nodes per axis, between 8 and 48, each node moved by its own seeded random offset of up to
 /// a quarter of the spacing, so that no two probe points share a coordinate and the initial

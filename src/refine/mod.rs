@@ -614,7 +614,23 @@ impl Mesher {
 
     fn run_phase(&mut self, phase: Phase, budget: usize) -> Result<(), MeshError> {
         match phase {
-            Phase::Init => self.initialize(),
+            Phase::Init => {
+                // Initialization is one call of many domain evaluations: a label function
+                // checks the time limit inside it (see `domain::set_call_deadline`).
+                if let Some(t) = self.options.time_limit {
+                    crate::domain::set_call_deadline(crate::sys::now_seconds() + (t - self.elapsed).max(0.0));
+                }
+                let r = self.initialize();
+                crate::domain::set_call_deadline(f64::INFINITY);
+                match (r, self.options.time_limit) {
+                    (Err(MeshError::Domain(e)), Some(limit)) if e.message == crate::domain::CALL_DEADLINE_PASSED => {
+                        self.complex = None;
+                        self.phase = Phase::Init;
+                        Err(MeshError::TimeLimit { limit })
+                    }
+                    (r, _) => r,
+                }
+            }
             Phase::Surface => self.refine_surface(budget),
             Phase::CellScan => self.cell_scan().map(|_| {
                 self.reserve_for_volume();
