@@ -194,7 +194,24 @@ pub fn shape_function(name: &str) -> Option<fn(DVec3) -> f64> {
     })
 }
 
-/// A built-in shape as a domain.
+/// The exact volume of each subdomain of a built-in shape, where it has a closed form: the
+/// unit ball (4/3 pi), the ellipsoid with semi-axes 1, 1/sqrt(2), 1/2 (4/3 pi times their
+/// product), the torus of radii 1 and 0.4 (2 pi^2 R r^2), and the nested spheres (a ball of
+/// radius 1/2 in a shell up to 1). `None` for the others (tanglecube, chair, klein, heart).
+/// The mesher checks its result against these ([`crate::refine::verify`]).
+pub fn shape_volumes(name: &str) -> Option<Vec<(Label, f64)>> {
+    use std::f64::consts::PI;
+    let ball = |r: f64| 4.0 / 3.0 * PI * r * r * r;
+    Some(match name {
+        "sphere" => vec![(1, ball(1.0))],
+        "ellipsoid" => vec![(1, ball(1.0) * (0.5f64).sqrt() * 0.5)],
+        "torus" => vec![(1, 2.0 * PI * PI * 1.0 * 0.4 * 0.4)],
+        "nested_spheres" => vec![(1, ball(0.5)), (2, ball(1.0) - ball(0.5))],
+        _ => return None,
+    })
+}
+
+/// A built-in shape as a domain (knowing its volumes where [`shape_volumes`] does).
 ///
 /// # Errors
 /// A [`DomainError`] listing the known names when `name` is unknown.
@@ -212,7 +229,10 @@ pub fn builtin(name: &str, relative_error: Option<f64>) -> Result<Box<dyn Domain
         relative_error.unwrap_or(DEFAULT_RELATIVE_ERROR),
         format!("implicit '{name}'"),
     )?;
-    Ok(Box::new(d))
+    Ok(match shape_volumes(name) {
+        Some(v) => Box::new(d.with_known_volumes(v)),
+        None => Box::new(d),
+    })
 }
 
 #[cfg(test)]
@@ -242,6 +262,34 @@ mod tests {
         assert_eq!(nested_spheres(DVec3::new(1.5, 0., 0.)), 0);
         // Tanglecube at the origin: 11.8 > 0 (a hole).
         assert!((tanglecube(DVec3::ZERO) - 11.8).abs() < 1e-12);
+    }
+
+    #[test]
+    fn shape_volumes_match_the_formulas() {
+        // The midpoint rule on a 160^3 grid over each shape's bounding cube: the closed forms
+        // within its error (a percent or two for the small inner ball of nested_spheres).
+        for s in SHAPES {
+            let Some(v) = shape_volumes(s.name) else { continue };
+            let (r, n) = (s.radius, 160);
+            let h = 2.0 * r / n as f64;
+            let mut counts = std::collections::BTreeMap::<Label, usize>::new();
+            for k in 0..n {
+                for j in 0..n {
+                    for i in 0..n {
+                        let c = |i: usize| -r + (i as f64 + 0.5) * h;
+                        *counts.entry((s.label)(DVec3::new(c(i), c(j), c(k)))).or_default() += 1;
+                    }
+                }
+            }
+            for (l, vol) in v {
+                let est = counts.get(&l).copied().unwrap_or(0) as f64 * h * h * h;
+                assert!((est - vol).abs() < 0.02 * vol, "{} subdomain {l}: {vol} against {est}", s.name);
+            }
+        }
+        assert!(shape_volumes("tanglecube").is_none());
+        // The domain carries them.
+        let d = builtin("nested_spheres", None).unwrap();
+        assert_eq!(d.known_volumes().unwrap().len(), 2);
     }
 
     #[test]
