@@ -255,6 +255,8 @@ pub struct Mesher {
     warnings: Vec<String>,
     times: PhaseTimes,
     elapsed: f64,
+    /// The cell scan's next cell slot (the scan runs in bounded steps).
+    scan_next: usize,
     /// The error that left the complex inconsistent (an oracle failure in the middle of an
     /// update): no step runs again.
     failed: Option<MeshError>,
@@ -325,6 +327,7 @@ impl Mesher {
             warnings,
             times: PhaseTimes::default(),
             elapsed: 0.0,
+            scan_next: 0,
             failed: None,
             feature_counts: FeatureCounts::default(),
             manifold_rounds: 0,
@@ -501,6 +504,11 @@ impl Mesher {
         if verify::is_empty(cx) {
             return Err(self.fail(MeshError::NoSurface { domain: self.domain.describe() }));
         }
+        match verify::determinism_error(cx, self.domain.as_ref()) {
+            Ok(None) => {}
+            Ok(Some(m)) => return Err(self.fail(MeshError::Domain(DomainError::new(m)))),
+            Err(e) => return Err(self.fail(MeshError::Domain(e))),
+        }
         if let Some(w) = verify::volume_warning(cx, self.domain.as_ref()) {
             self.warnings.push(w);
         }
@@ -511,9 +519,11 @@ impl Mesher {
         match phase {
             Phase::Init => self.initialize(),
             Phase::Surface => self.refine_surface(budget),
-            Phase::CellScan => self.cell_scan().map(|_| {
-                self.reserve_for_volume();
-                self.phase = Phase::Volume
+            Phase::CellScan => self.cell_scan(budget).map(|done| {
+                if done {
+                    self.reserve_for_volume();
+                    self.phase = Phase::Volume
+                }
             }),
             Phase::Volume => self.refine_volume(budget),
             Phase::Done => Ok(()),
@@ -761,11 +771,22 @@ impl Mesher {
         self.check_time(start)
     }
 
-    fn cell_scan(&mut self) -> Result<(), MeshError> {
+    /// Queues the bad cells, in slot order, up to `budget * 32` cells per step and checking
+    /// the clock as it goes (sizing functions may be slow callbacks): returns whether the
+    /// scan is over.
+    fn cell_scan(&mut self, budget: usize) -> Result<bool, MeshError> {
+        let start = crate::sys::now_seconds();
         let cx = self.complex.as_ref().expect("complex");
         let tri = cx.triangulation();
+        let cap = tri.cell_capacity();
+        let end = cap.min(self.scan_next.saturating_add(budget.saturating_mul(32)));
         let mut err = None;
-        for (c, _) in tri.finite_cells() {
+        while self.scan_next < end {
+            let c = CellId(self.scan_next as u32);
+            self.scan_next += 1;
+            if !tri.is_cell(c) || tri.is_infinite(c) {
+                continue;
+            }
             if let Some(cc) = tri.orthocenter(c) {
                 match cell_priority(&self.criteria, cx, c.0, cc) {
                     Ok(Some(prio)) => self.cqueue.push(c.0, prio),
@@ -776,10 +797,13 @@ impl Mesher {
                     }
                 }
             }
+            if self.scan_next % 256 == 0 {
+                self.check_time(start)?;
+            }
         }
         match err {
             Some(e) => Err(self.fail(MeshError::Criteria(e))),
-            None => Ok(()),
+            None => Ok(self.scan_next >= cap),
         }
     }
 

@@ -78,10 +78,70 @@ pub fn volume_warning(cx: &Complex, domain: &dyn Domain) -> Option<String> {
         msg.push_str(&format!("; subdomain {l}: {} for {}", g(m), g(v)));
     }
     msg.push_str(
-        ": parts thinner than the sizes may be missing or filled; give smaller sizes (facet_size, \
-         facet_distance, cell_size) and check the input's sides (nested or overlapping surfaces)",
+        ": parts thinner than the sizes may be missing or filled, or a curved surface approximated too \
+         coarsely; give smaller sizes (facet_size, facet_distance, cell_size) and check the input's sides \
+         (nested or overlapping surfaces)",
     );
     Some(msg)
+}
+
+/// The warning when options for tetrahedra (`given`, named as the caller spells them) come
+/// with a surface-only run, which makes none: they are ignored, and that is said.
+pub fn surface_only_ignores(given: &[&str]) -> Option<String> {
+    if given.is_empty() {
+        return None;
+    }
+    Some(format!(
+        "{} {} to tetrahedra, and a surface-only run makes none: ignored; remove {}, or mesh the volume",
+        given.join(", "),
+        if given.len() == 1 { "applies" } else { "apply" },
+        if given.len() == 1 { "it" } else { "them" },
+    ))
+}
+
+/// Cells asked again by [`determinism_error`].
+pub const RECHECKED_CELLS: usize = 128;
+
+/// Asks the domain again for the label of up to [`RECHECKED_CELLS`] cells next to the
+/// surface (where a wavering answer changes the mesh), at the very points their labels came
+/// from (their orthocenters): a deterministic oracle gives the same answers, so a different
+/// one proves that the oracle's answers depend on more than the point (random noise, state
+/// kept between calls) and the mesh follows no one shape. Domains that label cells with
+/// hints from their neighbours (surfaces) are left out: their answers are exact.
+///
+/// # Errors
+/// The oracle's own failure.
+pub fn determinism_error(cx: &Complex, domain: &dyn Domain) -> Result<Option<String>, crate::domain::DomainError> {
+    if domain.uses_label_hints() || cx.surface_only() {
+        return Ok(None);
+    }
+    let tri = cx.triangulation();
+    let near: Vec<u32> = tri
+        .finite_cells()
+        .filter(|(c, _)| (0..4).any(|i| cx.surface_facet(c.0, i).is_some()))
+        .map(|(c, _)| c.0)
+        .collect();
+    let step = near.len().div_ceil(RECHECKED_CELLS).max(1);
+    let picked: Vec<(u32, crate::geometry::DVec3)> =
+        near.iter().step_by(step).filter_map(|&c| tri.orthocenter(crate::CellId(c)).map(|p| (c, p))).collect();
+    let points: Vec<_> = picked.iter().map(|&(_, p)| p).collect();
+    let mut labels = vec![0; points.len()];
+    domain.label_batch(&points, &mut labels)?;
+    for (&(c, p), &l) in picked.iter().zip(&labels) {
+        let first = cx.cell_label(c);
+        if l != first {
+            return Ok(Some(format!(
+                "{} answered differently for the same point: at ({}, {}, {}) first subdomain {first}, then {l}; its \
+                 answers must depend on the point only (no random noise, no state kept between calls), or the mesh \
+                 follows no one shape",
+                domain.describe(),
+                p.x,
+                p.y,
+                p.z
+            )));
+        }
+    }
+    Ok(None)
 }
 
 /// Is the finished complex empty (nothing of the domain in the mesh)?
