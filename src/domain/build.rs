@@ -34,7 +34,20 @@ impl Caller {
             Caller::JavaScript => "acceptDefects: true",
         }
     }
+
+    /// How this caller names the weld tolerance.
+    pub fn weld(self) -> &'static str {
+        match self {
+            Caller::CommandLine => "--weld",
+            Caller::JavaScript => "domain.weld",
+        }
+    }
 }
+
+/// The largest weld tolerance accepted, relative to the surface's bounding box diagonal:
+/// beyond it welding merges vertices that are distinct parts of the shape (a tolerance is
+/// meant to close gaps far smaller than any feature).
+pub const MAX_WELD_FRACTION: f64 = 0.01;
 
 /// Where a surface's triangles come from.
 #[derive(Clone, Debug)]
@@ -254,6 +267,23 @@ pub fn build_domain(spec: DomainSpec, relative_error: Option<f64>, caller: Calle
                     SurfaceSource::Mesh(m) => checked_mesh(m, &s.name)?,
                 };
                 if let Some(w) = tol {
+                    let (mut lo, mut hi) = (crate::geometry::DVec3::splat(f64::INFINITY), crate::geometry::DVec3::splat(f64::NEG_INFINITY));
+                    for p in &mesh.vertices {
+                        lo = lo.min(*p);
+                        hi = hi.max(*p);
+                    }
+                    let diag = (hi - lo).length();
+                    if w > MAX_WELD_FRACTION * diag {
+                        return Err(BuildError::option(format!(
+                            "{} {w} is too large for {} (its bounding box diagonal is {}): welding would merge \
+                             vertices that are distinct parts of the shape; give a tolerance below {} (the gaps to \
+                             close, far smaller than any feature)",
+                            caller.weld(),
+                            s.name,
+                            crate::criteria::length(diag),
+                            crate::criteria::length(MAX_WELD_FRACTION * diag)
+                        )));
+                    }
                     mesh = weld(&mesh, w);
                 }
                 parts.push(Surface { mesh, inside: s.inside, outside: s.outside });

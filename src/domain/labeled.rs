@@ -85,6 +85,21 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> LabeledDomain<F> {
                 return Err(DomainError::new("the bounding sphere's center must be finite"));
             }
         }
+        // Far from the origin for its size, doubles cannot place points finely enough to find
+        // the surface within the default precision: every probe would fall on a coarse grid
+        // (or all on one point). Refused, with the fix.
+        let b = bounds.aabb();
+        let far = b.min.abs().max(b.max.abs()).max_element();
+        let resolution = far * f64::EPSILON;
+        if resolution > DEFAULT_RELATIVE_ERROR * r {
+            let c = (b.min + b.max) * 0.5;
+            return Err(DomainError::new(format!(
+                "the domain's bounds (center ({:e}, {:e}, {:e}), radius {r:e}) are too far from the origin for their \
+                 size: doubles resolve only {resolution:.1e} there, coarser than {DEFAULT_RELATIVE_ERROR:e} of the \
+                 radius; translate the domain so that it lies near the origin (and the mesh back after)",
+                c.x, c.y, c.z
+            )));
+        }
         if !(relative_error.is_finite() && relative_error > 0.0 && relative_error < 1.0) {
             return Err(DomainError::new(format!(
                 "the relative error bound must be in (0, 1), got {relative_error}"
