@@ -50,7 +50,17 @@ const safeString = (v) => {
     return 'an object';
   }
 };
-const describe = (v) => (typeof v === 'string' ? JSON.stringify(v) : Array.isArray(v) ? 'an array' : typeof v === 'object' ? safeString(v) : `${typeof v} ${safeString(v)}`);
+/** An object as JSON (short), for a message; never throws. */
+const safeJson = (v) => {
+  try {
+    const t = JSON.stringify(v);
+    return t === undefined ? 'an object' : t.length > 80 ? `${t.slice(0, 77)}...` : t;
+  } catch {
+    return 'an object';
+  }
+};
+const describe = (v) =>
+  typeof v === 'string' ? JSON.stringify(v) : Array.isArray(v) ? 'an array' : v === null ? 'null' : typeof v === 'object' ? `the object ${safeJson(v)}` : `${typeof v} ${safeString(v)}`;
 
 /**
  * Checks the shape of the options that this layer reads, and the types of the values whose

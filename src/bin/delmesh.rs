@@ -344,7 +344,9 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     boundaries allowed)
   --seed N          seed of the initial probing (default 0); the same seed gives the same mesh
   --max-vertices N  stop at N vertices (exit code 3, the partial mesh is written to --out)
-  --time-limit S    stop after S seconds of refinement (exit code 3, as above)
+  --time-limit S    stop after S seconds of refinement (exit code 3, as above); the
+                    optimization stages get what is left of S (they stop where they are,
+                    the mesh complete, with a warning)
   --max-memory-mb M stop before the mesher's arrays would exceed M MB (MiB) with the partial
                     mesh's extraction (exit code 3, as above; the input domain not counted)
   --relative-error-bound E
@@ -384,23 +386,29 @@ fn optimize_options(f: &mut Flags, seed: u64) -> Result<delmesh::optimize::Optim
     let no_perturb = f.switch("--no-perturb")?;
     let no_exude = f.switch("--no-exude")?;
     let mut s = StageOptions::default();
+    // The parameters given (a parameter no stage reads is an error below, not ignored).
+    let mut given: Vec<&str> = Vec::new();
     if let Some(t) = f.parsed::<f64>("--optimize-time-limit", "a number of seconds")? {
+        given.push("--optimize-time-limit");
         if !(t.is_finite() && t > 0.0) {
             return Err(UsageError(format!("--optimize-time-limit must be a positive number of seconds, got {t}")));
         }
         s.time_limit = t;
     }
     if let Some(b) = f.parsed::<f64>("--sliver-bound", "an angle in degrees")? {
+        given.push("--sliver-bound");
         if !(b.is_finite() && b > 0.0 && b < 90.0) {
             return Err(UsageError(format!("--sliver-bound must be an angle in (0, 90) degrees, got {b}")));
         }
         s.sliver_bound = b;
     }
     if let Some(n) = f.parsed::<usize>("--max-iterations", "a number of iterations")? {
+        given.push("--max-iterations");
         s.max_iterations = n;
     }
     for (flag, slot) in [("--convergence", 0), ("--freeze-bound", 1)] {
         if let Some(x) = f.parsed::<f64>(flag, "a fraction")? {
+            given.push(flag);
             if !(x.is_finite() && x >= 0.0) {
                 return Err(UsageError(format!("{flag} must be a non-negative fraction, got {x}")));
             }
@@ -409,6 +417,21 @@ fn optimize_options(f: &mut Flags, seed: u64) -> Result<delmesh::optimize::Optim
             } else {
                 s.freeze_bound = x;
             }
+        }
+    }
+    // A parameter no stage reads would be silently ignored: name the flags it needs.
+    let given = |name: &str| given.contains(&name);
+    if !(odt || lloyd) {
+        if let Some(p) = ["--max-iterations", "--convergence", "--freeze-bound"].into_iter().find(|p| given(p)) {
+            return Err(UsageError(format!("{p} applies to the global smoothing stages: add --odt or --lloyd, or remove {p}")));
+        }
+    }
+    if !(odt || lloyd) && no_perturb && no_exude {
+        if let Some(p) = ["--sliver-bound", "--optimize-time-limit"].into_iter().find(|p| given(p)) {
+            return Err(UsageError(format!(
+                "{p} applies to the optimization stages, and --no-perturb --no-exude turn them all off: remove {p}, or \
+                 a --no- flag"
+            )));
         }
     }
     Ok(OptimizeOptions {
@@ -551,6 +574,13 @@ fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let stats = f.switch("--stats")?;
     let optimize = optimize_options(&mut f, seed)?;
     f.finish()?;
+    if let Err(m) = optimize.check_bounded(time_limit) {
+        let stage = m.split(':').next().unwrap_or("odt");
+        return Err(UsageError(format!(
+            "--{stage} with --convergence 0 and no --max-iterations, --optimize-time-limit or --time-limit never stops \
+             (the moves never fall below 0): give one of them, or a positive --convergence (default 0.02)"
+        )));
+    }
     if let Some(e) = reb {
         let min = delmesh::domain::labeled::MIN_RELATIVE_ERROR;
         if !(min..1.0).contains(&e) {
@@ -784,7 +814,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     }
     let user_polylines = match &polylines_file {
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| UsageError(format!("{p}: {e}")))?;
+            let text = std::fs::read_to_string(p).map_err(|e| UsageError(format!("--polylines {p}: {e}")))?;
             Some(delmesh::io::readers::read_polylines(&text).map_err(|e| UsageError(format!("{p}: {e}")))?)
         }
         None => None,
@@ -884,6 +914,22 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         ..Default::default()
     };
     let mut mesher = Mesher::new(domain, criteria, options).map_err(|e| UsageError(e.to_string()))?;
+    // Options for tetrahedra in a surface-only run are ignored: said, not silent.
+    let mut ignored: Vec<&str> = Vec::new();
+    if surface_only {
+        for (flag, on) in [("--cell-size", cell_size.is_some()), ("--cell-radius-edge-ratio", rer.is_some()), ("--cell-min-size", cell_min_size.is_some())] {
+            if on {
+                ignored.push(flag);
+            }
+        }
+        if optimize != (delmesh::optimize::OptimizeOptions { seed, ..Default::default() }) {
+            ignored.push("the optimization flags");
+        }
+    }
+    let ignored = delmesh::refine::verify::surface_only_ignores(&ignored);
+    if let Some(w) = &ignored {
+        eprintln!("delmesh: warning: {w}");
+    }
     for w in mesher.warnings() {
         eprintln!("delmesh: warning: {w}");
     }
@@ -937,7 +983,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     }
     let times = mesher.phase_times();
     let volume_mismatch = mesher.warnings().iter().any(|w| w.starts_with(delmesh::refine::verify::VOLUME_WARNING));
-    let warnings_total = built_warnings + mesher.warnings().len();
+    let mut warnings_total = built_warnings + ignored.is_some() as usize + mesher.warnings().len();
     let criteria = mesher.criteria().clone();
     let mut fc = mesher.feature_counts();
     let (mut complex, domain) = mesher.into_parts();
@@ -946,6 +992,10 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     let mut optimizer = None;
     if let (Some(cx), None, false) = (complex.as_mut(), &budget_error, surface_only) {
         let mut o = delmesh::optimize::Optimizer::new(&optimize, Some(&criteria)).map_err(|e| UsageError(e.to_string()))?;
+        // --time-limit bounds the whole run: the stages get what refinement left of it.
+        if let Some(t) = time_limit {
+            o.set_deadline(t - (times.init + times.surface + times.cell_scan + times.volume));
+        }
         loop {
             match o.step(cx, domain.as_ref(), 64) {
                 Ok(p) => {
@@ -967,6 +1017,13 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
                     return Ok(ExitCode::from(2));
                 }
             }
+        }
+        if let (true, Some(t)) = (o.stopped_at_deadline(), time_limit) {
+            if bar {
+                eprint!("\r\x1b[2K");
+            }
+            eprintln!("delmesh: warning: {}", delmesh::optimize::deadline_warning("--time-limit", t));
+            warnings_total += 1;
         }
         optimizer = Some(o);
     }
@@ -1081,6 +1138,8 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         );
     }
     if let Some(e) = budget_error {
+        // The core names the memory budget as the library's option: here it is a flag.
+        let e = e.to_string().replace("max_memory_mb", "--max-memory-mb");
         match &out {
             Some(path) => eprintln!("delmesh: {e}; the partial mesh was written to {path}"),
             None => eprintln!("delmesh: {e}"),

@@ -158,6 +158,34 @@ impl OptimizeOptions {
         }
         Ok(())
     }
+
+    /// Checks that every global stage can end: with a convergence of 0 the moves never fall
+    /// below it, so a stage without an iteration limit and without any time limit (its own
+    /// or the run's, `run_time_limit`) would never stop.
+    ///
+    /// # Errors
+    /// A message naming the stage and the parameters (in words: callers name them their way).
+    pub fn check_bounded(&self, run_time_limit: Option<f64>) -> Result<(), String> {
+        for (s, o) in self.stages() {
+            if s.is_global() && o.convergence == 0.0 && o.max_iterations == 0 && o.time_limit == 0.0 && run_time_limit.is_none() {
+                return Err(format!(
+                    "{}: convergence 0 with no iteration limit and no time limit never stops (the moves never fall \
+                     below 0): give an iteration limit or a time limit, or a positive convergence (default 0.02)",
+                    s.name()
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The warning when the run's time limit stopped the optimization (`limit` seconds, named
+/// `name` as the caller spells it).
+pub fn deadline_warning(name: &str, limit: f64) -> String {
+    format!(
+        "optimization stopped at the time limit ({name} = {limit} s) before its stages finished: the mesh \
+         meets the criteria and is valid, but fewer slivers were removed; raise {name} to optimize further"
+    )
 }
 
 /// Why a stage stopped.
@@ -479,6 +507,11 @@ pub struct Optimizer {
     /// The quality (worst cosine, angles below 10 degrees) measured at the end of the last
     /// stage, for the next stage's start.
     last_quality: Option<(f64, u64)>,
+    /// The whole run's deadline ([`Optimizer::set_deadline`], seconds of
+    /// [`crate::sys::now_seconds`]): every stage stops at it, whatever its own limit.
+    deadline: Option<f64>,
+    /// A stage was stopped by the deadline.
+    deadline_hit: bool,
 }
 
 impl Optimizer {
@@ -500,7 +533,22 @@ impl Optimizer {
             stage_elapsed: 0.0,
             failed: None,
             last_quality: None,
+            deadline: None,
+            deadline_hit: false,
         })
+    }
+
+    /// Stops every stage `seconds` from now (the run's time limit, less what refinement
+    /// took): the running stage ends there with [`StopReason::TimeLimit`], and the stages
+    /// after it end at once. The mesh stays complete and valid (issue 14: every run ends
+    /// when its budget says so, optimization included).
+    pub fn set_deadline(&mut self, seconds: f64) {
+        self.deadline = Some(crate::sys::now_seconds() + seconds.max(0.0));
+    }
+
+    /// Did the deadline of [`Optimizer::set_deadline`] stop a stage?
+    pub fn stopped_at_deadline(&self) -> bool {
+        self.deadline_hit
     }
 
     /// Statistics of the stages started so far.
@@ -605,6 +653,11 @@ impl Optimizer {
         let mut left = budget;
         let mut stop = None;
         while left > 0 {
+            if self.deadline.is_some_and(|d| crate::sys::now_seconds() >= d) {
+                self.deadline_hit = true;
+                stop = Some(StopReason::TimeLimit);
+                break;
+            }
             let n = slice.min(left);
             left -= n;
             let finished = match self.running.as_mut().expect("running") {

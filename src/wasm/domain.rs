@@ -63,6 +63,17 @@ fn check_deadline() -> Result<(), DomainError> {
     Ok(())
 }
 
+/// The time limit alone (for callbacks whose answers are not remembered, which a slice's end
+/// would make start over).
+#[inline]
+fn check_deadline_only() -> Result<(), DomainError> {
+    let d = DEADLINE.with(|d| d.get());
+    if d.is_finite() && crate::sys::now_seconds() > d {
+        return Err(DomainError::new(DEADLINE_PASSED));
+    }
+    Ok(())
+}
+
 /// A callback domain's remembered answers (during initialization only; freed after).
 #[derive(Default)]
 struct Memo {
@@ -438,6 +449,7 @@ impl Domain for OracleDomain {
             bisect_lockstep(std::slice::from_ref(q), self.tolerance, &mut out, |p, o| self.label_batch(p, o))?;
             return Ok(out[0]);
         };
+        check_deadline_only()?;
         let args = Array::new();
         for x in [q.a.x, q.a.y, q.a.z, q.b.x, q.b.y, q.b.z] {
             args.push(&x.into());

@@ -116,8 +116,8 @@ fn bounds_of(d: &JsValue) -> Result<Bounds, JsFailure> {
 
 /// Unknown keys are errors (a misspelt criterion must not be silently ignored).
 fn check_keys(o: &JsValue, what: &str, allowed: &[&str]) -> Result<(), JsFailure> {
-    if !o.is_object() {
-        return Err(JsFailure::option(format!("{what} must be an object")));
+    if !o.is_object() || Array::is_array(o) {
+        return Err(JsFailure::option(format!("{what} must be an object, got {}", shown(o))));
     }
     for k in Object::keys(o.unchecked_ref::<Object>()).iter() {
         let k = k.as_string().unwrap_or_default();
@@ -301,7 +301,7 @@ fn features_option(f: &JsValue) -> Result<(Option<f64>, Option<FeatureGraph>), J
     } else {
         match a.as_f64() {
             Some(x) if x.is_finite() && x > 0.0 && x < 180.0 => Some(x),
-            _ => return Err(JsFailure::option("features.angle must be an angle in (0, 180) degrees")),
+            _ => return Err(JsFailure::option(format!("features.angle must be an angle in (0, 180) degrees, got {}", shown(&a)))),
         }
     };
     let p = get(f, "polylines");
@@ -443,8 +443,33 @@ impl WasmMesher {
                 crate::domain::labeled::MIN_RELATIVE_ERROR
             )));
         }
+        // Feature sizes without features would be silently ignored.
+        if detect.is_none() && polylines.is_none() {
+            let given = [("edgeSize", criteria.edge_size.is_some()), ("edgeDistance", criteria.edge_distance.is_some()), ("edgeMinSize", criteria.edge_min_size.is_some())];
+            if let Some((k, _)) = given.iter().find(|g| g.1) {
+                return Err(JsFailure::option(format!(
+                    "criteria.{k} applies to protected features, and there are none: give features: true (a surface \
+                     domain's creases) or features: {{ polylines }}, or remove criteria.{k}"
+                )));
+            }
+        }
         let t0 = crate::sys::now_seconds();
-        let (domain, domain_warnings, detected) = make_domain(&get(&options, "domain"), rel, detect)?;
+        let (domain, mut domain_warnings, detected) = make_domain(&get(&options, "domain"), rel, detect)?;
+        if opts.surface_only {
+            // Options for tetrahedra are ignored in a surface-only run: said, not silent.
+            let mut given: Vec<&str> = Vec::new();
+            for (k, on) in [
+                ("criteria.cellSize", criteria.cell_size.is_some()),
+                ("criteria.cellRadiusEdgeRatio", criteria.cell_radius_edge_ratio.is_some()),
+                ("criteria.cellMinSize", criteria.cell_min_size.is_some()),
+                ("optimize", !get(&options, "optimize").is_undefined()),
+            ] {
+                if on {
+                    given.push(k);
+                }
+            }
+            domain_warnings.extend(crate::refine::verify::surface_only_ignores(&given));
+        }
         let mut graph = polylines;
         if let Some(d) = detected {
             match &mut graph {
@@ -467,7 +492,7 @@ impl WasmMesher {
             Some(v) if v.is_finite() && v >= 0.0 && v.fract() == 0.0 && v < 18446744073709551616.0 => v as u64,
             Some(v) => return Err(JsFailure::option(format!("seed must be a non-negative integer below 2^64, got {v}"))),
         };
-        let stages = optimize::Stages::new(optimize::options(&options, seed)?);
+        let stages = optimize::Stages::new(optimize::options(&options, seed, opts.time_limit)?);
         let max_vertices = count(opts.max_vertices, "maxVertices")?;
         if let Some(t) = opts.time_limit {
             if !(t.is_finite() && t > 0.0) {
@@ -537,7 +562,12 @@ impl WasmMesher {
             if self.stages.running() {
                 self.mesh = None;
                 match self.stages.step() {
-                    Ok(Some(mesh)) => self.mesh = Some(mesh),
+                    Ok(Some(mesh)) => {
+                        self.mesh = Some(mesh);
+                        if let (true, Some(t)) = (self.stages.cut_short, self.time_limit) {
+                            self.warnings.push(crate::optimize::deadline_warning("timeLimit", t));
+                        }
+                    }
                     Ok(None) => {}
                     Err(e) => {
                         let f = mesher_error(&e);
@@ -612,7 +642,8 @@ impl WasmMesher {
                 let criteria = m.criteria().clone();
                 let (cx, domain) = m.into_parts();
                 if let Some(cx) = cx {
-                    if let Err(e) = self.stages.start(cx, domain, &criteria) {
+                    let left = self.time_limit.map(|t| t - p.elapsed_s);
+                    if let Err(e) = self.stages.start(cx, domain, &criteria, left) {
                         let f = mesher_error(&e);
                         self.failed = Some(f.clone());
                         return Err(f);

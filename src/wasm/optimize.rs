@@ -24,7 +24,20 @@ const PARAM_KEYS: [&str; 5] = ["timeLimit", "sliverBound", "maxIterations", "con
 /// `{ timeLimit, sliverBound, maxIterations, convergence, freezeBound }` (CGAL's parameters,
 /// seconds and degrees; 0 is "none" for the limits). A stage not given keeps its default
 /// (perturb and exude on, ODT and Lloyd off).
-pub(super) fn options(o: &JsValue, seed: u64) -> Result<OptimizeOptions, JsFailure> {
+pub(super) fn options(o: &JsValue, seed: u64, time_limit: Option<f64>) -> Result<OptimizeOptions, JsFailure> {
+    let opts = parse_options(o, seed)?;
+    // A stage that could never end (convergence 0, no limit at all) is refused.
+    if let Err(m) = opts.check_bounded(time_limit) {
+        let stage = m.split(':').next().unwrap_or("odt");
+        return Err(JsFailure::option(format!(
+            "optimize.{stage}: convergence 0 with no maxIterations, no optimize.{stage}.timeLimit and no timeLimit never \
+             stops (the moves never fall below 0): give one of them, or a positive convergence (default 0.02)"
+        )));
+    }
+    Ok(opts)
+}
+
+fn parse_options(o: &JsValue, seed: u64) -> Result<OptimizeOptions, JsFailure> {
     let mut opts = OptimizeOptions { seed, ..Default::default() };
     let v = get(o, "optimize");
     if v.is_undefined() || v.is_null() {
@@ -47,7 +60,7 @@ pub(super) fn options(o: &JsValue, seed: u64) -> Result<OptimizeOptions, JsFailu
                     continue;
                 }
                 let Some(n) = x.as_f64() else {
-                    return Err(JsFailure::option(format!("optimize.{name}.{key} must be a number")));
+                    return Err(JsFailure::option(format!("optimize.{name}.{key} must be a number, got {}", super::shown(&x))));
                 };
                 match key {
                     "timeLimit" => p.time_limit = n,
@@ -97,11 +110,13 @@ pub(super) struct Stages {
     elapsed: f64,
     /// The dihedral histogram when refinement finished.
     before: Option<[u64; 18]>,
+    /// The run's `timeLimit` stopped a stage.
+    pub cut_short: bool,
 }
 
 impl Stages {
     pub fn new(options: OptimizeOptions) -> Stages {
-        Stages { options, run: None, stats: Vec::new(), elapsed: 0.0, before: None }
+        Stages { options, run: None, stats: Vec::new(), elapsed: 0.0, before: None, cut_short: false }
     }
 
     /// Do stages follow the refinement of this run?
@@ -119,10 +134,14 @@ impl Stages {
     ///
     /// # Errors
     /// As [`Stages::step`].
-    pub fn start(&mut self, complex: Complex, domain: Box<dyn Domain>, criteria: &Criteria) -> Result<(), MeshError> {
+    /// `time_left`: what the run's `timeLimit` leaves, seconds (the stages stop there).
+    pub fn start(&mut self, complex: Complex, domain: Box<dyn Domain>, criteria: &Criteria, time_left: Option<f64>) -> Result<(), MeshError> {
         let mut cx = complex;
         self.before = Some(crate::optimize::quality::dihedral_histogram(&cx));
         let mut o = Optimizer::new(&self.options, Some(criteria)).map_err(mesh_error)?;
+        if let Some(t) = time_left {
+            o.set_deadline(t);
+        }
         o.step(&mut cx, domain.as_ref(), 1).map_err(mesh_error)?;
         self.keep(&o);
         self.run = Some((cx, domain, o));
@@ -132,6 +151,7 @@ impl Stages {
     fn keep(&mut self, o: &Optimizer) {
         self.stats = o.stats().to_vec();
         self.elapsed = o.elapsed();
+        self.cut_short |= o.stopped_at_deadline();
     }
 
     /// About [`SLICE_MS`] of optimization. Returns the mesh when the last stage ended (the
