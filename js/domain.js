@@ -50,17 +50,17 @@ const safeString = (v) => {
     return 'an object';
   }
 };
-/** An object as JSON (short), for a message; never throws. */
-const safeJson = (v) => {
+/** An object for a message: 'an object', with its JSON (short) when it has one; never throws. */
+const safeObject = (v) => {
   try {
     const t = JSON.stringify(v);
-    return t === undefined ? 'an object' : t.length > 80 ? `${t.slice(0, 77)}...` : t;
+    return typeof t !== 'string' ? 'an object' : `an object ${t.length > 80 ? `${t.slice(0, 77)}...` : t}`;
   } catch {
     return 'an object';
   }
 };
 const describe = (v) =>
-  typeof v === 'string' ? JSON.stringify(v) : Array.isArray(v) ? 'an array' : v === null ? 'null' : typeof v === 'object' ? `the object ${safeJson(v)}` : `${typeof v} ${safeString(v)}`;
+  typeof v === 'string' ? JSON.stringify(v) : Array.isArray(v) ? 'an array' : v === null ? 'null' : typeof v === 'object' ? safeObject(v) : `${typeof v} ${safeString(v)}`;
 
 /**
  * Checks the shape of the options that this layer reads, and the types of the values whose

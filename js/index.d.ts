@@ -320,6 +320,8 @@ export interface MeshStats {
   wasmMemoryMb: number;
   /** False for a partial mesh (a budget stopped the run). */
   complete: boolean;
+  /** The mesh's volume differs from the domain's known one (a warning says by how much). */
+  volumeMismatch: boolean;
 }
 
 /** What an optimization stage did. */

@@ -767,6 +767,12 @@ impl WasmMesher {
         set(&o, "polylines", self.polylines as f64);
         set(&o, "wasmMemoryMb", wasm_memory_mb());
         set(&o, "complete", complete);
+        // As the CLI's `volume_mismatch`: the mesh's volume differs from the domain's.
+        let w = match &self.inner {
+            Some(m) => m.warnings(),
+            None => &self.warnings,
+        };
+        set(&o, "volumeMismatch", w.iter().any(|w| w.starts_with(crate::refine::verify::VOLUME_WARNING)));
         o.into()
     }
 

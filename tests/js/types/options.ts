@@ -108,7 +108,7 @@ async function main(): Promise<void> {
     console.log(blob.size, f32, g.positions, g.indices, g.vertexIds, g.triangleIds, pair, n, again.surface().groups.length);
     const s = r.stats;
     console.log(s.vertices, s.boundaryFacets, s.cells, s.subdomains, s.timeS.domain, s.refineS, s.totalS, s.verticesPerS,
-      s.minDihedralDeg, s.maxDihedralDeg, s.dihedralLt5, s.dihedralLt10, s.minFacetAngleDeg, s.dihedralHistogram, s.wasmMemoryMb, s.complete,
+      s.minDihedralDeg, s.maxDihedralDeg, s.dihedralLt5, s.dihedralLt10, s.minFacetAngleDeg, s.dihedralHistogram, s.wasmMemoryMb, s.complete, s.volumeMismatch,
       r.vertexDimensions, r.tetrahedronLabels, r.triangleLabels, r.triangleSubdomains, r.warnings);
   } catch (e) {
     if (e instanceof BudgetExceededError) {
