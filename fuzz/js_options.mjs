@@ -28,7 +28,7 @@ function rnd() {
 }
 const pick = (a) => a[Math.floor(rnd() * a.length)];
 
-const KEYS = ['domain', 'criteria', 'seed', 'surfaceOnly', 'maxVertices', 'timeLimit', 'relativeErrorBound', 'facetAngle',
+const KEYS = ['domain', 'criteria', 'seed', 'surfaceOnly', 'maxVertices', 'timeLimit', 'maxMemoryMb', 'relativeErrorBound', 'facetAngle',
   'facetSize', 'facetDistance', 'cellRadiusEdgeRatio', 'cellSize', 'default', 'bySubdomain', 'implicit', 'boundingRadius',
   'center', 'source', 'surface', 'image', 'format', 'name', 'acceptDefects', 'weld', 'iso', 'inside', 'labelInterpolation',
   'oracle', 'bbox', 'isInDomainBatch', 'bipolar', '__proto__', 'constructor', 'toString', '1', '-1', ''];
@@ -89,6 +89,7 @@ const CORPUS = [
   { domain: { implicit: 'nested_spheres' }, criteria: { facetSize: { default: 0.3, bySubdomain: { 2: 0.2 } }, cellSize: 0.3 }, seed: 7 },
   { domain: { source: 'return x*x + y*y + z*z - 1', boundingRadius: 2 }, criteria: { facetSize: 0.4, facetDistance: 0.1 }, surfaceOnly: true },
   { domain: { implicit: 'torus' }, maxVertices: 50, timeLimit: 1, relativeErrorBound: 1e-3 },
+  { domain: { implicit: 'sphere' }, criteria: { facetSize: 0.3, cellSize: 0.3 }, maxMemoryMb: 64 },
   { domain: { surface: new Uint8Array(0), format: 'off' } },
   { domain: { image: new Uint8Array(16), format: 'inr', iso: 0.5, inside: 'below' } },
 ];
