@@ -173,6 +173,30 @@ impl fmt::Display for BuildError {
 
 impl std::error::Error for BuildError {}
 
+/// The smallest model accepted (its largest extent): below it the determinants of the
+/// geometric predicates (products of up to five coordinate differences) underflow even in
+/// exact expansion arithmetic, and a mesher would run forever or make a wrong mesh (a cube of
+/// side 1e-150 did not end; one of 1e-100 came out with 6% of its volume).
+pub const MIN_MODEL_SIZE: f64 = 1e-30;
+
+/// The error when the points span less than [`MIN_MODEL_SIZE`] along every axis.
+fn too_small(points: impl Iterator<Item = crate::geometry::DVec3>, name: &str) -> Option<String> {
+    use crate::geometry::DVec3;
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for p in points {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    // The largest extent (a diagonal's square would underflow for the smallest models).
+    let d = (hi - lo).max_element();
+    (d.is_finite() && d < MIN_MODEL_SIZE).then(|| {
+        format!(
+            "{name}: the model is too small for double-precision geometry (its largest extent is {d:.1e}; sizes from \
+             {MIN_MODEL_SIZE:e} up are supported): scale it up (and the mesh back down after)"
+        )
+    })
+}
+
 /// A warning when the points are so far from the origin for their extent that doubles
 /// resolve them only coarsely (a unit model shifted by 1e15 lives on a grid of 0.125): the
 /// mesh's vertices would be snapped to that grid.
@@ -289,6 +313,9 @@ pub fn build_domain(spec: DomainSpec, relative_error: Option<f64>, caller: Calle
                 parts.push(Surface { mesh, inside: s.inside, outside: s.outside });
             }
             let mut warnings = Vec::new();
+            if let Some(e) = too_small(parts.iter().flat_map(|p| p.mesh.vertices.iter().copied()), &description) {
+                return Err(BuildError::input(e));
+            }
             if let Some(w) = far_from_origin(parts.iter().flat_map(|p| p.mesh.vertices.iter().copied()), &description) {
                 warnings.push(w);
             }

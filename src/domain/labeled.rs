@@ -85,6 +85,13 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> LabeledDomain<F> {
                 return Err(DomainError::new("the bounding sphere's center must be finite"));
             }
         }
+        if r < crate::domain::build::MIN_MODEL_SIZE {
+            return Err(DomainError::new(format!(
+                "the domain's bounding radius {r:e} is too small for double-precision geometry (radii from {:e} up are \
+                 supported): scale the domain up (and the mesh back down after)",
+                crate::domain::build::MIN_MODEL_SIZE
+            )));
+        }
         // Far from the origin for its size, doubles cannot place points finely enough to find
         // the surface within the default precision: every probe would fall on a coarse grid
         // (or all on one point). Refused, with the fix.
