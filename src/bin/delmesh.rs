@@ -135,6 +135,50 @@ impl Flags {
     }
 }
 
+/// The most read from an input that is not a regular file (a device, a pipe): `/dev/zero`
+/// must not be read forever.
+const MAX_STREAM_BYTES: u64 = 1 << 30;
+
+/// The bytes of an input file, refused before reading when they cannot fit: a regular file
+/// larger than half the machine's memory, or more than [`MAX_STREAM_BYTES`] from a device or
+/// a pipe. Errors start with the path (`PATH: ...`).
+fn read_input(path: &str) -> Result<Vec<u8>, UsageError> {
+    use std::io::Read;
+    let io = |e: std::io::Error| UsageError(format!("{path}: {e}"));
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if meta.is_dir() {
+        return Err(UsageError(format!("{path}: is a folder: give a file")));
+    }
+    if meta.is_file() {
+        if let Some(mem) = delmesh::sys::memory_bytes() {
+            if meta.len() as f64 > 0.5 * mem {
+                return Err(UsageError(format!(
+                    "{path}: the file has {} bytes, more than half of this machine's memory ({:.0} MB): it cannot be read \
+                     and meshed here",
+                    meta.len(),
+                    mem / 1048576.0
+                )));
+            }
+        }
+        return std::fs::read(path).map_err(io);
+    }
+    let mut buf = Vec::new();
+    std::fs::File::open(path).map_err(io)?.take(MAX_STREAM_BYTES + 1).read_to_end(&mut buf).map_err(io)?;
+    if buf.len() as u64 > MAX_STREAM_BYTES {
+        return Err(UsageError(format!(
+            "{path}: not a regular file (a device or a pipe), and more than {} MB came from it without an end: write \
+             the data to a file and give that",
+            MAX_STREAM_BYTES >> 20
+        )));
+    }
+    Ok(buf)
+}
+
+/// As [`read_input`], as UTF-8 text.
+fn read_input_text(path: &str) -> Result<String, UsageError> {
+    String::from_utf8(read_input(path)?).map_err(|e| UsageError(format!("{path}: not UTF-8 text ({e})")))
+}
+
 fn main() -> ExitCode {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     if args.is_empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help" {
@@ -229,7 +273,7 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
         (Some(_), Some(_)) => return Err(UsageError("give either --points or --random, not both".into())),
         (None, None) => return Err(UsageError("give --points FILE.xyz or --random N".into())),
         (Some(path), None) => {
-            let text = std::fs::read_to_string(&path).map_err(|e| UsageError(format!("{path}: {e}")))?;
+            let text = read_input_text(&path)?;
             delmesh::io::xyz::read_xyz(&text, weighted).map_err(|e| UsageError(format!("{path}: {e}")))?
         }
         (None, Some(n)) => {
@@ -348,7 +392,8 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     optimization stages get what is left of S (they stop where they are,
                     the mesh complete, with a warning)
   --max-memory-mb M stop before the mesher's arrays would exceed M MB (MiB) with the partial
-                    mesh's extraction (exit code 3, as above; the input domain not counted)
+                    mesh's extraction (exit code 3, as above; the input domain not counted;
+                    default 3/4 of the machine's memory)
   --relative-error-bound E
                     bisection precision relative to the bounding radius (default 1e-3)
   --out FILE        write the mesh: .mesh (Medit), .vtu (VTK), .msh (Gmsh 4.1: physical
@@ -780,7 +825,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     // Opened before any reading or meshing: an output path that cannot be written fails now.
     let out_file = out.as_deref().map(OutFile::open).transpose()?;
     // Files are read before the clock starts: reading input is not part of any phase.
-    let read = |path: &str| std::fs::read(path).map_err(|e| UsageError(format!("{path}: {e}")));
+    let read = read_input;
     let mut surfaces_bytes = Vec::new();
     for spec in &inputs {
         let (path, labels) = parse_input_spec(spec)?;
@@ -814,7 +859,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     }
     let user_polylines = match &polylines_file {
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| UsageError(format!("--polylines {p}: {e}")))?;
+            let text = read_input_text(p).map_err(|UsageError(m)| UsageError(format!("--polylines {m}")))?;
             Some(delmesh::io::readers::read_polylines(&text).map_err(|e| UsageError(format!("{p}: {e}")))?)
         }
         None => None,
@@ -903,6 +948,11 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         facet_min_size,
         cell_min_size,
     };
+    // Without --max-memory-mb, a budget of 3/4 of the machine's memory: a run that would
+    // exhaust it (criteria that never terminate, sizes far too small) stops there with its
+    // partial mesh (exit code 3) instead of aborting in a failed allocation.
+    let default_memory = max_memory_mb.is_none();
+    let max_memory_mb = max_memory_mb.or_else(|| delmesh::sys::memory_bytes().map(|b| (0.75 * b / 1048576.0).floor()));
     let options = MeshOptions {
         surface_only,
         seed,
@@ -1137,9 +1187,13 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             stages.join(","),
         );
     }
+    let e_kind = budget_error.as_ref().map(|e| matches!(e, delmesh::refine::MeshError::MemoryLimit { .. }));
     if let Some(e) = budget_error {
         // The core names the memory budget as the library's option: here it is a flag.
-        let e = e.to_string().replace("max_memory_mb", "--max-memory-mb");
+        let mut e = e.to_string().replace("max_memory_mb", "--max-memory-mb");
+        if default_memory && matches!(e_kind, Some(true)) {
+            e.push_str(" (the default budget is 3/4 of this machine's memory)");
+        }
         match &out {
             Some(path) => eprintln!("delmesh: {e}; the partial mesh was written to {path}"),
             None => eprintln!("delmesh: {e}"),
