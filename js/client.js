@@ -4,7 +4,7 @@
 // a trap or a hang.
 
 import { isNode, importNodeBuiltin } from './env.js';
-import { abortError, BudgetExceededError, DelmeshError, fromBinding, messageOf } from './errors.js';
+import { abortError, BudgetExceededError, DelmeshError, fromBinding, messageOf, optionError } from './errors.js';
 import { optionsForWorker } from './domain.js';
 import { MeshResult } from './result.js';
 import { compiledModule, loadWasm } from './wasm.js';
@@ -90,7 +90,7 @@ export class WorkerMesher {
   constructor(config = {}) {
     const grace = config.abortGraceMs === undefined ? DEFAULT_ABORT_GRACE_MS : config.abortGraceMs;
     if (typeof grace !== 'number' || !(grace >= 0)) {
-      throw new Error(`abortGraceMs must be a non-negative number of milliseconds, got ${grace}`);
+      throw optionError(`abortGraceMs must be a non-negative number of milliseconds, got ${typeof grace === 'number' ? grace : typeof grace === 'string' ? JSON.stringify(grace) : `a value of type ${typeof grace}`}`);
     }
     this.abortGraceMs = grace;
     this.worker = null;
