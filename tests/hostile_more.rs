@@ -328,6 +328,22 @@ fn tiny_and_huge_parts_mesh_at_their_scale() {
     assert!(err.contains("far from the origin") && err.contains("translate"), "{err}");
 }
 
+/// Wrong on main: a cube of side 1e-150 never finished (the predicates' determinants
+/// underflow), one of 1e-100 came out with 6% of its volume, one of 1e-300 was "12 degenerate
+/// triangles: repair the surface".
+#[test]
+fn models_too_small_for_doubles_are_refused_with_the_fix() {
+    for s in [1e-100, 1e-150, 1e-300] {
+        let (v, t) = cube(0.0, s);
+        let path = write(&format!("cube_{s:e}.off"), off(&v, &t));
+        let e = cli_error(&["mesh", "--input", &path, "--features"]);
+        assert!(e.contains("too small for double-precision geometry") && e.contains("scale it up"), "side {s}: {e}");
+    }
+    let f = |_: DVec3| Ok(0);
+    let Err(e) = LabeledDomain::new(f, Bounds::Sphere { center: DVec3::ZERO, radius: 1e-40 }, 1e-3, "tiny") else { panic!("accepted") };
+    assert!(e.message.contains("too small") && e.message.contains("scale the domain up"), "{e}");
+}
+
 #[test]
 fn images_of_one_label_everywhere_or_one_voxel_are_never_silently_wrong() {
     // Every voxel label 1, and a 1x1x1 image: either the volume matches or the mismatch is
@@ -349,7 +365,8 @@ fn images_of_one_label_everywhere_or_one_voxel_are_never_silently_wrong() {
 /// Lloyd with a huge iteration count) ran on past it for as long as it liked.
 #[test]
 fn the_time_limit_bounds_the_optimization_stages() {
-    for stage in [&["--odt", "--convergence", "0"][..], &["--lloyd", "--convergence", "0", "--max-iterations", "1000000000"][..]] {
+    // Convergence 0 and no freezing: the stages would never stop on their own.
+    for stage in [&["--odt", "--convergence", "0", "--freeze-bound", "0"][..], &["--lloyd", "--convergence", "0", "--freeze-bound", "0", "--max-iterations", "1000000000"][..]] {
         let mut args = vec!["mesh", "--implicit", "sphere", "--facet-size", "0.1", "--facet-distance", "0.01", "--cell-size", "0.1"];
         args.extend_from_slice(stage);
         args.extend_from_slice(&["--time-limit", "2"]);
@@ -388,7 +405,8 @@ fn an_optimizer_deadline_stops_every_stage() {
     m.run().unwrap();
     let (cx, domain) = m.into_parts();
     let mut cx = cx.unwrap();
-    let endless = StageOptions { convergence: 0.0, ..Default::default() };
+    // Convergence 0 and no freezing: the global stages would never stop on their own.
+    let endless = StageOptions { convergence: 0.0, freeze_bound: 0.0, ..Default::default() };
     let opts = OptimizeOptions { odt: Some(endless), lloyd: Some(endless), ..Default::default() };
     let mut o = Optimizer::new(&opts, None).unwrap();
     o.set_deadline(0.5);
@@ -423,6 +441,19 @@ fn a_slow_sizing_function_stops_at_the_time_limit() {
     let r = m.run();
     assert!(matches!(r, Err(MeshError::TimeLimit { .. })), "{r:?}");
     assert!(t0.elapsed().as_secs_f64() < 20.0, "{:?} for a 1 s limit", t0.elapsed());
+}
+
+/// Wrong on main: `--input /dev/zero` (and `--image /dev/urandom`, `delaunay --points
+/// /dev/zero`) read forever, growing without bound.
+#[cfg(target_os = "linux")]
+#[test]
+fn endless_input_streams_and_folders_are_refused() {
+    let e = cli_error(&["mesh", "--input", "/dev/zero"]);
+    assert!(e.contains("/dev/zero: not a regular file") && e.contains("write the data to a file"), "{e}");
+    let dir = support::scratch("a_folder");
+    std::fs::create_dir_all(&dir).unwrap();
+    let e = cli_error(&["mesh", "--input", dir.to_str().unwrap()]);
+    assert!(e.contains("is a folder: give a file"), "{e}");
 }
 
 #[test]

@@ -55,6 +55,15 @@ test('a function whose answers waver is an error, not a mesh of no one shape', a
 test('bounds far beyond what doubles resolve for their size are refused with the fix', async () => {
   // Wrong on main: "no surface found".
   await rejects({ domain: { function: sphereF, boundingRadius: 2, center: [1e300, 0, 0] }, criteria: COARSE }, [/too far from the origin/, /translate/]);
+  // Too small for doubles (the predicates underflow): refused too.
+  await rejects({ domain: { function: sphereF, boundingRadius: 1e-40 }, criteria: COARSE }, [/too small for double-precision/, /scale the domain up/]);
+  const tiny = new TextEncoder().encode('OFF\n4 4 0\n0 0 0\n1e-100 0 0\n0 1e-100 0\n0 0 1e-100\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n');
+  await rejects({ domain: { surface: tiny, format: 'off' } }, [/too small for double-precision geometry/, /scale it up/], 'INVALID_INPUT');
+});
+
+test('a wavering source in a worker is an error too', async () => {
+  const source = 'return x * x + y * y + z * z - 1 + (Math.random() - 0.5) * 0.2';
+  await rejects({ domain: { source, boundingRadius: 2 }, criteria: COARSE }, [/answered differently for the same point/], 'CALLBACK_FAILED', { worker: true });
 });
 
 test('a weld tolerance larger than the model is an option error naming it', async () => {
@@ -68,7 +77,7 @@ test('a weld tolerance larger than the model is an option error naming it', asyn
 test('timeLimit bounds the optimization stages too', async () => {
   // Wrong on main: Lloyd with convergence 0 and a huge iteration count ran on past the limit.
   const t0 = performance.now();
-  const r = await mesh({ domain: { implicit: 'sphere' }, criteria: COARSE, optimize: { lloyd: { convergence: 0, maxIterations: 1e9 } }, timeLimit: 2 });
+  const r = await mesh({ domain: { implicit: 'sphere' }, criteria: COARSE, optimize: { lloyd: { convergence: 0, freezeBound: 0, maxIterations: 1e9 } }, timeLimit: 2 });
   assert.ok(seconds(t0) < 20, `${seconds(t0)} s for a 2 s limit`);
   assert.equal(r.stats.complete, true);
   assert.ok(r.stats.stages.some((s) => s.stop === 'time_limit'), JSON.stringify(r.stats.stages));
@@ -90,7 +99,7 @@ test('an abort stops an endless-looking optimization with the mesh as it was', a
   const ac = new AbortController();
   setTimeout(() => ac.abort(), 1500);
   const t0 = performance.now();
-  const e = await rejection(mesh({ domain: { implicit: 'sphere' }, criteria: COARSE, optimize: { odt: { convergence: 0, maxIterations: 1e9 } } }, { signal: ac.signal }));
+  const e = await rejection(mesh({ domain: { implicit: 'sphere' }, criteria: COARSE, optimize: { odt: { convergence: 0, freezeBound: 0, maxIterations: 1e9 } } }, { signal: ac.signal }));
   assert.equal(e.name, 'AbortError', String(e));
   assert.ok(seconds(t0) < 20, `${seconds(t0)} s`);
 });
@@ -163,6 +172,14 @@ test('cell options in a surface-only run are said to be ignored', async () => {
   assert.ok(w && /criteria\.cellSize/.test(w) && /criteria\.cellRadiusEdgeRatio/.test(w) && /optimize/.test(w), JSON.stringify(r.warnings));
   const plain = await mesh({ domain: { implicit: 'sphere' }, criteria: { facetSize: 0.1, facetDistance: 0.02 }, surfaceOnly: true });
   assert.ok(!plain.warnings.some((x) => /surface-only/.test(x)), JSON.stringify(plain.warnings));
+});
+
+test('createMesher with a careless abortGraceMs is an INVALID_OPTION naming the value', async () => {
+  // Wrong on main: a plain Error without a code.
+  const { createMesher } = await import('../../js/index.js');
+  for (const [v, shown] of [[NaN, 'NaN'], [-1, '-1'], ['5', '"5"']]) {
+    assert.throws(() => createMesher({ abortGraceMs: v }), (e) => e instanceof DelmeshError && e.code === 'INVALID_OPTION' && e.message.includes(`got ${shown}`));
+  }
 });
 
 test('messages name the value that was wrong', async () => {
