@@ -309,6 +309,8 @@ impl Mesher {
         }
         check_subdomain_labels(&criteria, domain.as_ref())?;
         verify::check_polyline_ids(&criteria, options.features.as_ref().map_or(0, |g| g.curves.len())).map_err(MeshError::Criteria)?;
+        verify::check_min_sizes(&criteria).map_err(MeshError::Criteria)?;
+        verify::check_edge_size(&criteria, options.features.as_ref(), bbox.diagonal(), capacity).map_err(MeshError::Criteria)?;
         if estimate > 2e7 && options.max_vertices.is_none() {
             warnings.push(format!(
                 "the sizes are very small for this domain: the mesh may need more than {:.0e} vertices; \

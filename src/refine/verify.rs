@@ -205,6 +205,59 @@ pub fn check_labels(criteria: &Criteria, labels: &[Label]) -> Result<(), Criteri
     Ok(())
 }
 
+/// A minimum size above its size criterion (both constant) contradicts it: nothing would be
+/// refined for that size (`cell_min_size` 1 with `cell_size` 0.1), or the protecting balls
+/// could not be as small as asked. Refused, naming both.
+pub fn check_min_sizes(criteria: &Criteria) -> Result<(), CriteriaError> {
+    for (min_name, min, name, size) in [
+        ("facet_min_size", criteria.facet_min_size, "facet_size", &criteria.facet_size),
+        ("cell_min_size", criteria.cell_min_size, "cell_size", &criteria.cell_size),
+        ("edge_min_size", criteria.edge_min_size, "edge_size", &criteria.edge_size),
+    ] {
+        let (Some(m), Some(s)) = (min, size.as_ref().and_then(|f| f.min_constant())) else { continue };
+        if m > s {
+            return Err(CriteriaError {
+                criterion: min_name.into(),
+                value: m,
+                expected: format!(
+                    "a minimum below {name} ({s}): with a larger one no element is refined down to {name}; give \
+                     {min_name} below {name}, or remove one of them"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The protecting balls a constant edge size would place along the features: their length
+/// over the size (or over the minimum size, `edge_min_size` or 1e-5 of the domain's diagonal
+/// `diag`, when larger: the balls are never smaller). Far beyond the machine's memory
+/// (`capacity` vertices, ten times over) it is refused, budget or not: the balls are all
+/// placed at initialization, before any budget applies.
+pub fn check_edge_size(
+    criteria: &Criteria,
+    features: Option<&crate::domain::features::FeatureGraph>,
+    diag: f64,
+    capacity: f64,
+) -> Result<(), CriteriaError> {
+    let (Some(g), Some(s)) = (features, criteria.edge_size.as_ref().and_then(|f| f.min_constant())) else { return Ok(()) };
+    let length: f64 = g.curves.iter().flat_map(|c| c.points.windows(2)).map(|w| (w[1] - w[0]).length()).sum();
+    let estimate = length / s.max(criteria.edge_min_size.unwrap_or(1e-5 * diag));
+    if estimate > 10.0 * capacity {
+        return Err(CriteriaError {
+            criterion: "edge_size".into(),
+            value: s,
+            expected: format!(
+                "a size these features can be protected with: {} of polylines would need about {estimate:.0e} \
+                 protecting balls, far beyond this machine's memory (about {capacity:.0e} vertices), all placed \
+                 before any budget applies; give a larger edge_size (or edge_min_size)",
+                crate::criteria::length(length)
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Every polyline id of a per-polyline edge size must be one of the `polylines` curves
 /// (ids from 1, as the mesh's edge labels number them).
 pub fn check_polyline_ids(criteria: &Criteria, polylines: usize) -> Result<(), CriteriaError> {

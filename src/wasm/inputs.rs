@@ -111,6 +111,17 @@ fn surface_arrays(s: &JsValue, name: &str) -> Result<TriangleMesh, JsFailure> {
                 if key == "patches" { " (one patch id per triangle), or left out" } else { "" }
             )));
         }
+        // A plain array's entries must be numbers: the typed-array copy would turn '0' and
+        // null into 0 without a word.
+        if Array::is_array(&v) {
+            let a: &Array = v.unchecked_ref();
+            if let Some((i, x)) = a.iter().enumerate().find(|(_, x)| x.as_f64().is_none()) {
+                return Err(JsFailure::option(format!(
+                    "domain.surface.{key}[{i}] must be a number, got {}",
+                    super::shown(&x)
+                )));
+            }
+        }
         Ok(Float64Array::new(&v).to_vec())
     };
     let pos = numbers("positions")?;

@@ -138,6 +138,10 @@ fn js_names(s: &str) -> String {
         ("facet_angle", "facetAngle"),
         ("facet_size", "facetSize"),
         ("cell_size", "cellSize"),
+        ("facet_min_size", "facetMinSize"),
+        ("cell_min_size", "cellMinSize"),
+        ("edge_min_size", "edgeMinSize"),
+        ("edge_size", "edgeSize"),
         ("max_vertices", "maxVertices"),
         ("time_limit", "timeLimit"),
         ("max_memory_mb", "maxMemoryMb"),
@@ -163,7 +167,7 @@ fn mesher_error(e: &MeshError) -> JsFailure {
             .unwrap_or_else(|| c.criterion.clone());
         let v = c.value;
         let shown = if v != 0.0 && v.is_finite() && (v.abs() < 1e-4 || v.abs() >= 1e9) { format!("{v:e}") } else { format!("{v}") };
-        return JsFailure::new(c.code(), format!("invalid criteria: {name} = {shown} is invalid: expected {}", c.expected))
+        return JsFailure::new(c.code(), format!("invalid criteria: {name} = {shown} is invalid: expected {}", js_names(&c.expected)))
             .detail("criterion", name.trim_start_matches("criteria.").to_string());
     }
     JsFailure::new(e.code(), e.to_string())
