@@ -522,6 +522,39 @@ fn a_weld_tolerance_larger_than_the_model_is_refused() {
     assert_eq!(code, Some(0), "{err}");
 }
 
+/// Wrong on main: a minimum size above its size was accepted (`--cell-min-size 1` with
+/// `--cell-size 0.1`: no cell refined; `--edge-min-size` above `--edge-size`: "no surface
+/// found").
+#[test]
+fn minimum_sizes_above_their_sizes_are_refused() {
+    let pl = write("axis.polylines.txt", "2 0 0 -0.5 0 0 0.5\n");
+    for args in [
+        &["--cell-size", "0.1", "--cell-min-size", "1"][..],
+        &["--facet-size", "0.1", "--facet-min-size", "0.2"][..],
+        &["--polylines", &pl, "--edge-size", "0.1", "--edge-min-size", "1"][..],
+    ] {
+        let mut a = vec!["mesh", "--implicit", "sphere"];
+        a.extend_from_slice(args);
+        let e = cli_error(&a);
+        let (min, size) = (args[args.len() - 2].trim_start_matches("--").replace('-', "_"), args[args.len() - 4].trim_start_matches("--").replace('-', "_"));
+        assert!(e.contains(&format!("{min} = ")) && e.contains(&format!("below {size}")), "{args:?}: {e}");
+    }
+}
+
+/// Wrong on main: `--edge-size 1e-9 --edge-min-size 1e-10` along a unit polyline (a billion
+/// protecting balls, all placed at initialization) was accepted, and a vertex budget could
+/// not stop it: the process grew until the system killed it.
+#[test]
+fn an_edge_size_far_beyond_the_machine_is_refused() {
+    let pl = write("axis2.polylines.txt", "2 0 0 -0.5 0 0 0.5\n");
+    for budget in [&[][..], &["--max-vertices", "1000"][..]] {
+        let mut a = vec!["mesh", "--implicit", "sphere", "--polylines", &pl, "--edge-size", "1e-9", "--edge-min-size", "1e-10"];
+        a.extend_from_slice(budget);
+        let e = cli_error(&a);
+        assert!(e.contains("edge_size = 1e-9") && e.contains("protecting balls") && e.contains("larger edge_size"), "{e}");
+    }
+}
+
 /// Wrong on main: a missing `--polylines` file gave the operating system's message alone.
 #[test]
 fn a_missing_polylines_file_names_the_flag() {

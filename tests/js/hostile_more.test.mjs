@@ -182,6 +182,17 @@ test('createMesher with a careless abortGraceMs is an INVALID_OPTION naming the 
   }
 });
 
+test('a minimum size above its size, and surface arrays of strings or nulls, are refused', async () => {
+  // Wrong on main: accepted (no cell refined; '0' and null read as 0).
+  await rejects({ domain: { implicit: 'sphere' }, criteria: { ...COARSE, cellMinSize: 1 } }, [/criteria\.cellMinSize = 1 is invalid/, /below cellSize \(0\.1\)/], 'INVALID_OPTION');
+  const indices = [0, 2, 1, 0, 1, 3, 1, 2, 3, 2, 0, 3];
+  for (const [bad, shown] of [['0', /'0' \(a string\)/], [null, /null/]]) {
+    const positions = [bad, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1];
+    await rejects({ domain: { surface: { positions, indices } } }, [/domain\.surface\.positions\[0\] must be a number, got/, shown], 'INVALID_OPTION');
+  }
+  await rejects({ domain: { surface: { positions: [0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1], indices: ['0', ...indices.slice(1)] } } }, [/domain\.surface\.indices\[0\] must be a number/], 'INVALID_OPTION');
+});
+
 test('messages name the value that was wrong', async () => {
   // Wrong on main: these said what was expected but not what was given.
   await rejects({ domain: { implicit: 'sphere' }, criteria: COARSE, optimize: { odt: { timeLimit: '5' } } }, [/optimize\.odt\.timeLimit must be a number, got '5'/], 'INVALID_OPTION');
