@@ -497,6 +497,10 @@ impl Mesher {
                 cx.num_feature_edges()
             ));
         }
+        let polylines = self.options.features.as_ref().map_or(0, |g| g.curves.len());
+        if let Some(w) = verify::polylines_left_out(cx, polylines) {
+            self.warnings.push(w);
+        }
     }
 
     /// At the end of refinement: an empty mesh is an error, a volume that differs from the

@@ -99,6 +99,46 @@ pub fn surface_only_ignores(given: &[&str]) -> Option<String> {
     ))
 }
 
+/// The warning when polylines given to protect have no edge in the mesh (they lie outside
+/// the domain, or in a part not meshed): a feature edge is in the mesh when both its ends are
+/// vertices of a cell of the domain or of a surface facet, as the mesh's extraction keeps
+/// them. `polylines`: how many curves there are (ids 1 to `polylines`).
+pub fn polylines_left_out(cx: &Complex, polylines: usize) -> Option<String> {
+    if polylines == 0 {
+        return None;
+    }
+    let tri = cx.triangulation();
+    let mut used = vec![false; tri.num_points()];
+    for (c, v) in tri.finite_cells() {
+        let inside = cx.cell_label(c.0) != 0;
+        for i in 0..4 {
+            if inside || cx.surface_facet(c.0, i).is_some() {
+                for (k, &x) in v.iter().enumerate() {
+                    if inside || k != i {
+                        used[x as usize] = true;
+                    }
+                }
+            }
+        }
+    }
+    let mut kept = vec![false; polylines + 1];
+    for ((a, b), curve) in cx.feature_edges_sorted() {
+        if (1..=polylines as i32).contains(&curve) && used[a as usize] && used[b as usize] && cx.is_edge(a, b) {
+            kept[curve as usize] = true;
+        }
+    }
+    let out: Vec<String> = (1..=polylines).filter(|&k| !kept[k]).map(|k| k.to_string()).collect();
+    if out.is_empty() {
+        return None;
+    }
+    let shown = if out.len() > 5 { format!("{}, ...", out[..5].join(", ")) } else { out.join(", ") };
+    Some(format!(
+        "{} of {polylines} polylines ({shown}) have no edge in the mesh: they lie outside the domain (or in a part \
+         not meshed); move them into the domain or remove them",
+        out.len()
+    ))
+}
+
 /// Cells asked again by [`determinism_error`].
 pub const RECHECKED_CELLS: usize = 128;
 
