@@ -344,6 +344,25 @@ fn models_too_small_for_doubles_are_refused_with_the_fix() {
     assert!(e.message.contains("too small") && e.message.contains("scale the domain up"), "{e}");
 }
 
+/// Wrong on main: a polyline outside the domain was silently left out of the mesh.
+#[test]
+fn a_polyline_outside_the_domain_is_said_to_be_left_out() {
+    let pl = write("outside.polylines.txt", "2 100 100 100 101 100 100\n2 0 0 -0.5 0 0 0.5\n");
+    let base = ["mesh", "--implicit", "sphere", "--facet-size", "0.15", "--facet-distance", "0.02", "--no-perturb", "--no-exude", "--polylines"];
+    let mut a = base.to_vec();
+    a.push(&pl);
+    let (code, stats, err) = cli_stats(&a);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("1 of 2 polylines (1) have no edge in the mesh") && err.contains("move them into the domain"), "{err}");
+    assert!(!stats.contains("\"feature_edges\":0,"), "{stats}");
+    // Polylines inside, or crossing the surface: no such warning.
+    let inside = write("inside.polylines.txt", "2 0 0 -1.5 0 0 1.5\n");
+    let mut a = base.to_vec();
+    a.push(&inside);
+    let (_, _, err) = cli_stats(&a);
+    assert!(!err.contains("no edge in the mesh"), "{err}");
+}
+
 #[test]
 fn images_of_one_label_everywhere_or_one_voxel_are_never_silently_wrong() {
     // Every voxel label 1, and a 1x1x1 image: either the volume matches or the mismatch is

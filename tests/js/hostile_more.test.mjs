@@ -72,6 +72,12 @@ test('a weld tolerance larger than the model is an option error naming it', asyn
   await rejects({ domain: { surface: cube, format: 'off', weld: 10 } }, [/domain\.weld 10 is too large/, /below 0\.0173/], 'INVALID_OPTION');
 });
 
+test('a polyline outside the domain is said to be left out', async () => {
+  // Wrong on main: silently no feature edge for it.
+  const r = await mesh({ domain: { implicit: 'sphere' }, criteria: COARSE, features: { polylines: [[100, 100, 100, 101, 100, 100]] } });
+  assert.ok(r.warnings.some((w) => /1 of 1 polylines \(1\) have no edge in the mesh/.test(w)), JSON.stringify(r.warnings));
+});
+
 // ----- 2. every run ends when its budget or its caller says so ------------------------------
 
 test('timeLimit bounds the optimization stages too', async () => {
