@@ -327,13 +327,23 @@ pub fn grey_image_domain(
         Inside::Above => v > iso,
         Inside::Below => v < iso,
     };
+    let side = match inside {
+        Inside::Above => "above",
+        Inside::Below => "below",
+    };
+    let iso_shown = if iso != 0.0 && !(1e-4..1e9).contains(&iso.abs()) { format!("{iso:e}") } else { format!("{iso}") };
     if !(0..img.voxels.len()).any(|i| is_in(img.voxels.get(i))) {
+        return Err(DomainError::new(format!("no voxel is {side} the iso-value {iso_shown}: nothing to mesh")));
+    }
+    // Every voxel inside: no iso-surface in the image, only its box (a mesh of the box
+    // would look like a result). The values' range says which iso-values cut the image.
+    if (0..img.voxels.len()).all(|i| is_in(img.voxels.get(i))) {
+        let (lo, hi) = (0..img.voxels.len())
+            .map(|i| img.voxels.get(i))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
         return Err(DomainError::new(format!(
-            "no voxel is {} the iso-value {iso}: nothing to mesh",
-            match inside {
-                Inside::Above => "above",
-                Inside::Below => "below",
-            }
+            "every voxel is {side} the iso-value {iso_shown}: the image holds no iso-surface, only its box; give an \
+             iso-value between the voxels' values ({lo} to {hi})"
         )));
     }
     let d = LabeledDomain::new(
