@@ -683,4 +683,12 @@ fn broken_or_empty_images_are_input_errors() {
         let e = cli_error(&["mesh", "--image", &path]);
         assert!(e.contains(name) && e.contains(says), "{name}: {e}");
     }
+    // A grey-level image every voxel of which is on the inside of the iso-value (wrong on
+    // main: a mesh of the image's box, complete, no word), and none of which is.
+    let grey = write("grey.inr", inr([n; 3], [1.0; 3], &ball.iter().map(|&b| 10 + 100 * b).collect::<Vec<u8>>()));
+    for (iso, inside, says) in [("-1e300", "above", "every voxel is above the iso-value -1e300"), ("1000", "below", "every voxel is below"), ("1000", "above", "no voxel is above")] {
+        let e = cli_error(&["mesh", "--image", &grey, "--iso", iso, "--inside", inside]);
+        assert!(e.contains(says), "{iso} {inside}: {e}");
+        assert!(says.starts_with("no") || e.contains("(10 to 110)"), "{e}");
+    }
 }
