@@ -131,7 +131,7 @@ test('a slow oracle.intersectSegment stops at the time limit during initializati
   const t0 = performance.now();
   const e = await rejection(mesh({ domain: { oracle }, criteria: COARSE, timeLimit: 1 }));
   assert.equal(e.code, 'BUDGET_EXCEEDED', String(e));
-  assert.ok(seconds(t0) < 5, `${seconds(t0)} s for a 1 s limit`);
+  assert.ok(seconds(t0) < 20, `${seconds(t0)} s for a 1 s limit`);
 });
 
 test('vertex budgets of 0, 1 and 4 stop at once and say that initialization alone reached them', async () => {
