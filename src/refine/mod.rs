@@ -325,6 +325,8 @@ pub struct Mesher {
     warnings: Vec<String>,
     times: PhaseTimes,
     elapsed: f64,
+    /// The cell scan's next cell slot (the scan runs in bounded steps).
+    scan_next: usize,
     /// The error that left the complex inconsistent (an oracle failure in the middle of an
     /// update): no step runs again.
     failed: Option<MeshError>,
@@ -408,6 +410,8 @@ impl Mesher {
         }
         check_subdomain_labels(&criteria, domain.as_ref())?;
         verify::check_polyline_ids(&criteria, options.features.as_ref().map_or(0, |g| g.curves.len())).map_err(MeshError::Criteria)?;
+        verify::check_min_sizes(&criteria).map_err(MeshError::Criteria)?;
+        verify::check_edge_size(&criteria, options.features.as_ref(), bbox.diagonal(), capacity).map_err(MeshError::Criteria)?;
         if estimate > 2e7 && options.max_vertices.is_none() {
             warnings.push(format!(
                 "the sizes are very small for this domain: the mesh may need more than {:.0e} vertices; \
@@ -426,6 +430,7 @@ impl Mesher {
             warnings,
             times: PhaseTimes::default(),
             elapsed: 0.0,
+            scan_next: 0,
             failed: None,
             feature_counts: FeatureCounts::default(),
             manifold_rounds: 0,
@@ -594,6 +599,10 @@ impl Mesher {
                 cx.num_feature_edges()
             ));
         }
+        let polylines = self.options.features.as_ref().map_or(0, |g| g.curves.len());
+        if let Some(w) = verify::polylines_left_out(cx, polylines) {
+            self.warnings.push(w);
+        }
     }
 
     /// At the end of refinement: an empty mesh is an error, a volume that differs from the
@@ -602,6 +611,11 @@ impl Mesher {
         let Some(cx) = &self.complex else { return Ok(()) };
         if verify::is_empty(cx) {
             return Err(self.fail(self.no_surface()));
+        }
+        match verify::determinism_error(cx, self.domain.as_ref()) {
+            Ok(None) => {}
+            Ok(Some(m)) => return Err(self.fail(MeshError::Domain(DomainError::new(m)))),
+            Err(e) => return Err(self.fail(MeshError::Domain(e))),
         }
         if let Some(w) = verify::volume_warning(cx, self.domain.as_ref(), self.probe_volumes.as_ref()) {
             self.warnings.push(w);
@@ -632,9 +646,11 @@ impl Mesher {
                 }
             }
             Phase::Surface => self.refine_surface(budget),
-            Phase::CellScan => self.cell_scan().map(|_| {
-                self.reserve_for_volume();
-                self.phase = Phase::Volume
+            Phase::CellScan => self.cell_scan(budget).map(|done| {
+                if done {
+                    self.reserve_for_volume();
+                    self.phase = Phase::Volume
+                }
             }),
             Phase::Volume => self.refine_volume(budget),
             Phase::Done => Ok(()),
@@ -905,11 +921,22 @@ impl Mesher {
         self.check_time(start)
     }
 
-    fn cell_scan(&mut self) -> Result<(), MeshError> {
+    /// Queues the bad cells, in slot order, up to `budget * 32` cells per step and checking
+    /// the clock as it goes (sizing functions may be slow callbacks): returns whether the
+    /// scan is over.
+    fn cell_scan(&mut self, budget: usize) -> Result<bool, MeshError> {
+        let start = crate::sys::now_seconds();
         let cx = self.complex.as_ref().expect("complex");
         let tri = cx.triangulation();
+        let cap = tri.cell_capacity();
+        let end = cap.min(self.scan_next.saturating_add(budget.saturating_mul(32)));
         let mut err = None;
-        for (c, _) in tri.finite_cells() {
+        while self.scan_next < end {
+            let c = CellId(self.scan_next as u32);
+            self.scan_next += 1;
+            if !tri.is_cell(c) || tri.is_infinite(c) {
+                continue;
+            }
             if let Some(cc) = tri.orthocenter(c) {
                 match cell_priority(&self.criteria, cx, c.0, cc) {
                     Ok(Some(prio)) => self.cqueue.push(c.0, prio),
@@ -920,10 +947,13 @@ impl Mesher {
                     }
                 }
             }
+            if self.scan_next % 256 == 0 {
+                self.check_time(start)?;
+            }
         }
         match err {
             Some(e) => Err(self.fail(MeshError::Criteria(e))),
-            None => Ok(()),
+            None => Ok(self.scan_next >= cap),
         }
     }
 

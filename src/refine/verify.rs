@@ -87,8 +87,9 @@ pub fn volume_warning(cx: &Complex, domain: &dyn Domain, probe: Option<&ProbeVol
         msg.push_str(&format!("; subdomain {l}: {} for {}", g(m), g(v)));
     }
     msg.push_str(
-        ": parts thinner than the sizes may be missing or filled; give smaller sizes (facet_size, \
-         facet_distance, cell_size) and check the input's sides (nested or overlapping surfaces)",
+        ": parts thinner than the sizes may be missing or filled, or a curved surface approximated too \
+         coarsely; give smaller sizes (facet_size, facet_distance, cell_size) and check the input's sides \
+         (nested or overlapping surfaces)",
     );
     Some(msg)
 }
@@ -119,6 +120,105 @@ pub fn thin_warning(cx: &Complex) -> Option<String> {
         g(p.y),
         g(p.z)
     ))
+}
+
+/// The warning when options for tetrahedra (`given`, named as the caller spells them) come
+/// with a surface-only run, which makes none: they are ignored, and that is said.
+pub fn surface_only_ignores(given: &[&str]) -> Option<String> {
+    if given.is_empty() {
+        return None;
+    }
+    Some(format!(
+        "{} {} to tetrahedra, and a surface-only run makes none: ignored; remove {}, or mesh the volume",
+        given.join(", "),
+        if given.len() == 1 { "applies" } else { "apply" },
+        if given.len() == 1 { "it" } else { "them" },
+    ))
+}
+
+/// The warning when polylines given to protect have no edge in the mesh (they lie outside
+/// the domain, or in a part not meshed): a feature edge is in the mesh when both its ends are
+/// vertices of a cell of the domain or of a surface facet, as the mesh's extraction keeps
+/// them. `polylines`: how many curves there are (ids 1 to `polylines`).
+pub fn polylines_left_out(cx: &Complex, polylines: usize) -> Option<String> {
+    if polylines == 0 {
+        return None;
+    }
+    let tri = cx.triangulation();
+    let mut used = vec![false; tri.num_points()];
+    for (c, v) in tri.finite_cells() {
+        let inside = cx.cell_label(c.0) != 0;
+        for i in 0..4 {
+            if inside || cx.surface_facet(c.0, i).is_some() {
+                for (k, &x) in v.iter().enumerate() {
+                    if inside || k != i {
+                        used[x as usize] = true;
+                    }
+                }
+            }
+        }
+    }
+    let mut kept = vec![false; polylines + 1];
+    for ((a, b), curve) in cx.feature_edges_sorted() {
+        if (1..=polylines as i32).contains(&curve) && used[a as usize] && used[b as usize] && cx.is_edge(a, b) {
+            kept[curve as usize] = true;
+        }
+    }
+    let out: Vec<String> = (1..=polylines).filter(|&k| !kept[k]).map(|k| k.to_string()).collect();
+    if out.is_empty() {
+        return None;
+    }
+    let shown = if out.len() > 5 { format!("{}, ...", out[..5].join(", ")) } else { out.join(", ") };
+    Some(format!(
+        "{} of {polylines} polylines ({shown}) have no edge in the mesh: they lie outside the domain (or in a part \
+         not meshed); move them into the domain or remove them",
+        out.len()
+    ))
+}
+
+/// Cells asked again by [`determinism_error`].
+pub const RECHECKED_CELLS: usize = 128;
+
+/// Asks the domain again for the label of up to [`RECHECKED_CELLS`] cells next to the
+/// surface (where a wavering answer changes the mesh), at the very points their labels came
+/// from (their orthocenters): a deterministic oracle gives the same answers, so a different
+/// one proves that the oracle's answers depend on more than the point (random noise, state
+/// kept between calls) and the mesh follows no one shape. Domains that label cells with
+/// hints from their neighbours (surfaces) are left out: their answers are exact.
+///
+/// # Errors
+/// The oracle's own failure.
+pub fn determinism_error(cx: &Complex, domain: &dyn Domain) -> Result<Option<String>, crate::domain::DomainError> {
+    if domain.uses_label_hints() || cx.surface_only() {
+        return Ok(None);
+    }
+    let tri = cx.triangulation();
+    let near: Vec<u32> = tri
+        .finite_cells()
+        .filter(|(c, _)| (0..4).any(|i| cx.surface_facet(c.0, i).is_some()))
+        .map(|(c, _)| c.0)
+        .collect();
+    let step = near.len().div_ceil(RECHECKED_CELLS).max(1);
+    let picked: Vec<(u32, crate::geometry::DVec3)> =
+        near.iter().step_by(step).filter_map(|&c| tri.orthocenter(crate::CellId(c)).map(|p| (c, p))).collect();
+    let points: Vec<_> = picked.iter().map(|&(_, p)| p).collect();
+    let mut labels = vec![0; points.len()];
+    domain.label_batch(&points, &mut labels)?;
+    for (&(c, p), &l) in picked.iter().zip(&labels) {
+        let first = cx.cell_label(c);
+        if l != first {
+            return Ok(Some(format!(
+                "{} answered differently for the same point: at ({}, {}, {}) first subdomain {first}, then {l}; its \
+                 answers must depend on the point only (no random noise, no state kept between calls), or the mesh \
+                 follows no one shape",
+                domain.describe(),
+                p.x,
+                p.y,
+                p.z
+            )));
+        }
+    }
+    Ok(None)
 }
 
 /// Is the finished complex empty (nothing of the domain in the mesh)?
@@ -178,6 +278,59 @@ pub fn check_labels(criteria: &Criteria, labels: &[Label]) -> Result<(), Criteri
                 });
             }
         }
+    }
+    Ok(())
+}
+
+/// A minimum size above its size criterion (both constant) contradicts it: nothing would be
+/// refined for that size (`cell_min_size` 1 with `cell_size` 0.1), or the protecting balls
+/// could not be as small as asked. Refused, naming both.
+pub fn check_min_sizes(criteria: &Criteria) -> Result<(), CriteriaError> {
+    for (min_name, min, name, size) in [
+        ("facet_min_size", criteria.facet_min_size, "facet_size", &criteria.facet_size),
+        ("cell_min_size", criteria.cell_min_size, "cell_size", &criteria.cell_size),
+        ("edge_min_size", criteria.edge_min_size, "edge_size", &criteria.edge_size),
+    ] {
+        let (Some(m), Some(s)) = (min, size.as_ref().and_then(|f| f.min_constant())) else { continue };
+        if m > s {
+            return Err(CriteriaError {
+                criterion: min_name.into(),
+                value: m,
+                expected: format!(
+                    "a minimum below {name} ({s}): with a larger one no element is refined down to {name}; give \
+                     {min_name} below {name}, or remove one of them"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The protecting balls a constant edge size would place along the features: their length
+/// over the size (or over the minimum size, `edge_min_size` or 1e-5 of the domain's diagonal
+/// `diag`, when larger: the balls are never smaller). Far beyond the machine's memory
+/// (`capacity` vertices, ten times over) it is refused, budget or not: the balls are all
+/// placed at initialization, before any budget applies.
+pub fn check_edge_size(
+    criteria: &Criteria,
+    features: Option<&crate::domain::features::FeatureGraph>,
+    diag: f64,
+    capacity: f64,
+) -> Result<(), CriteriaError> {
+    let (Some(g), Some(s)) = (features, criteria.edge_size.as_ref().and_then(|f| f.min_constant())) else { return Ok(()) };
+    let length: f64 = g.curves.iter().flat_map(|c| c.points.windows(2)).map(|w| (w[1] - w[0]).length()).sum();
+    let estimate = length / s.max(criteria.edge_min_size.unwrap_or(1e-5 * diag));
+    if estimate > 10.0 * capacity {
+        return Err(CriteriaError {
+            criterion: "edge_size".into(),
+            value: s,
+            expected: format!(
+                "a size these features can be protected with: {} of polylines would need about {estimate:.0e} \
+                 protecting balls, far beyond this machine's memory (about {capacity:.0e} vertices), all placed \
+                 before any budget applies; give a larger edge_size (or edge_min_size)",
+                crate::criteria::length(length)
+            ),
+        });
     }
     Ok(())
 }

@@ -135,23 +135,29 @@ fn optimize_options(f: &mut Flags, seed: u64) -> Result<delmesh::optimize::Optim
     let no_perturb = f.switch("--no-perturb")?;
     let no_exude = f.switch("--no-exude")?;
     let mut s = StageOptions::default();
+    // The parameters given (a parameter no stage reads is an error below, not ignored).
+    let mut given: Vec<&str> = Vec::new();
     if let Some(t) = f.parsed::<f64>("--optimize-time-limit", "a number of seconds")? {
+        given.push("--optimize-time-limit");
         if !(t.is_finite() && t > 0.0) {
             return Err(UsageError(format!("--optimize-time-limit must be a positive number of seconds, got {t}")));
         }
         s.time_limit = t;
     }
     if let Some(b) = f.parsed::<f64>("--sliver-bound", "an angle in degrees")? {
+        given.push("--sliver-bound");
         if !(b.is_finite() && b > 0.0 && b < 90.0) {
             return Err(UsageError(format!("--sliver-bound must be an angle in (0, 90) degrees, got {b}")));
         }
         s.sliver_bound = b;
     }
     if let Some(n) = f.parsed::<usize>("--max-iterations", "a number of iterations")? {
+        given.push("--max-iterations");
         s.max_iterations = n;
     }
     for (flag, slot) in [("--convergence", 0), ("--freeze-bound", 1)] {
         if let Some(x) = f.parsed::<f64>(flag, "a fraction")? {
+            given.push(flag);
             if !(x.is_finite() && x >= 0.0) {
                 return Err(UsageError(format!("{flag} must be a non-negative fraction, got {x}")));
             }
@@ -160,6 +166,21 @@ fn optimize_options(f: &mut Flags, seed: u64) -> Result<delmesh::optimize::Optim
             } else {
                 s.freeze_bound = x;
             }
+        }
+    }
+    // A parameter no stage reads would be silently ignored: name the flags it needs.
+    let given = |name: &str| given.contains(&name);
+    if !(odt || lloyd) {
+        if let Some(p) = ["--max-iterations", "--convergence", "--freeze-bound"].into_iter().find(|p| given(p)) {
+            return Err(UsageError(format!("{p} applies to the global smoothing stages: add --odt or --lloyd, or remove {p}")));
+        }
+    }
+    if !(odt || lloyd) && no_perturb && no_exude {
+        if let Some(p) = ["--sliver-bound", "--optimize-time-limit"].into_iter().find(|p| given(p)) {
+            return Err(UsageError(format!(
+                "{p} applies to the optimization stages, and --no-perturb --no-exude turn them all off: remove {p}, or \
+                 a --no- flag"
+            )));
         }
     }
     Ok(OptimizeOptions {
@@ -302,6 +323,13 @@ pub(crate) fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let stats = f.switch("--stats")?;
     let optimize = optimize_options(&mut f, seed)?;
     f.finish()?;
+    if let Err(m) = optimize.check_bounded(time_limit) {
+        let stage = m.split(':').next().unwrap_or("odt");
+        return Err(UsageError(format!(
+            "--{stage} with --convergence 0 and no --max-iterations, --optimize-time-limit or --time-limit never stops \
+             (the moves never fall below 0): give one of them, or a positive --convergence (default 0.02)"
+        )));
+    }
     if let Some(e) = reb {
         let min = delmesh::domain::labeled::MIN_RELATIVE_ERROR;
         if !(min..1.0).contains(&e) {
