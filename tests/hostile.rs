@@ -7,21 +7,8 @@
 #[path = "common/support.rs"]
 mod support;
 
-use support::{delmesh, text};
+use support::{cli_error, delmesh, text};
 
-/// Runs the CLI expecting an input error: exit code 2, one line on stderr starting with
-/// `delmesh: error: `, no panic. Returns the line.
-fn cli_error(args: &[&str]) -> String {
-    let o = delmesh(args);
-    let err = text(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: exit {:?}, stderr: {err}", o.status.code());
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    let line = err
-        .lines()
-        .find(|l| l.starts_with("delmesh: error: "))
-        .unwrap_or_else(|| panic!("{args:?}: no error line in {err}"));
-    line.to_string()
-}
 
 // ----- 3. options are strict ---------------------------------------------------------------
 

@@ -15,20 +15,8 @@ use delmesh::geometry::DVec3;
 use delmesh::refine::{MeshError, MeshOptions, Mesher};
 use std::f64::consts::PI;
 use std::time::Instant;
-use support::{delmesh, text};
+use support::{cli_error, delmesh, text};
 
-/// Runs the CLI expecting an input error: exit code 2, one line starting with
-/// `delmesh: error: `, no panic. Returns the line.
-fn cli_error(args: &[&str]) -> String {
-    let o = delmesh(args);
-    let err = text(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: exit {:?}, stderr: {err}", o.status.code());
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    err.lines()
-        .find(|l| l.starts_with("delmesh: error: "))
-        .unwrap_or_else(|| panic!("{args:?}: no error line in {err}"))
-        .to_string()
-}
 
 /// Runs the CLI with `--stats`; returns (exit code, stats line or "", stderr).
 fn cli_stats(args: &[&str]) -> (Option<i32>, String, String) {

@@ -87,3 +87,16 @@ pub fn medit_volume(path: &std::path::Path) -> f64 {
     }
     vol
 }
+
+/// Runs the CLI expecting an input error: exit code 2, one line on stderr starting with
+/// `delmesh: error: `, no panic. Returns the line.
+pub fn cli_error(args: &[&str]) -> String {
+    let o = delmesh(args);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: exit {:?}, stderr: {err}", o.status.code());
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    err.lines()
+        .find(|l| l.starts_with("delmesh: error: "))
+        .unwrap_or_else(|| panic!("{args:?}: no error line in {err}"))
+        .to_string()
+}
