@@ -766,10 +766,7 @@ impl Contacts {
         if !segment_touches_triangle(a, b, tr) {
             return;
         }
-        // The contact's parameter on the triangle's plane (0 when the segment lies in it).
-        let n = (tr[1] - tr[0]).cross(tr[2] - tr[0]);
-        let (da, db) = (n.dot(a - tr[0]), n.dot(b - tr[0]));
-        let s = if da != db { da / (da - db) } else { 0.0 };
+        let s = plane_parameter(a, b, tr);
         let sc = fclamp(s, 0.0, 1.0);
         if self.nearest.is_none_or(|(bs, _)| sc < bs) {
             self.nearest = Some((sc, t));
@@ -781,6 +778,19 @@ impl Contacts {
         } else {
             self.degenerate_at = fmin(self.degenerate_at, s);
         }
+    }
+}
+
+/// The parameter along `[a, b]` where it meets the plane of triangle `tr` (0 when the
+/// segment lies in the plane).
+#[inline]
+fn plane_parameter(a: DVec3, b: DVec3, tr: [DVec3; 3]) -> f64 {
+    let n = (tr[1] - tr[0]).cross(tr[2] - tr[0]);
+    let (da, db) = (n.dot(a - tr[0]), n.dot(b - tr[0]));
+    if da != db {
+        da / (da - db)
+    } else {
+        0.0
     }
 }
 
@@ -1144,9 +1154,7 @@ impl PolyhedralDomain {
             if !segment_touches_triangle(p, b, tr) {
                 continue;
             }
-            let n = (tr[1] - tr[0]).cross(tr[2] - tr[0]);
-            let (da, db) = (n.dot(p - tr[0]), n.dot(b - tr[0]));
-            let s = if da != db { da / (da - db) } else { 0.0 };
+            let s = plane_parameter(p, b, tr);
             if s > 0.0 && best.is_none_or(|(bs, _)| s < bs) {
                 best = Some((s, t));
             }

@@ -226,7 +226,7 @@ impl ThicknessField {
         while top > 0 && best > floor {
             top -= 1;
             let nd = &self.nodes[stack[top] as usize];
-            let gap = (nd.lo - x).max(x - nd.hi).max(DVec3::ZERO).length();
+            let gap = box_gap(nd, x);
             // Within a 32nd of the best: the answer may be that much above the minimum (the
             // sizes that much coarser), which the thickness margin of the sizes allows.
             if (nd.tmin + GRADING * (gap - nd.rmax).max(0.0)) * (1.0 + 1.0 / 32.0) >= best {
@@ -318,9 +318,10 @@ thread_local! {
     static LAST: std::cell::Cell<Memo> = const { std::cell::Cell::new(None) };
 }
 
+/// The distance from `x` to the node's box (0 inside).
 #[inline]
 fn box_gap(nd: &Node, x: DVec3) -> f64 {
-    (nd.lo - x).max(x - nd.hi).max(DVec3::ZERO).length_squared()
+    (nd.lo - x).max(x - nd.hi).max(DVec3::ZERO).length()
 }
 
 #[cfg(test)]

@@ -39,6 +39,12 @@ use std::sync::Arc;
 /// follow thin parts) need more vertices than this is refused with [`MeshError::TooThin`].
 pub const DEFAULT_SIZE_VERTICES: usize = 1_000_000;
 
+/// About how many vertices this machine's memory holds (about 1 KB per vertex; infinite
+/// when the memory is unknown).
+fn vertex_capacity() -> f64 {
+    crate::sys::memory_bytes().unwrap_or(f64::INFINITY) / 1000.0
+}
+
 /// Facets between equal labels are refined down to this fraction of the facet size.
 const EQUAL_LABEL_REFINEMENT: f64 = 0.25;
 
@@ -236,7 +242,7 @@ impl fmt::Display for MeshError {
                     g(at[2]),
                     diagonal / thickness,
                 )?;
-                let capacity = crate::sys::memory_bytes().unwrap_or(f64::INFINITY) / 1000.0;
+                let capacity = vertex_capacity();
                 if *estimate <= capacity {
                     write!(
                         f,
@@ -402,9 +408,9 @@ impl Mesher {
         } else {
             0.1 * ext.x * ext.y * ext.z / (size * size * size)
         };
-        // Far beyond what the machine can hold (about 1 KB per vertex, ten times over, as
-        // the estimate is rough): refused unless the caller set a vertex budget.
-        let capacity = crate::sys::memory_bytes().unwrap_or(f64::INFINITY) / 1000.0;
+        // Far beyond what the machine can hold (ten times over, as the estimate is rough):
+        // refused unless the caller set a vertex budget.
+        let capacity = vertex_capacity();
         if estimate > 10.0 * capacity && options.max_vertices.is_none() {
             return Err(MeshError::Criteria(verify::too_small(&criteria, size, estimate, capacity)));
         }
