@@ -207,17 +207,6 @@ fn mesh_with_features(m: &TriangleMesh, angle: f64, c: Criteria, surface_only: b
     Run { mesher, mesh }
 }
 
-fn crit(edge: f64, size: f64, dist: f64) -> Criteria {
-    Criteria {
-        facet_angle: Some(25.0),
-        facet_size: Some(SizingField::Constant(size)),
-        facet_distance: Some(SizingField::Constant(dist)),
-        cell_radius_edge_ratio: Some(3.0),
-        cell_size: Some(SizingField::Constant(size)),
-        edge_size: Some(SizingField::Constant(edge)),
-        ..Default::default()
-    }
-}
 
 /// The whole check of a part meshed with features.
 fn check_part(name: &str, m: &TriangleMesh, c: Criteria, validate: bool) -> Run {
@@ -251,7 +240,7 @@ fn check_part(name: &str, m: &TriangleMesh, c: Criteria, validate: bool) -> Run 
 #[test]
 fn a_box_keeps_its_twelve_creases_and_eight_corners() {
     let m = boxed(1.0, 0.7, 0.5);
-    let run = check_part("box", &m, crit(0.1, 0.1, 0.01), true);
+    let run = check_part("box", &m, support::feature_criteria(0.1, 0.1, 0.01), true);
     assert_eq!(run.mesh.num_corners(), 8);
     // Twelve polylines, labelled 1..=12 on the feature edges.
     let labels: BTreeSet<i32> = run.mesh.edge_labels.iter().copied().collect();
@@ -278,7 +267,7 @@ fn spacing_by_polyline(mesh: &Mesh) -> std::collections::BTreeMap<i32, (usize, f
 #[test]
 fn edge_size_per_polyline() {
     let m = boxed(1.0, 0.7, 0.5);
-    let mut c = crit(0.1, 0.1, 0.01);
+    let mut c = support::feature_criteria(0.1, 0.1, 0.01);
     // Polyline 3 sampled four times finer than the others.
     c.edge_size = Some(SizingField::PerSubdomain { values: vec![(3, 0.025)], default: 0.1 });
     let run = check_part("box, per-polyline edge size", &m, c, false);
@@ -296,7 +285,7 @@ fn edge_size_per_polyline() {
 #[test]
 fn a_cylinder_keeps_its_rims() {
     let m = cylinder(0.5, 1.0, 48);
-    let run = check_part("cylinder", &m, crit(0.08, 0.08, 0.005), true);
+    let run = check_part("cylinder", &m, support::feature_criteria(0.08, 0.08, 0.005), true);
     // The two rims are closed loops without corners.
     assert_eq!(run.mesh.num_corners(), 0);
     assert!(run.mesh.num_feature_edges() >= 96, "every bend of both 48-gons is a vertex");
@@ -305,7 +294,7 @@ fn a_cylinder_keeps_its_rims() {
 #[test]
 fn a_cone_keeps_its_apex_and_rim() {
     let m = cone(0.5, 1.0, 48);
-    let run = check_part("cone", &m, crit(0.08, 0.08, 0.005), true);
+    let run = check_part("cone", &m, support::feature_criteria(0.08, 0.08, 0.005), true);
     assert_eq!(run.mesh.num_corners(), 1);
     let apex = (0..run.mesh.num_vertices() as u32).find(|&v| run.mesh.vertex_dimensions[v as usize] == 0).unwrap();
     assert_eq!(vertex(&run.mesh, apex), [0.0, 0.0, 1.0]);
@@ -314,7 +303,7 @@ fn a_cone_keeps_its_apex_and_rim() {
 #[test]
 fn fandisk_keeps_its_creases_and_corners() {
     let m = read_off(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fandisk.off"));
-    let run = check_part("fandisk", &m, crit(0.025, 0.05, 0.005), false);
+    let run = check_part("fandisk", &m, support::feature_criteria(0.025, 0.05, 0.005), false);
     let fc = run.mesher.mesh_feature_counts();
     assert_eq!(fc.corners, run.mesh.num_corners());
     assert_eq!(fc.feature_edges, run.mesh.num_feature_edges());
@@ -328,7 +317,7 @@ fn very_sharp_and_very_flat_creases_and_a_five_degree_corner_terminate() {
     // top and bottom (the 5-degree crease itself lies in a part thinner than the sampling:
     // without `manifold` nothing makes its two faces separate there).
     let w = wedge(5.0, 1.0, 0.5);
-    let run = mesh_with_features(&w, 60.0, crit(0.05, 0.05, 0.005), false);
+    let run = mesh_with_features(&w, 60.0, support::feature_criteria(0.05, 0.05, 0.005), false);
     let (creases, corners) = input_features(&w, 60.0);
     let flat: Vec<[V3; 2]> = creases.iter().copied().filter(|c| c[0][2] == c[1][2]).collect();
     assert_eq!(flat.len(), 6);
@@ -336,7 +325,7 @@ fn very_sharp_and_very_flat_creases_and_a_five_degree_corner_terminate() {
     assert_eq!(run.mesh.num_corners(), 6);
     // A 175-degree crease (the top folded by 5 degrees), detected with a 4-degree threshold.
     let f = folded(5.0);
-    let run = mesh_with_features(&f, 4.0, crit(0.05, 0.05, 0.005), false);
+    let run = mesh_with_features(&f, 4.0, support::feature_criteria(0.05, 0.05, 0.005), false);
     let (creases, corners) = input_features(&f, 4.0);
     assert!(creases.len() >= 13, "the fold is a crease at 4 degrees");
     support::ok(check_features(&run.mesh, &creases, &corners, 1e-9 * diagonal(&f)), "folded");
@@ -509,7 +498,7 @@ fn the_manifold_option_repairs_a_coarse_surface() {
 #[test]
 fn feature_edges_are_written_to_medit_vtu_and_msh() {
     let m = boxed(1.0, 0.7, 0.5);
-    let run = mesh_with_features(&m, 60.0, crit(0.2, 0.2, 0.02), false);
+    let run = mesh_with_features(&m, 60.0, support::feature_criteria(0.2, 0.2, 0.02), false);
     let mesh = &run.mesh;
     let ne = mesh.num_feature_edges();
     assert!(ne >= 12);
@@ -555,7 +544,7 @@ print(json.dumps({"lines": n, "labels": len(labels)}))
 #[test]
 fn gear_coarse_is_a_valid_complex() {
     let m = read_off(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/gear.off"));
-    let run = mesh_with_features(&m, 60.0, crit(0.02, 0.04, 0.004), false);
+    let run = mesh_with_features(&m, 60.0, support::feature_criteria(0.02, 0.04, 0.004), false);
     support::ok(run.mesher.validate(), "gear: Mesher::validate");
     let cx = run.mesher.complex().expect("complex");
     assert_eq!(cx.equal_label_facets().count(), 0);

@@ -385,21 +385,12 @@ fn labeled_image_liver_default_stages() {
 /// input surface), and checks the feature edges after every stage as edges of the boundary.
 /// Returns the refined and optimized snapshots.
 fn optimize_part(name: &str, m: delmesh::model::TriangleMesh, edge: f64, size: f64, dist: f64, opts: &OptimizeOptions) -> (Snapshot, Snapshot) {
-    use delmesh::criteria::SizingField;
     use delmesh::domain::polyhedral::PolyhedralDomain;
     let tris: Vec<[V3; 3]> = m.triangles.iter().map(|t| t.map(|i| m.vertices[i as usize].to_array())).collect();
     let surface = hausdorff::TriangleSet::new(tris);
     let mut d = PolyhedralDomain::new(m, false, name).unwrap();
     let g = d.detect_features(60.0);
-    let c = Criteria {
-        facet_angle: Some(25.0),
-        facet_size: Some(SizingField::Constant(size)),
-        facet_distance: Some(SizingField::Constant(dist)),
-        cell_radius_edge_ratio: Some(3.0),
-        cell_size: Some(SizingField::Constant(size)),
-        edge_size: Some(SizingField::Constant(edge)),
-        ..Default::default()
-    };
+    let c = support::feature_criteria(edge, size, dist);
     let mut mesher = Mesher::new(Box::new(d), c.clone(), MeshOptions { features: Some(g), ..Default::default() }).unwrap();
     assert_eq!(mesher.run().unwrap().phase, Phase::Done);
     let (cx, d) = mesher.into_parts();

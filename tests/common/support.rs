@@ -18,6 +18,12 @@ pub fn criteria(angle: f64, fsize: f64, fdist: f64, rer: f64, csize: f64) -> Cri
     }
 }
 
+/// The criteria of the sharp-feature tests: facet angle 25, facet and cell size `size`, facet
+/// distance `dist`, radius-edge ratio 3, and `edge` between protecting balls.
+pub fn feature_criteria(edge: f64, size: f64, dist: f64) -> Criteria {
+    Criteria { edge_size: Some(SizingField::Constant(edge)), ..criteria(25.0, size, dist, 3.0, size) }
+}
+
 /// A unique scratch path for this test binary's run.
 pub fn scratch(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
