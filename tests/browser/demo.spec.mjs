@@ -686,6 +686,8 @@ const resultFeatures = (page) =>
     return { edges: r.featureEdges.length / 2, labels: r.edgeLabels.length, corners: r.vertexDimensions.filter((d) => d === 0).length };
   });
 const featureEdgesHook = (page) => page.evaluate(() => document.body.dataset.featureEdges);
+/** Waits (up to 10 s) until the viewer reports `n` feature edges drawn. */
+const waitFeatureEdges = (page, n) => page.waitForFunction((v) => document.body.dataset.featureEdges === v, n, { timeout: 10000 });
 
 test('sharp features: the fandisk gallery entry keeps corners and creases, drawn over the surface and through the cut; the toggle is off for other domains', async () => {
   const page = await open();
@@ -719,10 +721,14 @@ test('sharp features: the fandisk gallery entry keeps corners and creases, drawn
   await page.screenshot({ path: join(SHOTS, 'features.png') });
   // The viewer's checkbox hides them, and shows them again.
   await page.uncheck('#featureEdges');
+  // The viewer redraws in its worker: wait for it to report the change (under heavy load the
+  // hook was read before the redraw), then sample what it drew.
+  await waitFeatureEdges(page, '0');
   const off = await sample(page);
   assert.equal(await featureEdgesHook(page), '0');
   assert.ok(off.featurePixels < on.featurePixels / 20, `hidden: ${off.featurePixels} pixels of their colour left (${on.featurePixels} shown)`);
   await page.check('#featureEdges');
+  await waitFeatureEdges(page, String(s.featureEdges));
   assert.ok((await sample(page)).featurePixels > 500);
   assert.equal(await featureEdgesHook(page), String(s.featureEdges));
   // Through the cut: still drawn, the part cut away as faded lines.
