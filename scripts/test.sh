@@ -46,6 +46,7 @@ stage_setup() {
 
 # Native unit and integration tests. The test profile in Cargo.toml is optimised already.
 stage_native() {
+    python3 scripts/layers.py --self-test --quiet --fail-on cycles,upward
     cargo test
 }
 
