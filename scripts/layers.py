@@ -53,7 +53,8 @@ import tempfile
 # modules of one layer are siblings: refine and optimize share nothing but what lies below
 # them), is an upward import.
 LAYERS = [
-    ["sys", "rng", "util"],           # platform helpers, seeded random numbers, shared structures
+    ["sys", "rng"],                   # platform helpers, seeded random numbers
+    ["util"],                         # shared structures (IndexedHeap, FixedMap, OUTWARD)
     ["error"],                        # error codes shared by the boundaries
     ["geometry"],                     # exact predicates, approximate constructions
     ["delaunay"],                     # the triangulation (topology)
@@ -75,7 +76,6 @@ ALLOWED = {
     ("error", "criteria"): "pipeline (issue 20: CriteriaError's code beside criteria)",
     ("domain", "io"): "layers (issue 20: domain/build.rs moves up)",
     ("domain", "criteria"): "layers (issue 20: domain/build.rs moves up)",
-    ("optimize", "refine"): "layers (issue 20: IndexedHeap moves to util)",
 }
 
 FILE_LIMIT = 1000

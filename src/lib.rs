@@ -7,6 +7,7 @@
 //! The crate is layered so that algorithms know nothing about JavaScript and topology knows
 //! nothing about coordinates:
 //!
+//! * [`util`]: small shared structures (indexed heap, fixed-seed hash maps, face orders);
 //! * [`geometry`]: exact predicates (the only place a topological decision is made) and
 //!   approximate constructions;
 //! * [`delaunay`]: the 3D Delaunay / regular triangulation;
@@ -34,6 +35,7 @@ pub mod optimize;
 pub mod refine;
 pub mod rng;
 pub mod sys;
+pub mod util;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;
 

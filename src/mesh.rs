@@ -16,7 +16,8 @@
 
 use crate::domain::Label;
 use crate::geometry::{construct, DVec3};
-use crate::complex::{Complex, OUTWARD};
+use crate::complex::Complex;
+use crate::util::OUTWARD;
 use std::collections::BTreeMap;
 
 /// A tetrahedral (or, surface-only, triangle) mesh. See the module documentation.

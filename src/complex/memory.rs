@@ -2,7 +2,8 @@
 //! triangulation's (see [`crate::delaunay::Triangulation::memory_bytes`]: capacities times
 //! element sizes, the same on every target).
 
-use super::{Complex, FixedMap};
+use super::Complex;
+use crate::util::FixedMap;
 use crate::delaunay::memory::{vec_bytes, CELL_SLOT_BYTES, POINT_SLOT_BYTES};
 use crate::domain::Label;
 use std::mem::size_of;

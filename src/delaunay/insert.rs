@@ -922,7 +922,7 @@ const FACES_WITH: [[(u8, u8, u8); 3]; 4] = {
 
 /// For a new cell whose new vertex is at index `j`: its three faces containing the new
 /// vertex, as (face index i, a, b) where `(v_j, v_a, v_b)` is the face's outward orientation
-/// ([`crate::refine::OUTWARD`]'s convention, rotated to start at `j`): the boundary edge
+/// ([`crate::util::OUTWARD`]'s convention, rotated to start at `j`): the boundary edge
 /// `a -> b` is seen as `b -> a` by the other new cell on that face.
 const ORIENTED_EDGE: [[(u8, u8, u8); 3]; 4] = {
     // Outward orientation of face i of a positively oriented cell.

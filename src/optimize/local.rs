@@ -22,7 +22,8 @@
 //! cells of the hole's fill that the candidate does not destroy.
 
 use super::quality::cos_min_dihedral;
-use crate::complex::{face_key, Complex, FixedMap, DIM_CURVE, DIM_VOLUME};
+use crate::complex::{face_key, Complex, DIM_CURVE, DIM_VOLUME};
+use crate::util::FixedMap;
 use crate::criteria::Criteria;
 use crate::delaunay::{CellId, VertexId, VertexState, INFINITE};
 use crate::domain::{Domain, DomainError, Label};

@@ -32,7 +32,7 @@ use crate::complex::Complex;
 use crate::criteria::Criteria;
 use crate::domain::{Domain, DomainError};
 use crate::error::TriangulationError;
-use crate::refine::queue::IndexedHeap;
+use crate::util::IndexedHeap;
 use quality::{complex_quality, cos_min_dihedral, deg_of_cos};
 use std::fmt;
 
@@ -295,7 +295,7 @@ pub struct OptimizeProgress {
 /// vertices) that no move improved are left out until the bound changes.
 pub(crate) struct BadCells {
     heap: IndexedHeap,
-    failed: crate::complex::FixedMap<[u32; 4], ()>,
+    failed: crate::util::FixedMap<[u32; 4], ()>,
     bound_cos: f64,
 }
 

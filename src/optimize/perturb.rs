@@ -17,7 +17,8 @@
 use super::local::{Engine, Probe, Rules};
 use super::quality::{cos_deg, cos_min_dihedral};
 use super::{MoveCount, OptimizeError, Rounds, StageOptions};
-use crate::complex::{face_key, Complex, OUTWARD, DIM_SURFACE};
+use crate::complex::{face_key, Complex, DIM_SURFACE};
+use crate::util::OUTWARD;
 use crate::delaunay::{VertexId, INFINITE};
 use crate::domain::{Domain, DomainError, SegmentQuery};
 use crate::geometry::{construct, DVec3};

@@ -20,7 +20,6 @@
 
 pub mod memory;
 pub mod protect;
-pub mod queue;
 pub mod verify;
 
 use crate::complex::{Complex, DIM_CORNER, DIM_CURVE, DIM_SURFACE, DIM_VOLUME};
@@ -31,7 +30,7 @@ use crate::domain::{Domain, DomainError};
 use crate::error::TriangulationError;
 use crate::geometry::DVec3;
 use crate::mesh::Mesh;
-use queue::IndexedHeap;
+use crate::util::IndexedHeap;
 use std::fmt;
 use std::sync::Arc;
 
@@ -296,7 +295,7 @@ impl From<TriangulationError> for MeshError {
     }
 }
 
-pub use crate::complex::{FixedHasher, FixedMap, OUTWARD};
+pub use crate::util::{FixedHasher, FixedMap, OUTWARD};
 
 /// Sizes given per subdomain must name subdomains of the domain, when it knows them.
 fn check_subdomain_labels(criteria: &Criteria, domain: &dyn Domain) -> Result<(), MeshError> {

@@ -35,7 +35,7 @@
 use crate::criteria::SizingField;
 use crate::domain::features::{Curve, FeatureGraph};
 use crate::geometry::DVec3;
-use crate::complex::{FixedMap, FixedHasher};
+use crate::util::{FixedHasher, FixedMap};
 use crate::geometry::{fmax, fmin};
 
 type FixedSet<K> = std::collections::HashSet<K, std::hash::BuildHasherDefault<FixedHasher>>;
