@@ -28,6 +28,7 @@ pub mod delaunay;
 pub mod domain;
 pub mod error;
 pub mod geometry;
+pub mod input;
 pub mod io;
 pub mod mesh;
 pub mod model;

@@ -11,7 +11,8 @@
 //! box; intersections by bisection, as CGAL's `Labeled_mesh_domain_3`) and, on top of it, the
 //! implicit-function domains of [`implicit`].
 
-pub mod build;
+/// Moved to [`crate::input`] (an alias for one commit: the next one updates the users).
+pub use crate::input as build;
 mod bvh;
 pub mod image;
 pub mod features;
