@@ -74,8 +74,6 @@ LAYERS = [
 ALLOWED = {
     ("error", "refine"): "pipeline (issue 20: MeshError's code beside refine)",
     ("error", "criteria"): "pipeline (issue 20: CriteriaError's code beside criteria)",
-    ("domain", "io"): "layers (issue 20: domain/build.rs moves up)",
-    ("domain", "criteria"): "layers (issue 20: domain/build.rs moves up)",
 }
 
 FILE_LIMIT = 1000

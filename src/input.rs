@@ -10,7 +10,7 @@
 
 use crate::domain::image::{grey_image_domain, labeled_image_domain, Inside, LabelInterpolation};
 use crate::domain::polyhedral::{PolyhedralDomain, Surface};
-use crate::domain::{Domain, Label};
+use crate::domain::{Domain, Label, MIN_MODEL_SIZE};
 use crate::error::ErrorCode;
 use crate::io::readers::{merge_exact, read_image, read_surface, weld, ImageFormat, SurfaceFormat};
 use crate::model::TriangleMesh;
@@ -172,12 +172,6 @@ impl fmt::Display for BuildError {
 }
 
 impl std::error::Error for BuildError {}
-
-/// The smallest model accepted (its largest extent): below it the determinants of the
-/// geometric predicates (products of up to five coordinate differences) underflow even in
-/// exact expansion arithmetic, and a mesher would run forever or make a wrong mesh (a cube of
-/// side 1e-150 did not end; one of 1e-100 came out with 6% of its volume).
-pub const MIN_MODEL_SIZE: f64 = 1e-30;
 
 /// The error when the points span less than [`MIN_MODEL_SIZE`] along every axis.
 fn too_small(points: impl Iterator<Item = crate::geometry::DVec3>, name: &str) -> Option<String> {

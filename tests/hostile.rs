@@ -91,14 +91,14 @@ fn cli_ok(args: &[&str]) -> (String, String) {
 fn mesh_volume(path: &str) -> (f64, usize) {
     let mut spec = vec![];
     let bytes = std::fs::read(path).unwrap();
-    spec.push(delmesh::domain::build::SurfaceInput {
-        source: delmesh::domain::build::SurfaceSource::Bytes { bytes, format: None },
+    spec.push(delmesh::input::SurfaceInput {
+        source: delmesh::input::SurfaceSource::Bytes { bytes, format: None },
         name: path.into(),
         inside: 1,
         outside: 0,
     });
-    let built = delmesh::domain::build::build_domain(
-        delmesh::domain::build::DomainSpec::Surfaces {
+    let built = delmesh::input::build_domain(
+        delmesh::input::DomainSpec::Surfaces {
             surfaces: spec,
             accept_defects: false,
             weld: None,
@@ -106,7 +106,7 @@ fn mesh_volume(path: &str) -> (f64, usize) {
             features: None,
         },
         None,
-        delmesh::domain::build::Caller::CommandLine,
+        delmesh::input::Caller::CommandLine,
     )
     .unwrap_or_else(|e| panic!("{path}: {e}"));
     let c = delmesh::criteria::Criteria {

@@ -365,7 +365,7 @@ impl Drop for OutFile {
 
 fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     use delmesh::criteria::{Criteria, SizingField};
-    use delmesh::domain::build::{build_domain, Caller, DomainSpec, ImageInput, ImageMode, SurfaceInput, SurfaceSource};
+    use delmesh::input::{build_domain, Caller, DomainSpec, ImageInput, ImageMode, SurfaceInput, SurfaceSource};
     use delmesh::refine::{MeshOptions, Mesher, Phase};
     use std::io::IsTerminal;
     if f.flag("--help") || f.flag("-h") {

@@ -85,11 +85,11 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> LabeledDomain<F> {
                 return Err(DomainError::new("the bounding sphere's center must be finite"));
             }
         }
-        if r < crate::domain::build::MIN_MODEL_SIZE {
+        if r < crate::domain::MIN_MODEL_SIZE {
             return Err(DomainError::new(format!(
                 "the domain's bounding radius {r:e} is too small for double-precision geometry (radii from {:e} up are \
                  supported): scale the domain up (and the mesh back down after)",
-                crate::domain::build::MIN_MODEL_SIZE
+                crate::domain::MIN_MODEL_SIZE
             )));
         }
         // Far from the origin for its size, doubles cannot place points finely enough to find

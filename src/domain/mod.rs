@@ -11,8 +11,6 @@
 //! box; intersections by bisection, as CGAL's `Labeled_mesh_domain_3`) and, on top of it, the
 //! implicit-function domains of [`implicit`].
 
-/// Moved to [`crate::input`] (an alias for one commit: the next one updates the users).
-pub use crate::input as build;
 mod bvh;
 pub mod image;
 pub mod features;
@@ -26,6 +24,12 @@ use std::fmt;
 
 /// A subdomain label. 0 means outside the domain.
 pub type Label = i32;
+
+/// The smallest model accepted (its largest extent): below it the determinants of the
+/// geometric predicates (products of up to five coordinate differences) underflow even in
+/// exact expansion arithmetic, and a mesher would run forever or make a wrong mesh (a cube of
+/// side 1e-150 did not end; one of 1e-100 came out with 6% of its volume).
+pub const MIN_MODEL_SIZE: f64 = 1e-30;
 
 /// An axis-aligned box.
 #[derive(Clone, Copy, Debug, PartialEq)]

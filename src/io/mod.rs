@@ -8,10 +8,6 @@
 //! built in memory. Medit `.mesh` ([`medit`]), VTU ([`vtu`]), OFF and binary STL ([`off`]),
 //! Gmsh MSH 4.1 ASCII and binary ([`msh`]).
 
-/// The 3D image type, now in [`crate::model::image`] (re-exported for compatibility).
-pub mod image {
-    pub use crate::model::image::*;
-}
 pub mod medit;
 pub mod msh;
 pub mod off;
@@ -20,7 +16,6 @@ mod text;
 pub mod vtu;
 pub mod xyz;
 
-pub use crate::model::TriangleMesh;
 use std::fmt;
 
 /// A malformed input file.

@@ -63,8 +63,8 @@ impl From<JsFailure> for JsValue {
     }
 }
 
-impl From<crate::domain::build::BuildError> for JsFailure {
-    fn from(e: crate::domain::build::BuildError) -> Self {
+impl From<crate::input::BuildError> for JsFailure {
+    fn from(e: crate::input::BuildError) -> Self {
         JsFailure::new(e.code, e.message)
     }
 }

@@ -1,10 +1,10 @@
 //! `{ surface }` and `{ image }` domains from JavaScript, read into a
-//! [`DomainSpec`] for the library's builder ([`crate::domain::build`], which the CLI uses
+//! [`DomainSpec`] for the library's builder ([`crate::input`], which the CLI uses
 //! too). A surface is a file's bytes or arrays `{ positions, indices, patches? }`; an image is
 //! a file's bytes.
 
 use super::errors::JsFailure;
-use crate::domain::build::{DomainSpec, ImageInput, ImageMode, SurfaceInput, SurfaceSource};
+use crate::input::{DomainSpec, ImageInput, ImageMode, SurfaceInput, SurfaceSource};
 use crate::domain::image::{Inside, LabelInterpolation};
 use crate::error::ErrorCode;
 use crate::geometry::DVec3;

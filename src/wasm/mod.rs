@@ -15,7 +15,7 @@ pub mod inputs;
 mod optimize;
 pub mod sizing;
 
-use crate::domain::build::{build_domain, Caller, DomainSpec};
+use crate::input::{build_domain, Caller, DomainSpec};
 use crate::domain::labeled::{Bounds, DEFAULT_RELATIVE_ERROR};
 
 /// The default of `maxMemoryMb`: under the 4 GiB (4096 MiB) of wasm32 memory, with room for
