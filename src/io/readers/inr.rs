@@ -175,7 +175,22 @@ fn parse_header(h: &[u8], limits: &ImageLimits) -> Result<Header, ReadError> {
     };
     let (ty_name, ty_line) = ty_name.ok_or_else(|| at_line(F, last, "the header lacks TYPE"))?;
     let (bits, bits_line) = bits.ok_or_else(|| at_line(F, last, "the header lacks PIXSIZE"))?;
-    let ty = match (ty_name.as_str(), bits) {
+    let ty = voxel_type(&ty_name, ty_line, bits, bits_line)?;
+    let bytes = checked_bytes([x, y, z], ty, limits, F, dims_line)?;
+    Ok(Header {
+        dims: [x, y, z],
+        ty,
+        big,
+        spacing,
+        origin,
+        bytes,
+    })
+}
+
+/// The voxel type of `TYPE` (its words in lower case, line `ty_line`) and `PIXSIZE` (`bits`,
+/// line `bits_line`).
+fn voxel_type(ty_name: &str, ty_line: usize, bits: u64, bits_line: usize) -> Result<VoxelType, ReadError> {
+    Ok(match (ty_name, bits) {
         ("unsigned fixed", 8) => VoxelType::U8,
         ("unsigned fixed", 16) => VoxelType::U16,
         ("unsigned fixed", 32) => VoxelType::U32,
@@ -198,15 +213,6 @@ fn parse_header(h: &[u8], limits: &ImageLimits) -> Result<Header, ReadError> {
                 format!("TYPE='{ty_name}': expected 'unsigned fixed', 'signed fixed' or 'float'"),
             ))
         }
-    };
-    let bytes = checked_bytes([x, y, z], ty, limits, F, dims_line)?;
-    Ok(Header {
-        dims: [x, y, z],
-        ty,
-        big,
-        spacing,
-        origin,
-        bytes,
     })
 }
 

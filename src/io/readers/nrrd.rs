@@ -97,14 +97,7 @@ fn parse_vector(v: &str) -> Option<[f64; 3]> {
 }
 
 fn parse_header(h: &[u8], limits: &ImageLimits) -> Result<Header, ReadError> {
-    let mut ty: Option<VoxelType> = None;
-    let mut dim_ok = false;
-    let mut sizes: Option<([u64; 3], usize)> = None;
-    let mut endian: Option<bool> = None;
-    let mut gzip = false;
-    let mut spacing = DVec3::ONE;
-    let mut origin = DVec3::ZERO;
-    let mut flips = [false; 3];
+    let mut fields = Fields::default();
     let mut last = 1;
     for (ln, line) in lines(h) {
         last = ln;
@@ -139,11 +132,46 @@ fn parse_header(h: &[u8], limits: &ImageLimits) -> Result<Header, ReadError> {
         };
         let field = field.trim().to_ascii_lowercase();
         let value = value.trim();
+        fields.read(&field, value, ln)?;
+    }
+    fields.finish(last, limits)
+}
+
+/// The header's fields read so far.
+struct Fields {
+    ty: Option<VoxelType>,
+    dim_ok: bool,
+    sizes: Option<([u64; 3], usize)>,
+    endian: Option<bool>,
+    gzip: bool,
+    spacing: DVec3,
+    origin: DVec3,
+    flips: [bool; 3],
+}
+
+impl Default for Fields {
+    fn default() -> Self {
+        Fields {
+            ty: None,
+            dim_ok: false,
+            sizes: None,
+            endian: None,
+            gzip: false,
+            spacing: DVec3::ONE,
+            origin: DVec3::ZERO,
+            flips: [false; 3],
+        }
+    }
+}
+
+impl Fields {
+    /// Reads the line `field: value` (line `ln`; `field` in lower case).
+    fn read(&mut self, field: &str, value: &str, ln: usize) -> Result<(), ReadError> {
         let err = |m: String| at_line(F, ln, m);
-        match field.as_str() {
+        match field {
             "type" => {
                 let v = value.to_ascii_lowercase();
-                ty = Some(parse_type(&v).ok_or_else(|| {
+                self.ty = Some(parse_type(&v).ok_or_else(|| {
                     err(format!(
                         "type '{}' is not supported (8, 16 or 32-bit integers, float or double)",
                         show(value.as_bytes())
@@ -157,7 +185,7 @@ fn parse_header(h: &[u8], limits: &ImageLimits) -> Result<Header, ReadError> {
                         show(value.as_bytes())
                     )));
                 }
-                dim_ok = true;
+                self.dim_ok = true;
             }
             "sizes" => {
                 let v: Vec<u64> = value
@@ -170,10 +198,10 @@ fn parse_header(h: &[u8], limits: &ImageLimits) -> Result<Header, ReadError> {
                         show(value.as_bytes())
                     )));
                 }
-                sizes = Some(([v[0], v[1], v[2]], ln));
+                self.sizes = Some(([v[0], v[1], v[2]], ln));
             }
             "endian" => {
-                endian = Some(match value {
+                self.endian = Some(match value {
                     "little" => false,
                     "big" => true,
                     _ => {
@@ -185,7 +213,7 @@ fn parse_header(h: &[u8], limits: &ImageLimits) -> Result<Header, ReadError> {
                 })
             }
             "encoding" => {
-                gzip = match value {
+                self.gzip = match value {
                     "raw" => false,
                     "gzip" | "gz" => true,
                     _ => {
@@ -210,43 +238,9 @@ fn parse_header(h: &[u8], limits: &ImageLimits) -> Result<Header, ReadError> {
                         show(value.as_bytes())
                     )));
                 }
-                spacing = DVec3::new(v[0], v[1], v[2]);
+                self.spacing = DVec3::new(v[0], v[1], v[2]);
             }
-            "space directions" => {
-                let parts: Vec<&str> = value.split_whitespace().collect();
-                // Vectors may contain spaces after commas: split on ')' instead.
-                let vecs: Vec<String> = value
-                    .split_inclusive(')')
-                    .map(|s| s.trim().to_string())
-                    .filter(|s| !s.is_empty())
-                    .collect();
-                if parts.contains(&"none") {
-                    return Err(err("space directions with 'none': only 3D images whose three axes are spatial are supported".into()));
-                }
-                let v: Option<Vec<[f64; 3]>> = vecs.iter().map(|s| parse_vector(s)).collect();
-                let Some(v) = v.filter(|v| v.len() == 3) else {
-                    return Err(err(format!(
-                        "space directions '{}': expected three vectors (a,b,c)",
-                        show(value.as_bytes())
-                    )));
-                };
-                for (a, d) in v.iter().enumerate() {
-                    for (b, &x) in d.iter().enumerate() {
-                        if a != b && x != 0.0 {
-                            return Err(err(
-                                "space directions are not axis-aligned (a rotated or sheared image): \
-                                 resample it to an axis-aligned grid first"
-                                    .into(),
-                            ));
-                        }
-                    }
-                    if d[a] == 0.0 {
-                        return Err(err(format!("space direction {a} is zero")));
-                    }
-                    spacing[a] = d[a].abs();
-                    flips[a] = d[a] < 0.0;
-                }
-            }
+            "space directions" => self.space_directions(value, ln)?,
             "space origin" => {
                 let v = parse_vector(value).ok_or_else(|| {
                     err(format!(
@@ -254,7 +248,7 @@ fn parse_header(h: &[u8], limits: &ImageLimits) -> Result<Header, ReadError> {
                         show(value.as_bytes())
                     ))
                 })?;
-                origin = DVec3::from_array(v);
+                self.origin = DVec3::from_array(v);
             }
             "data file" | "datafile" => {
                 return Err(err(format!(
@@ -268,42 +262,88 @@ fn parse_header(h: &[u8], limits: &ImageLimits) -> Result<Header, ReadError> {
             }
             _ => {}
         }
+        Ok(())
     }
-    let ty = ty.ok_or_else(|| at_line(F, last, "the header lacks 'type'"))?;
-    if !dim_ok {
-        return Err(at_line(F, last, "the header lacks 'dimension: 3'"));
-    }
-    let (dims, sizes_line) = sizes.ok_or_else(|| at_line(F, last, "the header lacks 'sizes'"))?;
-    let big = match endian {
-        Some(b) => b,
-        None if ty.size() == 1 => false,
-        None => {
-            return Err(at_line(
-                F,
-                last,
-                "the header lacks 'endian' (needed for types wider than a byte)",
-            ))
+
+    /// `space directions: (a,b,c) (d,e,f) (g,h,i)`: diagonal only; a negative entry flips
+    /// its axis.
+    fn space_directions(&mut self, value: &str, ln: usize) -> Result<(), ReadError> {
+        let err = |m: String| at_line(F, ln, m);
+        let parts: Vec<&str> = value.split_whitespace().collect();
+        // Vectors may contain spaces after commas: split on ')' instead.
+        let vecs: Vec<String> = value
+            .split_inclusive(')')
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .collect();
+        if parts.contains(&"none") {
+            return Err(err("space directions with 'none': only 3D images whose three axes are spatial are supported".into()));
         }
-    };
-    for (a, &f) in flips.iter().enumerate() {
-        if f {
-            origin[a] -= (dims[a].saturating_sub(1)) as f64 * spacing[a];
+        let v: Option<Vec<[f64; 3]>> = vecs.iter().map(|s| parse_vector(s)).collect();
+        let Some(v) = v.filter(|v| v.len() == 3) else {
+            return Err(err(format!(
+                "space directions '{}': expected three vectors (a,b,c)",
+                show(value.as_bytes())
+            )));
+        };
+        for (a, d) in v.iter().enumerate() {
+            for (b, &x) in d.iter().enumerate() {
+                if a != b && x != 0.0 {
+                    return Err(err(
+                        "space directions are not axis-aligned (a rotated or sheared image): \
+                         resample it to an axis-aligned grid first"
+                            .into(),
+                    ));
+                }
+            }
+            if d[a] == 0.0 {
+                return Err(err(format!("space direction {a} is zero")));
+            }
+            self.spacing[a] = d[a].abs();
+            self.flips[a] = d[a] < 0.0;
         }
+        Ok(())
     }
-    if !origin.is_finite() {
-        return Err(at_line(F, last, "the space origin is not finite"));
+
+    /// The header from the fields read (`last`: the header's last line, for messages).
+    fn finish(self, last: usize, limits: &ImageLimits) -> Result<Header, ReadError> {
+        let Fields { ty, dim_ok, sizes, endian, gzip, spacing, mut origin, flips } = self;
+        let ty = ty.ok_or_else(|| at_line(F, last, "the header lacks 'type'"))?;
+        if !dim_ok {
+            return Err(at_line(F, last, "the header lacks 'dimension: 3'"));
+        }
+        let (dims, sizes_line) = sizes.ok_or_else(|| at_line(F, last, "the header lacks 'sizes'"))?;
+        let big = match endian {
+            Some(b) => b,
+            None if ty.size() == 1 => false,
+            None => {
+                return Err(at_line(
+                    F,
+                    last,
+                    "the header lacks 'endian' (needed for types wider than a byte)",
+                ))
+            }
+        };
+        for (a, &f) in flips.iter().enumerate() {
+            if f {
+                origin[a] -= (dims[a].saturating_sub(1)) as f64 * spacing[a];
+            }
+        }
+        if !origin.is_finite() {
+            return Err(at_line(F, last, "the space origin is not finite"));
+        }
+        let bytes = checked_bytes(dims, ty, limits, F, sizes_line)?;
+        Ok(Header {
+            dims,
+            ty,
+            big,
+            gzip,
+            spacing,
+            origin,
+            flips,
+            bytes,
+        })
     }
-    let bytes = checked_bytes(dims, ty, limits, F, sizes_line)?;
-    Ok(Header {
-        dims,
-        ty,
-        big,
-        gzip,
-        spacing,
-        origin,
-        flips,
-        bytes,
-    })
 }
 
 /// Reads a NRRD image (attached data, raw or gzip encoding; the whole file may be gzipped).
