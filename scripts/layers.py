@@ -55,6 +55,7 @@ import tempfile
 LAYERS = [
     ["sys", "rng"],                   # platform helpers, seeded random numbers
     ["util"],                         # shared structures (IndexedHeap, FixedMap, OUTWARD)
+    ["warning"],                      # typed warnings (pipeline's, issue 20; std only)
     ["error"],                        # error codes shared by the boundaries
     ["geometry"],                     # exact predicates, approximate constructions
     ["delaunay"],                     # the triangulation (topology)
@@ -63,6 +64,7 @@ LAYERS = [
     ["criteria"],                     # facet and cell criteria, sizing fields
     ["complex"],                      # the mesh complex (triangulation + restrictions)
     ["mesh"],                         # the output mesh extracted from the complex
+    ["elevate"],                      # second-order elements from a mesh (order2's, issue 21)
     ["io"],                           # readers and writers
     ["input"],                        # domains built from files and options (above domain, io)
     ["refine", "optimize"],           # refinement and optimization on the complex
