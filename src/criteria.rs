@@ -187,6 +187,11 @@ impl CriteriaError {
             expected: expected.into(),
         }
     }
+
+    /// Always [`crate::error::ErrorCode::InvalidOption`]: a criterion's value is out of range.
+    pub fn code(&self) -> crate::error::ErrorCode {
+        crate::error::ErrorCode::InvalidOption
+    }
 }
 
 impl fmt::Display for CriteriaError {

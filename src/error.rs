@@ -124,23 +124,6 @@ impl fmt::Display for ErrorCode {
     }
 }
 
-impl crate::refine::MeshError {
-    /// The stable kind of this error. A [`MeshError::Domain`](crate::refine::MeshError::Domain)
-    /// error raised while refining comes from the domain's oracle, which only fails when it is
-    /// caller code (a callback): [`ErrorCode::CallbackFailed`].
-    pub fn code(&self) -> ErrorCode {
-        use crate::refine::MeshError as E;
-        match self {
-            E::Domain(_) => ErrorCode::CallbackFailed,
-            E::Criteria(_) => ErrorCode::InvalidOption,
-            E::Triangulation(_) => ErrorCode::Internal,
-            E::NoSurface { .. } => ErrorCode::NoSurface,
-            E::TooThin { .. } => ErrorCode::InvalidInput,
-            E::MaxVertices { .. } | E::TimeLimit { .. } | E::MemoryLimit { .. } => ErrorCode::BudgetExceeded,
-        }
-    }
-}
-
 impl TriangulationError {
     /// The stable kind of this error: invalid points and weights are the caller's input.
     pub fn code(&self) -> ErrorCode {
@@ -150,12 +133,5 @@ impl TriangulationError {
             TriangulationError::NotAVertex { .. } | TriangulationError::MoveOntoVertex { .. } => ErrorCode::InvalidOption,
             TriangulationError::TooLarge => ErrorCode::InvalidInput,
         }
-    }
-}
-
-impl crate::criteria::CriteriaError {
-    /// Always [`ErrorCode::InvalidOption`]: a criterion's value is out of range.
-    pub fn code(&self) -> ErrorCode {
-        ErrorCode::InvalidOption
     }
 }

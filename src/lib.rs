@@ -18,6 +18,9 @@
 //! * [`refine`]: restricted Delaunay refinement on the complex;
 //! * [`optimize`]: mesh optimization after refinement (ODT, Lloyd, sliver perturbation and
 //!   exudation) on the complex;
+//! * [`pipeline`]: the whole run (CGAL's `make_mesh_3`): refinement, then the optimization
+//!   stages, stepped with one budget and one observer; the CLI and the wasm binding drive it;
+//! * [`warning`]: warnings with stable kinds;
 //! * [`mesh`]: the output as flat buffers extracted from the complex, with quality statistics;
 //! * [`io`]: readers and writers.
 
@@ -31,9 +34,11 @@ pub mod io;
 pub mod mesh;
 pub mod model;
 pub mod optimize;
+pub mod pipeline;
 pub mod refine;
 pub mod rng;
 pub mod sys;
+pub mod warning;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;
 

@@ -548,5 +548,5 @@ fn gear_coarse_is_a_valid_complex() {
     support::ok(run.mesher.validate(), "gear: Mesher::validate");
     let cx = run.mesher.complex().expect("complex");
     assert_eq!(cx.equal_label_facets().count(), 0);
-    assert!(!run.mesher.warnings().iter().any(|w| w.starts_with(delmesh::refine::verify::THIN_WARNING)), "{:?}", run.mesher.warnings());
+    assert!(!run.mesher.warnings().iter().any(|w| w.kind == delmesh::warning::WarningKind::ThinParts), "{:?}", run.mesher.warnings());
 }

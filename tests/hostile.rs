@@ -120,7 +120,7 @@ fn mesh_volume(path: &str) -> (f64, usize) {
     let mut m = delmesh::refine::Mesher::new(built.domain, c, Default::default()).unwrap();
     m.run().unwrap_or_else(|e| panic!("{path}: {e}"));
     assert!(
-        !m.warnings().iter().any(|w| w.starts_with(delmesh::refine::verify::VOLUME_WARNING)),
+        !m.warnings().iter().any(|w| w.kind == delmesh::warning::WarningKind::VolumeMismatch),
         "{path}: {:?}",
         m.warnings()
     );
@@ -319,7 +319,7 @@ fn a_vertex_budget_below_the_initial_points_says_so() {
 
 /// A labeled image of a ball of label 1 (radius `r` voxels) holding a ball of label 2, in an
 /// `n`^3 image of unit voxels; meshed with sizes `s`. Returns the mesher's warnings.
-fn image_ball_warnings(n: usize, r: f64, s: f64) -> Vec<String> {
+fn image_ball_warnings(n: usize, r: f64, s: f64) -> Vec<delmesh::warning::Warning> {
     use delmesh::model::image::{Image3, Voxels};
     let c = (n as f64 - 1.0) / 2.0;
     let mut v = vec![0u8; n * n * n];
@@ -355,10 +355,10 @@ fn image_ball_warnings(n: usize, r: f64, s: f64) -> Vec<String> {
 #[test]
 fn an_image_mesh_is_checked_against_the_voxel_volumes() {
     let fine = image_ball_warnings(24, 9.0, 1.5);
-    assert!(!fine.iter().any(|w| w.starts_with(delmesh::refine::verify::VOLUME_WARNING)), "{fine:?}");
+    assert!(!fine.iter().any(|w| w.kind == delmesh::warning::WarningKind::VolumeMismatch), "{fine:?}");
     // Sizes far beyond the inner ball: it is missed or mangled, and that is said.
     let coarse = image_ball_warnings(24, 9.0, 40.0);
-    assert!(coarse.iter().any(|w| w.starts_with(delmesh::refine::verify::VOLUME_WARNING)), "{coarse:?}");
+    assert!(coarse.iter().any(|w| w.kind == delmesh::warning::WarningKind::VolumeMismatch), "{coarse:?}");
 }
 
 #[test]
@@ -378,14 +378,14 @@ fn malformed_input_labels_say_how_to_write_them() {
 fn a_function_domain_is_checked_against_its_probed_volume() {
     use delmesh::domain::labeled::{Bounds, LabeledDomain};
     use delmesh::geometry::DVec3;
-    use delmesh::refine::{verify::VOLUME_WARNING, Mesher};
+    use delmesh::refine::Mesher;
     let bounds = Bounds::Sphere { center: DVec3::ZERO, radius: 2.0 };
     let run = |th: f64, size: f64| {
         let f = move |p: DVec3| Ok(((p.length() - 1.0).abs() < th / 2.0 || p.length() < 0.5) as i32);
         let d = LabeledDomain::new(f, bounds, 1e-4, "ball in a shell").unwrap();
         let mut m = Mesher::new(Box::new(d), support::criteria(25.0, size, size / 10.0, 3.0, size), Default::default()).unwrap();
         m.run().unwrap();
-        m.warnings().iter().find(|w| w.starts_with(VOLUME_WARNING)).cloned()
+        m.warnings().iter().find(|w| w.kind == delmesh::warning::WarningKind::VolumeMismatch).map(|w| w.message.clone())
     };
     let w = run(0.05, 0.1).expect("a mesh without the shell is reported");
     assert!(w.contains("grid probing of the domain estimates"), "{w}");

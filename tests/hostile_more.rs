@@ -184,7 +184,7 @@ fn built_in_shapes_are_meshed_to_their_exact_volumes() {
         let d = delmesh::domain::implicit::builtin(name, None).unwrap();
         let mut m = Mesher::new(d, fine(), MeshOptions::default()).unwrap();
         m.run().unwrap();
-        assert!(!m.warnings().iter().any(|w| w.starts_with(delmesh::refine::verify::VOLUME_WARNING)), "{name}: {:?}", m.warnings());
+        assert!(!m.warnings().iter().any(|w| w.kind == delmesh::warning::WarningKind::VolumeMismatch), "{name}: {:?}", m.warnings());
         let got = volumes(&m.mesh());
         for (l, v) in want {
             let g = got.get(&l).copied().unwrap_or(0.0);
@@ -206,8 +206,8 @@ fn a_doctored_volume_is_flagged() {
     let d = LabeledDomain::new(f, ball, 1e-3, "doctored ball").unwrap().with_known_volumes(vec![(1, 1.2 * 4.0 / 3.0 * PI)]);
     let mut m = Mesher::new(Box::new(d), fine(), MeshOptions::default()).unwrap();
     m.run().unwrap();
-    let w = m.warnings().iter().find(|w| w.starts_with(delmesh::refine::verify::VOLUME_WARNING));
-    assert!(w.is_some_and(|w| w.contains("5.0265")), "{:?}", m.warnings());
+    let w = m.warnings().iter().find(|w| w.kind == delmesh::warning::WarningKind::VolumeMismatch);
+    assert!(w.is_some_and(|w| w.message.contains("5.0265")), "{:?}", m.warnings());
     let nested = |p: DVec3| {
         let r2 = p.length_squared();
         Ok(if r2 < 0.25 { 1 } else if r2 < 1.0 { 2 } else { 0 })
@@ -216,7 +216,7 @@ fn a_doctored_volume_is_flagged() {
     let d = LabeledDomain::new(nested, ball, 1e-3, "swapped").unwrap().with_known_volumes(vec![(1, 7.0 * small), (2, small)]);
     let mut m = Mesher::new(Box::new(d), fine(), MeshOptions::default()).unwrap();
     m.run().unwrap();
-    assert!(m.warnings().iter().any(|w| w.contains("subdomain")), "{:?}", m.warnings());
+    assert!(m.warnings().iter().any(|w| w.message.contains("subdomain")), "{:?}", m.warnings());
 }
 
 /// Wrong on main: a function whose answers wavered near its surface (random noise, state kept

@@ -398,7 +398,7 @@ fn time_limit_stops_with_a_valid_partial_mesh() {
 fn warnings_for_defaults_and_non_terminating_bounds() {
     let m = mesher("sphere", Criteria::default(), MeshOptions::default());
     assert_eq!(m.warnings().len(), 1, "{:?}", m.warnings());
-    assert!(m.warnings()[0].contains("no size criterion"), "{:?}", m.warnings());
+    assert!(m.warnings()[0].message.contains("no size criterion"), "{:?}", m.warnings());
     // Sizes scaled to the box (diagonal of the radius-2 bounding cube / 40).
     let d = (3.0f64 * 16.0).sqrt();
     assert_eq!(
@@ -417,7 +417,7 @@ fn warnings_for_defaults_and_non_terminating_bounds() {
     };
     let m = mesher("sphere", c, MeshOptions::default());
     assert_eq!(m.warnings().len(), 2, "{:?}", m.warnings());
-    assert!(m.warnings()[0].contains("facet_angle") && m.warnings()[1].contains("cell_radius_edge_ratio"));
+    assert!(m.warnings()[0].message.contains("facet_angle") && m.warnings()[1].message.contains("cell_radius_edge_ratio"));
     let m = mesher("sphere", criteria(30.0, 0.1, 0.01, 2.0, 0.1), MeshOptions::default());
     assert!(m.warnings().is_empty(), "{:?}", m.warnings());
 }

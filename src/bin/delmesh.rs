@@ -363,57 +363,95 @@ impl Drop for OutFile {
     }
 }
 
+/// The domain of a `mesh` command, built, with its build time and the features to protect.
+struct Domain {
+    domain: Box<dyn delmesh::domain::Domain>,
+    /// The builder's warnings (printed already).
+    warnings: usize,
+    graph: Option<delmesh::domain::features::FeatureGraph>,
+    seconds: f64,
+}
+
 fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
-    use delmesh::criteria::{Criteria, SizingField};
-    use delmesh::domain::build::{build_domain, Caller, DomainSpec, ImageInput, ImageMode, SurfaceInput, SurfaceSource};
-    use delmesh::refine::{MeshOptions, Mesher, Phase};
-    use std::io::IsTerminal;
+    use delmesh::pipeline::Pipeline;
+    use delmesh::refine::MeshOptions;
     if f.flag("--help") || f.flag("-h") {
         println!("{MESH_HELP}");
         return Ok(ExitCode::SUCCESS);
     }
-    let MeshArgs {
-        implicit,
-        inputs,
-        image,
-        accept_defects,
-        weld,
-        iso,
-        inside,
-        interpolation,
-        facet_angle,
-        facet_size,
-        facet_distance,
-        rer,
-        cell_size,
-        surface_only,
-        seed,
-        max_vertices,
-        time_limit,
-        max_memory_mb,
-        reb,
-        features,
-        polylines_file,
-        edge_size,
-        edge_size_polylines,
-        edge_distance,
-        edge_min_size,
-        facet_min_size,
-        cell_min_size,
-        manifold,
-        out,
-        msh_binary,
-        stats,
-        optimize,
-    } = mesh_args(f)?;
+    let a = mesh_args(f)?;
     // Opened before any reading or meshing: an output path that cannot be written fails now.
-    let out_file = out.as_deref().map(OutFile::open).transpose()?;
+    let out_file = a.out.as_deref().map(OutFile::open).transpose()?;
+    let dom = mesh_domain(&a)?;
+    // Without --max-memory-mb, a budget of 3/4 of the machine's memory: a run that would
+    // exhaust it (criteria that never terminate, sizes far too small) stops there with its
+    // partial mesh (exit code 3) instead of aborting in a failed allocation.
+    let default_memory = a.max_memory_mb.is_none();
+    let max_memory_mb = a.max_memory_mb.or_else(|| delmesh::sys::memory_bytes().map(|b| (0.75 * b / 1048576.0).floor()));
+    let options = MeshOptions {
+        surface_only: a.surface_only,
+        seed: a.seed,
+        max_vertices: a.max_vertices,
+        time_limit: a.time_limit,
+        max_memory_mb,
+        features: dom.graph,
+        manifold: a.manifold,
+        ..Default::default()
+    };
+    let mut pipeline =
+        Pipeline::new(dom.domain, mesh_criteria(&a), options, a.optimize.clone()).map_err(|e| UsageError(e.to_string()))?;
+    pipeline.set_time_limit_name("--time-limit");
+    // Options for tetrahedra in a surface-only run are ignored: said, not silent.
+    let mut ignored: Vec<&str> = Vec::new();
+    if a.surface_only {
+        for (flag, on) in [("--cell-size", a.cell_size.is_some()), ("--cell-radius-edge-ratio", a.rer.is_some()), ("--cell-min-size", a.cell_min_size.is_some())] {
+            if on {
+                ignored.push(flag);
+            }
+        }
+        if a.optimize != (delmesh::optimize::OptimizeOptions { seed: a.seed, ..Default::default() }) {
+            ignored.push("the optimization flags");
+        }
+    }
+    let ignored = delmesh::refine::verify::surface_only_ignores(&ignored);
+    if let Some(w) = &ignored {
+        eprintln!("delmesh: warning: {w}");
+    }
+    if let Err(code) = run_pipeline(&mut pipeline) {
+        return Ok(code);
+    }
+    let mut kinds = vec![WarningKind::Domain; dom.warnings];
+    kinds.extend(ignored.iter().map(|_| WarningKind::IgnoredOptions));
+    kinds.extend(pipeline.warnings().iter().map(|w| w.kind));
+    let report = Report { domain_s: dom.seconds, warning_kinds: kinds, stats: a.stats, msh_binary: a.msh_binary };
+    let stop = pipeline.stopped().cloned();
+    report.write(&mut pipeline, out_file)?;
+    let Some(Stop::Budget(e)) = stop else { return Ok(ExitCode::SUCCESS) };
+    // The core names the memory budget as the library's option: here it is a flag.
+    let mut m = e.to_string().replace("max_memory_mb", "--max-memory-mb");
+    if default_memory && matches!(e, delmesh::refine::MeshError::MemoryLimit { .. }) {
+        m.push_str(" (the default budget is 3/4 of this machine's memory)");
+    }
+    match &a.out {
+        Some(path) => eprintln!("delmesh: {m}; the partial mesh was written to {path}"),
+        None => eprintln!("delmesh: {m}"),
+    }
+    Ok(ExitCode::from(3))
+}
+
+use delmesh::pipeline::Stop;
+use delmesh::warning::WarningKind;
+
+/// Reads the input files of a `mesh` command and builds its domain (printing the builder's
+/// warnings), with the features to protect: `--polylines` and those `--features` detects.
+fn mesh_domain(a: &MeshArgs) -> Result<Domain, UsageError> {
+    use delmesh::domain::build::{build_domain, Caller, DomainSpec, ImageInput, SurfaceInput, SurfaceSource};
     // Files are read before the clock starts: reading input is not part of any phase.
     let read = read_input;
     let mut surfaces_bytes = Vec::new();
-    for spec in &inputs {
+    for spec in &a.inputs {
         let (path, labels) = parse_input_spec(spec)?;
-        if labels.is_none() && inputs.len() > 1 {
+        if labels.is_none() && a.inputs.len() > 1 {
             return Err(UsageError(format!(
                 "--input {spec}: with several surfaces give each the subdomains on its two sides, \
                  FILE:INSIDE,OUTSIDE (e.g. --input outer.off:1,0 --input inner.off:2,1)"
@@ -430,61 +468,38 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         };
         surfaces_bytes.push((path.to_string(), labels.unwrap_or((1, 0)), bytes));
     }
-    let image_bytes = match &image {
+    let image_bytes = match &a.image {
         Some(p) => Some((p.clone(), read(p)?)),
         None => None,
     };
-    if features.is_some() && inputs.is_empty() {
+    if a.features.is_some() && a.inputs.is_empty() {
         return Err(UsageError(
             "--features detects the creases of --input surfaces; for an implicit or image domain \
              give the curves to protect with --polylines FILE"
                 .into(),
         ));
     }
-    let user_polylines = match &polylines_file {
+    let user_polylines = match &a.polylines_file {
         Some(p) => {
             let text = read_input_text(p).map_err(|UsageError(m)| UsageError(format!("--polylines {m}")))?;
             Some(delmesh::io::readers::read_polylines(&text).map_err(|e| UsageError(format!("{p}: {e}")))?)
         }
         None => None,
     };
-    if (edge_size.is_some() || edge_distance.is_some() || edge_min_size.is_some()) && features.is_none() && user_polylines.is_none() {
+    if (a.edge_size.is_some() || a.edge_distance.is_some() || a.edge_min_size.is_some()) && a.features.is_none() && user_polylines.is_none() {
         return Err(UsageError("--edge-size, --edge-distance and --edge-min-size apply to --features or --polylines".into()));
     }
     let mut graph: Option<delmesh::domain::features::FeatureGraph> = match &user_polylines {
         Some(p) => Some(
             delmesh::domain::features::FeatureGraph::from_polylines(p)
-                .map_err(|e| UsageError(format!("{}: {e}", polylines_file.as_deref().unwrap_or(""))))?,
+                .map_err(|e| UsageError(format!("{}: {e}", a.polylines_file.as_deref().unwrap_or(""))))?,
         ),
         None => None,
     };
-    let spec = if let Some(name) = &implicit {
+    let spec = if let Some(name) = &a.implicit {
         DomainSpec::Implicit { name: name.clone() }
     } else if let Some((path, bytes)) = image_bytes {
-        use delmesh::domain::image::{Inside, LabelInterpolation};
-        let mode = match iso {
-            Some(v) => {
-                let side = match inside.as_deref() {
-                    None | Some("above") => Inside::Above,
-                    Some("below") => Inside::Below,
-                    Some(x) => return Err(UsageError(format!("--inside expects above or below, got '{x}'"))),
-                };
-                if interpolation.is_some() {
-                    return Err(UsageError("--label-interpolation applies to labeled images (without --iso)".into()));
-                }
-                ImageMode::Grey { iso: v, inside: side }
-            }
-            None => {
-                if inside.is_some() {
-                    return Err(UsageError("--inside needs --iso".into()));
-                }
-                ImageMode::Labels(match interpolation.as_deref() {
-                    None | Some("smooth") => LabelInterpolation::Smooth,
-                    Some("nearest") => LabelInterpolation::Nearest,
-                    Some(x) => return Err(UsageError(format!("--label-interpolation expects nearest or smooth, got '{x}'"))),
-                })
-            }
-        };
+        let mode = image_mode(a)?;
         let format = delmesh::io::readers::ImageFormat::from_file_name(&path);
         DomainSpec::Image(ImageInput { bytes, format, description: format!("image {path}"), name: path, mode })
     } else {
@@ -497,258 +512,257 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
                 outside: outs,
             })
             .collect();
-        DomainSpec::Surfaces { surfaces, accept_defects, weld, description: inputs.join(" + "), features }
+        DomainSpec::Surfaces { surfaces, accept_defects: a.accept_defects, weld: a.weld, description: a.inputs.join(" + "), features: a.features }
     };
     let t_domain = Instant::now();
-    let built = build_domain(spec, reb, Caller::CommandLine).map_err(|e| UsageError(e.message))?;
+    let built = build_domain(spec, a.reb, Caller::CommandLine).map_err(|e| UsageError(e.message))?;
     for w in &built.warnings {
         eprintln!("delmesh: warning: {w}");
     }
-    let built_warnings = built.warnings.len();
-    let domain = built.domain;
     if let Some(detected) = built.features {
         match &mut graph {
             Some(g) => g.extend(detected),
             None => graph = Some(detected),
         }
     }
-    let domain_s = t_domain.elapsed().as_secs_f64();
-    let criteria = Criteria {
-        facet_angle,
-        facet_size: facet_size.map(SizingField::Constant),
-        facet_distance: facet_distance.map(SizingField::Constant),
-        cell_radius_edge_ratio: rer,
-        cell_size: cell_size.map(SizingField::Constant),
-        edge_size: edge_size.map(|e| {
-            if edge_size_polylines.is_empty() {
+    Ok(Domain { domain: built.domain, warnings: built.warnings.len(), graph, seconds: t_domain.elapsed().as_secs_f64() })
+}
+
+/// `--iso`, `--inside` and `--label-interpolation`: how an image is read.
+fn image_mode(a: &MeshArgs) -> Result<delmesh::domain::build::ImageMode, UsageError> {
+    use delmesh::domain::build::ImageMode;
+    use delmesh::domain::image::{Inside, LabelInterpolation};
+    Ok(match a.iso {
+        Some(v) => {
+            let side = match a.inside.as_deref() {
+                None | Some("above") => Inside::Above,
+                Some("below") => Inside::Below,
+                Some(x) => return Err(UsageError(format!("--inside expects above or below, got '{x}'"))),
+            };
+            if a.interpolation.is_some() {
+                return Err(UsageError("--label-interpolation applies to labeled images (without --iso)".into()));
+            }
+            ImageMode::Grey { iso: v, inside: side }
+        }
+        None => {
+            if a.inside.is_some() {
+                return Err(UsageError("--inside needs --iso".into()));
+            }
+            ImageMode::Labels(match a.interpolation.as_deref() {
+                None | Some("smooth") => LabelInterpolation::Smooth,
+                Some("nearest") => LabelInterpolation::Nearest,
+                Some(x) => return Err(UsageError(format!("--label-interpolation expects nearest or smooth, got '{x}'"))),
+            })
+        }
+    })
+}
+
+/// The criteria of a `mesh` command.
+fn mesh_criteria(a: &MeshArgs) -> delmesh::criteria::Criteria {
+    use delmesh::criteria::{Criteria, SizingField};
+    Criteria {
+        facet_angle: a.facet_angle,
+        facet_size: a.facet_size.map(SizingField::Constant),
+        facet_distance: a.facet_distance.map(SizingField::Constant),
+        cell_radius_edge_ratio: a.rer,
+        cell_size: a.cell_size.map(SizingField::Constant),
+        edge_size: a.edge_size.map(|e| {
+            if a.edge_size_polylines.is_empty() {
                 SizingField::Constant(e)
             } else {
                 // Per polyline: the labels of the field are polyline ids.
-                SizingField::PerSubdomain { values: edge_size_polylines.clone(), default: e }
+                SizingField::PerSubdomain { values: a.edge_size_polylines.clone(), default: e }
             }
         }),
-        edge_distance: edge_distance.map(SizingField::Constant),
-        edge_min_size,
-        facet_min_size,
-        cell_min_size,
-    };
-    // Without --max-memory-mb, a budget of 3/4 of the machine's memory: a run that would
-    // exhaust it (criteria that never terminate, sizes far too small) stops there with its
-    // partial mesh (exit code 3) instead of aborting in a failed allocation.
-    let default_memory = max_memory_mb.is_none();
-    let max_memory_mb = max_memory_mb.or_else(|| delmesh::sys::memory_bytes().map(|b| (0.75 * b / 1048576.0).floor()));
-    let options = MeshOptions {
-        surface_only,
-        seed,
-        max_vertices,
-        time_limit,
-        max_memory_mb,
-        features: graph,
-        manifold,
-        ..Default::default()
-    };
-    let mut mesher = Mesher::new(domain, criteria, options).map_err(|e| UsageError(e.to_string()))?;
-    // Options for tetrahedra in a surface-only run are ignored: said, not silent.
-    let mut ignored: Vec<&str> = Vec::new();
-    if surface_only {
-        for (flag, on) in [("--cell-size", cell_size.is_some()), ("--cell-radius-edge-ratio", rer.is_some()), ("--cell-min-size", cell_min_size.is_some())] {
-            if on {
-                ignored.push(flag);
+        edge_distance: a.edge_distance.map(SizingField::Constant),
+        edge_min_size: a.edge_min_size,
+        facet_min_size: a.facet_min_size,
+        cell_min_size: a.cell_min_size,
+    }
+}
+
+/// The command line's observer: warnings on stderr as they come, and a progress bar when
+/// stderr is a terminal.
+struct CliObserver {
+    bar: bool,
+    last_bar: Instant,
+}
+
+impl delmesh::pipeline::Observer for CliObserver {
+    fn warning(&mut self, w: &delmesh::warning::Warning) {
+        if self.bar {
+            eprint!("\r\x1b[2K");
+        }
+        eprintln!("delmesh: warning: {w}");
+    }
+
+    fn progress(&mut self, p: &delmesh::pipeline::Progress) {
+        if !self.bar || self.last_bar.elapsed().as_secs_f64() <= 0.1 {
+            return;
+        }
+        self.last_bar = Instant::now();
+        match &p.optimize {
+            Some(o) => {
+                if let Some(s) = o.stage {
+                    eprint!("\r\x1b[2K[{}] stage {}/{}, {} moves", s.name(), o.stage_index + 1, o.stages, o.moves);
+                }
+            }
+            None => {
+                let r = &p.refine;
+                eprint!(
+                    "\r\x1b[2K[{}] {} vertices, {} facets, {} cells, queues {}/{}",
+                    r.phase.name(),
+                    r.vertices,
+                    r.facets,
+                    r.cells,
+                    r.queue_facets,
+                    r.queue_cells
+                );
             }
         }
-        if optimize != (delmesh::optimize::OptimizeOptions { seed, ..Default::default() }) {
-            ignored.push("the optimization flags");
-        }
     }
-    let ignored = delmesh::refine::verify::surface_only_ignores(&ignored);
-    if let Some(w) = &ignored {
-        eprintln!("delmesh: warning: {w}");
-    }
-    for w in mesher.warnings() {
-        eprintln!("delmesh: warning: {w}");
-    }
-    // Warnings found while meshing (protecting balls, manifold repair) are printed as they come.
-    let mut warned = mesher.warnings().len();
+}
+
+/// Runs the pipeline to its end (a budget stop included), with the warnings and the progress
+/// bar on stderr; a failure is printed and is exit code 2.
+fn run_pipeline(pipeline: &mut delmesh::pipeline::Pipeline) -> Result<(), ExitCode> {
+    use delmesh::pipeline::StageKind;
+    use std::io::IsTerminal;
     let bar = std::io::stderr().is_terminal();
-    let mut last_bar = Instant::now();
-    let mut budget_error = None;
+    pipeline.set_observer(Box::new(CliObserver { bar, last_bar: Instant::now() }));
+    let mut budget = 256;
     loop {
-        let r = mesher.step(256);
-        for w in &mesher.warnings()[warned..] {
-            if bar {
-                eprint!("\r\x1b[2K");
-            }
-            eprintln!("delmesh: warning: {w}");
-        }
-        warned = mesher.warnings().len();
-        match r {
-            Ok(p) => {
-                if bar && last_bar.elapsed().as_secs_f64() > 0.1 {
-                    last_bar = Instant::now();
-                    eprint!(
-                        "\r\x1b[2K[{}] {} vertices, {} facets, {} cells, queues {}/{}",
-                        p.phase.name(),
-                        p.vertices,
-                        p.facets,
-                        p.cells,
-                        p.queue_facets,
-                        p.queue_cells
-                    );
-                }
-                if p.phase == Phase::Done {
-                    break;
-                }
-            }
-            Err(e) if e.is_budget() => {
-                budget_error = Some(e);
-                break;
-            }
+        match pipeline.step(budget) {
+            Ok(p) if p.done => break,
+            Ok(p) => budget = if p.stage == StageKind::Optimize { 64 } else { 256 },
             Err(e) => {
                 if bar {
                     eprintln!();
                 }
                 eprintln!("delmesh: error: {e}");
-                return Ok(ExitCode::from(2));
+                return Err(ExitCode::from(2));
             }
         }
     }
     if bar {
         eprint!("\r\x1b[2K");
     }
-    let times = mesher.phase_times();
-    let volume_mismatch = mesher.warnings().iter().any(|w| w.starts_with(delmesh::refine::verify::VOLUME_WARNING));
-    let mut warnings_total = built_warnings + ignored.is_some() as usize + mesher.warnings().len();
-    let criteria = mesher.criteria().clone();
-    let mut fc = mesher.feature_counts();
-    let (mut complex, domain) = mesher.into_parts();
-    // Optimization of a complete volume mesh (a budget stop keeps the partial mesh as it
-    // is; a surface mesh has no tetrahedra to optimize).
-    let mut optimizer = None;
-    if let (Some(cx), None, false) = (complex.as_mut(), &budget_error, surface_only) {
-        let mut o = delmesh::optimize::Optimizer::new(&optimize, Some(&criteria)).map_err(|e| UsageError(e.to_string()))?;
-        // --time-limit bounds the whole run: the stages get what refinement left of it.
-        if let Some(t) = time_limit {
-            o.set_deadline(t - (times.init + times.surface + times.cell_scan + times.volume));
-        }
-        loop {
-            match o.step(cx, domain.as_ref(), 64) {
-                Ok(p) => {
-                    if bar && last_bar.elapsed().as_secs_f64() > 0.1 {
-                        last_bar = Instant::now();
-                        if let Some(s) = p.stage {
-                            eprint!("\r\x1b[2K[{}] stage {}/{}, {} moves", s.name(), p.stage_index + 1, p.stages, p.moves);
-                        }
-                    }
-                    if p.done {
-                        break;
-                    }
-                }
-                Err(e) => {
-                    if bar {
-                        eprintln!();
-                    }
-                    eprintln!("delmesh: error: {e}");
-                    return Ok(ExitCode::from(2));
-                }
-            }
-        }
-        if let (true, Some(t)) = (o.stopped_at_deadline(), time_limit) {
-            if bar {
-                eprint!("\r\x1b[2K");
-            }
-            eprintln!("delmesh: warning: {}", delmesh::optimize::deadline_warning("--time-limit", t));
-            warnings_total += 1;
-        }
-        optimizer = Some(o);
-    }
-    drop(domain);
-    if bar {
-        eprint!("\r\x1b[2K");
-    }
-    // Extracting the mesh and writing it (--stats: extract_s and write_s). The complex is
-    // freed once the mesh is extracted: the statistics then come from the mesh, the same
-    // numbers.
-    let mut output_s = None;
-    let mut summary = None;
-    if let Some(o) = out_file {
+    Ok(())
+}
+
+/// What a finished `mesh` command writes: the `--out` file and the `--stats` line.
+struct Report {
+    domain_s: f64,
+    /// Every warning's kind, in order (the domain builder's, the ignored options', the
+    /// pipeline's).
+    warning_kinds: Vec<WarningKind>,
+    stats: bool,
+    msh_binary: bool,
+}
+
+impl Report {
+    /// Writes the mesh to `out` and prints the statistics (--stats: extract_s and write_s
+    /// time the extraction and the writing). The complex is freed once the mesh is
+    /// extracted: the statistics then come from the mesh, the same numbers.
+    fn write(self, pipeline: &mut delmesh::pipeline::Pipeline, out: Option<OutFile>) -> Result<(), UsageError> {
         use delmesh::io::{medit, msh, off, vtu};
-        let t0 = Instant::now();
-        let mesh = complex.as_ref().map(delmesh::mesh::Mesh::from_complex).unwrap_or_default();
-        drop(complex);
-        let t1 = Instant::now();
-        let path = o.path.clone();
-        o.write(|w| {
-            if path.ends_with(".mesh") {
-                medit::write_medit(w, &mesh)
-            } else if path.ends_with(".vtu") {
-                vtu::write_vtu(w, &mesh)
-            } else if path.ends_with(".off") {
-                off::write_off(w, &mesh)
-            } else if path.ends_with(".msh") {
-                msh::write_msh(w, &mesh, msh_binary)
-            } else {
-                off::write_stl(w, &mesh)
+        use delmesh::mesh::Mesh;
+        let complex = pipeline.take_complex();
+        let mut fc = pipeline.feature_counts();
+        let mut output_s = None;
+        let mut summary = None;
+        if let Some(o) = out {
+            let t0 = Instant::now();
+            let mesh = complex.as_ref().map(Mesh::from_complex).unwrap_or_default();
+            drop(complex);
+            let t1 = Instant::now();
+            let path = o.path.clone();
+            let binary = self.msh_binary;
+            o.write(|w| {
+                if path.ends_with(".mesh") {
+                    medit::write_medit(w, &mesh)
+                } else if path.ends_with(".vtu") {
+                    vtu::write_vtu(w, &mesh)
+                } else if path.ends_with(".off") {
+                    off::write_off(w, &mesh)
+                } else if path.ends_with(".msh") {
+                    msh::write_msh(w, &mesh, binary)
+                } else {
+                    off::write_stl(w, &mesh)
+                }
+            })?;
+            output_s = Some(((t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()));
+            if self.stats {
+                summary = Some((mesh.num_vertices(), mesh.num_triangles(), mesh.num_tetrahedra(), mesh.subdomains().len(), mesh.quality()));
+                fc.corners = mesh.num_corners();
+                fc.feature_edges = mesh.num_feature_edges();
             }
-        })?;
-        output_s = Some(((t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()));
-        if stats {
-            summary = Some((mesh.num_vertices(), mesh.num_triangles(), mesh.num_tetrahedra(), mesh.subdomains().len(), mesh.quality()));
-            fc.corners = mesh.num_corners();
-            fc.feature_edges = mesh.num_feature_edges();
+        } else if self.stats {
+            summary = Some(match &complex {
+                Some(c) => Mesh::summary_of_complex(c),
+                None => (0, 0, 0, 0, Mesh::default().quality()),
+            });
+            if let Some(cx) = &complex {
+                // As Mesher::mesh_feature_counts, on the optimized complex.
+                let tri = cx.triangulation();
+                fc.corners = tri.vertices().filter(|v| cx.vertex_dimension(v.0) == delmesh::complex::DIM_CORNER).count();
+                fc.feature_edges = cx.feature_edges_sorted().iter().filter(|((a, b), _)| cx.is_edge(*a, *b)).count();
+            }
         }
-    } else if stats {
-        summary = Some(match &complex {
-            Some(c) => delmesh::mesh::Mesh::summary_of_complex(c),
-            None => (0, 0, 0, 0, delmesh::mesh::Mesh::default().quality()),
-        });
-        if let Some(cx) = &complex {
-            // As Mesher::mesh_feature_counts, on the optimized complex.
-            let tri = cx.triangulation();
-            fc.corners = tri.vertices().filter(|v| cx.vertex_dimension(v.0) == delmesh::complex::DIM_CORNER).count();
-            fc.feature_edges = cx.feature_edges_sorted().iter().filter(|((a, b), _)| cx.is_edge(*a, *b)).count();
+        if let Some(s) = summary {
+            println!("{}", self.stats_json(pipeline, s, fc, output_s));
         }
+        Ok(())
     }
-    if let Some((nv, ntri, ntet, nsub, q)) = summary {
+
+    /// The `--stats` line.
+    fn stats_json(
+        &self,
+        pipeline: &delmesh::pipeline::Pipeline,
+        (nv, ntri, ntet, nsub, q): (usize, usize, usize, usize, delmesh::mesh::Quality),
+        fc: delmesh::refine::FeatureCounts,
+        output_s: Option<(f64, f64)>,
+    ) -> String {
         let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { "null".into() };
+        let times = pipeline.phase_times();
+        let domain_s = self.domain_s;
         let refine_s = times.init + times.surface + times.cell_scan + times.volume;
         let mut t = format!("\"domain\":{},\"init\":{},\"surface\":{}", num(domain_s), num(times.init), num(times.surface));
-        if !surface_only {
+        if !pipeline.surface_only() {
             t.push_str(&format!(",\"cell_scan\":{},\"volume\":{}", num(times.cell_scan), num(times.volume)));
         }
-        let mut optimize_s = 0.0;
+        let optimize_s = pipeline.optimize_seconds();
         let mut stages = Vec::new();
-        if let Some(o) = &optimizer {
-            optimize_s = o.elapsed();
-            for st in o.stats() {
-                t.push_str(&format!(",\"{}\":{}", st.stage.name(), num(st.seconds)));
-                stages.push(format!(
-                    "{{\"stage\":\"{}\",\"seconds\":{},\"vertices_moved\":{},\"moves\":{},\"iterations\":{},\
-                     \"min_dihedral_before\":{},\"min_dihedral_after\":{},\"dihedral_lt_10_before\":{},\
-                     \"dihedral_lt_10_after\":{},\"stop\":\"{}\"}}",
-                    st.stage.name(),
-                    num(st.seconds),
-                    st.vertices_moved,
-                    st.moves,
-                    st.iterations,
-                    num(st.min_dihedral_before),
-                    num(st.min_dihedral_after),
-                    st.dihedral_lt_10_before,
-                    st.dihedral_lt_10_after,
-                    st.stop.map_or("running", |r| r.name()),
-                ));
-            }
+        for st in pipeline.stage_stats() {
+            t.push_str(&format!(",\"{}\":{}", st.stage.name(), num(st.seconds)));
+            stages.push(format!(
+                "{{\"stage\":\"{}\",\"seconds\":{},\"vertices_moved\":{},\"moves\":{},\"iterations\":{},\
+                 \"min_dihedral_before\":{},\"min_dihedral_after\":{},\"dihedral_lt_10_before\":{},\
+                 \"dihedral_lt_10_after\":{},\"stop\":\"{}\"}}",
+                st.stage.name(),
+                num(st.seconds),
+                st.vertices_moved,
+                st.moves,
+                st.iterations,
+                num(st.min_dihedral_before),
+                num(st.min_dihedral_after),
+                st.dihedral_lt_10_before,
+                st.dihedral_lt_10_after,
+                st.stop.map_or("running", |r| r.name()),
+            ));
         }
         let rss = delmesh::sys::peak_rss_mb().map(|x| format!("{x:.1}")).unwrap_or_else(|| "null".into());
         let out_t = match output_s {
             Some((extract, write)) => format!(",\"extract_s\":{},\"write_s\":{}", num(extract), num(write)),
             None => String::new(),
         };
-        println!(
+        let kinds: Vec<String> = self.warning_kinds.iter().map(|k| format!("\"{}\"", k.code())).collect();
+        format!(
             "{{\"vertices\":{},\"boundary_facets\":{},\"cells\":{},\"subdomains\":{},\"time_s\":{{{t}}},\
              \"refine_s\":{},\"optimize_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
              \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{},\
-             \"volume_mismatch\":{},\"warnings\":{}{out_t},\"stages\":[{}]}}",
+             \"volume_mismatch\":{},\"warnings\":{},\"warning_kinds\":[{}]{out_t},\"stages\":[{}]}}",
             nv,
             ntri,
             ntet,
@@ -765,24 +779,11 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             fc.corners,
             fc.feature_edges,
             fc.polylines,
-            budget_error.is_none(),
-            volume_mismatch,
-            warnings_total,
+            pipeline.stopped().is_none(),
+            self.warning_kinds.contains(&WarningKind::VolumeMismatch),
+            self.warning_kinds.len(),
+            kinds.join(","),
             stages.join(","),
-        );
+        )
     }
-    let e_kind = budget_error.as_ref().map(|e| matches!(e, delmesh::refine::MeshError::MemoryLimit { .. }));
-    if let Some(e) = budget_error {
-        // The core names the memory budget as the library's option: here it is a flag.
-        let mut e = e.to_string().replace("max_memory_mb", "--max-memory-mb");
-        if default_memory && matches!(e_kind, Some(true)) {
-            e.push_str(" (the default budget is 3/4 of this machine's memory)");
-        }
-        match &out {
-            Some(path) => eprintln!("delmesh: {e}; the partial mesh was written to {path}"),
-            None => eprintln!("delmesh: {e}"),
-        }
-        return Ok(ExitCode::from(3));
-    }
-    Ok(ExitCode::SUCCESS)
 }

@@ -159,6 +159,10 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> Domain for LabeledDomain<F> {
         self.bounds.aabb()
     }
 
+    fn initialize(&self, size: f64, seed: u64) -> Result<super::Initialization, DomainError> {
+        super::probe_initialization(self, size, seed)
+    }
+
     #[inline]
     fn label(&self, p: DVec3) -> Result<Label, DomainError> {
         self.eval(p)
@@ -250,6 +254,10 @@ impl<F: Fn(&[DVec3], &mut [Label]) -> Result<(), DomainError>> BatchLabeledDomai
 impl<F: Fn(&[DVec3], &mut [Label]) -> Result<(), DomainError>> Domain for BatchLabeledDomain<F> {
     fn bbox(&self) -> Aabb {
         self.bounds.aabb()
+    }
+
+    fn initialize(&self, size: f64, seed: u64) -> Result<super::Initialization, DomainError> {
+        super::probe_initialization(self, size, seed)
     }
 
     fn label(&self, p: DVec3) -> Result<Label, DomainError> {

@@ -13,12 +13,15 @@
 
 pub mod build;
 mod bvh;
+pub mod deadline;
 pub mod image;
 pub mod features;
 pub mod implicit;
 pub mod labeled;
 pub mod polyhedral;
 pub mod thickness;
+
+pub use deadline::{Deadline, DeadlineScope};
 
 use crate::geometry::DVec3;
 use std::fmt;
@@ -103,19 +106,42 @@ pub struct SurfacePoint {
     pub patch: i32,
 }
 
-/// An error reported by a domain, e.g. a user callback that failed. It stops meshing.
+/// What stopped a domain's query.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum DomainErrorKind {
+    /// The oracle failed (a callback threw or returned an invalid value, an input is wrong).
+    Failed,
+    /// The [`Deadline`] passed while the oracle was running: the run's time limit.
+    DeadlinePassed,
+    /// The [`Deadline`]'s end of slice passed: the caller returns and asks again later (not
+    /// an error of the run).
+    SliceEnded,
+}
+
+/// An error reported by a domain, e.g. a user callback that failed. It stops meshing, unless
+/// its kind is [`DomainErrorKind::SliceEnded`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct DomainError {
+    /// Why the query stopped (programs branch on this, never on the message).
+    pub kind: DomainErrorKind,
     /// What went wrong, naming the failing callback or input.
     pub message: String,
 }
 
 impl DomainError {
-    /// An error with this message.
+    /// A failure ([`DomainErrorKind::Failed`]) with this message.
     pub fn new(message: impl Into<String>) -> Self {
-        DomainError {
-            message: message.into(),
-        }
+        DomainError { kind: DomainErrorKind::Failed, message: message.into() }
+    }
+
+    /// The deadline passed while `what` was running.
+    pub fn deadline_passed(what: &str) -> Self {
+        DomainError { kind: DomainErrorKind::DeadlinePassed, message: format!("the time limit passed while {what} was running") }
+    }
+
+    /// The slice ended while `what` was running.
+    pub fn slice_ended(what: &str) -> Self {
+        DomainError { kind: DomainErrorKind::SliceEnded, message: format!("the step's time slice ended while {what} was running") }
     }
 }
 
@@ -210,6 +236,18 @@ pub trait Domain {
         probe_initial_points(self, size, seed)
     }
 
+    /// Initialization: [`Domain::initial_points`], with what finding them taught besides
+    /// (the volume estimate of a grid probe, which the result of a domain that does not know
+    /// its volumes is checked against). The default has no estimate; a domain that keeps the
+    /// default grid probe for its initial points overrides this with
+    /// [`probe_initialization`] (the labeled domains do).
+    ///
+    /// # Errors
+    /// As [`Domain::label`].
+    fn initialize(&self, size: f64, seed: u64) -> Result<Initialization, DomainError> {
+        Ok(Initialization { points: self.initial_points(size, seed)?, probe_volumes: None })
+    }
+
     /// Does a segment cross the surface only when its end labels differ? True for labeled
     /// domains (the mesher then skips segments with equal end labels without asking);
     /// domains that find crossings geometrically (a triangle surface) return false.
@@ -270,21 +308,20 @@ impl ProbeVolumes {
     }
 }
 
-thread_local! {
-    static LAST_PROBE: std::cell::RefCell<Option<ProbeVolumes>> = const { std::cell::RefCell::new(None) };
+/// What a domain's initialization found: the initial points on the surface and, when it
+/// probed a grid, the volume estimate of the probe (see [`Domain::initialize`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Initialization {
+    /// Points on the surface.
+    pub points: Vec<SurfacePoint>,
+    /// The subdomain volumes the probe grid saw (`None`: no grid probe).
+    pub probe_volumes: Option<ProbeVolumes>,
 }
 
-/// The volume estimate of the last grid probe run on this thread (see [`ProbeVolumes`]),
-/// taken: the mesher clears it before asking a domain for initial points and takes it
-/// after, so that only a probe of that domain is read.
-pub fn take_probe_volumes() -> Option<ProbeVolumes> {
-    LAST_PROBE.with(|p| p.borrow_mut().take())
-}
-
-fn record_probe_volumes(labels: &[Label], n: usize, step: DVec3, bbox: Aabb) {
+fn probe_volumes(labels: &[Label], n: usize, step: DVec3, bbox: Aabb) -> Option<ProbeVolumes> {
     let cell = step.x * step.y * step.z;
     if !(cell > 0.0 && cell.is_finite()) || bbox.min == bbox.max {
-        return;
+        return None;
     }
     let w = |i: usize| if i == 0 || i + 1 == n { 0.5 } else { 1.0 };
     let mut vol: std::collections::BTreeMap<Label, f64> = std::collections::BTreeMap::new();
@@ -303,45 +340,15 @@ fn record_probe_volumes(labels: &[Label], n: usize, step: DVec3, bbox: Aabb) {
             }
         }
     }
-    let est = ProbeVolumes { volumes: vol.into_iter().collect(), cell, crossings };
-    LAST_PROBE.with(|p| *p.borrow_mut() = Some(est));
+    Some(ProbeVolumes { volumes: vol.into_iter().collect(), cell, crossings })
 }
 
-/// The message of the error a label function's evaluation returns once the deadline set by
-/// [`set_call_deadline`] has passed (the mesher turns it into its time-limit stop).
-pub const CALL_DEADLINE_PASSED: &str = "the time limit passed while the domain's label function was running";
-
-thread_local! {
-    /// (deadline in `sys::now_seconds` time, evaluations since the clock was last read).
-    static CALL_DEADLINE: std::cell::Cell<(f64, u32)> = const { std::cell::Cell::new((f64::INFINITY, 0)) };
-}
-
-/// Sets (a finite time) or clears (infinity) the deadline that label functions of
-/// [`labeled`] domains check on this thread: the mesher sets it around initialization, one
-/// call of many evaluations, so that its time limit stops a slow function there too.
-pub fn set_call_deadline(t: f64) {
-    CALL_DEADLINE.with(|d| d.set((t, 0)));
-}
-
-/// Checks the deadline (the clock is read every 64 evaluations).
+/// Checks the installed [`Deadline`] for a label function's evaluation (the time limit alone,
+/// the clock read every 64 evaluations): the label functions of [`labeled`] domains call it,
+/// so that the time limit stops a slow function inside initialization too.
 #[inline]
 pub(crate) fn check_call_deadline() -> Result<(), DomainError> {
-    CALL_DEADLINE.with(|d| {
-        let (t, n) = d.get();
-        if t.is_infinite() {
-            return Ok(());
-        }
-        if n < 64 {
-            d.set((t, n + 1));
-            return Ok(());
-        }
-        d.set((t, 0));
-        if crate::sys::now_seconds() > t {
-            Err(DomainError::new(CALL_DEADLINE_PASSED))
-        } else {
-            Ok(())
-        }
-    })
+    Deadline::check_sampled("the domain's label function")
 }
 
 /// Grid probing: label the nodes of a grid over the bounding box (about `extent / size`
@@ -352,6 +359,15 @@ pub(crate) fn check_call_deadline() -> Result<(), DomainError> {
 /// are kept greedily at least `2.5 * size` apart, and at least 4 are kept (farthest-point
 /// order) when the component has them, so that no component is lost.
 pub fn probe_initial_points<D: Domain + ?Sized>(d: &D, size: f64, seed: u64) -> Result<Vec<SurfacePoint>, DomainError> {
+    probe_initialization(d, size, seed).map(|i| i.points)
+}
+
+/// [`probe_initial_points`] with the volume estimate of its grid (for
+/// [`Domain::initialize`]).
+///
+/// # Errors
+/// As [`Domain::label`].
+pub fn probe_initialization<D: Domain + ?Sized>(d: &D, size: f64, seed: u64) -> Result<Initialization, DomainError> {
     let b = d.bbox();
     let ext = b.max - b.min;
     let target = if size.is_finite() && size > 0.0 { size } else { ext.max_element() / 16.0 };
@@ -371,7 +387,7 @@ pub fn probe_initial_points<D: Domain + ?Sized>(d: &D, size: f64, seed: u64) -> 
     }
     let mut labels = vec![0; pts.len()];
     d.label_batch(&pts, &mut labels)?;
-    record_probe_volumes(&labels, n, step, d.bbox());
+    let probe_volumes = probe_volumes(&labels, n, step, d.bbox());
     let idx = |i: usize, j: usize, k: usize| (i * n + j) * n + k;
     let cube = |i: usize, j: usize, k: usize| (i * r + j) * r + k;
     let mut queries = Vec::new();
@@ -465,7 +481,7 @@ pub fn probe_initial_points<D: Domain + ?Sized>(d: &D, size: f64, seed: u64) -> 
         }
         out.extend(kept);
     }
-    Ok(out)
+    Ok(Initialization { points: out, probe_volumes })
 }
 
 #[cfg(test)]

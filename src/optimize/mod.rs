@@ -94,20 +94,20 @@ impl StageOptions {
     /// Checks the values.
     ///
     /// # Errors
-    /// A message naming the invalid parameter.
-    pub fn validate(&self, stage: Stage) -> Result<(), String> {
-        let n = stage.name();
+    /// [`OptionsError::Invalid`] naming the invalid parameter.
+    pub fn validate(&self, stage: Stage) -> Result<(), OptionsError> {
+        let bad = |parameter, value| Err(OptionsError::Invalid { stage, parameter, value });
         if !(self.time_limit.is_finite() && self.time_limit >= 0.0) {
-            return Err(format!("{n}: time limit {} must be a non-negative number of seconds (0: none)", self.time_limit));
+            return bad(Parameter::TimeLimit, self.time_limit);
         }
         if !(self.sliver_bound.is_finite() && (0.0..90.0).contains(&self.sliver_bound)) {
-            return Err(format!("{n}: sliver bound {} must be an angle in degrees in [0, 90) (0: none)", self.sliver_bound));
+            return bad(Parameter::SliverBound, self.sliver_bound);
         }
         if !(self.convergence.is_finite() && self.convergence >= 0.0) {
-            return Err(format!("{n}: convergence {} must be a non-negative fraction", self.convergence));
+            return bad(Parameter::Convergence, self.convergence);
         }
         if !(self.freeze_bound.is_finite() && self.freeze_bound >= 0.0) {
-            return Err(format!("{n}: freeze bound {} must be a non-negative fraction", self.freeze_bound));
+            return bad(Parameter::FreezeBound, self.freeze_bound);
         }
         Ok(())
     }
@@ -151,8 +151,8 @@ impl OptimizeOptions {
     /// Checks every stage's parameters.
     ///
     /// # Errors
-    /// A message naming the stage and parameter.
-    pub fn validate(&self) -> Result<(), String> {
+    /// [`OptionsError::Invalid`] naming the stage and parameter.
+    pub fn validate(&self) -> Result<(), OptionsError> {
         for (s, o) in self.stages() {
             o.validate(s)?;
         }
@@ -164,27 +164,95 @@ impl OptimizeOptions {
     /// or the run's, `run_time_limit`) would never stop.
     ///
     /// # Errors
-    /// A message naming the stage and the parameters (in words: callers name them their way).
-    pub fn check_bounded(&self, run_time_limit: Option<f64>) -> Result<(), String> {
+    /// [`OptionsError::Unbounded`] naming the stage (callers name its parameters their way).
+    pub fn check_bounded(&self, run_time_limit: Option<f64>) -> Result<(), OptionsError> {
         for (s, o) in self.stages() {
             if s.is_global() && o.convergence == 0.0 && o.max_iterations == 0 && o.time_limit == 0.0 && run_time_limit.is_none() {
-                return Err(format!(
-                    "{}: convergence 0 with no iteration limit and no time limit never stops (the moves never fall \
-                     below 0): give an iteration limit or a time limit, or a positive convergence (default 0.02)",
-                    s.name()
-                ));
+                return Err(OptionsError::Unbounded { stage: s });
             }
         }
         Ok(())
     }
 }
 
+/// A parameter of a stage ([`StageOptions`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Parameter {
+    /// `time_limit`.
+    TimeLimit,
+    /// `sliver_bound`.
+    SliverBound,
+    /// `convergence`.
+    Convergence,
+    /// `freeze_bound`.
+    FreezeBound,
+}
+
+/// Invalid optimization options.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OptionsError {
+    /// A parameter's value is out of range.
+    Invalid {
+        /// The stage.
+        stage: Stage,
+        /// The parameter.
+        parameter: Parameter,
+        /// The value given.
+        value: f64,
+    },
+    /// A global stage that could never end: convergence 0 with no iteration limit and no
+    /// time limit at all.
+    Unbounded {
+        /// The stage.
+        stage: Stage,
+    },
+}
+
+impl OptionsError {
+    /// The stage whose options are wrong.
+    pub fn stage(&self) -> Stage {
+        match *self {
+            OptionsError::Invalid { stage, .. } | OptionsError::Unbounded { stage } => stage,
+        }
+    }
+
+    /// Always [`crate::error::ErrorCode::InvalidOption`].
+    pub fn code(&self) -> crate::error::ErrorCode {
+        crate::error::ErrorCode::InvalidOption
+    }
+}
+
+impl fmt::Display for OptionsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            OptionsError::Invalid { stage, parameter, value } => {
+                let n = stage.name();
+                match parameter {
+                    Parameter::TimeLimit => write!(f, "{n}: time limit {value} must be a non-negative number of seconds (0: none)"),
+                    Parameter::SliverBound => write!(f, "{n}: sliver bound {value} must be an angle in degrees in [0, 90) (0: none)"),
+                    Parameter::Convergence => write!(f, "{n}: convergence {value} must be a non-negative fraction"),
+                    Parameter::FreezeBound => write!(f, "{n}: freeze bound {value} must be a non-negative fraction"),
+                }
+            }
+            OptionsError::Unbounded { stage } => write!(
+                f,
+                "{}: convergence 0 with no iteration limit and no time limit never stops (the moves never fall \
+                 below 0): give an iteration limit or a time limit, or a positive convergence (default 0.02)",
+                stage.name()
+            ),
+        }
+    }
+}
+
 /// The warning when the run's time limit stopped the optimization (`limit` seconds, named
 /// `name` as the caller spells it).
-pub fn deadline_warning(name: &str, limit: f64) -> String {
-    format!(
-        "optimization stopped at the time limit ({name} = {limit} s) before its stages finished: the mesh \
-         meets the criteria and is valid, but fewer slivers were removed; raise {name} to optimize further"
+pub fn deadline_warning(name: &str, limit: f64) -> crate::warning::Warning {
+    crate::warning::Warning::new(
+        crate::warning::WarningKind::OptimizationTimeLimit,
+        format!(
+            "optimization stopped at the time limit ({name} = {limit} s) before its stages finished: the mesh \
+             meets the criteria and is valid, but fewer slivers were removed; raise {name} to optimize further"
+        ),
     )
 }
 
@@ -246,7 +314,7 @@ pub enum OptimizeError {
     /// The triangulation refused an operation (a bug).
     Triangulation(TriangulationError),
     /// Invalid parameters.
-    Options(String),
+    Options(OptionsError),
 }
 
 impl fmt::Display for OptimizeError {
@@ -260,6 +328,23 @@ impl fmt::Display for OptimizeError {
 }
 
 impl std::error::Error for OptimizeError {}
+
+impl OptimizeError {
+    /// The stable kind of this error: as the mesher's for the oracle ([`ErrorCode::CallbackFailed`])
+    /// and the triangulation ([`ErrorCode::Internal`]); invalid options are
+    /// [`ErrorCode::InvalidOption`].
+    ///
+    /// [`ErrorCode::CallbackFailed`]: crate::error::ErrorCode::CallbackFailed
+    /// [`ErrorCode::Internal`]: crate::error::ErrorCode::Internal
+    /// [`ErrorCode::InvalidOption`]: crate::error::ErrorCode::InvalidOption
+    pub fn code(&self) -> crate::error::ErrorCode {
+        match self {
+            OptimizeError::Domain(_) => crate::error::ErrorCode::CallbackFailed,
+            OptimizeError::Triangulation(_) => crate::error::ErrorCode::Internal,
+            OptimizeError::Options(o) => o.code(),
+        }
+    }
+}
 
 impl From<DomainError> for OptimizeError {
     fn from(e: DomainError) -> Self {

@@ -3,7 +3,7 @@
 use super::options::vertex_capacity;
 use crate::criteria::CriteriaError;
 use crate::domain::DomainError;
-use crate::error::TriangulationError;
+use crate::error::{ErrorCode, TriangulationError};
 use std::fmt;
 
 /// Why meshing stopped.
@@ -58,6 +58,21 @@ pub enum MeshError {
 }
 
 impl MeshError {
+    /// The stable kind of this error. A [`MeshError::Domain`] error raised while refining
+    /// comes from the domain's oracle, which only fails when it is caller code (a callback):
+    /// [`ErrorCode::CallbackFailed`].
+    pub fn code(&self) -> ErrorCode {
+        use MeshError as E;
+        match self {
+            E::Domain(_) => ErrorCode::CallbackFailed,
+            E::Criteria(c) => c.code(),
+            E::Triangulation(_) => ErrorCode::Internal,
+            E::NoSurface { .. } => ErrorCode::NoSurface,
+            E::TooThin { .. } => ErrorCode::InvalidInput,
+            E::MaxVertices { .. } | E::TimeLimit { .. } | E::MemoryLimit { .. } => ErrorCode::BudgetExceeded,
+        }
+    }
+
     /// Did a budget stop the run (so that a partial mesh is available)?
     pub fn is_budget(&self) -> bool {
         matches!(self, MeshError::MaxVertices { .. } | MeshError::TimeLimit { .. } | MeshError::MemoryLimit { .. })

@@ -6,14 +6,15 @@ use crate::complex::{Complex, DIM_CORNER, DIM_CURVE, DIM_SURFACE};
 use crate::delaunay::{Triangulation, VertexId};
 use crate::error::TriangulationError;
 use crate::geometry::DVec3;
+use crate::warning::{Warning, WarningKind};
 
 impl Mesher {
     pub(super) fn initialize(&mut self) -> Result<(), MeshError> {
         let bbox = self.domain.bbox();
         let spacing = self.criteria.spacing_hint(&bbox);
-        crate::domain::take_probe_volumes();
-        let pts = self.domain.initial_points(spacing, self.options.seed)?;
-        self.probe_volumes = crate::domain::take_probe_volumes();
+        let init = self.domain.initialize(spacing, self.options.seed)?;
+        self.probe_volumes = init.probe_volumes;
+        let pts = init.points;
         let mut points: Vec<DVec3> = pts.iter().map(|s| s.point).collect();
         points.extend(self.options.initial_points.iter().copied());
         if points.len() < 4 {
@@ -41,7 +42,7 @@ impl Mesher {
         });
         let mut weights = None;
         let first_ball = if let Some(pr) = &protection {
-            self.warnings.extend(pr.warnings.iter().cloned());
+            self.warnings.extend(pr.warnings.iter().map(|w| Warning::new(WarningKind::Protection, w.clone())));
             let balls = &pr.balls;
             points.retain(|&p| !inside_any_ball(balls, p, 1.2));
             let n = points.len();
@@ -93,7 +94,7 @@ impl Mesher {
         if let Some(m) = self.options.max_vertices {
             let n = cx.triangulation().num_vertices();
             if n >= m {
-                self.warnings.push(verify::budget_below_initial(n, m));
+                self.warnings.push(Warning::new(WarningKind::SizeEstimate, verify::budget_below_initial(n, m)));
             }
         }
         self.complex = Some(cx);

@@ -3,6 +3,7 @@
 
 use super::{Manifold, Mesher};
 use crate::complex::Complex;
+use crate::warning::{Warning, WarningKind};
 
 impl Mesher {
     /// With the manifold option: queues surface facets where the boundary is not a
@@ -31,12 +32,12 @@ impl Mesher {
             }
         }
         if !queued {
-            self.warnings.push(format!(
+            self.warnings.push(Warning::new(WarningKind::NotManifold, format!(
                 "the boundary is not a 2-manifold at {} edges and {} vertices and refinement cannot repair it                  (the facets there cannot be refined further{}): give smaller sizes",
                 report.edges,
                 report.vertices,
                 if self.manifold_rounds > MAX_ROUNDS { ", or the repair took too many rounds" } else { "" }
-            ));
+            )));
             // Stop asking.
             self.options.manifold = Manifold::Off;
         }

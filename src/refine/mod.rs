@@ -42,11 +42,12 @@ pub use options::{Manifold, MeshOptions, DEFAULT_SIZE_VERTICES};
 use crate::complex::{Complex, DIM_CORNER, DIM_VOLUME};
 use crate::criteria::{Criteria, FacetInfo};
 use crate::delaunay::{Triangulation, VertexId};
-use crate::domain::{Domain, DomainError};
+use crate::domain::{Deadline, Domain, DomainError, DomainErrorKind};
 use crate::mesh::Mesh;
 use options::vertex_capacity;
 use cells::cell_priority;
 use queue::IndexedHeap;
+use crate::warning::{Warning, WarningKind};
 use std::sync::Arc;
 
 /// Samples of the domain's thickness for default sizes (see `domain::thickness`).
@@ -131,7 +132,7 @@ pub struct Mesher {
     phase: Phase,
     fqueue: IndexedHeap,
     cqueue: IndexedHeap,
-    warnings: Vec<String>,
+    warnings: Vec<Warning>,
     times: PhaseTimes,
     elapsed: f64,
     /// The cell scan's next cell slot (the scan runs in bounded steps).
@@ -147,6 +148,8 @@ pub struct Mesher {
     /// The subdomain volumes estimated by the initial grid probe, when the domain probed
     /// (for the check of the result of a domain that does not know its volumes).
     probe_volumes: Option<crate::domain::ProbeVolumes>,
+    /// Seconds of one slice of initialization (`None`: initialization runs in one step).
+    init_slice: Option<f64>,
 }
 
 /// What the protection of sharp features put in the mesh.
@@ -169,7 +172,12 @@ impl Mesher {
     /// # Errors
     /// [`MeshError::Criteria`] for invalid criteria.
     pub fn new(domain: Box<dyn Domain>, mut criteria: Criteria, options: MeshOptions) -> Result<Self, MeshError> {
-        let mut warnings = criteria.validate().map_err(MeshError::Criteria)?;
+        let mut warnings: Vec<Warning> = criteria
+            .validate()
+            .map_err(MeshError::Criteria)?
+            .into_iter()
+            .map(|m| Warning::new(WarningKind::Criteria, m))
+            .collect();
         let bbox = domain.bbox();
         // Default sizes follow thin parts (see `domain::thickness`): the domain's thickness
         // below the default size, when the caller gave no size.
@@ -179,7 +187,7 @@ impl Mesher {
             domain.thickness(Criteria::default_size(&bbox), THICKNESS_SAMPLES).filter(|f| f.is_thin()).map(Arc::new)
         };
         if let Some(m) = criteria.with_default_sizes(&bbox, thickness.clone()) {
-            warnings.push(m);
+            warnings.push(Warning::new(WarningKind::DefaultSizes, m));
         }
         if let Some(f) = &thickness {
             let estimate = f.surface_vertices(|p| f.at(p));
@@ -196,9 +204,12 @@ impl Mesher {
                 });
             }
             if let Some(m) = budget.filter(|&m| estimate > m as f64) {
-                warnings.push(format!(
-                    "the default sizes follow this domain's thin parts and need about {estimate:.1e} \
-                     vertices, more than the vertex budget of {m}: the run will stop at the budget"
+                warnings.push(Warning::new(
+                    WarningKind::SizeEstimate,
+                    format!(
+                        "the default sizes follow this domain's thin parts and need about {estimate:.1e} \
+                         vertices, more than the vertex budget of {m}: the run will stop at the budget"
+                    ),
                 ));
             }
         }
@@ -222,10 +233,13 @@ impl Mesher {
         verify::check_min_sizes(&criteria).map_err(MeshError::Criteria)?;
         verify::check_edge_size(&criteria, options.features.as_ref(), bbox.diagonal(), capacity).map_err(MeshError::Criteria)?;
         if estimate > 2e7 && options.max_vertices.is_none() {
-            warnings.push(format!(
-                "the sizes are very small for this domain: the mesh may need more than {:.0e} vertices; \
-                 set a vertex budget or larger sizes",
-                estimate
+            warnings.push(Warning::new(
+                WarningKind::SizeEstimate,
+                format!(
+                    "the sizes are very small for this domain: the mesh may need more than {:.0e} vertices; \
+                     set a vertex budget or larger sizes",
+                    estimate
+                ),
             ));
         }
         Ok(Mesher {
@@ -244,11 +258,21 @@ impl Mesher {
             feature_counts: FeatureCounts::default(),
             manifold_rounds: 0,
             probe_volumes: None,
+            init_slice: None,
         })
     }
 
+    /// Runs initialization in slices of at most about `seconds` of the domain's time: a step
+    /// of initialization returns when its slice ends (with the phase still
+    /// [`Phase::Init`]) and the next step starts it again. Only for domains that remember
+    /// their answers while a [`Deadline`] has a slice (the wasm binding's callback domains),
+    /// so that the restarts cost little and give the same result; others ignore slices.
+    pub fn set_init_slice(&mut self, seconds: Option<f64>) {
+        self.init_slice = seconds;
+    }
+
     /// Warnings so far (criteria that may not terminate, defaults used).
-    pub fn warnings(&self) -> &[String] {
+    pub fn warnings(&self) -> &[Warning] {
         &self.warnings
     }
 
@@ -402,15 +426,18 @@ impl Mesher {
         let Some(cx) = &self.complex else { return };
         let lost = cx.feature_edges_sorted().iter().filter(|((a, b), _)| !cx.is_edge(*a, *b)).count();
         if lost > 0 {
-            self.warnings.push(format!(
-                "{lost} of {} feature edges are not edges of the final mesh: the features are not fully \
-                 protected there; try a smaller edge_size",
-                cx.num_feature_edges()
+            self.warnings.push(Warning::new(
+                WarningKind::Features,
+                format!(
+                    "{lost} of {} feature edges are not edges of the final mesh: the features are not fully \
+                     protected there; try a smaller edge_size",
+                    cx.num_feature_edges()
+                ),
             ));
         }
         let polylines = self.options.features.as_ref().map_or(0, |g| g.curves.len());
         if let Some(w) = verify::polylines_left_out(cx, polylines) {
-            self.warnings.push(w);
+            self.warnings.push(Warning::new(WarningKind::Features, w));
         }
     }
 
@@ -427,10 +454,10 @@ impl Mesher {
             Err(e) => return Err(self.fail(MeshError::Domain(e))),
         }
         if let Some(w) = verify::volume_warning(cx, self.domain.as_ref(), self.probe_volumes.as_ref()) {
-            self.warnings.push(w);
+            self.warnings.push(Warning::new(WarningKind::VolumeMismatch, w));
         }
         if let Some(w) = verify::thin_warning(cx) {
-            self.warnings.push(w);
+            self.warnings.push(Warning::new(WarningKind::ThinParts, w));
         }
         Ok(())
     }
@@ -438,19 +465,21 @@ impl Mesher {
     fn run_phase(&mut self, phase: Phase, budget: usize) -> Result<(), MeshError> {
         match phase {
             Phase::Init => {
-                // Initialization is one call of many domain evaluations: a label function
-                // checks the time limit inside it (see `domain::set_call_deadline`).
-                if let Some(t) = self.options.time_limit {
-                    crate::domain::set_call_deadline(crate::sys::now_seconds() + (t - self.elapsed).max(0.0));
-                }
+                // Initialization is one call of many domain evaluations: the oracle checks the
+                // time limit (and the end of a slice, see `Mesher::set_init_slice`) inside it
+                // (see `domain::deadline`).
+                let left = self.options.time_limit.map(|t| t - self.elapsed);
+                let scope = Deadline::from_now(left, self.init_slice).install();
                 let r = self.initialize();
-                crate::domain::set_call_deadline(f64::INFINITY);
+                drop(scope);
                 match (r, self.options.time_limit) {
-                    (Err(MeshError::Domain(e)), Some(limit)) if e.message == crate::domain::CALL_DEADLINE_PASSED => {
+                    (Err(MeshError::Domain(e)), Some(limit)) if e.kind == DomainErrorKind::DeadlinePassed => {
                         self.complex = None;
                         self.phase = Phase::Init;
                         Err(MeshError::TimeLimit { limit })
                     }
+                    // The slice ended: initialization starts again at the next step.
+                    (Err(MeshError::Domain(e)), _) if e.kind == DomainErrorKind::SliceEnded => Ok(()),
                     (r, _) => r,
                 }
             }

@@ -4,74 +4,38 @@
 //! own message; nothing is replaced by a default.
 
 use crate::domain::labeled::{bisect_lockstep, BatchLabeledDomain, Bounds, LabeledDomain};
-use crate::domain::{probe_initial_points, Aabb, Domain, DomainError, Label, SegmentQuery, SurfacePoint};
+use crate::domain::{probe_initial_points, Aabb, Deadline, Domain, DomainError, Label, SegmentQuery, SurfacePoint};
 use super::errors::JsFailure;
+use super::get;
 use crate::error::ErrorCode;
 use crate::geometry::DVec3;
 use js_sys::{Array, Float64Array, Function, Int32Array, Reflect};
 use wasm_bindgen::{JsCast, JsValue};
 
 // Initialization is one call of the mesher that probes the domain with tens of thousands of
-// oracle calls. With JavaScript callbacks the binding runs it in slices instead: while it
-// lasts, the callback domains remember every answer (`Memo`) and, once a slice's time is up
-// (after at least one new call), fail with `SLICE_ENDED`; the binding then returns to the
+// oracle calls. With JavaScript callbacks the binding runs it in slices instead (the
+// mesher's `set_init_slice`): while the installed `Deadline` has an end of slice, the
+// callback domains remember every answer (`Memo`) and, once the slice's time is up (after at
+// least one new call), fail with `DomainErrorKind::SliceEnded`; the step then returns to the
 // caller (whose loop yields to the event loop and checks its abort signal) and the next step
 // starts initialization again, answered from memory up to where it stopped. The same answers
 // in the same order: the result does not depend on where the slices end. A time limit that
-// passes during a callback stops the run (`DEADLINE_PASSED`).
-thread_local! {
-    static DEADLINE: std::cell::Cell<f64> = const { std::cell::Cell::new(f64::INFINITY) };
-    static SLICE_END: std::cell::Cell<f64> = const { std::cell::Cell::new(f64::INFINITY) };
-    static SLICE_CALLS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
-    static MEMO_ON: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
+// passes during a callback stops the run (`DomainErrorKind::DeadlinePassed`). See
+// `crate::domain::deadline`.
 
-/// The message of the error a callback domain returns once the time limit has passed.
-pub const DEADLINE_PASSED: &str = "the time limit passed while the domain's callbacks were running";
-/// The message of the error that ends a slice of initialization (not an error of the run).
-pub const SLICE_ENDED: &str = "the step's time slice ended while the domain's callbacks were running";
-
-/// Before a step: the time limit (`deadline`, infinity for none) and, during
-/// initialization, the end of this slice (`slice_end`) with answers remembered (`memo`).
-pub fn begin_step(deadline: f64, slice_end: f64, memo: bool) {
-    DEADLINE.with(|d| d.set(deadline));
-    SLICE_END.with(|d| d.set(slice_end));
-    SLICE_CALLS.with(|c| c.set(0));
-    MEMO_ON.with(|m| m.set(memo));
-}
-
-/// After a step: no deadline, no slice, no memory.
-pub fn end_step() {
-    begin_step(f64::INFINITY, f64::INFINITY, false);
-}
+/// How the deadline's errors name these oracles.
+const CALLBACKS: &str = "the domain's callbacks";
 
 #[inline]
 fn check_deadline() -> Result<(), DomainError> {
-    let d = DEADLINE.with(|d| d.get());
-    let e = SLICE_END.with(|d| d.get());
-    if d.is_finite() || e.is_finite() {
-        let now = crate::sys::now_seconds();
-        if now > d {
-            return Err(DomainError::new(DEADLINE_PASSED));
-        }
-        let calls = SLICE_CALLS.with(|c| c.get());
-        if now > e && calls > 0 {
-            return Err(DomainError::new(SLICE_ENDED));
-        }
-        SLICE_CALLS.with(|c| c.set(calls + 1));
-    }
-    Ok(())
+    Deadline::check(CALLBACKS)
 }
 
 /// The time limit alone (for callbacks whose answers are not remembered, which a slice's end
 /// would make start over).
 #[inline]
 fn check_deadline_only() -> Result<(), DomainError> {
-    let d = DEADLINE.with(|d| d.get());
-    if d.is_finite() && crate::sys::now_seconds() > d {
-        return Err(DomainError::new(DEADLINE_PASSED));
-    }
-    Ok(())
+    Deadline::check_time_limit(CALLBACKS)
 }
 
 /// A callback domain's remembered answers (during initialization only; freed after).
@@ -82,7 +46,7 @@ struct Memo {
 
 impl Memo {
     fn on(&self) -> bool {
-        let on = MEMO_ON.with(|m| m.get());
+        let on = Deadline::current().has_slice();
         if !on && !self.map.borrow().is_empty() {
             *self.map.borrow_mut() = Default::default();
         }
@@ -359,10 +323,6 @@ pub struct OracleDomain {
     memo: Memo,
 }
 
-fn get(o: &JsValue, k: &str) -> JsValue {
-    Reflect::get(o, &k.into()).unwrap_or(JsValue::UNDEFINED)
-}
-
 fn point_of(v: &JsValue, what: &str) -> Result<DVec3, DomainError> {
     let arr = Array::from(v);
     if arr.length() < 3 {
@@ -484,6 +444,13 @@ impl Domain for OracleDomain {
             out.push(self.intersect_segment(q)?);
         }
         Ok(())
+    }
+
+    fn initialize(&self, size: f64, seed: u64) -> Result<crate::domain::Initialization, DomainError> {
+        if self.initial.is_none() {
+            return crate::domain::probe_initialization(self, size, seed);
+        }
+        Ok(crate::domain::Initialization { points: self.initial_points(size, seed)?, probe_volumes: None })
     }
 
     fn initial_points(&self, size: f64, seed: u64) -> Result<Vec<SurfacePoint>, DomainError> {

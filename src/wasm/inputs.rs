@@ -4,13 +4,14 @@
 //! a file's bytes.
 
 use super::errors::JsFailure;
+use super::get;
 use crate::domain::build::{DomainSpec, ImageInput, ImageMode, SurfaceInput, SurfaceSource};
 use crate::domain::image::{Inside, LabelInterpolation};
 use crate::error::ErrorCode;
 use crate::geometry::DVec3;
 use crate::io::readers::{ImageFormat, SurfaceFormat};
 use crate::model::TriangleMesh;
-use js_sys::{Array, ArrayBuffer, Float64Array, Object, Reflect, Uint8Array};
+use js_sys::{Array, ArrayBuffer, Float64Array, Object, Uint8Array};
 use wasm_bindgen::{JsCast, JsValue};
 
 /// The keys of a `{ surface }` domain.
@@ -18,10 +19,6 @@ pub const SURFACE_KEYS: &[&str] = &["surface", "format", "name", "acceptDefects"
 /// The keys of a `{ image }` domain.
 pub const IMAGE_KEYS: &[&str] = &["image", "format", "name", "iso", "inside", "labelInterpolation"];
 const ARRAY_KEYS: &[&str] = &["positions", "indices", "patches"];
-
-fn get(o: &JsValue, k: &str) -> JsValue {
-    Reflect::get(o, &k.into()).unwrap_or(JsValue::UNDEFINED)
-}
 
 fn keys(o: &JsValue) -> Vec<String> {
     Object::keys(o.unchecked_ref::<Object>()).iter().filter_map(|k| k.as_string()).collect()

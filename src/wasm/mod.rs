@@ -26,7 +26,9 @@ use errors::JsFailure;
 use crate::geometry::DVec3;
 use crate::mesh::Mesh;
 use crate::domain::features::FeatureGraph;
-use crate::refine::{MeshError, MeshOptions, Mesher, Phase};
+use crate::pipeline::{Pipeline, PipelineError, StageKind, Stop};
+use crate::refine::{MeshError, MeshOptions, Phase};
+use crate::warning::{Warning, WarningKind};
 use js_sys::{Array, Function, Object, Reflect};
 use serde::Deserialize;
 use wasm_bindgen::prelude::*;
@@ -77,7 +79,8 @@ struct OptionsJs {
     optimize: serde::de::IgnoredAny,
 }
 
-fn get(o: &JsValue, k: &str) -> JsValue {
+/// `o[k]` (`undefined` when `o` has no such property or is not an object).
+pub(crate) fn get(o: &JsValue, k: &str) -> JsValue {
     Reflect::get(o, &k.into()).unwrap_or(JsValue::UNDEFINED)
 }
 
@@ -142,6 +145,7 @@ fn js_names(s: &str) -> String {
         ("cell_min_size", "cellMinSize"),
         ("edge_min_size", "edgeMinSize"),
         ("edge_size", "edgeSize"),
+        ("edge_distance", "edgeDistance"),
         ("max_vertices", "maxVertices"),
         ("time_limit", "timeLimit"),
         ("max_memory_mb", "maxMemoryMb"),
@@ -155,6 +159,14 @@ fn js_names(s: &str) -> String {
 /// probing fails later, in `step`).
 fn domain_error(e: DomainError) -> JsFailure {
     JsFailure::option(e.message)
+}
+
+/// A pipeline error for JavaScript (see [`mesher_error`] and [`optimize::optimize_error`]).
+fn pipeline_error(e: PipelineError) -> JsFailure {
+    match e {
+        PipelineError::Mesh(e) => mesher_error(&e),
+        PipelineError::Optimize(e) => optimize::optimize_error(e),
+    }
 }
 
 /// A refinement error for JavaScript: its code, and a criterion named as JavaScript names it.
@@ -354,36 +366,31 @@ fn features_option(f: &JsValue) -> Result<(Option<f64>, Option<FeatureGraph>), J
     Ok((angle, graph))
 }
 
-/// A meshing run, stepped from JavaScript. JavaScript name: `Mesher`.
+/// A meshing run, stepped from JavaScript. JavaScript name: `Mesher`. A thin driver of the
+/// library's [`Pipeline`]: it converts options, steps the pipeline in slices and converts
+/// the results.
 #[wasm_bindgen(js_name = Mesher)]
 pub struct WasmMesher {
-    /// The run; `None` once it has finished (done or stopped by a budget): its mesh is then
-    /// extracted with [`Mesher::into_mesh`], which frees the queues and the domain before
-    /// the extraction and the triangulation after it (wasm memory never shrinks, so what
-    /// matters is the peak).
-    inner: Option<Mesher>,
+    /// The run. When it finishes (done or stopped by a budget) its mesh is extracted with
+    /// [`Pipeline::take_mesh`], which frees the complex after the extraction (the queues and
+    /// the domain are freed before: wasm memory never shrinks, so what matters is the peak).
+    pipeline: Pipeline,
+    /// The mesh of the current complex, extracted once per step (the accessors copy from it).
     mesh: Option<Mesh>,
-    /// `timeLimit`, seconds.
-    time_limit: Option<f64>,
     /// Polylines (feature curves) protected.
     polylines: usize,
     domain_s: f64,
-    surface_only: bool,
-    stopped: Option<String>,
-    /// Kept from the run when it finishes.
-    warnings: Vec<String>,
-    times: crate::refine::PhaseTimes,
-    phase: Phase,
-    last: Option<crate::refine::Progress>,
     /// Where JavaScript sizing functions record a failure (checked after every step).
     sizing_failure: sizing::FailureSlot,
     /// The error that stopped the run: later steps fail with it again.
     failed: Option<JsFailure>,
-    /// The domain builder's warnings (e.g. defects accepted), before the mesher's.
-    domain_warnings: Vec<String>,
-    /// The optimization stages after refinement.
-    stages: optimize::Stages,
+    /// The domain builder's warnings (e.g. defects accepted), before the pipeline's.
+    domain_warnings: Vec<Warning>,
 }
+
+/// Milliseconds of optimization per `step()` call (the stages' work per vertex varies too
+/// much for a count to make a good budget).
+const OPTIMIZE_SLICE_MS: f64 = 25.0;
 
 fn phase_name(p: Phase) -> &'static str {
     match p {
@@ -458,7 +465,8 @@ impl WasmMesher {
             }
         }
         let t0 = crate::sys::now_seconds();
-        let (domain, mut domain_warnings, detected) = make_domain(&get(&options, "domain"), rel, detect)?;
+        let (domain, built_warnings, detected) = make_domain(&get(&options, "domain"), rel, detect)?;
+        let mut domain_warnings: Vec<Warning> = built_warnings.into_iter().map(|w| Warning::new(WarningKind::Domain, w)).collect();
         if opts.surface_only {
             // Options for tetrahedra are ignored in a surface-only run: said, not silent.
             let mut given: Vec<&str> = Vec::new();
@@ -472,7 +480,7 @@ impl WasmMesher {
                     given.push(k);
                 }
             }
-            domain_warnings.extend(crate::refine::verify::surface_only_ignores(&given));
+            domain_warnings.extend(crate::refine::verify::surface_only_ignores(&given).map(|w| Warning::new(WarningKind::IgnoredOptions, w)));
         }
         let mut graph = polylines;
         if let Some(d) = detected {
@@ -496,7 +504,7 @@ impl WasmMesher {
             Some(v) if v.is_finite() && v >= 0.0 && v.fract() == 0.0 && v < 18446744073709551616.0 => v as u64,
             Some(v) => return Err(JsFailure::option(format!("seed must be a non-negative integer below 2^64, got {v}"))),
         };
-        let stages = optimize::Stages::new(optimize::options(&options, seed, opts.time_limit)?);
+        let optimize_options = optimize::options(&options, seed, opts.time_limit)?;
         let max_vertices = count(opts.max_vertices, "maxVertices")?;
         if let Some(t) = opts.time_limit {
             if !(t.is_finite() && t > 0.0) {
@@ -519,38 +527,34 @@ impl WasmMesher {
             ..Default::default()
         };
         let polylines = options.features.as_ref().map_or(0, |g| g.curves.len());
-        let inner = Mesher::new(domain, criteria, options).map_err(|e| mesher_error(&e))?;
-        Ok(WasmMesher {
-            inner: Some(inner),
-            mesh: None,
-            time_limit: opts.time_limit,
-            polylines,
-            domain_s,
-            surface_only: opts.surface_only,
-            stopped: None,
-            warnings: Vec::new(),
-            times: Default::default(),
-            phase: Phase::Init,
-            last: None,
-            sizing_failure,
-            failed: None,
-            domain_warnings,
-            stages,
-        })
+        let mut pipeline = Pipeline::new(domain, criteria, options, optimize_options).map_err(pipeline_error)?;
+        // Initialization runs in slices of INIT_SLICE_S: a step returns to JavaScript then.
+        pipeline.set_init_slice(Some(INIT_SLICE_S));
+        Ok(WasmMesher { pipeline, mesh: None, polylines, domain_s, sizing_failure, failed: None, domain_warnings })
     }
 
     /// Warnings (defects accepted, criteria that may not terminate, default sizes used).
     pub fn warnings(&self) -> Vec<String> {
-        let w = match &self.inner {
-            Some(m) => m.warnings(),
-            None => &self.warnings,
-        };
-        self.domain_warnings.iter().cloned().chain(w.iter().map(|w| js_names(w))).collect()
+        self.all_warnings().into_iter().map(|w| w.message).collect()
     }
 
-    /// Does up to `maxInsertions` insertions and returns `{ phase, vertices, facets, cells,
-    /// queueFacets, queueCells, elapsedS, done, budgetExceeded? }`. A budget stop is not an
-    /// exception: `budgetExceeded` holds its message and the partial mesh stays readable.
+    /// The kind of each warning of [`WasmMesher::warnings`], in the same order: stable codes
+    /// (`"default_sizes"`, `"volume_mismatch"`, ...; see `crate::warning::WarningKind`).
+    #[wasm_bindgen(js_name = warningKinds)]
+    pub fn warning_kinds(&self) -> Vec<String> {
+        self.all_warnings().into_iter().map(|w| w.kind.code().to_string()).collect()
+    }
+
+    fn all_warnings(&self) -> Vec<Warning> {
+        let run = self.pipeline.warnings().into_iter().map(|w| w.renamed(js_names));
+        self.domain_warnings.iter().cloned().chain(run).collect()
+    }
+
+    /// Does up to `maxInsertions` insertions (while optimizing: about 25 ms of work) and
+    /// returns `{ phase, vertices, facets, cells, queueFacets, queueCells, elapsedS, done,
+    /// budgetExceeded? }` (while optimizing also `stage`, `stageIndex`, `stages`). A budget
+    /// stop is not an exception: `budgetExceeded` holds its message and the partial mesh
+    /// stays readable.
     ///
     /// # Errors
     /// A JavaScript `Error` with a `code` when a callback failed (its message names it: the
@@ -560,114 +564,73 @@ impl WasmMesher {
         if let Some(f) = &self.failed {
             return Err(f.clone());
         }
-        let Some(inner) = self.inner.as_mut() else {
-            // Refinement finished: the optimization stages, or the last progress again.
-            let last = self.last.expect("a finished run has a last progress");
-            if self.stages.running() {
-                self.mesh = None;
-                match self.stages.step() {
-                    Ok(Some(mesh)) => {
-                        self.mesh = Some(mesh);
-                        if let (true, Some(t)) = (self.stages.cut_short, self.time_limit) {
-                            self.warnings.push(crate::optimize::deadline_warning("timeLimit", t));
-                        }
-                    }
-                    Ok(None) => {}
-                    Err(e) => {
-                        let f = mesher_error(&e);
-                        self.failed = Some(f.clone());
-                        return Err(f);
-                    }
+        let before = self.pipeline.progress();
+        if before.done {
+            return Ok(self.progress_js(&before).into());
+        }
+        self.mesh = None;
+        let r = if before.stage == StageKind::Optimize {
+            let t0 = crate::sys::now_seconds();
+            loop {
+                match self.pipeline.step(8) {
+                    Ok(p) if !p.done && (crate::sys::now_seconds() - t0) * 1000.0 < OPTIMIZE_SLICE_MS => {}
+                    r => break r,
                 }
             }
-            let o = progress_object(&last);
-            set(&o, "done", true);
-            if let Some(m) = &self.stopped {
-                set(&o, "budgetExceeded", m.clone());
-            }
-            self.stages.decorate_progress(&o, last.elapsed_s);
-            return Ok(o.into());
-        };
-        self.mesh = None;
-        // Initialization is one step of many oracle calls: the callbacks stop it at the time
-        // limit (the later phases check the clock between insertions, and an insertion
-        // interrupted inside would leave the complex inconsistent: only here).
-        // Initialization runs in slices of INIT_SLICE_S (see `domain::begin_step`).
-        let init = inner.phase() == Phase::Init;
-        let now = crate::sys::now_seconds();
-        let deadline = match (self.time_limit, init) {
-            (Some(t), true) => now + (t - inner.progress().elapsed_s).max(0.0),
-            _ => f64::INFINITY,
-        };
-        domain::begin_step(deadline, if init { now + INIT_SLICE_S } else { f64::INFINITY }, init);
-        let r = inner.step(max_insertions.max(1) as usize);
-        domain::end_step();
-        let r = match (r, self.time_limit) {
-            (Err(MeshError::Domain(e)), Some(limit)) if e.message.contains(domain::DEADLINE_PASSED) => {
-                Err(MeshError::TimeLimit { limit })
-            }
-            // The slice ended: initialization goes on at the next step.
-            (Err(MeshError::Domain(e)), _) if e.message.contains(domain::SLICE_ENDED) => Ok(inner.progress()),
-            (r, _) => r,
+        } else {
+            self.pipeline.step(max_insertions.max(1) as usize)
         };
         if let Some(f) = self.sizing_failure.borrow_mut().take() {
             self.failed = Some(f.clone());
             return Err(f);
         }
-        let p = inner.progress();
-        let o = progress_object(&p);
-        let finished = match r {
-            Ok(p) => {
-                set(&o, "done", p.phase == Phase::Done);
-                p.phase == Phase::Done
-            }
-            Err(e @ (MeshError::MaxVertices { .. } | MeshError::TimeLimit { .. } | MeshError::MemoryLimit { .. })) => {
-                let m = js_names(&e.to_string());
-                set(&o, "done", true);
-                set(&o, "budgetExceeded", m.clone());
-                self.stopped = Some(m);
-                true
-            }
+        let p = match r {
+            Ok(p) => p,
             Err(e) => {
-                let f = mesher_error(&e);
+                let f = pipeline_error(e);
                 self.failed = Some(f.clone());
                 return Err(f);
             }
         };
-        if finished {
-            let m = self.inner.take().expect("the run");
-            self.warnings = m.warnings().to_vec();
-            self.times = m.phase_times();
-            self.phase = m.phase();
-            self.last = Some(p);
-            if self.stopped.is_none() && self.stages.wanted(self.surface_only) {
-                // Optimization follows on the complex (the mesh comes from it until the last
-                // stage ends).
-                let criteria = m.criteria().clone();
-                let (cx, domain) = m.into_parts();
-                if let Some(cx) = cx {
-                    let left = self.time_limit.map(|t| t - p.elapsed_s);
-                    if let Err(e) = self.stages.start(cx, domain, &criteria, left) {
-                        let f = mesher_error(&e);
-                        self.failed = Some(f.clone());
-                        return Err(f);
-                    }
+        if p.done {
+            self.mesh = Some(self.pipeline.take_mesh());
+        }
+        Ok(self.progress_js(&p).into())
+    }
+
+    /// The progress object of `p`.
+    fn progress_js(&self, p: &crate::pipeline::Progress) -> Object {
+        let o = progress_object(&p.refine);
+        set(&o, "done", p.done);
+        if let Some(Stop::Budget(e)) = self.pipeline.stopped() {
+            set(&o, "budgetExceeded", js_names(&e.to_string()));
+        }
+        match &p.optimize {
+            Some(op) => {
+                set(&o, "phase", "optimize");
+                if let Some(s) = op.stage {
+                    set(&o, "stage", s.name());
                 }
-                self.stages.decorate_progress(&o, p.elapsed_s);
-            } else {
-                self.mesh = Some(m.into_mesh());
+                set(&o, "stageIndex", op.stage_index as f64);
+                set(&o, "stages", op.stages as f64);
+            }
+            None => {
+                let stats = self.pipeline.stage_stats();
+                if let Some(last) = stats.last() {
+                    set(&o, "stage", last.stage.name());
+                    set(&o, "stageIndex", (stats.len() - 1) as f64);
+                    set(&o, "stages", stats.len() as f64);
+                }
             }
         }
-        Ok(o.into())
+        set(&o, "elapsedS", p.elapsed_s);
+        o
     }
 
     /// The mesh of the current complex, extracted once per step (the accessors copy from it).
     fn mesh(&mut self) -> &Mesh {
-        let (inner, stages) = (&self.inner, &self.stages);
-        self.mesh.get_or_insert_with(|| match inner {
-            Some(m) => m.mesh(),
-            None => stages.mesh().unwrap_or_default(),
-        })
+        let pipeline = &self.pipeline;
+        self.mesh.get_or_insert_with(|| pipeline.mesh())
     }
 
     /// Vertex coordinates, stride 3.
@@ -724,15 +687,13 @@ impl WasmMesher {
     /// Statistics with the CLI's `--stats` keys in camelCase (`wasmMemoryMb` in place of
     /// RSS).
     pub fn stats(&mut self) -> JsValue {
-        let (t, phase) = match &self.inner {
-            Some(m) => (m.phase_times(), m.phase()),
-            None => (self.times, self.phase),
-        };
+        let (t, phase) = (self.pipeline.phase_times(), self.pipeline.refine_phase());
         let domain_s = self.domain_s;
-        let surface_only = self.surface_only;
-        let complete = self.stopped.is_none() && phase == Phase::Done;
+        let surface_only = self.pipeline.surface_only();
+        let complete = self.pipeline.stopped().is_none() && phase == Phase::Done;
         let (stage_stats, stage_times) = (Object::new(), Object::new());
-        let optimize_s = self.stages.decorate_stats(&stage_stats, &stage_times);
+        let optimize_s = optimize::decorate_stats(&self.pipeline, &stage_stats, &stage_times);
+        let volume_mismatch = self.pipeline.has_warning(WarningKind::VolumeMismatch);
         let m: &Mesh = self.mesh();
         let q = m.quality();
         let o = Object::new();
@@ -772,11 +733,7 @@ impl WasmMesher {
         set(&o, "wasmMemoryMb", wasm_memory_mb());
         set(&o, "complete", complete);
         // As the CLI's `volume_mismatch`: the mesh's volume differs from the domain's.
-        let w = match &self.inner {
-            Some(m) => m.warnings(),
-            None => &self.warnings,
-        };
-        set(&o, "volumeMismatch", w.iter().any(|w| w.starts_with(crate::refine::verify::VOLUME_WARNING)));
+        set(&o, "volumeMismatch", volume_mismatch);
         o.into()
     }
 

@@ -1,21 +1,14 @@
-//! The optimization stages in the binding: `options.optimize` read from JavaScript, and the
-//! stages that run after refinement (CGAL's default: perturb, then exude), stepped by the
-//! same `step()` calls. No algorithm lives here.
+//! The optimization stages in the binding: `options.optimize` read from JavaScript, and
+//! their statistics and errors as JavaScript receives them (the library's pipeline runs
+//! them after refinement). No algorithm lives here.
 
 use super::errors::JsFailure;
 use super::{check_keys, get, set};
-use crate::complex::Complex;
-use crate::criteria::Criteria;
-use crate::domain::Domain;
-use crate::mesh::Mesh;
-use crate::optimize::{OptimizeError, OptimizeOptions, Optimizer, StageOptions, StageStats};
+use crate::optimize::{OptimizeError, OptimizeOptions, StageOptions};
+use crate::pipeline::Pipeline;
 use crate::refine::MeshError;
 use js_sys::{Object, Reflect};
 use wasm_bindgen::prelude::*;
-
-/// Milliseconds of optimization per `step()` call (the stages' work per vertex varies too
-/// much for a count to make a good budget).
-const SLICE_MS: f64 = 25.0;
 
 const STAGE_KEYS: [&str; 4] = ["lloyd", "odt", "perturb", "exude"];
 const PARAM_KEYS: [&str; 5] = ["timeLimit", "sliverBound", "maxIterations", "convergence", "freezeBound"];
@@ -27,8 +20,8 @@ const PARAM_KEYS: [&str; 5] = ["timeLimit", "sliverBound", "maxIterations", "con
 pub(super) fn options(o: &JsValue, seed: u64, time_limit: Option<f64>) -> Result<OptimizeOptions, JsFailure> {
     let opts = parse_options(o, seed)?;
     // A stage that could never end (convergence 0, no limit at all) is refused.
-    if let Err(m) = opts.check_bounded(time_limit) {
-        let stage = m.split(':').next().unwrap_or("odt");
+    if let Err(e) = opts.check_bounded(time_limit) {
+        let stage = e.stage().name();
         return Err(JsFailure::option(format!(
             "optimize.{stage}: convergence 0 with no maxIterations, no optimize.{stage}.timeLimit and no timeLimit never \
              stops (the moves never fall below 0): give one of them, or a positive convergence (default 0.02)"
@@ -90,7 +83,7 @@ fn parse_options(o: &JsValue, seed: u64) -> Result<OptimizeOptions, JsFailure> {
             _ => opts.exude = stage,
         }
     }
-    opts.validate().map_err(|m| JsFailure::option(format!("optimize.{}", camel(&m))))?;
+    opts.validate().map_err(|e| JsFailure::option(format!("optimize.{}", camel(&e.to_string()))))?;
     Ok(opts)
 }
 
@@ -99,152 +92,44 @@ fn camel(m: &str) -> String {
     m.replace("time limit", "timeLimit").replace("sliver bound", "sliverBound").replace("freeze bound", "freezeBound")
 }
 
-/// The optimization stages of a run: their options before refinement ends, then the
-/// complex, its domain and the optimizer while they run; their statistics after (the
-/// complex and the domain are freed when the last stage ends, as `Mesher::into_mesh` frees
-/// them after refinement).
-pub(super) struct Stages {
-    options: OptimizeOptions,
-    run: Option<(Complex, Box<dyn Domain>, Optimizer)>,
-    stats: Vec<StageStats>,
-    elapsed: f64,
-    /// The dihedral histogram when refinement finished.
-    before: Option<[u64; 18]>,
-    /// The run's `timeLimit` stopped a stage.
-    pub cut_short: bool,
+/// Adds `optimizeS`, the stages' seconds in `timeS`, `stages` and
+/// `dihedralHistogramBefore` to the statistics; returns `optimizeS`.
+pub(super) fn decorate_stats(pipeline: &Pipeline, o: &Object, ts: &Object) -> f64 {
+    let stages = js_sys::Array::new();
+    for s in pipeline.stage_stats() {
+        set(ts, s.stage.name(), s.seconds);
+        let e = Object::new();
+        let num = |x: f64| if x.is_finite() { JsValue::from(x) } else { JsValue::NULL };
+        set(&e, "stage", s.stage.name());
+        set(&e, "seconds", s.seconds);
+        set(&e, "verticesMoved", s.vertices_moved as f64);
+        set(&e, "moves", s.moves as f64);
+        set(&e, "iterations", s.iterations as f64);
+        set(&e, "minDihedralBefore", num(s.min_dihedral_before));
+        set(&e, "minDihedralAfter", num(s.min_dihedral_after));
+        set(&e, "dihedralLt10Before", s.dihedral_lt_10_before as f64);
+        set(&e, "dihedralLt10After", s.dihedral_lt_10_after as f64);
+        set(&e, "stop", s.stop.map_or("running", |r| r.name()));
+        stages.push(&e);
+    }
+    let _ = Reflect::set(o, &"stages".into(), &stages);
+    if let Some(h) = pipeline.histogram_before() {
+        let a = js_sys::Array::new();
+        for x in h {
+            a.push(&(x as f64).into());
+        }
+        let _ = Reflect::set(o, &"dihedralHistogramBefore".into(), &a);
+    }
+    set(o, "optimizeS", pipeline.optimize_seconds());
+    pipeline.optimize_seconds()
 }
 
-impl Stages {
-    pub fn new(options: OptimizeOptions) -> Stages {
-        Stages { options, run: None, stats: Vec::new(), elapsed: 0.0, before: None, cut_short: false }
-    }
-
-    /// Do stages follow the refinement of this run?
-    pub fn wanted(&self, surface_only: bool) -> bool {
-        !surface_only && !self.options.stages().is_empty()
-    }
-
-    /// Are the stages running (refinement is over, the last stage is not)?
-    pub fn running(&self) -> bool {
-        self.run.is_some()
-    }
-
-    /// Takes over the finished refinement's complex and domain and starts the first stage
-    /// (so that the stage a progress event names has begun).
-    ///
-    /// # Errors
-    /// As [`Stages::step`].
-    /// `time_left`: what the run's `timeLimit` leaves, seconds (the stages stop there).
-    pub fn start(&mut self, complex: Complex, domain: Box<dyn Domain>, criteria: &Criteria, time_left: Option<f64>) -> Result<(), MeshError> {
-        let mut cx = complex;
-        self.before = Some(crate::optimize::quality::dihedral_histogram(&cx));
-        let mut o = Optimizer::new(&self.options, Some(criteria)).map_err(mesh_error)?;
-        if let Some(t) = time_left {
-            o.set_deadline(t);
-        }
-        o.step(&mut cx, domain.as_ref(), 1).map_err(mesh_error)?;
-        self.keep(&o);
-        self.run = Some((cx, domain, o));
-        Ok(())
-    }
-
-    fn keep(&mut self, o: &Optimizer) {
-        self.stats = o.stats().to_vec();
-        self.elapsed = o.elapsed();
-        self.cut_short |= o.stopped_at_deadline();
-    }
-
-    /// About [`SLICE_MS`] of optimization. Returns the mesh when the last stage ended (the
-    /// complex and the domain are then freed).
-    ///
-    /// # Errors
-    /// The oracle's failure, or a triangulation error (a bug), as the mesher reports them.
-    pub fn step(&mut self) -> Result<Option<Mesh>, MeshError> {
-        let Some((cx, domain, o)) = &mut self.run else { return Ok(None) };
-        let t0 = crate::sys::now_seconds();
-        loop {
-            let p = o.step(cx, domain.as_ref(), 8).map_err(mesh_error)?;
-            let late = (crate::sys::now_seconds() - t0) * 1000.0 >= SLICE_MS;
-            // The mesh is extracted in a step of its own when this one is over its time.
-            if p.done && !late {
-                break;
-            }
-            if late {
-                let o = &self.run.as_ref().expect("running").2;
-                let (stats, elapsed) = (o.stats().to_vec(), o.elapsed());
-                self.stats = stats;
-                self.elapsed = elapsed;
-                return Ok(None);
-            }
-        }
-        let (cx, domain, o) = self.run.take().expect("running");
-        self.keep(&o);
-        drop(domain);
-        Ok(Some(Mesh::from_complex(&cx)))
-    }
-
-    /// The mesh of the complex being optimized.
-    pub fn mesh(&self) -> Option<Mesh> {
-        self.run.as_ref().map(|(cx, _, _)| Mesh::from_complex(cx))
-    }
-
-    /// Adds the optimization to a progress object: `phase` is `optimize` while a stage runs,
-    /// with the `stage`, its `stageIndex` and the number of `stages`; `elapsedS` counts it.
-    pub fn decorate_progress(&self, o: &Object, refine_elapsed: f64) {
-        if let Some((_, _, opt)) = &self.run {
-            let p = opt.progress();
-            set(o, "phase", "optimize");
-            if let Some(s) = p.stage {
-                set(o, "stage", s.name());
-            }
-            set(o, "stageIndex", p.stage_index as f64);
-            set(o, "stages", p.stages as f64);
-            set(o, "done", false);
-        } else if let Some(last) = self.stats.last() {
-            set(o, "stage", last.stage.name());
-            set(o, "stageIndex", (self.stats.len() - 1) as f64);
-            set(o, "stages", self.stats.len() as f64);
-        }
-        set(o, "elapsedS", refine_elapsed + self.elapsed);
-    }
-
-    /// Adds `optimizeS`, the stages' seconds in `timeS`, `stages` and
-    /// `dihedralHistogramBefore` to the statistics; returns `optimizeS`.
-    pub fn decorate_stats(&self, o: &Object, ts: &Object) -> f64 {
-        let stages = js_sys::Array::new();
-        for s in &self.stats {
-            set(ts, s.stage.name(), s.seconds);
-            let e = Object::new();
-            let num = |x: f64| if x.is_finite() { JsValue::from(x) } else { JsValue::NULL };
-            set(&e, "stage", s.stage.name());
-            set(&e, "seconds", s.seconds);
-            set(&e, "verticesMoved", s.vertices_moved as f64);
-            set(&e, "moves", s.moves as f64);
-            set(&e, "iterations", s.iterations as f64);
-            set(&e, "minDihedralBefore", num(s.min_dihedral_before));
-            set(&e, "minDihedralAfter", num(s.min_dihedral_after));
-            set(&e, "dihedralLt10Before", s.dihedral_lt_10_before as f64);
-            set(&e, "dihedralLt10After", s.dihedral_lt_10_after as f64);
-            set(&e, "stop", s.stop.map_or("running", |r| r.name()));
-            stages.push(&e);
-        }
-        let _ = Reflect::set(o, &"stages".into(), &stages);
-        if let Some(h) = self.before {
-            let a = js_sys::Array::new();
-            for x in h {
-                a.push(&(x as f64).into());
-            }
-            let _ = Reflect::set(o, &"dihedralHistogramBefore".into(), &a);
-        }
-        set(o, "optimizeS", self.elapsed);
-        self.elapsed
-    }
-}
-
-fn mesh_error(e: OptimizeError) -> MeshError {
+/// An optimization error for JavaScript: the oracle's failure and a triangulation error as
+/// the mesher reports them; invalid options as `INVALID_OPTION`.
+pub(super) fn optimize_error(e: OptimizeError) -> JsFailure {
     match e {
-        OptimizeError::Domain(d) => MeshError::Domain(d),
-        OptimizeError::Triangulation(t) => MeshError::Triangulation(t),
-        OptimizeError::Options(m) => MeshError::Domain(crate::domain::DomainError::new(format!("optimize: {m}"))),
+        OptimizeError::Domain(d) => super::mesher_error(&MeshError::Domain(d)),
+        OptimizeError::Triangulation(t) => super::mesher_error(&MeshError::Triangulation(t)),
+        OptimizeError::Options(o) => JsFailure::option(format!("optimize.{}", camel(&o.to_string()))),
     }
 }

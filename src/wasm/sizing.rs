@@ -25,10 +25,11 @@
 //! refused at compile time below.
 
 use super::errors::JsFailure;
+use super::get;
 use crate::criteria::{Criteria, SizingField};
 use crate::error::ErrorCode;
 use crate::geometry::DVec3;
-use js_sys::{Array, Float64Array, Function, Object, Reflect};
+use js_sys::{Array, Float64Array, Function, Object};
 use std::cell::RefCell;
 use std::rc::Rc;
 use std::sync::Arc;
@@ -102,10 +103,6 @@ pub fn js_criterion(core: &str) -> Option<&'static str> {
 /// Every criterion's JavaScript name (for "known: ..." in messages).
 pub fn criterion_names() -> Vec<&'static str> {
     NUMBER_CRITERIA.iter().map(|c| c.0).chain(SIZE_CRITERIA.iter().map(|c| c.js)).collect()
-}
-
-fn get(o: &JsValue, k: &str) -> JsValue {
-    Reflect::get(o, &k.into()).unwrap_or(JsValue::UNDEFINED)
 }
 
 fn message_of(e: &JsValue) -> String {

@@ -252,6 +252,33 @@ pub(crate) struct MeshArgs {
     pub(crate) optimize: delmesh::optimize::OptimizeOptions,
 }
 
+/// `--edge-size-polyline ID:L` (repeatable): (polyline id, size) pairs sorted by id; they
+/// need `--edge-size`.
+fn edge_size_polylines(f: &mut Flags, edge_size: Option<f64>) -> Result<Vec<(i32, f64)>, UsageError> {
+    let mut edge_size_polylines: Vec<(i32, f64)> = Vec::new();
+    for v in f.values("--edge-size-polyline")? {
+        let parsed = v.split_once(':').and_then(|(a, b)| Some((a.trim().parse::<i32>().ok()?, b.trim().parse::<f64>().ok()?)));
+        match parsed {
+            Some((id, l)) if id >= 1 && l.is_finite() && l > 0.0 => {
+                if edge_size_polylines.iter().any(|&(j, _)| j == id) {
+                    return Err(UsageError(format!("--edge-size-polyline {v}: polyline {id} is given twice")));
+                }
+                edge_size_polylines.push((id, l));
+            }
+            _ => {
+                return Err(UsageError(format!(
+                    "--edge-size-polyline expects ID:L (a polyline id from 1, as the mesh's edge labels number them, and a positive size), got '{v}'"
+                )))
+            }
+        }
+    }
+    if !edge_size_polylines.is_empty() && edge_size.is_none() {
+        return Err(UsageError("--edge-size-polyline needs --edge-size (the size along the other polylines)".into()));
+    }
+    edge_size_polylines.sort_by_key(|&(id, _)| id);
+    Ok(edge_size_polylines)
+}
+
 /// Parses and checks the flags of `delmesh mesh` (no file is read or written: the fuzz
 /// target `cli_options` runs this on arbitrary arguments).
 ///
@@ -287,27 +314,7 @@ pub(crate) fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     };
     let polylines_file = f.value("--polylines")?;
     let edge_size = positive(&mut f, "--edge-size")?;
-    let mut edge_size_polylines: Vec<(i32, f64)> = Vec::new();
-    for v in f.values("--edge-size-polyline")? {
-        let parsed = v.split_once(':').and_then(|(a, b)| Some((a.trim().parse::<i32>().ok()?, b.trim().parse::<f64>().ok()?)));
-        match parsed {
-            Some((id, l)) if id >= 1 && l.is_finite() && l > 0.0 => {
-                if edge_size_polylines.iter().any(|&(j, _)| j == id) {
-                    return Err(UsageError(format!("--edge-size-polyline {v}: polyline {id} is given twice")));
-                }
-                edge_size_polylines.push((id, l));
-            }
-            _ => {
-                return Err(UsageError(format!(
-                    "--edge-size-polyline expects ID:L (a polyline id from 1, as the mesh's edge labels number them, and a positive size), got '{v}'"
-                )))
-            }
-        }
-    }
-    if !edge_size_polylines.is_empty() && edge_size.is_none() {
-        return Err(UsageError("--edge-size-polyline needs --edge-size (the size along the other polylines)".into()));
-    }
-    edge_size_polylines.sort_by_key(|&(id, _)| id);
+    let edge_size_polylines = edge_size_polylines(&mut f, edge_size)?;
     let edge_distance = positive(&mut f, "--edge-distance")?;
     let edge_min_size = positive(&mut f, "--edge-min-size")?;
     let facet_min_size = positive(&mut f, "--facet-min-size")?;
@@ -323,8 +330,8 @@ pub(crate) fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let stats = f.switch("--stats")?;
     let optimize = optimize_options(&mut f, seed)?;
     f.finish()?;
-    if let Err(m) = optimize.check_bounded(time_limit) {
-        let stage = m.split(':').next().unwrap_or("odt");
+    if let Err(e) = optimize.check_bounded(time_limit) {
+        let stage = e.stage().name();
         return Err(UsageError(format!(
             "--{stage} with --convergence 0 and no --max-iterations, --optimize-time-limit or --time-limit never stops \
              (the moves never fall below 0): give one of them, or a positive --convergence (default 0.02)"
