@@ -90,14 +90,14 @@ const NUMBER_CRITERIA: &[(&str, &str, NumberSlot)] = &[
     ("cellMinSize", "cell_min_size", |c| &mut c.cell_min_size),
 ];
 
+/// Every criterion's (core name, JavaScript name): the one table of criterion names.
+pub fn criterion_name_pairs() -> impl Iterator<Item = (&'static str, &'static str)> {
+    SIZE_CRITERIA.iter().map(|c| (c.core, c.js)).chain(NUMBER_CRITERIA.iter().map(|&(js, core, _)| (core, js)))
+}
+
 /// The JavaScript name of a core criterion name (`"facet_size"` -> `"facetSize"`).
 pub fn js_criterion(core: &str) -> Option<&'static str> {
-    SIZE_CRITERIA
-        .iter()
-        .map(|c| (c.core, c.js))
-        .chain(NUMBER_CRITERIA.iter().map(|&(js, core, _)| (core, js)))
-        .find(|&(c, _)| c == core)
-        .map(|(_, js)| js)
+    criterion_name_pairs().find(|&(c, _)| c == core).map(|(_, js)| js)
 }
 
 /// Every criterion's JavaScript name (for "known: ..." in messages).
