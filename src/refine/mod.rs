@@ -18,91 +18,39 @@
 //! bars, a web worker and cancellation can drive it; [`Mesher::run`] loops over it. Budgets
 //! (`max_vertices`, `time_limit`) stop with an error and keep the partial mesh.
 
+//!
+//! Files: `options.rs` (the run's options), `error.rs` ([`MeshError`]), `init.rs`
+//! (initialization and protection), `facets.rs` (the facet level), `cells.rs` (the cell
+//! level), `manifold.rs` (the manifold repair); this file is the driver (phases, steps,
+//! budgets, the queues' update and insertion).
+
+mod cells;
+mod error;
+mod facets;
+mod init;
+mod manifold;
 pub mod memory;
+mod options;
 pub mod protect;
 pub mod verify;
 
-use crate::complex::{Complex, DIM_CORNER, DIM_CURVE, DIM_SURFACE, DIM_VOLUME};
-use crate::domain::features::FeatureGraph;
-use crate::criteria::{Criteria, CriteriaError, FacetInfo};
-use crate::delaunay::{CellId, Prepared, Triangulation, VertexId, INFINITE};
-use crate::domain::{Domain, DomainError};
-use crate::error::TriangulationError;
-use crate::geometry::DVec3;
+pub use error::MeshError;
+pub use manifold::{manifold_defects, ManifoldReport};
+pub use options::{Manifold, MeshOptions, DEFAULT_SIZE_VERTICES};
+
+use crate::complex::{Complex, DIM_CORNER, DIM_VOLUME};
+use crate::criteria::{Criteria, FacetInfo};
+use crate::delaunay::{Triangulation, VertexId};
+use crate::domain::{Deadline, Domain, DomainError, DomainErrorKind};
 use crate::mesh::Mesh;
+use options::vertex_capacity;
+use cells::cell_priority;
 use crate::util::IndexedHeap;
-use std::fmt;
+use crate::warning::{Warning, WarningKind};
 use std::sync::Arc;
-
-/// Without a size criterion and without a vertex budget, a run whose default sizes (which
-/// follow thin parts) need more vertices than this is refused with [`MeshError::TooThin`].
-pub const DEFAULT_SIZE_VERTICES: usize = 1_000_000;
-
-/// About how many vertices this machine's memory holds (about 1 KB per vertex; infinite
-/// when the memory is unknown).
-fn vertex_capacity() -> f64 {
-    crate::sys::memory_bytes().unwrap_or(f64::INFINITY) / 1000.0
-}
-
-/// Facets between equal labels are refined down to this fraction of the facet size.
-const EQUAL_LABEL_REFINEMENT: f64 = 0.25;
 
 /// Samples of the domain's thickness for default sizes (see `domain::thickness`).
 const THICKNESS_SAMPLES: usize = 400_000;
-
-/// Options of a meshing run besides the criteria.
-#[derive(Clone, Debug)]
-pub struct MeshOptions {
-    /// Stop after the surface step: the output is a surface mesh.
-    pub surface_only: bool,
-    /// Seed of every random choice (initial probing); the same seed gives the same mesh.
-    pub seed: u64,
-    /// Stop with [`MeshError::MaxVertices`] when the mesh reaches this many vertices.
-    pub max_vertices: Option<usize>,
-    /// Stop with [`MeshError::TimeLimit`] after this many seconds of refinement.
-    pub time_limit: Option<f64>,
-    /// Stop with [`MeshError::MemoryLimit`] before the mesher's large structures would
-    /// exceed this many MB (MiB), with room left to extract the partial mesh (see
-    /// [`memory`]; the domain's own data is not counted).
-    pub max_memory_mb: Option<f64>,
-    /// Extra initial points on the surface, inserted with the probed ones.
-    pub initial_points: Vec<DVec3>,
-    /// Sharp features to protect (corners and curves; see [`protect`]).
-    pub features: Option<FeatureGraph>,
-    /// Refine until the boundary is a 2-manifold (CGAL's `manifold()` options).
-    pub manifold: Manifold,
-}
-
-impl Default for MeshOptions {
-    fn default() -> Self {
-        MeshOptions {
-            surface_only: false,
-            seed: 0,
-            max_vertices: None,
-            time_limit: None,
-            max_memory_mb: None,
-            initial_points: Vec::new(),
-            features: None,
-            manifold: Manifold::Off,
-        }
-    }
-}
-
-/// The manifold guarantee (CGAL's `parameters::manifold()`, `manifold_with_boundary()`,
-/// `non_manifold()`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Manifold {
-    /// No topological condition beyond the criteria.
-    #[default]
-    Off,
-    /// Refine until every boundary edge has two facets and every boundary vertex one
-    /// closed fan of facets around it (feature edges where more than two surfaces meet
-    /// excepted).
-    Manifold,
-    /// As `Manifold`, but open boundaries (edges with one facet, vertices with one open fan)
-    /// are accepted.
-    WithBoundary,
-}
 
 /// The phase a mesher is in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -151,151 +99,6 @@ pub struct Progress {
     pub elapsed_s: f64,
 }
 
-/// Why meshing stopped.
-#[derive(Clone, Debug, PartialEq)]
-pub enum MeshError {
-    /// The domain's oracle failed (e.g. a user callback threw or returned NaN).
-    Domain(DomainError),
-    /// A criterion is invalid.
-    Criteria(CriteriaError),
-    /// The triangulation rejected a point (a bug or an input outside the valid range).
-    Triangulation(TriangulationError),
-    /// Probing found no surface.
-    NoSurface {
-        /// The domain's description.
-        domain: String,
-        /// The volume inside the domain that its initial grid probe saw (`None`: none, or
-        /// no probe): then the domain has parts, thinner than the sampling.
-        probed_volume: Option<f64>,
-    },
-    /// The vertex budget was reached; the partial mesh is available.
-    MaxVertices {
-        /// The budget.
-        limit: usize,
-    },
-    /// No size was given and the default sizes, which follow the domain's thin parts, would
-    /// need more than [`DEFAULT_SIZE_VERTICES`] vertices (without a vertex budget).
-    TooThin {
-        /// The domain's description.
-        domain: String,
-        /// The thinnest place's thickness.
-        thickness: f64,
-        /// Where it is (a surface point).
-        at: [f64; 3],
-        /// The domain's bounding box diagonal.
-        diagonal: f64,
-        /// Estimated vertex count of the default sizes.
-        estimate: f64,
-        /// The default run's vertex count limit.
-        budget: usize,
-    },
-    /// The time budget was reached; the partial mesh is available.
-    TimeLimit {
-        /// The budget, seconds.
-        limit: f64,
-    },
-    /// The next growth of the mesher's arrays would exceed the memory budget; the partial
-    /// mesh is available.
-    MemoryLimit {
-        /// The budget, MB (MiB).
-        limit_mb: f64,
-    },
-}
-
-impl MeshError {
-    /// Did a budget stop the run (so that a partial mesh is available)?
-    pub fn is_budget(&self) -> bool {
-        matches!(self, MeshError::MaxVertices { .. } | MeshError::TimeLimit { .. } | MeshError::MemoryLimit { .. })
-    }
-}
-
-impl fmt::Display for MeshError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            MeshError::Domain(e) => write!(f, "domain error: {e}"),
-            MeshError::Criteria(e) => write!(f, "invalid criteria: {e}"),
-            MeshError::Triangulation(e) => write!(f, "triangulation error: {e}"),
-            MeshError::NoSurface { domain, probed_volume: Some(v) } => write!(
-                f,
-                "no surface found in {domain}, although its grid probe found parts inside it (volume \
-                 about {}): they are thinner than the sampling, and refinement never met their \
-                 surface; give smaller sizes (facet_size, cell_size), or initial points on the surface",
-                crate::criteria::length(*v)
-            ),
-            MeshError::NoSurface { domain, probed_volume: None } => write!(
-                f,
-                "no surface found in {domain}: its labels do not change between the initial points \
-                 (for a function, check its sign convention, f < 0 inside, and the bounding radius); \
-                 give initial points on the surface, or smaller sizes"
-            ),
-            MeshError::TooThin { domain, thickness, at, diagonal, estimate, budget } => {
-                let g = crate::criteria::length;
-                write!(
-                    f,
-                    "{domain} has parts {} thick (the thinnest near ({}, {}, {})), 1/{:.0} of its bounding \
-                     box diagonal: default sizes that respect them need about {estimate:.1e} vertices, more \
-                     than a run without sizes makes ({budget}); ",
-                    g(*thickness),
-                    g(at[0]),
-                    g(at[1]),
-                    g(at[2]),
-                    diagonal / thickness,
-                )?;
-                let capacity = vertex_capacity();
-                if *estimate <= capacity {
-                    write!(
-                        f,
-                        "set a vertex budget (--max-vertices, maxVertices) of about {:.1e} to mesh it so, or ",
-                        (estimate * 1.5).ceil()
-                    )?;
-                } else {
-                    write!(
-                        f,
-                        "that is beyond this machine's memory (about {capacity:.0e} vertices; a thickness that \
-                         goes down to nothing, as at a knife edge, cannot be followed): "
-                    )?;
-                }
-                write!(
-                    f,
-                    "give smaller sizes yourself (facet_size, facet_distance, cell_size; parts thinner than \
-                     the facet size may come out wrong, which a volume warning reports)"
-                )
-            }
-            MeshError::MaxVertices { limit } => write!(
-                f,
-                "stopped at the vertex budget ({limit} vertices) before the criteria were met: the \
-                 mesh is partial; raise the vertex budget or relax the criteria"
-            ),
-            MeshError::TimeLimit { limit } => write!(
-                f,
-                "stopped at the time limit ({limit} s) before the criteria were met: the mesh is \
-                 partial; raise the time limit or relax the criteria"
-            ),
-            MeshError::MemoryLimit { limit_mb } => write!(
-                f,
-                "stopped at the memory budget ({limit_mb} MB) before the criteria were met: the mesh \
-                 is partial; raise max_memory_mb (in WebAssembly at most about 3500-4000 MB fit in \
-                 the 4 GiB of wasm32: mesh natively beyond) or give larger sizes"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for MeshError {}
-
-impl From<DomainError> for MeshError {
-    fn from(e: DomainError) -> Self {
-        MeshError::Domain(e)
-    }
-}
-
-impl From<TriangulationError> for MeshError {
-    fn from(e: TriangulationError) -> Self {
-        MeshError::Triangulation(e)
-    }
-}
-
-pub use crate::util::{FixedHasher, FixedMap, OUTWARD};
 
 /// Sizes given per subdomain must name subdomains of the domain, when it knows them.
 fn check_subdomain_labels(criteria: &Criteria, domain: &dyn Domain) -> Result<(), MeshError> {
@@ -327,7 +130,7 @@ pub struct Mesher {
     phase: Phase,
     fqueue: IndexedHeap,
     cqueue: IndexedHeap,
-    warnings: Vec<String>,
+    warnings: Vec<Warning>,
     times: PhaseTimes,
     elapsed: f64,
     /// The cell scan's next cell slot (the scan runs in bounded steps).
@@ -343,6 +146,8 @@ pub struct Mesher {
     /// The subdomain volumes estimated by the initial grid probe, when the domain probed
     /// (for the check of the result of a domain that does not know its volumes).
     probe_volumes: Option<crate::domain::ProbeVolumes>,
+    /// Seconds of one slice of initialization (`None`: initialization runs in one step).
+    init_slice: Option<f64>,
 }
 
 /// What the protection of sharp features put in the mesh.
@@ -365,7 +170,12 @@ impl Mesher {
     /// # Errors
     /// [`MeshError::Criteria`] for invalid criteria.
     pub fn new(domain: Box<dyn Domain>, mut criteria: Criteria, options: MeshOptions) -> Result<Self, MeshError> {
-        let mut warnings = criteria.validate().map_err(MeshError::Criteria)?;
+        let mut warnings: Vec<Warning> = criteria
+            .validate()
+            .map_err(MeshError::Criteria)?
+            .into_iter()
+            .map(|m| Warning::new(WarningKind::Criteria, m))
+            .collect();
         let bbox = domain.bbox();
         // Default sizes follow thin parts (see `domain::thickness`): the domain's thickness
         // below the default size, when the caller gave no size.
@@ -375,7 +185,7 @@ impl Mesher {
             domain.thickness(Criteria::default_size(&bbox), THICKNESS_SAMPLES).filter(|f| f.is_thin()).map(Arc::new)
         };
         if let Some(m) = criteria.with_default_sizes(&bbox, thickness.clone()) {
-            warnings.push(m);
+            warnings.push(Warning::new(WarningKind::DefaultSizes, m));
         }
         if let Some(f) = &thickness {
             let estimate = f.surface_vertices(|p| f.at(p));
@@ -392,9 +202,12 @@ impl Mesher {
                 });
             }
             if let Some(m) = budget.filter(|&m| estimate > m as f64) {
-                warnings.push(format!(
-                    "the default sizes follow this domain's thin parts and need about {estimate:.1e} \
-                     vertices, more than the vertex budget of {m}: the run will stop at the budget"
+                warnings.push(Warning::new(
+                    WarningKind::SizeEstimate,
+                    format!(
+                        "the default sizes follow this domain's thin parts and need about {estimate:.1e} \
+                         vertices, more than the vertex budget of {m}: the run will stop at the budget"
+                    ),
                 ));
             }
         }
@@ -418,10 +231,13 @@ impl Mesher {
         verify::check_min_sizes(&criteria).map_err(MeshError::Criteria)?;
         verify::check_edge_size(&criteria, options.features.as_ref(), bbox.diagonal(), capacity).map_err(MeshError::Criteria)?;
         if estimate > 2e7 && options.max_vertices.is_none() {
-            warnings.push(format!(
-                "the sizes are very small for this domain: the mesh may need more than {:.0e} vertices; \
-                 set a vertex budget or larger sizes",
-                estimate
+            warnings.push(Warning::new(
+                WarningKind::SizeEstimate,
+                format!(
+                    "the sizes are very small for this domain: the mesh may need more than {:.0e} vertices; \
+                     set a vertex budget or larger sizes",
+                    estimate
+                ),
             ));
         }
         Ok(Mesher {
@@ -440,11 +256,21 @@ impl Mesher {
             feature_counts: FeatureCounts::default(),
             manifold_rounds: 0,
             probe_volumes: None,
+            init_slice: None,
         })
     }
 
+    /// Runs initialization in slices of at most about `seconds` of the domain's time: a step
+    /// of initialization returns when its slice ends (with the phase still
+    /// [`Phase::Init`]) and the next step starts it again. Only for domains that remember
+    /// their answers while a [`Deadline`] has a slice (the wasm binding's callback domains),
+    /// so that the restarts cost little and give the same result; others ignore slices.
+    pub fn set_init_slice(&mut self, seconds: Option<f64>) {
+        self.init_slice = seconds;
+    }
+
     /// Warnings so far (criteria that may not terminate, defaults used).
-    pub fn warnings(&self) -> &[String] {
+    pub fn warnings(&self) -> &[Warning] {
         &self.warnings
     }
 
@@ -598,15 +424,18 @@ impl Mesher {
         let Some(cx) = &self.complex else { return };
         let lost = cx.feature_edges_sorted().iter().filter(|((a, b), _)| !cx.is_edge(*a, *b)).count();
         if lost > 0 {
-            self.warnings.push(format!(
-                "{lost} of {} feature edges are not edges of the final mesh: the features are not fully \
-                 protected there; try a smaller edge_size",
-                cx.num_feature_edges()
+            self.warnings.push(Warning::new(
+                WarningKind::Features,
+                format!(
+                    "{lost} of {} feature edges are not edges of the final mesh: the features are not fully \
+                     protected there; try a smaller edge_size",
+                    cx.num_feature_edges()
+                ),
             ));
         }
         let polylines = self.options.features.as_ref().map_or(0, |g| g.curves.len());
         if let Some(w) = verify::polylines_left_out(cx, polylines) {
-            self.warnings.push(w);
+            self.warnings.push(Warning::new(WarningKind::Features, w));
         }
     }
 
@@ -623,10 +452,10 @@ impl Mesher {
             Err(e) => return Err(self.fail(MeshError::Domain(e))),
         }
         if let Some(w) = verify::volume_warning(cx, self.domain.as_ref(), self.probe_volumes.as_ref()) {
-            self.warnings.push(w);
+            self.warnings.push(Warning::new(WarningKind::VolumeMismatch, w));
         }
         if let Some(w) = verify::thin_warning(cx) {
-            self.warnings.push(w);
+            self.warnings.push(Warning::new(WarningKind::ThinParts, w));
         }
         Ok(())
     }
@@ -634,19 +463,21 @@ impl Mesher {
     fn run_phase(&mut self, phase: Phase, budget: usize) -> Result<(), MeshError> {
         match phase {
             Phase::Init => {
-                // Initialization is one call of many domain evaluations: a label function
-                // checks the time limit inside it (see `domain::set_call_deadline`).
-                if let Some(t) = self.options.time_limit {
-                    crate::domain::set_call_deadline(crate::sys::now_seconds() + (t - self.elapsed).max(0.0));
-                }
+                // Initialization is one call of many domain evaluations: the oracle checks the
+                // time limit (and the end of a slice, see `Mesher::set_init_slice`) inside it
+                // (see `domain::deadline`).
+                let left = self.options.time_limit.map(|t| t - self.elapsed);
+                let scope = Deadline::from_now(left, self.init_slice).install();
                 let r = self.initialize();
-                crate::domain::set_call_deadline(f64::INFINITY);
+                drop(scope);
                 match (r, self.options.time_limit) {
-                    (Err(MeshError::Domain(e)), Some(limit)) if e.message == crate::domain::CALL_DEADLINE_PASSED => {
+                    (Err(MeshError::Domain(e)), Some(limit)) if e.kind == DomainErrorKind::DeadlinePassed => {
                         self.complex = None;
                         self.phase = Phase::Init;
                         Err(MeshError::TimeLimit { limit })
                     }
+                    // The slice ended: initialization starts again at the next step.
+                    (Err(MeshError::Domain(e)), _) if e.kind == DomainErrorKind::SliceEnded => Ok(()),
                     (r, _) => r,
                 }
             }
@@ -660,102 +491,6 @@ impl Mesher {
             Phase::Volume => self.refine_volume(budget),
             Phase::Done => Ok(()),
         }
-    }
-
-    // ----- initialization --------------------------------------------------------------
-
-    fn initialize(&mut self) -> Result<(), MeshError> {
-        let bbox = self.domain.bbox();
-        let spacing = self.criteria.spacing_hint(&bbox);
-        crate::domain::take_probe_volumes();
-        let pts = self.domain.initial_points(spacing, self.options.seed)?;
-        self.probe_volumes = crate::domain::take_probe_volumes();
-        let mut points: Vec<DVec3> = pts.iter().map(|s| s.point).collect();
-        points.extend(self.options.initial_points.iter().copied());
-        if points.len() < 4 {
-            return Err(self.no_surface());
-        }
-        // Protecting balls for sharp features: weighted points, and the surface points that
-        // are not inside one.
-        if let (Some(g), Some(f @ crate::criteria::SizingField::Function(_))) = (&self.options.features, &self.criteria.edge_size) {
-            // A sizing function's values along the features, checked where the balls go.
-            for p in g.corners.iter().chain(g.curves.iter().flat_map(|c| c.points.iter())) {
-                if let Err(e) = f.try_at(*p, 0, "edge_size") {
-                    return Err(self.fail(MeshError::Criteria(e)));
-                }
-            }
-        }
-        let protection = self.options.features.as_ref().filter(|g| !g.is_empty()).map(|g| {
-            let diag = bbox.diagonal();
-            let min_size = self.criteria.edge_min_size.unwrap_or(1e-5 * diag);
-            let edge_size = self
-                .criteria
-                .edge_size
-                .clone()
-                .unwrap_or(crate::criteria::SizingField::Constant(spacing));
-            protect::protect(g, &edge_size, self.criteria.edge_distance.as_ref(), min_size)
-        });
-        let mut weights = None;
-        let first_ball = if let Some(pr) = &protection {
-            self.warnings.extend(pr.warnings.iter().cloned());
-            let balls = &pr.balls;
-            points.retain(|&p| !inside_any_ball(balls, p, 1.2));
-            let n = points.len();
-            let mut w = vec![0.0; n];
-            for b in balls {
-                points.push(b.center);
-                w.push(b.radius * b.radius);
-            }
-            weights = Some(w);
-            n
-        } else {
-            points.len()
-        };
-        let mut tri = Triangulation::bulk(&points, weights.as_deref(), self.options.seed)?;
-        if !tri.is_3d() {
-            return Err(self.no_surface());
-        }
-        tri.enable_locate_grid(bbox.min, bbox.max);
-        let mut cx = Complex::new(tri, DIM_SURFACE, self.options.surface_only);
-        cx.set_patch_base(self.domain.max_patch_id());
-        if let Some(pr) = &protection {
-            let g = self.options.features.as_ref().expect("features");
-            for (i, b) in pr.balls.iter().enumerate() {
-                let v = (first_ball + i) as u32;
-                if !cx.triangulation().is_vertex(VertexId(v)) {
-                    return Err(MeshError::Triangulation(TriangulationError::NotAVertex { vertex: v }));
-                }
-                match b.feature {
-                    protect::Feature::Corner(k) => cx.set_vertex_dimension(v, DIM_CORNER, k as i32),
-                    protect::Feature::Curve(k, _) => cx.set_vertex_dimension(v, DIM_CURVE, k as i32),
-                }
-            }
-            let mut edges = 0;
-            for (a, b, k) in pr.edges() {
-                cx.add_feature_edge(first_ball as u32 + a, first_ball as u32 + b, k as i32 + 1);
-                edges += 1;
-            }
-            let corners = g.corners.len();
-            self.feature_counts = FeatureCounts { corners, polylines: g.curves.len(), feature_edges: edges, balls: pr.balls.len() };
-        }
-        // Labels of every cell, then the facet scan.
-        cx.rescan(self.domain.as_ref())?;
-        cx.enable_label_hints();
-        if cx.num_surface_facets() == 0 {
-            // Refinement only ever starts from restricted facets: with none, the result
-            // would be an empty mesh.
-            return Err(self.no_surface());
-        }
-        if let Some(m) = self.options.max_vertices {
-            let n = cx.triangulation().num_vertices();
-            if n >= m {
-                self.warnings.push(verify::budget_below_initial(n, m));
-            }
-        }
-        self.complex = Some(cx);
-        self.queue_changes()?;
-        self.phase = Phase::Surface;
-        self.check_initial_memory()
     }
 
     /// Updates the queues from the complex's last changes: destroyed cells and facets leave
@@ -820,17 +555,6 @@ impl Mesher {
         Ok(())
     }
 
-    /// The radius down to which facets between equal labels are refined (see
-    /// `queue_changes`): a quarter of the facet size at `center` (of the typical spacing
-    /// without one), at least `facet_min_size`.
-    fn equal_label_floor(&self, center: DVec3, sides: (crate::domain::Label, crate::domain::Label)) -> f64 {
-        let size = match &self.criteria.facet_size {
-            Some(s) => s.at_surface(center, sides),
-            None => self.criteria.spacing_hint(&self.domain.bbox()),
-        };
-        crate::geometry::fmax(EQUAL_LABEL_REFINEMENT * size, self.criteria.facet_min_size.unwrap_or(0.0))
-    }
-
     /// [`MeshError::NoSurface`] for this domain, with the volume its probe saw.
     fn no_surface(&self) -> MeshError {
         let v: f64 = self.probe_volumes.iter().flat_map(|p| p.volumes.iter().map(|(_, v)| v)).sum();
@@ -873,193 +597,6 @@ impl Mesher {
             }
         }
         Ok(())
-    }
-
-    /// Refines the worst bad facet. Returns false when there is none.
-    fn refine_one_facet(&mut self) -> Result<bool, MeshError> {
-        let Some((prio, id)) = self.fqueue.pop() else {
-            return Ok(false);
-        };
-        let cx = self.complex.as_mut().expect("complex");
-        let f = *cx.facet(id);
-        let tri = cx.triangulation_mut();
-        let hint = tri.incident_cell(VertexId(f.key[0]));
-        match tri.prepare_insertion(f.center, 0.0, hint)? {
-            // The center of an empty surface ball is as far from every vertex as from the
-            // facet's (its radius). A vertex (nearly) at the center means the ball is not
-            // empty: a degenerate dual (several cospherical cells with one circumcenter)
-            // whose surface point was found again, a rounding unit from the vertex already
-            // inserted there. Inserting it would make an edge of 1e-16 that the angle
-            // criterion then refines around forever.
-            Prepared::Cavity if nearest_cavity_vertex(tri, f.center) > 1e-3 * f.radius && outside_balls(tri, f.center) => {
-                if let Err(e) = self.commit(DIM_SURFACE) {
-                    // The memory budget stops before the insertion: the facet waits again.
-                    if matches!(e, MeshError::MemoryLimit { .. }) {
-                        self.fqueue.push(id, prio);
-                    }
-                    return Err(e);
-                }
-            }
-            // The center is already a vertex (or cannot be inserted): nothing to gain; do not
-            // let it block anything again.
-            _ => cx.set_facet_stuck(id),
-        }
-        Ok(true)
-    }
-
-    fn refine_surface(&mut self, budget: usize) -> Result<(), MeshError> {
-        let start = crate::sys::now_seconds();
-        for k in 0..budget {
-            if !self.refine_one_facet()? {
-                // With the manifold option, the surface phase ends only once the boundary is
-                // manifold in a surface-only run (a volume run repairs at its end).
-                if self.options.surface_only && self.manifold_repair() {
-                    continue;
-                }
-                self.phase = if self.options.surface_only { Phase::Done } else { Phase::CellScan };
-                return Ok(());
-            }
-            if k % 64 == 63 {
-                self.check_time(start)?;
-            }
-        }
-        self.check_time(start)
-    }
-
-    /// Queues the bad cells, in slot order, up to `budget * 32` cells per step and checking
-    /// the clock as it goes (sizing functions may be slow callbacks): returns whether the
-    /// scan is over.
-    fn cell_scan(&mut self, budget: usize) -> Result<bool, MeshError> {
-        let start = crate::sys::now_seconds();
-        let cx = self.complex.as_ref().expect("complex");
-        let tri = cx.triangulation();
-        let cap = tri.cell_capacity();
-        let end = cap.min(self.scan_next.saturating_add(budget.saturating_mul(32)));
-        let mut err = None;
-        while self.scan_next < end {
-            let c = CellId(self.scan_next as u32);
-            self.scan_next += 1;
-            if !tri.is_cell(c) || tri.is_infinite(c) {
-                continue;
-            }
-            if let Some(cc) = tri.orthocenter(c) {
-                match cell_priority(&self.criteria, cx, c.0, cc) {
-                    Ok(Some(prio)) => self.cqueue.push(c.0, prio),
-                    Ok(None) => {}
-                    Err(e) => {
-                        err = Some(e);
-                        break;
-                    }
-                }
-            }
-            if self.scan_next % 256 == 0 {
-                self.check_time(start)?;
-            }
-        }
-        match err {
-            Some(e) => Err(self.fail(MeshError::Criteria(e))),
-            None => Ok(self.scan_next >= cap),
-        }
-    }
-
-    fn refine_volume(&mut self, budget: usize) -> Result<(), MeshError> {
-        let start = crate::sys::now_seconds();
-        let mut k = 0;
-        while k < budget {
-            k += 1;
-            if k % 64 == 0 {
-                self.check_time(start)?;
-            }
-            // Rule 1: facets first.
-            if self.refine_one_facet()? {
-                continue;
-            }
-            // Rule 2.
-            let Some((prio, c)) = self.cqueue.pop() else {
-                if self.manifold_repair() {
-                    continue;
-                }
-                self.phase = Phase::Done;
-                return Ok(());
-            };
-            let cx = self.complex.as_mut().expect("complex");
-            let Some(p) = cx.triangulation().orthocenter(CellId(c)) else { continue };
-            match cx.triangulation_mut().prepare_insertion(p, 0.0, Some(CellId(c)))? {
-                Prepared::Cavity if outside_balls(cx.triangulation(), p) => {}
-                _ => continue,
-            }
-            // Encroachment: is p inside the surface Delaunay ball of a facet it would destroy?
-            let mut encroached = false;
-            let cx = self.complex.as_ref().expect("complex");
-            for &cc in cx.triangulation().cavity() {
-                let fl = cx.surface_faces(cc);
-                if fl == 0 {
-                    continue;
-                }
-                for i in 0..4 {
-                    if fl & (1 << i) == 0 {
-                        continue;
-                    }
-                    if let Some(id) = cx.surface_facet_id(cc, i) {
-                        let f = cx.facet(id);
-                        if !f.stuck && (p - f.center).length_squared() < f.radius * f.radius {
-                            self.fqueue.push(id, f.radius);
-                            encroached = true;
-                        }
-                    }
-                }
-            }
-            if encroached {
-                self.cqueue.push(c, prio);
-                continue;
-            }
-            if let Err(e) = self.commit(DIM_VOLUME) {
-                // The memory budget stops before the insertion: the cell waits again.
-                if matches!(e, MeshError::MemoryLimit { .. }) {
-                    self.cqueue.push(c, prio);
-                }
-                return Err(e);
-            }
-        }
-        Ok(())
-    }
-
-    /// With the manifold option: queues surface facets where the boundary is not a
-    /// 2-manifold (the largest facet at each bad edge or vertex) and returns true when it
-    /// queued any. Gives up, with a warning, after many rounds or when nothing left can be
-    /// refined.
-    fn manifold_repair(&mut self) -> bool {
-        if self.options.manifold == Manifold::Off {
-            return false;
-        }
-        const MAX_ROUNDS: usize = 200;
-        let cx = self.complex.as_ref().expect("complex");
-        let report = manifold_defects(cx, self.options.manifold == Manifold::WithBoundary);
-        if report.edges == 0 && report.vertices == 0 {
-            return false;
-        }
-        self.manifold_rounds += 1;
-        let mut queued = false;
-        if self.manifold_rounds <= MAX_ROUNDS {
-            for id in report.facets {
-                let f = cx.facet(id);
-                if !f.stuck {
-                    self.fqueue.push(id, f.radius);
-                    queued = true;
-                }
-            }
-        }
-        if !queued {
-            self.warnings.push(format!(
-                "the boundary is not a 2-manifold at {} edges and {} vertices and refinement cannot repair it                  (the facets there cannot be refined further{}): give smaller sizes",
-                report.edges,
-                report.vertices,
-                if self.manifold_rounds > MAX_ROUNDS { ", or the repair took too many rounds" } else { "" }
-            ));
-            // Stop asking.
-            self.options.manifold = Manifold::Off;
-        }
-        queued
     }
 
     // ----- output ------------------------------------------------------------------------
@@ -1106,168 +643,3 @@ impl Mesher {
     }
 }
 
-/// Where the boundary of a complex is not a 2-manifold.
-#[derive(Clone, Debug, Default)]
-pub struct ManifoldReport {
-    /// Boundary edges with other than two facets (one allowed `with_boundary`), counted per
-    /// subdomain whose boundary they are on; feature edges excepted.
-    pub edges: usize,
-    /// Boundary vertices whose facets do not form one fan (closed, or open `with_boundary`),
-    /// per subdomain.
-    pub vertices: usize,
-    /// The largest facet at each bad edge and vertex (ids, sorted, distinct).
-    pub facets: Vec<u32>,
-}
-
-/// Checks that the boundary of every subdomain (its facets of `Del|S`) is a 2-manifold: each
-/// edge on two facets (or one, with boundary), each vertex's facets one fan around it.
-/// Feature edges are exempt from the edge test (more than two surfaces may meet there).
-pub fn manifold_defects(cx: &Complex, with_boundary: bool) -> ManifoldReport {
-    use std::collections::BTreeMap;
-    let mut ids: Vec<u32> = cx.facet_ids().collect();
-    ids.sort_unstable();
-    // Per (subdomain, edge): facets; per (subdomain, vertex): the opposite edges.
-    let mut edges: BTreeMap<(i32, u32, u32), Vec<u32>> = BTreeMap::new();
-    let mut links: BTreeMap<(i32, u32), Vec<(u32, u32)>> = BTreeMap::new();
-    for &id in &ids {
-        let f = cx.facet(id);
-        let k = f.key;
-        for l in [f.sides.0, f.sides.1] {
-            if l == 0 || (f.sides.0 == f.sides.1) {
-                continue;
-            }
-            for (a, b, o) in [(k[0], k[1], k[2]), (k[1], k[2], k[0]), (k[0], k[2], k[1])] {
-                edges.entry((l, a, b)).or_default().push(id);
-                links.entry((l, o)).or_default().push((a.min(b), a.max(b)));
-            }
-        }
-    }
-    let mut report = ManifoldReport::default();
-    let largest = |fs: &[u32]| -> u32 {
-        *fs.iter()
-            .max_by(|&&x, &&y| cx.facet(x).radius.total_cmp(&cx.facet(y).radius).then(x.cmp(&y)))
-            .expect("nonempty")
-    };
-    for (&(_, a, b), fs) in &edges {
-        let n = fs.len();
-        let ok = n == 2 || (with_boundary && n == 1) || cx.feature_edge(a, b).is_some();
-        if !ok {
-            report.edges += 1;
-            report.facets.push(largest(fs));
-        }
-    }
-    for (&(l, v), es) in &links {
-        // The link graph: its vertices have degree 2 (closed fan) or it is one path.
-        let mut deg: BTreeMap<u32, u32> = BTreeMap::new();
-        for &(a, b) in es {
-            *deg.entry(a).or_default() += 1;
-            *deg.entry(b).or_default() += 1;
-        }
-        let ends = deg.values().filter(|&&d| d == 1).count();
-        let bad_deg = deg.values().any(|&d| d > 2);
-        // Connected components (union-find over the link's vertices).
-        let verts: Vec<u32> = deg.keys().copied().collect();
-        let mut parent: Vec<usize> = (0..verts.len()).collect();
-        fn root(p: &mut [usize], mut x: usize) -> usize {
-            while p[x] != x {
-                p[x] = p[p[x]];
-                x = p[x];
-            }
-            x
-        }
-        for &(a, b) in es {
-            let (i, j) = (verts.binary_search(&a).unwrap(), verts.binary_search(&b).unwrap());
-            let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
-            if ri != rj {
-                parent[ri.max(rj)] = ri.min(rj);
-            }
-        }
-        let comps = (0..verts.len()).filter(|&i| root(&mut parent, i) == i).count();
-        let fan = comps == 1 && !bad_deg && (ends == 0 || (with_boundary && ends == 2));
-        // A vertex on a feature curve may see more than one fan where several surfaces meet;
-        // only a curve vertex with a single closed or open fan per subdomain is required.
-        let feature_vertex = cx.vertex_dimension(v) <= crate::complex::DIM_CURVE;
-        if !fan && !(feature_vertex && comps == 1) {
-            report.vertices += 1;
-            let fs: Vec<u32> = es
-                .iter()
-                .filter_map(|&(a, b)| cx.facet_id([v, a, b]))
-                .filter(|&id| {
-                    let f = cx.facet(id);
-                    f.sides.0 == l || f.sides.1 == l
-                })
-                .collect();
-            if !fs.is_empty() {
-                report.facets.push(largest(&fs));
-            }
-        }
-    }
-    report.facets.sort_unstable();
-    report.facets.dedup();
-    report
-}
-
-/// The refinement priority of cell `c` (orthocenter `cc`) when it is in `Del|Ω` and fails
-/// the cell criteria.
-fn cell_priority(criteria: &Criteria, cx: &Complex, c: u32, cc: DVec3) -> Result<Option<f64>, CriteriaError> {
-    let l = cx.cell_label(c);
-    if l == 0 {
-        return Ok(None);
-    }
-    let tri = cx.triangulation();
-    let v = tri.cell_raw(c);
-    let tet = v.map(|x| tri.point(VertexId(x)));
-    let w0 = tri.weight(VertexId(v[0]));
-    let r = if w0 == 0.0 {
-        (cc - tet[0]).length()
-    } else {
-        // The radius of the orthogonal sphere; none (the orthocenter lies inside the
-        // protecting balls of all four vertices) means nothing to refine.
-        let p2 = (cc - tet[0]).length_squared() - w0;
-        if p2 <= 0.0 {
-            return Ok(None);
-        }
-        p2.sqrt()
-    };
-    Ok(criteria.check_cell(&tet, cc, r, l)?.map(|(prio, _)| prio))
-}
-
-/// Is `p` outside every protecting ball (positive power to every weighted vertex of the
-/// prepared cavity)? Always true in an unweighted triangulation. A Steiner point inside a
-/// ball could break the feature edge the ball protects.
-fn outside_balls(tri: &Triangulation, p: DVec3) -> bool {
-    if !tri.is_weighted() {
-        return true;
-    }
-    for &c in tri.cavity() {
-        for v in tri.cell_raw(c) {
-            if v != INFINITE {
-                let w = tri.weight(VertexId(v));
-                if w > 0.0 && (tri.point(VertexId(v)) - p).length_squared() <= w {
-                    return false;
-                }
-            }
-        }
-    }
-    true
-}
-
-/// Is `p` within `factor` times the radius of one of the balls (brute force: used once, on
-/// the initial points)?
-fn inside_any_ball(balls: &[protect::Ball], p: DVec3, factor: f64) -> bool {
-    balls.iter().any(|b| (b.center - p).length() < factor * b.radius)
-}
-
-/// Distance from `p` to the nearest vertex of the prepared cavity (the nearest vertex of the
-/// triangulation: it is a neighbour of `p` once inserted).
-fn nearest_cavity_vertex(tri: &Triangulation, p: DVec3) -> f64 {
-    let mut best = f64::INFINITY;
-    for &c in tri.cavity() {
-        for v in tri.cell_raw(c) {
-            if v != INFINITE {
-                best = crate::geometry::fmin(best, (tri.point(VertexId(v)) - p).length_squared());
-            }
-        }
-    }
-    best.sqrt()
-}

@@ -25,10 +25,11 @@
 //! refused at compile time below.
 
 use super::errors::JsFailure;
+use super::get;
 use crate::criteria::{Criteria, SizingField};
 use crate::error::ErrorCode;
 use crate::geometry::DVec3;
-use js_sys::{Array, Float64Array, Function, Object, Reflect};
+use js_sys::{Array, Float64Array, Function, Object};
 use std::cell::RefCell;
 use std::rc::Rc;
 use std::sync::Arc;
@@ -89,23 +90,19 @@ const NUMBER_CRITERIA: &[(&str, &str, NumberSlot)] = &[
     ("cellMinSize", "cell_min_size", |c| &mut c.cell_min_size),
 ];
 
+/// Every criterion's (core name, JavaScript name): the one table of criterion names.
+pub fn criterion_name_pairs() -> impl Iterator<Item = (&'static str, &'static str)> {
+    SIZE_CRITERIA.iter().map(|c| (c.core, c.js)).chain(NUMBER_CRITERIA.iter().map(|&(js, core, _)| (core, js)))
+}
+
 /// The JavaScript name of a core criterion name (`"facet_size"` -> `"facetSize"`).
 pub fn js_criterion(core: &str) -> Option<&'static str> {
-    SIZE_CRITERIA
-        .iter()
-        .map(|c| (c.core, c.js))
-        .chain(NUMBER_CRITERIA.iter().map(|&(js, core, _)| (core, js)))
-        .find(|&(c, _)| c == core)
-        .map(|(_, js)| js)
+    criterion_name_pairs().find(|&(c, _)| c == core).map(|(_, js)| js)
 }
 
 /// Every criterion's JavaScript name (for "known: ..." in messages).
 pub fn criterion_names() -> Vec<&'static str> {
     NUMBER_CRITERIA.iter().map(|c| c.0).chain(SIZE_CRITERIA.iter().map(|c| c.js)).collect()
-}
-
-fn get(o: &JsValue, k: &str) -> JsValue {
-    Reflect::get(o, &k.into()).unwrap_or(JsValue::UNDEFINED)
 }
 
 fn message_of(e: &JsValue) -> String {
