@@ -107,7 +107,9 @@ def strip_code(text):
             out.append(re.sub(r"[^\n]", " ", text[i:j]))
             i = j
         elif c == "r" and re.match(r'r#*"', text[i:i + 260]) and not (
-                i > 0 and (text[i - 1].isalnum() or text[i - 1] == "_")):
+                i > 0 and (text[i - 1].isalnum() or text[i - 1] == "_")
+                and not (text[i - 1] == "b" and (i < 2 or not (text[i - 2].isalnum()
+                                                             or text[i - 2] == "_")))):
             m = re.match(r'r(#*)"', text[i:])
             close = '"' + m.group(1)
             j = text.find(close, i + len(m.group(0)))
@@ -462,7 +464,9 @@ def self_test():
     clean = {
         "lib.rs": "pub mod geometry; pub mod delaunay; pub mod domain;\n",
         "geometry/mod.rs": "pub mod predicates;\n// use crate::domain::X; (a comment)\n",
-        "geometry/predicates.rs": 'pub fn f() -> &\'static str { "crate::domain::x" }\n',
+        "geometry/predicates.rs": ('pub fn f() -> &\'static str { "crate::domain::x" }\n'
+                                   'const R: &[u8] = br#"crate::domain"#; const C: char = \'"\';\n'
+                                   '/* crate::domain /* nested */ crate::bin */\n'),
         "delaunay/mod.rs": "use crate::geometry::predicates::f;\nmod tests { use super::*; }\n",
         "domain/mod.rs": "pub mod build;\nuse crate::{delaunay::X, geometry::Y};\n",
         "domain/build.rs": "use super::super::delaunay::Z;\nfn g() { super::h(); }\n",
