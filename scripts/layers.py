@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The import graph between the top-level modules of src/, checked against the layer order.
 
-Usage: python3 scripts/layers.py [--root DIR] [--fail-on KINDS] [--quiet] [--self-test]
+Usage: python3 scripts/layers.py [--root DIR] [--fail-on KINDS] [--strict] [--quiet] [--self-test]
 
 (`--self-test` alone runs only the self-test; with `--fail-on` or `--root` it runs the
 self-test, then the check.)
@@ -37,7 +37,8 @@ It prints the graph (each edge with the number of places), then the findings:
 `--fail-on` takes a comma-separated list of these kinds (default: cycles,upward,unknown) and
 exits 1 if any finding of those kinds is left; `--fail-on all` means every kind. ALLOWED
 below lists edges that are known and owned by a pending change: they are printed but not
-counted as cycles or upward imports (empty the list when that change lands).
+counted as cycles or upward imports (empty the list when that change lands; `--strict`
+ignores it).
 
 `--self-test` builds small trees in a temporary directory (a clean one, one with a cycle, one
 with an upward import, one with a long function) and checks the verdicts.
@@ -551,6 +552,8 @@ def main(argv):
                 return 2
         elif a == "--quiet":
             quiet = True
+        elif a == "--strict":
+            ALLOWED.clear()
         elif a == "--self-test":
             selftest = True
         elif a in ("-h", "--help"):
