@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The import graph between the top-level modules of src/, checked against the layer order.
 
-Usage: python3 scripts/layers.py [--root DIR] [--fail-on KINDS] [--quiet] [--self-test]
+Usage: python3 scripts/layers.py [--root DIR] [--fail-on KINDS] [--strict] [--quiet] [--self-test]
 
 (`--self-test` alone runs only the self-test; with `--fail-on` or `--root` it runs the
 self-test, then the check.)
@@ -37,7 +37,8 @@ It prints the graph (each edge with the number of places), then the findings:
 `--fail-on` takes a comma-separated list of these kinds (default: cycles,upward,unknown) and
 exits 1 if any finding of those kinds is left; `--fail-on all` means every kind. ALLOWED
 below lists edges that are known and owned by a pending change: they are printed but not
-counted as cycles or upward imports (empty the list when that change lands).
+counted as cycles or upward imports (empty the list when that change lands; `--strict`
+ignores it).
 
 `--self-test` builds small trees in a temporary directory (a clean one, one with a cycle, one
 with an upward import, one with a long function) and checks the verdicts.
@@ -107,7 +108,9 @@ def strip_code(text):
             out.append(re.sub(r"[^\n]", " ", text[i:j]))
             i = j
         elif c == "r" and re.match(r'r#*"', text[i:i + 260]) and not (
-                i > 0 and (text[i - 1].isalnum() or text[i - 1] == "_")):
+                i > 0 and (text[i - 1].isalnum() or text[i - 1] == "_")
+                and not (text[i - 1] == "b" and (i < 2 or not (text[i - 2].isalnum()
+                                                             or text[i - 2] == "_")))):
             m = re.match(r'r(#*)"', text[i:])
             close = '"' + m.group(1)
             j = text.find(close, i + len(m.group(0)))
@@ -462,7 +465,9 @@ def self_test():
     clean = {
         "lib.rs": "pub mod geometry; pub mod delaunay; pub mod domain;\n",
         "geometry/mod.rs": "pub mod predicates;\n// use crate::domain::X; (a comment)\n",
-        "geometry/predicates.rs": 'pub fn f() -> &\'static str { "crate::domain::x" }\n',
+        "geometry/predicates.rs": ('pub fn f() -> &\'static str { "crate::domain::x" }\n'
+                                   'const R: &[u8] = br#"crate::domain"#; const C: char = \'"\';\n'
+                                   '/* crate::domain /* nested */ crate::bin */\n'),
         "delaunay/mod.rs": "use crate::geometry::predicates::f;\nmod tests { use super::*; }\n",
         "domain/mod.rs": "pub mod build;\nuse crate::{delaunay::X, geometry::Y};\n",
         "domain/build.rs": "use super::super::delaunay::Z;\nfn g() { super::h(); }\n",
@@ -547,6 +552,8 @@ def main(argv):
                 return 2
         elif a == "--quiet":
             quiet = True
+        elif a == "--strict":
+            ALLOWED.clear()
         elif a == "--self-test":
             selftest = True
         elif a in ("-h", "--help"):
