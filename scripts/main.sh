@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The README's main command: installs what is missing (scripts/setup.sh), builds the delmesh
+# The README's main command: installs what building and serving need and is missing
+# (scripts/setup.sh --for main: no browser, no test tools), builds the delmesh
 # CLI in release and prints a quick check (200,000 random points triangulated: its JSON
 # summary and one line for humans), builds the wasm package (npm run build, into pkg/), then
 # serves the demo page in the foreground at http://localhost:8080/ (or $PORT) until Ctrl-C.
@@ -15,7 +16,7 @@ PORT=${PORT:-8080}
 HOST=${HOST:-127.0.0.1}
 N=200000
 
-bash scripts/setup.sh
+bash scripts/setup.sh --for main
 
 if [ "${SKIP_CHECK:-0}" != 1 ]; then
     echo "[main] building the delmesh CLI (cargo build --release --bin delmesh)"
@@ -32,15 +33,12 @@ if [ "${SKIP_CHECK:-0}" != 1 ]; then
             ;;
     esac
 
-    python3 - "$json" <<'EOF'
-import json, sys
-s = json.loads(sys.argv[1])
-rss = s.get("peak_rss_mb")
-rss = f", peak RSS {rss:.0f} MiB" if rss is not None else ""
-print(f"[main] triangulated {s['points']} random points: {s['vertices']} vertices, "
-      f"{s['cells']} tetrahedra in {s['seconds']:.2f} s "
-      f"({s['points_per_s'] / 1e6:.2f} M points/s{rss})")
-EOF
+    node -e '
+const s = JSON.parse(process.argv[1]);
+const rss = s.peak_rss_mb == null ? "" : `, peak RSS ${s.peak_rss_mb.toFixed(0)} MiB`;
+console.log(`[main] triangulated ${s.points} random points: ${s.vertices} vertices, ` +
+    `${s.cells} tetrahedra in ${s.seconds.toFixed(2)} s ` +
+    `(${(s.points_per_s / 1e6).toFixed(2)} M points/s${rss})`);' "$json"
 fi
 
 echo "[main] building the wasm package (npm run build: wasm-pack build --target web into pkg/)"

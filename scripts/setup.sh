@@ -1,27 +1,68 @@
 #!/usr/bin/env bash
-# Installs what building and testing delmesh needs, and only what is missing: safe to run
-# again and again (scripts/test.sh and scripts/main.sh call it first). One line per step.
+# Installs what delmesh needs, and only what is missing: safe to run again and again. One
+# line per step.
 #
-# Expects a Debian machine with rustup + cargo, node and npm, python3 and apt. Runs as root
-# as it is, or as a user with sudo for the apt step. The first run on a fresh machine takes
-# about 10 minutes (cargo builds wasm-pack and wasm-bindgen-cli); later runs take a second.
+#   bash scripts/setup.sh --for main   what building and serving the demo needs
+#                                      (scripts/main.sh): the wasm32 target, wasm-pack,
+#                                      wasm-bindgen-cli; no npm, Debian or python package
+#   bash scripts/setup.sh [--for test] everything a test needs as well (scripts/test.sh):
+#                                      chromium and chromium-driver, the X11/OpenGL libraries
+#                                      gmsh's library loads, the npm devDependencies
+#                                      (playwright-core, typescript, vite), python meshio, gmsh
+#
+# Expects a Debian machine with rustup + cargo, node, python3 and apt (npm and apt only for
+# the tests). Runs as root as it is, or as a user with sudo for the apt step. On a fresh
+# machine `--for main` takes about 4-9 minutes (cargo builds wasm-pack and wasm-bindgen-cli),
+# `--for test` a few more (apt, pip); later runs take a second.
 #
 # Installers' own output goes to target/setup-logs/; on failure its tail is printed.
 set -euo pipefail
 
+FOR=test
+while [ $# -gt 0 ]; do
+    case $1 in
+        --for)
+            [ $# -ge 2 ] || { echo "[setup] error: --for needs main or test" >&2; exit 2; }
+            FOR=$2
+            shift 2
+            ;;
+        --for=*)
+            FOR=${1#--for=}
+            shift
+            ;;
+        *)
+            echo "usage: bash scripts/setup.sh [--for main|test]" >&2
+            exit 2
+            ;;
+    esac
+done
+case $FOR in
+    main | test) ;;
+    *) echo "[setup] error: --for $FOR: expected main or test" >&2; exit 2 ;;
+esac
+
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
 
-# Debian packages: wasm-opt (binaryen) for the release wasm package, chromium and its
-# WebDriver for the browser tests; the shared libraries that the pip package gmsh's library
-# loads (OpenGL, X11; gmsh opens the .msh files in tests/msh.rs without a display).
-APT_PACKAGES=(binaryen chromium chromium-driver
-    libgl1 libglu1-mesa libopengl0 libgomp1 libfontconfig1 libxrender1 libxcursor1 libxft2 libxinerama1)
+# Debian packages, tests only: chromium and its WebDriver for the browser tests; the shared
+# libraries that the pip package gmsh's library loads (OpenGL, X11; gmsh opens the .msh
+# files in tests/msh.rs without a display).
+APT_PACKAGES=()
+if [ "$FOR" = test ]; then
+    APT_PACKAGES+=(chromium chromium-driver
+        libgl1 libglu1-mesa libopengl0 libgomp1 libfontconfig1 libxrender1 libxcursor1 libxft2 libxinerama1)
+fi
+# wasm-opt (binaryen) only when the wasm-pack release profile runs it (Cargo.toml disables it
+# today: Debian's binaryen 108 breaks wasm-bindgen's externref table, DEVELOPERS.md).
+if ! grep -Eq '^wasm-opt *= *false' Cargo.toml; then
+    APT_PACKAGES+=(binaryen)
+fi
 
 LOG_DIR="target/setup-logs"
 START=$SECONDS
-
 say() { echo "[setup] $*"; }
+say "for $FOR"
+
 die() {
     echo "[setup] error: $*" >&2
     exit 1
@@ -65,12 +106,14 @@ fi
 
 # --- Debian packages ------------------------------------------------------------------------
 missing=()
-for p in "${APT_PACKAGES[@]}"; do
+for p in "${APT_PACKAGES[@]+"${APT_PACKAGES[@]}"}"; do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
         missing+=("$p")
     fi
 done
-if [ ${#missing[@]} -eq 0 ]; then
+if [ ${#APT_PACKAGES[@]} -eq 0 ]; then
+    say "debian packages: none needed"
+elif [ ${#missing[@]} -eq 0 ]; then
     say "debian packages ${APT_PACKAGES[*]}: present"
 else
     say "installing debian packages: ${missing[*]} (apt-get update first, ~1-2 min)"
@@ -107,6 +150,13 @@ fi
 
 # --- npm ------------------------------------------------------------------------------------
 command -v node >/dev/null 2>&1 || die "node not found: install Node.js 20.19 or later"
+# Building and serving need node alone (wasm-pack, scripts/prepack.mjs, scripts/serve.mjs use
+# no npm package); the npm devDependencies are the tests' (playwright-core, typescript, vite).
+if [ "$FOR" = main ]; then
+    say "npm packages: not needed to build and serve (the tests install them)"
+    say "done in $((SECONDS - START)) s"
+    exit 0
+fi
 command -v npm >/dev/null 2>&1 || die "npm not found: install it with Node.js"
 # Vite 8 (a devDependency, for the browser tests) needs node ^20.19 or >= 22.12.
 node -e '

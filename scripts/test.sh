@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every test of delmesh (the README's test command; .ci/run calls it): installs what is
-# missing (scripts/setup.sh), then runs each stage in order and stops at the first failure.
+# missing, tests' tools included (scripts/setup.sh --for test), then runs each stage in order and stops at the first failure.
 #
 # `bash scripts/test.sh` runs every stage; `bash scripts/test.sh js browser` runs only the named
 # stages (after setup, which always runs: each stage relies on it for its tools).
@@ -41,7 +41,7 @@ trap on_exit EXIT
 # --- stages ---------------------------------------------------------------------------------
 
 stage_setup() {
-    bash scripts/setup.sh
+    bash scripts/setup.sh --for test
 }
 
 # Native unit and integration tests. The test profile in Cargo.toml is optimised already.
@@ -138,7 +138,7 @@ for s in "${SELECTED[@]}"; do
     esac
 done
 
-run_stage setup "install missing tools (scripts/setup.sh)"
+run_stage setup "install missing tools (scripts/setup.sh --for test)"
 if stage_selected native; then run_stage native "cargo test (native unit and integration tests)"; fi
 if stage_selected wasm_build; then run_stage wasm_build "cargo build --lib --target wasm32-unknown-unknown --release"; fi
 if stage_selected wasm_node; then run_stage wasm_node "wasm-pack test --node --release -- --test wasm (tests/wasm.rs in node)"; fi
