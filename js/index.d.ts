@@ -232,6 +232,12 @@ export interface Progress {
   /** Seconds of refinement (and optimization) so far. */
   elapsedS: number;
   done: boolean;
+  /**
+   * The run's overall progress, 0 to 1, never decreasing; 1 only on the last event (`done`).
+   * Derived from the phase, the vertices inserted against the queues still to refine, and
+   * the optimization stage.
+   */
+  fraction: number;
   /** During the optimization (phase 'optimize'): the stage running, its index and the number of stages. */
   stage?: Stage;
   stageIndex?: number;

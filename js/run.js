@@ -8,6 +8,7 @@ import { optionsForBinding } from './domain.js';
 import { yieldToEventLoop, nowMs } from './env.js';
 import { DelmeshError, fromBinding, messageOf } from './errors.js';
 import { SNAPSHOT_ARRAY_KEYS } from './result.js';
+import { progressTracker } from './progress.js';
 
 /** Insertions in the first step: small, so that the first progress report comes soon. */
 const FIRST_BUDGET = 64;
@@ -42,8 +43,8 @@ const PROGRESS_KEYS = ['phase', 'vertices', 'facets', 'cells', 'queueFacets', 'q
 /** Set during the optimization stages (phase 'optimize'). */
 const OPTIMIZE_KEYS = ['stage', 'stageIndex', 'stages'];
 
-function progressOf(p) {
-  const o = {};
+function progressOf(p, fraction) {
+  const o = { fraction };
   for (const k of PROGRESS_KEYS) o[k] = p[k];
   for (const k of OPTIMIZE_KEYS) if (p[k] !== undefined) o[k] = p[k];
   return o;
@@ -147,6 +148,7 @@ export async function runMesher(options, hooks) {
     let phase = 'init';
     const snapshotEveryMs = hooks.snapshotEveryMs === undefined ? 1000 : hooks.snapshotEveryMs;
     let lastSnapshot = -Infinity;
+    const tracker = progressTracker(options);
     for (;;) {
       if (hooks.stopRequested()) {
         // Cancelled while optimizing: the mesh after the last step is complete and valid.
@@ -170,7 +172,7 @@ export async function runMesher(options, hooks) {
       vertices = p.vertices;
       phase = p.phase;
       warnings();
-      hooks.onProgress(progressOf(p));
+      hooks.onProgress(progressOf(p, tracker.next(p)));
       if (p.done) {
         let data;
         try {
