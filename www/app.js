@@ -15,7 +15,7 @@ import { Viewer } from './viewer.js';
 import { histogramSvg } from './histogram.js';
 import * as S from './settings.js';
 
-/** Milliseconds between snapshots of the growing mesh (the issue asks for at least one a second). */
+/** Milliseconds between snapshots of the growing mesh (at least one a second). */
 const SNAPSHOT_EVERY_MS = 500;
 /** A snapshot is shown at most every this many times the last frame's cost (ms). */
 const SNAPSHOT_FRAME_FACTOR = 8;
@@ -41,6 +41,8 @@ const el = {
   seed: $('seed'),
   maxVertices: $('maxVertices'),
   timeLimit: $('timeLimit'),
+  optimizeTimeLimit: $('optimizeTimeLimit'),
+  intro: $('results-intro'),
   start: $('start'),
   cancel: $('cancel'),
   share: $('share'),
@@ -77,6 +79,10 @@ const page = {
   snapshots: [],
   /** Runs started so far. */
   runs: 0,
+  /** The progress events' `fraction`s of the last run, in order. */
+  fractions: [],
+  /** Frames that drew fewer surface triangles than the mesh shown has (none expected). */
+  partialFrames: 0,
 };
 window.__delmeshDemo = page;
 
@@ -190,7 +196,9 @@ function readForm() {
   const timeLimit = readNumber(el.timeLimit, problems);
   if (timeLimit !== null && !(timeLimit > 0)) problems.push('timeLimit must be a positive number of seconds');
   const optimize = Object.fromEntries(S.STAGES.map(([stage]) => [stage, el.stages[stage].checked]));
-  const settings = { domain, criteria, features, surfaceOnly: el.surfaceOnly.checked, seed: seed || 0, maxVertices, timeLimit, optimize };
+  const optimizeTimeLimit = readNumber(el.optimizeTimeLimit, problems);
+  if (optimizeTimeLimit !== null && !(optimizeTimeLimit > 0)) problems.push('the time per optimization stage must be a positive number of seconds');
+  const settings = { domain, criteria, features, surfaceOnly: el.surfaceOnly.checked, seed: seed || 0, maxVertices, timeLimit, optimize, optimizeTimeLimit };
   return { settings, problems };
 }
 
@@ -212,6 +220,7 @@ function writeForm(settings) {
   el.seed.value = String(settings.seed || 0);
   el.maxVertices.value = settings.maxVertices ? String(settings.maxVertices) : '';
   el.timeLimit.value = settings.timeLimit ? String(settings.timeLimit) : '';
+  el.optimizeTimeLimit.value = settings.optimizeTimeLimit ? String(settings.optimizeTimeLimit) : '';
   showDomainBox();
   checkSourceNow();
 }
@@ -272,12 +281,19 @@ let sourceTimer = 0;
 /** Shows what is wrong with the function, inline; returns the message or null. */
 function checkSourceNow() {
   clearTimeout(sourceTimer);
-  if (el.kind.value !== S.FUNCTION) return null;
-  const problem = S.checkSource(el.source.value);
+  const problem = el.kind.value === S.FUNCTION ? S.checkSource(el.source.value) : null;
   el.sourceError.textContent = problem || '';
   el.sourceError.hidden = problem === null;
   el.source.classList.toggle('invalid', problem !== null);
+  page.sourceProblem = problem;
+  updateStartButton();
   return problem;
+}
+
+/** "Mesh it" is enabled unless a run is going on or the function does not compile or run. */
+function updateStartButton() {
+  el.start.disabled = page.run !== null || Boolean(page.sourceProblem);
+  el.start.title = page.sourceProblem ? `Fix the function first: ${page.sourceProblem}` : '';
 }
 
 // ---- files ---------------------------------------------------------------------------------
@@ -336,6 +352,7 @@ async function loadFile(file, preset = null) {
   if (preset) {
     setFeatures(preset.features ?? null);
     writeCriteria({ ...S.defaultCriteria(null), ...preset.criteria });
+    setGalleryOptimize(preset);
     page.criteriaEdited = true;
     updateUrl();
   } else {
@@ -390,31 +407,37 @@ function runGallery(g) {
   showDomainBox();
   checkSourceNow();
   writeCriteria({ ...S.defaultCriteria(null), ...g.criteria });
+  setGalleryOptimize(g);
   page.criteriaEdited = true;
   updateUrl();
   startRun();
 }
 
+/** A gallery entry's optimization: the default stages, with its time per stage. */
+function setGalleryOptimize(g) {
+  for (const [stage, on] of S.STAGES) el.stages[stage].checked = on;
+  el.optimizeTimeLimit.value = g.optimizeTimeLimit ? String(g.optimizeTimeLimit) : '';
+}
+
 // ---- runs ----------------------------------------------------------------------------------
 
 const PHASE = {
-  init: ['initialising', 0, 0.03],
-  surface: ['refining the surface', 0.03, 0.45],
-  cellScan: ['scanning cells', 0.45, 0.5],
-  volume: ['refining the volume', 0.5, 0.85],
-  optimize: ['optimizing', 0.85, 1],
-  done: ['done', 1, 1],
+  init: 'initialising',
+  surface: 'refining the surface',
+  cellScan: 'scanning cells',
+  volume: 'refining the volume',
+  optimize: 'optimizing',
+  done: 'done',
 };
+
+const percent = (f) => `${Math.floor(100 * f)}%`;
 
 function onProgress(run, p) {
   run.last = p;
-  const [name, a, b0] = PHASE[p.phase] || [p.phase, 0, 1];
-  const b = run.surfaceOnly && p.phase === 'surface' ? 1 : b0;
-  let within = 0;
-  if (p.phase === 'surface') within = p.facets / Math.max(1, p.facets + p.queueFacets);
-  if (p.phase === 'volume') within = p.cells / Math.max(1, p.cells + p.queueCells);
-  if (p.phase === 'optimize') within = p.stageIndex / Math.max(1, p.stages);
-  run.fraction = Math.max(run.fraction, a + (b - a) * within);
+  const name = PHASE[p.phase] || p.phase;
+  // The package's overall fraction (0 to 1, never decreasing).
+  run.fraction = p.fraction;
+  page.fractions.push(p.fraction);
   // The text at most ten times a second (progress comes about twenty times): less layout.
   const now = performance.now();
   if (now - run.shownProgress >= 100 || p.phase !== el.progress.dataset.phase) {
@@ -422,15 +445,16 @@ function onProgress(run, p) {
     el.progressBar.value = run.fraction;
     el.progressText.textContent =
       p.phase === 'optimize'
-        ? `${name}: ${p.stage} (stage ${p.stageIndex + 1} of ${p.stages}) · ${fmt(p.vertices)} vertices · ${fmt(p.cells)} cells\n` +
+        ? `${percent(p.fraction)} · ${name}: ${p.stage} (stage ${p.stageIndex + 1} of ${p.stages}) · ${fmt(p.vertices)} vertices · ${fmt(p.cells)} cells\n` +
           `${p.elapsedS.toFixed(1)} s`
-        : `${name} · ${fmt(p.vertices)} vertices · ${fmt(p.facets)} facets · ${fmt(p.cells)} cells\n` +
+        : `${percent(p.fraction)} · ${name} · ${fmt(p.vertices)} vertices · ${fmt(p.facets)} facets · ${fmt(p.cells)} cells\n` +
           `queues ${fmt(p.queueFacets)} facets, ${fmt(p.queueCells)} cells · ${p.elapsedS.toFixed(1)} s`;
   }
   el.progress.dataset.phase = p.phase;
   if (p.stage) el.progress.dataset.stage = p.stage;
   el.progress.dataset.vertices = String(p.vertices);
   el.progress.dataset.cells = String(p.cells);
+  el.progress.dataset.fraction = String(p.fraction);
 }
 
 /**
@@ -456,7 +480,7 @@ function onSnapshot(run, s) {
 }
 
 function setRunning(running) {
-  el.start.disabled = running;
+  updateStartButton();
   el.cancel.disabled = !running;
   for (const b of el.gallery.querySelectorAll('button')) b.disabled = running;
   el.progress.hidden = false;
@@ -501,12 +525,15 @@ async function startRun() {
   page.run = run;
   page.runs++;
   page.snapshots = [];
+  page.fractions = [];
+  el.intro.hidden = true;
   clearResult();
   el.progressBar.value = 0;
   el.progressText.textContent = 'starting…';
   delete el.progress.dataset.phase;
   delete el.progress.dataset.outcome;
   el.progress.dataset.cells = '0';
+  el.progress.dataset.fraction = '0';
   setRunning(true);
   setState('running');
   let outcome;
@@ -524,9 +551,7 @@ async function startRun() {
     outcome = 'done';
   } catch (e) {
     if (e && e.name === 'AbortError') {
-      const at = run.last ? ` at ${fmt(run.last.vertices)} vertices, ${fmt(run.last.cells)} cells` : '';
-      el.progressText.textContent = `cancelled${at} after ${((performance.now() - run.t0) / 1000).toFixed(1)} s (the view shows the last snapshot; nothing to download)`;
-      el.progress.dataset.outcome = 'cancelled';
+      await showCancelled(e.result, run);
       outcome = 'cancelled';
     } else if (e instanceof BudgetExceededError || (e && e.name === 'BudgetExceededError' && e.result)) {
       addWarning(`Stopped early, this is a partial mesh: ${e.message}`);
@@ -544,12 +569,40 @@ async function startRun() {
   setState(outcome);
 }
 
+/**
+ * A cancelled run. Cancelled during optimization, the package hands back the mesh as it was
+ * (complete and valid): it is drawn, with its statistics and downloads. Cancelled during
+ * refinement there is no mesh to keep: the view keeps the last snapshot, and the progress
+ * line gives that snapshot's counts (what one sees), not the mesher's last ones.
+ */
+async function showCancelled(result, run) {
+  const after = `after ${((performance.now() - run.t0) / 1000).toFixed(1)} s`;
+  el.progress.dataset.outcome = 'cancelled';
+  if (result) {
+    page.viewer?.setBusy(false);
+    await showResult(result, run);
+    const s = result.stats;
+    const stage = run.last && run.last.stage ? ` (${run.last.stage})` : '';
+    el.progressText.textContent =
+      `cancelled during optimization${stage} ${after}: the mesh as it was then, complete and valid · ` +
+      `${fmt(s.vertices)} vertices, ${fmt(s.cells)} tetrahedra (statistics and downloads below)`;
+  } else {
+    const c = page.viewer ? page.viewer.counts : { vertices: 0, triangles: 0, tetrahedra: 0 };
+    const shown = c.vertices > 0 ? `the view shows the last snapshot: ${fmt(c.vertices)} vertices, ${fmt(c.triangles)} triangles, ${fmt(c.tetrahedra)} tetrahedra` : 'nothing was drawn yet';
+    el.progressText.textContent = `cancelled during ${PHASE[run.last?.phase] || 'start-up'} ${after} · ${shown}; a refinement cut short leaves no mesh to download`;
+    el.progress.dataset.vertices = String(c.vertices);
+    el.progress.dataset.cells = String(c.tetrahedra);
+  }
+}
+
 async function showResult(r, run) {
   page.result = r;
   page.resultName = run.name;
   el.progressBar.value = 1;
   const s = r.stats;
   el.progressText.textContent = `done · ${fmt(s.vertices)} vertices, ${fmt(s.cells)} tetrahedra in ${s.totalS.toFixed(2)} s`;
+  el.progress.dataset.vertices = String(s.vertices);
+  el.progress.dataset.cells = String(s.cells);
   if (page.viewer) {
     page.viewer.setMesh(r, { fit: !run.fitted, quality: true });
     el.viewerMessage.textContent = r.triangles.length === 0 && r.tetrahedra.length === 0 ? 'The mesh is empty.' : '';
@@ -643,7 +696,7 @@ function drawHistogram() {
 function download(kind) {
   const r = page.result;
   if (!r) return;
-  const write = { mesh: () => r.toMedit(), vtu: () => r.toVtu(), off: () => r.toOff(), stl: () => r.toStl() }[kind];
+  const write = { mesh: () => r.toMedit(), vtu: () => r.toVtu(), msh: () => r.toMsh(), off: () => r.toOff(), stl: () => r.toStl() }[kind];
   const type = kind === 'stl' ? 'model/stl' : kind === 'vtu' ? 'application/xml' : 'text/plain';
   const url = URL.createObjectURL(new Blob([write()], { type }));
   const a = document.createElement('a');
@@ -682,7 +735,8 @@ function onViewChange(info) {
         (info.software ? ' · software rendering' : '');
   if (info.featureEdges > 0) el.viewInfo.textContent += ` · ${fmt(info.featureEdges)} feature edges`;
   // While meshing, a large surface may be previewed with a subset of its triangles.
-  if (info.drawnTriangles > 0 && info.drawnTriangles < info.triangles) el.viewInfo.textContent += ` · preview of ${fmt(info.drawnTriangles)} triangles`;
+  // Every frame draws the whole surface (www/render.js); counted, for the tests.
+  if (info.drawnTriangles > 0 && info.drawnTriangles < info.triangles) page.partialFrames++;
   // The test hook: the feature edges drawn at the last frame.
   const fe = String(info.drawnFeatureEdges);
   if (document.body.dataset.featureEdges !== fe) document.body.dataset.featureEdges = fe;
@@ -761,7 +815,7 @@ function installForm() {
       updateUrl();
     });
   }
-  for (const input of [el.surfaceOnly, el.seed, el.maxVertices, el.timeLimit, el.featureAngle, ...Object.values(el.stages)]) input.addEventListener('input', updateUrl);
+  for (const input of [el.surfaceOnly, el.seed, el.maxVertices, el.timeLimit, el.optimizeTimeLimit, el.featureAngle, ...Object.values(el.stages)]) input.addEventListener('input', updateUrl);
   el.features.addEventListener('input', () => {
     updateFeaturesUi();
     updateUrl();

@@ -23,7 +23,6 @@ import { computeMinDihedral } from './quality.js';
 
 let renderer = null;
 let pending = false;
-let restTimer = 0;
 let qualityFor = 0;
 
 const post = (m, transfer) => self.postMessage(m, transfer || []);
@@ -48,23 +47,11 @@ function frame() {
   r.render();
   const drawn = r.drawnCount;
   const { drawnFeatureEdges: featureEdges, drawnCorners: corners } = r;
-  const fresh = r.freshUpload;
-  r.freshUpload = false;
   const meshId = r.meshId;
   const seq = r.state.seq;
   afterTask.push(() => {
     const ms = performance.now() - t0;
-    const subset = r.measured(ms, drawn, fresh);
     post({ type: 'frame', ms, drawn, featureEdges, corners, meshId, seq, frames: r.frames });
-    clearTimeout(restTimer);
-    // At rest, once nothing has moved for a moment: every triangle.
-    if (subset) {
-      restTimer = setTimeout(() => {
-        if (r.state.busy) return;
-        r.full();
-        requestFrame();
-      }, 400);
-    }
   });
   channel.port2.postMessage(null);
 }

@@ -13,9 +13,10 @@
 // normals come from screen-space derivatives (the surface) or the fetched corners (the
 // tetrahedra); the edge overlay's barycentric coordinates from the corner number.
 //
-// Frame budget: while the page is busy (meshing), frames draw a uniform subset of the surface
-// (a prefix of the spread order) sized from the measured cost per triangle, so that snapshots
-// and orbiting stay fluid; at rest every triangle is drawn.
+// Every frame draws the whole mesh, also while meshing: a preview is never a subset of the
+// surface (a subset looked speckled under software rendering, and a cut through it like a
+// sparse point cloud). The page keeps frames from piling up instead: it shows a snapshot only
+// once the last one is drawn, at most every few frame costs (www/app.js).
 //
 // Sharp features: the feature edges are quads a few pixels wide (one instance per edge,
 // widened in screen space) and the corners dots, drawn last over everything with a dark rim,
@@ -296,31 +297,6 @@ function uploadTexture(gl, old, internal, format, type, comps, data, count, widt
   return tex;
 }
 
-/** Milliseconds a frame may take while the page is busy (meshing), and at rest. */
-const BUSY_BUDGET_MS = 30;
-const REST_BUDGET_MS = 80;
-/** The smallest surface subset the budget may choose. */
-const MIN_TRIANGLES = 4000;
-/**
- * The cost per triangle assumed before one is measured (ms): about what SwiftShader takes
- * while a mesher worker keeps a core busy, so that the first large frame of a run is bounded.
- */
-const ASSUMED_MS_PER_TRIANGLE = 0.003;
-
-/**
- * A permutation of 0..n-1 that spreads any prefix over the whole range (a multiplicative
- * stride coprime with n): the first k triangles drawn are a uniform subset.
- */
-function spreadOrder(n) {
-  const order = new Uint32Array(n);
-  if (n === 0) return order;
-  let step = Math.max(1, Math.round(n * 0.6180339887));
-  const gcd = (a, b) => (b === 0 ? a : gcd(b, a % b));
-  while (gcd(step, n) !== 1) step++;
-  for (let i = 0, k = 0; i < n; i++, k = (k + step) % n) order[i] = k;
-  return order;
-}
-
 /**
  * Whether WebGL runs on a software renderer (SwiftShader, llvmpipe: no GPU, or a GPU that the
  * browser blocks). There, each frame is costly: the renderer draws without multisampling,
@@ -361,16 +337,12 @@ export class Renderer {
     this.radius = 1;
     this.state = null;
     this.frames = 0;
-    /** Surface triangles drawn, as the frame budget allows (see `measured`). */
-    this.maxTriangles = Infinity;
+    /** Surface triangles drawn by the last frame. */
     this.drawnCount = 0;
     /** The feature edges and corners uploaded, and drawn by the last frame. */
     this.featureCount = { edges: 0, corners: 0 };
     this.drawnFeatureEdges = 0;
     this.drawnCorners = 0;
-    this.uploadedTriangles = 0;
-    /** Estimated milliseconds per surface triangle drawn (0: not known yet). */
-    this.msPerTriangle = 0;
     this.warmUp();
   }
 
@@ -494,27 +466,19 @@ export class Renderer {
     this.featureCount = { edges: e.length >> 1, corners: nc };
   }
 
-  /**
-   * The surface triangles as corner attributes, in spread order (see spreadOrder): all of
-   * them at rest; while busy, only the subset the budget lets frames draw (a smaller upload,
-   * which a software renderer also has to convert).
-   */
+  /** The surface triangles as corner attributes (three corners per triangle). */
   uploadSurface(mesh) {
     const gl = this.gl;
     const p = mesh.positions;
     const t = mesh.triangles;
-    const all = t.length / 3;
-    const nt = this.state.busy ? Math.min(all, Math.ceil(this.maxTriangles * 1.5)) : all;
+    const nt = t.length / 3;
     const labels = mesh.triangleLabels;
     const sub = mesh.triangleSubdomains;
     const [cx, cy, cz] = this.center;
     const pos = new Float32Array(9 * nt);
     const ids = new Int32Array(6 * nt);
-    const order = spreadOrder(all);
-    this.uploadedTriangles = nt;
-    this.freshUpload = true;
-    for (let k = 0; k < nt; k++) {
-      const i = order[k];
+    for (let i = 0; i < nt; i++) {
+      const k = i;
       const patch = labels ? labels[i] : 0;
       const s = sub ? (sub[2 * i] !== 0 ? sub[2 * i] : sub[2 * i + 1]) : 0;
       for (let j = 0; j < 3; j++) {
@@ -557,42 +521,9 @@ export class Renderer {
     this.tex.qual = uploadTexture(gl, this.tex.qual, gl.R32F, gl.RED, gl.FLOAT, 1, q, nk, W);
   }
 
-  /**
-   * A frame took `ms` (its task, including the wait for the drawing): the next frames' surface
-   * subset follows the budget. Returns whether a frame at rest should follow (it drew a subset).
-   */
-  measured(ms, drawn, fresh) {
-    // The cost per triangle, from frames that drew enough of them to tell and did not follow
-    // an upload (whose conversion a software renderer does at the first draw): a higher cost
-    // is believed at once, a lower one gradually.
-    if (drawn >= 5000 && !fresh) {
-      const k = ms / drawn;
-      this.msPerTriangle = this.msPerTriangle === 0 ? k : Math.max(k, 0.7 * this.msPerTriangle + 0.3 * k);
-    }
-    this.updateBudget();
-    return !this.state.busy && Math.min(this.maxTriangles, this.uploadedTriangles) < this.counts.triangles;
-  }
-
-  /** The surface triangles the next frame may draw within the budget. */
-  updateBudget() {
-    const busy = this.state && this.state.busy;
-    const budget = busy ? BUSY_BUDGET_MS : REST_BUDGET_MS;
-    const k = this.msPerTriangle > 0 ? this.msPerTriangle : busy ? ASSUMED_MS_PER_TRIANGLE : 0;
-    this.maxTriangles = k > 0 ? Math.max(MIN_TRIANGLES, Math.floor(budget / k)) : Infinity;
-  }
-
-  /** At rest: every triangle at the next frame (uploaded whole if only a subset was). */
-  full() {
-    this.maxTriangles = Infinity;
-    if (this.uploaded && this.uploadedTriangles < this.counts.triangles) this.uploaded = false;
-  }
-
   /** The view changed (`state` from the page). */
   setState(state) {
-    const wasBusy = this.state && this.state.busy;
     this.state = state;
-    if (state.busy && !wasBusy) this.updateBudget();
-    if (!state.busy && wasBusy) this.full();
   }
 
   /**
@@ -757,7 +688,7 @@ export class Renderer {
       // Without a cut only the outside shows: back faces (inside-out or interfaces) are culled.
       if (clip === 0) gl.enable(gl.CULL_FACE);
       gl.bindVertexArray(this.surface.vao);
-      this.drawnCount = Math.min(this.uploadedTriangles, this.maxTriangles);
+      this.drawnCount = this.counts.triangles;
       gl.drawArrays(gl.TRIANGLES, 0, 3 * this.drawnCount);
       gl.bindVertexArray(null);
       gl.disable(gl.CULL_FACE);
@@ -866,7 +797,6 @@ export class Renderer {
    * @returns {{ width: number, height: number, foreground: number, colors: number, featurePixels: number }}
    */
   sample() {
-    this.full();
     this.render();
     const gl = this.gl;
     const w = gl.drawingBufferWidth;

@@ -56,10 +56,14 @@ export const PRESETS = [
 ];
 
 /**
- * The gallery: each entry meshes in a few seconds with one click. A `sample` is a file of
- * tests/data/ (served at ./data/), meshed with `criteria`, the domain options `domainOptions`
- * and `features` (the detection angle of a surface's sharp features, or none); a `source` is
- * the body of f(x, y, z) with its bounding radius.
+ * The gallery: each entry meshes in under 10 s with one click (the demo test checks it, in
+ * headless Chromium on a loaded 2-core machine). A `sample` is a file of tests/data/ (served
+ * at ./data/), meshed with `criteria`, the domain options `domainOptions` and `features` (the
+ * detection angle of a surface's sharp features, or none); a `source` is the body of
+ * f(x, y, z) with its bounding radius. `optimizeTimeLimit`: seconds per optimization stage
+ * (the default stages, perturb and exude), which keeps the run short: sliver perturbation
+ * alone took 27 s on fandisk and 10 s on the liver without it (wasm in Node, machine load 13),
+ * for a smallest dihedral angle of 11.1 and 22.8 degrees against 10.0 and 14.2 with it.
  */
 export const GALLERY = [
   {
@@ -68,9 +72,10 @@ export const GALLERY = [
     subtitle: 'fandisk.off, sharp creases',
     sample: 'fandisk.off',
     // Its creases and corners protected (features detected at 60 degrees), edges along them
-    // at most 0.01 long: about 9,000 vertices in 1.5 s (wasm, in Node).
+    // at most 0.01 long: about 9,000 vertices, refined in 2 s (wasm in Node, loaded machine).
     features: FEATURE_ANGLE,
     criteria: { facetAngle: 25, facetSize: 0.02, facetDistance: 0.001, cellRadiusEdgeRatio: 3, cellSize: 0.03, edgeSize: 0.01 },
+    optimizeTimeLimit: 2,
     domainOptions: {},
   },
   {
@@ -78,8 +83,9 @@ export const GALLERY = [
     title: 'Labelled image',
     subtitle: 'liver.inr.gz, 3 tissues',
     sample: 'liver.inr.gz',
-    // CGAL's liver example.
-    criteria: { facetAngle: 30, facetSize: 3, facetDistance: 1, cellRadiusEdgeRatio: 3, cellSize: 3 },
+    // CGAL's liver example, with sizes 4 instead of 3: about 24,000 vertices instead of 52,000.
+    criteria: { facetAngle: 30, facetSize: 4, facetDistance: 1, cellRadiusEdgeRatio: 3, cellSize: 4 },
+    optimizeTimeLimit: 1.5,
     domainOptions: {},
   },
   {
@@ -89,6 +95,7 @@ export const GALLERY = [
     source: PRESETS[4].source,
     boundingRadius: PRESETS[4].boundingRadius,
     criteria: { facetAngle: 30, facetSize: 0.04, facetDistance: 0.008, cellRadiusEdgeRatio: 2, cellSize: 0.06 },
+    optimizeTimeLimit: 1.5,
   },
 ];
 
@@ -124,7 +131,17 @@ export function domainRadius(domain) {
  */
 export function defaultSettings() {
   const domain = { kind: 'implicit', name: 'sphere' };
-  return { domain, criteria: defaultCriteria(domainRadius(domain)), features: null, surfaceOnly: false, seed: 0, maxVertices: null, timeLimit: null, optimize: defaultOptimize() };
+  return {
+    domain,
+    criteria: defaultCriteria(domainRadius(domain)),
+    features: null,
+    surfaceOnly: false,
+    seed: 0,
+    maxVertices: null,
+    timeLimit: null,
+    optimize: defaultOptimize(),
+    optimizeTimeLimit: null,
+  };
 }
 
 /** Whether a domain can have its sharp features detected: a surface file (or a file not chosen yet). */
@@ -179,10 +196,10 @@ function parseFeatures(params, problems) {
 /**
  * Settings from a URL query (`location.search`): `implicit` or `source` (+ `boundingRadius`),
  * the criteria, `features`, `surfaceOnly`, `seed`, `maxVertices`, `timeLimit`, the
- * optimization stages `lloyd`, `odt`, `perturb`, `exude` (flags; absent: the default), and
- * `run`. A criterion given empty (`cellSize=`) or `none` is not used; one not given gets its
- * default (`edgeSize` empty: the facet size). `features` is a flag (the default angle) or an
- * angle.
+ * optimization stages `lloyd`, `odt`, `perturb`, `exude` (flags; absent: the default), the
+ * seconds per optimization stage `optimizeTimeLimit`, and `run`. A criterion given as `none`
+ * (or empty, as older links wrote it) is not used; one not given gets its default (`edgeSize`:
+ * the facet size). `features` is a flag (the default angle) or an angle.
  * @param {string} search
  * @param {string[]} shapes the built-in shapes' names
  * @returns {{ settings: object, run: boolean, problems: string[] }}
@@ -220,14 +237,17 @@ export function fromQuery(search, shapes) {
     const on = parseFlag(params, stage, problems);
     if (on !== undefined) settings.optimize[stage] = on;
   }
+  const otl = parseNumber(params, 'optimizeTimeLimit', problems, { positive: true });
+  if (otl !== undefined) settings.optimizeTimeLimit = otl;
   return { settings, run: params.has('run'), problems };
 }
 
 /**
- * The URL query of settings (without `?`). Every criterion is written, an unused one as an
- * empty value, so that a link does not depend on this page's defaults. A file domain has no
- * parameters (the file stays in the page). `features` is written bare for the default angle
- * (as the CLI's `--features`), with its angle otherwise, and not at all when off.
+ * The URL query of settings (without `?`). Every criterion is written, an unused one as
+ * `none`, so that a link does not depend on this page's defaults; `edgeSize` only when set
+ * (its default is no number: the facet size). No parameter is written empty (`key=`). A file
+ * domain has no parameters (the file stays in the page). `features` is written bare for the
+ * default angle (as the CLI's `--features`), with its angle otherwise, and not at all when off.
  */
 export function toQuery(settings, { run = false } = {}) {
   const p = new URLSearchParams();
@@ -239,7 +259,9 @@ export function toQuery(settings, { run = false } = {}) {
   }
   for (const k of CRITERIA) {
     const v = settings.criteria[k];
-    p.set(k, v === null || v === undefined ? '' : String(v));
+    const unset = v === null || v === undefined;
+    if (unset && k === 'edgeSize') continue;
+    p.set(k, unset ? 'none' : String(v));
   }
   if (typeof settings.features === 'number') p.set('features', settings.features === FEATURE_ANGLE ? '' : String(settings.features));
   if (settings.surfaceOnly) p.set('surfaceOnly', '');
@@ -251,7 +273,8 @@ export function toQuery(settings, { run = false } = {}) {
     const v = settings.optimize ? settings.optimize[stage] : on;
     if (v !== on) p.set(stage, v ? '1' : '0');
   }
-  // `surfaceOnly` and `features` are flags, written bare; an unused criterion keeps its `=`.
+  if (settings.optimizeTimeLimit) p.set('optimizeTimeLimit', String(settings.optimizeTimeLimit));
+  // `surfaceOnly` and `features` are flags, written bare (no `=`).
   let q = p.toString().replace(/(^|&)(surfaceOnly|features)=(?=&|$)/g, '$1$2');
   if (run) q += (q ? '&' : '') + 'run';
   return q;
@@ -327,6 +350,10 @@ export function meshOptions(settings, file) {
   if (settings.surfaceOnly) o.surfaceOnly = true;
   if (settings.maxVertices) o.maxVertices = settings.maxVertices;
   if (settings.timeLimit) o.timeLimit = settings.timeLimit;
-  if (settings.optimize) o.optimize = { ...settings.optimize };
+  if (settings.optimize) {
+    // A time per stage: each stage run gets it as its `timeLimit`.
+    const t = settings.optimizeTimeLimit;
+    o.optimize = Object.fromEntries(Object.entries(settings.optimize).map(([k, on]) => [k, on && t ? { timeLimit: t } : on]));
+  }
   return o;
 }

@@ -219,7 +219,7 @@ export class Viewer {
     this.changed();
   }
 
-  /** While busy (the page is meshing) the worker keeps frames light; at rest, full quality. */
+  /** Whether the page is meshing (the page then paces snapshots by the frame cost). */
   setBusy(busy) {
     if (this.busy === busy) return;
     this.busy = busy;

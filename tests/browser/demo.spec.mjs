@@ -15,7 +15,8 @@
 
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdirSync, readFileSync } from 'node:fs';
+import { copyFileSync, mkdirSync, readFileSync } from 'node:fs';
+import { spawnSync } from 'node:child_process';
 import { join } from 'node:path';
 import { DEMO, serve } from '../../scripts/serve.mjs';
 import { ROOT, launch } from './browser.mjs';
@@ -23,6 +24,10 @@ import * as S from '../../www/settings.js';
 
 const SHOTS = join(ROOT, 'target', 'demo-screenshots');
 const RUN_MS = 120000;
+/** With DEMO_SCREENSHOT=1 the gallery test writes the README's picture, docs/demo.png. */
+const README_SHOT = process.env.DEMO_SCREENSHOT === '1' ? join(ROOT, 'docs', 'demo.png') : null;
+/** The most a gallery entry may take, click to drawn result (ms). */
+const GALLERY_MS = 10000;
 
 let server;
 let browser;
@@ -101,6 +106,56 @@ async function assertStillWorks(page) {
   assert.ok((await stats(page)).vertices > 0);
 }
 
+/** Every parameter of a URL's query has a value, or is a bare flag: no `key=` with nothing after. */
+function assertNoEmptyParameters(search) {
+  const empty = search.replace(/^\?/, '').split('&').filter((kv) => /=$/.test(kv));
+  assert.deepEqual(empty, [], `empty parameters in ${search}`);
+}
+
+/** The progress fractions of the page's last run: numbers from 0 to 1, never decreasing, 1 at the end. */
+async function assertFractions(page) {
+  const f = await page.evaluate(() => window.__delmeshDemo.fractions);
+  assert.ok(f.length >= 2, `${f.length} progress events`);
+  for (let i = 0; i < f.length; i++) {
+    assert.ok(typeof f[i] === 'number' && f[i] >= 0 && f[i] <= 1, `fraction ${i}: ${f[i]}`);
+    if (i > 0) assert.ok(f[i] >= f[i - 1], `fraction ${i}: ${f[i]} after ${f[i - 1]}`);
+  }
+  assert.ok(f[0] < 0.5, `the first fraction ${f[0]}`);
+  assert.equal(f.at(-1), 1, 'the last fraction is 1');
+  assert.equal(await page.getAttribute('[data-testid=progress]', 'data-fraction'), '1');
+  assert.equal(await page.evaluate(() => document.getElementById('progress-bar').value), 1);
+}
+
+/** The download buttons are inside the viewport (no scrolling), every one of them. */
+async function assertDownloadsVisible(page, what) {
+  const r = await page.evaluate(() => ({
+    buttons: [...document.querySelectorAll('[data-download]')].map((b) => {
+      const x = b.getBoundingClientRect();
+      return { kind: b.dataset.download, top: x.top, bottom: x.bottom, left: x.left, right: x.right, height: x.height };
+    }),
+    w: innerWidth,
+    h: innerHeight,
+    scrolled: [...document.querySelectorAll('*')].filter((e) => e.scrollTop > 0).length,
+  }));
+  assert.deepEqual(r.buttons.map((b) => b.kind), ['mesh', 'vtu', 'msh', 'off', 'stl']);
+  for (const b of r.buttons) assert.ok(b.height > 0 && b.top >= 0 && b.bottom <= r.h && b.left >= 0 && b.right <= r.w, `${what}: .${b.kind} inside the ${r.w}x${r.h} viewport: ${JSON.stringify(b)}`);
+  assert.equal(r.scrolled, 0, `${what}: nothing was scrolled`);
+}
+
+/** Downloads the .msh and reads it back with meshio: its tetrahedra and nodes. */
+async function readMshDownload(page) {
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('[data-download=msh]')]);
+  assert.match(dl.suggestedFilename(), /\.msh$/);
+  const path = await dl.path();
+  const head = readFileSync(path, 'utf8').slice(0, 40);
+  assert.match(head, /^\$MeshFormat\n4\.1 0 8/, head);
+  const py = 'import sys, json, meshio\nm = meshio.read(sys.argv[1], file_format="gmsh")\n' +
+    'print(json.dumps({"points": len(m.points), "tetra": sum(len(c.data) for c in m.cells if c.type == "tetra")}))';
+  const r = spawnSync('python3', ['-c', py, path], { encoding: 'utf8' });
+  assert.equal(r.status, 0, `meshio could not read the .msh download: ${r.stderr}`);
+  return JSON.parse(r.stdout);
+}
+
 function assertNoPageErrors() {
   const bad = browser.logs.filter((l) => l.startsWith('pageerror') || l.startsWith('requestfailed'));
   assert.deepEqual(bad, [], 'no uncaught errors or failed requests in the page');
@@ -112,6 +167,10 @@ test('the sphere: statistics, histogram, a drawn canvas, downloads', async () =>
   // Defaults scaled to the sphere's bounding radius 2: CGAL's sphere example.
   assert.equal(await page.inputValue('#facetSize'), '0.1');
   assert.equal(await page.inputValue('#facetAngle'), '30');
+  // Before the first run the results column says what it will show.
+  assert.equal(await page.isVisible('[data-testid=results-intro]'), true);
+  assert.match(await page.textContent('[data-testid=results-intro]'), /Mesh it[\s\S]*\.msh[\s\S]*statistics[\s\S]*histogram/);
+  assertNoEmptyParameters(await page.evaluate(() => location.search));
   const t0 = Date.now();
   await page.click('[data-testid=start]');
   assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
@@ -127,6 +186,8 @@ test('the sphere: statistics, histogram, a drawn canvas, downloads', async () =>
   assert.match(await page.textContent('[data-stat=stages]'), /perturb .* → .*exude/);
   assert.ok(s.minDihedralDeg > 10, `min dihedral ${s.minDihedralDeg}`);
   assert.match(await page.textContent('[data-testid=progress]'), /done/);
+  assert.equal(await page.isVisible('[data-testid=results-intro]'), false, 'the results replace the explanation');
+  await assertFractions(page);
   const snaps = await page.evaluate(() => window.__delmeshDemo.snapshots.length);
   assert.ok(snaps >= 1, `${snaps} snapshots shown during the run`);
   await assertDrawn(page, 'the sphere');
@@ -140,6 +201,8 @@ test('the sphere: statistics, histogram, a drawn canvas, downloads', async () =>
     assert.ok(text.startsWith(head), `${kind} starts with ${head}: ${text.slice(0, 40)}`);
     if (kind === 'vtu') assert.match(text, /<VTKFile/);
   }
+  const msh = await readMshDownload(page);
+  assert.deepEqual(msh, { points: s.vertices, tetra: s.cells }, 'the .msh download holds the mesh of the statistics');
   assertNoPageErrors();
   await page.close();
 });
@@ -273,12 +336,70 @@ test('a long run (over 500,000 tetrahedra): it grows on screen, no main-thread t
   assert.ok(w.click !== undefined && ack >= 0 && ack < 200, `Cancel acknowledged ${ack.toFixed(0)} ms after the click`);
   assert.match(await page.textContent('[data-testid=progress]'), /cancelled/);
   assert.equal(await page.getAttribute('[data-testid=progress]', 'data-outcome'), 'cancelled');
+  // The progress line gives the counts of the mesh the viewer shows (the last snapshot).
+  const agree = await page.evaluate(() => ({ text: document.getElementById('progress-text').textContent, counts: window.__delmeshDemo.viewer.counts }));
+  const fmt = (n) => n.toLocaleString('en-US');
+  assert.ok(agree.counts.vertices > 0, JSON.stringify(agree));
+  assert.ok(agree.text.includes(`${fmt(agree.counts.vertices)} vertices`) && agree.text.includes(`${fmt(agree.counts.tetrahedra)} tetrahedra`), `the progress line agrees with the viewer: ${JSON.stringify(agree)}`);
+  // Every frame drew the whole surface of what it showed (no subset: no speckle).
+  assert.equal(await page.evaluate(() => window.__delmeshDemo.partialFrames), 0, 'frames that drew part of the surface');
   assert.equal(await page.isEnabled('[data-testid=start]'), true);
   assert.equal(await page.isEnabled('[data-testid=cancel]'), false);
   assert.equal(await errorVisible(page), false);
   await page.click('#defaults');
   await assertStillWorks(page);
   assertNoPageErrors();
+  await page.close();
+});
+
+test('cancel during optimization keeps the mesh: drawn, statistics, downloads (.msh read back by meshio), "cancelled" said plainly', async () => {
+  const page = await open();
+  await page.setViewportSize({ width: 1400, height: 900 });
+  // About 25,000 vertices: the default perturbation runs for seconds, far longer than the
+  // click takes once the optimization has started.
+  await setCriteria(page, { facetSize: 0.05, facetDistance: 0.0125, cellSize: 0.05 });
+  await page.click('[data-testid=start]');
+  await page.waitForFunction(() => document.querySelector('[data-testid=progress]').dataset.phase === 'optimize', null, { timeout: RUN_MS, polling: 20 });
+  await page.click('[data-testid=cancel]');
+  assert.equal(await waitState(page, ['cancelled', 'done', 'error']), 'cancelled', await errorText(page));
+  const text = await page.textContent('#progress-text');
+  assert.match(text, /^cancelled during optimization \((perturb|exude)\)/, text);
+  assert.match(text, /complete and valid/);
+  assert.equal(await page.isVisible('[data-testid=stats]'), true, 'the statistics of the mesh kept');
+  const s = await stats(page);
+  assert.ok(s.vertices > 10000 && s.cells > 50000, JSON.stringify(s));
+  // The progress line, the statistics and the viewer speak of the same mesh.
+  const counts = await page.evaluate(() => window.__delmeshDemo.viewer.counts);
+  assert.equal(counts.vertices, s.vertices);
+  assert.equal(counts.tetrahedra, s.cells);
+  assert.ok(text.includes(`${s.vertices.toLocaleString('en-US')} vertices`), text);
+  await assertDrawn(page, 'the mesh kept after a cancel');
+  await assertDownloadsVisible(page, 'after a cancel');
+  const msh = await readMshDownload(page);
+  assert.deepEqual(msh, { points: s.vertices, tetra: s.cells });
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('[data-download=mesh]')]);
+  assert.ok(readFileSync(await dl.path(), 'utf8').startsWith('MeshVersionFormatted'));
+  await page.screenshot({ path: join(SHOTS, 'cancelled-during-optimization.png') });
+  assertNoPageErrors();
+  await page.close();
+});
+
+test('a time per optimization stage: in the form, the URL and the options; the stages stop there', async () => {
+  const settings = { ...S.defaultSettings(), optimizeTimeLimit: 0.5 };
+  const o = S.meshOptions(settings, null);
+  assert.deepEqual(o.optimize, { lloyd: false, odt: false, perturb: { timeLimit: 0.5 }, exude: { timeLimit: 0.5 } });
+  const back = S.fromQuery(`?${S.toQuery(settings)}`, ['sphere']);
+  assert.deepEqual(back.settings, settings);
+  const page = await open('?implicit=sphere&facetSize=0.05&facetDistance=0.0125&cellSize=0.05&optimizeTimeLimit=0.3');
+  assert.equal(await page.inputValue('#optimizeTimeLimit'), '0.3');
+  await page.fill('#optimizeTimeLimit', '0.25');
+  assert.match(await page.evaluate(() => location.search), /(\?|&)optimizeTimeLimit=0\.25(&|$)/);
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  const stages = await page.evaluate(() => window.__delmeshDemo.result.stats.stages);
+  assert.deepEqual(stages.map((x) => x.stage), ['perturb', 'exude']);
+  for (const x of stages) assert.ok(x.seconds < 0.25 + 0.5, `${x.stage} ran ${x.seconds} s with a limit of 0.25 s`);
+  assert.ok(stages.some((x) => x.stop === 'time_limit'), JSON.stringify(stages));
   await page.close();
 });
 
@@ -289,7 +410,18 @@ test('a function with a syntax error: shown inline and on Start; a throwing one:
   await page.fill('#source', 'return x*x + y*y +* z*z - 1;');
   await page.waitForSelector('#source-error:not([hidden])');
   assert.match(await page.textContent('#source-error'), /SyntaxError/);
-  await page.click('[data-testid=start]');
+  // "Mesh it" is disabled while the function has a syntax error, and says why.
+  assert.equal(await page.isDisabled('[data-testid=start]'), true);
+  assert.match(await page.getAttribute('[data-testid=start]', 'title'), /SyntaxError/);
+  // Another domain: enabled again; back to the function: disabled again.
+  await page.selectOption('#domain-kind', 'torus');
+  assert.equal(await page.isEnabled('[data-testid=start]'), true);
+  await page.selectOption('#domain-kind', 'function');
+  await page.fill('#source', 'return x*x + y*y +* z*z - 1;');
+  await page.waitForSelector('#source-error:not([hidden])');
+  assert.equal(await page.isDisabled('[data-testid=start]'), true);
+  // Submitting anyway (Enter in a field) is refused with the error.
+  await page.evaluate(() => document.getElementById('settings').requestSubmit());
   assert.equal(await waitState(page, ['error']), 'error');
   assert.equal(await errorVisible(page), true);
   assert.match(await errorText(page), /SyntaxError/);
@@ -388,6 +520,12 @@ test('the URL holds the settings: ?implicit=torus&facetSize=0.1&run meshes on lo
   const search = await page.evaluate(() => location.search);
   assert.match(search, /implicit=torus/);
   assert.match(search, /facetSize=0\.1(&|$)/);
+  assertNoEmptyParameters(search);
+  assertNoEmptyParameters(await page.getAttribute('#share', 'href'));
+  // An unused criterion is written `none`, never empty.
+  await page.fill('#cellSize', '');
+  assert.match(await page.evaluate(() => location.search), /(\?|&)cellSize=none(&|$)/);
+  assertNoEmptyParameters(await page.evaluate(() => location.search));
   assert.match(await page.getAttribute('#share', 'href'), /&run$/);
   await assertDrawn(page, 'the torus');
   await page.screenshot({ path: join(SHOTS, 'torus-from-url.png') });
@@ -655,8 +793,9 @@ test('layout at 1400x900: statistics, histogram and downloads visible without sc
   await page.close();
 });
 
-test('the gallery: a CAD part, a labelled image and a JavaScript function, one click each', async () => {
+test('the gallery: a CAD part, a labelled image and a JavaScript function, one click each, under 10 s each, downloads in view at 1400x900', async () => {
   const page = await open();
+  await page.setViewportSize({ width: 1400, height: 900 });
   const entries = await page.$$eval('[data-gallery]', (bs) => bs.map((b) => b.dataset.gallery));
   assert.deepEqual(entries, ['fandisk', 'liver', 'function']);
   for (const id of entries) {
@@ -665,15 +804,19 @@ test('the gallery: a CAD part, a labelled image and a JavaScript function, one c
     await page.click(`[data-gallery=${id}]`);
     await page.waitForFunction((n) => window.__delmeshDemo.runs > n, runs, { timeout: 30000 });
     assert.equal(await waitState(page, ['done', 'error']), 'done', `${id}: ${await errorText(page)}`);
+    const ms = Date.now() - t0;
     const s = await stats(page);
-    console.log(`# gallery ${id}: ${s.vertices} vertices, ${s.cells} tetrahedra, ${s.subdomains} subdomains, meshed and shown in ${Date.now() - t0} ms`);
+    console.log(`# gallery ${id}: ${s.vertices} vertices, ${s.cells} tetrahedra, ${s.subdomains} subdomains, meshed and shown in ${ms} ms`);
+    assert.ok(ms <= GALLERY_MS, `gallery ${id}: ${ms} ms from the click to the drawn result, more than ${GALLERY_MS}`);
     assert.ok(s.cells > 10000 && s.complete === true, `${id}: ${JSON.stringify(s)}`);
+    await assertDownloadsVisible(page, `gallery ${id}`);
     if (id === 'liver') assert.ok(s.subdomains >= 2, `the liver image has several tissues: ${s.subdomains}`);
     if (id === 'fandisk') assert.match(await page.textContent('#file-name'), /fandisk\.off/);
     if (id === 'fandisk') assert.ok(s.corners > 0 && s.featureEdges > 0, `the CAD part keeps its corners and creases: ${JSON.stringify(s)}`);
     if (id === 'function') assert.equal(await page.inputValue('#domain-kind'), 'function');
     await assertDrawn(page, `gallery ${id}`);
     await page.screenshot({ path: join(SHOTS, `gallery-${id}.png`) });
+    if (id === 'fandisk' && README_SHOT) copyFileSync(join(SHOTS, `gallery-${id}.png`), README_SHOT);
   }
   assertNoPageErrors();
   await page.close();
@@ -820,7 +963,9 @@ test('the URL holds sharp features and the edge size: features=45 and edgeSize r
   assert.equal(await p2.inputValue('#edgeSize'), '');
   search = await p2.evaluate(() => location.search);
   assert.match(search, /(\?|&)features(&|$)/);
-  assert.match(search, /(\?|&)edgeSize=(&|$)/);
+  // The edge size's default (the facet size) is not written: no empty `edgeSize=`.
+  assert.doesNotMatch(search, /edgeSize/);
+  assertNoEmptyParameters(search);
   await p2.close();
   // Off, and a bad angle: named in a warning, not used.
   const p3 = await open('?features=false');
