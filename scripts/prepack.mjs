@@ -1,5 +1,5 @@
 #!/usr/bin/env node
-// Run after every wasm-pack build (package.json "build") and by `npm pack` / `npm publish`
+// Run after every wasm build (scripts/build-wasm.sh, package.json "build") and by `npm pack` / `npm publish`
 // (package.json "prepack"). It checks and tidies the wasm-pack output in pkg/:
 // - the package needs delmesh.js, delmesh_bg.wasm and delmesh.d.ts;
 // - pkg/.gitignore (which wasm-pack writes, ignoring everything) would make npm leave pkg/ out

@@ -3,17 +3,18 @@
 # line per step.
 #
 #   bash scripts/setup.sh --for main   what building and serving the demo needs
-#                                      (scripts/main.sh): the wasm32 target, wasm-pack,
+#                                      (scripts/main.sh): the wasm32 target and
 #                                      wasm-bindgen-cli; no npm, Debian or python package
 #   bash scripts/setup.sh [--for test] everything a test needs as well (scripts/test.sh):
-#                                      chromium and chromium-driver, the X11/OpenGL libraries
-#                                      gmsh's library loads, the npm devDependencies
+#                                      wasm-pack (`wasm-pack test`), chromium and
+#                                      chromium-driver, the X11/OpenGL libraries gmsh's
+#                                      library loads, the npm devDependencies
 #                                      (playwright-core, typescript, vite), python meshio, gmsh
 #
 # Expects a Debian machine with rustup + cargo, node, python3 and apt (npm and apt only for
 # the tests). Runs as root as it is, or as a user with sudo for the apt step. On a fresh
-# machine `--for main` takes about 4-9 minutes (cargo builds wasm-pack and wasm-bindgen-cli),
-# `--for test` a few more (apt, pip); later runs take a second.
+# machine `--for main` takes about 2-5 minutes (cargo builds wasm-bindgen-cli), `--for test`
+# a few more (wasm-pack, apt, pip); later runs take a second.
 #
 # Installers' own output goes to target/setup-logs/; on failure its tail is printed.
 set -euo pipefail
@@ -121,24 +122,27 @@ else
     run_logged apt-install as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y "${missing[@]}"
 fi
 
-# --- wasm-pack ------------------------------------------------------------------------------
-if command -v wasm-pack >/dev/null 2>&1; then
+# --- wasm-pack (tests only: `wasm-pack test`; the package is built without it) ---------------
+if [ "$FOR" = main ]; then
+    :
+elif command -v wasm-pack >/dev/null 2>&1; then
     say "wasm-pack: present ($(wasm-pack --version))"
 else
-    say "installing wasm-pack (first run only, ~4 min)"
+    say "installing wasm-pack (first run only, ~2-4 min)"
     run_logged wasm-pack cargo install wasm-pack --locked
 fi
 
 # --- wasm-bindgen-cli -----------------------------------------------------------------------
 # wasm-bindgen-cli must have exactly the version of the wasm-bindgen crate in Cargo.lock.
-# Installed here, on PATH, wasm-pack uses it instead of trying to download a prebuilt one.
+# scripts/build-wasm.sh runs it; on PATH, `wasm-pack test` uses it (and its test runner)
+# instead of trying to download a prebuilt one.
 BINDGEN_VERSION=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
 [ -n "$BINDGEN_VERSION" ] || die "no wasm-bindgen entry in Cargo.lock"
 if [ "$(wasm-bindgen --version 2>/dev/null || true)" = "wasm-bindgen $BINDGEN_VERSION" ] \
     && command -v wasm-bindgen-test-runner >/dev/null 2>&1; then
     say "wasm-bindgen-cli $BINDGEN_VERSION: present"
 else
-    say "installing wasm-bindgen-cli $BINDGEN_VERSION (first run only, ~5 min)"
+    say "installing wasm-bindgen-cli $BINDGEN_VERSION (first run only, ~2-5 min)"
     # Its own Cargo.lock first; if the registry lacks a version locked there, let cargo
     # resolve (as wasm-pack itself would).
     mkdir -p "$LOG_DIR"

@@ -66,7 +66,7 @@ stage_wasm_browser() {
     wasm-pack test --headless --chrome --chromedriver /usr/bin/chromedriver --release -- --test wasm_browser
 }
 
-# The npm package's wasm: wasm-pack into pkg/ (package.json "build").
+# The npm package's wasm: scripts/build-wasm.sh into pkg/ (package.json "build").
 PKG_BUILT=0
 stage_npm_build() {
     npm run --silent build
@@ -143,7 +143,7 @@ if stage_selected native; then run_stage native "cargo test (native unit and int
 if stage_selected wasm_build; then run_stage wasm_build "cargo build --lib --target wasm32-unknown-unknown --release"; fi
 if stage_selected wasm_node; then run_stage wasm_node "wasm-pack test --node --release -- --test wasm (tests/wasm.rs in node)"; fi
 if stage_selected wasm_browser; then run_stage wasm_browser "wasm-pack test --headless --chrome (tests/wasm_browser.rs in Chromium)"; fi
-if stage_selected npm_build; then run_stage npm_build "npm run build (wasm-pack build --target web into pkg/)"; fi
+if stage_selected npm_build; then run_stage npm_build "npm run build (scripts/build-wasm.sh: cargo for wasm32, wasm-bindgen into pkg/)"; fi
 if stage_selected js; then run_stage js "node --test tests/js/ (JavaScript API, worker_threads, native vs wasm, npm pack, tsc)"; fi
 if stage_selected browser; then run_stage browser "node --test tests/browser/ (packed package and Vite app in Chromium)"; fi
 if stage_selected demo; then run_stage demo "node --test tests/browser/demo.spec.mjs (the demo page in Chromium)"; fi
