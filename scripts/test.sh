@@ -109,6 +109,15 @@ stage_demo() {
     node --test tests/browser/demo.spec.mjs
 }
 
+# The code blocks of README.md and docs/*.md marked `js runnable` or `sh runnable`, run with
+# node against pkg/ and with the release CLI (tests/docs/blocks.test.mjs); the `ts` blocks are
+# compiled by the js stage (tests/js/pack.test.mjs).
+stage_docs() {
+    need_pkg
+    cargo build --release --quiet --bin delmesh
+    node --test tests/docs/
+}
+
 # Every fuzz target briefly (fuzz/README.md): 3 s each with the seeded mutation engine, which
 # needs no tool beyond cargo; the JavaScript options target runs over pkg/. A crash fails the
 # stage and leaves its input in fuzz/artifacts/.
@@ -130,7 +139,7 @@ stage_selected() {
 }
 
 SELECTED=("$@")
-STAGES=(native wasm_build wasm_node wasm_browser npm_build js browser demo fuzz)
+STAGES=(native wasm_build wasm_node wasm_browser npm_build js browser demo docs fuzz)
 for s in "${SELECTED[@]}"; do
     case " ${STAGES[*]} " in
         *" $s "*) ;;
@@ -147,6 +156,7 @@ if stage_selected npm_build; then run_stage npm_build "npm run build (scripts/bu
 if stage_selected js; then run_stage js "node --test tests/js/ (JavaScript API, worker_threads, native vs wasm, npm pack, tsc)"; fi
 if stage_selected browser; then run_stage browser "node --test tests/browser/ (packed package and Vite app in Chromium)"; fi
 if stage_selected demo; then run_stage demo "node --test tests/browser/demo.spec.mjs (the demo page in Chromium)"; fi
+if stage_selected docs; then run_stage docs "node --test tests/docs/ (the runnable code blocks of README.md and docs/)"; fi
 if stage_selected fuzz; then run_stage fuzz "bash scripts/fuzz.sh 3 (every fuzz target, 3 s each)"; fi
 
 echo

@@ -1,7 +1,7 @@
 // The npm tarball works when installed into an empty folder: `npm pack`, `npm install` of the
 // tarball (no registry access needed: the package has no dependencies), then a script that
 // imports 'delmesh' meshes a sphere in-thread and in a worker, and the declarations type-check
-// (tsc --strict --noEmit on tests/js/types/*.ts and on the README's TypeScript examples).
+// (tsc --strict --noEmit on tests/js/types/*.ts and on the TypeScript examples of README.md and docs/).
 
 import test from 'node:test';
 import assert from 'node:assert/strict';
@@ -59,16 +59,19 @@ console.log(JSON.stringify({ version: await version(), shapes: (await implicitSh
   assert.equal(out.low, 'function');
 });
 
-/** The README's ```ts blocks. */
+/** The ```ts blocks of README.md and docs/*.md (docs/pending/, notes not folded in yet, aside). */
 function readmeExamples() {
-  const text = readFileSync(join(ROOT, 'README.md'), 'utf8');
-  return [...text.matchAll(/^```ts\n([\s\S]*?)^```$/gm)].map((m) => m[1]);
+  const docs = readdirSync(join(ROOT, 'docs')).filter((f) => f.endsWith('.md')).sort().map((f) => join('docs', f));
+  return ['README.md', ...docs].flatMap((f) => {
+    const text = readFileSync(join(ROOT, f), 'utf8');
+    return [...text.matchAll(/^```ts\n([\s\S]*?)^```$/gm)].map((m) => m[1]);
+  });
 }
 
-test('the declarations type-check (tsc --strict --noEmit) against the installed package: every option, the README examples', () => {
+test('the declarations type-check (tsc --strict --noEmit) against the installed package: every option, the examples of README.md and docs/', () => {
   for (const f of ['example.ts', 'options.ts', 'three.d.ts', 'tsconfig.json']) copyFileSync(join(ROOT, 'tests/js/types', f), join(app, f));
   const examples = readmeExamples();
-  assert.ok(examples.length >= 3, `${examples.length} TypeScript examples in the README`);
+  assert.ok(examples.length >= 3, `${examples.length} TypeScript examples in README.md and docs/`);
   examples.forEach((code, i) => writeFileSync(join(app, `readme-${i + 1}.ts`), code));
   const tsc = join(ROOT, 'node_modules/typescript/bin/tsc');
   const r = spawnSync(process.execPath, [tsc, '-p', join(app, 'tsconfig.json')], { cwd: app, encoding: 'utf8' });
