@@ -1,5 +1,5 @@
 // Error types of the JavaScript API. Every rejection of `mesh()` is a `DelmeshError` with a
-// stable `code` (README, "Errors"), except a cancelled run's, which is a DOMException named
+// stable `code` (docs/js.md, "Errors"), except a cancelled run's, which is a DOMException named
 // `AbortError` (as `fetch` rejects). Codes come from Rust as data (the binding's errors carry
 // `code` and `details`: src/wasm/errors.rs); nothing here reads a message to classify it.
 

@@ -1,6 +1,6 @@
 // TypeScript declarations of the delmesh JavaScript API (js/index.js). They need TypeScript 5.7
-// or later (typed arrays over `ArrayBuffer`); tests/js/pack.test.mjs compiles the README's
-// examples and a file using every option with `tsc --strict` against the packed package.
+// or later (typed arrays over `ArrayBuffer`); tests/js/pack.test.mjs compiles the ts blocks of
+// README.md and docs/ and a file using every option with `tsc --strict` against the packed package.
 
 /** A sizing function: the size wanted at a point (a positive finite length). */
 export type SizingFunction = (x: number, y: number, z: number) => number;
@@ -434,7 +434,7 @@ export class MeshResult {
   warnings: string[];
   /** The positions as a new Float32Array (stride 3), for WebGL. */
   positionsF32(): Float32Array<ArrayBuffer>;
-  /** The surface as indexed geometry for a renderer (see README, "Surface geometry"). */
+  /** The surface as indexed geometry for a renderer (see docs/js.md, "Surface geometry"). */
   surface(options?: SurfaceOptions): SurfaceGeometry;
   /** Medit `.mesh` bytes. */
   toMedit(): Uint8Array<ArrayBuffer>;
@@ -453,7 +453,7 @@ export class MeshResult {
 }
 
 /**
- * What went wrong, stably (README, "Errors"): `INVALID_OPTION` an option (named in the
+ * What went wrong, stably (docs/js.md, "Errors"): `INVALID_OPTION` an option (named in the
  * message); `INVALID_INPUT` a file or arrays that cannot be meshed as given;
  * `CALLBACK_FAILED` a callback (an oracle, a sizing function, `onProgress`...) threw or
  * returned an invalid value; `NO_SURFACE` probing found no surface; `BUDGET_EXCEEDED`

@@ -1,5 +1,5 @@
 // delmesh: 3D mesh generation in WebAssembly. The public API: `mesh`, `createMesher`,
-// `version`, `implicitShapes`. See README.md, "JavaScript API".
+// `version`, `implicitShapes`. See docs/js.md.
 
 import { isNode } from './env.js';
 import { loadWasm, poisonWasm } from './wasm.js';

@@ -1,7 +1,7 @@
 // Renderer-ready surface geometry from a mesh's triangles: Float32 positions of the vertices
 // the triangles use, a Uint32 index, triangles sorted into contiguous groups (per patch or per
 // pair of subdomains, for three.js `geometry.addGroup`), and optional normals split at patch
-// boundaries. No renderer dependency. See README, "Surface geometry".
+// boundaries. No renderer dependency. See docs/js.md, "Surface geometry".
 
 import { optionError } from './errors.js';
 
@@ -24,6 +24,29 @@ const SURFACE_KEYS = ['subdomain', 'groupBy', 'normals', 'compact'];
  *   subdomains?: [number, number] }[], vertexIds: Uint32Array, triangleIds: Uint32Array }}
  */
 export function surfaceGeometry(mesh, options = {}) {
+  const { subdomain, groupBy, normals, compact } = surfaceOptions(options);
+  const P = mesh.positions;
+  const T = mesh.triangles;
+  const S = mesh.triangleSubdomains;
+  const L = mesh.triangleLabels;
+  const { keep, flip, kept } = keptTriangles(S, T.length / 3, subdomain);
+  const { groups, triangleIds } = groupTriangles(S, L, keep, flip, kept, groupBy);
+  const { indices, vertexIds } = indexVertices(P.length / 3, T, L, flip, triangleIds, compact, normals);
+  const n = vertexIds.length;
+  const positions = new Float32Array(3 * n);
+  for (let i = 0; i < n; i++) {
+    const v = vertexIds[i];
+    positions[3 * i] = P[3 * v];
+    positions[3 * i + 1] = P[3 * v + 1];
+    positions[3 * i + 2] = P[3 * v + 2];
+  }
+  const out = { positions, indices, groups, vertexIds, triangleIds };
+  if (normals) out.normals = vertexNormals(P, indices, vertexIds);
+  return out;
+}
+
+/** surface()'s options, checked, with their defaults. */
+function surfaceOptions(options) {
   if (options === null || typeof options !== 'object') throw optionError('surface(options): options must be an object');
   for (const k of Object.keys(options)) {
     if (!SURFACE_KEYS.includes(k)) throw optionError(`unknown key ${k} in surface()'s options (known: ${SURFACE_KEYS.join(', ')})`);
@@ -41,13 +64,11 @@ export function surfaceGeometry(mesh, options = {}) {
   if (normals && !compact) {
     throw optionError('surface(): normals are split at patch boundaries, which needs compact positions: leave compact out');
   }
-  const P = mesh.positions;
-  const T = mesh.triangles;
-  const S = mesh.triangleSubdomains;
-  const L = mesh.triangleLabels;
-  const nt = T.length / 3;
+  return { subdomain, groupBy, normals, compact };
+}
 
-  // 1. The triangles kept, and which are flipped (oriented out of `subdomain`).
+/** 1. The triangles kept (all, or those on `subdomain`), and which are flipped (oriented out of `subdomain`). */
+function keptTriangles(S, nt, subdomain) {
   let kept = 0;
   const flip = new Uint8Array(nt);
   const keep = new Uint8Array(nt);
@@ -62,7 +83,15 @@ export function surfaceGeometry(mesh, options = {}) {
     }
     kept += keep[t];
   }
+  return { keep, flip, kept };
+}
 
+/**
+ * 2-3. The kept triangles sorted into groups (patch ids, or (this side, other side) pairs, in
+ * increasing order) by a stable counting sort: the groups and the triangles in group order.
+ */
+function groupTriangles(S, L, keep, flip, kept, groupBy) {
+  const nt = keep.length;
   // 2. Group keys, sorted: patch ids, or (this side, other side) pairs.
   const sideA = (t) => (flip[t] ? S[2 * t + 1] : S[2 * t]);
   const sideB = (t) => (flip[t] ? S[2 * t] : S[2 * t + 1]);
@@ -119,8 +148,16 @@ export function surfaceGeometry(mesh, options = {}) {
   const fill = starts.slice();
   for (let t = 0; t < nt; t++) if (keep[t]) triangleIds[fill[groupOf[t]]++] = t;
 
-  // 4. Vertices: in order of first use; with normals, one copy per patch a vertex is on.
-  const nv = P.length / 3;
+  return { groups, triangleIds };
+}
+
+/**
+ * 4. The index of the kept triangles (in group order, flipped ones reversed) and the mesh
+ * vertex of each output vertex: in order of first use (`compact`), with normals one copy per
+ * patch a vertex is on; all of the mesh's vertices otherwise.
+ */
+function indexVertices(nv, T, L, flip, triangleIds, compact, normals) {
+  const kept = triangleIds.length;
   const indices = new Uint32Array(3 * kept);
   let vertexIds;
   if (!compact) {
@@ -168,44 +205,37 @@ export function surfaceGeometry(mesh, options = {}) {
     }
     vertexIds = Uint32Array.from(ids);
   }
-  const n = vertexIds.length;
-  const positions = new Float32Array(3 * n);
-  for (let i = 0; i < n; i++) {
-    const v = vertexIds[i];
-    positions[3 * i] = P[3 * v];
-    positions[3 * i + 1] = P[3 * v + 1];
-    positions[3 * i + 2] = P[3 * v + 2];
-  }
-  const out = { positions, indices, groups, vertexIds, triangleIds };
+  return { indices, vertexIds };
+}
 
-  // 5. Normals: area-weighted face normals (in double precision) summed per vertex copy.
-  if (normals) {
-    const acc = new Float64Array(3 * n);
-    for (let k = 0; k < kept; k++) {
-      const a = vertexIds[indices[3 * k]];
-      const b = vertexIds[indices[3 * k + 1]];
-      const c = vertexIds[indices[3 * k + 2]];
-      const ux = P[3 * b] - P[3 * a], uy = P[3 * b + 1] - P[3 * a + 1], uz = P[3 * b + 2] - P[3 * a + 2];
-      const vx = P[3 * c] - P[3 * a], vy = P[3 * c + 1] - P[3 * a + 1], vz = P[3 * c + 2] - P[3 * a + 2];
-      const nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
-      for (let j = 0; j < 3; j++) {
-        const i = indices[3 * k + j];
-        acc[3 * i] += nx;
-        acc[3 * i + 1] += ny;
-        acc[3 * i + 2] += nz;
-      }
+/** 5. Normals: area-weighted face normals (in double precision) summed per vertex copy. */
+function vertexNormals(P, indices, vertexIds) {
+  const n = vertexIds.length;
+  const kept = indices.length / 3;
+  const acc = new Float64Array(3 * n);
+  for (let k = 0; k < kept; k++) {
+    const a = vertexIds[indices[3 * k]];
+    const b = vertexIds[indices[3 * k + 1]];
+    const c = vertexIds[indices[3 * k + 2]];
+    const ux = P[3 * b] - P[3 * a], uy = P[3 * b + 1] - P[3 * a + 1], uz = P[3 * b + 2] - P[3 * a + 2];
+    const vx = P[3 * c] - P[3 * a], vy = P[3 * c + 1] - P[3 * a + 1], vz = P[3 * c + 2] - P[3 * a + 2];
+    const nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+    for (let j = 0; j < 3; j++) {
+      const i = indices[3 * k + j];
+      acc[3 * i] += nx;
+      acc[3 * i + 1] += ny;
+      acc[3 * i + 2] += nz;
     }
-    const nrm = new Float32Array(3 * n);
-    for (let i = 0; i < n; i++) {
-      const x = acc[3 * i], y = acc[3 * i + 1], z = acc[3 * i + 2];
-      const l = Math.hypot(x, y, z);
-      if (l > 0) {
-        nrm[3 * i] = x / l;
-        nrm[3 * i + 1] = y / l;
-        nrm[3 * i + 2] = z / l;
-      }
-    }
-    out.normals = nrm;
   }
-  return out;
+  const nrm = new Float32Array(3 * n);
+  for (let i = 0; i < n; i++) {
+    const x = acc[3 * i], y = acc[3 * i + 1], z = acc[3 * i + 2];
+    const l = Math.hypot(x, y, z);
+    if (l > 0) {
+      nrm[3 * i] = x / l;
+      nrm[3 * i + 1] = y / l;
+      nrm[3 * i + 2] = z / l;
+    }
+  }
+  return nrm;
 }
