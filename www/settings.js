@@ -62,8 +62,8 @@ export const PRESETS = [
  * detection angle of a surface's sharp features, or none); a `source` is the body of
  * f(x, y, z) with its bounding radius. `optimizeTimeLimit`: seconds per optimization stage
  * (the default stages, perturb and exude), which keeps the run short: sliver perturbation
- * alone took 27 s on fandisk and 10 s on the liver without it (wasm in Node, machine load 13),
- * for a smallest dihedral angle of 11.1 and 22.8 degrees against 10.0 and 14.2 with it.
+ * alone took 27 s on fandisk without it (wasm in Node, machine load 13), for a smallest
+ * dihedral angle of 11.1 degrees against 6.9 with 1 s per stage (at load 15).
  */
 export const GALLERY = [
   {
@@ -72,10 +72,10 @@ export const GALLERY = [
     subtitle: 'fandisk.off, sharp creases',
     sample: 'fandisk.off',
     // Its creases and corners protected (features detected at 60 degrees), edges along them
-    // at most 0.01 long: about 9,000 vertices, refined in 2 s (wasm in Node, loaded machine).
+    // at most 0.015 long: about 5,500 vertices, refined in 2.6 s (wasm in Node, load 15).
     features: FEATURE_ANGLE,
-    criteria: { facetAngle: 25, facetSize: 0.02, facetDistance: 0.001, cellRadiusEdgeRatio: 3, cellSize: 0.03, edgeSize: 0.01 },
-    optimizeTimeLimit: 2,
+    criteria: { facetAngle: 25, facetSize: 0.03, facetDistance: 0.002, cellRadiusEdgeRatio: 3, cellSize: 0.04, edgeSize: 0.015 },
+    optimizeTimeLimit: 1,
     domainOptions: {},
   },
   {
@@ -83,9 +83,10 @@ export const GALLERY = [
     title: 'Labelled image',
     subtitle: 'liver.inr.gz, 3 tissues',
     sample: 'liver.inr.gz',
-    // CGAL's liver example, with sizes 4 instead of 3: about 24,000 vertices instead of 52,000.
-    criteria: { facetAngle: 30, facetSize: 4, facetDistance: 1, cellRadiusEdgeRatio: 3, cellSize: 4 },
-    optimizeTimeLimit: 1.5,
+    // CGAL's liver example, coarser (sizes 5 instead of 3, distance 1.5 instead of 1): about
+    // 12,000 vertices instead of 52,000 (reading the image takes 1.5 s of it).
+    criteria: { facetAngle: 30, facetSize: 5, facetDistance: 1.5, cellRadiusEdgeRatio: 3, cellSize: 5 },
+    optimizeTimeLimit: 1,
     domainOptions: {},
   },
   {
@@ -95,7 +96,7 @@ export const GALLERY = [
     source: PRESETS[4].source,
     boundingRadius: PRESETS[4].boundingRadius,
     criteria: { facetAngle: 30, facetSize: 0.04, facetDistance: 0.008, cellRadiusEdgeRatio: 2, cellSize: 0.06 },
-    optimizeTimeLimit: 1.5,
+    optimizeTimeLimit: 1,
   },
 ];
 

@@ -848,7 +848,7 @@ test('sharp features: the fandisk gallery entry keeps corners and creases, drawn
   assert.equal(await page.isChecked('#features'), true, 'the gallery entry turns features on');
   assert.equal(await page.isEnabled('#features'), true);
   assert.equal(await page.inputValue('#featureAngle'), '60');
-  assert.equal(await page.inputValue('#edgeSize'), '0.01');
+  assert.equal(await page.inputValue('#edgeSize'), '0.015');
   const s = await stats(page);
   console.log(`# fandisk with features: ${s.vertices} vertices, ${s.cells} tetrahedra, ${s.corners} corners, ${s.featureEdges} feature edges, ${s.polylines} polylines in ${s.totalS} s`);
   assert.ok(s.corners > 0 && s.featureEdges > 0 && s.polylines > 0, JSON.stringify(s));
@@ -887,7 +887,7 @@ test('sharp features: the fandisk gallery entry keeps corners and creases, drawn
   // The link holds them: `features` bare (the default angle) and the edge size.
   const search = await page.evaluate(() => location.search);
   assert.match(search, /(\?|&)features(&|$)/);
-  assert.match(search, /(\?|&)edgeSize=0\.01(&|$)/);
+  assert.match(search, /(\?|&)edgeSize=0\.015(&|$)/);
   // Without features the statistics have no feature rows and nothing is drawn.
   await page.uncheck('#features');
   assert.equal(await page.isDisabled('#edgeSize'), true);
