@@ -177,6 +177,13 @@ if [ -f package.json ] && [ -f package-lock.json ]; then
         say "npm packages: none declared in package.json"
     elif [ -f node_modules/.package-lock.json ] && [ ! package-lock.json -nt node_modules/.package-lock.json ]; then
         say "npm packages: up to date"
+    elif [ -d node_modules ] && npm ls --depth=0 >/dev/null 2>&1; then
+        # A fresh checkout's package-lock.json is newer than an older install that satisfies it.
+        say "npm packages: up to date (npm ls)"
+    elif [ -L node_modules ]; then
+        # npm ci would empty the folder the link points to (another checkout's) before
+        # replacing the link: never do that.
+        die "node_modules is a link to $(readlink node_modules) whose packages do not match package-lock.json: run npm ci there, or remove the link"
     else
         say "installing npm packages (npm ci)"
         run_logged npm-ci npm ci --no-audit --no-fund
