@@ -63,7 +63,7 @@ export const PRESETS = [
  * f(x, y, z) with its bounding radius. `optimizeTimeLimit`: seconds per optimization stage
  * (the default stages, perturb and exude), which keeps the run short: sliver perturbation
  * alone took 27 s on fandisk without it (wasm in Node, machine load 13), for a smallest
- * dihedral angle of 11.1 degrees against 6.9 with 1 s per stage (at load 15).
+ * dihedral angle of 11.1 degrees against 6.9 with 1 s per stage and 5.8 with 0.75 s (load 14).
  */
 export const GALLERY = [
   {
@@ -75,7 +75,7 @@ export const GALLERY = [
     // at most 0.015 long: about 5,500 vertices, refined in 2.6 s (wasm in Node, load 15).
     features: FEATURE_ANGLE,
     criteria: { facetAngle: 25, facetSize: 0.03, facetDistance: 0.002, cellRadiusEdgeRatio: 3, cellSize: 0.04, edgeSize: 0.015 },
-    optimizeTimeLimit: 1,
+    optimizeTimeLimit: 0.75,
     domainOptions: {},
   },
   {

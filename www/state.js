@@ -65,8 +65,6 @@ export const page = {
   runs: 0,
   /** The progress events' `fraction`s of the last run, in order. */
   fractions: [],
-  /** Frames that drew fewer surface triangles than the mesh shown has (none expected). */
-  partialFrames: 0,
 };
 window.__delmeshDemo = page;
 

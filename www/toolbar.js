@@ -31,8 +31,6 @@ export function onViewChange(info) {
         (info.software ? ' · software rendering' : '');
   if (info.featureEdges > 0) el.viewInfo.textContent += ` · ${fmt(info.featureEdges)} feature edges`;
   // While meshing, a large surface may be previewed with a subset of its triangles.
-  // Every frame draws the whole surface (www/render.js); counted, for the tests.
-  if (info.drawnTriangles > 0 && info.drawnTriangles < info.triangles) page.partialFrames++;
   // The test hook: the feature edges drawn at the last frame.
   const fe = String(info.drawnFeatureEdges);
   if (document.body.dataset.featureEdges !== fe) document.body.dataset.featureEdges = fe;

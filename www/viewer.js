@@ -66,6 +66,8 @@ export class Viewer {
     /** The last frame's cost in the worker (ms), and the surface triangles it drew. */
     this.frameCost = 0;
     this.drawnTriangles = 0;
+    /** Frames of the current mesh that drew fewer surface triangles than it has (0 expected). */
+    this.partialFrames = 0;
     this.frames = 0;
     const off = canvas.transferControlToOffscreen();
     this.worker = new Worker(new URL('./render-worker.js', import.meta.url), { type: 'module' });
@@ -96,6 +98,8 @@ export class Viewer {
       this.frameCost = m.ms;
       this.frames = m.frames;
       this.shownMeshId = m.meshId;
+      // A frame of the current mesh draws all of its surface (tests: none drew part of it).
+      if (m.meshId === this.meshId && m.drawn < this.counts.triangles) this.partialFrames++;
       if (m.drawn !== this.drawnTriangles || m.featureEdges !== this.drawnFeatureEdges || m.corners !== this.drawnCorners) {
         this.drawnTriangles = m.drawn;
         this.drawnFeatureEdges = m.featureEdges;

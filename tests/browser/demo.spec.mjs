@@ -332,17 +332,18 @@ test('a long run (over 500,000 tetrahedra): it grows on screen, no main-thread t
   const longest = Math.max(0, ...w.long.map((l) => l.ms));
   const ack = w.cancelled - w.click;
   console.log(`# ${cells} tetrahedra at Cancel; main-thread long tasks during the run: ${JSON.stringify(w.long)}; worst ${longest} ms; Cancel acknowledged ${ack.toFixed(0)} ms after the click`);
-  assert.ok(longest < 100, `no main-thread task over 100 ms during the run: ${JSON.stringify(w.long)}`);
-  assert.ok(w.click !== undefined && ack >= 0 && ack < 200, `Cancel acknowledged ${ack.toFixed(0)} ms after the click`);
-  assert.match(await page.textContent('[data-testid=progress]'), /cancelled/);
-  assert.equal(await page.getAttribute('[data-testid=progress]', 'data-outcome'), 'cancelled');
-  // The progress line gives the counts of the mesh the viewer shows (the last snapshot).
+  // Checked first, as they do not depend on the machine's load: the progress line gives the
+  // counts of the mesh the viewer shows (the last snapshot).
   const agree = await page.evaluate(() => ({ text: document.getElementById('progress-text').textContent, counts: window.__delmeshDemo.viewer.counts }));
   const fmt = (n) => n.toLocaleString('en-US');
   assert.ok(agree.counts.vertices > 0, JSON.stringify(agree));
   assert.ok(agree.text.includes(`${fmt(agree.counts.vertices)} vertices`) && agree.text.includes(`${fmt(agree.counts.tetrahedra)} tetrahedra`), `the progress line agrees with the viewer: ${JSON.stringify(agree)}`);
   // Every frame drew the whole surface of what it showed (no subset: no speckle).
-  assert.equal(await page.evaluate(() => window.__delmeshDemo.partialFrames), 0, 'frames that drew part of the surface');
+  assert.equal(await page.evaluate(() => window.__delmeshDemo.viewer.partialFrames), 0, 'frames that drew part of the surface');
+  assert.ok(longest < 100, `no main-thread task over 100 ms during the run: ${JSON.stringify(w.long)}`);
+  assert.ok(w.click !== undefined && ack >= 0 && ack < 200, `Cancel acknowledged ${ack.toFixed(0)} ms after the click`);
+  assert.match(await page.textContent('[data-testid=progress]'), /cancelled/);
+  assert.equal(await page.getAttribute('[data-testid=progress]', 'data-outcome'), 'cancelled');
   assert.equal(await page.isEnabled('[data-testid=start]'), true);
   assert.equal(await page.isEnabled('[data-testid=cancel]'), false);
   assert.equal(await errorVisible(page), false);
@@ -818,6 +819,8 @@ test('the gallery: a CAD part, a labelled image and a JavaScript function, one c
     await page.screenshot({ path: join(SHOTS, `gallery-${id}.png`) });
     if (id === 'fandisk' && README_SHOT) copyFileSync(join(SHOTS, `gallery-${id}.png`), README_SHOT);
   }
+  // Every frame of the three runs (snapshots included) drew the whole surface it had.
+  assert.equal(await page.evaluate(() => window.__delmeshDemo.viewer.partialFrames), 0, 'frames that drew part of the surface');
   assertNoPageErrors();
   await page.close();
 });
