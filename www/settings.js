@@ -95,7 +95,8 @@ export const GALLERY = [
     subtitle: 'a twisted ring',
     source: PRESETS[4].source,
     boundingRadius: PRESETS[4].boundingRadius,
-    criteria: { facetAngle: 30, facetSize: 0.04, facetDistance: 0.008, cellRadiusEdgeRatio: 2, cellSize: 0.06 },
+    // About 7,400 vertices (a JavaScript oracle is slower than a built-in shape).
+    criteria: { facetAngle: 30, facetSize: 0.05, facetDistance: 0.01, cellRadiusEdgeRatio: 2, cellSize: 0.07 },
     optimizeTimeLimit: 1,
   },
 ];
