@@ -102,8 +102,10 @@ stage_browser() {
 # The demo page (www/) in headless Chromium, served as scripts/main.sh serves it: a sphere
 # run and its statistics, pixels and downloads, the cut view, a long run past 500k tetrahedra
 # with no main-thread task over 100 ms and Cancel acknowledged within 200 ms, no stale state,
-# the layout at 1400x900, the gallery, a bad function, a broken file, settings from the URL, a
-# million tetrahedra (tests/browser/demo.spec.mjs; screenshots in target/demo-screenshots/).
+# the layout at 1400x900, the gallery (under 10 s an entry), a bad function, a broken file,
+# settings from the URL, a million tetrahedra, a cancel during optimization that keeps the
+# mesh (tests/browser/demo.spec.mjs; screenshots in target/demo-screenshots/; with
+# DEMO_SCREENSHOT=1 it rewrites the README's picture, docs/demo.png).
 stage_demo() {
     need_pkg
     node --test tests/browser/demo.spec.mjs

@@ -4,9 +4,14 @@
 // of more than 500,000 tetrahedra that grows on screen with no main-thread task over 100 ms
 // (a `longtask` PerformanceObserver) and is cancelled by a real click, acknowledged within
 // 200 ms; no stale state after a new run, a cancel or an error; the layout at 1400x900; the
-// gallery; a function with a syntax error; a broken file (input and drag & drop); settings
-// from the URL, `run` on load; sharp features (the fandisk gallery entry: corners, feature
-// edges drawn over the surface and through the cut; the toggle and the edge size in the URL).
+// gallery (each entry under 10 s, the downloads inside the 1400x900 viewport); a function
+// with a syntax error ("Mesh it" disabled); a broken file (input and drag & drop); settings
+// from the URL, `run` on load, no empty parameter; sharp features (the fandisk gallery entry:
+// corners, feature edges drawn over the surface and through the cut; the toggle and the edge
+// size in the URL); a cancel during optimization that keeps the mesh (statistics, downloads,
+// the .msh read back by meshio); after a cancel in refinement, the progress line and the
+// viewer agree; every frame draws the whole surface; the progress `fraction` runs from 0 to 1;
+// a time per optimization stage. With DEMO_SCREENSHOT=1 the gallery test writes docs/demo.png.
 // Chromium renders with SwiftShader (no GPU), as in CI.
 //
 // Run by `bash scripts/test.sh demo` (node --test tests/browser/demo.spec.mjs). Not named
