@@ -1,27 +1,69 @@
 #!/usr/bin/env bash
-# Installs what building and testing delmesh needs, and only what is missing: safe to run
-# again and again (scripts/test.sh and scripts/main.sh call it first). One line per step.
+# Installs what delmesh needs, and only what is missing: safe to run again and again. One
+# line per step.
 #
-# Expects a Debian machine with rustup + cargo, node and npm, python3 and apt. Runs as root
-# as it is, or as a user with sudo for the apt step. The first run on a fresh machine takes
-# about 10 minutes (cargo builds wasm-pack and wasm-bindgen-cli); later runs take a second.
+#   bash scripts/setup.sh --for main   what building and serving the demo needs
+#                                      (scripts/main.sh): the wasm32 target and
+#                                      wasm-bindgen-cli; no npm, Debian or python package
+#   bash scripts/setup.sh [--for test] everything a test needs as well (scripts/test.sh):
+#                                      wasm-pack (`wasm-pack test`), chromium and
+#                                      chromium-driver, the X11/OpenGL libraries gmsh's
+#                                      library loads, the npm devDependencies
+#                                      (playwright-core, typescript, vite), python meshio, gmsh
+#
+# Expects a Debian machine with rustup + cargo, node, python3 and apt (npm and apt only for
+# the tests). Runs as root as it is, or as a user with sudo for the apt step. On a fresh
+# machine `--for main` takes about 2-5 minutes (cargo builds wasm-bindgen-cli), `--for test`
+# a few more (wasm-pack, apt, pip); later runs take a second.
 #
 # Installers' own output goes to target/setup-logs/; on failure its tail is printed.
 set -euo pipefail
 
+FOR=test
+while [ $# -gt 0 ]; do
+    case $1 in
+        --for)
+            [ $# -ge 2 ] || { echo "[setup] error: --for needs main or test" >&2; exit 2; }
+            FOR=$2
+            shift 2
+            ;;
+        --for=*)
+            FOR=${1#--for=}
+            shift
+            ;;
+        *)
+            echo "usage: bash scripts/setup.sh [--for main|test]" >&2
+            exit 2
+            ;;
+    esac
+done
+case $FOR in
+    main | test) ;;
+    *) echo "[setup] error: --for $FOR: expected main or test" >&2; exit 2 ;;
+esac
+
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
 
-# Debian packages: wasm-opt (binaryen) for the release wasm package, chromium and its
-# WebDriver for the browser tests; the shared libraries that the pip package gmsh's library
-# loads (OpenGL, X11; gmsh opens the .msh files in tests/msh.rs without a display).
-APT_PACKAGES=(binaryen chromium chromium-driver
-    libgl1 libglu1-mesa libopengl0 libgomp1 libfontconfig1 libxrender1 libxcursor1 libxft2 libxinerama1)
+# Debian packages, tests only: chromium and its WebDriver for the browser tests; the shared
+# libraries that the pip package gmsh's library loads (OpenGL, X11; gmsh opens the .msh
+# files in tests/msh.rs without a display).
+APT_PACKAGES=()
+if [ "$FOR" = test ]; then
+    APT_PACKAGES+=(chromium chromium-driver
+        libgl1 libglu1-mesa libopengl0 libgomp1 libfontconfig1 libxrender1 libxcursor1 libxft2 libxinerama1)
+fi
+# wasm-opt (binaryen) only when the wasm-pack release profile runs it (Cargo.toml disables it
+# today: Debian's binaryen 108 breaks wasm-bindgen's externref table, DEVELOPERS.md).
+if ! grep -Eq '^wasm-opt *= *false' Cargo.toml; then
+    APT_PACKAGES+=(binaryen)
+fi
 
 LOG_DIR="target/setup-logs"
 START=$SECONDS
-
 say() { echo "[setup] $*"; }
+say "for $FOR"
+
 die() {
     echo "[setup] error: $*" >&2
     exit 1
@@ -65,12 +107,14 @@ fi
 
 # --- Debian packages ------------------------------------------------------------------------
 missing=()
-for p in "${APT_PACKAGES[@]}"; do
+for p in "${APT_PACKAGES[@]+"${APT_PACKAGES[@]}"}"; do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
         missing+=("$p")
     fi
 done
-if [ ${#missing[@]} -eq 0 ]; then
+if [ ${#APT_PACKAGES[@]} -eq 0 ]; then
+    say "debian packages: none needed"
+elif [ ${#missing[@]} -eq 0 ]; then
     say "debian packages ${APT_PACKAGES[*]}: present"
 else
     say "installing debian packages: ${missing[*]} (apt-get update first, ~1-2 min)"
@@ -78,24 +122,27 @@ else
     run_logged apt-install as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y "${missing[@]}"
 fi
 
-# --- wasm-pack ------------------------------------------------------------------------------
-if command -v wasm-pack >/dev/null 2>&1; then
+# --- wasm-pack (tests only: `wasm-pack test`; the package is built without it) ---------------
+if [ "$FOR" = main ]; then
+    :
+elif command -v wasm-pack >/dev/null 2>&1; then
     say "wasm-pack: present ($(wasm-pack --version))"
 else
-    say "installing wasm-pack (first run only, ~4 min)"
+    say "installing wasm-pack (first run only, ~2-4 min)"
     run_logged wasm-pack cargo install wasm-pack --locked
 fi
 
 # --- wasm-bindgen-cli -----------------------------------------------------------------------
 # wasm-bindgen-cli must have exactly the version of the wasm-bindgen crate in Cargo.lock.
-# Installed here, on PATH, wasm-pack uses it instead of trying to download a prebuilt one.
+# scripts/build-wasm.sh runs it; on PATH, `wasm-pack test` uses it (and its test runner)
+# instead of trying to download a prebuilt one.
 BINDGEN_VERSION=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
 [ -n "$BINDGEN_VERSION" ] || die "no wasm-bindgen entry in Cargo.lock"
 if [ "$(wasm-bindgen --version 2>/dev/null || true)" = "wasm-bindgen $BINDGEN_VERSION" ] \
     && command -v wasm-bindgen-test-runner >/dev/null 2>&1; then
     say "wasm-bindgen-cli $BINDGEN_VERSION: present"
 else
-    say "installing wasm-bindgen-cli $BINDGEN_VERSION (first run only, ~5 min)"
+    say "installing wasm-bindgen-cli $BINDGEN_VERSION (first run only, ~2-5 min)"
     # Its own Cargo.lock first; if the registry lacks a version locked there, let cargo
     # resolve (as wasm-pack itself would).
     mkdir -p "$LOG_DIR"
@@ -107,6 +154,13 @@ fi
 
 # --- npm ------------------------------------------------------------------------------------
 command -v node >/dev/null 2>&1 || die "node not found: install Node.js 20.19 or later"
+# Building and serving need node alone (wasm-pack, scripts/prepack.mjs, scripts/serve.mjs use
+# no npm package); the npm devDependencies are the tests' (playwright-core, typescript, vite).
+if [ "$FOR" = main ]; then
+    say "npm packages: not needed to build and serve (the tests install them)"
+    say "done in $((SECONDS - START)) s"
+    exit 0
+fi
 command -v npm >/dev/null 2>&1 || die "npm not found: install it with Node.js"
 # Vite 8 (a devDependency, for the browser tests) needs node ^20.19 or >= 22.12.
 node -e '
@@ -123,6 +177,13 @@ if [ -f package.json ] && [ -f package-lock.json ]; then
         say "npm packages: none declared in package.json"
     elif [ -f node_modules/.package-lock.json ] && [ ! package-lock.json -nt node_modules/.package-lock.json ]; then
         say "npm packages: up to date"
+    elif [ -d node_modules ] && npm ls --depth=0 >/dev/null 2>&1; then
+        # A fresh checkout's package-lock.json is newer than an older install that satisfies it.
+        say "npm packages: up to date (npm ls)"
+    elif [ -L node_modules ]; then
+        # npm ci would empty the folder the link points to (another checkout's) before
+        # replacing the link: never do that.
+        die "node_modules is a link to $(readlink node_modules) whose packages do not match package-lock.json: run npm ci there, or remove the link"
     else
         say "installing npm packages (npm ci)"
         run_logged npm-ci npm ci --no-audit --no-fund

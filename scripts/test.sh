@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every test of delmesh (the README's test command; .ci/run calls it): installs what is
-# missing (scripts/setup.sh), then runs each stage in order and stops at the first failure.
+# missing, tests' tools included (scripts/setup.sh --for test), then runs each stage in order and stops at the first failure.
 #
 # `bash scripts/test.sh` runs every stage; `bash scripts/test.sh js browser` runs only the named
 # stages (after setup, which always runs: each stage relies on it for its tools).
@@ -41,7 +41,7 @@ trap on_exit EXIT
 # --- stages ---------------------------------------------------------------------------------
 
 stage_setup() {
-    bash scripts/setup.sh
+    bash scripts/setup.sh --for test
 }
 
 # Native unit and integration tests. The test profile in Cargo.toml is optimised already.
@@ -67,7 +67,7 @@ stage_wasm_browser() {
     wasm-pack test --headless --chrome --chromedriver /usr/bin/chromedriver --release -- --test wasm_browser
 }
 
-# The npm package's wasm: wasm-pack into pkg/ (package.json "build").
+# The npm package's wasm: scripts/build-wasm.sh into pkg/ (package.json "build").
 PKG_BUILT=0
 stage_npm_build() {
     npm run --silent build
@@ -103,11 +103,22 @@ stage_browser() {
 # The demo page (www/) in headless Chromium, served as scripts/main.sh serves it: a sphere
 # run and its statistics, pixels and downloads, the cut view, a long run past 500k tetrahedra
 # with no main-thread task over 100 ms and Cancel acknowledged within 200 ms, no stale state,
-# the layout at 1400x900, the gallery, a bad function, a broken file, settings from the URL, a
-# million tetrahedra (tests/browser/demo.spec.mjs; screenshots in target/demo-screenshots/).
+# the layout at 1400x900, the gallery (under 10 s an entry), a bad function, a broken file,
+# settings from the URL, a million tetrahedra, a cancel during optimization that keeps the
+# mesh (tests/browser/demo.spec.mjs; screenshots in target/demo-screenshots/; with
+# DEMO_SCREENSHOT=1 it rewrites the README's picture, docs/demo.png).
 stage_demo() {
     need_pkg
     node --test tests/browser/demo.spec.mjs
+}
+
+# The code blocks of README.md and docs/*.md marked `js runnable` or `sh runnable`, run with
+# node against pkg/ and with the release CLI (tests/docs/blocks.test.mjs); the `ts` blocks are
+# compiled by the js stage (tests/js/pack.test.mjs).
+stage_docs() {
+    need_pkg
+    cargo build --release --quiet --bin delmesh
+    node --test tests/docs/
 }
 
 # Every fuzz target briefly (fuzz/README.md): 3 s each with the seeded mutation engine, which
@@ -131,7 +142,7 @@ stage_selected() {
 }
 
 SELECTED=("$@")
-STAGES=(native wasm_build wasm_node wasm_browser npm_build js browser demo fuzz)
+STAGES=(native wasm_build wasm_node wasm_browser npm_build js browser demo docs fuzz)
 for s in "${SELECTED[@]}"; do
     case " ${STAGES[*]} " in
         *" $s "*) ;;
@@ -139,15 +150,16 @@ for s in "${SELECTED[@]}"; do
     esac
 done
 
-run_stage setup "install missing tools (scripts/setup.sh)"
+run_stage setup "install missing tools (scripts/setup.sh --for test)"
 if stage_selected native; then run_stage native "cargo test (native unit and integration tests)"; fi
 if stage_selected wasm_build; then run_stage wasm_build "cargo build --lib --target wasm32-unknown-unknown --release"; fi
 if stage_selected wasm_node; then run_stage wasm_node "wasm-pack test --node --release -- --test wasm (tests/wasm.rs in node)"; fi
 if stage_selected wasm_browser; then run_stage wasm_browser "wasm-pack test --headless --chrome (tests/wasm_browser.rs in Chromium)"; fi
-if stage_selected npm_build; then run_stage npm_build "npm run build (wasm-pack build --target web into pkg/)"; fi
+if stage_selected npm_build; then run_stage npm_build "npm run build (scripts/build-wasm.sh: cargo for wasm32, wasm-bindgen into pkg/)"; fi
 if stage_selected js; then run_stage js "node --test tests/js/ (JavaScript API, worker_threads, native vs wasm, npm pack, tsc)"; fi
 if stage_selected browser; then run_stage browser "node --test tests/browser/ (packed package and Vite app in Chromium)"; fi
 if stage_selected demo; then run_stage demo "node --test tests/browser/demo.spec.mjs (the demo page in Chromium)"; fi
+if stage_selected docs; then run_stage docs "node --test tests/docs/ (the runnable code blocks of README.md and docs/)"; fi
 if stage_selected fuzz; then run_stage fuzz "bash scripts/fuzz.sh 3 (every fuzz target, 3 s each)"; fi
 
 echo
