@@ -264,7 +264,7 @@ fn nrrd(fields: &str, data: &[u8]) -> Vec<u8> {
 /// `nv` vertices, and every triangle's vertex is used.
 fn assert_triangles(m: &TriangleMesh, verts: &[[f64; 3]], tris: &[[u32; 3]], nv: usize) {
     assert_eq!(m.triangles.len(), tris.len(), "triangle count");
-    assert_eq!(m.patches.len(), tris.len(), "one patch per triangle");
+    assert!(m.patches.is_empty() || m.patches.len() == tris.len(), "one patch per triangle, or none");
     assert_eq!(m.vertices.len(), nv, "vertex count");
     for (k, (got, want)) in m.triangles.iter().zip(tris).enumerate() {
         for c in 0..3 {
@@ -340,7 +340,7 @@ fn off_cube_all_variants() {
         let want: Vec<DVec3> = v.iter().map(|p| DVec3::from_array(*p)).collect();
         assert_eq!(m.vertices, want, "{variant}");
         assert_eq!(m.triangles, t, "{variant}");
-        assert_eq!(m.patches, vec![0; 12]);
+        assert!(m.patches.is_empty(), "OFF has no face ids");
         assert_closed_oriented(&m);
         assert_eq!(
             detect_surface_format(&off_cube(variant), None),
@@ -395,7 +395,7 @@ fn stl_ascii_and_binary_merge_36_records_into_8_vertices() {
     two.extend_from_slice(&stl_ascii(&t[6..]));
     let m = read_stl(&two).unwrap();
     assert_triangles(&m, &v, &t, 8);
-    assert_eq!(m.patches, [vec![0; 6], vec![1; 6]].concat());
+    assert_eq!(m.patches, [vec![1; 6], vec![2; 6]].concat(), "solids are numbered from 1");
 
     // Empty solid.
     assert!(read_stl(b"solid empty\nendsolid empty\n")
@@ -417,7 +417,7 @@ fn obj_polygons_negative_indices_and_groups() {
     );
     assert_eq!(m.triangles, t);
     // `g bottom`, `g top`, `g sides` in order of first use; usemtl does not split.
-    assert_eq!(m.patches, vec![0, 0, 1, 1, 2, 2, 2, 2, 2, 2, 2, 2]);
+    assert_eq!(m.patches, vec![1, 1, 2, 2, 3, 3, 3, 3, 3, 3, 3, 3], "groups are numbered from 1");
     assert_closed_oriented(&m);
     assert_eq!(
         detect_surface_format(&bytes, None),
@@ -427,7 +427,9 @@ fn obj_polygons_negative_indices_and_groups() {
     // A group name coming back reuses its id; faces before any group form group "".
     let s =
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\ng a\nf 1 2 4\ng b\nf 1 3 4\ng a\nf 2 3 4\n";
-    assert_eq!(read_obj(s.as_bytes()).unwrap().patches, vec![0, 1, 2, 1]);
+    assert_eq!(read_obj(s.as_bytes()).unwrap().patches, vec![1, 2, 3, 2]);
+    let (_, names) = delmesh::io::readers::read_obj_named(s.as_bytes()).unwrap();
+    assert_eq!(names, vec![(2, "a".to_string()), (3, "b".to_string())], "the group with the empty name has none");
     // Forward references are allowed.
     let s = "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n";
     assert_eq!(read_obj(s.as_bytes()).unwrap().triangles, vec![[0, 1, 2]]);

@@ -8,7 +8,8 @@ use crate::geometry::DVec3;
 
 /// An indexed triangle surface as read from a file: vertex positions, triangles (indices into
 /// `vertices`, counter-clockwise seen from outside when the file is consistently oriented)
-/// and one patch id per triangle (0 when the format has none).
+/// and one patch id per triangle (none, an empty vector, when the format has no groups: the
+/// ids given are a CAD model's faces, kept as the output's patches).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TriangleMesh {
     /// Vertex positions.
@@ -18,6 +19,10 @@ pub struct TriangleMesh {
     /// Patch id per triangle.
     pub patches: Vec<i32>,
 }
+
+/// Names of patches (or subdomains): `(id, name)` pairs sorted by id, ids without a name left
+/// out (e.g. OBJ groups, STL solids, JavaScript `surface.patchNames`).
+pub type PatchNames = Vec<(i32, String)>;
 
 /// A polyline: a sequence of points, closed when its first and last points are equal (the
 /// feature curves of a domain: creases, user polylines).

@@ -22,8 +22,10 @@
 //! vertices); [`weld`] merges within a tolerance. Triangles that merging makes degenerate (a
 //! repeated index) are kept, for the domain to report: [`degenerate_triangles`] lists them.
 //! Coordinates must be finite and within `±1e30` (the crate's `MAX_COORDINATE`). Indices
-//! out of range are errors. Patch ids are 0 unless the format has groups (STL solids, OBJ
-//! groups).
+//! out of range are errors. Patch ids (a CAD model's faces) come from the formats' groups:
+//! ASCII STL solids and OBJ `g`/`o` groups numbered from 1 in order of first appearance, a PLY
+//! face property `patch`; [`read_surface_named`] also gives the groups' names. Without groups
+//! a mesh's `patches` is empty.
 //!
 //! # Images
 //!
@@ -73,16 +75,16 @@ mod voxels;
 
 pub use inr::read_inr;
 pub use nrrd::read_nrrd;
-pub use obj::read_obj;
+pub use obj::{read_obj, read_obj_named};
 pub use off::read_off;
 pub use ply::read_ply;
 pub use polylines::read_polylines;
-pub use stl::read_stl;
+pub use stl::{read_stl, read_stl_named};
 pub use weld::{degenerate_triangles, merge_exact, weld};
 
 use crate::model::image::Image3;
 use crate::io::ReadError;
-use crate::model::TriangleMesh;
+use crate::model::{PatchNames, TriangleMesh};
 use gzip::is_gzip;
 use text::{empty_file, lines, Tokens};
 
@@ -251,6 +253,15 @@ pub fn read_surface(
     bytes: &[u8],
     format: Option<SurfaceFormat>,
 ) -> Result<TriangleMesh, ReadError> {
+    read_surface_named(bytes, format).map(|(m, _)| m)
+}
+
+/// As [`read_surface`], with the names of the patches the file gives (OBJ groups, ASCII STL
+/// solids).
+///
+/// # Errors
+/// As [`read_surface`].
+pub fn read_surface_named(bytes: &[u8], format: Option<SurfaceFormat>) -> Result<(TriangleMesh, PatchNames), ReadError> {
     let format =
         match format.or_else(|| detect_surface_format(bytes, None)) {
             Some(f) => f,
@@ -270,10 +281,10 @@ pub fn read_surface(
             }
         };
     match format {
-        SurfaceFormat::Off => read_off(bytes),
-        SurfaceFormat::Stl => read_stl(bytes),
-        SurfaceFormat::Obj => read_obj(bytes),
-        SurfaceFormat::Ply => read_ply(bytes),
+        SurfaceFormat::Off => read_off(bytes).map(|m| (m, Vec::new())),
+        SurfaceFormat::Stl => read_stl_named(bytes),
+        SurfaceFormat::Obj => read_obj_named(bytes),
+        SurfaceFormat::Ply => read_ply(bytes).map(|m| (m, Vec::new())),
     }
 }
 

@@ -8,7 +8,8 @@
 //!   references are allowed).
 //! * Patch ids come from groups: each distinct name given by `g` (the names of a `g` line
 //!   joined by one space) or `o` gets an id, in the order in which the names first carry a
-//!   face, starting at 0; faces before any `g`/`o` form the group with the empty name. `o`
+//!   face, starting at 1; faces before any `g`/`o` form the group with the empty name (which
+//!   has no name: [`read_obj_named`] gives the others' names). `o`
 //!   and `g` share one namespace, each statement replacing the current name. `usemtl` does
 //!   not change the patch (materials describe appearance, not the surfaces of a domain).
 //! * Every other statement whose keyword is a plain word (`vt`, `vn`, `s`, `l`, `mtllib`,
@@ -23,7 +24,7 @@ use super::text::{
 use super::weld::merged_mesh;
 use crate::geometry::DVec3;
 use crate::io::ReadError;
-use crate::model::TriangleMesh;
+use crate::model::{PatchNames, TriangleMesh};
 use std::collections::HashMap;
 
 const F: &str = "OBJ";
@@ -41,6 +42,15 @@ pub(crate) fn is_keyword(t: &[u8]) -> bool {
 /// coordinates or one that is not a finite number, a face has fewer than 3 vertices, or an
 /// index is 0, not an integer, or out of range.
 pub fn read_obj(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
+    read_obj_named(bytes).map(|(m, _)| m)
+}
+
+/// As [`read_obj`], with the names of the groups (id and name; the group with the empty
+/// name, faces before any `g`/`o`, has none).
+///
+/// # Errors
+/// As [`read_obj`].
+pub fn read_obj_named(bytes: &[u8]) -> Result<(TriangleMesh, PatchNames), ReadError> {
     if bytes.is_empty() {
         return Err(empty_file(F));
     }
@@ -65,98 +75,19 @@ pub fn read_obj(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
         match kw {
             b"v" => {
                 statements += 1;
-                let mut c = [0.0; 3];
-                for (j, cj) in c.iter_mut().enumerate() {
-                    let tok = toks.next().ok_or_else(|| {
-                        at_line(
-                            F,
-                            ln,
-                            format!("vertex with {j} coordinates; 'v' needs x y z"),
-                        )
-                    })?;
-                    *cj = parse_f64(tok).ok_or_else(|| {
-                        at_line(
-                            F,
-                            ln,
-                            format!("vertex coordinate '{}' is not a number", show(tok)),
-                        )
-                    })?;
-                }
-                let p = DVec3::from_array(c);
-                if let Some(why) = bad_point(p) {
-                    return Err(at_line(F, ln, why));
-                }
                 if vertices.len() >= u32::MAX as usize {
                     return Err(at_line(F, ln, "more than 2^32 - 1 vertices"));
                 }
-                vertices.push(p);
+                vertices.push(vertex(&mut toks, ln)?);
             }
             b"f" | b"fo" => {
                 statements += 1;
-                poly.clear();
-                for tok in toks {
-                    let head = tok.split(|&c| c == b'/').next().unwrap_or(tok);
-                    let i = parse_i64(head).ok_or_else(|| {
-                        at_line(
-                            F,
-                            ln,
-                            format!(
-                                "face vertex '{}' does not start with an integer index",
-                                show(tok)
-                            ),
-                        )
-                    })?;
-                    let idx = if i > 0 {
-                        let i = i as u64;
-                        if max_ref.is_none_or(|(m, _)| m < i) {
-                            max_ref = Some((i, ln));
-                        }
-                        if i > u32::MAX as u64 {
-                            return Err(at_line(
-                                F,
-                                ln,
-                                format!("vertex index {i} is out of range"),
-                            ));
-                        }
-                        (i - 1) as u32
-                    } else if i < 0 {
-                        let back = i.unsigned_abs();
-                        if back > vertices.len() as u64 {
-                            return Err(at_line(
-                                F,
-                                ln,
-                                format!(
-                                    "relative vertex index {i} is out of range: only {} vertices are defined before this line",
-                                    vertices.len()
-                                ),
-                            ));
-                        }
-                        (vertices.len() as u64 - back) as u32
-                    } else {
-                        return Err(at_line(
-                            F,
-                            ln,
-                            "vertex index 0: OBJ indices start at 1 (or -1 for the last vertex)",
-                        ));
-                    };
-                    poly.push(idx);
-                }
-                if poly.len() < 3 {
-                    return Err(at_line(
-                        F,
-                        ln,
-                        format!("face with {} vertices; a face needs at least 3", poly.len()),
-                    ));
-                }
-                let id = match group_id {
-                    Some(id) => id,
-                    None => {
-                        let next = groups.len() as i32;
-                        let id = *groups.entry(group.clone()).or_insert(next);
-                        group_id = Some(id);
-                        id
-                    }
-                };
+                face(toks, ln, vertices.len(), &mut poly, &mut max_ref)?;
+                // Groups are numbered from 1 in the order in which they first carry a face.
+                let id = *group_id.get_or_insert_with(|| {
+                    let next = groups.len() as i32 + 1;
+                    *groups.entry(group.clone()).or_insert(next)
+                });
                 fan_polygon(&poly, &mut triangles, &mut polygons);
                 patches.resize(triangles.len(), id);
             }
@@ -172,37 +103,78 @@ pub fn read_obj(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
                 group_id = groups.get(&group).copied();
             }
             kw if is_keyword(kw) => {}
-            kw => {
-                return Err(at_line(
-                    F,
-                    ln,
-                    format!(
-                        "'{}' is not an OBJ statement: is this an OBJ file?",
-                        show(kw)
-                    ),
-                ))
-            }
+            kw => return Err(at_line(F, ln, format!("'{}' is not an OBJ statement: is this an OBJ file?", show(kw)))),
         }
     }
     if statements == 0 {
-        return Err(at_line(
-            F,
-            1,
-            "no 'v', 'f', 'g' or 'o' statement: is this an OBJ file?",
-        ));
+        return Err(at_line(F, 1, "no 'v', 'f', 'g' or 'o' statement: is this an OBJ file?"));
     }
     if let Some((i, ln)) = max_ref {
         if i > vertices.len() as u64 {
-            return Err(at_line(
-                F,
-                ln,
-                format!(
-                    "vertex index {i} is out of range: the file defines {} vertices",
-                    vertices.len()
-                ),
-            ));
+            return Err(at_line(F, ln, format!("vertex index {i} is out of range: the file defines {} vertices", vertices.len())));
         }
     }
     retriangulate(&vertices, &mut triangles, &polygons);
-    Ok(merged_mesh(&vertices, &triangles, patches))
+    let mut names: PatchNames =
+        groups.into_iter().filter(|(n, _)| !n.is_empty()).map(|(n, id)| (id, String::from_utf8_lossy(&n).into_owned())).collect();
+    names.sort_unstable();
+    Ok((merged_mesh(&vertices, &triangles, patches), names))
+}
+
+/// The point of a `v` statement (its first three coordinates).
+fn vertex<'a>(toks: &mut impl Iterator<Item = &'a [u8]>, ln: usize) -> Result<DVec3, ReadError> {
+    let mut c = [0.0; 3];
+    for (j, cj) in c.iter_mut().enumerate() {
+        let tok = toks.next().ok_or_else(|| at_line(F, ln, format!("vertex with {j} coordinates; 'v' needs x y z")))?;
+        *cj = parse_f64(tok).ok_or_else(|| at_line(F, ln, format!("vertex coordinate '{}' is not a number", show(tok))))?;
+    }
+    let p = DVec3::from_array(c);
+    if let Some(why) = bad_point(p) {
+        return Err(at_line(F, ln, why));
+    }
+    Ok(p)
+}
+
+/// The vertex indices (0-based) of an `f` statement into `poly`; `max_ref` keeps the largest
+/// positive index referenced (checked at the end: forward references are allowed).
+fn face<'a>(
+    toks: impl Iterator<Item = &'a [u8]>,
+    ln: usize,
+    defined: usize,
+    poly: &mut Vec<u32>,
+    max_ref: &mut Option<(u64, usize)>,
+) -> Result<(), ReadError> {
+    poly.clear();
+    for tok in toks {
+        let head = tok.split(|&c| c == b'/').next().unwrap_or(tok);
+        let i = parse_i64(head)
+            .ok_or_else(|| at_line(F, ln, format!("face vertex '{}' does not start with an integer index", show(tok))))?;
+        let idx = if i > 0 {
+            let i = i as u64;
+            if max_ref.is_none_or(|(m, _)| m < i) {
+                *max_ref = Some((i, ln));
+            }
+            if i > u32::MAX as u64 {
+                return Err(at_line(F, ln, format!("vertex index {i} is out of range")));
+            }
+            (i - 1) as u32
+        } else if i < 0 {
+            let back = i.unsigned_abs();
+            if back > defined as u64 {
+                return Err(at_line(
+                    F,
+                    ln,
+                    format!("relative vertex index {i} is out of range: only {defined} vertices are defined before this line"),
+                ));
+            }
+            (defined as u64 - back) as u32
+        } else {
+            return Err(at_line(F, ln, "vertex index 0: OBJ indices start at 1 (or -1 for the last vertex)"));
+        };
+        poly.push(idx);
+    }
+    if poly.len() < 3 {
+        return Err(at_line(F, ln, format!("face with {} vertices; a face needs at least 3", poly.len())));
+    }
+    Ok(())
 }

@@ -67,93 +67,25 @@ pub fn read_off(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
         return Err(empty_file(F));
     }
     let mut t = Tokens::new(bytes, 1, true);
-    let first = t
-        .next_token()
-        .ok_or_else(|| at_line(F, t.line(), "the file holds only comments and blanks"))?;
-    let nv = if let Some((has_n, is_4d)) = off_keyword(first) {
-        if is_4d {
-            return Err(at_line(
-                F,
-                t.line(),
-                "4D OFF (4OFF) is not supported: only 3D surfaces",
-            ));
-        }
-        if has_n {
-            let d = count(&mut t, "dimension of nOFF")?;
-            if d != 3 {
-                return Err(at_line(
-                    F,
-                    t.line(),
-                    format!("nOFF of dimension {d}: only 3 is supported"),
-                ));
-            }
-        }
-        let tok_line = t.line();
-        let next = t.next_token();
-        if next.is_some_and(|n| n.eq_ignore_ascii_case(b"BINARY")) {
-            return Err(at_line(
-                F,
-                tok_line,
-                "binary OFF is not supported: convert the file to ASCII OFF",
-            ));
-        }
-        let tok = next.ok_or_else(|| at_line(F, t.line(), "file ends before the vertex count"))?;
-        parse_u64(tok).ok_or_else(|| {
-            at_line(
-                F,
-                t.line(),
-                format!(
-                    "the vertex count is '{}', not a non-negative integer",
-                    show(tok)
-                ),
-            )
-        })?
-    } else {
-        parse_u64(first).ok_or_else(|| {
-            at_line(
-                F,
-                t.line(),
-                format!(
-                    "'{}' is neither the OFF keyword nor a vertex count: is this an OFF file?",
-                    show(first)
-                ),
-            )
-        })?
-    };
+    let nv = header(&mut t)?;
     let nf = count(&mut t, "face count")?;
     if t.more_on_line() {
         count(&mut t, "edge count")?;
     }
     t.skip_line();
     if nv > u32::MAX as u64 {
-        return Err(at_line(
-            F,
-            t.line(),
-            format!("{nv} vertices: more than 2^32 - 1 are not supported"),
-        ));
+        return Err(at_line(F, t.line(), format!("{nv} vertices: more than 2^32 - 1 are not supported")));
     }
-    let nv32 = nv as u32;
-
     // Capacities from the bytes that remain, never from the declared counts alone: a vertex
     // takes at least 6 bytes ("0 0 0\n"), a face at least 8.
     let mut vertices = Vec::with_capacity((nv as usize).min(bytes.len() / 6));
     for i in 0..nv {
         let mut c = [0.0f64; 3];
         for cj in &mut c {
-            let tok = t.next_token().ok_or_else(|| {
-                at_line(
-                    F,
-                    t.line(),
-                    format!("file ends after {i} of the {nv} vertices declared in the header"),
-                )
-            })?;
-            *cj = parse_f64(tok).ok_or_else(|| {
-                at_line(
-                    F,
-                    t.line(),
-                    format!("vertex {i}: '{}' is not a number", show(tok)),
-                )
-            })?;
+            let tok = t
+                .next_token()
+                .ok_or_else(|| at_line(F, t.line(), format!("file ends after {i} of the {nv} vertices declared in the header")))?;
+            *cj = parse_f64(tok).ok_or_else(|| at_line(F, t.line(), format!("vertex {i}: '{}' is not a number", show(tok))))?;
         }
         let p = DVec3::from_array(c);
         if let Some(why) = bad_point(p) {
@@ -166,65 +98,65 @@ pub fn read_off(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
     let mut polygons: super::text::Polygons = Vec::new();
     let mut poly: Vec<u32> = Vec::new();
     for f in 0..nf {
-        let tok = t.next_token().ok_or_else(|| {
-            at_line(
-                F,
-                t.line(),
-                format!("file ends after {f} of the {nf} faces declared in the header"),
-            )
-        })?;
-        let k = parse_u64(tok).ok_or_else(|| {
-            at_line(
-                F,
-                t.line(),
-                format!(
-                    "face {f}: the vertex count '{}' is not a non-negative integer",
-                    show(tok)
-                ),
-            )
-        })?;
-        if k < 3 {
-            return Err(at_line(
-                F,
-                t.line(),
-                format!("face {f} has {k} vertices; a face needs at least 3"),
-            ));
-        }
-        poly.clear();
-        for j in 0..k {
-            let tok = t.next_token().ok_or_else(|| {
-                at_line(
-                    F,
-                    t.line(),
-                    format!("file ends inside face {f} ({j} of its {k} indices)"),
-                )
-            })?;
-            let idx = parse_u64(tok).ok_or_else(|| {
-                at_line(
-                    F,
-                    t.line(),
-                    format!(
-                        "face {f}: index '{}' is not a non-negative integer",
-                        show(tok)
-                    ),
-                )
-            })?;
-            if idx >= nv {
-                return Err(at_line(
-                    F,
-                    t.line(),
-                    format!("face {f}: vertex index {idx} is out of range (the file has {nv} vertices, numbered from 0)"),
-                ));
-            }
-            poly.push(idx as u32);
-        }
+        face(&mut t, f, nf, nv, &mut poly)?;
         fan_polygon(&poly, &mut triangles, &mut polygons);
         t.skip_line();
     }
-    debug_assert!(vertices.len() == nv32 as usize);
-    let patches = vec![0; triangles.len()];
+    debug_assert!(vertices.len() as u64 == nv);
     retriangulate(&vertices, &mut triangles, &polygons);
-    Ok(merged_mesh(&vertices, &triangles, patches))
+    // OFF has no face ids.
+    Ok(merged_mesh(&vertices, &triangles, Vec::new()))
+}
+
+/// The header up to the vertex count: the optional keyword (`OFF` and its variants, `nOFF`
+/// with its dimension), then the vertex count.
+fn header(t: &mut Tokens) -> Result<u64, ReadError> {
+    let first = t.next_token().ok_or_else(|| at_line(F, t.line(), "the file holds only comments and blanks"))?;
+    let Some((has_n, is_4d)) = off_keyword(first) else {
+        return parse_u64(first).ok_or_else(|| {
+            at_line(F, t.line(), format!("'{}' is neither the OFF keyword nor a vertex count: is this an OFF file?", show(first)))
+        });
+    };
+    if is_4d {
+        return Err(at_line(F, t.line(), "4D OFF (4OFF) is not supported: only 3D surfaces"));
+    }
+    if has_n {
+        let d = count(t, "dimension of nOFF")?;
+        if d != 3 {
+            return Err(at_line(F, t.line(), format!("nOFF of dimension {d}: only 3 is supported")));
+        }
+    }
+    let tok_line = t.line();
+    let next = t.next_token();
+    if next.is_some_and(|n| n.eq_ignore_ascii_case(b"BINARY")) {
+        return Err(at_line(F, tok_line, "binary OFF is not supported: convert the file to ASCII OFF"));
+    }
+    let tok = next.ok_or_else(|| at_line(F, t.line(), "file ends before the vertex count"))?;
+    parse_u64(tok).ok_or_else(|| at_line(F, t.line(), format!("the vertex count is '{}', not a non-negative integer", show(tok))))
+}
+
+/// Face `f` (of `nf`) into `poly`: its vertex count, then that many indices below `nv`.
+fn face(t: &mut Tokens, f: u64, nf: u64, nv: u64, poly: &mut Vec<u32>) -> Result<(), ReadError> {
+    let tok = t.next_token().ok_or_else(|| at_line(F, t.line(), format!("file ends after {f} of the {nf} faces declared in the header")))?;
+    let k = parse_u64(tok)
+        .ok_or_else(|| at_line(F, t.line(), format!("face {f}: the vertex count '{}' is not a non-negative integer", show(tok))))?;
+    if k < 3 {
+        return Err(at_line(F, t.line(), format!("face {f} has {k} vertices; a face needs at least 3")));
+    }
+    poly.clear();
+    for j in 0..k {
+        let tok = t.next_token().ok_or_else(|| at_line(F, t.line(), format!("file ends inside face {f} ({j} of its {k} indices)")))?;
+        let idx = parse_u64(tok).ok_or_else(|| at_line(F, t.line(), format!("face {f}: index '{}' is not a non-negative integer", show(tok))))?;
+        if idx >= nv {
+            return Err(at_line(
+                F,
+                t.line(),
+                format!("face {f}: vertex index {idx} is out of range (the file has {nv} vertices, numbered from 0)"),
+            ));
+        }
+        poly.push(idx as u32);
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -12,7 +12,10 @@
 //!   vertex count.
 //! * Every other property and element (normals, colors, `edge`, `material`, ...) is read
 //!   and skipped by its declared size, lists by their own counts, so the data stays aligned.
-//!   Bytes after the last element are ignored. All triangles get patch 0.
+//!   Bytes after the last element are ignored.
+//! * A face property `patch` (a scalar of an integer type) is the face id of the face's
+//!   triangles (a CAD model's faces: kept as the output's patches); without it the triangles
+//!   carry no id.
 //!
 //! Declared element counts are checked against the bytes that remain (each instance takes
 //! at least the size of its scalars and list counts in binary, 2 bytes per property in
@@ -348,19 +351,15 @@ impl Cursor<'_> {
 /// file is empty, the header is malformed (unknown type or format, property before element,
 /// no `end_header`), `vertex` lacks `x y z` or `face` lacks `vertex_indices`, a declared count
 /// does not fit in the remaining data, the data ends early, a coordinate is not a finite
-/// number, a face has fewer than 3 vertices, or an index is out of range.
+/// number, a face has fewer than 3 vertices, an index is out of range, or a face's `patch` is
+/// not an integer from 0 to 10^9.
 pub fn read_ply(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
     if bytes.is_empty() {
         return Err(empty_file(F));
     }
     let h = parse_header(bytes)?;
     let data = &bytes[h.data..];
-    let bin = |big| Cursor::Binary {
-        b: bytes,
-        pos: h.data,
-        last: h.data,
-        big,
-    };
+    let bin = |big| Cursor::Binary { b: bytes, pos: h.data, last: h.data, big };
     // The first `vertex` and the first `face` element; others of the same name are skipped.
     let vi = h
         .elements
@@ -370,163 +369,196 @@ pub fn read_ply(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
     let fi = h.elements.iter().position(|e| e.name == b"face");
     let nv = h.elements[vi].count;
     if nv > 0 && h.elements[vi].props.is_empty() {
-        return Err(at_line(
-            F,
-            h.elements[vi].line,
-            "element 'vertex' has no properties",
-        ));
+        return Err(at_line(F, h.elements[vi].line, "element 'vertex' has no properties"));
     }
     if nv > u32::MAX as u64 {
-        return Err(at_line(
-            F,
-            h.data_line - 1,
-            format!("{nv} vertices: more than 2^32 - 1 are not supported"),
-        ));
+        return Err(at_line(F, h.data_line - 1, format!("{nv} vertices: more than 2^32 - 1 are not supported")));
     }
     let mut cur = match h.encoding {
         Encoding::Ascii => Cursor::Ascii(Tokens::new(data, h.data_line, false)),
         Encoding::Little => bin(false),
         Encoding::Big => bin(true),
     };
-    let mut vertices: Vec<DVec3> = Vec::new();
-    let mut triangles: Vec<[u32; 3]> = Vec::new();
-    let mut polygons: super::text::Polygons = Vec::new();
-    let mut poly: Vec<u32> = Vec::new();
+    let mut r = Reading { nv, ..Default::default() };
     for (ei, el) in h.elements.iter().enumerate() {
         if el.props.is_empty() || el.count == 0 {
             continue;
         }
-        let name = show(&el.name);
-        let find = |n: &[u8]| el.props.iter().position(|(pn, _)| pn == n);
-        let xyz = if ei == vi {
-            let mut idx = [0usize; 3];
-            for (k, axis) in [&b"x"[..], b"y", b"z"].into_iter().enumerate() {
-                idx[k] = match find(axis) {
-                    Some(i) if matches!(el.props[i].1, Prop::Scalar(_)) => i,
-                    _ => {
-                        return Err(at_line(
-                            F,
-                            el.line,
-                            format!("element 'vertex' has no scalar property '{}'", show(axis)),
-                        ))
-                    }
-                };
-            }
-            Some(idx)
-        } else {
-            None
+        let roles = Roles {
+            xyz: if ei == vi { Some(xyz_props(el)?) } else { None },
+            list: if Some(ei) == fi { Some(indices_prop(el)?) } else { None },
+            patch: if Some(ei) == fi { patch_prop(el)? } else { None },
         };
-        let list =
-            if Some(ei) == fi {
-                match find(b"vertex_indices").or_else(|| find(b"vertex_index")) {
-                    Some(i) => match el.props[i].1 {
-                        Prop::List(_, item) if item.is_int() => Some(i),
-                        _ => return Err(at_line(
-                            F,
-                            el.line,
-                            "the face property vertex_indices must be a list of an integer type",
-                        )),
-                    },
-                    None => return Err(at_line(
-                        F,
-                        el.line,
-                        "element 'face' has no list property 'vertex_indices' (or 'vertex_index')",
-                    )),
-                }
-            } else {
-                None
-            };
-        // Check the declared count against the bytes left before allocating anything.
-        let min_size: usize = match cur {
-            Cursor::Ascii(_) => 2 * el.props.len(),
-            Cursor::Binary { .. } => el
-                .props
-                .iter()
-                .map(|(_, p)| match p {
-                    Prop::Scalar(t) => t.size(),
-                    Prop::List(c, _) => c.size(),
-                })
-                .sum(),
-        };
-        let left = cur.remaining(data.len());
-        let slack = matches!(cur, Cursor::Ascii(_)) as u64; // last token without a newline
-        if el
-            .count
-            .checked_mul(min_size as u64)
-            .is_none_or(|need| need > left as u64 + slack)
-        {
-            return Err(cur.err_at(cur.mark(), format!(
-                "element '{name}' declares {} instances of at least {min_size} bytes each, but only {left} bytes of data remain (header line {})",
-                el.count, el.line
-            )));
-        }
+        let min_size = check_count(&cur, el, data.len())?;
         let fixed = el.props.iter().all(|(_, p)| matches!(p, Prop::Scalar(_)));
-        if xyz.is_none() && list.is_none() && fixed {
+        if roles.xyz.is_none() && roles.list.is_none() && fixed {
             if let Cursor::Binary { pos, .. } = &mut cur {
                 *pos += el.count as usize * min_size; // checked above to fit in the data
                 continue;
             }
         }
-        if xyz.is_some() {
-            vertices.reserve(el.count as usize);
+        if roles.xyz.is_some() {
+            r.vertices.reserve(el.count as usize);
         }
         for i in 0..el.count {
-            let start = cur.mark();
-            let mut c = [0.0f64; 3];
-            for (pi, (pname, prop)) in el.props.iter().enumerate() {
-                let what = || format!("{name} {i}, property '{}'", show(pname));
-                match *prop {
-                    Prop::Scalar(ty) => {
-                        let v = cur.value(ty, &what)?;
-                        if let Some(idx) = xyz {
-                            if let Some(k) = idx.iter().position(|&j| j == pi) {
-                                c[k] = v;
-                            }
-                        }
-                    }
-                    Prop::List(cty, ity) => {
-                        let n = cur.value(cty, &what)?;
-                        if n < 0.0 {
-                            return Err(cur.err(format!("{}: negative list length {n}", what())));
-                        }
-                        let n = n as u64;
-                        let is_indices = list == Some(pi);
-                        if is_indices {
-                            if n < 3 {
-                                return Err(cur.err(format!(
-                                    "face {i} has {n} vertices; a face needs at least 3"
-                                )));
-                            }
-                            poly.clear();
-                        }
-                        for _ in 0..n {
-                            let v = cur.value(ity, &what)?;
-                            if is_indices {
-                                if !(v >= 0.0 && v < nv as f64) {
-                                    return Err(cur.err(format!(
-                                        "face {i}: vertex index {v} is out of range (the file has {nv} vertices, numbered from 0)"
-                                    )));
-                                }
-                                poly.push(v as u32);
-                            }
-                        }
-                        if is_indices {
-                            fan_polygon(&poly, &mut triangles, &mut polygons);
-                        }
-                    }
-                }
-            }
-            if xyz.is_some() {
-                let p = DVec3::from_array(c);
-                if let Some(why) = bad_point(p) {
-                    return Err(cur.err_at(start, format!("vertex {i}: {why}")));
-                }
-                vertices.push(p);
-            }
+            r.instance(&mut cur, el, i, &roles)?;
         }
     }
-    debug_assert_eq!(vertices.len() as u64, nv);
-    let patches = vec![0; triangles.len()];
-    retriangulate(&vertices, &mut triangles, &polygons);
-    Ok(merged_mesh(&vertices, &triangles, patches))
+    debug_assert_eq!(r.vertices.len() as u64, nv);
+    retriangulate(&r.vertices, &mut r.triangles, &r.polygons);
+    Ok(merged_mesh(&r.vertices, &r.triangles, r.patches))
+}
+
+/// The indices of the `x y z` properties of the vertex element.
+fn xyz_props(el: &Element) -> Result<[usize; 3], ReadError> {
+    let mut idx = [0usize; 3];
+    for (k, axis) in [&b"x"[..], b"y", b"z"].into_iter().enumerate() {
+        idx[k] = match el.props.iter().position(|(pn, _)| pn == axis) {
+            Some(i) if matches!(el.props[i].1, Prop::Scalar(_)) => i,
+            _ => return Err(at_line(F, el.line, format!("element 'vertex' has no scalar property '{}'", show(axis)))),
+        };
+    }
+    Ok(idx)
+}
+
+/// The index of the face element's `vertex_indices` (or `vertex_index`) list.
+fn indices_prop(el: &Element) -> Result<usize, ReadError> {
+    let find = |n: &[u8]| el.props.iter().position(|(pn, _)| pn == n);
+    match find(b"vertex_indices").or_else(|| find(b"vertex_index")) {
+        Some(i) => match el.props[i].1 {
+            Prop::List(_, item) if item.is_int() => Ok(i),
+            _ => Err(at_line(F, el.line, "the face property vertex_indices must be a list of an integer type")),
+        },
+        None => Err(at_line(F, el.line, "element 'face' has no list property 'vertex_indices' (or 'vertex_index')")),
+    }
+}
+
+/// The index of the face element's `patch` property (a scalar of an integer type), if any.
+fn patch_prop(el: &Element) -> Result<Option<usize>, ReadError> {
+    match el.props.iter().position(|(pn, _)| pn == b"patch") {
+        Some(i) => match el.props[i].1 {
+            Prop::Scalar(t) if t.is_int() => Ok(Some(i)),
+            _ => Err(at_line(F, el.line, "the face property 'patch' (the face id) must be a scalar of an integer type")),
+        },
+        None => Ok(None),
+    }
+}
+
+/// Checks the declared count against the bytes left before allocating anything; returns the
+/// smallest size of one instance (exact for binary elements of scalars only).
+fn check_count(cur: &Cursor, el: &Element, data_len: usize) -> Result<usize, ReadError> {
+    let min_size: usize = match cur {
+        Cursor::Ascii(_) => 2 * el.props.len(),
+        Cursor::Binary { .. } => el
+            .props
+            .iter()
+            .map(|(_, p)| match p {
+                Prop::Scalar(t) => t.size(),
+                Prop::List(c, _) => c.size(),
+            })
+            .sum(),
+    };
+    let left = cur.remaining(data_len);
+    let slack = matches!(cur, Cursor::Ascii(_)) as u64; // last token without a newline
+    if el.count.checked_mul(min_size as u64).is_none_or(|need| need > left as u64 + slack) {
+        return Err(cur.err_at(
+            cur.mark(),
+            format!(
+                "element '{}' declares {} instances of at least {min_size} bytes each, but only {left} bytes of data remain (header line {})",
+                show(&el.name),
+                el.count,
+                el.line
+            ),
+        ));
+    }
+    Ok(min_size)
+}
+
+/// What an element's properties are for: vertex coordinates, face indices, face ids.
+struct Roles {
+    xyz: Option<[usize; 3]>,
+    list: Option<usize>,
+    patch: Option<usize>,
+}
+
+/// The surface as it is read.
+#[derive(Default)]
+struct Reading {
+    nv: u64,
+    vertices: Vec<DVec3>,
+    triangles: Vec<[u32; 3]>,
+    polygons: super::text::Polygons,
+    poly: Vec<u32>,
+    /// One id per triangle when the faces have a `patch` property, else empty.
+    patches: Vec<i32>,
+}
+
+impl Reading {
+    /// Reads instance `i` of element `el`.
+    fn instance(&mut self, cur: &mut Cursor, el: &Element, i: u64, roles: &Roles) -> Result<(), ReadError> {
+        let name = show(&el.name);
+        let start = cur.mark();
+        let mut c = [0.0f64; 3];
+        let mut patch = None;
+        for (pi, (pname, prop)) in el.props.iter().enumerate() {
+            let what = || format!("{name} {i}, property '{}'", show(pname));
+            match *prop {
+                Prop::Scalar(ty) => {
+                    let v = cur.value(ty, &what)?;
+                    if let Some(k) = roles.xyz.and_then(|idx| idx.iter().position(|&j| j == pi)) {
+                        c[k] = v;
+                    }
+                    if roles.patch == Some(pi) {
+                        if !(0.0..=1e9).contains(&v) {
+                            return Err(cur.err(format!("face {i}: patch {v} is not a face id (an integer from 0 to 10^9)")));
+                        }
+                        patch = Some(v as i32);
+                    }
+                }
+                Prop::List(cty, ity) => self.list(cur, i, cty, ity, roles.list == Some(pi), &what)?,
+            }
+        }
+        if let Some(p) = patch {
+            self.patches.resize(self.triangles.len(), p);
+        }
+        if roles.xyz.is_some() {
+            let p = DVec3::from_array(c);
+            if let Some(why) = bad_point(p) {
+                return Err(cur.err_at(start, format!("vertex {i}: {why}")));
+            }
+            self.vertices.push(p);
+        }
+        Ok(())
+    }
+
+    /// Reads a list property; the face's vertex indices (`is_indices`) are triangulated.
+    fn list(&mut self, cur: &mut Cursor, i: u64, cty: Scalar, ity: Scalar, is_indices: bool, what: &dyn Fn() -> String) -> Result<(), ReadError> {
+        let n = cur.value(cty, what)?;
+        if n < 0.0 {
+            return Err(cur.err(format!("{}: negative list length {n}", what())));
+        }
+        let n = n as u64;
+        if is_indices {
+            if n < 3 {
+                return Err(cur.err(format!("face {i} has {n} vertices; a face needs at least 3")));
+            }
+            self.poly.clear();
+        }
+        for _ in 0..n {
+            let v = cur.value(ity, what)?;
+            if is_indices {
+                if !(v >= 0.0 && v < self.nv as f64) {
+                    return Err(cur.err(format!(
+                        "face {i}: vertex index {v} is out of range (the file has {} vertices, numbered from 0)",
+                        self.nv
+                    )));
+                }
+                self.poly.push(v as u32);
+            }
+        }
+        if is_indices {
+            fan_polygon(&self.poly, &mut self.triangles, &mut self.polygons);
+        }
+        Ok(())
+    }
 }

@@ -6,12 +6,13 @@
 //!   binary when its size is exactly `84 + 50 n`, or when it does not look like ASCII STL
 //!   (starts with `solid` and holds only text in its first kilobyte); a binary file of any
 //!   other size is an error naming the byte where the first incomplete triangle starts.
-//!   Normals and attributes are ignored; all triangles get patch 0.
+//!   Normals and attributes are ignored; the triangles carry no patch id.
 //! * ASCII: `solid name`, then `facet normal nx ny nz / outer loop / vertex x y z (3 times) /
 //!   endloop / endfacet` blocks, then `endsolid`. Keywords are case-insensitive; normals are
 //!   ignored (not even parsed: exporters write `nan` there); a loop of more than 3 vertices is
 //!   fan-triangulated. Several `solid ... endsolid` blocks may follow each other: the
-//!   triangles of the `i`-th get patch `i`.
+//!   triangles of the `i`-th get patch `i`, from 1, and the name after `solid` is the patch's
+//!   name ([`read_stl_named`]).
 //!
 //! Vertices are merged exactly, so a cube's 36 vertex records become 8 vertices.
 
@@ -21,7 +22,7 @@ use super::text::{
 use super::weld::merged_mesh;
 use crate::geometry::DVec3;
 use crate::io::ReadError;
-use crate::model::TriangleMesh;
+use crate::model::{PatchNames, TriangleMesh};
 
 const F: &str = "STL";
 
@@ -61,13 +62,22 @@ pub(crate) fn looks_ascii(bytes: &[u8]) -> bool {
 /// is not finite; for ASCII STL with the line number when a keyword is missing or unexpected,
 /// a coordinate is not a number or not finite, or the file ends before `endsolid`.
 pub fn read_stl(bytes: &[u8]) -> Result<TriangleMesh, ReadError> {
+    read_stl_named(bytes).map(|(m, _)| m)
+}
+
+/// As [`read_stl`], with the names of the ASCII solids (id and name; solids without a name
+/// are left out).
+///
+/// # Errors
+/// As [`read_stl`].
+pub fn read_stl_named(bytes: &[u8]) -> Result<(TriangleMesh, PatchNames), ReadError> {
     if bytes.is_empty() {
         return Err(empty_file(F));
     }
     if !binary_size_matches(bytes) && looks_ascii(bytes) {
         read_ascii(bytes)
     } else {
-        read_binary(bytes)
+        read_binary(bytes).map(|m| (m, Vec::new()))
     }
 }
 
@@ -134,8 +144,7 @@ fn read_binary(b: &[u8]) -> Result<TriangleMesh, ReadError> {
         let k = 3 * i as u32;
         triangles.push([k, k + 1, k + 2]);
     }
-    let patches = vec![0; triangles.len()];
-    Ok(merged_mesh(&vertices, &triangles, patches))
+    Ok(merged_mesh(&vertices, &triangles, Vec::new()))
 }
 
 /// Expects the next token to be `word` (case-insensitive).
@@ -155,15 +164,21 @@ fn expect(t: &mut Tokens, word: &str, context: &str) -> Result<(), ReadError> {
     }
 }
 
-fn read_ascii(b: &[u8]) -> Result<TriangleMesh, ReadError> {
+fn read_ascii(b: &[u8]) -> Result<(TriangleMesh, PatchNames), ReadError> {
     let mut t = Tokens::new(b, 1, false);
     let mut vertices: Vec<DVec3> = Vec::new();
     let mut triangles = Vec::new();
     let mut patches = Vec::new();
     let mut poly: Vec<u32> = Vec::new();
-    let mut solid: i32 = 0;
+    let mut solid: i32 = 1;
+    let mut names: PatchNames = Vec::new();
+    let mut name_of = |solid: i32, name: &[u8]| {
+        if !name.is_empty() {
+            names.push((solid, String::from_utf8_lossy(name).into_owned()));
+        }
+    };
     expect(&mut t, "solid", "at the start")?;
-    t.skip_line(); // the solid's name
+    name_of(solid, t.rest_of_line());
     loop {
         let Some(tok) = t.next_token() else {
             return Err(at_line(
@@ -177,8 +192,8 @@ fn read_ascii(b: &[u8]) -> Result<TriangleMesh, ReadError> {
             match t.next_token() {
                 None => break,
                 Some(tok) if tok.eq_ignore_ascii_case(b"solid") => {
-                    t.skip_line();
                     solid = solid.saturating_add(1);
+                    name_of(solid, t.rest_of_line());
                     continue;
                 }
                 Some(tok) => {
@@ -269,5 +284,5 @@ fn read_ascii(b: &[u8]) -> Result<TriangleMesh, ReadError> {
         fan(&poly, &mut triangles);
         patches.resize(triangles.len(), solid);
     }
-    Ok(merged_mesh(&vertices, &triangles, patches))
+    Ok((merged_mesh(&vertices, &triangles, patches), names))
 }

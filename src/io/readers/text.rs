@@ -91,6 +91,27 @@ impl<'a> Tokens<'a> {
     }
 
     /// Skips the rest of the current line (including its newline).
+    /// The rest of the current line, blanks at both ends trimmed (and consumed with its end).
+    pub(crate) fn rest_of_line(&mut self) -> &'a [u8] {
+        let start = self.pos;
+        self.skip_line();
+        let mut line = &self.data[start..self.pos];
+        while let [c, rest @ ..] = line {
+            if !is_space(*c) {
+                break;
+            }
+            line = rest;
+        }
+        while let [rest @ .., c] = line {
+            if !is_space(*c) {
+                break;
+            }
+            line = rest;
+        }
+        line
+    }
+
+    /// Skips to the start of the next line.
     pub(crate) fn skip_line(&mut self) {
         while let Some(&c) = self.data.get(self.pos) {
             self.pos += 1;
