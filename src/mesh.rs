@@ -12,7 +12,10 @@
 //!   domain's patch, or one id per distinct side pair, numbered in sorted order from one more
 //!   than the domain's largest patch id, so that the two kinds never share a number);
 //! * `feature_edges`: `u32` x 2 per edge of a protected sharp feature (sorted pairs, in
-//!   sorted order); `edge_labels`: one `i32` polyline id per feature edge.
+//!   sorted order); `edge_labels`: one `i32` polyline id per feature edge;
+//! * `patch_names`, `subdomain_names`: `(id, name)` pairs sorted by id, for the ids the input
+//!   names (a CAD model's face names: OBJ groups, STL solids, JavaScript `patchNames`); the
+//!   writers name the others `patch_ID` and `subdomain_ID` ([`group_names`]).
 
 use crate::domain::Label;
 use crate::geometry::{construct, DVec3};
@@ -41,6 +44,81 @@ pub struct Mesh {
     pub feature_edges: Vec<u32>,
     /// Polyline id (1-based curve index of the feature graph) of each feature edge.
     pub edge_labels: Vec<i32>,
+    /// Names of patch ids, sorted by id (ids without a name are left out).
+    pub patch_names: Vec<(i32, String)>,
+    /// Names of subdomains, sorted by id (ids without a name are left out).
+    pub subdomain_names: Vec<(i32, String)>,
+}
+
+/// One patch of a mesh: its id, name, number of triangles and their area.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PatchStats {
+    /// The patch id (an input face id, or a side pair's id).
+    pub id: i32,
+    /// The patch's name, if the input gives one.
+    pub name: Option<String>,
+    /// Number of boundary or interface triangles.
+    pub triangles: usize,
+    /// Their total area.
+    pub area: f64,
+}
+
+/// The patches as a JSON array `[{"id":1,"name":"inlet","triangles":120,"area":0.785}, ...]`
+/// (`name` null where the input gives none): the `patches` of the command line's `--stats`.
+pub fn patch_stats_json(stats: &[PatchStats]) -> String {
+    let items: Vec<String> = stats
+        .iter()
+        .map(|p| {
+            let name = match &p.name {
+                Some(n) => {
+                    let mut q = String::from("\"");
+                    for c in n.chars() {
+                        match c {
+                            '"' => q.push_str("\\\""),
+                            '\\' => q.push_str("\\\\"),
+                            c if (c as u32) < 0x20 => q.push_str(&format!("\\u{:04x}", c as u32)),
+                            c => q.push(c),
+                        }
+                    }
+                    q.push('"');
+                    q
+                }
+                None => "null".into(),
+            };
+            let area = if p.area.is_finite() { format!("{}", p.area) } else { "null".into() };
+            format!("{{\"id\":{},\"name\":{name},\"triangles\":{},\"area\":{area}}}", p.id, p.triangles)
+        })
+        .collect();
+    format!("[{}]", items.join(","))
+}
+
+/// The names of groups for writers: for each id of `ids` (sorted, distinct) the name `names`
+/// gives it, or `{prefix}_{id}`; characters a quoted name cannot hold (`"`, control characters)
+/// become `_`, and a name already taken (by an earlier id or in `taken`) gets `_{id}`
+/// appended (then `_2`, `_3`, ...), so that every name in a file is unique. New names are
+/// added to `taken`.
+pub fn group_names(ids: &[i32], names: &[(i32, String)], prefix: &str, taken: &mut std::collections::BTreeSet<String>) -> Vec<String> {
+    ids.iter()
+        .map(|&id| {
+            let base = match names.binary_search_by_key(&id, |(i, _)| *i) {
+                Ok(k) if !names[k].1.trim().is_empty() => {
+                    names[k].1.chars().map(|c| if c == '"' || c.is_control() { '_' } else { c }).collect()
+                }
+                _ => format!("{prefix}_{id}"),
+            };
+            let mut name = base.clone();
+            if taken.contains(&name) {
+                name = format!("{base}_{id}");
+                let mut k = 2;
+                while taken.contains(&name) {
+                    name = format!("{base}_{id}_{k}");
+                    k += 1;
+                }
+            }
+            taken.insert(name.clone());
+            name
+        })
+        .collect()
 }
 
 impl Mesh {
@@ -144,6 +222,55 @@ impl Mesh {
         (nv, ntri, ntet, subs.len(), q)
     }
 
+    /// [`Mesh::patch_stats`] of a mesher's current complex, computed in place (the same numbers
+    /// as extracting the mesh first, without the memory of a copy), with the patch names given.
+    pub fn patch_stats_of_complex(m: &Complex, names: &[(i32, String)]) -> Vec<PatchStats> {
+        let tri = m.triangulation();
+        let label = |c: u32| m.cell_label(c);
+        let pt = |v: u32| tri.point(crate::VertexId(v));
+        // (patch or, for side-pair patches, -1, the side pair) -> (triangles, area)
+        let mut by: BTreeMap<(i32, Label, Label), (usize, f64)> = BTreeMap::new();
+        for c in tri.cells() {
+            let c = c.0;
+            let lc = label(c);
+            if lc == 0 {
+                continue;
+            }
+            let v = tri.cell_raw(c);
+            for (i, face) in OUTWARD.iter().enumerate() {
+                let (n, _) = tri.neighbor(crate::CellId(c), i);
+                let ln = label(n.0);
+                if ln == lc || (ln != 0 && ln < lc) {
+                    continue;
+                }
+                let p = m.surface_facet(c, i).map(|f| f.patch).unwrap_or(-1);
+                let key = if p >= 0 { (p, 0, 0) } else { (-1, lc, ln) };
+                let [a, b, d] = face.map(|k| pt(v[k]));
+                let e = by.entry(key).or_insert((0, 0.0));
+                e.0 += 1;
+                e.1 += 0.5 * (b - a).cross(d - a).length();
+            }
+        }
+        // Side pairs are numbered as in `from_complex`: in sorted order, from the patch base
+        // + 1 (their keys, patch -1, come first).
+        let base = m.patch_base();
+        let mut ids: BTreeMap<i32, (usize, f64)> = BTreeMap::new();
+        for (k, ((p, _, _), (n, a))) in by.into_iter().enumerate() {
+            let id = if p >= 0 { p } else { base + 1 + k as i32 };
+            let e = ids.entry(id).or_insert((0, 0.0));
+            e.0 += n;
+            e.1 += a;
+        }
+        ids.into_iter()
+            .map(|(id, (triangles, area))| PatchStats {
+                id,
+                name: names.binary_search_by_key(&id, |(i, _)| *i).ok().map(|k| names[k].1.clone()),
+                triangles,
+                area,
+            })
+            .collect()
+    }
+
     /// Extracts the mesh from a mesher's current complex (two passes over the cells, no
     /// intermediate copy: the first marks the vertices used, the second writes the buffers).
     pub fn from_complex(m: &Complex) -> Mesh {
@@ -239,6 +366,25 @@ impl Mesh {
             }
         }
         out
+    }
+
+    /// Per patch id (sorted): its name, number of triangles and area.
+    pub fn patch_stats(&self) -> Vec<PatchStats> {
+        let mut by: BTreeMap<i32, (usize, f64)> = BTreeMap::new();
+        for (t, &p) in self.triangles.chunks_exact(3).zip(&self.triangle_labels) {
+            let (a, b, c) = (self.vertex(t[0]), self.vertex(t[1]), self.vertex(t[2]));
+            let e = by.entry(p).or_insert((0, 0.0));
+            e.0 += 1;
+            e.1 += 0.5 * (b - a).cross(c - a).length();
+        }
+        by.into_iter()
+            .map(|(id, (triangles, area))| PatchStats {
+                id,
+                name: self.patch_names.binary_search_by_key(&id, |(i, _)| *i).ok().map(|k| self.patch_names[k].1.clone()),
+                triangles,
+                area,
+            })
+            .collect()
     }
 
     /// Quality statistics of the tetrahedra and triangles.

@@ -223,7 +223,7 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     | --image FILE [--iso V [--inside above|below]] [--label-interpolation M])
                     [--facet-angle DEG] [--facet-size L] [--facet-distance L]
                     [--cell-radius-edge-ratio R] [--cell-size L] [--surface-only]
-                    [--features [ANGLE]] [--polylines FILE] [--edge-size L]
+                    [--features [ANGLE]] [--no-face-borders] [--polylines FILE] [--edge-size L]
                     [--edge-distance L] [--edge-min-size L] [--facet-min-size L]
                     [--cell-min-size L] [--manifold [with-boundary]]
                     [--seed N] [--max-vertices N] [--time-limit S] [--max-memory-mb M]
@@ -256,6 +256,10 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     deviates from flat by more than ANGLE degrees (default 60), boundaries,
                     edges where surfaces meet, and corners; they come out as chains of mesh
                     edges and vertices
+  --no-face-borders do not protect the borders between the faces of an --input with face ids
+                    (OBJ groups, STL solids, PLY 'patch'); by default every border between
+                    two ids is a feature whatever its angle, and the ids are the output's
+                    patches, unchanged
   --polylines FILE  protect these curves too (any domain): one polyline per line,
                     'N x1 y1 z1 ... xN yN zN' (CGAL's format); their ends are corners
   --edge-size L     spacing of the protecting balls along features (default: the facet size)
@@ -393,6 +397,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         max_memory_mb,
         reb,
         features,
+        no_face_borders,
         polylines_file,
         edge_size,
         edge_size_polylines,
@@ -448,7 +453,9 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         }
         None => None,
     };
-    if (edge_size.is_some() || edge_distance.is_some() || edge_min_size.is_some()) && features.is_none() && user_polylines.is_none() {
+    // (Face borders are features too: known once the input is read.)
+    let edge_flags = edge_size.is_some() || edge_distance.is_some() || edge_min_size.is_some();
+    if edge_flags && features.is_none() && user_polylines.is_none() && inputs.is_empty() {
         return Err(UsageError("--edge-size, --edge-distance and --edge-min-size apply to --features or --polylines".into()));
     }
     let mut graph: Option<delmesh::domain::features::FeatureGraph> = match &user_polylines {
@@ -497,7 +504,16 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
                 outside: outs,
             })
             .collect();
-        DomainSpec::Surfaces { surfaces, accept_defects, weld, description: inputs.join(" + "), features }
+        DomainSpec::Surfaces {
+            surfaces,
+            accept_defects,
+            weld,
+            description: inputs.join(" + "),
+            features,
+            face_borders: !no_face_borders,
+            patch_names: Vec::new(),
+            subdomain_names: Vec::new(),
+        }
     };
     let t_domain = Instant::now();
     let built = build_domain(spec, reb, Caller::CommandLine).map_err(|e| UsageError(e.message))?;
@@ -505,12 +521,20 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         eprintln!("delmesh: warning: {w}");
     }
     let built_warnings = built.warnings.len();
+    let (patch_names, subdomain_names) = (built.patch_names, built.subdomain_names);
     let domain = built.domain;
     if let Some(detected) = built.features {
         match &mut graph {
             Some(g) => g.extend(detected),
             None => graph = Some(detected),
         }
+    }
+    if edge_flags && graph.is_none() {
+        return Err(UsageError(
+            "--edge-size, --edge-distance and --edge-min-size apply to --features, --polylines or the borders of an \
+             --input with face ids"
+                .into(),
+        ));
     }
     let domain_s = t_domain.elapsed().as_secs_f64();
     let criteria = Criteria {
@@ -670,11 +694,14 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     // numbers.
     let mut output_s = None;
     let mut summary = None;
+    let mut patch_stats = None;
     if let Some(o) = out_file {
         use delmesh::io::{medit, msh, off, vtu};
         let t0 = Instant::now();
-        let mesh = complex.as_ref().map(delmesh::mesh::Mesh::from_complex).unwrap_or_default();
+        let mut mesh = complex.as_ref().map(delmesh::mesh::Mesh::from_complex).unwrap_or_default();
         drop(complex);
+        (mesh.patch_names, mesh.subdomain_names) = (patch_names.clone(), subdomain_names.clone());
+        patch_stats = stats.then(|| mesh.patch_stats());
         let t1 = Instant::now();
         let path = o.path.clone();
         o.write(|w| {
@@ -697,6 +724,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             fc.feature_edges = mesh.num_feature_edges();
         }
     } else if stats {
+        patch_stats = complex.as_ref().map(|c| delmesh::mesh::Mesh::patch_stats_of_complex(c, &patch_names));
         summary = Some(match &complex {
             Some(c) => delmesh::mesh::Mesh::summary_of_complex(c),
             None => (0, 0, 0, 0, delmesh::mesh::Mesh::default().quality()),
@@ -748,7 +776,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
              \"refine_s\":{},\"optimize_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
              \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{},\
-             \"volume_mismatch\":{},\"warnings\":{}{out_t},\"stages\":[{}]}}",
+             \"volume_mismatch\":{},\"warnings\":{}{out_t},\"patches\":{},\"stages\":[{}]}}",
             nv,
             ntri,
             ntet,
@@ -768,6 +796,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             budget_error.is_none(),
             volume_mismatch,
             warnings_total,
+            delmesh::mesh::patch_stats_json(patch_stats.as_deref().unwrap_or_default()),
             stages.join(","),
         );
     }

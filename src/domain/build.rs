@@ -12,8 +12,8 @@ use crate::domain::image::{grey_image_domain, labeled_image_domain, Inside, Labe
 use crate::domain::polyhedral::{PolyhedralDomain, Surface};
 use crate::domain::{Domain, Label};
 use crate::error::ErrorCode;
-use crate::io::readers::{merge_exact, read_image, read_surface, weld, ImageFormat, SurfaceFormat};
-use crate::model::TriangleMesh;
+use crate::io::readers::{merge_exact, read_image, read_surface_named, weld, ImageFormat, SurfaceFormat};
+use crate::model::{PatchNames, TriangleMesh};
 use std::fmt;
 use std::sync::Arc;
 
@@ -127,9 +127,17 @@ pub enum DomainSpec {
         /// How messages name the whole domain (e.g. the paths joined with ` + `).
         description: String,
         /// Detect sharp features with this angle (degrees; see
-        /// [`crate::domain::features::detect`]): the patches are renumbered by crease and the
-        /// feature graph is returned in [`BuiltDomain::features`].
+        /// [`crate::domain::features::detect`]): without face ids the patches are renumbered
+        /// by crease; the feature graph is returned in [`BuiltDomain::features`].
         features: Option<f64>,
+        /// Protect the borders between the faces of a surface given with two or more face
+        /// ids ([`crate::domain::detect`]), whatever their dihedral angle (default true).
+        face_borders: bool,
+        /// Names of face ids (a surface's patches), added to (and overriding) those the file
+        /// gives (OBJ groups, STL solids).
+        patch_names: PatchNames,
+        /// Names of subdomains.
+        subdomain_names: PatchNames,
     },
     /// A 3D image.
     Image(ImageInput),
@@ -141,8 +149,12 @@ pub struct BuiltDomain {
     pub domain: Box<dyn Domain>,
     /// Warnings to show (e.g. defects accepted).
     pub warnings: Vec<String>,
-    /// The sharp features detected (surfaces with `features`).
+    /// The sharp features detected (surfaces with `features`, face borders).
     pub features: Option<crate::domain::features::FeatureGraph>,
+    /// Names of the output's patch ids (the input's face names), sorted by id.
+    pub patch_names: PatchNames,
+    /// Names of subdomains, sorted by id.
+    pub subdomain_names: PatchNames,
 }
 
 /// Why a domain could not be built: the message says what and how to fix it.
@@ -245,6 +257,9 @@ fn checked_mesh(mesh: TriangleMesh, name: &str) -> Result<TriangleMesh, BuildErr
             mesh.triangles.len()
         )));
     }
+    if let Some((k, p)) = mesh.patches.iter().enumerate().find(|(_, &p)| p < 0) {
+        return Err(BuildError::input(format!("{name}: triangle {k} has patch id {p}: face ids are non-negative integers")));
+    }
     Ok(merge_exact(&mesh))
 }
 
@@ -260,7 +275,7 @@ pub fn build_domain(spec: DomainSpec, relative_error: Option<f64>, caller: Calle
         DomainSpec::Implicit { name } => {
             // An unknown name, or a relative error out of range: both options.
             let domain = crate::domain::implicit::builtin(&name, relative_error).map_err(|e| BuildError::option(e.message))?;
-            Ok(BuiltDomain { domain, warnings: Vec::new(), features: None })
+            Ok(BuiltDomain { domain, warnings: Vec::new(), features: None, patch_names: Vec::new(), subdomain_names: Vec::new() })
         }
         DomainSpec::Image(img) => {
             let image = read_image(&img.bytes, img.format).map_err(|e| BuildError::input(format!("{}: {e}", img.name)))?;
@@ -271,9 +286,9 @@ pub fn build_domain(spec: DomainSpec, relative_error: Option<f64>, caller: Calle
                 ImageMode::Labels(interp) => labeled_image_domain(image, interp, rel, img.description),
             };
             let domain = d.map_err(|e| BuildError::input(format!("{}: {}", img.name, e.message)))?;
-            Ok(BuiltDomain { domain, warnings: Vec::new(), features: None })
+            Ok(BuiltDomain { domain, warnings: Vec::new(), features: None, patch_names: Vec::new(), subdomain_names: Vec::new() })
         }
-        DomainSpec::Surfaces { surfaces, accept_defects, weld: tol, description, features } => {
+        DomainSpec::Surfaces { surfaces, accept_defects, weld: tol, description, features, face_borders, patch_names, subdomain_names } => {
             if surfaces.is_empty() {
                 return Err(BuildError::option(format!("{description}: no surface given")));
             }
@@ -282,33 +297,21 @@ pub fn build_domain(spec: DomainSpec, relative_error: Option<f64>, caller: Calle
                     return Err(BuildError::option(format!("the weld tolerance must be a non-negative length, got {w}")));
                 }
             }
+            let single = surfaces.len() == 1;
             let mut parts = Vec::with_capacity(surfaces.len());
-            for s in surfaces {
-                let mut mesh = match s.source {
+            let mut names: PatchNames = Vec::new();
+            for (si, s) in surfaces.into_iter().enumerate() {
+                let (mut mesh, file_names) = match s.source {
                     SurfaceSource::Bytes { bytes, format } => {
-                        read_surface(&bytes, format).map_err(|e| BuildError::input(format!("{}: {e}", s.name)))?
+                        read_surface_named(&bytes, format).map_err(|e| BuildError::input(format!("{}: {e}", s.name)))?
                     }
-                    SurfaceSource::Mesh(m) => checked_mesh(m, &s.name)?,
+                    SurfaceSource::Mesh(m) => (checked_mesh(m, &s.name)?, Vec::new()),
                 };
+                // In a complex, patch ids are 1 + the input's id + 1000 per surface.
+                let shift = if single { 0 } else { 1000 * si as i32 + 1 };
+                names.extend(file_names.into_iter().map(|(id, n)| (id + shift, n)));
                 if let Some(w) = tol {
-                    let (mut lo, mut hi) = (crate::geometry::DVec3::splat(f64::INFINITY), crate::geometry::DVec3::splat(f64::NEG_INFINITY));
-                    for p in &mesh.vertices {
-                        lo = lo.min(*p);
-                        hi = hi.max(*p);
-                    }
-                    let diag = (hi - lo).length();
-                    if w > MAX_WELD_FRACTION * diag {
-                        return Err(BuildError::option(format!(
-                            "{} {w} is too large for {} (its bounding box diagonal is {}): welding would merge \
-                             vertices that are distinct parts of the shape; give a tolerance below {} (the gaps to \
-                             close, far smaller than any feature)",
-                            caller.weld(),
-                            s.name,
-                            crate::criteria::length(diag),
-                            crate::criteria::length(MAX_WELD_FRACTION * diag)
-                        )));
-                    }
-                    mesh = weld(&mesh, w);
+                    mesh = welded(&mesh, w, &s.name, caller)?;
                 }
                 parts.push(Surface { mesh, inside: s.inside, outside: s.outside });
             }
@@ -324,16 +327,68 @@ pub fn build_domain(spec: DomainSpec, relative_error: Option<f64>, caller: Calle
             if accept_defects && d.defects.is_blocking() {
                 warnings.push(format!("meshing despite input defects ({})", caller.accept_defects()));
             }
-            let graph = match features {
-                Some(angle) if !(angle.is_finite() && angle > 0.0 && angle < 180.0) => {
+            if let Some(angle) = features {
+                if !(angle.is_finite() && angle > 0.0 && angle < 180.0) {
                     return Err(BuildError::option(format!("the feature angle must be in (0, 180) degrees, got {angle}")));
                 }
-                Some(angle) => Some(d.detect_features(angle)),
-                None => None,
-            };
-            Ok(BuiltDomain { domain: Box::new(d), warnings, features: graph })
+            }
+            let patch_names = merged_names(names, patch_names, &d, &description)?;
+            // Face borders: on one surface with two or more face ids.
+            let borders = face_borders && d.has_face_ids() && d.distinct_patches().len() >= 2;
+            let graph = (features.is_some() || borders).then(|| d.detect_features_with(features, borders));
+            let subdomain_names = sorted(subdomain_names);
+            d.set_names(patch_names.clone(), subdomain_names.clone());
+            Ok(BuiltDomain { domain: Box::new(d), warnings, features: graph, patch_names, subdomain_names })
         }
     }
+}
+
+/// Names sorted by id, the last given for an id kept.
+fn sorted(names: PatchNames) -> PatchNames {
+    let map: std::collections::BTreeMap<i32, String> = names.into_iter().collect();
+    map.into_iter().collect()
+}
+
+/// The patch names of the file(s) and those given as options (which override them), checked
+/// against the domain's patches: a name for an id no triangle carries is an error.
+fn merged_names(from_files: PatchNames, given: PatchNames, d: &PolyhedralDomain, description: &str) -> Result<PatchNames, BuildError> {
+    if !given.is_empty() {
+        let ids = d.distinct_patches();
+        if !d.has_face_ids() {
+            return Err(BuildError::option(format!(
+                "{description}: patch names are given but the surface has no face ids: give one id per triangle (patches)"
+            )));
+        }
+        if let Some((id, n)) = given.iter().find(|(id, _)| ids.binary_search(id).is_err()) {
+            return Err(BuildError::option(format!(
+                "{description}: the name '{n}' is given to face id {id}, which no triangle carries (the ids are {})",
+                ids.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(", ")
+            )));
+        }
+    }
+    Ok(sorted(from_files.into_iter().chain(given).collect()))
+}
+
+/// The surface welded with tolerance `w`, checked against its size.
+fn welded(mesh: &TriangleMesh, w: f64, name: &str, caller: Caller) -> Result<TriangleMesh, BuildError> {
+    let (mut lo, mut hi) = (crate::geometry::DVec3::splat(f64::INFINITY), crate::geometry::DVec3::splat(f64::NEG_INFINITY));
+    for p in &mesh.vertices {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let diag = (hi - lo).length();
+    if w > MAX_WELD_FRACTION * diag {
+        return Err(BuildError::option(format!(
+            "{} {w} is too large for {} (its bounding box diagonal is {}): welding would merge \
+             vertices that are distinct parts of the shape; give a tolerance below {} (the gaps to \
+             close, far smaller than any feature)",
+            caller.weld(),
+            name,
+            crate::criteria::length(diag),
+            crate::criteria::length(MAX_WELD_FRACTION * diag)
+        )));
+    }
+    Ok(weld(mesh, w))
 }
 
 #[cfg(test)]
@@ -352,7 +407,16 @@ mod tests {
     fn surfaces(mesh: TriangleMesh, accept_defects: bool, caller: Caller) -> Result<BuiltDomain, BuildError> {
         let s = SurfaceInput { source: SurfaceSource::Mesh(mesh), name: "arrays".into(), inside: 1, outside: 0 };
         build_domain(
-            DomainSpec::Surfaces { surfaces: vec![s], accept_defects, weld: None, description: "arrays".into(), features: None },
+            DomainSpec::Surfaces {
+                surfaces: vec![s],
+                accept_defects,
+                weld: None,
+                description: "arrays".into(),
+                features: None,
+                face_borders: true,
+                patch_names: Vec::new(),
+                subdomain_names: Vec::new(),
+            },
             None,
             caller,
         )

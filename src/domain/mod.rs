@@ -13,6 +13,7 @@
 
 pub mod build;
 mod bvh;
+pub mod detect;
 pub mod image;
 pub mod features;
 pub mod implicit;
@@ -222,6 +223,17 @@ pub trait Domain {
     /// it, so that patch ids form one id space.
     fn max_patch_id(&self) -> i32 {
         0
+    }
+
+    /// Names of the patch ids the domain's input names (a CAD model's face names: OBJ groups,
+    /// STL solids, JavaScript `patchNames`), sorted by id; empty (the default) when none.
+    fn patch_names(&self) -> crate::model::PatchNames {
+        Vec::new()
+    }
+
+    /// Names of subdomains the domain's input gives, sorted by id; empty by default.
+    fn subdomain_names(&self) -> crate::model::PatchNames {
+        Vec::new()
     }
 
     /// The volume of each subdomain (label, volume; label 0 left out) when the domain knows

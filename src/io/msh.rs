@@ -9,6 +9,9 @@
 //!   (dimension 1, `polyline_E`). A physical tag is the label itself when it is positive;
 //!   gmsh wants positive tags, so a label `<= 0` (possible from a JavaScript label callback)
 //!   gets the next free tag above the largest positive one, and its name keeps the label.
+//!   A patch or subdomain the input names (the mesh's `patch_names`, `subdomain_names`: a CAD
+//!   model's face names) is named so instead, characters a quoted name cannot hold replaced
+//!   and made unique in the file ([`crate::mesh::group_names`]).
 //! * `$Entities`: one volume per subdomain label, one surface per distinct (patch, side
 //!   subdomains) of the triangles (a patch lies between two fixed subdomains in every mesh
 //!   delmesh makes, so this is one surface per patch), one curve per polyline id. Entity tags
@@ -236,18 +239,23 @@ impl<'a> Model<'a> {
         let surf_keys = distinct((0..m.num_triangles()).map(|k| surf_key(m, k)));
         let curve_keys = distinct(edge_labels.iter().copied());
 
-        let named = |keys: &[i32], what: &str| -> Vec<Entity> {
-            keys.iter().zip(physical_tags(keys)).map(|(&l, p)| Entity::new(p, format!("{what}_{l}"))).collect()
-        };
-        let mut vols = named(&vol_keys, "subdomain");
-        let mut curves = named(&curve_keys, "polyline");
+        // Names unique in the file: the input's names, else `patch_ID`, `subdomain_ID`, ...
+        let mut taken = Default::default();
         let patch_ids = distinct(surf_keys.iter().map(|k| k.0));
+        let patch_names = crate::mesh::group_names(&patch_ids, &m.patch_names, "patch", &mut taken);
+        let vol_names = crate::mesh::group_names(&vol_keys, &m.subdomain_names, "subdomain", &mut taken);
+        let curve_names = crate::mesh::group_names(&curve_keys, &[], "polyline", &mut taken);
+        let named = |keys: &[i32], names: Vec<String>| -> Vec<Entity> {
+            physical_tags(keys).into_iter().zip(names).map(|(p, n)| Entity::new(p, n)).collect()
+        };
+        let mut vols = named(&vol_keys, vol_names);
+        let mut curves = named(&curve_keys, curve_names);
         let patch_tags = physical_tags(&patch_ids);
         let mut surfs: Vec<Entity> = surf_keys
             .iter()
             .map(|k| {
                 let i = patch_ids.binary_search(&k.0).unwrap();
-                Entity::new(patch_tags[i], format!("patch_{}", k.0))
+                Entity::new(patch_tags[i], patch_names[i].clone())
             })
             .collect();
         // Bounding surfaces of each volume, signed by the side the normals point out of.

@@ -2,7 +2,11 @@
 //!
 //! Cells: the tetrahedra (VTK type 10) followed by the boundary and interface triangles
 //! (type 5). Cell data `subdomain` (a tetrahedron's subdomain; a triangle's first side) and
-//! `patch` (a triangle's patch id; 0 for tetrahedra); point data `dimension`.
+//! `patch` (a triangle's patch id; 0 for tetrahedra); point data `dimension`. When the input
+//! names patches or subdomains, field data holds one `Int32` array per name, named by it, with
+//! the id and the dimension (`[id, 2]` for a patch, `[id, 3]` for a subdomain: meshio's
+//! `field_data` convention, as it reads gmsh's physical names); names are made unique as in
+//! the MSH writer ([`crate::mesh::group_names`]).
 
 use super::text::Out;
 use crate::mesh::Mesh;
@@ -21,6 +25,7 @@ pub fn write_vtu<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
     let ne = m.num_feature_edges();
     let mut o = Out::new(w);
     o.str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
+    field_data(&mut o, m);
     o.str("<Piece NumberOfPoints=\"");
     o.uint(m.num_vertices() as u64);
     o.str("\" NumberOfCells=\"");
@@ -105,4 +110,46 @@ pub fn write_vtu<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
     }
     o.str("</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
     o.finish()
+}
+
+/// The names of the patches and subdomains the input names, as field data (see the module
+/// documentation); nothing without names.
+fn field_data<W: Write>(o: &mut Out<W>, m: &Mesh) {
+    if m.patch_names.is_empty() && m.subdomain_names.is_empty() {
+        return;
+    }
+    let mut taken = Default::default();
+    let ids = |names: &[(i32, String)]| names.iter().map(|(i, _)| *i).collect::<Vec<i32>>();
+    let (p, s) = (ids(&m.patch_names), ids(&m.subdomain_names));
+    let pn = crate::mesh::group_names(&p, &m.patch_names, "patch", &mut taken);
+    let sn = crate::mesh::group_names(&s, &m.subdomain_names, "subdomain", &mut taken);
+    o.str("<FieldData>\n");
+    for (dim, ids, names) in [(2, &p, &pn), (3, &s, &sn)] {
+        for (&id, name) in ids.iter().zip(names) {
+            o.str("<DataArray type=\"Int32\" Name=\"");
+            o.str(&xml_escape(name));
+            o.str("\" NumberOfTuples=\"2\" format=\"ascii\">\n");
+            o.int(id as i64);
+            o.sp();
+            o.int(dim);
+            o.str("\n</DataArray>\n");
+        }
+    }
+    o.str("</FieldData>\n");
+}
+
+/// `s` with the characters XML attributes cannot hold as such escaped.
+fn xml_escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c => out.push(c),
+        }
+    }
+    out
 }

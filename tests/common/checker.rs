@@ -764,10 +764,15 @@ pub struct Medit {
     pub triangle_refs: Vec<i64>,
     pub tetrahedra: Vec<u32>,
     pub tetrahedron_refs: Vec<i64>,
+    /// Feature edges (written with protected features, face borders).
+    pub edges: Vec<u32>,
+    pub edge_refs: Vec<i64>,
+    /// Corner vertices (0-based).
+    pub corners: Vec<u32>,
 }
 
 /// Reads an ASCII Medit `.mesh` file: `MeshVersionFormatted`, `Dimension 3`, then
-/// `Vertices`, `Triangles`, `Tetrahedra` sections (count, then rows with a reference last),
+/// `Vertices`, `Edges`, `Triangles`, `Tetrahedra` sections (count, then rows with a reference last),
 /// until `End`. Unknown sections are errors (this reader is strict on purpose).
 pub fn read_medit(text: &str) -> Result<Medit, String> {
     let mut tok = text.split_whitespace().peekable();
@@ -797,7 +802,7 @@ pub fn read_medit(text: &str) -> Result<Medit, String> {
                 }
                 dim = true;
             }
-            "Vertices" | "Triangles" | "Tetrahedra" => {
+            "Vertices" | "Edges" | "Triangles" | "Tetrahedra" => {
                 if !(version && dim) {
                     return Err(format!("{kw} before the header"));
                 }
@@ -812,6 +817,13 @@ pub fn read_medit(text: &str) -> Result<Medit, String> {
                                 out.positions.push(num(next("a coordinate")?, "coordinate")?);
                             }
                             out.vertex_refs.push(int(next("a reference")?, "vertex reference")?);
+                        }
+                        "Edges" => {
+                            for _ in 0..2 {
+                                let i = int(next("an index")?, "edge index")?;
+                                out.edges.push((i - 1) as u32);
+                            }
+                            out.edge_refs.push(int(next("a reference")?, "edge reference")?);
                         }
                         "Triangles" => {
                             for _ in 0..3 {
@@ -831,6 +843,12 @@ pub fn read_medit(text: &str) -> Result<Medit, String> {
                     }
                 }
             }
+            "Corners" => {
+                let n = int(next("a count")?, "count")?;
+                for _ in 0..n.max(0) {
+                    out.corners.push((int(next("an index")?, "corner index")? - 1) as u32);
+                }
+            }
             "End" => break,
             other => return Err(format!("unknown keyword '{other}'")),
         }
@@ -839,7 +857,7 @@ pub fn read_medit(text: &str) -> Result<Medit, String> {
         return Err("text after End".into());
     }
     let nv = (out.positions.len() / 3) as u32;
-    for &i in out.triangles.iter().chain(&out.tetrahedra) {
+    for &i in out.triangles.iter().chain(&out.tetrahedra).chain(&out.edges).chain(&out.corners) {
         if i >= nv {
             return Err(format!("index {} out of range (1..={nv})", i as i64 + 1));
         }

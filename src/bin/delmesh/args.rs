@@ -237,6 +237,8 @@ pub(crate) struct MeshArgs {
     pub(crate) max_memory_mb: Option<f64>,
     pub(crate) reb: Option<f64>,
     pub(crate) features: Option<f64>,
+    /// `--no-face-borders`: the borders between an input's face ids are not protected.
+    pub(crate) no_face_borders: bool,
     pub(crate) polylines_file: Option<String>,
     pub(crate) edge_size: Option<f64>,
     /// `--edge-size-polyline ID:L`: (polyline id, size) pairs.
@@ -285,6 +287,7 @@ pub(crate) fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
             _ => return Err(UsageError(format!("--features expects an angle in (0, 180) degrees, got '{v}'"))),
         },
     };
+    let no_face_borders = f.switch("--no-face-borders")?;
     let polylines_file = f.value("--polylines")?;
     let edge_size = positive(&mut f, "--edge-size")?;
     let mut edge_size_polylines: Vec<(i32, f64)> = Vec::new();
@@ -411,6 +414,7 @@ pub(crate) fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
         max_memory_mb,
         reb,
         features,
+        no_face_borders,
         polylines_file,
         edge_size,
         edge_size_polylines,

@@ -52,6 +52,10 @@ pub struct PolyhedralDomain {
     pub defects: SurfaceDefects,
     /// Each subdomain's enclosed volume (closed surfaces only).
     volumes: Option<Vec<(Label, f64)>>,
+    /// Are the patches the faces of the input (one surface given with ids)?
+    face_ids: bool,
+    /// Names of patches and subdomains (see [`PolyhedralDomain::set_names`]).
+    names: (crate::model::PatchNames, crate::model::PatchNames),
 }
 
 /// Why a polyhedral domain could not be built.
@@ -107,6 +111,9 @@ impl PolyhedralDomain {
         let mut patches = Vec::new();
         let mut surface_of: Vec<u32> = Vec::new();
         let mut all = SurfaceDefects::default();
+        // One surface with face ids: its ids are the patches, unchanged. Otherwise (no ids, or
+        // a complex) patch ids are 1 + the input's id + 1000 per surface.
+        let face_ids = surfaces.len() == 1 && !surfaces[0].mesh.patches.is_empty();
         for (si, mut s) in surfaces.into_iter().enumerate() {
             if s.mesh.triangles.is_empty() {
                 return Err(PolyhedralError {
@@ -148,7 +155,8 @@ impl PolyhedralDomain {
                 tris.push([t[0] + base, t[1] + base, t[2] + base]);
                 sides.push((s.inside, s.outside));
                 surface_of.push(si as u32);
-                patches.push(s.mesh.patches.get(k).copied().unwrap_or(0) + 1000 * si as i32 + 1);
+                let id = s.mesh.patches.get(k).copied().unwrap_or(0);
+                patches.push(if face_ids { id } else { id + 1000 * si as i32 + 1 });
             }
             all.boundary_edges.extend(d.boundary_edges);
             all.nonmanifold_edges.extend(d.nonmanifold_edges);
@@ -205,6 +213,8 @@ impl PolyhedralDomain {
             name: name.to_string(),
             defects: all,
             volumes,
+            face_ids,
+            names: Default::default(),
         })
     }
 
@@ -213,9 +223,38 @@ impl PolyhedralDomain {
     /// by feature curves get distinct ids (1, 2, ...). Returns the feature graph, with the
     /// new patch ids around each curve.
     pub fn detect_features(&mut self, angle_deg: f64) -> super::features::FeatureGraph {
-        let d = super::features::detect(&self.verts, &self.tris, &self.sides, angle_deg);
+        self.detect_features_with(Some(angle_deg), false)
+    }
+
+    /// Detects the features of the surfaces ([`super::detect::detect_with`]): creases when an
+    /// angle is given (degrees), and with `face_borders` the curves where the input's faces
+    /// meet (one surface given with face ids). With face ids the patches stay the input's ids
+    /// (a crease inside a face does not split it); otherwise they are renumbered by crease
+    /// (1, 2, ...). Returns the feature graph, with the patch ids around each curve.
+    pub fn detect_features_with(&mut self, angle_deg: Option<f64>, face_borders: bool) -> super::features::FeatureGraph {
+        let faces = self.face_ids.then(|| super::detect::FaceIds { ids: &self.patches, borders: face_borders });
+        let d = super::detect::detect_with(&self.verts, &self.tris, &self.sides, angle_deg, faces);
         self.patches = d.patches;
         d.graph
+    }
+
+    /// Sets the names of patch ids and of subdomains (sorted by id) that
+    /// [`Domain::patch_names`] and [`Domain::subdomain_names`] give.
+    pub fn set_names(&mut self, patches: crate::model::PatchNames, subdomains: crate::model::PatchNames) {
+        self.names = (patches, subdomains);
+    }
+
+    /// Does the domain keep the input's face ids as its patches (one surface given with ids)?
+    pub fn has_face_ids(&self) -> bool {
+        self.face_ids
+    }
+
+    /// The distinct face ids (patches), sorted.
+    pub fn distinct_patches(&self) -> Vec<i32> {
+        let mut p = self.patches.clone();
+        p.sort_unstable();
+        p.dedup();
+        p
     }
 
     /// The triangles' patch ids (after [`PolyhedralDomain::detect_features`], the feature
@@ -424,6 +463,14 @@ impl Domain for PolyhedralDomain {
 
     fn bipolar(&self) -> bool {
         false
+    }
+
+    fn patch_names(&self) -> crate::model::PatchNames {
+        self.names.0.clone()
+    }
+
+    fn subdomain_names(&self) -> crate::model::PatchNames {
+        self.names.1.clone()
     }
 
     fn known_volumes(&self) -> Option<Vec<(Label, f64)>> {
