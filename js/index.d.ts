@@ -54,7 +54,12 @@ export type PolylineInput = ArrayLike<number> | Array<[number, number, number]>;
  * domain (dihedral angles more than 60 degrees from flat, boundaries, corners); `angle`
  * another threshold; `polylines` curves of any domain (their ends are corners).
  */
-export type FeaturesOption = boolean | { angle?: number; polylines?: PolylineInput[] };
+export type FeaturesOption = boolean | {
+  angle?: number;
+  polylines?: PolylineInput[];
+  /** Protect the borders between a surface's face ids (`patches`), whatever their angle. Default true. */
+  faceBorders?: boolean;
+};
 
 /** `(x, y, z) => number`, negative inside. */
 export type ScalarFunction = (x: number, y: number, z: number) => number;
@@ -88,8 +93,20 @@ export type Bytes = Uint8Array | ArrayBuffer | ArrayBufferView;
  */
 export interface SurfaceArrays {
   positions: Float64Array | Float32Array | ArrayLike<number>;
-  indices: Uint32Array | Int32Array | Uint16Array | ArrayLike<number>;
+  /** Vertex indices, stride 3 (or give them as `triangles`). */
+  indices?: Uint32Array | Int32Array | Uint16Array | ArrayLike<number>;
+  /** Another name of `indices`. */
+  triangles?: Uint32Array | Int32Array | Uint16Array | ArrayLike<number>;
+  /**
+   * One face id (non-negative integer) per triangle, e.g. the CAD face each triangle came
+   * from: the output's patch ids, unchanged; the borders between ids are protected as
+   * features (unless `features: { faceBorders: false }`).
+   */
   patches?: Int32Array | ArrayLike<number>;
+  /** Names of face ids, `{ id: name }`: the result's `patchNames`, the MSH physical names. */
+  patchNames?: Record<number, string>;
+  /** Names of subdomains (1 for a single surface), `{ id: name }`. */
+  subdomainNames?: Record<number, string>;
 }
 
 /** A closed triangle surface: its inside is meshed. */
@@ -290,6 +307,8 @@ export interface MeshStats {
   boundaryFacets: number;
   cells: number;
   subdomains: number;
+  /** Per patch id (sorted): its name (null where the input gives none), triangle count and area. */
+  patches: { id: number; name: string | null; triangles: number; area: number }[];
   /** Seconds per phase and optimization stage. */
   timeS: { domain: number; init: number; surface: number; cellScan?: number; volume?: number; lloyd?: number; odt?: number; perturb?: number; exude?: number };
   refineS: number;
@@ -397,6 +416,9 @@ export interface MeshData {
   /** Optional (empty when absent). */
   featureEdges?: Uint32Array<ArrayBuffer>;
   edgeLabels?: Int32Array<ArrayBuffer>;
+  /** Optional (`{}` when absent). */
+  patchNames?: Record<number, string>;
+  subdomainNames?: Record<number, string>;
   stats: MeshStats;
   warnings: string[];
 }
@@ -421,6 +443,10 @@ export class MeshResult {
   triangleLabels: Int32Array<ArrayBuffer>;
   /** Edges of the protected sharp features, vertex indices, stride 2 (empty without features). */
   featureEdges: Uint32Array<ArrayBuffer>;
+  /** Names of the patch ids the input names (`surface.patchNames`, OBJ groups, STL solids), `{ id: name }`. */
+  patchNames: Record<number, string>;
+  /** Names of the subdomains the input names, `{ id: name }`. */
+  subdomainNames: Record<number, string>;
   /** One polyline id (1, 2, ...) per feature edge. */
   edgeLabels: Int32Array<ArrayBuffer>;
   stats: MeshStats;

@@ -70,6 +70,10 @@ export class MeshResult {
     this.featureEdges = data.featureEdges ?? new Uint32Array(0);
     /** One polyline id (1, 2, ...) per feature edge. */
     this.edgeLabels = data.edgeLabels ?? new Int32Array(0);
+    /** Names of patch ids the input names (a CAD model's faces), `{ id: name }`. */
+    this.patchNames = data.patchNames ?? {};
+    /** Names of subdomains the input names, `{ id: name }`. */
+    this.subdomainNames = data.subdomainNames ?? {};
     /** The CLI's `--stats` keys in camelCase. */
     this.stats = data.stats;
     /** The warnings also given to `onWarning`. */
@@ -114,7 +118,7 @@ export class MeshResult {
 
   /**
    * Gmsh MSH 4.1 bytes: physical groups = subdomain labels (tetrahedra) and patch ids
-   * (triangles).
+   * (triangles), named by `patchNames` and `subdomainNames` (else `patch_ID`, `subdomain_ID`).
    * @param {{ binary?: boolean }} [options] `binary: true` for gmsh's binary variant
    */
   toMsh(options = {}) {

@@ -72,6 +72,8 @@ function readResult(m) {
     triangleLabels: m.triangleLabels(),
     featureEdges: m.featureEdges(),
     edgeLabels: m.edgeLabels(),
+    patchNames: m.patchNames(),
+    subdomainNames: m.subdomainNames(),
     stats: m.stats(),
     warnings: m.warnings(),
   };

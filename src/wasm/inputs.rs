@@ -1,7 +1,9 @@
 //! `{ surface }` and `{ image }` domains from JavaScript, read into a
 //! [`DomainSpec`] for the library's builder ([`crate::domain::build`], which the CLI uses
-//! too). A surface is a file's bytes or arrays `{ positions, indices, patches? }`; an image is
-//! a file's bytes.
+//! too). A surface is a file's bytes or arrays `{ positions, indices (or triangles), patches?,
+//! patchNames?, subdomainNames? }` (`patches`: a CAD model's face id per triangle, kept as the
+//! output's patches; names as `{ id: name }`); an image is a file's bytes. Also the helpers
+//! of face names and patch statistics for the binding's results.
 
 use super::errors::JsFailure;
 use crate::domain::build::{DomainSpec, ImageInput, ImageMode, SurfaceInput, SurfaceSource};
@@ -9,15 +11,15 @@ use crate::domain::image::{Inside, LabelInterpolation};
 use crate::error::ErrorCode;
 use crate::geometry::DVec3;
 use crate::io::readers::{ImageFormat, SurfaceFormat};
-use crate::model::TriangleMesh;
+use crate::model::{PatchNames, TriangleMesh};
 use js_sys::{Array, ArrayBuffer, Float64Array, Object, Reflect, Uint8Array};
 use wasm_bindgen::{JsCast, JsValue};
 
 /// The keys of a `{ surface }` domain.
-pub const SURFACE_KEYS: &[&str] = &["surface", "format", "name", "acceptDefects", "weld"];
+pub const SURFACE_KEYS: &[&str] = &["surface", "format", "name", "acceptDefects", "weld", "patchNames", "subdomainNames"];
 /// The keys of a `{ image }` domain.
 pub const IMAGE_KEYS: &[&str] = &["image", "format", "name", "iso", "inside", "labelInterpolation"];
-const ARRAY_KEYS: &[&str] = &["positions", "indices", "patches"];
+const ARRAY_KEYS: &[&str] = &["positions", "indices", "triangles", "patches", "patchNames", "subdomainNames"];
 
 fn get(o: &JsValue, k: &str) -> JsValue {
     Reflect::get(o, &k.into()).unwrap_or(JsValue::UNDEFINED)
@@ -125,7 +127,8 @@ fn surface_arrays(s: &JsValue, name: &str) -> Result<TriangleMesh, JsFailure> {
         Ok(Float64Array::new(&v).to_vec())
     };
     let pos = numbers("positions")?;
-    let idx = numbers("indices")?;
+    // `triangles` is another name of `indices` (the result's name for the same array).
+    let idx = if get(s, "indices").is_undefined() && !get(s, "triangles").is_undefined() { numbers("triangles")? } else { numbers("indices")? };
     if pos.len() % 3 != 0 {
         return Err(input(format!("{name}: domain.surface.positions has {} numbers, not a multiple of 3 (x, y, z per vertex)", pos.len())));
     }
@@ -182,6 +185,11 @@ pub fn surface_spec(d: &JsValue, surf: &JsValue) -> Result<DomainSpec, JsFailure
         }
         SurfaceSource::Mesh(surface_arrays(surf, &name)?)
     } else {
+        for key in ["patchNames", "subdomainNames"] {
+            if !get(surf, key).is_undefined() {
+                return Err(JsFailure::option(format!("domain.surface.{key} applies to arrays: give domain.{key} with file bytes")));
+            }
+        }
         let format = match format {
             None => SurfaceFormat::from_file_name(&name),
             Some(f) => Some(
@@ -208,12 +216,21 @@ pub fn surface_spec(d: &JsValue, surf: &JsValue) -> Result<DomainSpec, JsFailure
             )))
         }
     };
+    let mut patch_names = names_option(&get(d, "patchNames"), "domain.patchNames")?;
+    let mut subdomain_names = names_option(&get(d, "subdomainNames"), "domain.subdomainNames")?;
+    if arrays {
+        patch_names.extend(names_option(&get(surf, "patchNames"), "domain.surface.patchNames")?);
+        subdomain_names.extend(names_option(&get(surf, "subdomainNames"), "domain.surface.subdomainNames")?);
+    }
     Ok(DomainSpec::Surfaces {
         surfaces: vec![SurfaceInput { source, name: name.clone(), inside: 1, outside: 0 }],
         accept_defects,
         weld,
         description: name,
         features: None,
+        face_borders: true,
+        patch_names,
+        subdomain_names,
     })
 }
 
@@ -264,4 +281,69 @@ pub fn image_spec(d: &JsValue, img: &JsValue) -> Result<DomainSpec, JsFailure> {
         }
     };
     Ok(DomainSpec::Image(ImageInput { bytes: bytes_of(img, "image")?, format, name: name.clone(), description: name, mode }))
+}
+
+/// Names `{ id: name }` (an object whose keys are integer ids and values strings), or absent.
+///
+/// # Errors
+/// `INVALID_OPTION` naming `what` for another value, a key that is not an integer or a value
+/// that is not a string.
+pub fn names_option(v: &JsValue, what: &str) -> Result<PatchNames, JsFailure> {
+    if v.is_undefined() || v.is_null() {
+        return Ok(Vec::new());
+    }
+    if !v.is_object() || Array::is_array(v) {
+        return Err(JsFailure::option(format!("{what} must be an object {{ id: name }}, got {}", shown(v))));
+    }
+    let mut out = Vec::new();
+    for k in keys(v) {
+        let id = k
+            .parse::<i32>()
+            .map_err(|_| JsFailure::option(format!("{what}: the key '{k}' is not an integer id (give {{ id: name }})")))?;
+        let name = get(v, &k).as_string().ok_or_else(|| JsFailure::option(format!("{what}[{k}] must be a string, got {}", shown(&get(v, &k)))))?;
+        out.push((id, name));
+    }
+    out.sort_unstable();
+    Ok(out)
+}
+
+/// Names as a JavaScript object `{ id: name }`.
+pub fn names_object(names: &[(i32, String)]) -> JsValue {
+    let o = Object::new();
+    for (id, n) in names {
+        let _ = Reflect::set(&o, &JsValue::from(id.to_string()), &JsValue::from(n.as_str()));
+    }
+    o.into()
+}
+
+/// `stats.patches`: `[{ id, name, triangles, area }]` of the mesh's patches with the names
+/// given (`name` null where the input gives none).
+pub fn patch_stats_array(m: &crate::mesh::Mesh, names: &[(i32, String)]) -> JsValue {
+    let a = Array::new();
+    for mut p in m.patch_stats() {
+        p.name = names.binary_search_by_key(&p.id, |(i, _)| *i).ok().map(|k| names[k].1.clone());
+        let o = Object::new();
+        let _ = Reflect::set(&o, &"id".into(), &JsValue::from(p.id));
+        let _ = Reflect::set(&o, &"name".into(), &p.name.as_deref().map_or(JsValue::NULL, JsValue::from));
+        let _ = Reflect::set(&o, &"triangles".into(), &JsValue::from(p.triangles as f64));
+        let _ = Reflect::set(&o, &"area".into(), &JsValue::from(p.area));
+        a.push(&o);
+    }
+    a.into()
+}
+
+/// `options.features.faceBorders`: protect the borders between face ids (default true).
+///
+/// # Errors
+/// `INVALID_OPTION` for a value that is not true or false.
+pub fn face_borders_option(features: &JsValue) -> Result<bool, JsFailure> {
+    if !features.is_object() {
+        return Ok(true);
+    }
+    let v = get(features, "faceBorders");
+    match v.as_bool() {
+        Some(b) => Ok(b),
+        None if v.is_undefined() => Ok(true),
+        None => Err(JsFailure::option(format!("features.faceBorders must be true or false, got {}", shown(&v)))),
+    }
 }

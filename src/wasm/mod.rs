@@ -174,7 +174,7 @@ fn mesher_error(e: &MeshError) -> JsFailure {
 }
 
 /// Builds the domain described by `options.domain`, and the warnings to report before meshing.
-fn make_domain(d: &JsValue, rel: f64, features: Option<f64>) -> Result<(Box<dyn Domain>, Vec<String>, Option<FeatureGraph>), JsFailure> {
+fn make_domain(d: &JsValue, rel: f64, features: Option<f64>, face_borders: bool) -> Result<(Box<dyn Domain>, Vec<String>, Option<FeatureGraph>), JsFailure> {
     if !d.is_object() {
         return Err(JsFailure::option(
             "options.domain is required: { implicit: NAME }, { function, boundingRadius }, { batch, boundingRadius }, \
@@ -240,8 +240,8 @@ fn make_domain(d: &JsValue, rel: f64, features: Option<f64>) -> Result<(Box<dyn 
     let surf = get(d, "surface");
     if !surf.is_undefined() {
         let mut spec = inputs::surface_spec(d, &surf)?;
-        if let DomainSpec::Surfaces { features: f, .. } = &mut spec {
-            *f = features;
+        if let DomainSpec::Surfaces { features: f, face_borders: b, .. } = &mut spec {
+            (*f, *b) = (features, face_borders);
         }
         return built(spec);
     }
@@ -298,7 +298,7 @@ fn features_option(f: &JsValue) -> Result<(Option<f64>, Option<FeatureGraph>), J
     if !f.is_object() || Array::is_array(f) {
         return Err(JsFailure::option("options.features must be true, false or { angle?, polylines? }"));
     }
-    check_keys(f, "features", &["angle", "polylines"])?;
+    check_keys(f, "features", &["angle", "polylines", "faceBorders"])?;
     let a = get(f, "angle");
     let angle = if a.is_undefined() {
         None
@@ -383,6 +383,8 @@ pub struct WasmMesher {
     domain_warnings: Vec<String>,
     /// The optimization stages after refinement.
     stages: optimize::Stages,
+    /// Names of patches and subdomains the input gives (the domain's).
+    names: (crate::model::PatchNames, crate::model::PatchNames),
 }
 
 fn phase_name(p: Phase) -> &'static str {
@@ -458,7 +460,9 @@ impl WasmMesher {
             }
         }
         let t0 = crate::sys::now_seconds();
-        let (domain, mut domain_warnings, detected) = make_domain(&get(&options, "domain"), rel, detect)?;
+        let face_borders = inputs::face_borders_option(&get(&options, "features"))?;
+        let (domain, mut domain_warnings, detected) = make_domain(&get(&options, "domain"), rel, detect, face_borders)?;
+        let names = (domain.patch_names(), domain.subdomain_names());
         if opts.surface_only {
             // Options for tetrahedra are ignored in a surface-only run: said, not silent.
             let mut given: Vec<&str> = Vec::new();
@@ -536,7 +540,20 @@ impl WasmMesher {
             failed: None,
             domain_warnings,
             stages,
+            names,
         })
+    }
+
+    /// Names of the patch ids the input names, `{ id: name }` (JavaScript `patchNames`).
+    #[wasm_bindgen(js_name = patchNames)]
+    pub fn patch_names(&self) -> JsValue {
+        inputs::names_object(&self.names.0)
+    }
+
+    /// Names of the subdomains the input names, `{ id: name }` (JavaScript `subdomainNames`).
+    #[wasm_bindgen(js_name = subdomainNames)]
+    pub fn subdomain_names(&self) -> JsValue {
+        inputs::names_object(&self.names.1)
     }
 
     /// Warnings (defects accepted, criteria that may not terminate, default sizes used).
@@ -733,6 +750,7 @@ impl WasmMesher {
         let complete = self.stopped.is_none() && phase == Phase::Done;
         let (stage_stats, stage_times) = (Object::new(), Object::new());
         let optimize_s = self.stages.decorate_stats(&stage_stats, &stage_times);
+        let patch_names = self.names.0.clone();
         let m: &Mesh = self.mesh();
         let q = m.quality();
         let o = Object::new();
@@ -741,6 +759,7 @@ impl WasmMesher {
         set(&o, "boundaryFacets", m.num_triangles() as f64);
         set(&o, "cells", m.num_tetrahedra() as f64);
         set(&o, "subdomains", m.subdomains().len() as f64);
+        set(&o, "patches", inputs::patch_stats_array(m, &patch_names));
         let ts = Object::new();
         set(&ts, "domain", domain_s);
         set(&ts, "init", t.init);
@@ -878,6 +897,8 @@ pub fn mesh_file(mesh: JsValue, format: &str, binary: bool) -> Result<js_sys::Ar
         // Optional: results without features may not carry them.
         feature_edges: if surface || get(&mesh, "featureEdges").is_undefined() { Vec::new() } else { array_of(&mesh, "featureEdges", true, u32s)? },
         edge_labels: if surface || get(&mesh, "edgeLabels").is_undefined() { Vec::new() } else { array_of(&mesh, "edgeLabels", true, i32s)? },
+        patch_names: inputs::names_option(&get(&mesh, "patchNames"), "mesh.patchNames")?,
+        subdomain_names: inputs::names_option(&get(&mesh, "subdomainNames"), "mesh.subdomainNames")?,
     };
     crate::io::check_mesh(&m, surface).map_err(|e| JsFailure::new(crate::error::ErrorCode::InvalidInput, format!("meshFile: {e}")))?;
     let mut out = JsChunks(js_sys::Array::new());
