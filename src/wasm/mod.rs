@@ -449,10 +449,11 @@ impl WasmMesher {
                 crate::domain::labeled::MIN_RELATIVE_ERROR
             )));
         }
-        // Feature sizes without features would be silently ignored.
-        if detect.is_none() && polylines.is_none() {
-            let given = [("edgeSize", criteria.edge_size.is_some()), ("edgeDistance", criteria.edge_distance.is_some()), ("edgeMinSize", criteria.edge_min_size.is_some())];
-            if let Some((k, _)) = given.iter().find(|g| g.1) {
+        // Feature sizes without features would be silently ignored (a surface's face borders
+        // are known once it is read: checked below).
+        let edge_given = [("edgeSize", criteria.edge_size.is_some()), ("edgeDistance", criteria.edge_distance.is_some()), ("edgeMinSize", criteria.edge_min_size.is_some())];
+        if detect.is_none() && polylines.is_none() && get(&get(&options, "domain"), "surface").is_undefined() {
+            if let Some((k, _)) = edge_given.iter().find(|g| g.1) {
                 return Err(JsFailure::option(format!(
                     "criteria.{k} applies to protected features, and there are none: give features: true (a surface \
                      domain's creases) or features: {{ polylines }}, or remove criteria.{k}"
@@ -484,6 +485,12 @@ impl WasmMesher {
                 Some(g) => g.extend(d),
                 None => graph = Some(d),
             }
+        }
+        if let (None, Some((k, _))) = (&graph, edge_given.iter().find(|g| g.1)) {
+            return Err(JsFailure::option(format!(
+                "criteria.{k} applies to protected features, and there are none: give features: true (the surface's creases), \
+                 features: {{ polylines }} or face ids (surface.patches), or remove criteria.{k}"
+            )));
         }
         let domain_s = crate::sys::now_seconds() - t0;
         let count = |x: Option<f64>, name: &str| -> Result<Option<usize>, JsFailure> {
