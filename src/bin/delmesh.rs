@@ -223,7 +223,7 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     | --image FILE [--iso V [--inside above|below]] [--label-interpolation M])
                     [--facet-angle DEG] [--facet-size L] [--facet-distance L]
                     [--cell-radius-edge-ratio R] [--cell-size L] [--surface-only]
-                    [--features [ANGLE]] [--polylines FILE] [--edge-size L]
+                    [--features [ANGLE]] [--no-face-borders] [--polylines FILE] [--edge-size L]
                     [--edge-distance L] [--edge-min-size L] [--facet-min-size L]
                     [--cell-min-size L] [--manifold [with-boundary]]
                     [--seed N] [--max-vertices N] [--time-limit S] [--max-memory-mb M]
@@ -256,6 +256,10 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     deviates from flat by more than ANGLE degrees (default 60), boundaries,
                     edges where surfaces meet, and corners; they come out as chains of mesh
                     edges and vertices
+  --no-face-borders do not protect the borders between the faces of an --input with face ids
+                    (OBJ groups, STL solids, PLY 'patch'); by default every border between
+                    two ids is a feature whatever its angle, and the ids are the output's
+                    patches, unchanged
   --polylines FILE  protect these curves too (any domain): one polyline per line,
                     'N x1 y1 z1 ... xN yN zN' (CGAL's format); their ends are corners
   --edge-size L     spacing of the protecting balls along features (default: the facet size)
@@ -288,8 +292,9 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     vertices_per_s, peak_rss_mb, min_dihedral_deg, max_dihedral_deg,
                     dihedral_lt_5, dihedral_lt_10, min_facet_angle_deg, corners,
                     feature_edges, polylines, complete, volume_mismatch (the mesh's
-                    volume differs from the input's), warnings, stages (per stage:
-                    seconds, vertices moved, min dihedral before and after); with --out also
+                    volume differs from the input's), warnings, patches (per patch id:
+                    id, name, triangles, area), stages (per stage: seconds, vertices
+                    moved, min dihedral before and after); with --out also
                     extract_s and write_s (seconds extracting the mesh and writing the file)
 optimization (after refinement, as CGAL's make_mesh_3: sliver perturbation, then exudation):
   --odt, --lloyd    also smooth globally first (Lloyd, then ODT)
@@ -370,6 +375,9 @@ struct Domain {
     warnings: usize,
     graph: Option<delmesh::domain::features::FeatureGraph>,
     seconds: f64,
+    /// Names of the input's patches and subdomains (OBJ groups, STL solids).
+    patch_names: delmesh::model::PatchNames,
+    subdomain_names: delmesh::model::PatchNames,
 }
 
 fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
@@ -423,7 +431,14 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     let mut kinds = vec![WarningKind::Domain; dom.warnings];
     kinds.extend(ignored.iter().map(|_| WarningKind::IgnoredOptions));
     kinds.extend(pipeline.warnings().iter().map(|w| w.kind));
-    let report = Report { domain_s: dom.seconds, warning_kinds: kinds, stats: a.stats, msh_binary: a.msh_binary };
+    let report = Report {
+        domain_s: dom.seconds,
+        warning_kinds: kinds,
+        stats: a.stats,
+        msh_binary: a.msh_binary,
+        patch_names: dom.patch_names,
+        subdomain_names: dom.subdomain_names,
+    };
     let stop = pipeline.stopped().cloned();
     report.write(&mut pipeline, out_file)?;
     let Some(Stop::Budget(e)) = stop else { return Ok(ExitCode::SUCCESS) };
@@ -486,7 +501,9 @@ fn mesh_domain(a: &MeshArgs) -> Result<Domain, UsageError> {
         }
         None => None,
     };
-    if (a.edge_size.is_some() || a.edge_distance.is_some() || a.edge_min_size.is_some()) && a.features.is_none() && user_polylines.is_none() {
+    // (Face borders are features too: known once the input is read.)
+    let edge_flags = a.edge_size.is_some() || a.edge_distance.is_some() || a.edge_min_size.is_some();
+    if edge_flags && a.features.is_none() && user_polylines.is_none() && a.inputs.is_empty() {
         return Err(UsageError("--edge-size, --edge-distance and --edge-min-size apply to --features or --polylines".into()));
     }
     let mut graph: Option<delmesh::domain::features::FeatureGraph> = match &user_polylines {
@@ -512,7 +529,16 @@ fn mesh_domain(a: &MeshArgs) -> Result<Domain, UsageError> {
                 outside: outs,
             })
             .collect();
-        DomainSpec::Surfaces { surfaces, accept_defects: a.accept_defects, weld: a.weld, description: a.inputs.join(" + "), features: a.features }
+        DomainSpec::Surfaces {
+            surfaces,
+            accept_defects: a.accept_defects,
+            weld: a.weld,
+            description: a.inputs.join(" + "),
+            features: a.features,
+            face_borders: !a.no_face_borders,
+            patch_names: Vec::new(),
+            subdomain_names: Vec::new(),
+        }
     };
     let t_domain = Instant::now();
     let built = build_domain(spec, a.reb, Caller::CommandLine).map_err(|e| UsageError(e.message))?;
@@ -525,7 +551,21 @@ fn mesh_domain(a: &MeshArgs) -> Result<Domain, UsageError> {
             None => graph = Some(detected),
         }
     }
-    Ok(Domain { domain: built.domain, warnings: built.warnings.len(), graph, seconds: t_domain.elapsed().as_secs_f64() })
+    if edge_flags && graph.is_none() {
+        return Err(UsageError(
+            "--edge-size, --edge-distance and --edge-min-size apply to --features, --polylines or the borders of an \
+             --input with face ids"
+                .into(),
+        ));
+    }
+    Ok(Domain {
+        domain: built.domain,
+        warnings: built.warnings.len(),
+        graph,
+        seconds: t_domain.elapsed().as_secs_f64(),
+        patch_names: built.patch_names,
+        subdomain_names: built.subdomain_names,
+    })
 }
 
 /// `--iso`, `--inside` and `--label-interpolation`: how an image is read.
@@ -658,6 +698,8 @@ struct Report {
     warning_kinds: Vec<WarningKind>,
     stats: bool,
     msh_binary: bool,
+    patch_names: delmesh::model::PatchNames,
+    subdomain_names: delmesh::model::PatchNames,
 }
 
 impl Report {
@@ -671,10 +713,13 @@ impl Report {
         let mut fc = pipeline.feature_counts();
         let mut output_s = None;
         let mut summary = None;
+        let mut patch_stats = None;
         if let Some(o) = out {
             let t0 = Instant::now();
-            let mesh = complex.as_ref().map(Mesh::from_complex).unwrap_or_default();
+            let mut mesh = complex.as_ref().map(Mesh::from_complex).unwrap_or_default();
             drop(complex);
+            (mesh.patch_names, mesh.subdomain_names) = (self.patch_names.clone(), self.subdomain_names.clone());
+            patch_stats = self.stats.then(|| mesh.patch_stats());
             let t1 = Instant::now();
             let path = o.path.clone();
             let binary = self.msh_binary;
@@ -698,6 +743,7 @@ impl Report {
                 fc.feature_edges = mesh.num_feature_edges();
             }
         } else if self.stats {
+            patch_stats = complex.as_ref().map(|c| Mesh::patch_stats_of_complex(c, &self.patch_names));
             summary = Some(match &complex {
                 Some(c) => Mesh::summary_of_complex(c),
                 None => (0, 0, 0, 0, Mesh::default().quality()),
@@ -710,7 +756,7 @@ impl Report {
             }
         }
         if let Some(s) = summary {
-            println!("{}", self.stats_json(pipeline, s, fc, output_s));
+            println!("{}", self.stats_json(pipeline, s, fc, output_s, patch_stats.as_deref().unwrap_or_default()));
         }
         Ok(())
     }
@@ -722,6 +768,7 @@ impl Report {
         (nv, ntri, ntet, nsub, q): (usize, usize, usize, usize, delmesh::mesh::Quality),
         fc: delmesh::refine::FeatureCounts,
         output_s: Option<(f64, f64)>,
+        patch_stats: &[delmesh::mesh::PatchStats],
     ) -> String {
         let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { "null".into() };
         let times = pipeline.phase_times();
@@ -762,7 +809,7 @@ impl Report {
              \"refine_s\":{},\"optimize_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
              \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{},\
-             \"volume_mismatch\":{},\"warnings\":{},\"warning_kinds\":[{}]{out_t},\"stages\":[{}]}}",
+             \"volume_mismatch\":{},\"warnings\":{},\"warning_kinds\":[{}]{out_t},\"patches\":{},\"stages\":[{}]}}",
             nv,
             ntri,
             ntet,
@@ -783,6 +830,7 @@ impl Report {
             self.warning_kinds.contains(&WarningKind::VolumeMismatch),
             self.warning_kinds.len(),
             kinds.join(","),
+            delmesh::mesh::patch_stats_json(patch_stats),
             stages.join(","),
         )
     }

@@ -73,6 +73,8 @@ pub fn mesh_file(mesh: JsValue, format: &str, binary: bool) -> Result<js_sys::Ar
         // Optional: results without features may not carry them.
         feature_edges: if surface || get(&mesh, "featureEdges").is_undefined() { Vec::new() } else { array_of(&mesh, "featureEdges", true, u32s)? },
         edge_labels: if surface || get(&mesh, "edgeLabels").is_undefined() { Vec::new() } else { array_of(&mesh, "edgeLabels", true, i32s)? },
+        patch_names: super::inputs::names_option(&get(&mesh, "patchNames"), "mesh.patchNames")?,
+        subdomain_names: super::inputs::names_option(&get(&mesh, "subdomainNames"), "mesh.subdomainNames")?,
     };
     crate::io::check_mesh(&m, surface).map_err(|e| JsFailure::new(crate::error::ErrorCode::InvalidInput, format!("meshFile: {e}")))?;
     let mut out = JsChunks(js_sys::Array::new());

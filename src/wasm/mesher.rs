@@ -5,7 +5,7 @@ use super::files::to_bytes;
 use super::js::{check_keys, get, set};
 use super::names::{js_names, phase_name};
 use super::options::{features_option, make_domain, OptionsJs, DEFAULT_MAX_MEMORY_MB};
-use super::{optimize, sizing, wasm_memory_mb};
+use super::{inputs, optimize, sizing, wasm_memory_mb};
 use crate::domain::labeled::DEFAULT_RELATIVE_ERROR;
 use crate::mesh::Mesh;
 use crate::pipeline::{Pipeline, PipelineError, StageKind, Stop};
@@ -38,6 +38,8 @@ pub struct WasmMesher {
     failed: Option<JsFailure>,
     /// The domain builder's warnings (e.g. defects accepted), before the pipeline's.
     domain_warnings: Vec<Warning>,
+    /// Names of patches and subdomains the input gives (the domain's).
+    names: (crate::model::PatchNames, crate::model::PatchNames),
 }
 
 /// Milliseconds of optimization per `step()` call (the stages' work per vertex varies too
@@ -92,10 +94,11 @@ impl WasmMesher {
                 crate::domain::labeled::MIN_RELATIVE_ERROR
             )));
         }
-        // Feature sizes without features would be silently ignored.
-        if detect.is_none() && polylines.is_none() {
-            let given = [("edgeSize", criteria.edge_size.is_some()), ("edgeDistance", criteria.edge_distance.is_some()), ("edgeMinSize", criteria.edge_min_size.is_some())];
-            if let Some((k, _)) = given.iter().find(|g| g.1) {
+        // Feature sizes without features would be silently ignored (a surface's face borders
+        // are known once it is read: checked below).
+        let edge_given = [("edgeSize", criteria.edge_size.is_some()), ("edgeDistance", criteria.edge_distance.is_some()), ("edgeMinSize", criteria.edge_min_size.is_some())];
+        if detect.is_none() && polylines.is_none() && get(&get(&options, "domain"), "surface").is_undefined() {
+            if let Some((k, _)) = edge_given.iter().find(|g| g.1) {
                 return Err(JsFailure::option(format!(
                     "criteria.{k} applies to protected features, and there are none: give features: true (a surface \
                      domain's creases) or features: {{ polylines }}, or remove criteria.{k}"
@@ -103,7 +106,9 @@ impl WasmMesher {
             }
         }
         let t0 = crate::sys::now_seconds();
-        let (domain, built_warnings, detected) = make_domain(&get(&options, "domain"), rel, detect)?;
+        let face_borders = inputs::face_borders_option(&get(&options, "features"))?;
+        let (domain, built_warnings, detected) = make_domain(&get(&options, "domain"), rel, detect, face_borders)?;
+        let names = (domain.patch_names(), domain.subdomain_names());
         let mut domain_warnings: Vec<Warning> = built_warnings.into_iter().map(|w| Warning::new(WarningKind::Domain, w)).collect();
         if opts.surface_only {
             // Options for tetrahedra are ignored in a surface-only run: said, not silent.
@@ -126,6 +131,12 @@ impl WasmMesher {
                 Some(g) => g.extend(d),
                 None => graph = Some(d),
             }
+        }
+        if let (None, Some((k, _))) = (&graph, edge_given.iter().find(|g| g.1)) {
+            return Err(JsFailure::option(format!(
+                "criteria.{k} applies to protected features, and there are none: give features: true (the surface's creases), \
+                 features: {{ polylines }} or face ids (surface.patches), or remove criteria.{k}"
+            )));
         }
         let domain_s = crate::sys::now_seconds() - t0;
         let count = |x: Option<f64>, name: &str| -> Result<Option<usize>, JsFailure> {
@@ -168,7 +179,19 @@ impl WasmMesher {
         let mut pipeline = Pipeline::new(domain, criteria, options, optimize_options).map_err(pipeline_error)?;
         // Initialization runs in slices of INIT_SLICE_S: a step returns to JavaScript then.
         pipeline.set_init_slice(Some(INIT_SLICE_S));
-        Ok(WasmMesher { pipeline, mesh: None, polylines, domain_s, sizing_failure, failed: None, domain_warnings })
+        Ok(WasmMesher { pipeline, mesh: None, polylines, domain_s, sizing_failure, failed: None, domain_warnings, names })
+    }
+
+    /// Names of the patch ids the input names, `{ id: name }` (JavaScript `patchNames`).
+    #[wasm_bindgen(js_name = patchNames)]
+    pub fn patch_names(&self) -> JsValue {
+        inputs::names_object(&self.names.0)
+    }
+
+    /// Names of the subdomains the input names, `{ id: name }` (JavaScript `subdomainNames`).
+    #[wasm_bindgen(js_name = subdomainNames)]
+    pub fn subdomain_names(&self) -> JsValue {
+        inputs::names_object(&self.names.1)
     }
 
     /// Warnings (defects accepted, criteria that may not terminate, default sizes used).
@@ -332,6 +355,7 @@ impl WasmMesher {
         let (stage_stats, stage_times) = (Object::new(), Object::new());
         let optimize_s = optimize::decorate_stats(&self.pipeline, &stage_stats, &stage_times);
         let volume_mismatch = self.pipeline.has_warning(WarningKind::VolumeMismatch);
+        let patch_names = self.names.0.clone();
         let m: &Mesh = self.mesh();
         let q = m.quality();
         let o = Object::new();
@@ -340,6 +364,7 @@ impl WasmMesher {
         set(&o, "boundaryFacets", m.num_triangles() as f64);
         set(&o, "cells", m.num_tetrahedra() as f64);
         set(&o, "subdomains", m.subdomains().len() as f64);
+        set(&o, "patches", inputs::patch_stats_array(m, &patch_names));
         let ts = Object::new();
         set(&ts, "domain", domain_s);
         set(&ts, "init", t.init);

@@ -80,7 +80,7 @@ pub(crate) fn domain_error(e: DomainError) -> JsFailure {
 }
 
 /// Builds the domain described by `options.domain`, and the warnings to report before meshing.
-pub(crate) fn make_domain(d: &JsValue, rel: f64, features: Option<f64>) -> Result<(Box<dyn Domain>, Vec<String>, Option<FeatureGraph>), JsFailure> {
+pub(crate) fn make_domain(d: &JsValue, rel: f64, features: Option<f64>, face_borders: bool) -> Result<(Box<dyn Domain>, Vec<String>, Option<FeatureGraph>), JsFailure> {
     if !d.is_object() {
         return Err(JsFailure::option(
             "options.domain is required: { implicit: NAME }, { function, boundingRadius }, { batch, boundingRadius }, \
@@ -146,8 +146,8 @@ pub(crate) fn make_domain(d: &JsValue, rel: f64, features: Option<f64>) -> Resul
     let surf = get(d, "surface");
     if !surf.is_undefined() {
         let mut spec = inputs::surface_spec(d, &surf)?;
-        if let DomainSpec::Surfaces { features: f, .. } = &mut spec {
-            *f = features;
+        if let DomainSpec::Surfaces { features: f, face_borders: b, .. } = &mut spec {
+            (*f, *b) = (features, face_borders);
         }
         return built(spec);
     }
@@ -200,7 +200,7 @@ pub(crate) fn features_option(f: &JsValue) -> Result<(Option<f64>, Option<Featur
     if !f.is_object() || Array::is_array(f) {
         return Err(JsFailure::option("options.features must be true, false or { angle?, polylines? }"));
     }
-    check_keys(f, "features", &["angle", "polylines"])?;
+    check_keys(f, "features", &["angle", "polylines", "faceBorders"])?;
     let a = get(f, "angle");
     let angle = if a.is_undefined() {
         None
