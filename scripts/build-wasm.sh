@@ -4,7 +4,7 @@
 # into pkg/ (delmesh.js, delmesh_bg.wasm, delmesh.d.ts), then scripts/prepack.mjs's checks.
 #
 # This is what `wasm-pack build --target web --release --out-dir pkg` did, byte for byte
-# (wasm-opt included, as Cargo.toml configures it), without needing wasm-pack: a first run of
+# plus wasm-opt and a size check, without needing wasm-pack: a first run of
 # `bash scripts/main.sh` then installs only wasm-bindgen-cli (wasm-pack, which takes minutes
 # to build with cargo, is a test tool: `wasm-pack test`).
 set -euo pipefail
@@ -16,18 +16,24 @@ TARGET_DIR=${CARGO_TARGET_DIR:-target}
 cargo build --lib --release --target wasm32-unknown-unknown
 mkdir -p pkg
 wasm-bindgen --target web --typescript --out-dir pkg "$TARGET_DIR/wasm32-unknown-unknown/release/delmesh.wasm"
-# wasm-opt as wasm-pack would run it: the `wasm-opt` of Cargo.toml's
-# [package.metadata.wasm-pack.profile.release] (false: not run; an array: its arguments;
-# true or absent: -O). Off today (DEVELOPERS.md: Debian's binaryen 108).
-OPT=$(awk '/^\[package\.metadata\.wasm-pack\.profile\.release\]/ { on = 1; next }
-    /^\[/ { on = 0 } on && /^wasm-opt *=/ { sub(/^wasm-opt *= */, ""); print; exit }' Cargo.toml)
-if [ "$OPT" != false ]; then
-    args=(-O)
-    if [[ $OPT == \[* ]]; then
-        read -r -a args <<<"$(echo "$OPT" | tr -d "[]'\",")"
-    fi
-    command -v wasm-opt >/dev/null 2>&1 || { echo "build-wasm: Cargo.toml asks for wasm-opt, which is not installed (bash scripts/setup.sh installs binaryen)" >&2; exit 1; }
-    wasm-opt "${args[@]}" pkg/delmesh_bg.wasm -o pkg/delmesh_bg.wasm
+# wasm-opt -O3 from npm's binaryen (scripts/setup.sh installs it in target/tools/binaryen;
+# Debian's binaryen 108 breaks wasm-bindgen's externref table): 7% smaller gzipped, the
+# same speed (benches/README.md, "wasm size").
+BINARYEN_VERSION=132.0.0
+WASM_OPT=target/tools/binaryen/node_modules/binaryen/bin/wasm-opt
+[ -x "$WASM_OPT" ] || { echo "build-wasm: $WASM_OPT not found: run bash scripts/setup.sh --for main" >&2; exit 1; }
+"$WASM_OPT" -O3 --enable-reference-types --enable-bulk-memory --enable-simd --enable-nontrapping-float-to-int \
+    --enable-sign-ext --enable-mutable-globals --enable-multivalue pkg/delmesh_bg.wasm -o pkg/delmesh_bg.wasm
+# The size check: gzip -9 of the module, against a ratchet (the size reached, plus a margin):
+# a change that makes it grow past that fails the build. The goal is 300 KB (issue: a smaller
+# wasm); lower WASM_GZIP_LIMIT as the module shrinks.
+WASM_GZIP_LIMIT=${WASM_GZIP_LIMIT:-__LIMIT__}
+raw=$(wc -c <pkg/delmesh_bg.wasm)
+gz=$(gzip -9 -c pkg/delmesh_bg.wasm | wc -c)
+echo "build-wasm: pkg/delmesh_bg.wasm $raw bytes, $gz gzipped (gzip -9; limit $WASM_GZIP_LIMIT)"
+if [ "$gz" -gt "$WASM_GZIP_LIMIT" ]; then
+    echo "build-wasm: error: the module is $gz bytes gzipped, over the limit of $WASM_GZIP_LIMIT: find what grew (benches/README.md, 'wasm size': twiggy top on target/wasm32-unknown-unknown/release/delmesh.wasm, which keeps its names)" >&2
+    exit 1
 fi
 # The manifest wasm-pack wrote beside the files (benches/run.sh looks for it); the package's
 # own manifest is the repository's package.json.

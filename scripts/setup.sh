@@ -53,11 +53,8 @@ if [ "$FOR" = test ]; then
     APT_PACKAGES+=(chromium chromium-driver
         libgl1 libglu1-mesa libopengl0 libgomp1 libfontconfig1 libxrender1 libxcursor1 libxft2 libxinerama1)
 fi
-# wasm-opt (binaryen) only when the wasm-pack release profile runs it (Cargo.toml disables it
-# today: Debian's binaryen 108 breaks wasm-bindgen's externref table, DEVELOPERS.md).
-if ! grep -Eq '^wasm-opt *= *false' Cargo.toml; then
-    APT_PACKAGES+=(binaryen)
-fi
+# wasm-opt is not Debian's (binaryen 108 breaks wasm-bindgen's externref table, DEVELOPERS.md):
+# scripts/build-wasm.sh runs npm's binaryen, installed below (--for main too).
 
 LOG_DIR="target/setup-logs"
 START=$SECONDS
@@ -154,6 +151,18 @@ fi
 
 # --- npm ------------------------------------------------------------------------------------
 command -v node >/dev/null 2>&1 || die "node not found: install Node.js 20.19 or later"
+command -v npm >/dev/null 2>&1 || die "npm not found: install it with Node.js"
+# wasm-opt for scripts/build-wasm.sh: npm's binaryen (a WebAssembly build of it, run by node),
+# pinned, in its own folder (not a package dependency: only the build runs it).
+BINARYEN_VERSION=$(sed -n 's/^BINARYEN_VERSION=//p' scripts/build-wasm.sh)
+BINARYEN_DIR=target/tools/binaryen
+if [ "$(node -p "try { require('./$BINARYEN_DIR/node_modules/binaryen/package.json').version } catch (e) { '' }")" = "$BINARYEN_VERSION" ]; then
+    say "binaryen $BINARYEN_VERSION (npm, wasm-opt): present"
+else
+    say "installing binaryen $BINARYEN_VERSION (npm, for wasm-opt; ~15 MB)"
+    mkdir -p "$BINARYEN_DIR"
+    run_logged binaryen npm install --prefix "$BINARYEN_DIR" --no-audit --no-fund --no-save "binaryen@$BINARYEN_VERSION"
+fi
 # Building and serving need node alone (wasm-pack, scripts/prepack.mjs, scripts/serve.mjs use
 # no npm package); the npm devDependencies are the tests' (playwright-core, typescript, vite).
 if [ "$FOR" = main ]; then
