@@ -9,6 +9,7 @@ import { optionsForWorker } from './domain.js';
 import { MeshResult } from './result.js';
 import { compiledModule, loadWasm } from './wasm.js';
 import * as msg from './protocol.js';
+import { DomainHandle, checkHandle, handleForWorker, isHandle } from './loaded.js';
 
 /** Default milliseconds between an abort and terminating a worker that did not stop. */
 export const DEFAULT_ABORT_GRACE_MS = 1000;
@@ -163,6 +164,13 @@ export class WorkerMesher {
    * @returns {Promise<MeshResult>}
    */
   mesh(options, callbacks = {}) {
+    if (options !== null && typeof options === 'object' && isHandle(options.domain)) {
+      try {
+        checkHandle(options.domain, this);
+      } catch (e) {
+        return Promise.reject(e);
+      }
+    }
     const state = { started: false };
     const job = this.queue.then(() => this.startJob(options, callbacks, state));
     // The next job starts when the worker is free again, not when this one's promise settles.
@@ -206,9 +214,10 @@ export class WorkerMesher {
   async runJob(options, { onProgress, onWarning, onSnapshot, snapshotEveryMs, signal, transfer }) {
     if (this.terminated) throw terminatedError('create another with createMesher()');
     if (signal && signal.aborted) throw abortError(signal);
-    const prepared = await optionsForWorker(options);
+    let prepared = await optionsForWorker(options);
     const w = await this.ensureWorker();
     if (signal && signal.aborted) throw abortError(signal);
+    if (isHandle(options.domain)) prepared = { ...prepared, domain: handleForWorker(options.domain, w) };
     const id = this.nextId++;
     let markFree;
     const free = new Promise((r) => {
@@ -326,6 +335,79 @@ export class WorkerMesher {
       }
     });
     return { result, free };
+  }
+
+  /**
+   * Builds a domain in the worker and keeps it there (js/loaded.js): one job in the queue.
+   * `options`: `{ features, relativeErrorBound }`, the options that shape a domain.
+   * @returns {Promise<DomainHandle>}
+   */
+  load(domain, options = {}) {
+    const run = this.queue.then(() => this.runLoad(domain, options));
+    this.queue = run.then(
+      () => {},
+      () => {},
+    );
+    return run;
+  }
+
+  async runLoad(domain, options) {
+    if (this.terminated) throw terminatedError('create another with createMesher()');
+    if (options === null || typeof options !== 'object') {
+      throw optionError('load(domain, options): options must be an object { features, relativeErrorBound }');
+    }
+    for (const k of Object.keys(options)) {
+      if (k !== 'features' && k !== 'relativeErrorBound') {
+        throw optionError(`unknown key ${k} in load()'s options (known: features, relativeErrorBound; criteria and the rest go to mesh())`);
+      }
+    }
+    if (isHandle(domain) || (domain !== null && typeof domain === 'object' && domain.loaded !== undefined)) {
+      throw optionError('load(domain): this domain is loaded already: mesh it as it is');
+    }
+    const prepared = await optionsForWorker({ ...options, domain });
+    const w = await this.ensureWorker();
+    const id = this.nextId++;
+    return new Promise((resolve, reject) => {
+      const end = (f, v) => {
+        if (this.job === job) this.job = null;
+        if (this.worker !== null) this.worker.unref();
+        f(v);
+      };
+      const job = {
+        id,
+        handle: (m) => {
+          if (m.type === msg.LOADED) {
+            end(resolve, new DomainHandle(this, w, m.loaded, prepared.domain.module));
+          } else if (m.type === msg.ERROR) {
+            if (m.fatal) this.dropWorker();
+            const e = fromBinding(m);
+            if (m.fatal) e.message += '; a new worker is started for the next run';
+            end(reject, e);
+          }
+        },
+        fail: (e) => end(reject, e),
+      };
+      this.job = job;
+      w.ref();
+      try {
+        w.post({ type: msg.LOAD, id, options: prepared });
+      } catch (e) {
+        end(reject, new DelmeshError('INVALID_OPTION', `this domain cannot be sent to a worker: ${messageOf(e)}`, { cause: e }));
+      }
+    });
+  }
+
+  /** Frees loaded domain `id` in `worker`, after the jobs queued before (js/loaded.js). */
+  disposeLoaded(worker, id) {
+    this.queue = this.queue.then(() => {
+      if (this.worker === worker) {
+        try {
+          worker.post({ type: msg.DISPOSE, loaded: id });
+        } catch {
+          // A worker that is gone has freed everything.
+        }
+      }
+    });
   }
 
   cancel(id) {

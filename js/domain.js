@@ -8,6 +8,8 @@
 
 import { isNode, importNodeBuiltin } from './env.js';
 import { DelmeshError, messageOf, optionError } from './errors.js';
+import { checkSizingCode, isSizingCode, sizingForBinding, sizingForWorker } from './sizing.js';
+import { handleModule, isHandle } from './loaded.js';
 
 /** Every domain kind, as the key that names it. */
 export const DOMAIN_KINDS = ['implicit', 'function', 'batch', 'label', 'labelBatch', 'source', 'module', 'oracle', 'surface', 'image'];
@@ -106,6 +108,10 @@ export function checkOptions(options) {
     for (const k of SIZE_CRITERIA) {
       const v = c[k];
       if (v === undefined || typeof v === 'number' || isSizingFunction(v)) continue;
+      if (isSizingCode(v)) {
+        checkSizingCode(k, v); // { source } or { module }: js/sizing.js
+        continue;
+      }
       if (!isObject(v) || typeof v.default !== 'number' || (v.bySubdomain !== undefined && !isObject(v.bySubdomain))) {
         throw optionError(
           `criteria.${k} must be a number, { default: number, bySubdomain: { "label": number, ... } }, ` +
@@ -137,6 +143,9 @@ export function functionsIn(options) {
  * @throws {Error}
  */
 export function domainKind(domain) {
+  // A loaded domain: a handle (js/loaded.js), or the `{ loaded: id }` a worker receives.
+  if (isHandle(domain)) return 'handle';
+  if (isObject(domain) && domain.loaded !== undefined && Object.keys(domain).length === 1) return 'loaded';
   if (!isObject(domain)) {
     throw optionError(`options.domain is required: one of ${DOMAIN_KINDS.map((k) => `{ ${k} }`).join(', ')}`);
   }
@@ -201,15 +210,23 @@ export async function optionsForWorker(options) {
   const fns = functionsIn(options);
   if (fns.length > 0) {
     const domainFn = CALLING_THREAD_KINDS.includes(kind);
+    const sizingFn = fns.length > (domainFn ? 1 : 0);
     throw optionError(
       `${fns.join(' and ')} ${fns.length > 1 ? 'hold' : domainFn ? 'holds' : 'is a'} JavaScript function${fns.length > 1 || domainFn ? 's' : ''}, ` +
         'which cannot be sent to a worker: ' +
         (domainFn ? 'give the code as { source } or { module } to mesh in a worker, or ' : '') +
+        (sizingFn
+          ? "give a sizing function as { source: 'return ...' } (the body of (x, y, z) => size) or as an export of an ES " +
+            "module ({ module: url }, or { module: true } for the domain's module) to run it in the worker, or "
+          : '') +
         'pass worker: false to mesh in this thread',
     );
   }
-  if (kind !== 'module') return options;
-  return { ...options, domain: { ...options.domain, module: absoluteModuleUrl(options.domain.module, await baseUrl()) } };
+  const base = await baseUrl();
+  const domainModule = kind === 'module' ? absoluteModuleUrl(options.domain.module, base) : kind === 'handle' ? handleModule(options.domain) : undefined;
+  const criteria = sizingForWorker(options.criteria, SIZE_CRITERIA, domainModule, (u) => absoluteModuleUrl(u, base));
+  if (kind !== 'module') return criteria === options.criteria ? options : { ...options, criteria };
+  return { ...options, criteria, domain: { ...options.domain, module: domainModule } };
 }
 
 /**
@@ -267,6 +284,16 @@ async function importDomainModule(domain, base) {
 export async function optionsForBinding(options) {
   const kind = checkOptions(options);
   const d = options.domain;
+  if (kind === 'handle') {
+    throw optionError("options.domain is a loaded domain (mesher.load): it lives in its mesher's worker, mesh it with that mesher's mesh()");
+  }
+  if (options.criteria !== undefined) {
+    // Sizing given as code ({ source }, { module }: js/sizing.js) becomes functions here.
+    const base = await baseUrl();
+    const domainModule = kind === 'module' ? absoluteModuleUrl(d.module, base) : undefined;
+    const criteria = await sizingForBinding(options.criteria, SIZE_CRITERIA, domainModule, (u) => absoluteModuleUrl(u, base));
+    if (criteria !== options.criteria) options = { ...options, criteria };
+  }
   if (kind === 'source') {
     const f = compileSource(d.source);
     const { source: _, ...rest } = d;

@@ -14,12 +14,23 @@ export interface SizingBatch {
 }
 
 /**
+ * A sizing function given as code, so that it can run in a worker (and in this thread too):
+ * `{ source }`, the body of (x, y, z) => size as text (needs `new Function`), or `{ module }`,
+ * an export of an ES module: `true` for the domain's `module`, or a URL. The export is named as
+ * the criterion (`facetSize`, ...) unless `export` names another; it is a function (x, y, z)
+ * => size, a {@link SizingBatch} object, or (when the criterion's name is not exported) a
+ * batch function named `<criterion>Batch` (`facetSizeBatch(points, out)`).
+ */
+export type SizingCode = { source: string } | { module: true | string | URL; export?: string };
+
+/**
  * A size: one length, one per subdomain label with a default, or a function of the point (per
- * point or in batches; such options run in the calling thread, as function domains do). A
+ * point or in batches; such options run in the calling thread, as function domains do; give
+ * them as {@link SizingCode} to run them in a worker). A
  * value that is not a positive finite number stops the run with a `CALLBACK_FAILED`
  * {@link DelmeshError} whose `details` name the criterion and the point.
  */
-export type Size = number | { default: number; bySubdomain?: Record<string, number> } | SizingFunction | SizingBatch;
+export type Size = number | { default: number; bySubdomain?: Record<string, number> } | SizingFunction | SizingBatch | SizingCode;
 
 /** CGAL Mesh_3's criteria; a criterion not given is not used. */
 export interface Criteria {
@@ -166,7 +177,9 @@ export type Domain =
   | ({ module: string | URL } & Partial<Bounded>)
   | { oracle: Oracle }
   | SurfaceDomain
-  | ImageDomain;
+  | ImageDomain
+  /** A domain loaded in a worker-backed mesher ({@link Mesher.load}); only that mesher meshes it. */
+  | DomainHandle;
 
 export interface MeshOptions {
   domain: Domain;
@@ -504,9 +517,47 @@ export class BudgetExceededError extends DelmeshError {
  */
 export function mesh(options: MeshOptions, callbacks?: MeshCallbacks): Promise<MeshResult>;
 
+/** The options that shape a domain, given once to {@link Mesher.load}. */
+export interface LoadOptions {
+  /** As {@link MeshOptions.features}: detected and protected once, for every mesh of the domain. */
+  features?: FeaturesOption;
+  /** As {@link MeshOptions.relativeErrorBound}. */
+  relativeErrorBound?: number;
+}
+
+/**
+ * A domain built once and kept in a worker-backed mesher's worker (a surface's tree, its
+ * features). Mesh it with that mesher's `mesh({ domain: handle, criteria })` (without
+ * `features` or `relativeErrorBound`: those were given to `load`).
+ */
+export class DomainHandle {
+  private constructor();
+  /** The domain's id in the worker. */
+  readonly id: number;
+  /** The domain builder's warnings (every mesh of the domain reports them too). */
+  readonly warnings: string[];
+  /** Seconds the worker spent building the domain: the first mesh of it reports them as its `timeS.domain`, later meshes 0. */
+  readonly timeS: { domain: number };
+  /** Feature curves protected (detected creases and given polylines). */
+  readonly polylines: number;
+  /** True once disposed (or its mesher terminated). */
+  readonly disposed: boolean;
+  /**
+   * Frees the domain in the worker, after the calls made before this one; later meshes of the
+   * handle reject with `INVALID_OPTION`. Calling it again does nothing.
+   */
+  dispose(): void;
+}
+
 export interface Mesher {
   /** As {@link mesh}, in this mesher's worker; calls run one at a time, in call order. */
   mesh(options: MeshOptions, callbacks?: Omit<MeshCallbacks, 'worker' | 'abortGraceMs'> & { worker?: true }): Promise<MeshResult>;
+  /**
+   * Builds `domain` in the worker and keeps it there: the handle meshes it again and again
+   * without sending or rebuilding it. A call in the queue like `mesh`. Rejects as `mesh` does
+   * for an invalid domain. `domain` cannot hold JavaScript functions (give `source` or `module`).
+   */
+  load(domain: Exclude<Domain, DomainHandle>, options?: LoadOptions): Promise<DomainHandle>;
   /** Stops the worker; pending calls reject. */
   terminate(): void;
 }

@@ -10,6 +10,7 @@ import { MeshResult } from './result.js';
 import { abortError, BudgetExceededError, DelmeshError, ERROR_CODES, messageOf, optionError } from './errors.js';
 
 export { BudgetExceededError, DelmeshError, ERROR_CODES, MeshResult };
+export { DomainHandle } from './loaded.js';
 
 /** Milliseconds a step aims at in the calling thread: short, so that a page stays fluid. */
 const IN_THREAD_STEP_MS = 40;
@@ -115,7 +116,8 @@ export async function mesh(options, callbacks = {}) {
 }
 
 /**
- * A reusable worker-backed mesher: `{ mesh(options, callbacks), terminate() }`. Its worker
+ * A reusable worker-backed mesher: `{ mesh(options, callbacks), load(domain, options),
+ * terminate() }` (`load`: a domain kept in the worker, see js/loaded.js). Its worker
  * (and wasm instance) starts now and serves every call, one at a time in call order; it is
  * replaced after a crash, a trap, or an abort it did not honour within `abortGraceMs`.
  *
@@ -139,6 +141,10 @@ export function createMesher(config = {}) {
         return Promise.reject(e);
       }
       return m.mesh(options, callbacks);
+    },
+    // A domain built once and kept in the worker (js/loaded.js): a DomainHandle.
+    load(domain, options = {}) {
+      return m.load(domain, options);
     },
     terminate() {
       m.terminate();

@@ -13,6 +13,9 @@
 //                                   onSnapshot), the worker sends snapshots that often; with
 //                                   transfer: true, the input's buffers are transferred
 //   { type: 'cancel', id }          stop job `id` at the next step (or before it starts)
+//   { type: 'load', id, options }   build `options.domain` (with `features`,
+//                                   `relativeErrorBound`) and keep it (js/loaded.js); a job
+//   { type: 'dispose', loaded }     free loaded domain `loaded` (after the jobs before it)
 //
 // worker -> main
 //   { type: 'progress', id, progress }   after every step
@@ -22,6 +25,8 @@
 //   { type: 'budget', id, message, data } stopped at maxVertices / timeLimit / maxMemoryMb: partial mesh
 //   { type: 'aborted', id, data? }       stopped after a 'cancel' (with the mesh when it was
 //                                        cancelled during the optimization stages)
+//   { type: 'loaded', id, loaded }       the answer to 'load': `{ id, warnings, timeS, polylines }`
+//                                        (a mesh of `{ domain: { loaded: id } }` meshes it)
 //   { type: 'error', id, message, code, details?, fatal }
 //                                        invalid options, or a callback that failed, with the
 //                                        DelmeshError's code and details; with fatal: true the
@@ -31,13 +36,16 @@
 // The mesh data's typed arrays are transferred, not copied: after posting, the worker's
 // copies are detached. The file writers (toMedit, ...) run on the main thread over these
 // arrays (the binding's stateless meshFile, js/result.js), so no wasm state outlives a job
-// and the worker needs no "dispose" message.
+// but the loaded domains, which 'dispose' frees.
 
 import { ARRAY_KEYS, SNAPSHOT_ARRAY_KEYS } from './result.js';
 
 export const INIT = 'init';
 export const MESH = 'mesh';
 export const CANCEL = 'cancel';
+export const LOAD = 'load';
+export const LOADED = 'loaded';
+export const DISPOSE = 'dispose';
 export const PROGRESS = 'progress';
 export const WARNING = 'warning';
 export const SNAPSHOT = 'snapshot';

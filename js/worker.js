@@ -8,6 +8,7 @@
 
 import { runMesher } from './run.js';
 import { loadWasm, useCompiledModule } from './wasm.js';
+import { loadDomain, disposeDomain } from './worker_loaded.js';
 import { isNode, importNodeBuiltin } from './env.js';
 import { messageOf } from './errors.js';
 import * as msg from './protocol.js';
@@ -68,6 +69,10 @@ function onMessage(m) {
     loadWasm().catch(() => {});
   } else if (m.type === msg.MESH) {
     queue = queue.then(() => runJob(m.id, m.options, m.snapshotEveryMs));
+  } else if (m.type === msg.LOAD) {
+    queue = queue.then(() => loadDomain(m.id, m.options, post));
+  } else if (m.type === msg.DISPOSE) {
+    queue = queue.then(() => disposeDomain(m.loaded));
   }
 }
 

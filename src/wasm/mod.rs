@@ -12,6 +12,7 @@
 pub mod domain;
 pub mod errors;
 pub mod inputs;
+mod loaded;
 mod optimize;
 pub mod sizing;
 
@@ -435,7 +436,13 @@ impl WasmMesher {
             "options",
             &["domain", "criteria", "seed", "surfaceOnly", "maxVertices", "timeLimit", "maxMemoryMb", "relativeErrorBound", "features", "manifold", "optimize"],
         )?;
-        let (detect, polylines) = features_option(&get(&options, "features"))?;
+        // A loaded domain (`{ loaded: id }`, see `loaded`) comes with its features.
+        let mut loaded = loaded::run_domain(&options)?;
+        let loaded_s = loaded.as_ref().map(|l| l.domain_s);
+        let (detect, polylines) = match &mut loaded {
+            Some(l) => (None, l.features.take()),
+            None => features_option(&get(&options, "features"))?,
+        };
         let manifold = match get(&options, "manifold") {
             v if v.is_undefined() || v.is_null() || v.as_bool() == Some(false) => crate::refine::Manifold::Off,
             v if v.as_bool() == Some(true) => crate::refine::Manifold::Manifold,
@@ -465,7 +472,10 @@ impl WasmMesher {
             }
         }
         let t0 = crate::sys::now_seconds();
-        let (domain, built_warnings, detected) = make_domain(&get(&options, "domain"), rel, detect)?;
+        let (domain, built_warnings, detected) = match loaded {
+            Some(l) => (l.domain, l.warnings, None),
+            None => make_domain(&get(&options, "domain"), rel, detect)?,
+        };
         let mut domain_warnings: Vec<Warning> = built_warnings.into_iter().map(|w| Warning::new(WarningKind::Domain, w)).collect();
         if opts.surface_only {
             // Options for tetrahedra are ignored in a surface-only run: said, not silent.
@@ -489,7 +499,7 @@ impl WasmMesher {
                 None => graph = Some(d),
             }
         }
-        let domain_s = crate::sys::now_seconds() - t0;
+        let domain_s = loaded_s.unwrap_or(crate::sys::now_seconds() - t0);
         let count = |x: Option<f64>, name: &str| -> Result<Option<usize>, JsFailure> {
             match x {
                 None => Ok(None),

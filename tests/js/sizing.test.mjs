@@ -83,7 +83,7 @@ test('a sizing function that throws, or a batch that returns the wrong count, st
 test('sizing functions run in the calling thread: worker: true says what to do; bad shapes are option errors', async () => {
   let e = await rejection(mesh({ domain: { implicit: 'sphere' }, criteria: { ...COARSE, cellSize: () => 0.1 } }, { worker: true }));
   assert.equal(e.code, 'INVALID_OPTION');
-  assert.match(e.message, /criteria\.cellSize is a JavaScript function, which cannot be sent to a worker: pass worker: false/);
+  assert.match(e.message, /criteria\.cellSize is a JavaScript function, which cannot be sent to a worker: .*\{ source: .*\{ module: url \}.* or pass worker: false/);
   e = await rejection(mesh({ domain: { implicit: 'sphere' }, criteria: { ...COARSE, cellSize: { batch: 3 } } }));
   assert.equal(e.code, 'INVALID_OPTION');
   assert.match(e.message, /criteria\.cellSize must be a number, .*a function \(x, y, z\) => size or \{ batch/);

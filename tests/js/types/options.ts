@@ -9,6 +9,7 @@ import {
   BudgetExceededError,
   MeshResult,
   ERROR_CODES,
+  DomainHandle,
 } from 'delmesh';
 import type {
   Criteria,
@@ -126,6 +127,12 @@ async function main(): Promise<void> {
   }
   const m = createMesher({ abortGraceMs: 300 });
   await m.mesh({ domain: { implicit: 'torus' } }, { onProgress: () => {}, worker: true, transfer: false });
+  // Sizing as code runs in the worker; a loaded domain is meshed again without rebuilding it.
+  const coded: Size[] = [{ source: 'return 0.05 + 0.05 * x * x' }, { module: true }, { module: './sizing.js', export: 'fine' }, { module: new URL('https://example.invalid/s.js') }];
+  const handle: DomainHandle = await m.load({ surface: bytes, name: 'part.off' }, { features: { angle: 50 }, relativeErrorBound: 1e-4 });
+  const again = await m.mesh({ domain: handle, criteria: { facetSize: coded[0], cellSize: coded[2] } });
+  console.log(handle.id, handle.timeS.domain, handle.warnings.length, handle.polylines, handle.disposed, again.stats.timeS.domain);
+  handle.dispose();
   m.terminate();
   console.log(await version(), await implicitShapes(), ERROR_CODES.length);
 
@@ -145,7 +152,11 @@ async function main(): Promise<void> {
   const bad5: SurfaceOptions = { groupBy: 'material' };
   // @ts-expect-error: not an error code
   const bad6: ErrorCode = 'OOPS';
-  console.log(bad1, bad2, bad3, bad4, bad5, bad6);
+  // @ts-expect-error: a sizing source is text
+  const bad7: Size = { source: 3 };
+  // @ts-expect-error: load takes the domain's options only (criteria go to mesh)
+  await m.load({ implicit: 'sphere' }, { criteria: {} });
+  console.log(bad1, bad2, bad3, bad4, bad5, bad6, bad7);
 }
 
 void main();
