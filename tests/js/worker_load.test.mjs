@@ -7,9 +7,11 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { createMesher, mesh, DomainHandle } from '../../js/index.js';
-import { COARSE, ROOT, rejection, sameArrays } from './helpers.mjs';
+import { COARSE, ROOT, moduleUrl, rejection, sameArrays } from './helpers.mjs';
 
 const fandisk = () => new Uint8Array(readFileSync(join(ROOT, 'tests/data/fandisk.off')));
+// The perturber is most of a fandisk run's time and not what is tested here.
+const NO_PERTURB = { perturb: false };
 const sizes = (h) => ({ facetAngle: 25, facetSize: h, facetDistance: 0.008, cellRadiusEdgeRatio: 3, cellSize: h, edgeSize: h });
 
 test('a loaded fandisk meshes at two sizes as plain calls do; the second call spends no time on the domain', async () => {
@@ -19,14 +21,14 @@ test('a loaded fandisk meshes at two sizes as plain calls do; the second call sp
     assert.ok(h instanceof DomainHandle);
     assert.ok(h.timeS.domain > 0, `built in ${h.timeS.domain} s`);
     assert.ok(h.polylines > 10, `${h.polylines} feature curves`);
-    const a = await m.mesh({ domain: h, criteria: sizes(0.12) });
-    const b = await m.mesh({ domain: h, criteria: sizes(0.09) });
+    const a = await m.mesh({ domain: h, optimize: NO_PERTURB, criteria: sizes(0.12) });
+    const b = await m.mesh({ domain: h, optimize: NO_PERTURB, criteria: sizes(0.09) });
     // The first mesh of a loaded domain reports the time spent building it, later ones none.
     assert.equal(a.stats.timeS.domain, h.timeS.domain);
     assert.equal(b.stats.timeS.domain, 0);
     assert.ok(b.stats.vertices > a.stats.vertices, `${a.stats.vertices} then ${b.stats.vertices} vertices`);
-    const plainA = await m.mesh({ domain: { surface: fandisk(), name: 'fandisk.off' }, features: true, criteria: sizes(0.12) });
-    const plainB = await m.mesh({ domain: { surface: fandisk(), name: 'fandisk.off' }, features: true, criteria: sizes(0.09) });
+    const plainA = await m.mesh({ domain: { surface: fandisk(), name: 'fandisk.off' }, features: true, optimize: NO_PERTURB, criteria: sizes(0.12) });
+    const plainB = await m.mesh({ domain: { surface: fandisk(), name: 'fandisk.off' }, features: true, optimize: NO_PERTURB, criteria: sizes(0.09) });
     assert.ok(plainB.stats.timeS.domain > 0);
     sameArrays(assert, a, plainA);
     sameArrays(assert, b, plainB);
@@ -36,10 +38,10 @@ test('a loaded fandisk meshes at two sizes as plain calls do; the second call sp
     h.dispose();
     assert.equal(h.disposed, true);
     h.dispose(); // again: nothing
-    const e = await rejection(m.mesh({ domain: h, criteria: sizes(0.12) }));
+    const e = await rejection(m.mesh({ domain: h, optimize: NO_PERTURB, criteria: sizes(0.12) }));
     assert.equal(e.code, 'INVALID_OPTION');
     assert.match(e.message, /loaded domain that was disposed/);
-    const gone = await rejection(m.mesh({ domain: { loaded: h.id }, criteria: sizes(0.12) }));
+    const gone = await rejection(m.mesh({ domain: { loaded: h.id }, optimize: NO_PERTURB, criteria: sizes(0.12) }));
     assert.equal(gone.code, 'INVALID_OPTION');
     assert.match(gone.message, new RegExp(`no loaded domain ${h.id} in this instance: it was disposed`));
   } finally {
@@ -84,5 +86,23 @@ test('load: source and implicit domains; options that shape the domain go to loa
   } finally {
     m.terminate();
     other.terminate();
+  }
+});
+
+test('a loaded domain goes with its worker: after a crash its handle says to load it again', async () => {
+  const m = createMesher();
+  try {
+    const h = await m.load({ implicit: 'sphere' });
+    const exit = moduleUrl('export const f = (x, y, z) => { process.exit(7); };');
+    const crashed = await rejection(m.mesh({ domain: { module: exit, boundingRadius: 2 } }));
+    assert.match(crashed.message, /exited with code 7/);
+    const e = await rejection(m.mesh({ domain: h, criteria: COARSE }));
+    assert.equal(e.code, 'INVALID_OPTION');
+    assert.match(e.message, /loaded domain whose worker stopped .*load the domain again/);
+    // Loaded again in the new worker, it meshes.
+    const again = await m.load({ implicit: 'sphere' });
+    assert.ok((await m.mesh({ domain: again, criteria: COARSE })).stats.vertices > 0);
+  } finally {
+    m.terminate();
   }
 });
