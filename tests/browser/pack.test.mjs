@@ -11,7 +11,7 @@ import { ROOT, launch, pack, tempDir, unpack } from './browser.mjs';
 
 const site = tempDir('delmesh-site-');
 unpack(pack(site), site);
-for (const f of ['page.html', 'page-tests.js', 'checks.js', 'csp.html', 'csp-tests.js', 'sphere-module.js', 'panic-module.js']) {
+for (const f of ['page.html', 'page-tests.js', 'checks.js', 'csp.html', 'csp-tests.js', 'sphere-module.js', 'panic-module.js', 'sizing-module.js']) {
   copyFileSync(join(ROOT, 'tests/browser', f), join(site, f));
 }
 

@@ -124,6 +124,37 @@ await check('a sizing function from JavaScript (in the page) gives the mesh of i
   return `${a.stats.vertices} vertices`;
 });
 
+await check('sizing as code ({ source }, a module export) runs in a worker and gives the page function\'s mesh; the page stays responsive', async () => {
+  const f = (x) => 0.06 + 0.04 * Math.abs(x);
+  const before = workersStarted;
+  const source = 'if (typeof document !== "undefined") throw new Error("the source ran in the page"); return 0.06 + 0.04 * Math.abs(x);';
+  const { r: a, gap } = await longestGap(() =>
+    mesh({ domain: { implicit: 'sphere' }, criteria: { ...COARSE, facetSize: { source }, cellSize: { module: './sizing-module.js' } } }),
+  );
+  assert(workersStarted === before + 1, `${workersStarted - before} workers started`);
+  const b = await mesh({ domain: { implicit: 'sphere' }, criteria: { ...COARSE, facetSize: f, cellSize: f } });
+  assert(same(a, b), 'same meshes');
+  assert(gap < 100, `main thread blocked for ${gap.toFixed(0)} ms`);
+  return `${a.stats.vertices} vertices, longest main-thread gap ${gap.toFixed(0)} ms`;
+});
+
+await check('mesher.load keeps a domain in the worker: a second mesh rebuilds nothing; dispose frees it', async () => {
+  const m = createMesher();
+  try {
+    const h = await m.load({ implicit: 'torus' });
+    await m.mesh({ domain: h, criteria: COARSE });
+    const b = await m.mesh({ domain: h, criteria: { ...COARSE, facetSize: 0.08 } });
+    assert(b.stats.timeS.domain === 0, `timeS.domain ${b.stats.timeS.domain}`);
+    assert(same(b, await mesh({ domain: { implicit: 'torus' }, criteria: { ...COARSE, facetSize: 0.08 } })), 'the plain call\'s mesh');
+    h.dispose();
+    const e = await rejection(m.mesh({ domain: h, criteria: COARSE }));
+    assert(e.code === 'INVALID_OPTION' && /disposed/.test(e.message), e.message);
+    return `${b.stats.vertices} vertices`;
+  } finally {
+    m.terminate();
+  }
+});
+
 await check('a surface as arrays, transferred to a worker; surface() geometry', async () => {
   const src = await mesh({ domain: { implicit: 'torus' }, criteria: COARSE, surfaceOnly: true });
   const positions = src.positions.slice();
