@@ -5,7 +5,7 @@ use super::files::to_bytes;
 use super::js::{check_keys, get, set};
 use super::names::{js_names, phase_name};
 use super::options::{features_option, make_domain, OptionsJs, DEFAULT_MAX_MEMORY_MB};
-use super::{inputs, optimize, sizing, wasm_memory_mb};
+use super::{inputs, loaded, optimize, sizing, wasm_memory_mb};
 use crate::domain::labeled::DEFAULT_RELATIVE_ERROR;
 use crate::mesh::Mesh;
 use crate::pipeline::{Pipeline, PipelineError, StageKind, Stop};
@@ -75,7 +75,13 @@ impl WasmMesher {
             "options",
             &["domain", "criteria", "seed", "surfaceOnly", "maxVertices", "timeLimit", "maxMemoryMb", "relativeErrorBound", "features", "manifold", "optimize"],
         )?;
-        let (detect, polylines) = features_option(&get(&options, "features"))?;
+        // A loaded domain (`{ loaded: id }`, see `loaded`) comes with its features.
+        let mut loaded = loaded::run_domain(&options)?;
+        let loaded_s = loaded.as_ref().map(|l| l.domain_s);
+        let (detect, polylines) = match &mut loaded {
+            Some(l) => (None, l.features.take()),
+            None => features_option(&get(&options, "features"))?,
+        };
         let manifold = match get(&options, "manifold") {
             v if v.is_undefined() || v.is_null() || v.as_bool() == Some(false) => crate::refine::Manifold::Off,
             v if v.as_bool() == Some(true) => crate::refine::Manifold::Manifold,
@@ -107,7 +113,10 @@ impl WasmMesher {
         }
         let t0 = crate::sys::now_seconds();
         let face_borders = inputs::face_borders_option(&get(&options, "features"))?;
-        let (domain, built_warnings, detected) = make_domain(&get(&options, "domain"), rel, detect, face_borders)?;
+        let (domain, built_warnings, detected) = match loaded {
+            Some(l) => (l.domain, l.warnings, None),
+            None => make_domain(&get(&options, "domain"), rel, detect, face_borders)?,
+        };
         let names = (domain.patch_names(), domain.subdomain_names());
         let mut domain_warnings: Vec<Warning> = built_warnings.into_iter().map(|w| Warning::new(WarningKind::Domain, w)).collect();
         if opts.surface_only {
@@ -138,7 +147,7 @@ impl WasmMesher {
                  features: {{ polylines }} or face ids (surface.patches), or remove criteria.{k}"
             )));
         }
-        let domain_s = crate::sys::now_seconds() - t0;
+        let domain_s = loaded_s.unwrap_or(crate::sys::now_seconds() - t0);
         let count = |x: Option<f64>, name: &str| -> Result<Option<usize>, JsFailure> {
             match x {
                 None => Ok(None),

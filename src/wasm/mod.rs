@@ -19,6 +19,7 @@ pub mod domain;
 pub mod errors;
 mod files;
 pub mod inputs;
+mod loaded;
 mod js;
 mod mesher;
 mod names;
