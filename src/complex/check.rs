@@ -309,7 +309,9 @@ mod tests {
     fn expect_err(cx: &Complex, domain: &dyn Domain, complete: bool, part: &str) {
         match cx.sanity_check(domain, complete) {
             Ok(()) => panic!("the corrupted complex passed its sanity check (expected: {part})"),
-            Err(e) => assert!(e.contains(part), "expected an error with {part:?}, got {e:?}"),
+            Err(e) => {
+                assert!(e.contains(part), "expected an error with {part:?}, got {e:?}");
+            }
         }
     }
 
