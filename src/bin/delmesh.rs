@@ -151,7 +151,7 @@ fn cmd_delaunay(mut f: Flags) -> Result<ExitCode, UsageError> {
         return Ok(ExitCode::SUCCESS);
     }
     let DelaunayArgs { points_file, random, seed, incremental, weighted, out, stats } = delaunay_args(f)?;
-    let out = out.as_deref().map(OutFile::open).transpose()?;
+    let out = out.as_deref().map(|o| OutFile::open(o, points_file.as_deref().as_slice())).transpose()?;
     let (points, weights) = match (points_file, random) {
         (Some(_), Some(_)) => return Err(UsageError("give either --points or --random, not both".into())),
         (None, None) => return Err(UsageError("give --points FILE.xyz or --random N".into())),
@@ -306,60 +306,25 @@ optimization (after refinement, as CGAL's make_mesh_3: sliver perturbation, then
                     the vertices' shortest edges (default 0.02); freeze vertices that
                     moved less than F times it (default 0.01)";
 
-/// The `--out` file, opened (created if missing, not truncated) before any work, so that a
-/// path that cannot be written fails at once; a file this run created is removed again
-/// unless [`OutFile::write`] wrote it.
+/// The `--out` file, checked before any work (`delmesh::io::output`: never one of the
+/// inputs, the folder writable); written through a temporary file renamed into place, or
+/// directly to a device (`/dev/null`), with a note.
 struct OutFile {
     path: String,
-    file: Option<std::fs::File>,
-    created: bool,
+    target: delmesh::io::output::OutputTarget,
 }
 
 impl OutFile {
-    fn open(path: &str) -> Result<OutFile, UsageError> {
-        let p = std::path::Path::new(path);
-        let dir = match p.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => std::path::Path::new("."),
-        };
-        if !dir.is_dir() {
-            return Err(UsageError(format!(
-                "--out {path}: the folder {} does not exist: create it first, or write elsewhere",
-                dir.display()
-            )));
-        }
-        if p.is_dir() {
-            return Err(UsageError(format!("--out {path}: is a folder: give a file name")));
-        }
-        let created = !p.exists();
-        let file = std::fs::OpenOptions::new()
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(p)
-            .map_err(|e| UsageError(format!("--out {path}: cannot write there ({e}): choose another path")))?;
-        Ok(OutFile { path: path.to_string(), file: Some(file), created })
+    fn open(path: &str, inputs: &[&str]) -> Result<OutFile, UsageError> {
+        Ok(OutFile { path: path.to_string(), target: delmesh::io::output::OutputTarget::check(path, inputs)? })
     }
 
-    /// Truncates the file and streams `write` into it through a buffer.
-    fn write(mut self, write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>) -> Result<(), UsageError> {
-        let file = self.file.take().expect("OutFile written once");
-        let err = |e: std::io::Error| UsageError(format!("{}: {e}", self.path));
-        file.set_len(0).map_err(err)?;
-        let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
-        write(&mut w).map_err(err)?;
-        w.into_inner().map_err(|e| err(e.into_error()))?;
-        self.created = false;
+    /// Streams `write` into the file through a buffer.
+    fn write(self, write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>) -> Result<(), UsageError> {
+        if self.target.write(write)?.not_a_file {
+            eprintln!("delmesh: note: --out {}: not a regular file (a device or a pipe): written to it directly, no file kept", self.path);
+        }
         Ok(())
-    }
-}
-
-impl Drop for OutFile {
-    fn drop(&mut self) {
-        if self.created {
-            drop(self.file.take());
-            let _ = std::fs::remove_file(&self.path);
-        }
     }
 }
 
@@ -407,7 +372,8 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         optimize,
     } = mesh_args(f)?;
     // Opened before any reading or meshing: an output path that cannot be written fails now.
-    let out_file = out.as_deref().map(OutFile::open).transpose()?;
+    let in_paths: Vec<&str> = inputs.iter().flat_map(|s| [s.as_str(), parse_input_spec(s).map_or(s.as_str(), |p| p.0)]).chain(image.as_deref()).chain(polylines_file.as_deref()).collect();
+    let out_file = out.as_deref().map(|o| OutFile::open(o, &in_paths)).transpose()?;
     // Files are read before the clock starts: reading input is not part of any phase.
     let read = read_input;
     let mut surfaces_bytes = Vec::new();

@@ -14,6 +14,7 @@ pub mod image {
 }
 pub mod medit;
 pub mod msh;
+pub mod output;
 pub mod off;
 pub mod readers;
 mod text;
