@@ -135,7 +135,7 @@ impl crate::refine::MeshError {
             E::Criteria(_) => ErrorCode::InvalidOption,
             E::Triangulation(_) => ErrorCode::Internal,
             E::NoSurface { .. } => ErrorCode::NoSurface,
-            E::TooThin { .. } => ErrorCode::InvalidInput,
+            E::TooThin { .. } | E::NotManifold { .. } => ErrorCode::InvalidInput,
             E::MaxVertices { .. } | E::TimeLimit { .. } | E::MemoryLimit { .. } => ErrorCode::BudgetExceeded,
         }
     }

@@ -121,3 +121,255 @@ fn out_linked_to_dev_null_is_told_apart_from_a_file() {
     assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
     assert!(!std::fs::metadata("/dev/null").unwrap().is_file());
 }
+
+// ----- 1 and 2. polylines ------------------------------------------------------------------------
+
+#[path = "common/shapes.rs"]
+mod shapes;
+
+fn pl(p: &[[f64; 3]]) -> Polyline {
+    Polyline { points: p.iter().map(|&a| DVec3::from_array(a)).collect() }
+}
+
+fn write_lines(name: &str, lines: &[Polyline]) -> std::path::PathBuf {
+    let path = support::scratch(name);
+    let mut s = String::new();
+    for l in lines {
+        s.push_str(&l.points.len().to_string());
+        for p in &l.points {
+            s.push_str(&format!(" {:?} {:?} {:?}", p.x, p.y, p.z));
+        }
+        s.push('\n');
+    }
+    std::fs::write(&path, s).unwrap();
+    path
+}
+
+#[test]
+fn a_duplicated_polyline_is_merged_and_said() {
+    let a = pl(&[[-0.3, 0.0, 0.0], [0.0, 0.0, 0.0], [0.3, 0.1, 0.0]]);
+    let g = FeatureGraph::from_polylines(&[a.clone(), a.clone()]).unwrap();
+    assert_eq!(g.curves.len(), 1);
+    assert!(g.notes.iter().any(|n| n.contains("merged") && n.contains("polyline 2")), "{:?}", g.notes);
+    // Meshed (this never ended: the same balls twice never satisfy their conditions).
+    let f = write_lines("dup.pl", &[a.clone(), a]);
+    let o = delmesh(&["mesh", "--implicit", "sphere", "--polylines", f.to_str().unwrap(), "--facet-size", "0.2", "--time-limit", "60", "--no-perturb", "--no-exude"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("merged"), "{}", text(&o.stderr));
+}
+
+#[test]
+fn a_polyline_and_its_reverse_are_one_curve() {
+    let a = pl(&[[-0.3, 0.0, 0.0], [0.0, 0.0, 0.0], [0.3, 0.1, 0.0]]);
+    let mut r = a.clone();
+    r.points.reverse();
+    let g = FeatureGraph::from_polylines(&[a, r]).unwrap();
+    assert_eq!(g.curves.len(), 1);
+    assert!(g.notes[0].contains("reversed"), "{:?}", g.notes);
+}
+
+#[test]
+fn overlapping_polylines_are_refused_naming_them() {
+    let a = pl(&[[-0.3, 0.0, 0.0], [0.0, 0.0, 0.0], [0.3, 0.1, 0.0]]);
+    let b = pl(&[[-0.3, 0.0, 0.0], [-0.1, 0.0, 0.0]]);
+    let e = FeatureGraph::from_polylines(&[a.clone(), b]).unwrap_err();
+    assert!(e.message.contains("polylines 1 and 2 overlap"), "{}", e.message);
+    // One folding back over itself.
+    let c = pl(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, 0.0, 0.0]]);
+    let e = FeatureGraph::from_polylines(&[c]).unwrap_err();
+    assert!(e.message.contains("polyline 1 folds back over itself"), "{}", e.message);
+}
+
+#[test]
+fn a_figure_eight_polyline_is_split_at_its_crossing_point() {
+    // Through (0,0,0) twice: the point becomes a corner where four pieces meet.
+    let f = pl(&[[-1.0, -1.0, 0.0], [0.0, 0.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 0.0], [-1.0, 1.0, 0.0]]);
+    let g = FeatureGraph::from_polylines(&[f]).unwrap();
+    assert!(g.corners.contains(&DVec3::ZERO), "{:?}", g.corners);
+    for c in &g.curves {
+        let inner = &c.points[1..c.points.len() - 1];
+        assert!(!inner.contains(&DVec3::ZERO), "a curve passes through the crossing: {:?}", c.points);
+    }
+}
+
+/// The crease edges of a triangle mesh (dihedral angle beyond `angle` degrees from flat, or
+/// one triangle), found here from the triangles alone.
+fn crease_edges(m: &delmesh::model::TriangleMesh, angle: f64) -> Vec<(u32, u32)> {
+    let normal = |t: &[u32; 3]| {
+        let p = |i: u32| m.vertices[i as usize];
+        (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])).normalize()
+    };
+    let mut by_edge: std::collections::BTreeMap<(u32, u32), Vec<usize>> = Default::default();
+    for (k, t) in m.triangles.iter().enumerate() {
+        for i in 0..3 {
+            let (a, b) = (t[i], t[(i + 1) % 3]);
+            by_edge.entry((a.min(b), a.max(b))).or_default().push(k);
+        }
+    }
+    let cos = angle.to_radians().cos();
+    by_edge
+        .into_iter()
+        .filter(|(_, ts)| ts.len() != 2 || normal(&m.triangles[ts[0]]).dot(normal(&m.triangles[ts[1]])) < cos)
+        .map(|(e, _)| e)
+        .collect()
+}
+
+#[test]
+fn fandisk_creases_given_as_a_shuffled_edge_list_are_chained() {
+    let m = shapes::read_off(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fandisk.off"));
+    let edges = crease_edges(&m, 60.0);
+    assert!(edges.len() > 100, "{} crease edges", edges.len());
+    // Two-point segments, shuffled and every third reversed (a CAD tool's edge list).
+    let mut order: Vec<usize> = (0..edges.len()).collect();
+    let mut x = 12345u64;
+    for i in (1..order.len()).rev() {
+        x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        order.swap(i, (x >> 33) as usize % (i + 1));
+    }
+    let list: Vec<Polyline> = order
+        .iter()
+        .enumerate()
+        .map(|(k, &e)| {
+            let (a, b) = edges[e];
+            let (a, b) = if k % 3 == 0 { (b, a) } else { (a, b) };
+            Polyline { points: vec![m.vertices[a as usize], m.vertices[b as usize]] }
+        })
+        .collect();
+    let g = FeatureGraph::from_polylines(&list).unwrap();
+    let sides = vec![(1, 0); m.triangles.len()];
+    let detected = delmesh::domain::features::detect(&m.vertices, &m.triangles, &sides, 60.0).graph;
+    assert_eq!(g.curves.len(), detected.curves.len(), "curves from the edge list vs detected");
+    assert_eq!(g.corners.len(), detected.corners.len(), "corners");
+    let len = |g: &FeatureGraph| g.curves.iter().map(|c| c.length()).sum::<f64>();
+    assert!((len(&g) - len(&detected)).abs() < 1e-9 * len(&detected));
+    assert!(g.notes.iter().any(|n| n.contains("chained")), "{:?}", g.notes);
+}
+
+#[test]
+fn a_polyline_sampled_every_1e_6_beside_an_ordinary_one_meshes() {
+    let dense = Polyline {
+        points: (0..=1000).map(|i| DVec3::new(0.2 + i as f64 * 1e-6, 0.1 + 1e-7 * (i as f64).sin(), 0.0)).collect(),
+    };
+    let plain = pl(&[[-0.3, -0.3, 0.0], [0.3, -0.3, 0.0]]);
+    let f = write_lines("dense.pl", &[dense, plain]);
+    let o = delmesh(&[
+        "mesh", "--implicit", "sphere", "--polylines", f.to_str().unwrap(), "--facet-size", "0.1", "--time-limit", "60",
+        "--max-memory-mb", "500", "--no-perturb", "--no-exude", "--stats",
+    ]);
+    let err = text(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(!err.contains("not a vertex"), "{err}");
+}
+
+#[test]
+fn a_polyline_count_that_overflows_is_a_message() {
+    for n in ["6148914691236517206", "18446744073709551615", "99999999999999999999999"] {
+        let e = delmesh::io::readers::read_polylines(&format!("{n} 0 0 0 1 1 1\n")).unwrap_err();
+        assert_eq!(e.line, 1);
+        assert!(e.message.contains("coordinates") || e.message.contains("too large"), "{n}: {}", e.message);
+    }
+    // Through the command line: one line, exit 2 (3 x this count wraps around to 2: the
+    // count passed the check and the allocation of its points panicked).
+    let f = support::scratch("overflow.pl");
+    std::fs::write(&f, "6148914691236517206 0 0\n").unwrap();
+    let e = cli_error(&["mesh", "--implicit", "sphere", "--polylines", f.to_str().unwrap()]);
+    assert!(e.contains("line 1"), "{e}");
+}
+
+#[test]
+fn polyline_files_beyond_the_memory_budget_are_refused_when_read() {
+    let line = format!("1000 {}\n", (0..1000).map(|i| format!("{i} 0 0")).collect::<Vec<_>>().join(" "));
+    let text2 = line.repeat(20);
+    let e = delmesh::io::readers::polylines::read_polylines_within(&text2, Some(1.0)).unwrap_err();
+    assert!(e.message.contains("memory budget") && e.line > 1, "{}", e.message);
+    assert!(delmesh::io::readers::polylines::read_polylines_within(&text2, Some(100.0)).is_ok());
+}
+
+#[test]
+fn a_polyline_1e7_edge_sizes_long_is_refused_before_allocation() {
+    let f = write_lines("long.pl", &[pl(&[[-0.5, 0.0, 0.0], [0.5, 0.0, 0.0]])]);
+    let o = delmesh(&[
+        "mesh", "--implicit", "sphere", "--polylines", f.to_str().unwrap(), "--facet-size", "0.2", "--edge-size", "1e-7",
+        "--edge-min-size", "1e-8", "--max-memory-mb", "300",
+    ]);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("memory budget (300 MB)"), "{err}");
+}
+
+// ----- 1. every phase bounded ---------------------------------------------------------------------
+
+fn unit_box_with_features(edge: f64, time_limit: Option<f64>, max_memory_mb: Option<f64>) -> delmesh::refine::Mesher {
+    use delmesh::criteria::{Criteria, SizingField};
+    use delmesh::domain::polyhedral::PolyhedralDomain;
+    use delmesh::refine::{MeshOptions, Mesher};
+    let mut d = PolyhedralDomain::new(shapes::boxed(1.0, 1.0, 1.0), false, "box").unwrap();
+    let g = d.detect_features(60.0);
+    let c = Criteria { edge_size: Some(SizingField::Constant(edge)), ..support::criteria(25.0, 0.05, 0.005, 3.0, 0.05) };
+    Mesher::new(Box::new(d), c, MeshOptions { features: Some(g), time_limit, max_memory_mb, ..Default::default() }).unwrap()
+}
+
+#[test]
+fn protection_stops_at_the_time_limit() {
+    // --edge-size 1e-5 on a unit box: some 600k protecting balls, whose placement and
+    // triangulation took 20 s and more while the time limit was 5 s.
+    let mut m = unit_box_with_features(1e-5, Some(0.5), None);
+    let e = m.step(256).unwrap_err();
+    assert!(matches!(e, delmesh::refine::MeshError::TimeLimit { .. }), "{e}");
+    assert_eq!(m.phase(), delmesh::refine::Phase::Init, "the time limit was checked only after the protection");
+}
+
+#[test]
+fn protection_beyond_the_memory_budget_is_refused_before_allocation() {
+    let mut m = unit_box_with_features(1e-5, None, Some(200.0));
+    let e = m.step(256).unwrap_err();
+    assert!(matches!(e, delmesh::refine::MeshError::MemoryLimit { .. }), "{e}");
+    assert!(m.complex().is_none(), "the balls were triangulated before the budget was checked");
+}
+
+// ----- 4. warnings that are true ------------------------------------------------------------------
+
+fn off_text(m: &delmesh::model::TriangleMesh) -> String {
+    let mut s = format!("OFF\n{} {} 0\n", m.vertices.len(), m.triangles.len());
+    for p in &m.vertices {
+        s.push_str(&format!("{:?} {:?} {:?}\n", p.x, p.y, p.z));
+    }
+    for t in &m.triangles {
+        s.push_str(&format!("3 {} {} {}\n", t[0], t[1], t[2]));
+    }
+    s
+}
+
+#[test]
+fn fandisk_keeps_its_creases_without_a_feature_warning() {
+    // The protection could not keep two balls apart (2 of them), which was printed as "some
+    // feature edges may be missing" although the mesh keeps every one.
+    let f = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fandisk.off");
+    let o = delmesh(&["mesh", "--input", f, "--features", "--facet-size", "0.02", "--no-perturb", "--no-exude", "--stats"]);
+    let err = text(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(!err.contains("closer than the minimum edge size") && !err.contains("missing"), "{err}");
+    assert!(text(&o.stdout).contains("\"feature_edges\":"), "{}", text(&o.stdout));
+}
+
+#[test]
+fn a_needle_cone_that_loses_its_apex_says_which_corner() {
+    let cone = shapes::cone(0.02, 1.0, 32);
+    let f = support::scratch("needle.off");
+    std::fs::write(&f, off_text(&cone)).unwrap();
+    let out = support::scratch("needle.mesh");
+    let o = delmesh(&["mesh", "--input", f.to_str().unwrap(), "--features", "--no-perturb", "--no-exude", "--out", out.to_str().unwrap()]);
+    let err = text(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    // Either the apex (0, 0, 1) is a corner vertex of the output, or the run says it is not.
+    let mesh = std::fs::read_to_string(&out).unwrap();
+    let words: Vec<&str> = mesh.split_whitespace().collect();
+    let i = words.iter().position(|w| *w == "Vertices").unwrap();
+    let n: usize = words[i + 1].parse().unwrap();
+    let apex = (0..n).any(|k| {
+        let z: f64 = words[i + 2 + 4 * k + 2].parse().unwrap();
+        let x: f64 = words[i + 2 + 4 * k].parse().unwrap();
+        (z - 1.0).abs() < 1e-9 && x.abs() < 1e-9
+    });
+    assert!(apex || (err.contains("corners are missing") && err.contains("corner 0 (0, 0, 1)")), "apex kept: {apex}; {err}");
+}

@@ -410,7 +410,8 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     let user_polylines = match &polylines_file {
         Some(p) => {
             let text = read_input_text(p).map_err(|UsageError(m)| UsageError(format!("--polylines {m}")))?;
-            Some(delmesh::io::readers::read_polylines(&text).map_err(|e| UsageError(format!("{p}: {e}")))?)
+            let budget = max_memory_mb.or_else(|| delmesh::sys::memory_bytes().map(|b| 0.75 * b / 1048576.0));
+            Some(delmesh::io::readers::polylines::read_polylines_within(&text, budget).map_err(|e| UsageError(format!("{p}: {e}")))?)
         }
         None => None,
     };

@@ -145,6 +145,9 @@ pub struct FeatureGraph {
     pub corners: Vec<DVec3>,
     /// Curves; curve `k` has polyline id `k + 1` in the output (`edgeLabels`).
     pub curves: Vec<Curve>,
+    /// What was merged or chained when the graph was made from user polylines (see
+    /// [`super::polylines`]), for the user: the protection reports them as warnings.
+    pub notes: Vec<String>,
 }
 
 /// Why a set of polylines or a feature request cannot be used.
@@ -211,6 +214,21 @@ impl FeatureGraph {
                     )));
                 }
             }
+        }
+        // Repeated segments merged, pieces chained, overlaps refused; then every chain is named
+        // after the input polylines it comes from.
+        let cleaned = super::polylines::clean(polylines)?;
+        let names: Vec<String> = cleaned
+            .sources
+            .iter()
+            .map(|s| match s.as_slice() {
+                [one] => format!("polyline {one}"),
+                many => format!("the curve chained from polylines {}", many.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ")),
+            })
+            .collect();
+        let polylines = &cleaned.polylines[..];
+        for (i, pl) in polylines.iter().enumerate() {
+            let n = pl.points.len();
             // Repeated points (other than a closed loop's last point).
             let mut seen: BTreeMap<[u64; 3], usize> = BTreeMap::new();
             let m = if n > 2 && pl.points[0] == pl.points[n - 1] { n - 1 } else { n };
@@ -218,9 +236,9 @@ impl FeatureGraph {
                 let p = pl.points[k];
                 if let Some(j) = seen.insert(key(p), k) {
                     return Err(ferr(format!(
-                        "polyline {}: points {} and {} are the same point ({}, {}, {}): a polyline may only \
+                        "{}: points {} and {} are the same point ({}, {}, {}): a polyline may only \
                          repeat its first point at its end (a closed loop); split it into two polylines",
-                        i + 1,
+                        names[i],
                         j + 1,
                         k + 1,
                         p.x,
@@ -230,8 +248,8 @@ impl FeatureGraph {
                 }
             }
         }
-        check_crossings(polylines)?;
-        let mut g = FeatureGraph::default();
+        check_crossings(polylines, &names)?;
+        let mut g = FeatureGraph { notes: cleaned.notes.clone(), ..Default::default() };
         // Corners: open polylines' ends, merged by position.
         let mut corner_of: BTreeMap<[u64; 3], u32> = BTreeMap::new();
         let mut corner = |g: &mut FeatureGraph, p: DVec3| -> u32 {
@@ -278,6 +296,7 @@ impl FeatureGraph {
     pub fn extend(&mut self, other: FeatureGraph) {
         let base = self.corners.len() as u32;
         self.corners.extend(other.corners);
+        self.notes.extend(other.notes);
         for mut c in other.curves {
             c.start = c.start.map(|x| x + base);
             c.end = c.end.map(|x| x + base);
@@ -363,7 +382,7 @@ fn push_pieces(g: &mut FeatureGraph, pts: &[DVec3], cuts: &[usize], corners: &BT
 
 /// Error when two polylines (or two non-adjacent segments of one) cross or touch away from
 /// shared points: the features would meet at a point that is no corner.
-fn check_crossings(polylines: &[Polyline]) -> Result<(), FeatureError> {
+fn check_crossings(polylines: &[Polyline], names: &[String]) -> Result<(), FeatureError> {
     // Segments, bucketed on a grid of about the mean segment length.
     let mut segs: Vec<(usize, usize, DVec3, DVec3)> = Vec::new();
     for (i, pl) in polylines.iter().enumerate() {
@@ -412,9 +431,9 @@ fn check_crossings(polylines: &[Polyline]) -> Result<(), FeatureError> {
                 }
                 if segment_segment_distance(s.2, s.3, t.2, t.3) <= tol {
                     let what = if s.0 == t.0 {
-                        format!("polyline {} crosses itself (segments {} and {})", s.0 + 1, s.1 + 1, t.1 + 1)
+                        format!("{} crosses itself (segments {} and {})", names[s.0], s.1 + 1, t.1 + 1)
                     } else {
-                        format!("polylines {} and {} cross or touch (segments {} and {})", s.0 + 1, t.0 + 1, s.1 + 1, t.1 + 1)
+                        format!("{} and {} cross or touch (segments {} and {})", names[s.0], names[t.0], s.1 + 1, t.1 + 1)
                     };
                     return Err(ferr(format!(
                         "{what} away from their points: features may only meet at shared end points; \
@@ -787,7 +806,11 @@ mod tests {
         assert!(bad(vec![p(0.0, 0.0)]).contains("at least two"));
         assert!(bad(vec![p(0.0, 0.0), p(0.0, 0.0), p(1.0, 0.0)]).contains("same point"));
         assert!(bad(vec![p(0.0, 0.0), p(f64::NAN, 0.0)]).contains("not finite"));
-        assert!(bad(vec![p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0), p(1.0, 0.0), p(2.0, 0.0)]).contains("same point"));
+        // Going back over a segment: the repetition is merged (with a note), the point where
+        // three pieces then meet is a corner.
+        let g = FeatureGraph::from_polylines(&[Polyline { points: vec![p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0), p(1.0, 0.0), p(2.0, 0.0)] }]).unwrap();
+        assert!(g.notes[0].contains("merged"), "{:?}", g.notes);
+        assert_eq!((g.curves.len(), g.corners.len()), (3, 4));
         let cross = FeatureGraph::from_polylines(&[
             Polyline { points: vec![p(0.0, 0.0), p(2.0, 2.0)] },
             Polyline { points: vec![p(0.0, 2.0), p(2.0, 0.0)] },

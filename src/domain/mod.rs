@@ -18,6 +18,7 @@ pub mod features;
 pub mod implicit;
 pub mod labeled;
 pub mod polyhedral;
+pub mod polylines;
 pub mod thickness;
 
 use crate::geometry::DVec3;
@@ -321,6 +322,16 @@ thread_local! {
 /// call of many evaluations, so that its time limit stops a slow function there too.
 pub fn set_call_deadline(t: f64) {
     CALL_DEADLINE.with(|d| d.set((t, 0)));
+}
+
+/// Checks the deadline now (the clock is read at every call): for loops whose steps are
+/// long (the protection of sharp features).
+pub(crate) fn check_call_deadline_now() -> Result<(), DomainError> {
+    let t = CALL_DEADLINE.with(|d| d.get().0);
+    if t.is_finite() && crate::sys::now_seconds() > t {
+        return Err(DomainError::new(CALL_DEADLINE_PASSED));
+    }
+    Ok(())
 }
 
 /// Checks the deadline (the clock is read every 64 evaluations).

@@ -59,7 +59,7 @@ impl Mesher {
             }
             // Rule 2.
             let Some((prio, c)) = self.cqueue.pop() else {
-                if self.manifold_repair() {
+                if self.manifold_repair()? {
                     continue;
                 }
                 self.phase = Phase::Done;

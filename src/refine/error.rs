@@ -55,6 +55,18 @@ pub enum MeshError {
         /// The budget, MB (MiB).
         limit_mb: f64,
     },
+    /// The manifold option was given and the boundary is not a 2-manifold at the end (the
+    /// repair cannot make it one): where and why.
+    NotManifold {
+        /// Boundary edges with other than two facets (one, with boundary), per subdomain.
+        edges: usize,
+        /// Boundary vertices whose facets are not one fan, per subdomain.
+        vertices: usize,
+        /// Near the first of them.
+        at: [f64; 3],
+        /// Why, and the fix.
+        why: String,
+    },
 }
 
 impl MeshError {
@@ -114,6 +126,17 @@ impl fmt::Display for MeshError {
                     f,
                     "give smaller sizes yourself (facet_size, facet_distance, cell_size; parts thinner than \
                      the facet size may come out wrong, which a volume warning reports)"
+                )
+            }
+            MeshError::NotManifold { edges, vertices, at, why } => {
+                let g = crate::criteria::length;
+                write!(
+                    f,
+                    "the boundary is not a 2-manifold (the manifold option) at {edges} edges and {vertices} vertices, \
+                     the first near ({}, {}, {}): {why}",
+                    g(at[0]),
+                    g(at[1]),
+                    g(at[2])
                 )
             }
             MeshError::MaxVertices { limit } => write!(

@@ -48,7 +48,7 @@ impl Mesher {
             if !self.refine_one_facet()? {
                 // With the manifold option, the surface phase ends only once the boundary is
                 // manifold in a surface-only run (a volume run repairs at its end).
-                if self.options.surface_only && self.manifold_repair() {
+                if self.options.surface_only && self.manifold_repair()? {
                     continue;
                 }
                 self.phase = if self.options.surface_only { Phase::Done } else { Phase::CellScan };

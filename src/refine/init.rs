@@ -3,7 +3,7 @@
 
 use super::{protect, verify, FeatureCounts, MeshError, Mesher, Phase};
 use crate::complex::{Complex, DIM_CORNER, DIM_CURVE, DIM_SURFACE};
-use crate::delaunay::{Triangulation, VertexId};
+use crate::delaunay::VertexId;
 use crate::error::TriangulationError;
 use crate::geometry::DVec3;
 
@@ -37,11 +37,13 @@ impl Mesher {
                 .edge_size
                 .clone()
                 .unwrap_or(crate::criteria::SizingField::Constant(spacing));
-            protect::protect(g, &edge_size, self.criteria.edge_distance.as_ref(), min_size)
+            protect::protect_bounded(g, &edge_size, self.criteria.edge_distance.as_ref(), min_size, self.options.max_memory_mb)
         });
+        let protection = protection.transpose()?;
         let mut weights = None;
         let first_ball = if let Some(pr) = &protection {
             self.warnings.extend(pr.warnings.iter().cloned());
+            self.protection_near_miss = pr.near_miss.clone();
             let balls = &pr.balls;
             points.retain(|&p| !inside_any_ball(balls, p, 1.2));
             let n = points.len();
@@ -55,7 +57,7 @@ impl Mesher {
         } else {
             points.len()
         };
-        let mut tri = Triangulation::bulk(&points, weights.as_deref(), self.options.seed)?;
+        let mut tri = protect::triangulate_bounded(&points, weights.as_deref(), self.options.seed)?;
         if !tri.is_3d() {
             return Err(self.no_surface());
         }

@@ -1,7 +1,7 @@
 //! The manifold guarantee: where the boundary is not a 2-manifold ([`manifold_defects`]), and
 //! the repair that refines the facets there.
 
-use super::{Manifold, Mesher};
+use super::{Manifold, MeshError, Mesher};
 use crate::complex::Complex;
 
 impl Mesher {
@@ -9,15 +9,15 @@ impl Mesher {
     /// 2-manifold (the largest facet at each bad edge or vertex) and returns true when it
     /// queued any. Gives up, with a warning, after many rounds or when nothing left can be
     /// refined.
-    pub(super) fn manifold_repair(&mut self) -> bool {
+    pub(super) fn manifold_repair(&mut self) -> Result<bool, MeshError> {
         if self.options.manifold == Manifold::Off {
-            return false;
+            return Ok(false);
         }
         const MAX_ROUNDS: usize = 200;
         let cx = self.complex.as_ref().expect("complex");
         let report = manifold_defects(cx, self.options.manifold == Manifold::WithBoundary);
         if report.edges == 0 && report.vertices == 0 {
-            return false;
+            return Ok(false);
         }
         self.manifold_rounds += 1;
         let mut queued = false;
@@ -31,17 +31,85 @@ impl Mesher {
             }
         }
         if !queued {
-            self.warnings.push(format!(
-                "the boundary is not a 2-manifold at {} edges and {} vertices and refinement cannot repair it                  (the facets there cannot be refined further{}): give smaller sizes",
-                report.edges,
-                report.vertices,
-                if self.manifold_rounds > MAX_ROUNDS { ", or the repair took too many rounds" } else { "" }
+            // The promise cannot be kept: an error that says where and why.
+            let with_boundary = self.options.manifold == Manifold::WithBoundary;
+            let rounds = if self.manifold_rounds > MAX_ROUNDS { ", after too many rounds of repair" } else { "" };
+            return Err(manifold_failure(cx, with_boundary, self.protection_near_miss.as_deref(), rounds).unwrap_or(
+                MeshError::NotManifold {
+                    edges: report.edges,
+                    vertices: report.vertices,
+                    at: [f64::NAN; 3],
+                    why: format!("the facets there cannot be refined further{rounds}: give smaller sizes (facet_size)"),
+                },
             ));
-            // Stop asking.
-            self.options.manifold = Manifold::Off;
         }
-        queued
+        Ok(queued)
     }
+}
+
+/// The check of the manifold promise at the end of refinement: every subdomain's boundary
+/// edge on exactly two of its facets (one allowed `with_boundary`), feature edges included,
+/// and every boundary vertex's facets one fan ([`manifold_defects`]). `None` when it holds;
+/// otherwise the error, naming the first bad place and why: an open input surface (an edge
+/// with one facet, without `with_boundary`), features closer than the minimum edge size
+/// (`near_miss`: where the protection could not keep its balls apart) when the defects are
+/// on protected features, or facets that cannot be refined further. `extra` is appended to
+/// the last reason.
+pub fn manifold_failure(cx: &Complex, with_boundary: bool, near_miss: Option<&str>, extra: &str) -> Option<MeshError> {
+    use std::collections::BTreeMap;
+    let mut edges: BTreeMap<(i32, u32, u32), usize> = BTreeMap::new();
+    for id in cx.facet_ids() {
+        let f = cx.facet(id);
+        if f.sides.0 == f.sides.1 {
+            continue;
+        }
+        let k = f.key;
+        for l in [f.sides.0, f.sides.1] {
+            if l == 0 {
+                continue;
+            }
+            for (a, b) in [(k[0], k[1]), (k[1], k[2]), (k[0], k[2])] {
+                *edges.entry((l, a.min(b), a.max(b))).or_default() += 1;
+            }
+        }
+    }
+    let bad: Vec<(u32, u32, usize)> = edges
+        .iter()
+        .filter(|(_, &n)| !(n == 2 || (with_boundary && n == 1)))
+        .map(|(&(_, a, b), &n)| (a, b, n))
+        .collect();
+    let report = manifold_defects(cx, with_boundary);
+    if bad.is_empty() && report.vertices == 0 {
+        return None;
+    }
+    let tri = cx.triangulation();
+    let pos = |v: u32| tri.point(crate::delaunay::VertexId(v)).to_array();
+    let on_feature = |a: u32, b: u32| {
+        cx.feature_edge(a, b).is_some()
+            || cx.vertex_dimension(a) <= crate::complex::DIM_CURVE
+            || cx.vertex_dimension(b) <= crate::complex::DIM_CURVE
+    };
+    let open = bad.iter().find(|e| e.2 == 1);
+    let feature = bad.iter().find(|e| on_feature(e.0, e.1));
+    let (at, why) = if let Some(&(a, _, _)) = open {
+        (pos(a), "the surface is open there (an edge with one facet): a closed 2-manifold boundary cannot be made; \
+                  use the manifold option with boundary (--manifold with-boundary), or close the input surface"
+            .to_string())
+    } else if let Some(&(a, _, _)) = feature {
+        let m = near_miss.map_or(String::new(), |m| format!(" ({m})"));
+        (
+            pos(a),
+            format!(
+                "protected sharp features nearly touch there{m}, closer than the minimum edge size, and their \
+                 protecting balls hold the surface apart; give a minimum edge size below their distance \
+                 (--edge-min-size, edgeMinSize), or move the nearly touching creases apart in the input"
+            ),
+        )
+    } else {
+        let at = bad.first().map(|e| pos(e.0)).or_else(|| report.facets.first().map(|&id| pos(cx.facet(id).key[0]))).unwrap_or([f64::NAN; 3]);
+        (at, format!("the facets there cannot be refined further{extra}: give smaller sizes (facet_size)"))
+    };
+    Some(MeshError::NotManifold { edges: bad.len().max(report.edges), vertices: report.vertices, at, why })
 }
 
 /// Where the boundary of a complex is not a 2-manifold.

@@ -142,6 +142,9 @@ pub struct Mesher {
     /// Counts of the protected features (corners, curves, feature edges) after
     /// initialization.
     feature_counts: FeatureCounts,
+    /// Where the protection could not keep its balls apart (features closer than the minimum
+    /// edge size), said only if a feature is then missing (`verify::missing_features`).
+    protection_near_miss: Option<String>,
     /// Rounds of the manifold repair so far, and whether a round refined nothing new.
     manifold_rounds: usize,
     /// The subdomain volumes estimated by the initial grid probe, when the domain probed
@@ -242,6 +245,7 @@ impl Mesher {
             scan_next: 0,
             failed: None,
             feature_counts: FeatureCounts::default(),
+            protection_near_miss: None,
             manifold_rounds: 0,
             probe_volumes: None,
         })
@@ -400,14 +404,10 @@ impl Mesher {
     /// be missing from the output's feature edges).
     fn check_feature_edges(&mut self) {
         let Some(cx) = &self.complex else { return };
-        let lost = cx.feature_edges_sorted().iter().filter(|((a, b), _)| !cx.is_edge(*a, *b)).count();
-        if lost > 0 {
-            self.warnings.push(format!(
-                "{lost} of {} feature edges are not edges of the final mesh: the features are not fully \
-                 protected there; try a smaller edge_size",
-                cx.num_feature_edges()
-            ));
-        }
+        let corners = self.options.features.as_ref().map_or(0, |g| g.corners.len());
+        let at = |k: usize| self.options.features.as_ref().map_or(crate::geometry::DVec3::ZERO, |g| g.corners[k]);
+        let w = verify::missing_features(cx, corners, &at, self.protection_near_miss.as_deref());
+        self.warnings.extend(w);
         let polylines = self.options.features.as_ref().map_or(0, |g| g.curves.len());
         if let Some(w) = verify::polylines_left_out(cx, polylines) {
             self.warnings.push(w);
@@ -431,6 +431,13 @@ impl Mesher {
         }
         if let Some(w) = verify::thin_warning(cx) {
             self.warnings.push(w);
+        }
+        // The manifold promise, checked on the result (feature edges included).
+        if self.options.manifold != Manifold::Off {
+            let with_boundary = self.options.manifold == Manifold::WithBoundary;
+            if let Some(e) = manifold::manifold_failure(cx, with_boundary, self.protection_near_miss.as_deref(), "") {
+                return Err(self.fail(e));
+            }
         }
         Ok(())
     }

@@ -37,6 +37,7 @@ use crate::domain::features::{Curve, FeatureGraph};
 use crate::geometry::DVec3;
 use crate::complex::{FixedMap, FixedHasher};
 use crate::geometry::{fmax, fmin};
+use super::MeshError;
 
 type FixedSet<K> = std::collections::HashSet<K, std::hash::BuildHasherDefault<FixedHasher>>;
 
@@ -78,8 +79,12 @@ pub struct Protection {
     pub balls: Vec<Ball>,
     /// Per curve, its balls in order.
     pub chains: Vec<Vec<u32>>,
-    /// Conditions that could not be met (features closer than the minimum size).
+    /// Warnings for the user (polylines merged or chained).
     pub warnings: Vec<String>,
+    /// Conditions that could not be met: where features are closer than the minimum size.
+    /// Said only when a feature edge or corner is then missing from the mesh (the mesher
+    /// checks at the end: `verify::missing_features`); the mesh usually keeps them all.
+    pub near_miss: Option<String>,
     /// Rounds of refinement used.
     pub rounds: usize,
 }
@@ -101,12 +106,114 @@ struct Cap {
     h: f64,
 }
 
+/// Bytes a protecting ball costs until refinement starts: the protection's own arrays (the
+/// ball, its chain slot, the rounds' per-ball arrays, grid and set entries: about 250) and the
+/// weighted vertex it becomes in the initial triangulation with its cells and the complex's
+/// per-cell and per-point arrays (about 450). The memory budget is checked against it before
+/// the balls are placed and after every round.
+pub const BYTES_PER_BALL: f64 = 700.0;
+
+/// Places the protecting balls of `graph` with no budget (see [`protect_bounded`]).
+pub fn protect(graph: &FeatureGraph, edge_size: &SizingField, edge_distance: Option<&SizingField>, min_size: f64) -> Protection {
+    match protect_bounded(graph, edge_size, edge_distance, min_size, None) {
+        Ok(p) => p,
+        // Without a memory budget, only the call deadline (which the caller set) stops it.
+        Err(_) => Protection::default(),
+    }
+}
+
+/// The budgets' checks of the protection, in one place: the time limit through the call
+/// deadline the mesher sets around initialization ([`crate::domain::set_call_deadline`]:
+/// its error is the mesher's time-limit stop), and the memory budget (`max_memory_mb`)
+/// against `balls` protecting balls of [`BYTES_PER_BALL`] each.
+fn check_budgets(balls: f64, max_memory_mb: Option<f64>) -> Result<(), MeshError> {
+    crate::domain::check_call_deadline_now().map_err(MeshError::Domain)?;
+    if let Some(m) = max_memory_mb {
+        if balls * BYTES_PER_BALL > m * super::memory::MB {
+            return Err(MeshError::MemoryLimit { limit_mb: m });
+        }
+    }
+    Ok(())
+}
+
+/// Points in one piece of [`triangulate_bounded`].
+const TRIANGULATE_CHUNK: usize = 1 << 12;
+
+/// The initial triangulation of the surface points and the protecting balls: one bulk
+/// construction, or, beyond [`TRIANGULATE_CHUNK`] points (hundreds of thousands of balls
+/// along features sampled finely), a bulk construction of the first chunk and the others
+/// inserted after it, with the budgets checked between chunks (`check_budgets`: a weighted
+/// triangulation of balls along lines costs tens of microseconds per point). The
+/// triangulation is the same either way (it is unique); vertex `i` is `points[i]`.
+///
+/// # Errors
+/// The triangulation's errors; the call deadline's [`MeshError::Domain`].
+pub fn triangulate_bounded(points: &[DVec3], weights: Option<&[f64]>, seed: u64) -> Result<crate::delaunay::Triangulation, MeshError> {
+    if points.len() <= TRIANGULATE_CHUNK {
+        return Ok(crate::delaunay::Triangulation::bulk(points, weights, seed)?);
+    }
+    let w = |a: usize, b: usize| weights.map(|w| &w[a..b]);
+    let mut tri = crate::delaunay::Triangulation::bulk(&points[..TRIANGULATE_CHUNK], w(0, TRIANGULATE_CHUNK), seed)?;
+    let mut at = TRIANGULATE_CHUNK;
+    while at < points.len() {
+        check_budgets(0.0, None)?;
+        let end = (at + TRIANGULATE_CHUNK).min(points.len());
+        tri.insert_many(&points[at..end], w(at, end), seed)?;
+        at = end;
+    }
+    Ok(tri)
+}
+
+/// The number of balls a curve needs at least: its length over the largest spacing along it
+/// (the edge size, at least `min_size`), sampled at 16 points, and its required centers.
+fn estimated_balls(graph: &FeatureGraph, edge_size: &SizingField, required: &[Vec<f64>], min_size: f64) -> f64 {
+    let mut n = graph.corners.len() as f64;
+    for (k, c) in graph.curves.iter().enumerate() {
+        let len = c.length();
+        let h = (0..=16).map(|i| edge_size_at(edge_size, c.point_at(len * i as f64 / 16.0), Some(k))).fold(0.0, fmax);
+        let h = fmax(fmin(h, len), min_size);
+        n += fmax(len / h, required[k].len() as f64);
+    }
+    n
+}
+
 /// Places the protecting balls of `graph`. `edge_size` gives the target spacing along curves
 /// (at the sample point); `edge_distance`, when given, lets a chord skip polyline bends as
-/// long as the polyline stays within it; `min_size` bounds the refinement.
-pub fn protect(graph: &FeatureGraph, edge_size: &SizingField, edge_distance: Option<&SizingField>, min_size: f64) -> Protection {
+/// long as the polyline stays within it; `min_size` bounds the refinement: polyline bends
+/// closer than it along the curve are not all centers (the curve is resampled at about
+/// `min_size`).
+///
+/// The notes of the graph (polylines merged or chained) come first in the warnings.
+///
+/// # Errors
+/// Checked before the balls are placed, between curves and after every round
+/// (`check_budgets`): [`MeshError::MemoryLimit`] when the balls would take more than
+/// `max_memory_mb`; the call deadline's [`MeshError::Domain`] (the mesher turns it into its
+/// time-limit stop).
+pub fn protect_bounded(
+    graph: &FeatureGraph,
+    edge_size: &SizingField,
+    edge_distance: Option<&SizingField>,
+    min_size: f64,
+    max_memory_mb: Option<f64>,
+) -> Result<Protection, MeshError> {
+    let mut p = protect_rounds(graph, edge_size, edge_distance, min_size, max_memory_mb)?;
+    if !graph.notes.is_empty() {
+        p.warnings.splice(0..0, graph.notes.iter().cloned());
+    }
+    Ok(p)
+}
+
+fn protect_rounds(
+    graph: &FeatureGraph,
+    edge_size: &SizingField,
+    edge_distance: Option<&SizingField>,
+    min_size: f64,
+    max_memory_mb: Option<f64>,
+) -> Result<Protection, MeshError> {
     let nc = graph.corners.len();
-    let required: Vec<Vec<f64>> = graph.curves.iter().map(|c| required_params(c, edge_distance)).collect();
+    let required: Vec<Vec<f64>> = graph.curves.iter().map(|c| required_params(c, edge_distance, min_size)).collect();
+    check_budgets(estimated_balls(graph, edge_size, &required, min_size), max_memory_mb)?;
     let mut caps: Vec<Vec<Cap>> = vec![Vec::new(); graph.curves.len()];
     let mut corner_cap: Vec<f64> = vec![f64::INFINITY; nc];
     let corner_r = corner_radii(graph, edge_size, &required, min_size);
@@ -115,7 +222,7 @@ pub fn protect(graph: &FeatureGraph, edge_size: &SizingField, edge_distance: Opt
     let mut out = Protection::default();
     for round in 0..MAX_ROUNDS {
         let rc: Vec<f64> = corner_r.iter().zip(&corner_cap).map(|(a, b)| a.min(*b).max(min_size)).collect();
-        out = build(graph, edge_size, &required, &caps, &rc, &lfs, min_size, &mut cache);
+        out = build(graph, edge_size, &required, &caps, &rc, &lfs, min_size, &mut cache, max_memory_mb)?;
         out.rounds = round + 1;
         let bad = violations(&out);
         if std::env::var("PROTECT_DEBUG").is_ok() {
@@ -133,7 +240,7 @@ pub fn protect(graph: &FeatureGraph, edge_size: &SizingField, edge_distance: Opt
             }
         }
         if bad.is_empty() {
-            return out;
+            return Ok(out);
         }
         let mut progressed = false;
         // The spacing around each ball now: its longest gap along a chain.
@@ -173,10 +280,9 @@ pub fn protect(graph: &FeatureGraph, edge_size: &SizingField, edge_distance: Opt
     if !bad.is_empty() {
         let (i, _) = bad[0];
         let p = out.balls[i as usize].center;
-        out.warnings.push(format!(
+        out.near_miss = Some(format!(
             "the sharp features are closer than the minimum edge size ({}) near ({:.6}, {:.6}, {:.6}) \
-             ({} protecting balls overlap where they should not): some feature edges may be missing \
-             from the mesh; lower edge_min_size or check the input for nearly touching creases",
+             ({} protecting balls overlap where they should not)",
             crate::criteria::length(min_size),
             p.x,
             p.y,
@@ -184,7 +290,7 @@ pub fn protect(graph: &FeatureGraph, edge_size: &SizingField, edge_distance: Opt
             bad.len()
         ));
     }
-    out
+    Ok(out)
 }
 
 /// The edge size at `p` on curve `curve` (a sizing function's value that is not positive and
@@ -207,10 +313,22 @@ fn cap_at(caps: &[Cap], s: f64) -> f64 {
 
 /// Arc lengths of a curve that must be centers: its ends and its bends (all bends without
 /// `edge_distance`; with it, only those a chord cannot skip).
-fn required_params(c: &Curve, edge_distance: Option<&SizingField>) -> Vec<f64> {
+fn required_params(c: &Curve, edge_distance: Option<&SizingField>, min_size: f64) -> Vec<f64> {
     let n = c.points.len();
     let arc = c.arc_lengths();
-    let bends: Vec<usize> = (1..n - 1).filter(|&k| c.turning_angle(k) > BEND_EPS).collect();
+    // Bends at least 2 min_size along the curve from the previous kept bend and from the
+    // end: a polyline sampled far below the minimum size (a thousand points on a millimetre)
+    // is resampled at about min_size, as balls of the minimum radius around every point
+    // would swallow each other's centers.
+    let len = c.length();
+    let mut bends: Vec<usize> = Vec::new();
+    let mut last = 0.0;
+    for k in 1..n - 1 {
+        if c.turning_angle(k) > BEND_EPS && arc[k] - last >= 2.0 * min_size && len - arc[k] >= 2.0 * min_size {
+            bends.push(k);
+            last = arc[k];
+        }
+    }
     let mut keep: Vec<usize> = vec![0];
     match edge_distance {
         None => keep.extend(bends.iter().copied()),
@@ -458,7 +576,8 @@ fn build(
     lfs: &Lfs,
     min_size: f64,
     cache: &mut [Option<CurvePlan>],
-) -> Protection {
+    max_memory_mb: Option<f64>,
+) -> Result<Protection, MeshError> {
     let mut out = Protection::default();
     // The spacing along curve k at arc length s, with corner radii `rc`.
     let spacing = |k: usize, s: f64, rc: &[f64]| -> f64 {
@@ -501,11 +620,12 @@ fn build(
         out.balls.push(Ball { center: p, radius: rc[k], feature: Feature::Corner(k as u32) });
     }
     for (k, c) in graph.curves.iter().enumerate() {
+        check_budgets(out.balls.len() as f64, max_memory_mb)?;
         let key_rc = (c.start.map(|a| rc[a as usize]).unwrap_or(0.0), c.end.map(|b| rc[b as usize]).unwrap_or(0.0));
         let params = match &cache[k] {
             Some(p) if p.caps == caps[k].len() && p.rc == key_rc => p.params.clone(),
             _ => {
-                let params = plan_curve(k, c, &required[k], rc, &spacing);
+                let params = plan_curve(k, c, &required[k], rc, &spacing)?;
                 cache[k] = Some(CurvePlan { caps: caps[k].len(), rc: key_rc, params: params.clone() });
                 params
             }
@@ -528,12 +648,13 @@ fn build(
         out.chains.push(chain);
     }
     radii(graph, &mut out, min_size);
-    out
+    check_budgets(out.balls.len() as f64, max_memory_mb)?;
+    Ok(out)
 }
 
 /// The sample positions (arc lengths) of curve `k`, corners included, for the spacing
 /// `spacing(k, s, rc)`.
-fn plan_curve(k: usize, c: &Curve, req: &[f64], rc: &[f64], spacing: &dyn Fn(usize, f64, &[f64]) -> f64) -> Vec<f64> {
+fn plan_curve(k: usize, c: &Curve, req: &[f64], rc: &[f64], spacing: &dyn Fn(usize, f64, &[f64]) -> f64) -> Result<Vec<f64>, MeshError> {
     {
         let len = c.length();
         let h = |s: f64| -> f64 { spacing(k, s, rc) };
@@ -599,6 +720,9 @@ fn plan_curve(k: usize, c: &Curve, req: &[f64], rc: &[f64], spacing: &dyn Fn(usi
                     n = n.max(3);
                 }
                 for q in 1..n {
+                    if q % 1024 == 0 {
+                        check_budgets(0.0, None)?;
+                    }
                     let target = total * q as f64 / n as f64;
                     let m = cum.partition_point(|&x| x < target).clamp(1, m_steps);
                     let (c0, c1) = (cum[m - 1], cum[m]);
@@ -616,7 +740,7 @@ fn plan_curve(k: usize, c: &Curve, req: &[f64], rc: &[f64], spacing: &dyn Fn(usi
             params.push(len);
         }
         params.dedup();
-        params
+        Ok(params)
     }
 }
 

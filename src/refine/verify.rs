@@ -352,3 +352,97 @@ pub fn check_polyline_ids(criteria: &Criteria, polylines: usize) -> Result<(), C
     }
     Ok(())
 }
+
+/// The vertices the mesh's extraction keeps: those of a cell of the domain or of a surface
+/// facet (as [`crate::mesh::Mesh::from_complex`]).
+fn used_vertices(cx: &Complex) -> Vec<bool> {
+    let tri = cx.triangulation();
+    let mut used = vec![false; tri.num_points()];
+    for (c, v) in tri.finite_cells() {
+        let inside = cx.cell_label(c.0) != 0;
+        for i in 0..4 {
+            if inside || cx.surface_facet(c.0, i).is_some() {
+                for (k, &x) in v.iter().enumerate() {
+                    if inside || k != i {
+                        used[x as usize] = true;
+                    }
+                }
+            }
+        }
+    }
+    used
+}
+
+/// How the warning of [`missing_features`] about feature edges starts.
+pub const MISSING_FEATURE_EDGES: &str = "feature edges are missing from the mesh";
+/// How the warning of [`missing_features`] about corners starts.
+pub const MISSING_CORNERS: &str = "corners are missing from the mesh";
+
+/// The warnings, at the end of refinement, for protected features that are not in the mesh,
+/// checked on the mesh (so that a warning is only given when something is missing):
+///
+/// * feature edges that are no edge of the final triangulation, or whose ends the output
+///   does not keep (outside every cell of the domain and every surface facet), except the
+///   edges of polylines that are left out as a whole ([`polylines_left_out`] says those);
+///   `near_miss`, when the protection could not keep its balls apart (features closer than
+///   the minimum edge size, see [`super::protect::Protection::near_miss`]), says where and why;
+/// * corners (vertices of dimension 0: `corners` of them, feature indices `0..corners`) that
+///   are not a vertex of the output, named by index and position (`corner_at`).
+pub fn missing_features(cx: &Complex, corners: usize, corner_at: &dyn Fn(usize) -> crate::geometry::DVec3, near_miss: Option<&str>) -> Vec<String> {
+    let mut out = Vec::new();
+    let used = used_vertices(cx);
+    let tri = cx.triangulation();
+    let edges = cx.feature_edges_sorted();
+    // Polylines with no edge in the mesh at all are reported as left out, not here.
+    let mut kept_curve: BTreeMap<i32, bool> = BTreeMap::new();
+    let ok = |a: u32, b: u32| cx.is_edge(a, b) && used[a as usize] && used[b as usize];
+    for &((a, b), c) in &edges {
+        *kept_curve.entry(c).or_insert(false) |= ok(a, b);
+    }
+    let lost: Vec<&((u32, u32), i32)> = edges.iter().filter(|((a, b), c)| kept_curve[c] && !ok(*a, *b)).collect();
+    if let Some(((a, _), c)) = lost.first() {
+        let p = tri.point(crate::VertexId(*a));
+        let g = crate::criteria::length;
+        let why = match near_miss {
+            Some(m) => format!("{m}: lower edge_min_size or check the input for nearly touching creases"),
+            None => "the features are not fully protected there; try a smaller edge_size".to_string(),
+        };
+        out.push(format!(
+            "{} of {} {MISSING_FEATURE_EDGES} (the first on polyline {c}, near ({}, {}, {})): {why}",
+            lost.len(),
+            edges.len(),
+            g(p.x),
+            g(p.y),
+            g(p.z)
+        ));
+    }
+    if corners > 0 {
+        let mut found = vec![false; corners];
+        for v in tri.vertices() {
+            let v = v.0;
+            if cx.vertex_dimension(v) == crate::complex::DIM_CORNER && used[v as usize] {
+                let k = cx.vertex_feature(v);
+                if k >= 0 && (k as usize) < corners {
+                    found[k as usize] = true;
+                }
+            }
+        }
+        let missing: Vec<usize> = (0..corners).filter(|&k| !found[k]).collect();
+        if let Some(&k) = missing.first() {
+            let p = corner_at(k);
+            let g = crate::criteria::length;
+            out.push(format!(
+                "{} of {corners} {MISSING_CORNERS} (no output vertex of dimension 0 at corner {} ({}, {}, {}){}): the \
+                 cells around them lie outside the domain (a needle tip or a corner sharper than the sizes resolve); \
+                 give smaller sizes near them (facet_size, cell_size) or a smaller edge_size",
+                missing.len(),
+                k,
+                g(p.x),
+                g(p.y),
+                g(p.z),
+                if missing.len() > 1 { ", and others" } else { "" }
+            ));
+        }
+    }
+    out
+}
