@@ -19,6 +19,7 @@ pub mod features;
 pub mod implicit;
 pub mod labeled;
 pub mod polyhedral;
+pub mod polylines;
 pub mod thickness;
 
 pub use deadline::{Deadline, DeadlineScope};

@@ -10,6 +10,7 @@
 
 pub mod medit;
 pub mod msh;
+pub mod output;
 pub mod off;
 pub mod readers;
 mod text;

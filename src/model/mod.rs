@@ -24,6 +24,14 @@ pub struct TriangleMesh {
 /// out (e.g. OBJ groups, STL solids, JavaScript `surface.patchNames`).
 pub type PatchNames = Vec<(i32, String)>;
 
+/// Bytes a protecting ball costs until refinement starts (kept here, below the readers and
+/// the refiner, which both budget with it): the protection's own arrays (the
+/// ball, its chain slot, the rounds' per-ball arrays, grid and set entries: about 250) and the
+/// weighted vertex it becomes in the initial triangulation with its cells and the complex's
+/// per-cell and per-point arrays (about 450). The memory budget is checked against it before
+/// the balls are placed and after every round.
+pub const BYTES_PER_BALL: f64 = 700.0;
+
 /// A polyline: a sequence of points, closed when its first and last points are equal (the
 /// feature curves of a domain: creases, user polylines).
 #[derive(Clone, Debug, Default, PartialEq)]
