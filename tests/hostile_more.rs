@@ -388,14 +388,18 @@ fn the_time_limit_bounds_the_optimization_stages() {
 }
 
 /// Wrong on main: a global stage with convergence 0 and no limit at all was accepted and ran
-/// forever.
+/// forever. Every global stage now has an iteration limit (50 unless given: issue 22), so
+/// convergence 0 stops there.
 #[test]
 fn smoothing_that_can_never_stop_is_refused() {
     for stage in ["--odt", "--lloyd"] {
-        let e = cli_error(&["mesh", "--implicit", "sphere", stage, "--convergence", "0"]);
-        assert!(e.contains(stage) && e.contains("--convergence 0") && e.contains("--max-iterations") && e.contains("never stops"), "{e}");
+        let (code, stats, err) = cli_stats(&[
+            "mesh", "--implicit", "sphere", "--facet-size", "0.3", "--facet-distance", "0.03", "--cell-size", "0.3", stage, "--convergence", "0",
+            "--freeze-bound", "0", "--no-perturb", "--no-exude",
+        ]);
+        assert_eq!(code, Some(0), "{err}");
+        assert!(stats.contains("\"stop\":\"max_iterations\"") && stats.contains("\"iterations\":50,"), "{stats}");
     }
-    // Any bound makes it acceptable (--no-perturb --no-exude: a fast run).
     let (code, stats, err) = cli_stats(&[
         "mesh", "--implicit", "sphere", "--facet-size", "0.2", "--facet-distance", "0.02", "--cell-size", "0.2", "--odt", "--convergence", "0",
         "--max-iterations", "3", "--no-perturb", "--no-exude",
@@ -425,8 +429,8 @@ fn an_optimizer_deadline_stops_every_stage() {
     assert!(o.stopped_at_deadline());
     assert_eq!(o.stats().len(), 4);
     assert!(o.stats().iter().all(|s| s.stop == Some(StopReason::TimeLimit)), "{:?}", o.stats());
-    // Without a deadline the same options are refused as endless.
-    assert!(opts.check_bounded(None).is_err() && opts.check_bounded(Some(1.0)).is_ok());
+    // Without a deadline they end at their iteration limit (issue 22): nothing is refused.
+    assert!(opts.check_bounded(None).is_ok() && opts.check_bounded(Some(1.0)).is_ok());
 }
 
 /// Wrong on main: the cell scan was one uninterruptible step, so a slow sizing function ran it

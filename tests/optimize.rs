@@ -26,7 +26,7 @@ use delmesh::domain::implicit::builtin;
 use delmesh::domain::Domain;
 use delmesh::geometry::DVec3;
 use delmesh::mesh::Mesh;
-use delmesh::optimize::{OptimizeOptions, Optimizer, Stage, StageOptions, StageStats};
+use delmesh::optimize::{OptimizeOptions, Optimizer, Stage, StageOptions, StageStats, StopReason, DEFAULT_MAX_ITERATIONS, MAX_SLIVER_BOUND};
 use delmesh::refine::{MeshOptions, Mesher, Phase};
 use delmesh::VertexId;
 use shapes::{boxed, cylinder, read_off};
@@ -385,6 +385,19 @@ fn labeled_image_liver_default_stages() {
 /// input surface), and checks the feature edges after every stage as edges of the boundary.
 /// Returns the refined and optimized snapshots.
 fn optimize_part(name: &str, m: delmesh::model::TriangleMesh, edge: f64, size: f64, dist: f64, opts: &OptimizeOptions) -> (Snapshot, Snapshot) {
+    let (before, after, _) = optimize_part_stats(name, m, edge, size, dist, opts);
+    (before, after)
+}
+
+/// [`optimize_part`] with the stage statistics.
+fn optimize_part_stats(
+    name: &str,
+    m: delmesh::model::TriangleMesh,
+    edge: f64,
+    size: f64,
+    dist: f64,
+    opts: &OptimizeOptions,
+) -> (Snapshot, Snapshot, Vec<StageStats>) {
     use delmesh::domain::polyhedral::PolyhedralDomain;
     let tris: Vec<[V3; 3]> = m.triangles.iter().map(|t| t.map(|i| m.vertices[i as usize].to_array())).collect();
     let surface = hausdorff::TriangleSet::new(tris);
@@ -400,13 +413,13 @@ fn optimize_part(name: &str, m: delmesh::model::TriangleMesh, edge: f64, size: f
     assert!(before.mesh.num_feature_edges() > 0, "{name}: no feature edges to keep");
     assert_feature_edges_on_boundary(name, &before.mesh);
     let dist = |p: V3| surface.distance(p);
-    let (after, _) = optimize_checked(&mut cx, d.as_ref(), &c, opts, Some(&dist), 1e-9, 64);
+    let (after, stats) = optimize_checked(&mut cx, d.as_ref(), &c, opts, Some(&dist), 1e-9, 64);
     // optimize_checked compared the fixed vertices, their weights and the feature edge list
     // after each stage; the extracted mesh still has every feature edge as a boundary edge.
     assert_eq!(after.mesh.num_corners(), corners, "{name}: corners");
     assert_eq!(after.mesh.num_feature_edges(), before.mesh.num_feature_edges(), "{name}: feature edges in the mesh");
     assert_feature_edges_on_boundary(name, &after.mesh);
-    (before, after)
+    (before, after, stats)
 }
 
 /// Every feature edge of `mesh` is an edge of a boundary triangle, between vertices of
@@ -604,4 +617,91 @@ fn cli_bad_optimization_flags_are_usage_errors() {
         assert_eq!(e.lines().count(), 1, "{a:?}: {e}");
         assert!(e.starts_with("delmesh: error: --"), "{a:?}: {e}");
     }
+}
+
+// ----- every stage ends on its own (issue 22) ---------------------------------------------
+
+/// Lloyd then ODT with their default parameters (no iteration or time limit given).
+fn smoothing_only() -> OptimizeOptions {
+    OptimizeOptions { lloyd: Some(StageOptions::default()), odt: Some(StageOptions::default()), perturb: None, exude: None, seed: 0 }
+}
+
+/// Both global stages stopped by their convergence rule (not by the iteration cap), after at
+/// least one iteration, and without lowering the smallest angle.
+fn assert_smoothing_converged(name: &str, stats: &[StageStats]) {
+    assert_eq!(stats.len(), 2, "{name}");
+    for s in stats {
+        assert_eq!(s.stop, Some(StopReason::Converged), "{name} {:?}: {s:?}", s.stage);
+        assert!(s.iterations >= 1 && s.iterations < DEFAULT_MAX_ITERATIONS, "{name} {:?}: {} iterations", s.stage, s.iterations);
+        assert!(s.min_dihedral_after >= s.min_dihedral_before, "{name} {:?}: {s:?}", s.stage);
+    }
+}
+
+/// Wrong on main: ODT alone with default parameters never ended on the sphere (its surface
+/// vertices kept moving 0.13 of their edge per iteration, above the 0.02 convergence).
+#[test]
+fn sphere_odt_and_lloyd_stop_by_themselves() {
+    let c = criteria(30.0, 0.1, 0.025, 2.0, 0.1);
+    let (mut cx, d) = refine(builtin("sphere", None).unwrap(), &c, 0);
+    let (_, stats) = optimize_checked(&mut cx, d.as_ref(), &c, &smoothing_only(), Some(&sphere_distance), BISECTION, 256);
+    assert_smoothing_converged("sphere", &stats);
+}
+
+#[test]
+fn elephant_odt_and_lloyd_stop_by_themselves() {
+    use delmesh::domain::polyhedral::PolyhedralDomain;
+    use delmesh::io::readers::read_surface;
+    let bytes = std::fs::read(data("elephant.off")).unwrap();
+    let input = read_surface(&bytes, None).unwrap();
+    let domain = PolyhedralDomain::new(input, false, "elephant.off").unwrap();
+    let c = criteria(25.0, 0.03, 0.004, 3.0, 0.03);
+    let (mut cx, d) = refine(Box::new(domain), &c, 0);
+    let (_, stats) = optimize_checked(&mut cx, d.as_ref(), &c, &smoothing_only(), None, 0.0, 256);
+    assert_smoothing_converged("elephant", &stats);
+}
+
+#[test]
+fn fandisk_with_features_odt_and_lloyd_stop_by_themselves() {
+    let m = read_off(data("fandisk.off"));
+    let (_, _, stats) = optimize_part_stats("fandisk", m, 0.025, 0.05, 0.005, &smoothing_only());
+    assert_smoothing_converged("fandisk", &stats);
+}
+
+/// Wrong on main: `max_iterations: 0` meant "no limit" and ODT never ended; it now runs no
+/// iteration.
+#[test]
+fn zero_iterations_run_no_iteration() {
+    let c = criteria(30.0, 0.2, 0.02, 2.0, 0.2);
+    let (mut cx, d) = refine(builtin("sphere", None).unwrap(), &c, 0);
+    let before = Mesh::from_complex(&cx);
+    let none = StageOptions { max_iterations: 0, ..Default::default() };
+    let opts = OptimizeOptions { odt: Some(none), lloyd: Some(none), perturb: None, exude: None, seed: 0 };
+    let mut o = Optimizer::new(&opts, Some(&c)).unwrap();
+    o.run(&mut cx, d.as_ref()).unwrap();
+    for s in o.stats() {
+        assert_eq!((s.iterations, s.moves, s.stop), (0, 0, Some(StopReason::MaxIterations)), "{s:?}");
+    }
+    ok(identical(&before, &Mesh::from_complex(&cx)), "mesh unchanged");
+    // The default is the cap.
+    assert_eq!(StageOptions::default().max_iterations, DEFAULT_MAX_ITERATIONS);
+}
+
+/// Wrong on main: `--sliver-bound 70` was accepted and the perturber never ended (every cell
+/// of the mesh below the bound, round after round).
+#[test]
+fn sliver_bounds_out_of_reach_are_refused() {
+    for b in [60.5, 70.0, 70.6, 89.0] {
+        let bad = StageOptions { sliver_bound: b, ..Default::default() };
+        for opts in [OptimizeOptions { perturb: Some(bad), ..Default::default() }, OptimizeOptions { exude: Some(bad), ..Default::default() }] {
+            let e = Optimizer::new(&opts, None).err().unwrap_or_else(|| panic!("sliver bound {b} accepted"));
+            assert!(e.to_string().contains("sliver bound") && e.to_string().contains("60"), "{e}");
+        }
+    }
+    let fine = StageOptions { sliver_bound: MAX_SLIVER_BOUND, ..Default::default() };
+    assert!(Optimizer::new(&OptimizeOptions { perturb: Some(fine), ..Default::default() }, None).is_ok());
+    // The command line refuses it before meshing (a mesh this fine would take minutes).
+    let o = cli(&["mesh", "--implicit", "sphere", "--facet-size", "0.005", "--cell-size", "0.005", "--sliver-bound", "70"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = support::text(&o.stderr);
+    assert!(e.starts_with("delmesh: error: --sliver-bound") && e.contains("60"), "{e}");
 }

@@ -301,7 +301,7 @@ optimization (after refinement, as CGAL's make_mesh_3: sliver perturbation, then
                     stop once every dihedral angle is at least DEG (default: as high as
                     the moves go, up to 24)
   --max-iterations N, --convergence F, --freeze-bound F
-                    ODT and Lloyd: at most N iterations (default: no limit); stop when
+                    ODT and Lloyd: at most N iterations (default 50; 0: none); stop when
                     the largest 5% of an iteration's moves average less than F times
                     the vertices' shortest edges (default 0.02); freeze vertices that
                     moved less than F times it (default 0.01)";

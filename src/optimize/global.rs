@@ -21,8 +21,13 @@
 //! mesh's worst cell when the stage started) and undone when it breaks a rule. A vertex that
 //! moves less than `freeze_bound` times its shortest edge is frozen; the stage stops when the
 //! largest 5% of an iteration's moves average less than `convergence` times the vertices'
-//! shortest edges, after `max_iterations`, or
-//! when every dihedral angle reaches the sliver bound.
+//! shortest edges, when that average has not fallen by a tenth in five iterations (unless
+//! the convergence is 0, which asks for no convergence stop; the
+//! vertices still moving go back and forth: without this rule ODT never stopped on the
+//! sphere, its surface vertices moving 0.13 of their edge per iteration forever), after
+//! `max_iterations` (default [`super::DEFAULT_MAX_ITERATIONS`]; 0: no iteration), or when
+//! every dihedral angle reaches the sliver bound. A move is undone when a new cell is worse
+//! than the mesh's worst cell at the stage's start, so the smallest angle never goes down.
 
 use super::local::{Engine, Rules};
 use super::perturb::project_onto_surface;
@@ -35,6 +40,13 @@ use crate::geometry::{construct, DVec3};
 
 /// The fraction of the vertices whose moves decide convergence ([`Smoother::big_moves`]).
 const BIG_MOVES: f64 = 0.05;
+
+/// A global stage also stops (as converged) when [`STALL_ITERATIONS`] iterations in a row
+/// did not bring the largest moves ([`Smoother::big_moves`]) below `STALL_GAIN` times their
+/// smallest value before.
+const STALL_GAIN: f64 = 0.9;
+/// See [`STALL_GAIN`].
+const STALL_ITERATIONS: usize = 5;
 
 /// Edges of a cell as pairs of local indices.
 const EDGES: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
@@ -59,6 +71,10 @@ pub(super) struct Smoother {
     pub iterations: usize,
     pub moves: usize,
     moved_count: usize,
+    /// The smallest largest-moves value that reset the stall count, and the iterations
+    /// since ([`STALL_GAIN`]).
+    stall_mark: f64,
+    stalled: usize,
 }
 
 impl Smoother {
@@ -95,6 +111,8 @@ impl Smoother {
             iterations: 0,
             moves: 0,
             moved_count: 0,
+            stall_mark: f64::INFINITY,
+            stalled: 0,
         }
     }
 
@@ -107,12 +125,26 @@ impl Smoother {
     pub fn step(&mut self, eng: &mut Engine, cx: &mut Complex, domain: &dyn Domain, budget: usize) -> Result<Option<StopReason>, OptimizeError> {
         if self.next >= self.targets.len() {
             // End of an iteration (or the start).
+            if self.iterations >= self.opts.max_iterations {
+                return Ok(Some(StopReason::MaxIterations));
+            }
             if self.iterations > 0 {
-                if self.big_moves() < self.opts.convergence {
+                let big = self.big_moves();
+                if big < self.opts.convergence {
                     return Ok(Some(StopReason::Converged));
                 }
-                if self.opts.max_iterations > 0 && self.iterations >= self.opts.max_iterations {
-                    return Ok(Some(StopReason::MaxIterations));
+                // Moves that stopped shrinking: the vertices still moving go back and forth
+                // (surface vertices between the smoothing target and the surface, around
+                // a refused neighbour), and more iterations only repeat them.
+                // (Convergence 0 asks for no convergence stop: this rule is part of it.)
+                if big < STALL_GAIN * self.stall_mark || self.opts.convergence == 0.0 {
+                    self.stall_mark = big;
+                    self.stalled = 0;
+                } else {
+                    self.stalled += 1;
+                    if self.stalled >= STALL_ITERATIONS {
+                        return Ok(Some(StopReason::Converged));
+                    }
                 }
                 if self.opts.sliver_bound > 0.0 && complex_quality(cx).0 <= cos_deg(self.opts.sliver_bound) {
                     return Ok(Some(StopReason::Done));

@@ -74,7 +74,8 @@ pub struct StageOptions {
     /// Degrees: the stage stops once every dihedral angle is at least this; 0: no target
     /// (local stages go as high as their moves carry them; global stages ignore it).
     pub sliver_bound: f64,
-    /// Global stages: iterations at most; 0: no limit.
+    /// Global stages: iterations at most (default [`DEFAULT_MAX_ITERATIONS`]; 0: none, the
+    /// stage does nothing).
     pub max_iterations: usize,
     /// Global stages: stop when the largest 5% of the last iteration's moves (relative to
     /// each vertex's shortest incident edge) average less than this fraction.
@@ -86,7 +87,7 @@ pub struct StageOptions {
 
 impl Default for StageOptions {
     fn default() -> Self {
-        StageOptions { time_limit: 0.0, sliver_bound: 0.0, max_iterations: 0, convergence: 0.02, freeze_bound: 0.01 }
+        StageOptions { time_limit: 0.0, sliver_bound: 0.0, max_iterations: DEFAULT_MAX_ITERATIONS, convergence: 0.02, freeze_bound: 0.01 }
     }
 }
 
@@ -100,8 +101,11 @@ impl StageOptions {
         if !(self.time_limit.is_finite() && self.time_limit >= 0.0) {
             return Err(format!("{n}: time limit {} must be a non-negative number of seconds (0: none)", self.time_limit));
         }
-        if !(self.sliver_bound.is_finite() && (0.0..90.0).contains(&self.sliver_bound)) {
-            return Err(format!("{n}: sliver bound {} must be an angle in degrees in [0, 90) (0: none)", self.sliver_bound));
+        if !(self.sliver_bound.is_finite() && (0.0..=MAX_SLIVER_BOUND).contains(&self.sliver_bound)) {
+            return Err(format!(
+                "{n}: sliver bound {} must be an angle in degrees in [0, {MAX_SLIVER_BOUND}] (0: none): {}",
+                self.sliver_bound, SLIVER_BOUND_REASON
+            ));
         }
         if !(self.convergence.is_finite() && self.convergence >= 0.0) {
             return Err(format!("{n}: convergence {} must be a non-negative fraction", self.convergence));
@@ -112,6 +116,29 @@ impl StageOptions {
         Ok(())
     }
 }
+
+/// The default iteration limit of the global stages (ODT, Lloyd). They usually stop earlier
+/// by convergence (see `global.rs`); an iteration of ODT costs about as much as a whole
+/// default perturbation on the sphere, so the cap keeps an unlucky mesh from running long.
+pub const DEFAULT_MAX_ITERATIONS: usize = 50;
+
+/// The largest sliver bound accepted, degrees. No tetrahedron has every dihedral angle above
+/// 70.53 degrees (the regular one's, `acos(1/3)`), but a mesh gives out much earlier: around
+/// an edge inside it the dihedral angles sum to 360 degrees, so six tetrahedra need angles
+/// of at most 60 there and five need one of at least 72, which a tetrahedron whose every
+/// angle is at least 70.2 degrees does not have (found numerically); on a flat or smooth
+/// boundary the angles at an edge sum to about 180 (three of 60, or two of 90, which no
+/// tetrahedron with every angle above 67.0 has). Above 60 degrees a mesh would need exactly
+/// five tetrahedra around every inner edge and two at every boundary edge: no mesh of a
+/// domain comes near (space-filling tetrahedra, such as the body-centred cubic lattice's,
+/// have 60 degrees at best), and a local stage asked for it never stopped
+/// (`--sliver-bound 70`, issue 23).
+pub const MAX_SLIVER_BOUND: f64 = 60.0;
+
+/// Why bounds above [`MAX_SLIVER_BOUND`] are refused, for messages.
+pub const SLIVER_BOUND_REASON: &str = "no tetrahedral mesh of a domain has every dihedral angle above 60 degrees (around an \
+     inner edge six tetrahedra need angles of at most 60 and five need one of 72; the regular tetrahedron's angles are \
+     70.53); the optimizer reaches about 25-35";
 
 /// Which stages run, and their parameters. The default is CGAL's: perturb and exude.
 #[derive(Clone, Debug, PartialEq)]
@@ -159,22 +186,14 @@ impl OptimizeOptions {
         Ok(())
     }
 
-    /// Checks that every global stage can end: with a convergence of 0 the moves never fall
-    /// below it, so a stage without an iteration limit and without any time limit (its own
-    /// or the run's, `run_time_limit`) would never stop.
+    /// Checks that every global stage can end. Every global stage now has an iteration
+    /// limit ([`DEFAULT_MAX_ITERATIONS`] unless given; 0 runs no iteration) and a stall rule,
+    /// so every combination ends: this always succeeds (it refused convergence 0 without
+    /// any limit before the limit existed) and is kept for its callers.
     ///
     /// # Errors
-    /// A message naming the stage and the parameters (in words: callers name them their way).
-    pub fn check_bounded(&self, run_time_limit: Option<f64>) -> Result<(), String> {
-        for (s, o) in self.stages() {
-            if s.is_global() && o.convergence == 0.0 && o.max_iterations == 0 && o.time_limit == 0.0 && run_time_limit.is_none() {
-                return Err(format!(
-                    "{}: convergence 0 with no iteration limit and no time limit never stops (the moves never fall \
-                     below 0): give an iteration limit or a time limit, or a positive convergence (default 0.02)",
-                    s.name()
-                ));
-            }
-        }
+    /// None.
+    pub fn check_bounded(&self, _run_time_limit: Option<f64>) -> Result<(), String> {
         Ok(())
     }
 }

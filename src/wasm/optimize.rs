@@ -68,7 +68,7 @@ fn parse_options(o: &JsValue, seed: u64) -> Result<OptimizeOptions, JsFailure> {
                     "maxIterations" => {
                         if !(n.is_finite() && n >= 0.0 && n.fract() == 0.0) {
                             return Err(JsFailure::option(format!(
-                                "optimize.{name}.maxIterations must be a non-negative integer (0: no limit), got {n}"
+                                "optimize.{name}.maxIterations must be a non-negative integer (default 50; 0: no iteration), got {n}"
                             )));
                         }
                         p.max_iterations = n as usize;

@@ -91,13 +91,13 @@ test('timeLimit bounds the optimization stages too', async () => {
 });
 
 test('smoothing that could never stop is refused', async () => {
-  // Wrong on main: accepted, and ran until aborted.
+  // Wrong on main: accepted, and ran until aborted. Now every global stage has an iteration
+  // limit (50 unless given: issue 22), so convergence 0 stops there.
   for (const stage of ['odt', 'lloyd']) {
-    await rejects({ domain: { implicit: 'sphere' }, criteria: COARSE, optimize: { [stage]: { convergence: 0 } } }, [
-      new RegExp(`optimize\\.${stage}: convergence 0`),
-      /maxIterations/,
-      /never\s+stops/,
-    ], 'INVALID_OPTION');
+    const r = await mesh({ domain: { implicit: 'sphere' }, criteria: { ...COARSE, facetSize: 0.3, cellSize: 0.3 }, optimize: { perturb: false, exude: false, [stage]: { convergence: 0, freezeBound: 0 } } });
+    const s = r.stats.stages.find((x) => x.stage === stage);
+    assert.equal(s.stop, 'max_iterations', JSON.stringify(r.stats.stages));
+    assert.equal(s.iterations, 50);
   }
 });
 

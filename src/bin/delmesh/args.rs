@@ -146,8 +146,10 @@ fn optimize_options(f: &mut Flags, seed: u64) -> Result<delmesh::optimize::Optim
     }
     if let Some(b) = f.parsed::<f64>("--sliver-bound", "an angle in degrees")? {
         given.push("--sliver-bound");
-        if !(b.is_finite() && b > 0.0 && b < 90.0) {
-            return Err(UsageError(format!("--sliver-bound must be an angle in (0, 90) degrees, got {b}")));
+        let max = delmesh::optimize::MAX_SLIVER_BOUND;
+        if !(b.is_finite() && b > 0.0 && b <= max) {
+            let why = delmesh::optimize::SLIVER_BOUND_REASON;
+            return Err(UsageError(format!("--sliver-bound must be an angle in (0, {max}] degrees, got {b}: {why}")));
         }
         s.sliver_bound = b;
     }
