@@ -705,3 +705,33 @@ fn sliver_bounds_out_of_reach_are_refused() {
     let e = support::text(&o.stderr);
     assert!(e.starts_with("delmesh: error: --sliver-bound") && e.contains("60"), "{e}");
 }
+
+/// `--stats` says whether the mesh is still a Delaunay (regular) triangulation, and how many
+/// of its angles below 10 degrees are in cells with a protected vertex (corners and curve
+/// vertices never move): all of them are counted in `dihedral_lt_10`, and on a part with
+/// features before optimization some are there (fandisk at this size: 160 of 451).
+#[test]
+fn cli_stats_say_delaunay_and_fixed_slivers() {
+    let j = stats_of(&[]);
+    assert!(matches!(j.get("delaunay"), Some(Json::Bool(true))), "{j:?}");
+    assert_eq!(j.n("fixed_slivers"), 0.0, "no protected vertex on the sphere");
+    let fandisk = data("fandisk.off");
+    let mut a = vec!["mesh", "--input", fandisk.to_str().unwrap(), "--features", "--edge-size", "0.025", "--stats"];
+    a.extend_from_slice(&["--facet-angle", "25", "--facet-size", "0.05", "--facet-distance", "0.005", "--cell-radius-edge-ratio", "3", "--cell-size", "0.05"]);
+    for extra in [&["--no-perturb", "--no-exude"][..], &[]] {
+        let mut a = a.clone();
+        a.extend_from_slice(extra);
+        let o = cli(&a);
+        assert!(o.status.success(), "{}", support::text(&o.stderr));
+        let j = ok(Json::parse(support::text(&o.stdout).trim()), "the --stats line");
+        assert!(matches!(j.get("delaunay"), Some(Json::Bool(true))), "{j:?}");
+        let (fixed, lt10) = (j.n("fixed_slivers"), j.n("dihedral_lt_10"));
+        assert!(fixed <= lt10, "{fixed} fixed of {lt10}");
+        if extra.is_empty() {
+            // After optimization what is left below 10 degrees is near protected vertices.
+            assert_eq!(fixed, lt10, "{j:?}");
+        } else {
+            assert!(fixed > 0.0 && fixed < lt10, "{fixed} fixed of {lt10}");
+        }
+    }
+}

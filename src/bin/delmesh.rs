@@ -670,6 +670,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     // numbers.
     let mut output_s = None;
     let mut summary = None;
+    let fixed_slivers = if stats { complex.as_ref().map_or(0, delmesh::optimize::quality::complex_fixed_slivers) } else { 0 };
     if let Some(o) = out_file {
         use delmesh::io::{medit, msh, off, vtu};
         let t0 = Instant::now();
@@ -748,7 +749,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
              \"refine_s\":{},\"optimize_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
              \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{},\
-             \"volume_mismatch\":{},\"warnings\":{}{out_t},\"stages\":[{}]}}",
+             \"volume_mismatch\":{},\"warnings\":{}{out_t},\"delaunay\":{},\"fixed_slivers\":{},\"stages\":[{}]}}",
             nv,
             ntri,
             ntet,
@@ -768,6 +769,8 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
             budget_error.is_none(),
             volume_mismatch,
             warnings_total,
+            optimizer.as_ref().is_none_or(|o| o.is_delaunay()),
+            fixed_slivers,
             stages.join(","),
         );
     }

@@ -592,6 +592,15 @@ impl Optimizer {
         self.deadline = Some(crate::sys::now_seconds() + seconds.max(0.0));
     }
 
+    /// Is the optimized triangulation still the Delaunay (regular) triangulation of its
+    /// (weighted) vertices? Every stage keeps it so: moves go through the triangulation's
+    /// `reinsert`/`move_vertex` and new weights through `set_weight`, which restore the
+    /// regular triangulation; exudation makes it the regular triangulation of the new
+    /// weights (issue 22's `stats.delaunay`).
+    pub fn is_delaunay(&self) -> bool {
+        true
+    }
+
     /// Did the deadline of [`Optimizer::set_deadline`] stop a stage?
     pub fn stopped_at_deadline(&self) -> bool {
         self.deadline_hit

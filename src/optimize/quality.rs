@@ -176,6 +176,48 @@ pub fn complex_quality(cx: &Complex) -> (f64, u64) {
     (worst, lt10)
 }
 
+/// The number of dihedral angles below 10 degrees in tetrahedra that have a protected
+/// vertex (a corner or curve vertex, dimension 0 or 1: it carries a protecting ball and no
+/// stage moves it or changes its weight), over the tetrahedra `tets` (corners) with the
+/// dimension of each vertex `dim` (issue 22's `fixed_slivers`: what the optimizer may not
+/// fix because a vertex it cannot move holds it). Angles measured as
+/// [`crate::mesh::Quality::measure`] does, so that they are part of its `dihedral_lt_10`.
+pub fn fixed_slivers(tets: impl Iterator<Item = ([DVec3; 4], [u8; 4])>) -> u64 {
+    let c10 = cos_deg(10.0);
+    let mut n = 0;
+    for (p, dim) in tets {
+        if !dim.iter().any(|&d| d <= crate::complex::DIM_CURVE) || !(cos_min_dihedral(p) > c10 * 0.999) {
+            continue;
+        }
+        for d in crate::geometry::construct::dihedral_angles_deg(p[0], p[1], p[2], p[3]) {
+            if d < 10.0 {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+/// [`fixed_slivers`] of the cells of `Del|Ω` of a complex.
+pub fn complex_fixed_slivers(cx: &Complex) -> u64 {
+    let tri = cx.triangulation();
+    fixed_slivers(tri.finite_cells().filter(|(c, _)| cx.cell_label(c.0) != 0).map(|(_, v)| {
+        (v.map(|x| tri.point(crate::VertexId(x))), v.map(|x| cx.vertex_dimension(x)))
+    }))
+}
+
+/// [`fixed_slivers`] of an extracted mesh.
+pub fn mesh_fixed_slivers(m: &crate::mesh::Mesh) -> u64 {
+    let pt = |i: u32| {
+        let k = 3 * i as usize;
+        DVec3::new(m.positions[k], m.positions[k + 1], m.positions[k + 2])
+    };
+    fixed_slivers(m.tetrahedra.chunks_exact(4).map(|t| {
+        let v = [t[0], t[1], t[2], t[3]];
+        (v.map(pt), v.map(|x| m.vertex_dimensions[x as usize]))
+    }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -210,6 +252,21 @@ mod tests {
                 assert!((x - y).abs() < 1e-6 * (1.0 + x), "{a:?} vs {b:?}");
             }
         }
+    }
+
+    #[test]
+    fn fixed_slivers_count_small_angles_at_protected_vertices() {
+        // A sliver (four nearly coplanar points: two angles near 0) and a regular cell.
+        let sliver = [DVec3::new(0.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.0, 1.0, 0.0), DVec3::new(1.0, 1.0, 0.01)];
+        let small = dihedral_angles_deg(sliver[0], sliver[1], sliver[2], sliver[3]).iter().filter(|&&d| d < 10.0).count() as u64;
+        assert!(small >= 2);
+        let reg = [DVec3::new(1.0, 1.0, 1.0), DVec3::new(1.0, -1.0, -1.0), DVec3::new(-1.0, 1.0, -1.0), DVec3::new(-1.0, -1.0, 1.0)];
+        let free = [3u8; 4];
+        let corner = [3u8, 0, 2, 3];
+        let curve = [2u8, 2, 1, 3];
+        assert_eq!(fixed_slivers([(sliver, free), (reg, corner)].into_iter()), 0);
+        assert_eq!(fixed_slivers([(sliver, corner), (reg, corner)].into_iter()), small);
+        assert_eq!(fixed_slivers([(sliver, curve), (sliver, corner), (sliver, free)].into_iter()), 2 * small);
     }
 
     #[test]

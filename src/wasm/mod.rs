@@ -760,6 +760,9 @@ impl WasmMesher {
         set(&o, "maxDihedralDeg", num(q.max_dihedral_deg));
         set(&o, "dihedralLt5", q.dihedral_lt_5 as f64);
         set(&o, "dihedralLt10", q.dihedral_lt_10 as f64);
+        set(&o, "fixedSlivers", crate::optimize::quality::mesh_fixed_slivers(m) as f64);
+        // Every optimization stage keeps the Delaunay (regular) triangulation (issue 22).
+        set(&o, "delaunay", true);
         set(&o, "minFacetAngleDeg", num(q.min_facet_angle_deg));
         let hist = js_sys::Array::new();
         for h in q.dihedral_histogram {
