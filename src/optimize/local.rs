@@ -665,9 +665,19 @@ impl Probe {
             if l != 0 {
                 star_cos = star_cos.max(cos_min_dihedral(super::quality::cell_points(cx, c.0)));
             }
-            if let Some(o) = tri.orthocenter(c) {
-                if o.is_finite() && domain.bbox().inflated(domain.bbox().diagonal()).contains(o) {
-                    hints.push((o, l));
+        }
+        // Hints for labelling, only used when the vertex is not deep inside one subdomain.
+        if interior.is_none() {
+            let tri = cx.triangulation();
+            let reach = domain.bbox().inflated(domain.bbox().diagonal());
+            for &c in &star {
+                if tri.is_infinite(c) {
+                    continue;
+                }
+                if let Some(o) = tri.orthocenter(c) {
+                    if o.is_finite() && reach.contains(o) {
+                        hints.push((o, cx.cell_label(c.0)));
+                    }
                 }
             }
         }
@@ -734,6 +744,16 @@ impl Probe {
             }
         }
         destroyed_fill.sort_unstable();
+        // Deep inside one subdomain every finite new cell is in the domain: a candidate
+        // stops counting as soon as one of them is no better than the cells it replaces
+        // (the caller keeps only candidates with `new_cos < old_cos`).
+        if self.interior.is_some() {
+            for (k, c) in self.fill.iter().enumerate() {
+                if c.label != 0 && c.cos >= old_cos && destroyed_fill.binary_search(&self.fill_ids[k]).is_err() {
+                    return Ok(Some(Evaluation { new_cos: c.cos, old_cos }));
+                }
+            }
+        }
         let mut cand = std::mem::take(&mut self.cand);
         cand.clear();
         for &(c, i) in &zone.boundary {
@@ -755,6 +775,13 @@ impl Probe {
                 cos_min_dihedral(verts.map(|x| if x == self.v { p } else { tri.point(VertexId(x)) }))
             };
             cand.push(ProbeCell { verts, cos, label: 0 });
+        }
+        if self.interior.is_some() {
+            if let Some(c) = cand.iter().find(|c| c.cos >= old_cos && !c.verts.contains(&INFINITE)) {
+                let new_cos = c.cos;
+                self.cand = cand;
+                return Ok(Some(Evaluation { new_cos, old_cos }));
+            }
         }
         self.label_with(cx, domain, &mut cand, p)?;
         let mut new_cos = NO_CELL_COS;

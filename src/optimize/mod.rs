@@ -316,11 +316,31 @@ pub(crate) struct BadCells {
     heap: IndexedHeap,
     failed: crate::complex::FixedMap<[u32; 4], ()>,
     bound_cos: f64,
+    /// The cosine of each domain cell by id (NaN: not known), kept up to date from the
+    /// complex's changes, so that a new round's pass over the cells computes only those
+    /// that changed since the last one.
+    cos: Vec<f64>,
 }
 
 impl BadCells {
     fn new() -> Self {
-        BadCells { heap: IndexedHeap::new(), failed: Default::default(), bound_cos: 1.0 }
+        BadCells { heap: IndexedHeap::new(), failed: Default::default(), bound_cos: 1.0, cos: Vec::new() }
+    }
+
+    /// The cosine of domain cell `c` (vertices `v`), from the cache or computed and stored.
+    #[inline]
+    fn cell_cos(&mut self, tri: &crate::delaunay::Triangulation, c: u32, v: [u32; 4]) -> f64 {
+        let i = c as usize;
+        if i >= self.cos.len() {
+            self.cos.resize((i + 1).max(tri.cell_capacity()), f64::NAN);
+        }
+        let q = self.cos[i];
+        if !q.is_nan() {
+            return q;
+        }
+        let q = cos_min_dihedral(v.map(|x| tri.point(crate::VertexId(x))));
+        self.cos[i] = q;
+        q
     }
 
     fn sorted(v: [u32; 4]) -> [u32; 4] {
@@ -338,7 +358,7 @@ impl BadCells {
         if v.contains(&crate::delaunay::INFINITE) {
             return;
         }
-        let q = cos_min_dihedral(v.map(|x| tri.point(crate::VertexId(x))));
+        let q = self.cell_cos(tri, c, v);
         if q > self.bound_cos && !self.failed.contains_key(&Self::sorted(v)) {
             self.heap.push(c, q);
         }
@@ -355,7 +375,7 @@ impl BadCells {
             if cx.cell_label(c.0) == 0 {
                 continue;
             }
-            let q = cos_min_dihedral(v.map(|x| tri.point(crate::VertexId(x))));
+            let q = self.cell_cos(tri, c.0, v);
             worst = worst.max(q);
             if q > self.bound_cos && !self.failed.contains_key(&Self::sorted(v)) {
                 self.heap.push(c.0, q);
@@ -369,8 +389,14 @@ impl BadCells {
         let ch = cx.changes();
         for &c in &ch.removed_cells {
             self.heap.remove(c);
+            if let Some(q) = self.cos.get_mut(c as usize) {
+                *q = f64::NAN;
+            }
         }
         for &c in &ch.new_cells {
+            if let Some(q) = self.cos.get_mut(c as usize) {
+                *q = f64::NAN;
+            }
             self.consider(cx, c);
         }
     }
