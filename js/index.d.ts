@@ -208,9 +208,9 @@ export interface MeshOptions {
 export interface StageOptions {
   /** Seconds the stage may run (default 0: no limit). */
   timeLimit?: number;
-  /** Degrees: stop once every dihedral angle is at least this (default 0: as high as the moves go). */
+  /** Degrees, at most 60: stop once every dihedral angle is at least this (default 0: as high as the moves go). */
   sliverBound?: number;
-  /** ODT, Lloyd: iterations at most (default 0: no limit). */
+  /** ODT, Lloyd: iterations at most (default 50; 0: no iteration). */
   maxIterations?: number;
   /** ODT, Lloyd: stop when the largest 5% of an iteration's moves average less than this fraction of the vertices' shortest edges (default 0.02). */
   convergence?: number;
@@ -307,6 +307,10 @@ export interface MeshStats {
   maxDihedralDeg: number | null;
   dihedralLt5: number;
   dihedralLt10: number;
+  /** Of the dihedral angles below 10 degrees, those in tetrahedra with a corner or curve vertex (which the optimizer never moves). */
+  fixedSlivers: number;
+  /** Is the mesh still the Delaunay (regular, with the vertices' weights) triangulation of its vertices? */
+  delaunay: boolean;
   minFacetAngleDeg: number | null;
   /** Counts of dihedral angles in 10-degree bins, 0-180. */
   dihedralHistogram: number[];

@@ -735,3 +735,20 @@ fn cli_stats_say_delaunay_and_fixed_slivers() {
         }
     }
 }
+
+/// Wrong on main: a sliver bound far above what the moves reach kept every round working on
+/// every cell, round after round (hours even on a small mesh). Rounds now end after a few
+/// times the cells they started with, and a stage with a bound also stops after rounds that
+/// do not raise the smallest angle.
+#[test]
+fn a_sliver_bound_far_above_reach_ends() {
+    let c = criteria(30.0, 0.4, 0.04, 2.0, 0.4);
+    let (mut cx, d) = refine(builtin("sphere", None).unwrap(), &c, 0);
+    let high = StageOptions { sliver_bound: MAX_SLIVER_BOUND, ..Default::default() };
+    let opts = OptimizeOptions { perturb: Some(high), exude: Some(high), ..OptimizeOptions::none() };
+    let (end, stats) = optimize_checked(&mut cx, d.as_ref(), &c, &opts, Some(&sphere_distance), BISECTION, 64);
+    for s in &stats {
+        assert_eq!(s.stop, Some(StopReason::Done), "{s:?}");
+    }
+    assert!(end.min_dihedral < MAX_SLIVER_BOUND && end.min_dihedral > 15.0, "{}", end.min_dihedral);
+}

@@ -435,13 +435,21 @@ pub const DEFAULT_TARGET: f64 = 24.0;
 /// Rounds that may pass without raising the smallest angle before a stage without a sliver
 /// bound stops.
 const STALL_ROUNDS: usize = 3;
+/// The same for a stage with a sliver bound.
+const STALL_ROUNDS_EXPLICIT: usize = 5;
+/// A round tries at most this many times the bad cells it started with (plus
+/// [`ROUND_TRIES_MIN`]).
+const ROUND_TRIES: usize = 4;
+/// See [`ROUND_TRIES`].
+const ROUND_TRIES_MIN: usize = 64;
 
 /// The rounds of a local stage: the bad cells below a bound are worked on worst first; when
 /// none is left the bound rises by [`BOUND_STEP`], from just above the mesh's smallest angle
 /// up to the stage's sliver bound, or to [`DEFAULT_TARGET`] when it has none (CGAL's "no
-/// target"). The stage stops at the target, after a round in which no change was kept, or,
-/// without a sliver bound, after [`STALL_ROUNDS`] rounds that did not raise the smallest
-/// angle (the worst cells resist, and polishing the others costs time).
+/// target"). The stage stops at the target, after a round in which no change was kept, or
+/// after [`STALL_ROUNDS`] ([`STALL_ROUNDS_EXPLICIT`] with a sliver bound) rounds that did
+/// not raise the smallest angle (the worst cells resist, and polishing the others costs
+/// time); a round ends after [`ROUND_TRIES`] times the cells it started with.
 pub(crate) struct Rounds {
     bad: BadCells,
     /// Current bound, degrees.
@@ -452,6 +460,8 @@ pub(crate) struct Rounds {
     kept: usize,
     tried: usize,
     stalled: usize,
+    /// Cells this round may try ([`ROUND_TRIES`] times its bad cells at the start).
+    budget: usize,
     /// The smallest worst cosine seen (the best smallest angle).
     best: f64,
     /// The worst cosine of the mesh at the stage's start when the caller measured it.
@@ -470,6 +480,7 @@ impl Rounds {
             kept: 0,
             tried: 0,
             stalled: 0,
+            budget: usize::MAX,
             best: 0.0,
             start_cos: None,
         }
@@ -494,8 +505,15 @@ impl Rounds {
             }
             self.bound = b.min(self.target);
             self.bad.rebuild(cx, quality::cos_deg(self.bound));
+            self.budget = self.round_budget();
         }
         loop {
+            if self.tried >= self.budget {
+                if !self.end_round(cx) {
+                    return None;
+                }
+                continue;
+            }
             if let Some(x) = self.bad.pop(cx) {
                 self.tried += 1;
                 return Some(x);
@@ -518,16 +536,25 @@ impl Rounds {
         self.tried = 0;
         self.bad.reset_failed();
         let now = self.bad.rebuild(cx, quality::cos_deg(self.bound));
+        self.budget = self.round_budget();
         if now < self.best {
             self.best = now;
             self.stalled = 0;
         } else if tried > 0 {
             self.stalled += 1;
-            if !self.explicit && self.stalled >= STALL_ROUNDS {
+            // With a sliver bound too: far above what the moves reach (`--sliver-bound 60`)
+            // every round works on every cell and the rounds would go on for hours.
+            if self.stalled >= if self.explicit { STALL_ROUNDS_EXPLICIT } else { STALL_ROUNDS } {
                 return false;
             }
         }
         true
+    }
+
+    /// The number of cells a round may try: moves requeue the cells they make, and far
+    /// above what the moves reach a round would otherwise go on re-trying them.
+    fn round_budget(&self) -> usize {
+        ROUND_TRIES.saturating_mul(self.bad.heap.len()).saturating_add(ROUND_TRIES_MIN)
     }
 }
 
