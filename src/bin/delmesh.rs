@@ -306,7 +306,7 @@ optimization (after refinement, as CGAL's make_mesh_3: sliver perturbation, then
                     stop once every dihedral angle is at least DEG (default: as high as
                     the moves go, up to 24)
   --max-iterations N, --convergence F, --freeze-bound F
-                    ODT and Lloyd: at most N iterations (default: no limit); stop when
+                    ODT and Lloyd: at most N iterations (default 50; 0: none); stop when
                     the largest 5% of an iteration's moves average less than F times
                     the vertices' shortest edges (default 0.02); freeze vertices that
                     moved less than F times it (default 0.01)";
@@ -684,6 +684,7 @@ impl Report {
         use delmesh::mesh::Mesh;
         let complex = pipeline.take_complex();
         let mut fc = pipeline.feature_counts();
+        let fixed_slivers = if self.stats { complex.as_ref().map_or(0, delmesh::optimize::quality::complex_fixed_slivers) } else { 0 };
         let mut output_s = None;
         let mut summary = None;
         let mut patch_stats = None;
@@ -729,7 +730,7 @@ impl Report {
             }
         }
         if let Some(s) = summary {
-            println!("{}", self.stats_json(pipeline, s, fc, output_s, patch_stats.as_deref().unwrap_or_default()));
+            println!("{}", self.stats_json(pipeline, s, fc, output_s, patch_stats.as_deref().unwrap_or_default(), fixed_slivers));
         }
         Ok(())
     }
@@ -742,6 +743,7 @@ impl Report {
         fc: delmesh::refine::FeatureCounts,
         output_s: Option<(f64, f64)>,
         patch_stats: &[delmesh::mesh::PatchStats],
+        fixed_slivers: usize,
     ) -> String {
         let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { "null".into() };
         let times = pipeline.phase_times();
@@ -782,7 +784,7 @@ impl Report {
              \"refine_s\":{},\"optimize_s\":{},\"total_s\":{},\"vertices_per_s\":{:.0},\"peak_rss_mb\":{rss},\
              \"min_dihedral_deg\":{},\"max_dihedral_deg\":{},\"dihedral_lt_5\":{},\"dihedral_lt_10\":{},\
              \"min_facet_angle_deg\":{},\"corners\":{},\"feature_edges\":{},\"polylines\":{},\"complete\":{},\
-             \"volume_mismatch\":{},\"warnings\":{},\"warning_kinds\":[{}]{out_t},\"patches\":{},\"stages\":[{}]}}",
+             \"volume_mismatch\":{},\"warnings\":{},\"warning_kinds\":[{}]{out_t},\"patches\":{},\"delaunay\":{},\"fixed_slivers\":{},\"stages\":[{}]}}",
             nv,
             ntri,
             ntet,
@@ -804,6 +806,8 @@ impl Report {
             self.warning_kinds.len(),
             kinds.join(","),
             delmesh::mesh::patch_stats_json(patch_stats),
+            pipeline.is_delaunay(),
+            fixed_slivers,
             stages.join(","),
         )
     }

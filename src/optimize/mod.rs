@@ -74,7 +74,8 @@ pub struct StageOptions {
     /// Degrees: the stage stops once every dihedral angle is at least this; 0: no target
     /// (local stages go as high as their moves carry them; global stages ignore it).
     pub sliver_bound: f64,
-    /// Global stages: iterations at most; 0: no limit.
+    /// Global stages: iterations at most (default [`DEFAULT_MAX_ITERATIONS`]; 0: none, the
+    /// stage does nothing).
     pub max_iterations: usize,
     /// Global stages: stop when the largest 5% of the last iteration's moves (relative to
     /// each vertex's shortest incident edge) average less than this fraction.
@@ -86,7 +87,7 @@ pub struct StageOptions {
 
 impl Default for StageOptions {
     fn default() -> Self {
-        StageOptions { time_limit: 0.0, sliver_bound: 0.0, max_iterations: 0, convergence: 0.02, freeze_bound: 0.01 }
+        StageOptions { time_limit: 0.0, sliver_bound: 0.0, max_iterations: DEFAULT_MAX_ITERATIONS, convergence: 0.02, freeze_bound: 0.01 }
     }
 }
 
@@ -100,7 +101,7 @@ impl StageOptions {
         if !(self.time_limit.is_finite() && self.time_limit >= 0.0) {
             return bad(Parameter::TimeLimit, self.time_limit);
         }
-        if !(self.sliver_bound.is_finite() && (0.0..90.0).contains(&self.sliver_bound)) {
+        if !(self.sliver_bound.is_finite() && (0.0..=MAX_SLIVER_BOUND).contains(&self.sliver_bound)) {
             return bad(Parameter::SliverBound, self.sliver_bound);
         }
         if !(self.convergence.is_finite() && self.convergence >= 0.0) {
@@ -112,6 +113,29 @@ impl StageOptions {
         Ok(())
     }
 }
+
+/// The default iteration limit of the global stages (ODT, Lloyd). They usually stop earlier
+/// by convergence (see `global.rs`); an iteration of ODT costs about as much as a whole
+/// default perturbation on the sphere, so the cap keeps an unlucky mesh from running long.
+pub const DEFAULT_MAX_ITERATIONS: usize = 50;
+
+/// The largest sliver bound accepted, degrees. No tetrahedron has every dihedral angle above
+/// 70.53 degrees (the regular one's, `acos(1/3)`), but a mesh gives out much earlier: around
+/// an edge inside it the dihedral angles sum to 360 degrees, so six tetrahedra need angles
+/// of at most 60 there and five need one of at least 72, which a tetrahedron whose every
+/// angle is at least 70.2 degrees does not have (found numerically); on a flat or smooth
+/// boundary the angles at an edge sum to about 180 (three of 60, or two of 90, which no
+/// tetrahedron with every angle above 67.0 has). Above 60 degrees a mesh would need exactly
+/// five tetrahedra around every inner edge and two at every boundary edge: no mesh of a
+/// domain comes near (space-filling tetrahedra, such as the body-centred cubic lattice's,
+/// have 60 degrees at best), and a local stage asked for it never stopped
+/// (`--sliver-bound 70`, issue 23).
+pub const MAX_SLIVER_BOUND: f64 = 60.0;
+
+/// Why bounds above [`MAX_SLIVER_BOUND`] are refused, for messages.
+pub const SLIVER_BOUND_REASON: &str = "no tetrahedral mesh of a domain has every dihedral angle above 60 degrees (around an \
+     inner edge six tetrahedra need angles of at most 60 and five need one of 72; the regular tetrahedron's angles are \
+     70.53); the optimizer reaches about 25-35";
 
 /// Which stages run, and their parameters. The default is CGAL's: perturb and exude.
 #[derive(Clone, Debug, PartialEq)]
@@ -159,18 +183,14 @@ impl OptimizeOptions {
         Ok(())
     }
 
-    /// Checks that every global stage can end: with a convergence of 0 the moves never fall
-    /// below it, so a stage without an iteration limit and without any time limit (its own
-    /// or the run's, `run_time_limit`) would never stop.
+    /// Checks that every global stage can end. Every global stage now has an iteration
+    /// limit ([`DEFAULT_MAX_ITERATIONS`] unless given; 0 runs no iteration) and a stall rule,
+    /// so every combination ends: this always succeeds (it refused convergence 0 without
+    /// any limit before the limit existed) and is kept for its callers.
     ///
     /// # Errors
-    /// [`OptionsError::Unbounded`] naming the stage (callers name its parameters their way).
-    pub fn check_bounded(&self, run_time_limit: Option<f64>) -> Result<(), OptionsError> {
-        for (s, o) in self.stages() {
-            if s.is_global() && o.convergence == 0.0 && o.max_iterations == 0 && o.time_limit == 0.0 && run_time_limit.is_none() {
-                return Err(OptionsError::Unbounded { stage: s });
-            }
-        }
+    /// None (kept for its callers: every global stage ends).
+    pub fn check_bounded(&self, _run_time_limit: Option<f64>) -> Result<(), OptionsError> {
         Ok(())
     }
 }
@@ -229,7 +249,10 @@ impl fmt::Display for OptionsError {
                 let n = stage.name();
                 match parameter {
                     Parameter::TimeLimit => write!(f, "{n}: time limit {value} must be a non-negative number of seconds (0: none)"),
-                    Parameter::SliverBound => write!(f, "{n}: sliver bound {value} must be an angle in degrees in [0, 90) (0: none)"),
+                    Parameter::SliverBound => write!(
+                        f,
+                        "{n}: sliver bound {value} must be an angle in degrees in [0, {MAX_SLIVER_BOUND}] (0: none): {SLIVER_BOUND_REASON}"
+                    ),
                     Parameter::Convergence => write!(f, "{n}: convergence {value} must be a non-negative fraction"),
                     Parameter::FreezeBound => write!(f, "{n}: freeze bound {value} must be a non-negative fraction"),
                 }
@@ -382,11 +405,31 @@ pub(crate) struct BadCells {
     heap: IndexedHeap,
     failed: crate::util::FixedMap<[u32; 4], ()>,
     bound_cos: f64,
+    /// The cosine of each domain cell by id (NaN: not known), kept up to date from the
+    /// complex's changes, so that a new round's pass over the cells computes only those
+    /// that changed since the last one.
+    cos: Vec<f64>,
 }
 
 impl BadCells {
     fn new() -> Self {
-        BadCells { heap: IndexedHeap::new(), failed: Default::default(), bound_cos: 1.0 }
+        BadCells { heap: IndexedHeap::new(), failed: Default::default(), bound_cos: 1.0, cos: Vec::new() }
+    }
+
+    /// The cosine of domain cell `c` (vertices `v`), from the cache or computed and stored.
+    #[inline]
+    fn cell_cos(&mut self, tri: &crate::delaunay::Triangulation, c: u32, v: [u32; 4]) -> f64 {
+        let i = c as usize;
+        if i >= self.cos.len() {
+            self.cos.resize((i + 1).max(tri.cell_capacity()), f64::NAN);
+        }
+        let q = self.cos[i];
+        if !q.is_nan() {
+            return q;
+        }
+        let q = cos_min_dihedral(v.map(|x| tri.point(crate::VertexId(x))));
+        self.cos[i] = q;
+        q
     }
 
     fn sorted(v: [u32; 4]) -> [u32; 4] {
@@ -404,7 +447,7 @@ impl BadCells {
         if v.contains(&crate::delaunay::INFINITE) {
             return;
         }
-        let q = cos_min_dihedral(v.map(|x| tri.point(crate::VertexId(x))));
+        let q = self.cell_cos(tri, c, v);
         if q > self.bound_cos && !self.failed.contains_key(&Self::sorted(v)) {
             self.heap.push(c, q);
         }
@@ -421,7 +464,7 @@ impl BadCells {
             if cx.cell_label(c.0) == 0 {
                 continue;
             }
-            let q = cos_min_dihedral(v.map(|x| tri.point(crate::VertexId(x))));
+            let q = self.cell_cos(tri, c.0, v);
             worst = worst.max(q);
             if q > self.bound_cos && !self.failed.contains_key(&Self::sorted(v)) {
                 self.heap.push(c.0, q);
@@ -435,8 +478,14 @@ impl BadCells {
         let ch = cx.changes();
         for &c in &ch.removed_cells {
             self.heap.remove(c);
+            if let Some(q) = self.cos.get_mut(c as usize) {
+                *q = f64::NAN;
+            }
         }
         for &c in &ch.new_cells {
+            if let Some(q) = self.cos.get_mut(c as usize) {
+                *q = f64::NAN;
+            }
             self.consider(cx, c);
         }
     }
@@ -475,13 +524,21 @@ pub const DEFAULT_TARGET: f64 = 24.0;
 /// Rounds that may pass without raising the smallest angle before a stage without a sliver
 /// bound stops.
 const STALL_ROUNDS: usize = 3;
+/// The same for a stage with a sliver bound.
+const STALL_ROUNDS_EXPLICIT: usize = 5;
+/// A round tries at most this many times the bad cells it started with (plus
+/// [`ROUND_TRIES_MIN`]).
+const ROUND_TRIES: usize = 4;
+/// See [`ROUND_TRIES`].
+const ROUND_TRIES_MIN: usize = 64;
 
 /// The rounds of a local stage: the bad cells below a bound are worked on worst first; when
 /// none is left the bound rises by [`BOUND_STEP`], from just above the mesh's smallest angle
 /// up to the stage's sliver bound, or to [`DEFAULT_TARGET`] when it has none (CGAL's "no
-/// target"). The stage stops at the target, after a round in which no change was kept, or,
-/// without a sliver bound, after [`STALL_ROUNDS`] rounds that did not raise the smallest
-/// angle (the worst cells resist, and polishing the others costs time).
+/// target"). The stage stops at the target, after a round in which no change was kept, or
+/// after [`STALL_ROUNDS`] ([`STALL_ROUNDS_EXPLICIT`] with a sliver bound) rounds that did
+/// not raise the smallest angle (the worst cells resist, and polishing the others costs
+/// time); a round ends after [`ROUND_TRIES`] times the cells it started with.
 pub(crate) struct Rounds {
     bad: BadCells,
     /// Current bound, degrees.
@@ -492,6 +549,8 @@ pub(crate) struct Rounds {
     kept: usize,
     tried: usize,
     stalled: usize,
+    /// Cells this round may try ([`ROUND_TRIES`] times its bad cells at the start).
+    budget: usize,
     /// The smallest worst cosine seen (the best smallest angle).
     best: f64,
     /// The worst cosine of the mesh at the stage's start when the caller measured it.
@@ -510,6 +569,7 @@ impl Rounds {
             kept: 0,
             tried: 0,
             stalled: 0,
+            budget: usize::MAX,
             best: 0.0,
             start_cos: None,
         }
@@ -534,8 +594,15 @@ impl Rounds {
             }
             self.bound = b.min(self.target);
             self.bad.rebuild(cx, quality::cos_deg(self.bound));
+            self.budget = self.round_budget();
         }
         loop {
+            if self.tried >= self.budget {
+                if !self.end_round(cx) {
+                    return None;
+                }
+                continue;
+            }
             if let Some(x) = self.bad.pop(cx) {
                 self.tried += 1;
                 return Some(x);
@@ -558,16 +625,25 @@ impl Rounds {
         self.tried = 0;
         self.bad.reset_failed();
         let now = self.bad.rebuild(cx, quality::cos_deg(self.bound));
+        self.budget = self.round_budget();
         if now < self.best {
             self.best = now;
             self.stalled = 0;
         } else if tried > 0 {
             self.stalled += 1;
-            if !self.explicit && self.stalled >= STALL_ROUNDS {
+            // With a sliver bound too: far above what the moves reach (`--sliver-bound 60`)
+            // every round works on every cell and the rounds would go on for hours.
+            if self.stalled >= if self.explicit { STALL_ROUNDS_EXPLICIT } else { STALL_ROUNDS } {
                 return false;
             }
         }
         true
+    }
+
+    /// The number of cells a round may try: moves requeue the cells they make, and far
+    /// above what the moves reach a round would otherwise go on re-trying them.
+    fn round_budget(&self) -> usize {
+        ROUND_TRIES.saturating_mul(self.bad.heap.len()).saturating_add(ROUND_TRIES_MIN)
     }
 }
 
@@ -656,6 +732,15 @@ impl Optimizer {
     /// when its budget says so, optimization included).
     pub fn set_deadline(&mut self, seconds: f64) {
         self.deadline = Some(crate::sys::now_seconds() + seconds.max(0.0));
+    }
+
+    /// Is the optimized triangulation still the Delaunay (regular) triangulation of its
+    /// (weighted) vertices? Every stage keeps it so: moves go through the triangulation's
+    /// `reinsert`/`move_vertex` and new weights through `set_weight`, which restore the
+    /// regular triangulation; exudation makes it the regular triangulation of the new
+    /// weights (issue 22's `stats.delaunay`).
+    pub fn is_delaunay(&self) -> bool {
+        true
     }
 
     /// Did the deadline of [`Optimizer::set_deadline`] stop a stage?

@@ -165,6 +165,9 @@ pub struct Pipeline {
     /// The optimizer's statistics and seconds (kept when it ends).
     stage_stats: Vec<StageStats>,
     optimize_s: f64,
+    /// Is the complex still the Delaunay (regular) triangulation of its weighted vertices
+    /// after the optimization stages (`stats.delaunay`)?
+    delaunay: bool,
     /// The dihedral histogram when optimization started.
     histogram_before: Option<[u64; 18]>,
     stopped: Option<Stop>,
@@ -206,6 +209,7 @@ impl Pipeline {
             reported: 0,
             stage_stats: Vec::new(),
             optimize_s: 0.0,
+            delaunay: true,
             histogram_before: None,
             stopped: None,
             failed: None,
@@ -369,6 +373,16 @@ impl Pipeline {
     fn keep_optimizer(&mut self, o: &Optimizer) {
         self.stage_stats = o.stats().to_vec();
         self.optimize_s = o.elapsed();
+        self.delaunay = o.is_delaunay();
+    }
+
+    /// Is the result still a Delaunay (regular) triangulation? Refinement keeps it, and so
+    /// does every optimization stage today ([`Optimizer::is_delaunay`]).
+    pub fn is_delaunay(&self) -> bool {
+        match &self.state {
+            State::Optimize { optimizer, .. } => optimizer.is_delaunay(),
+            _ => self.delaunay,
+        }
     }
 
     /// Sends the warnings not yet reported to the observer.

@@ -364,6 +364,7 @@ impl WasmMesher {
         let (stage_stats, stage_times) = (Object::new(), Object::new());
         let optimize_s = optimize::decorate_stats(&self.pipeline, &stage_stats, &stage_times);
         let volume_mismatch = self.pipeline.has_warning(WarningKind::VolumeMismatch);
+        let delaunay = self.pipeline.is_delaunay();
         let patch_names = self.names.0.clone();
         let m: &Mesh = self.mesh();
         let q = m.quality();
@@ -393,6 +394,9 @@ impl WasmMesher {
         set(&o, "maxDihedralDeg", num(q.max_dihedral_deg));
         set(&o, "dihedralLt5", q.dihedral_lt_5 as f64);
         set(&o, "dihedralLt10", q.dihedral_lt_10 as f64);
+        set(&o, "fixedSlivers", crate::optimize::quality::mesh_fixed_slivers(m) as f64);
+        // Is it still a Delaunay (regular) triangulation after the optimization stages?
+        set(&o, "delaunay", delaunay);
         set(&o, "minFacetAngleDeg", num(q.min_facet_angle_deg));
         let hist = js_sys::Array::new();
         for h in q.dihedral_histogram {
