@@ -743,7 +743,7 @@ impl Report {
         fc: delmesh::refine::FeatureCounts,
         output_s: Option<(f64, f64)>,
         patch_stats: &[delmesh::mesh::PatchStats],
-        fixed_slivers: usize,
+        fixed_slivers: u64,
     ) -> String {
         let num = |x: f64| if x.is_finite() { format!("{x:.6}") } else { "null".into() };
         let times = pipeline.phase_times();
