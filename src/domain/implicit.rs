@@ -6,7 +6,7 @@
 //!   other vector is outside.
 //! * Built-in shapes with the formulas and bounding radii of the reference benchmarks.
 
-use super::labeled::{Bounds, LabeledDomain, DEFAULT_RELATIVE_ERROR};
+use super::labeled::{Bounds, LabelFunction, LabeledDomain, DEFAULT_RELATIVE_ERROR};
 use super::*;
 
 /// Wraps a scalar function: label 1 where `f < 0`. A NaN value is an error naming the point.
@@ -24,7 +24,23 @@ pub fn sign_label(f: impl Fn(DVec3) -> f64) -> impl Fn(DVec3) -> Result<Label, D
     }
 }
 
-/// The domain `{ f < 0 }` inside `bounds`.
+/// Wraps a scalar function as a value function: a NaN value is an error naming the point.
+pub fn checked_value(f: impl Fn(DVec3) -> f64) -> impl Fn(DVec3) -> Result<f64, DomainError> {
+    move |p: DVec3| {
+        let v = f(p);
+        if v.is_nan() {
+            Err(DomainError::new(format!(
+                "the implicit function returned NaN at ({}, {}, {})",
+                p.x, p.y, p.z
+            )))
+        } else {
+            Ok(v)
+        }
+    }
+}
+
+/// The domain `{ f < 0 }` inside `bounds`, its surface points polished to `f`'s zero (see
+/// [`LabeledDomain::scalar`]).
 ///
 /// # Errors
 /// As [`LabeledDomain::new`].
@@ -33,8 +49,8 @@ pub fn implicit_domain<F: Fn(DVec3) -> f64>(
     bounds: Bounds,
     relative_error: f64,
     name: impl Into<String>,
-) -> Result<LabeledDomain<impl Fn(DVec3) -> Result<Label, DomainError>>, DomainError> {
-    LabeledDomain::new(sign_label(f), bounds, relative_error, name)
+) -> Result<LabeledDomain<impl LabelFunction>, DomainError> {
+    LabeledDomain::scalar(checked_value(f), bounds, relative_error, name)
 }
 
 /// A multi-domain from several functions and sign vectors such as `"-+"` (one character per
@@ -222,14 +238,22 @@ pub fn builtin(name: &str, relative_error: Option<f64>) -> Result<Box<dyn Domain
             shape_names()
         )));
     };
+    let bounds = Bounds::Sphere { center: DVec3::ZERO, radius: s.radius };
+    let rel = relative_error.unwrap_or(DEFAULT_RELATIVE_ERROR);
+    let description = format!("implicit '{name}'");
+    let volumes = shape_volumes(name);
+    // A single-function shape carries its value (surface points polished to its zero); the
+    // nested spheres are a label function.
+    if let Some(f) = shape_function(name) {
+        let d = LabeledDomain::scalar(move |p| Ok(f(p)), bounds, rel, description)?;
+        return Ok(match volumes {
+            Some(v) => Box::new(d.with_known_volumes(v)),
+            None => Box::new(d),
+        });
+    }
     let label = s.label;
-    let d = LabeledDomain::new(
-        move |p| Ok(label(p)),
-        Bounds::Sphere { center: DVec3::ZERO, radius: s.radius },
-        relative_error.unwrap_or(DEFAULT_RELATIVE_ERROR),
-        format!("implicit '{name}'"),
-    )?;
-    Ok(match shape_volumes(name) {
+    let d = LabeledDomain::new(move |p| Ok(label(p)), bounds, rel, description)?;
+    Ok(match volumes {
         Some(v) => Box::new(d.with_known_volumes(v)),
         None => Box::new(d),
     })

@@ -5,6 +5,16 @@
 //! segment crosses the surface when its end labels differ; the crossing is found by
 //! bisection, down to `relative_error * radius` (radius of the bounding sphere, or half the
 //! diagonal of the bounding box). The surface patch there is the pair of labels on its sides.
+//!
+//! A domain given by one scalar function (inside where it is negative: built-in shapes,
+//! [`super::implicit::implicit_domain`], JavaScript `function` and `batch` domains) carries
+//! the function's value ([`Scalar`], [`BatchScalar`]): the bracket that bisection leaves is
+//! then polished to the function's zero by Brent's method (inverse quadratic interpolation,
+//! secant and bisection steps, R. P. Brent, "Algorithms for Minimization without
+//! Derivatives", 1973, chapter 4) on the same segment, down to [`POLISH_RELATIVE_ERROR`] of the
+//! radius: surface points lie on the zero set to double precision instead of within the
+//! bisection bound. The bracket is always kept, so the point cannot leave the segment. Label
+//! functions (several labels, images) keep bisection.
 
 use super::*;
 
@@ -49,11 +59,58 @@ impl Bounds {
     }
 }
 
-/// A labeled domain over a function `F: Fn(DVec3) -> Result<Label, DomainError>`.
+/// The point function of a [`LabeledDomain`]: a label, and for a domain given by one scalar
+/// function also its value (label 1 where the value is negative, 0 elsewhere).
+pub trait LabelFunction {
+    /// Does [`LabelFunction::value`] answer?
+    const HAS_VALUE: bool = false;
+    /// The label at `p`.
+    fn label(&self, p: DVec3) -> Result<Label, DomainError>;
+    /// The function's value at `p`, when the labels are its sign (see [`Scalar`]); `None`
+    /// for a label function.
+    #[inline]
+    fn value(&self, _p: DVec3) -> Option<Result<f64, DomainError>> {
+        None
+    }
+}
+
+impl<F: Fn(DVec3) -> Result<Label, DomainError>> LabelFunction for F {
+    #[inline]
+    fn label(&self, p: DVec3) -> Result<Label, DomainError> {
+        self(p)
+    }
+}
+
+/// A scalar function as a [`LabelFunction`]: label 1 where it is negative, 0 elsewhere; its
+/// value lets the domain polish surface points to its zero.
+pub struct Scalar<G>(pub G);
+
+impl<G: Fn(DVec3) -> Result<f64, DomainError>> LabelFunction for Scalar<G> {
+    const HAS_VALUE: bool = true;
+
+    #[inline]
+    fn label(&self, p: DVec3) -> Result<Label, DomainError> {
+        Ok(((self.0)(p)? < 0.0) as Label)
+    }
+
+    #[inline]
+    fn value(&self, p: DVec3) -> Option<Result<f64, DomainError>> {
+        Some((self.0)(p))
+    }
+}
+
+/// Surface points of value-carrying domains are polished down to this fraction of the
+/// bounding radius (or to the coordinates' resolution).
+pub const POLISH_RELATIVE_ERROR: f64 = 1e-14;
+
+/// A labeled domain over a [`LabelFunction`] (a closure `Fn(DVec3) -> Result<Label,
+/// DomainError>`, or a [`Scalar`]).
 pub struct LabeledDomain<F> {
     f: F,
     bounds: Bounds,
     tolerance: f64,
+    /// Brent's tolerance after bisection (a length), 0 for label functions (no polish).
+    polish_tolerance: f64,
     name: String,
     /// The subdomains' volumes when known (an image's voxels).
     volumes: Option<Vec<(Label, f64)>>,
@@ -74,6 +131,24 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> LabeledDomain<F> {
     /// # Errors
     /// A [`DomainError`] when the bounds or the error bound are not positive and finite.
     pub fn new(f: F, bounds: Bounds, relative_error: f64, name: impl Into<String>) -> Result<Self, DomainError> {
+        LabeledDomain::checked(f, bounds, relative_error, name)
+    }
+}
+
+impl<G: Fn(DVec3) -> Result<f64, DomainError>> LabeledDomain<Scalar<G>> {
+    /// The domain `{ g < 0 }` (label 1) inside `bounds`: bisection down to `relative_error *
+    /// bounds.radius()`, then Brent's method down to [`POLISH_RELATIVE_ERROR`] (see the module
+    /// documentation).
+    ///
+    /// # Errors
+    /// As [`LabeledDomain::new`].
+    pub fn scalar(g: G, bounds: Bounds, relative_error: f64, name: impl Into<String>) -> Result<Self, DomainError> {
+        LabeledDomain::checked(Scalar(g), bounds, relative_error, name)
+    }
+}
+
+impl<F: LabelFunction> LabeledDomain<F> {
+    fn checked(f: F, bounds: Bounds, relative_error: f64, name: impl Into<String>) -> Result<Self, DomainError> {
         let r = bounds.radius();
         if !(r.is_finite() && r > 0.0) {
             return Err(DomainError::new(format!(
@@ -122,6 +197,7 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> LabeledDomain<F> {
             f,
             bounds,
             tolerance: relative_error * r,
+            polish_tolerance: if F::HAS_VALUE { POLISH_RELATIVE_ERROR * r } else { 0.0 },
             name: name.into(),
             volumes: None,
         })
@@ -147,14 +223,212 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> LabeledDomain<F> {
     fn eval(&self, p: DVec3) -> Result<Label, DomainError> {
         if self.bounds.contains(p) {
             super::check_call_deadline()?;
-            (self.f)(p)
+            self.f.label(p)
         } else {
             Ok(0)
         }
     }
+
+    /// The value at `p` (NaN outside the bounds, where the label is 0 without the function).
+    #[inline]
+    fn eval_value(&self, p: DVec3) -> Result<f64, DomainError> {
+        if self.bounds.contains(p) {
+            super::check_call_deadline()?;
+            self.f.value(p).expect("a value-carrying function")
+        } else {
+            Ok(f64::NAN)
+        }
+    }
+
+    /// Bisection on values, then Brent's method in the final bracket.
+    fn intersect_polished(&self, q: &SegmentQuery) -> Result<Option<SurfacePoint>, DomainError> {
+        let (mut a, mut b, mut la, mut lb) = (q.a, q.b, q.la, q.lb);
+        let (mut va, mut vb) = (f64::NAN, f64::NAN);
+        let (mut ka, mut kb) = (false, false);
+        let tol2 = self.tolerance * self.tolerance;
+        while (b - a).length_squared() > tol2 {
+            let m = (a + b) * 0.5;
+            if m == a || m == b {
+                break;
+            }
+            let v = self.eval_value(m)?;
+            let lm = label_of_value(v);
+            if lm == la {
+                (a, la, va, ka) = (m, lm, v, true);
+            } else {
+                (b, lb, vb, kb) = (m, lm, v, true);
+            }
+        }
+        // The ends that bisection never moved: their values.
+        if !ka {
+            va = self.eval_value(a)?;
+        }
+        if !kb {
+            vb = self.eval_value(b)?;
+        }
+        let mut point = (a + b) * 0.5;
+        if let Some(mut z) = Brent::new(a, b, va, vb, la, lb, self.polish_tolerance) {
+            while let Some(x) = z.propose() {
+                z.feed(self.eval_value(x)?);
+            }
+            point = z.point();
+        }
+        Ok(Some(SurfacePoint { point, sides: (la, lb), patch: -1 }))
+    }
 }
 
-impl<F: Fn(DVec3) -> Result<Label, DomainError>> Domain for LabeledDomain<F> {
+/// The label of a value-carrying function's value (NaN: outside the bounds).
+#[inline]
+fn label_of_value(v: f64) -> Label {
+    (v < 0.0) as Label
+}
+
+/// Brent's method on the segment `[a, b]` (parameter `t` in [0, 1]) as a state machine, so
+/// that many segments can run it in lock step: [`Brent::propose`] gives the next point to
+/// evaluate (or `None` once converged), [`Brent::feed`] takes its value. The root stays
+/// bracketed by `[b, c]` (values of opposite signs), `b` the best estimate.
+#[derive(Clone, Copy, Debug)]
+pub struct Brent {
+    p0: DVec3,
+    dir: DVec3,
+    a: f64,
+    fa: f64,
+    b: f64,
+    fb: f64,
+    c: f64,
+    fc: f64,
+    d: f64,
+    e: f64,
+    tol: f64,
+    iterations: u32,
+}
+
+/// A safety cap on Brent iterations per segment (it converges in a handful).
+const BRENT_MAX_ITERATIONS: u32 = 100;
+
+impl Brent {
+    /// The polish of the bracket `[a, b]` whose ends have values `va`, `vb` and labels `la`,
+    /// `lb`, down to `tolerance` (a length): `None` when there is nothing to polish (an end
+    /// outside the bounds, values whose signs are not the labels', a bracket already within
+    /// the tolerance).
+    pub fn new(a: DVec3, b: DVec3, va: f64, vb: f64, la: Label, lb: Label, tolerance: f64) -> Option<Brent> {
+        let len = (b - a).length();
+        // Below the coordinates' resolution a step moves no point.
+        let resolution = 4.0 * f64::EPSILON * a.abs().max(b.abs()).max_element();
+        let tolerance = tolerance.max(resolution);
+        if !(va.is_finite() && vb.is_finite()) || label_of_value(va) != la || label_of_value(vb) != lb || la == lb || len <= tolerance {
+            return None;
+        }
+        Some(Brent {
+            p0: a,
+            dir: b - a,
+            a: 0.0,
+            fa: va,
+            b: 1.0,
+            fb: vb,
+            c: 0.0,
+            fc: va,
+            d: 1.0,
+            e: 1.0,
+            tol: tolerance / len,
+            iterations: 0,
+        })
+    }
+
+    /// The point at parameter `t`.
+    #[inline]
+    fn at(&self, t: f64) -> DVec3 {
+        self.p0 + self.dir * t
+    }
+
+    /// The best estimate of the zero.
+    pub fn point(&self) -> DVec3 {
+        self.at(self.b)
+    }
+
+    /// The next point to evaluate, or `None` once the bracket is within the tolerance (or
+    /// the best value is exactly zero).
+    pub fn propose(&mut self) -> Option<DVec3> {
+        if (self.fb < 0.0) == (self.fc < 0.0) {
+            // The new estimate is on c's side: the bracket is [a, b].
+            self.c = self.a;
+            self.fc = self.fa;
+            self.d = self.b - self.a;
+            self.e = self.d;
+        }
+        if self.fc.abs() < self.fb.abs() {
+            self.a = self.b;
+            self.b = self.c;
+            self.c = self.a;
+            self.fa = self.fb;
+            self.fb = self.fc;
+            self.fc = self.fa;
+        }
+        let tol1 = 2.0 * f64::EPSILON * self.b.abs() + 0.5 * self.tol;
+        let xm = 0.5 * (self.c - self.b);
+        self.iterations += 1;
+        if xm.abs() <= tol1 || self.fb == 0.0 || self.iterations > BRENT_MAX_ITERATIONS {
+            return None;
+        }
+        if self.e.abs() >= tol1 && self.fa.abs() > self.fb.abs() {
+            let s = self.fb / self.fa;
+            let (mut p, mut q);
+            if self.a == self.c {
+                // Secant.
+                p = 2.0 * xm * s;
+                q = 1.0 - s;
+            } else {
+                // Inverse quadratic interpolation.
+                let qq = self.fa / self.fc;
+                let r = self.fb / self.fc;
+                p = s * (2.0 * xm * qq * (qq - r) - (self.b - self.a) * (r - 1.0));
+                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
+            }
+            if 2.0 * p < (3.0 * xm * q - (tol1 * q).abs()).min((self.e * q).abs()) {
+                self.e = self.d;
+                self.d = p / q;
+                if self.d.abs() <= tol1 {
+                    // The interpolation's correction is below the tolerance: b is the zero to
+                    // within it (the interpolation converges superlinearly), without the
+                    // step across that would only confirm the bracket.
+                    return None;
+                }
+            } else {
+                self.d = xm;
+                self.e = xm;
+            }
+        } else {
+            self.d = xm;
+            self.e = xm;
+        }
+        self.a = self.b;
+        self.fa = self.fb;
+        self.b += if self.d.abs() > tol1 { self.d } else { tol1.copysign(xm) };
+        // Inside the bracket, whatever the rounding.
+        let (lo, hi) = if self.a < self.c { (self.a, self.c) } else { (self.c, self.a) };
+        self.b = self.b.clamp(lo, hi);
+        Some(self.at(self.b))
+    }
+
+    /// The value at the point [`Brent::propose`] gave. A NaN (no value) ends the polish at
+    /// the best point so far.
+    pub fn feed(&mut self, v: f64) {
+        if v.is_nan() {
+            self.b = self.a;
+            self.fb = self.fa;
+            self.iterations = BRENT_MAX_ITERATIONS;
+            return;
+        }
+        self.fb = v;
+    }
+}
+
+impl<F: LabelFunction> Domain for LabeledDomain<F> {
     fn bbox(&self) -> Aabb {
         self.bounds.aabb()
     }
@@ -167,6 +441,9 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> Domain for LabeledDomain<F> {
     fn intersect_segment(&self, q: &SegmentQuery) -> Result<Option<SurfacePoint>, DomainError> {
         if q.la == q.lb {
             return Ok(None);
+        }
+        if self.polish_tolerance > 0.0 {
+            return self.intersect_polished(q);
         }
         let (mut a, mut b, mut la, mut lb) = (q.a, q.b, q.la, q.lb);
         let tol2 = self.tolerance * self.tolerance;
@@ -201,12 +478,55 @@ impl<F: Fn(DVec3) -> Result<Label, DomainError>> Domain for LabeledDomain<F> {
     }
 }
 
+/// The batch function of a [`BatchLabeledDomain`]: labels of many points, and for a domain
+/// given by one scalar function also its values (see [`LabelFunction`]).
+pub trait BatchLabelFunction {
+    /// Does [`BatchLabelFunction::values`] answer?
+    const HAS_VALUE: bool = false;
+    /// The labels of `points` into `out`.
+    fn labels(&self, points: &[DVec3], out: &mut [Label]) -> Result<(), DomainError>;
+    /// The values of `points` into `out` (label 1 where negative), when
+    /// [`BatchLabelFunction::HAS_VALUE`].
+    fn values(&self, _points: &[DVec3], _out: &mut [f64]) -> Result<(), DomainError> {
+        unreachable!("values of a label function")
+    }
+}
+
+impl<F: Fn(&[DVec3], &mut [Label]) -> Result<(), DomainError>> BatchLabelFunction for F {
+    fn labels(&self, points: &[DVec3], out: &mut [Label]) -> Result<(), DomainError> {
+        self(points, out)
+    }
+}
+
+/// A batch scalar function `g(points, values_out)` as a [`BatchLabelFunction`]: label 1 where
+/// the value is negative.
+pub struct BatchScalar<G>(pub G);
+
+impl<G: Fn(&[DVec3], &mut [f64]) -> Result<(), DomainError>> BatchLabelFunction for BatchScalar<G> {
+    const HAS_VALUE: bool = true;
+
+    fn labels(&self, points: &[DVec3], out: &mut [Label]) -> Result<(), DomainError> {
+        let mut v = vec![0.0; points.len()];
+        (self.0)(points, &mut v)?;
+        for (o, x) in out.iter_mut().zip(&v) {
+            *o = label_of_value(*x);
+        }
+        Ok(())
+    }
+
+    fn values(&self, points: &[DVec3], out: &mut [f64]) -> Result<(), DomainError> {
+        (self.0)(points, out)
+    }
+}
+
 /// A labeled domain whose function answers many points per call (the way a JavaScript oracle
-/// answers): bisection runs on all queried segments in lock step, one batch per step.
+/// answers): bisection runs on all queried segments in lock step, one batch per step (and,
+/// for a [`BatchScalar`], Brent's polish after it, one batch per step too).
 pub struct BatchLabeledDomain<F> {
     f: F,
     bounds: Bounds,
     tolerance: f64,
+    polish_tolerance: f64,
     name: String,
 }
 
@@ -216,38 +536,89 @@ impl<F: Fn(&[DVec3], &mut [Label]) -> Result<(), DomainError>> BatchLabeledDomai
     /// # Errors
     /// As [`LabeledDomain::new`].
     pub fn new(f: F, bounds: Bounds, relative_error: f64, name: impl Into<String>) -> Result<Self, DomainError> {
+        BatchLabeledDomain::checked(f, bounds, relative_error, name)
+    }
+}
+
+impl<G: Fn(&[DVec3], &mut [f64]) -> Result<(), DomainError>> BatchLabeledDomain<BatchScalar<G>> {
+    /// As [`LabeledDomain::scalar`] with a batch function `g(points, values_out)`.
+    ///
+    /// # Errors
+    /// As [`LabeledDomain::new`].
+    pub fn scalar(g: G, bounds: Bounds, relative_error: f64, name: impl Into<String>) -> Result<Self, DomainError> {
+        BatchLabeledDomain::checked(BatchScalar(g), bounds, relative_error, name)
+    }
+}
+
+impl<F: BatchLabelFunction> BatchLabeledDomain<F> {
+    fn checked(f: F, bounds: Bounds, relative_error: f64, name: impl Into<String>) -> Result<Self, DomainError> {
         // Reuse the checks of the single-point model.
         let probe = LabeledDomain::new(|_| Ok(0), bounds, relative_error, "")?;
         Ok(BatchLabeledDomain {
             f,
             bounds,
             tolerance: probe.tolerance,
+            polish_tolerance: if F::HAS_VALUE { POLISH_RELATIVE_ERROR * bounds.radius() } else { 0.0 },
             name: name.into(),
         })
     }
 
+    /// The points of `points` inside the bounds (all: `None`).
+    fn inside(&self, points: &[DVec3]) -> Option<Vec<usize>> {
+        if points.iter().all(|p| self.bounds.contains(*p)) {
+            return None;
+        }
+        Some((0..points.len()).filter(|&i| self.bounds.contains(points[i])).collect())
+    }
+
     /// Labels of points, 0 outside the bounds, calling `f` once for the points inside.
     fn eval_batch(&self, points: &[DVec3], out: &mut [Label]) -> Result<(), DomainError> {
-        let inside: Vec<usize> = (0..points.len()).filter(|&i| self.bounds.contains(points[i])).collect();
         out.iter_mut().for_each(|o| *o = 0);
+        let Some(inside) = self.inside(points) else {
+            if points.is_empty() {
+                return Ok(());
+            }
+            super::check_call_deadline()?;
+            return self.f.labels(points, out);
+        };
         if inside.is_empty() {
             return Ok(());
         }
         super::check_call_deadline()?;
-        if inside.len() == points.len() {
-            return (self.f)(points, out);
-        }
         let sub: Vec<DVec3> = inside.iter().map(|&i| points[i]).collect();
         let mut lab = vec![0; sub.len()];
-        (self.f)(&sub, &mut lab)?;
+        self.f.labels(&sub, &mut lab)?;
         for (k, &i) in inside.iter().enumerate() {
             out[i] = lab[k];
         }
         Ok(())
     }
+
+    /// Values of points, NaN outside the bounds, calling `f` once for the points inside.
+    fn eval_values(&self, points: &[DVec3], out: &mut [f64]) -> Result<(), DomainError> {
+        out.iter_mut().for_each(|o| *o = f64::NAN);
+        let Some(inside) = self.inside(points) else {
+            if points.is_empty() {
+                return Ok(());
+            }
+            super::check_call_deadline()?;
+            return self.f.values(points, out);
+        };
+        if inside.is_empty() {
+            return Ok(());
+        }
+        super::check_call_deadline()?;
+        let sub: Vec<DVec3> = inside.iter().map(|&i| points[i]).collect();
+        let mut val = vec![0.0; sub.len()];
+        self.f.values(&sub, &mut val)?;
+        for (k, &i) in inside.iter().enumerate() {
+            out[i] = val[k];
+        }
+        Ok(())
+    }
 }
 
-impl<F: Fn(&[DVec3], &mut [Label]) -> Result<(), DomainError>> Domain for BatchLabeledDomain<F> {
+impl<F: BatchLabelFunction> Domain for BatchLabeledDomain<F> {
     fn bbox(&self) -> Aabb {
         self.bounds.aabb()
     }
@@ -269,6 +640,9 @@ impl<F: Fn(&[DVec3], &mut [Label]) -> Result<(), DomainError>> Domain for BatchL
     }
 
     fn intersect_segments(&self, qs: &[SegmentQuery], out: &mut Vec<Option<SurfacePoint>>) -> Result<(), DomainError> {
+        if F::HAS_VALUE {
+            return bisect_polish_lockstep(qs, self.tolerance, self.polish_tolerance, out, |p, o| self.eval_values(p, o));
+        }
         bisect_lockstep(qs, self.tolerance, out, |p, o| self.eval_batch(p, o))
     }
 
@@ -361,6 +735,118 @@ pub fn bisect_lockstep(
     Ok(())
 }
 
+/// [`bisect_lockstep`] for a value-carrying function (`eval` writes values, NaN where there
+/// is none: outside the bounds), then Brent's polish of every bracket down to
+/// `polish_tolerance` in lock step: one batch for the ends bisection never moved, one per
+/// step after. The points are those [`LabeledDomain::scalar`] finds one at a time.
+pub fn bisect_polish_lockstep(
+    qs: &[SegmentQuery],
+    tolerance: f64,
+    polish_tolerance: f64,
+    out: &mut Vec<Option<SurfacePoint>>,
+    mut eval: impl FnMut(&[DVec3], &mut [f64]) -> Result<(), DomainError>,
+) -> Result<(), DomainError> {
+    out.clear();
+    // (a, b, la, lb, value at a, value at b): values NaN until known.
+    let mut state: Vec<(DVec3, DVec3, Label, Label, f64, f64)> =
+        qs.iter().map(|q| (q.a, q.b, q.la, q.lb, f64::NAN, f64::NAN)).collect();
+    let mut known = vec![(false, false); qs.len()];
+    let tol2 = tolerance * tolerance;
+    let mut active: Vec<usize> = (0..qs.len()).filter(|&i| qs[i].la != qs[i].lb).collect();
+    let polished: Vec<usize> = active.clone();
+    let mut mids = Vec::new();
+    let mut values = Vec::new();
+    while !active.is_empty() {
+        active.retain(|&i| {
+            let (a, b) = (state[i].0, state[i].1);
+            let m = (a + b) * 0.5;
+            (b - a).length_squared() > tol2 && m != a && m != b
+        });
+        if active.is_empty() {
+            break;
+        }
+        mids.clear();
+        mids.extend(active.iter().map(|&i| (state[i].0 + state[i].1) * 0.5));
+        values.clear();
+        values.resize(mids.len(), 0.0);
+        eval(&mids, &mut values)?;
+        for (k, &i) in active.iter().enumerate() {
+            let (a, b, la, lb, va, vb) = &mut state[i];
+            let lm = label_of_value(values[k]);
+            if lm == *la {
+                (*a, *va) = (mids[k], values[k]);
+                known[i].0 = true;
+            } else {
+                (*b, *lb, *vb) = (mids[k], lm, values[k]);
+                known[i].1 = true;
+            }
+        }
+    }
+    // The ends bisection never moved.
+    mids.clear();
+    let mut slots = Vec::new();
+    for &i in &polished {
+        if !known[i].0 {
+            mids.push(state[i].0);
+            slots.push((i, 0));
+        }
+        if !known[i].1 {
+            mids.push(state[i].1);
+            slots.push((i, 1));
+        }
+    }
+    if !mids.is_empty() {
+        values.clear();
+        values.resize(mids.len(), 0.0);
+        eval(&mids, &mut values)?;
+        for (k, &(i, end)) in slots.iter().enumerate() {
+            if end == 0 {
+                state[i].4 = values[k];
+            } else {
+                state[i].5 = values[k];
+            }
+        }
+    }
+    let mut brent: Vec<Option<Brent>> = vec![None; qs.len()];
+    let mut active: Vec<usize> = Vec::new();
+    for &i in &polished {
+        let (a, b, la, lb, va, vb) = state[i];
+        brent[i] = Brent::new(a, b, va, vb, la, lb, polish_tolerance);
+        if brent[i].is_some() {
+            active.push(i);
+        }
+    }
+    while !active.is_empty() {
+        mids.clear();
+        active.retain(|&i| match brent[i].as_mut().expect("active").propose() {
+            Some(x) => {
+                mids.push(x);
+                true
+            }
+            None => false,
+        });
+        if active.is_empty() {
+            break;
+        }
+        values.clear();
+        values.resize(mids.len(), 0.0);
+        eval(&mids, &mut values)?;
+        for (k, &i) in active.iter().enumerate() {
+            brent[i].as_mut().expect("active").feed(values[k]);
+        }
+    }
+    for (i, q) in qs.iter().enumerate() {
+        out.push(if q.la == q.lb {
+            None
+        } else {
+            let (a, b, la, lb, _, _) = state[i];
+            let point = brent[i].map_or((a + b) * 0.5, |z| z.point());
+            Some(SurfacePoint { point, sides: (la, lb), patch: -1 })
+        });
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -416,6 +902,111 @@ mod tests {
         bd.intersect_segments(&qs, &mut o2).unwrap();
         assert_eq!(o1, o2);
         assert!(o1.iter().any(|x| x.is_some()));
+    }
+
+    /// Random segments from inside the unit ball to outside it, within radius 2.
+    fn crossing_segments(seed: u64, n: usize) -> Vec<SegmentQuery> {
+        let mut r = crate::rng::Rng::new(seed);
+        (0..n)
+            .map(|_| {
+                let a = DVec3::new(r.range_f64(-0.5, 0.5), r.range_f64(-0.5, 0.5), r.range_f64(-0.5, 0.5));
+                let dir = DVec3::new(r.range_f64(-1., 1.), r.range_f64(-1., 1.), r.range_f64(-1., 1.)).normalize();
+                let b = a + dir * 1.9;
+                SegmentQuery { a, b, la: 1, lb: (b.length_squared() < 1.0) as Label }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn scalar_domains_polish_to_the_zero_on_the_segment() {
+        let count = std::cell::Cell::new(0usize);
+        let d = LabeledDomain::scalar(
+            |p: DVec3| {
+                count.set(count.get() + 1);
+                Ok(p.length_squared() - 1.0)
+            },
+            Bounds::Sphere { center: DVec3::ZERO, radius: 2.0 },
+            1e-3,
+            "ball",
+        )
+        .unwrap();
+        let label_only = ball();
+        let qs = crossing_segments(7, 200);
+        let mut worst: f64 = 0.0;
+        for q in &qs {
+            let s = d.intersect_segment(q).unwrap().unwrap();
+            let e = (s.point.length() - 1.0).abs();
+            worst = worst.max(e);
+            // On the segment: its distance to the line through a and b, and its parameter.
+            let t = (s.point - q.a).dot(q.b - q.a) / (q.b - q.a).length_squared();
+            assert!((0.0..=1.0).contains(&t));
+            assert!((q.a + (q.b - q.a) * t - s.point).length() < 1e-14);
+            // Within the bisection's bracket: near the label domain's point.
+            let b = label_only.intersect_segment(q).unwrap().unwrap();
+            assert!((b.point - s.point).length() <= d.tolerance());
+            assert_eq!(s.sides, b.sides);
+        }
+        assert!(worst <= 2.0 * POLISH_RELATIVE_ERROR + 4.0 * f64::EPSILON, "{worst:e}");
+        // A handful of evaluations beyond bisection's (about 11 here).
+        let per = count.get() as f64 / qs.len() as f64;
+        assert!(per < 16.0, "{per} evaluations per segment");
+    }
+
+    #[test]
+    fn lockstep_polish_matches_one_at_a_time() {
+        let f = |p: DVec3| {
+            let r = (p.x * p.x + p.y * p.y).sqrt() - 1.0;
+            r * r + p.z * p.z - 0.16
+        };
+        let bounds = Bounds::Sphere { center: DVec3::ZERO, radius: 2.0 };
+        let d = LabeledDomain::scalar(|p| Ok(f(p)), bounds, 1e-3, "torus").unwrap();
+        let bd = BatchLabeledDomain::scalar(
+            |p: &[DVec3], o: &mut [f64]| {
+                for (x, y) in p.iter().zip(o.iter_mut()) {
+                    *y = f(*x);
+                }
+                Ok(())
+            },
+            bounds,
+            1e-3,
+            "torus",
+        )
+        .unwrap();
+        let mut r = crate::rng::Rng::new(3);
+        let qs: Vec<SegmentQuery> = (0..300)
+            .map(|_| {
+                let a = DVec3::new(r.range_f64(-1.9, 1.9), r.range_f64(-1.9, 1.9), r.range_f64(-0.6, 0.6));
+                let b = a + DVec3::new(r.range_f64(-0.5, 0.5), r.range_f64(-0.5, 0.5), r.range_f64(-0.5, 0.5));
+                SegmentQuery { a, b, la: d.label(a).unwrap(), lb: d.label(b).unwrap() }
+            })
+            .collect();
+        let (mut o1, mut o2) = (Vec::new(), Vec::new());
+        d.intersect_segments(&qs, &mut o1).unwrap();
+        bd.intersect_segments(&qs, &mut o2).unwrap();
+        assert_eq!(o1, o2);
+        let found: Vec<_> = o1.iter().flatten().collect();
+        assert!(found.len() > 20);
+        for s in found {
+            let p = s.point;
+            let dist = (((p.x * p.x + p.y * p.y).sqrt() - 1.0).powi(2) + p.z * p.z).sqrt() - 0.4;
+            assert!(dist.abs() <= 2.0 * 1e-12, "{dist:e}");
+        }
+    }
+
+    #[test]
+    fn polish_keeps_bisection_where_the_bounds_cut_the_function() {
+        // Negative everywhere: the surface is the bounding sphere (label 0 outside it, no
+        // value there), so the point stays bisection's.
+        let d = LabeledDomain::scalar(|_| Ok(-1.0), Bounds::Sphere { center: DVec3::ZERO, radius: 1.0 }, 1e-3, "all").unwrap();
+        let q = SegmentQuery { a: DVec3::ZERO, b: DVec3::new(2.0, 0.0, 0.0), la: 1, lb: 0 };
+        let s = d.intersect_segment(&q).unwrap().unwrap();
+        assert!((s.point.x - 1.0).abs() <= d.tolerance());
+        // A kink (|x| - 0.5 along a line, not smooth at the zero... of its derivative's sign)
+        // still converges inside the bracket.
+        let k = LabeledDomain::scalar(|p: DVec3| Ok(p.x.abs().max(0.3 * p.y.abs()) - 0.5), Bounds::Sphere { center: DVec3::ZERO, radius: 2.0 }, 1e-3, "box").unwrap();
+        let q = SegmentQuery { a: DVec3::new(0.0, 0.1, 0.0), b: DVec3::new(1.5, 2.0, 0.0), la: 1, lb: 0 };
+        let s = k.intersect_segment(&q).unwrap().unwrap();
+        assert!((s.point.x.abs().max(0.3 * s.point.y.abs()) - 0.5).abs() < 1e-12);
     }
 
     #[test]

@@ -625,8 +625,20 @@ fn insphere_det(p: &[DVec3; 5]) -> f64 {
     let mz = fmax(fmax(a.z.abs(), b.z.abs()), fmax(c.z.abs(), d.z.abs()));
     let m = fmax(fmax(mx, my), mz);
     let bound = 1.3e-13 * (mx * my * mz) * (m * m);
-    if in_filter_range(bound) && (det > bound || det < -bound) {
-        return det;
+    if in_filter_range(bound) {
+        if det > bound || det < -bound {
+            return det;
+        }
+        // Double-double stage (nearly cospherical points, e.g. surface points polished onto
+        // a sphere): the weighted determinant's with zero weights, its bound as there with
+        // the permanent bounded by 72 * mx * my * mz * m^2.
+        if bound > 1e-200 {
+            let dd = lifted_det_weighted_dd(p, &[0.0; 5]);
+            let bound_dd = 40.0 * 8.0 * EPS * EPS * 72.0 * (mx * my * mz) * (m * m);
+            if dd > bound_dd || dd < -bound_dd {
+                return dd;
+            }
+        }
     }
     insphere_exact(p)
 }

@@ -74,13 +74,19 @@ fn check_deadline_only() -> Result<(), DomainError> {
     Ok(())
 }
 
-/// A callback domain's remembered answers (during initialization only; freed after).
-#[derive(Default)]
-struct Memo {
-    map: std::cell::RefCell<std::collections::HashMap<[u64; 3], Label>>,
+/// A callback domain's remembered answers (labels, or a function's values: `T`) during
+/// initialization only; freed after.
+struct Memo<T = Label> {
+    map: std::cell::RefCell<std::collections::HashMap<[u64; 3], T>>,
 }
 
-impl Memo {
+impl<T> Default for Memo<T> {
+    fn default() -> Self {
+        Memo { map: Default::default() }
+    }
+}
+
+impl<T: Copy + Default> Memo<T> {
     fn on(&self) -> bool {
         let on = MEMO_ON.with(|m| m.get());
         if !on && !self.map.borrow().is_empty() {
@@ -93,8 +99,8 @@ impl Memo {
         [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
     }
 
-    /// The label of `p`, remembered or from `f`.
-    fn label(&self, p: DVec3, f: impl FnOnce() -> Result<Label, DomainError>) -> Result<Label, DomainError> {
+    /// The label (or value) of `p`, remembered or from `f`.
+    fn label(&self, p: DVec3, f: impl FnOnce() -> Result<T, DomainError>) -> Result<T, DomainError> {
         if !self.on() {
             return f();
         }
@@ -110,8 +116,8 @@ impl Memo {
     fn labels(
         &self,
         points: &[DVec3],
-        out: &mut [Label],
-        f: impl FnOnce(&[DVec3], &mut [Label]) -> Result<(), DomainError>,
+        out: &mut [T],
+        f: impl FnOnce(&[DVec3], &mut [T]) -> Result<(), DomainError>,
     ) -> Result<(), DomainError> {
         if !self.on() {
             return f(points, out);
@@ -130,7 +136,7 @@ impl Memo {
             return Ok(());
         }
         let pts: Vec<DVec3> = missing.iter().map(|&k| points[k]).collect();
-        let mut got = vec![0; pts.len()];
+        let mut got = vec![T::default(); pts.len()];
         f(&pts, &mut got)?;
         let mut map = self.map.borrow_mut();
         for (j, &k) in missing.iter().enumerate() {
@@ -286,14 +292,15 @@ fn call_batch(f: &Function, who: &str, points: &[DVec3], int_out: bool) -> Resul
     Ok(v)
 }
 
-/// `{ function: (x, y, z) => number }`: inside where the value is negative. `name`: how
-/// messages name the function (default "the domain's `function` callback").
+/// `{ function: (x, y, z) => number }`: inside where the value is negative (surface points
+/// polished to its zero). `name`: how messages name the function (default "the domain's
+/// `function` callback").
 pub fn function_domain(f: Function, bounds: Bounds, rel: f64, name: Option<String>) -> Result<Box<dyn Domain>, DomainError> {
     let (who, description) = names("function", name);
-    let d = LabeledDomain::new(
+    let d = LabeledDomain::scalar(
         {
-            let memo = Memo::default();
-            move |p| memo.label(p, || Ok((scalar_at(&f, &who, p)? < 0.0) as Label))
+            let memo = Memo::<f64>::default();
+            move |p| memo.label(p, || scalar_at(&f, &who, p))
         },
         bounds,
         rel,
@@ -320,23 +327,37 @@ pub fn label_domain(f: Function, bounds: Bounds, rel: f64, name: Option<String>)
     Ok(Box::new(d))
 }
 
-/// `{ batch: (points, out: Float64Array) => void }` and `{ labelBatch: (points, out:
-/// Int32Array) => void }`.
+/// `{ batch: (points, out: Float64Array) => void }` (values: surface points polished to the
+/// zero) and `{ labelBatch: (points, out: Int32Array) => void }`.
 pub fn batch_domain(f: Function, labels: bool, bounds: Bounds, rel: f64, name: Option<String>) -> Result<Box<dyn Domain>, DomainError> {
     let (who, description) = names(if labels { "labelBatch" } else { "batch" }, name);
+    // The callback's answers, NaN refused.
+    let answers = move |pts: &[DVec3], out: &mut [f64]| -> Result<(), DomainError> {
+        let v = call_batch(&f, &who, pts, labels)?;
+        for (k, (x, o)) in v.iter().zip(out.iter_mut()).enumerate() {
+            if x.is_nan() {
+                return Err(DomainError::new(format!(
+                    "{who} returned NaN for point ({}, {}, {})",
+                    pts[k].x, pts[k].y, pts[k].z
+                )));
+            }
+            *o = if labels { label_of(*x, &who, pts[k])? as f64 } else { *x };
+        }
+        Ok(())
+    };
+    if !labels {
+        let memo = Memo::<f64>::default();
+        let d = BatchLabeledDomain::scalar(move |pts: &[DVec3], out: &mut [f64]| memo.labels(pts, out, &answers), bounds, rel, description)?;
+        return Ok(Box::new(d));
+    }
     let memo = Memo::default();
     let d = BatchLabeledDomain::new(
         move |pts: &[DVec3], out: &mut [Label]| {
             memo.labels(pts, out, |pts, out| {
-                let v = call_batch(&f, &who, pts, labels)?;
-                for (k, (x, o)) in v.iter().zip(out.iter_mut()).enumerate() {
-                    if x.is_nan() {
-                        return Err(DomainError::new(format!(
-                            "{who} returned NaN for point ({}, {}, {})",
-                            pts[k].x, pts[k].y, pts[k].z
-                        )));
-                    }
-                    *o = if labels { label_of(*x, &who, pts[k])? } else { (*x < 0.0) as Label };
+                let mut v = vec![0.0; pts.len()];
+                answers(pts, &mut v)?;
+                for (o, x) in out.iter_mut().zip(&v) {
+                    *o = *x as Label;
                 }
                 Ok(())
             })
