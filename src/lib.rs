@@ -19,12 +19,14 @@
 //! * [`optimize`]: mesh optimization after refinement (ODT, Lloyd, sliver perturbation and
 //!   exudation) on the complex;
 //! * [`mesh`]: the output as flat buffers extracted from the complex, with quality statistics;
+//! * [`elevate`]: second-order (10-node) tetrahedra from a mesh and its domain;
 //! * [`io`]: readers and writers.
 
 pub mod complex;
 pub mod criteria;
 pub mod delaunay;
 pub mod domain;
+pub mod elevate;
 pub mod error;
 pub mod geometry;
 pub mod io;

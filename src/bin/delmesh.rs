@@ -228,7 +228,7 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     [--cell-min-size L] [--manifold [with-boundary]]
                     [--seed N] [--max-vertices N] [--time-limit S] [--max-memory-mb M]
                     [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl|msh)]
-                    [--msh-binary] [--stats]
+                    [--msh-binary] [--order 2] [--stats]
                     [--odt] [--lloyd] [--no-perturb] [--no-exude] [--optimize-time-limit S]
                     [--sliver-bound DEG] [--max-iterations N] [--convergence F]
                     [--freeze-bound F]
@@ -283,6 +283,10 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     groups = subdomains and patches), .off or .stl (surface); the folder
                     must exist (checked before meshing)
   --msh-binary      write the .msh file in gmsh's binary variant (default ASCII)
+  --order 2         second-order elements in --out (.msh, .vtu, .mesh): 10-node tetrahedra
+                    and 6-node triangles whose edge nodes lie on the surface (on the feature
+                    polylines for feature edges); --stats adds order, edge_nodes,
+                    straight_edges and elevate_s
   --stats           print one JSON line: vertices, boundary_facets, cells, subdomains, time_s
                     (per phase and optimization stage), refine_s, optimize_s, total_s,
                     vertices_per_s, peak_rss_mb, min_dihedral_deg, max_dihedral_deg,
@@ -403,6 +407,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         manifold,
         out,
         msh_binary,
+        order,
         stats,
         optimize,
     } = mesh_args(f)?;
@@ -537,6 +542,8 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     // partial mesh (exit code 3) instead of aborting in a failed allocation.
     let default_memory = max_memory_mb.is_none();
     let max_memory_mb = max_memory_mb.or_else(|| delmesh::sys::memory_bytes().map(|b| (0.75 * b / 1048576.0).floor()));
+    // --order 2 (elevation after extraction) needs the feature graph and the domain.
+    let order2_features = if order == 2 { graph.clone() } else { None };
     let options = MeshOptions {
         surface_only,
         seed,
@@ -661,7 +668,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         }
         optimizer = Some(o);
     }
-    drop(domain);
+    let order2_domain = (order == 2).then_some(domain);
     if bar {
         eprint!("\r\x1b[2K");
     }
@@ -670,15 +677,37 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     // numbers.
     let mut output_s = None;
     let mut summary = None;
+    let mut order2_stats = String::new();
     if let Some(o) = out_file {
         use delmesh::io::{medit, msh, off, vtu};
         let t0 = Instant::now();
         let mesh = complex.as_ref().map(delmesh::mesh::Mesh::from_complex).unwrap_or_default();
         drop(complex);
         let t1 = Instant::now();
+        // --order 2: the second-order nodes and elements (delmesh::elevate).
+        let elevated = match &order2_domain {
+            Some(d) => {
+                let q = delmesh::elevate::elevate(&mesh, d.as_ref(), order2_features.as_ref()).map_err(|e| UsageError(e.message))?;
+                if let Some(w) = q.warning() {
+                    eprintln!("delmesh: warning: {w}");
+                    warnings_total += 1;
+                }
+                Some(q)
+            }
+            None => None,
+        };
+        let (elevate_s, t1) = (t1.elapsed().as_secs_f64(), Instant::now());
         let path = o.path.clone();
         o.write(|w| {
-            if path.ends_with(".mesh") {
+            if let Some(q) = &elevated {
+                if path.ends_with(".mesh") {
+                    medit::write_medit_order2(w, &mesh, q)
+                } else if path.ends_with(".vtu") {
+                    vtu::write_vtu_order2(w, &mesh, q)
+                } else {
+                    msh::write_msh_order2(w, &mesh, q, msh_binary)
+                }
+            } else if path.ends_with(".mesh") {
                 medit::write_medit(w, &mesh)
             } else if path.ends_with(".vtu") {
                 vtu::write_vtu(w, &mesh)
@@ -690,7 +719,10 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
                 off::write_stl(w, &mesh)
             }
         })?;
-        output_s = Some(((t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()));
+        output_s = Some(((t1 - t0).as_secs_f64() - elevate_s, t1.elapsed().as_secs_f64()));
+        if let Some(q) = &elevated {
+            order2_stats = format!(",\"order\":2,\"edge_nodes\":{},\"straight_edges\":{},\"elevate_s\":{elevate_s:.6}", q.num_edge_nodes(), q.straight_edges);
+        }
         if stats {
             summary = Some((mesh.num_vertices(), mesh.num_triangles(), mesh.num_tetrahedra(), mesh.subdomains().len(), mesh.quality()));
             fc.corners = mesh.num_corners();
@@ -740,7 +772,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
         }
         let rss = delmesh::sys::peak_rss_mb().map(|x| format!("{x:.1}")).unwrap_or_else(|| "null".into());
         let out_t = match output_s {
-            Some((extract, write)) => format!(",\"extract_s\":{},\"write_s\":{}", num(extract), num(write)),
+            Some((extract, write)) => format!(",\"extract_s\":{},\"write_s\":{}{order2_stats}", num(extract), num(write)),
             None => String::new(),
         };
         println!(

@@ -35,6 +35,44 @@ const MSH_LINE: i32 = 1;
 const MSH_TRIANGLE: i32 = 2;
 const MSH_TETRAHEDRON: i32 = 4;
 
+/// Element types of the second-order elements (Gmsh node order: corners, then edge nodes;
+/// see [`crate::elevate`]).
+const MSH_LINE3: i32 = 8;
+const MSH_TRIANGLE6: i32 = 9;
+const MSH_TETRAHEDRON10: i32 = 11;
+
+/// Writes a second-order mesh as MSH 4.1: the entities and physical groups of
+/// [`write_msh`], nodes = the mesh's vertices (tags 1..=V) then the edge nodes of `q` (tags
+/// V+1.., each classified on the entity of lowest dimension among the elements using it),
+/// elements = 3-node lines (type 8) for the feature edges, 6-node triangles (type 9) and
+/// 10-node tetrahedra (type 11), with the tags of [`write_msh`].
+///
+/// Preconditions: as [`write_msh`]; `q` is [`crate::elevate::elevate`]'s result for `m`.
+///
+/// # Errors
+/// The first error of `w`.
+pub fn write_msh_order2<W: Write>(w: W, m: &Mesh, q: &crate::elevate::Order2, binary: bool) -> io::Result<()> {
+    let mut out = Out { o: text::Out::new(w), binary };
+    let model = Model::new(m, &m.feature_edges, &m.edge_labels);
+    out.header();
+    model.physical_names(&mut out);
+    model.entities(&mut out);
+    model.nodes_order2(&mut out, q);
+    let (nt, nf) = (m.num_tetrahedra(), m.num_triangles());
+    let n = nt + nf + m.num_feature_edges();
+    out.begin("Elements");
+    out.size(model.curves.len() + model.surfs.len() + model.vols.len(), true);
+    out.size(n, false);
+    out.size(n.min(1), false);
+    out.size(n, false);
+    out.eol();
+    model.element_blocks(&mut out, 1, MSH_LINE3, &q.lines3, 3, nt + nf + 1, model.curves.len(), |i| model.edge_entity(i));
+    model.element_blocks(&mut out, 2, MSH_TRIANGLE6, &q.triangles6, 6, nt + 1, model.surfs.len(), |i| model.tri_entity(i));
+    model.element_blocks(&mut out, 3, MSH_TETRAHEDRON10, &q.tetrahedra10, 10, 1, model.vols.len(), |i| model.tet_entity(i));
+    out.end("Elements");
+    out.o.finish()
+}
+
 /// Writes a mesh as MSH 4.1 (`binary`: the binary variant) into `w` (wrap a file in a
 /// `BufWriter`), its feature edges (`Mesh::feature_edges`) as line elements (see
 /// [`write_msh_with_edges`]).
@@ -403,6 +441,76 @@ impl<'a> Model<'a> {
             });
             order.each(b, |v| {
                 let p = &m.positions[3 * v..3 * v + 3];
+                out.f64(p[0], true);
+                out.f64(p[1], false);
+                out.f64(p[2], false);
+                out.eol();
+            });
+        }
+        out.end("Nodes");
+    }
+
+    /// The nodes of a second-order mesh: the vertices, then the edge nodes of `q`, each
+    /// classified as in [`Model::nodes`].
+    fn nodes_order2<W: Write>(&self, out: &mut Out<W>, q: &crate::elevate::Order2) {
+        let m = self.m;
+        let nv = m.num_vertices();
+        let n = nv + q.num_edge_nodes();
+        let mut node_entity = self.node_entity.clone();
+        node_entity.resize(n, NODE_UNSET);
+        for (i, t) in q.tetrahedra10.chunks_exact(10).enumerate() {
+            let e = self.tet_entity(i) as u32;
+            for &v in &t[4..] {
+                node_entity[v as usize] = (3 << NODE_DIM_SHIFT) | e;
+            }
+        }
+        for (i, t) in q.triangles6.chunks_exact(6).enumerate() {
+            let e = self.tri_entity(i) as u32;
+            for &v in &t[3..] {
+                node_entity[v as usize] = (2 << NODE_DIM_SHIFT) | e;
+            }
+        }
+        for (i, t) in q.lines3.chunks_exact(3).enumerate() {
+            node_entity[t[2] as usize] = (1 << NODE_DIM_SHIFT) | self.edge_entity(i) as u32;
+        }
+        let nvol = self.vols.len() + self.unclassified.is_some() as usize;
+        for ne in node_entity.iter_mut().filter(|ne| **ne == NODE_UNSET) {
+            // Not possible for elevate's output (every edge node is on an element); kept in the
+            // volume of unclassified vertices if there is one, else the first volume.
+            *ne = (3 << NODE_DIM_SHIFT) | (nvol.saturating_sub(1)) as u32;
+        }
+        let pos = |v: usize| -> [f64; 3] {
+            let p = if v < nv { &m.positions[3 * v..3 * v + 3] } else { &q.edge_nodes[3 * (v - nv)..3 * (v - nv) + 3] };
+            [p[0], p[1], p[2]]
+        };
+        let mut counts: Vec<(u32, usize)> = Vec::new();
+        for (dim, k) in [(1u32, self.curves.len()), (2, self.surfs.len()), (3, nvol)] {
+            counts.extend((0..k).map(|i| ((dim << NODE_DIM_SHIFT) | i as u32, 0)));
+        }
+        for &ne in &node_entity {
+            let b = block_of(&counts, ne);
+            counts[b].1 += 1;
+        }
+        counts.retain(|c| c.1 > 0);
+        out.begin("Nodes");
+        out.size(counts.len(), true);
+        out.size(n, false);
+        out.size(n.min(1), false);
+        out.size(n, false);
+        out.eol();
+        let order = Grouping::new(n, counts.len(), |v| block_of(&counts, node_entity[v]));
+        for (b, &(key, k)) in counts.iter().enumerate() {
+            out.int((key >> NODE_DIM_SHIFT) as i32, true);
+            out.int((key & ((1 << NODE_DIM_SHIFT) - 1)) as i32 + 1, false);
+            out.int(0, false);
+            out.size(k, false);
+            out.eol();
+            order.each(b, |v| {
+                out.size(v + 1, true);
+                out.eol();
+            });
+            order.each(b, |v| {
+                let p = pos(v);
                 out.f64(p[0], true);
                 out.f64(p[1], false);
                 out.f64(p[2], false);

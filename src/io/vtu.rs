@@ -106,3 +106,113 @@ pub fn write_vtu<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
     o.str("</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
     o.finish()
 }
+
+/// VTK's node order of the quadratic tetrahedron (type 24): corners, then the edges (0,1),
+/// (1,2), (2,0), (0,3), (1,3), (2,3); as indices into Gmsh's order
+/// ([`crate::elevate::TET10_EDGES`]).
+const VTK_TET10_FROM_GMSH: [usize; 10] = [0, 1, 2, 3, 4, 5, 6, 7, 9, 8];
+
+/// Writes a second-order mesh as `.vtu`: points = the mesh's vertices, then the edge nodes of
+/// `q`; cells = quadratic tetrahedra (VTK type 24), quadratic triangles (22: corners, then the
+/// nodes of edges (0,1), (1,2), (2,0)) and the feature edges as quadratic edges (21: ends,
+/// then the edge node); the same cell and point data as [`write_vtu`] (`dimension` of an
+/// edge node: 1 on a feature curve, 2 on a surface, 3 inside).
+///
+/// Preconditions: `q` is [`crate::elevate::elevate`]'s result for `m`.
+///
+/// # Errors
+/// The first error of `w`.
+pub fn write_vtu_order2<W: Write>(w: W, m: &Mesh, q: &crate::elevate::Order2) -> io::Result<()> {
+    let (nt, nf, ne) = (m.num_tetrahedra(), m.num_triangles(), m.num_feature_edges());
+    let mut o = Out::new(w);
+    o.str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
+    o.str("<Piece NumberOfPoints=\"");
+    o.uint((m.num_vertices() + q.num_edge_nodes()) as u64);
+    o.str("\" NumberOfCells=\"");
+    o.uint((nt + nf + ne) as u64);
+    o.str("\">\n");
+    o.str("<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    for p in m.positions.chunks_exact(3).chain(q.edge_nodes.chunks_exact(3)) {
+        o.f64(p[0]);
+        o.sp();
+        o.f64(p[1]);
+        o.sp();
+        o.f64(p[2]);
+        o.nl();
+    }
+    o.str("</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+    let line = |o: &mut Out<W>, v: &mut dyn Iterator<Item = u32>| {
+        for (i, x) in v.enumerate() {
+            if i > 0 {
+                o.sp();
+            }
+            o.uint(x as u64);
+        }
+        o.nl();
+    };
+    for t in q.tetrahedra10.chunks_exact(10) {
+        line(&mut o, &mut VTK_TET10_FROM_GMSH.iter().map(|&k| t[k]));
+    }
+    for t in q.triangles6.chunks_exact(6).chain(q.lines3.chunks_exact(3)) {
+        line(&mut o, &mut t.iter().copied());
+    }
+    o.str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
+    let mut off = 0u64;
+    for k in 0..nt + nf + ne {
+        off += if k < nt {
+            10
+        } else if k < nt + nf {
+            6
+        } else {
+            3
+        };
+        o.uint(off);
+        o.nl();
+    }
+    o.str("</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+    for _ in 0..nt {
+        o.str("24\n");
+    }
+    for _ in 0..nf {
+        o.str("22\n");
+    }
+    for _ in 0..ne {
+        o.str("21\n");
+    }
+    o.str("</DataArray>\n</Cells>\n<CellData Scalars=\"subdomain\">\n<DataArray type=\"Int32\" Name=\"subdomain\" format=\"ascii\">\n");
+    for &x in m.tetrahedron_labels.iter().chain(m.triangle_subdomains.iter().step_by(2)) {
+        o.int(x as i64);
+        o.nl();
+    }
+    for _ in 0..ne {
+        o.str("0\n");
+    }
+    o.str("</DataArray>\n<DataArray type=\"Int32\" Name=\"patch\" format=\"ascii\">\n");
+    for _ in 0..nt {
+        o.str("0\n");
+    }
+    for &x in &m.triangle_labels {
+        o.int(x as i64);
+        o.nl();
+    }
+    for _ in 0..ne {
+        o.str("0\n");
+    }
+    if ne > 0 {
+        o.str("</DataArray>\n<DataArray type=\"Int32\" Name=\"polyline\" format=\"ascii\">\n");
+        for _ in 0..nt + nf {
+            o.str("0\n");
+        }
+        for &x in &m.edge_labels {
+            o.int(x as i64);
+            o.nl();
+        }
+    }
+    o.str("</DataArray>\n</CellData>\n<PointData>\n<DataArray type=\"UInt8\" Name=\"dimension\" format=\"ascii\">\n");
+    for &d in m.vertex_dimensions.iter().chain(&q.edge_dimensions) {
+        o.uint(d as u64);
+        o.nl();
+    }
+    o.str("</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    o.finish()
+}

@@ -248,6 +248,8 @@ pub(crate) struct MeshArgs {
     pub(crate) manifold: delmesh::refine::Manifold,
     pub(crate) out: Option<String>,
     pub(crate) msh_binary: bool,
+    /// `--order 2`: second-order elements (1 by default).
+    pub(crate) order: u8,
     pub(crate) stats: bool,
     pub(crate) optimize: delmesh::optimize::OptimizeOptions,
 }
@@ -320,6 +322,7 @@ pub(crate) fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     };
     let out = f.value("--out")?;
     let msh_binary = f.switch("--msh-binary")?;
+    let order = f.parsed::<u8>("--order", "1 or 2")?.unwrap_or(1);
     let stats = f.switch("--stats")?;
     let optimize = optimize_options(&mut f, seed)?;
     f.finish()?;
@@ -361,6 +364,12 @@ pub(crate) fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     }
     if msh_binary && !out.as_deref().is_some_and(|o| o.ends_with(".msh")) {
         return Err(UsageError("--msh-binary applies to --out FILE.msh".into()));
+    }
+    if !(1..=2).contains(&order) {
+        return Err(UsageError(format!("--order expects 1 or 2, got {order}")));
+    }
+    if order == 2 && !out.as_deref().is_some_and(|o| [".mesh", ".vtu", ".msh"].iter().any(|e| o.ends_with(e))) {
+        return Err(UsageError("--order 2 applies to --out FILE.msh, FILE.vtu or FILE.mesh".into()));
     }
     if let Some(w) = weld {
         if !(w.is_finite() && w >= 0.0) {
@@ -421,6 +430,7 @@ pub(crate) fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
         manifold,
         out,
         msh_binary,
+        order,
         stats,
         optimize,
     })
