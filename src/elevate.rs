@@ -41,10 +41,12 @@ pub struct Order2 {
     pub triangles6: Vec<u32>,
     /// 3-node lines of the feature edges (ends, then the edge node), stride 3.
     pub lines3: Vec<u32>,
-    /// Boundary and feature edges left straight because their curved node made an element's
-    /// Jacobian determinant non-positive at one of its nodes.
+    /// Boundary and feature edges left straight: because their curved node made an element's
+    /// Jacobian determinant non-positive at one of its nodes, or (`unplaced_edges` of them)
+    /// because no surface point was found near their midpoint.
     pub straight_edges: usize,
-    /// Boundary edges whose surface point was not found near the midpoint (left straight).
+    /// Boundary edges whose surface point was not found near the midpoint (left straight;
+    /// counted in `straight_edges` too).
     pub unplaced_edges: usize,
 }
 
@@ -65,11 +67,11 @@ impl Order2 {
             return None;
         }
         let mut s = String::new();
-        if self.straight_edges > 0 {
+        let inverting = self.straight_edges - self.unplaced_edges;
+        if inverting > 0 {
             s.push_str(&format!(
-                "{} boundary edges of the second-order mesh stay straight: curved, they would make an element's \
-                 Jacobian determinant non-positive (a finer mesh near the surface avoids it)",
-                self.straight_edges
+                "{inverting} boundary edges of the second-order mesh stay straight: curved, they would make an element's \
+                 Jacobian determinant non-positive (a finer mesh near the surface avoids it)"
             ));
         }
         if self.unplaced_edges > 0 {
@@ -91,10 +93,83 @@ pub const TET10_EDGES: [(usize, usize); 6] = [(0, 1), (1, 2), (0, 2), (0, 3), (2
 /// Gmsh's edge order of the 6-node triangle.
 pub const TRI6_EDGES: [(usize, usize); 3] = [(0, 1), (1, 2), (2, 0)];
 
-#[inline]
-fn key(a: u32, b: u32) -> u64 {
-    let (a, b) = if a < b { (a, b) } else { (b, a) };
-    ((a as u64) << 32) | b as u64
+/// The edges of a mesh (of its tetrahedra, triangles and feature edges) in sorted order of
+/// their vertex pairs: row `a` lists the larger vertices `b > a` of the edges `(a, b)`,
+/// sorted; edge `k` is the `k`-th entry.
+struct EdgeTable {
+    /// Row starts, one per vertex and one more.
+    start: Vec<u32>,
+    /// The larger vertex of each edge.
+    other: Vec<u32>,
+    /// The smaller vertex of each edge.
+    first: Vec<u32>,
+}
+
+impl EdgeTable {
+    fn new(mesh: &Mesh) -> EdgeTable {
+        let nv = mesh.num_vertices();
+        let pairs = || {
+            let tets = mesh.tetrahedra.chunks_exact(4).flat_map(|t| TET10_EDGES.iter().map(move |&(i, j)| (t[i], t[j])));
+            let tris = mesh.triangles.chunks_exact(3).flat_map(|t| TRI6_EDGES.iter().map(move |&(i, j)| (t[i], t[j])));
+            let lines = mesh.feature_edges.chunks_exact(2).map(|e| (e[0], e[1]));
+            tets.chain(tris).chain(lines).map(|(a, b)| if a < b { (a, b) } else { (b, a) })
+        };
+        // Rows with repeats, then each sorted and made distinct in place.
+        let mut start = vec![0u32; nv + 1];
+        for (a, _) in pairs() {
+            start[a as usize + 1] += 1;
+        }
+        for v in 0..nv {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut other = vec![0u32; start[nv] as usize];
+        for (a, b) in pairs() {
+            other[fill[a as usize] as usize] = b;
+            fill[a as usize] += 1;
+        }
+        let mut w = 0usize;
+        let mut first = Vec::new();
+        for v in 0..nv {
+            let (lo, hi) = (start[v] as usize, start[v + 1] as usize);
+            other[lo..hi].sort_unstable();
+            start[v] = w as u32;
+            let mut prev = None;
+            for k in lo..hi {
+                let b = other[k];
+                if prev != Some(b) {
+                    other[w] = b;
+                    first.push(v as u32);
+                    w += 1;
+                    prev = Some(b);
+                }
+            }
+        }
+        start[nv] = w as u32;
+        other.truncate(w);
+        EdgeTable { start, other, first }
+    }
+
+    fn len(&self) -> usize {
+        self.other.len()
+    }
+
+    /// The number of the edge `(a, b)` (either order).
+    ///
+    /// # Panics
+    /// When it is not an edge of the mesh (a caller's bug).
+    #[inline]
+    fn index(&self, a: u32, b: u32) -> u32 {
+        let (a, b) = if a < b { (a, b) } else { (b, a) };
+        let (lo, hi) = (self.start[a as usize] as usize, self.start[a as usize + 1] as usize);
+        lo as u32 + self.other[lo..hi].iter().position(|&x| x == b).expect("an edge of the mesh") as u32
+    }
+
+    /// The vertices of edge `k`, smaller first.
+    #[inline]
+    fn ends(&self, k: usize) -> (u32, u32) {
+        (self.first[k], self.other[k])
+    }
 }
 
 /// The determinant of the 10-node tetrahedron's Jacobian at each of its nodes (Gmsh order:
@@ -151,27 +226,14 @@ pub const MIN_JACOBIAN_RATIO: f64 = 1e-6;
 /// A [`DomainError`] from the domain's oracle.
 pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>) -> Result<Order2, DomainError> {
     let nv = mesh.num_vertices() as u32;
-    // Every edge, sorted.
-    let mut keys: Vec<u64> = Vec::with_capacity(mesh.tetrahedra.len() * 2 + mesh.triangles.len() + mesh.feature_edges.len() / 2);
-    for t in mesh.tetrahedra.chunks_exact(4) {
-        for &(i, j) in &TET10_EDGES {
-            keys.push(key(t[i], t[j]));
-        }
-    }
-    for t in mesh.triangles.chunks_exact(3) {
-        for &(i, j) in &TRI6_EDGES {
-            keys.push(key(t[i], t[j]));
-        }
-    }
-    for e in mesh.feature_edges.chunks_exact(2) {
-        keys.push(key(e[0], e[1]));
-    }
-    keys.sort_unstable();
-    keys.dedup();
-    let ne = keys.len();
-    let index = |a: u32, b: u32| keys.binary_search(&key(a, b)).expect("an edge of the mesh") as u32;
-    let ends = |k: usize| ((keys[k] >> 32) as u32, keys[k] as u32);
-
+    // Every edge, numbered in sorted order of its vertex pair: the larger vertices of the
+    // edges of each smaller vertex, sorted and distinct (compressed rows by smaller vertex).
+    let edges = EdgeTable::new(mesh);
+    let ne = edges.len();
+    let index = |a: u32, b: u32| edges.index(a, b);
+    let ends = |k: usize| edges.ends(k);
+    // The edges of each tetrahedron, in Gmsh's order.
+    let tet_edge_ids: Vec<[u32; 6]> = mesh.tetrahedra.chunks_exact(4).map(|t| TET10_EDGES.map(|(i, j)| index(t[i], t[j]))).collect();
     let mut nodes: Vec<DVec3> = (0..ne)
         .map(|k| {
             let (a, b) = ends(k);
@@ -266,16 +328,14 @@ pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>
 
     // Validity: straighten the curved edges of elements whose Jacobian determinant is not
     // positive at a node, until none is left.
-    let tet_edges = |t: &[u32]| -> [usize; 6] { TET10_EDGES.map(|(i, j)| index(t[i], t[j]) as usize) };
-    let mut suspects: Vec<usize> = (0..mesh.num_tetrahedra())
-        .filter(|&c| tet_edges(&mesh.tetrahedra[4 * c..4 * c + 4]).iter().any(|&k| curved[k]))
-        .collect();
+    let tet_edges = |c: usize| -> [usize; 6] { tet_edge_ids[c].map(|k| k as usize) };
+    let mut suspects: Vec<usize> = (0..mesh.num_tetrahedra()).filter(|&c| tet_edges(c).iter().any(|&k| curved[k])).collect();
     let mut straight = 0;
     loop {
         let mut changed = false;
         suspects.retain(|&c| {
             let t = &mesh.tetrahedra[4 * c..4 * c + 4];
-            let ek = tet_edges(t);
+            let ek = tet_edges(c);
             if !ek.iter().any(|&k| curved[k]) {
                 return false;
             }
@@ -314,7 +374,7 @@ pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>
         tetrahedra10: Vec::with_capacity(10 * mesh.num_tetrahedra()),
         triangles6: Vec::with_capacity(6 * mesh.num_triangles()),
         lines3: Vec::with_capacity(3 * mesh.num_feature_edges()),
-        straight_edges: straight,
+        straight_edges: straight + unplaced,
         unplaced_edges: unplaced,
     };
     for (k, p) in nodes.iter().enumerate() {
@@ -322,9 +382,9 @@ pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>
         out.edges.extend_from_slice(&[a, b]);
         out.edge_nodes.extend_from_slice(&[p.x, p.y, p.z]);
     }
-    for t in mesh.tetrahedra.chunks_exact(4) {
+    for (t, e) in mesh.tetrahedra.chunks_exact(4).zip(&tet_edge_ids) {
         out.tetrahedra10.extend_from_slice(t);
-        out.tetrahedra10.extend(TET10_EDGES.iter().map(|&(i, j)| nv + index(t[i], t[j])));
+        out.tetrahedra10.extend(e.iter().map(|&k| nv + k));
     }
     for t in mesh.triangles.chunks_exact(3) {
         out.triangles6.extend_from_slice(t);
