@@ -23,12 +23,14 @@
 //!   stages, stepped with one budget and one observer; the CLI and the wasm binding drive it;
 //! * [`warning`]: warnings with stable kinds;
 //! * [`mesh`]: the output as flat buffers extracted from the complex, with quality statistics;
+//! * [`elevate`]: second-order (10-node) tetrahedra from a mesh and its domain;
 //! * [`io`]: readers and writers.
 
 pub mod complex;
 pub mod criteria;
 pub mod delaunay;
 pub mod domain;
+pub mod elevate;
 pub mod error;
 pub mod geometry;
 pub mod input;

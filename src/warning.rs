@@ -35,6 +35,9 @@ pub enum WarningKind {
     /// The run's time limit stopped the optimization before its stages finished (the mesh
     /// is complete).
     OptimizationTimeLimit,
+    /// Second-order elevation left edges straight (a curved edge would have inverted an
+    /// element, or its surface point was not found).
+    StraightEdges,
 }
 
 impl WarningKind {
@@ -52,6 +55,7 @@ impl WarningKind {
             WarningKind::VolumeMismatch => "volume_mismatch",
             WarningKind::ThinParts => "thin_parts",
             WarningKind::OptimizationTimeLimit => "optimization_time_limit",
+            WarningKind::StraightEdges => "straight_edges",
         }
     }
 }

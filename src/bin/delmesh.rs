@@ -228,7 +228,7 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     [--cell-min-size L] [--manifold [with-boundary]]
                     [--seed N] [--max-vertices N] [--time-limit S] [--max-memory-mb M]
                     [--relative-error-bound E] [--out FILE.(mesh|vtu|off|stl|msh)]
-                    [--msh-binary] [--stats]
+                    [--msh-binary] [--order 2] [--stats]
                     [--odt] [--lloyd] [--no-perturb] [--no-exude] [--optimize-time-limit S]
                     [--sliver-bound DEG] [--max-iterations N] [--convergence F]
                     [--freeze-bound F]
@@ -287,6 +287,10 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     groups = subdomains and patches), .off or .stl (surface); the folder
                     must exist (checked before meshing)
   --msh-binary      write the .msh file in gmsh's binary variant (default ASCII)
+  --order 2         second-order elements in --out (.msh, .vtu, .mesh): 10-node tetrahedra
+                    and 6-node triangles whose edge nodes lie on the surface (on the feature
+                    polylines for feature edges); --stats adds order, edge_nodes,
+                    straight_edges and elevate_s
   --stats           print one JSON line: vertices, boundary_facets, cells, subdomains, time_s
                     (per phase and optimization stage), refine_s, optimize_s, total_s,
                     vertices_per_s, peak_rss_mb, min_dihedral_deg, max_dihedral_deg,
@@ -381,6 +385,7 @@ fn cmd_mesh(mut f: Flags) -> Result<ExitCode, UsageError> {
     let mut pipeline =
         Pipeline::new(dom.domain, mesh_criteria(&a), options, a.optimize.clone()).map_err(|e| UsageError(e.to_string()))?;
     pipeline.set_time_limit_name("--time-limit");
+    pipeline.set_order(a.order);
     // Options for tetrahedra in a surface-only run are ignored: said, not silent.
     let mut ignored: Vec<&str> = Vec::new();
     if a.surface_only {
@@ -688,9 +693,16 @@ impl Report {
         let mut output_s = None;
         let mut summary = None;
         let mut patch_stats = None;
+        let mut order2_stats = String::new();
         if let Some(o) = out {
             let t0 = Instant::now();
-            let mut mesh = complex.as_ref().map(Mesh::from_complex).unwrap_or_default();
+            // With --order 2 the elevation stage extracted the mesh (its nodes number after
+            // the mesh's vertices): that one is written.
+            let elevated = pipeline.order2().cloned();
+            let mut mesh = match &elevated {
+                Some(_) => pipeline.take_mesh(),
+                None => complex.as_ref().map(Mesh::from_complex).unwrap_or_default(),
+            };
             drop(complex);
             (mesh.patch_names, mesh.subdomain_names) = (self.patch_names.clone(), self.subdomain_names.clone());
             patch_stats = self.stats.then(|| mesh.patch_stats());
@@ -698,7 +710,15 @@ impl Report {
             let path = o.path.clone();
             let binary = self.msh_binary;
             o.write(|w| {
-                if path.ends_with(".mesh") {
+                if let Some(q) = &elevated {
+                    if path.ends_with(".mesh") {
+                        medit::write_medit_order2(w, &mesh, q)
+                    } else if path.ends_with(".vtu") {
+                        vtu::write_vtu_order2(w, &mesh, q)
+                    } else {
+                        msh::write_msh_order2(w, &mesh, q, binary)
+                    }
+                } else if path.ends_with(".mesh") {
                     medit::write_medit(w, &mesh)
                 } else if path.ends_with(".vtu") {
                     vtu::write_vtu(w, &mesh)
@@ -711,6 +731,14 @@ impl Report {
                 }
             })?;
             output_s = Some(((t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()));
+            if let Some(q) = &elevated {
+                order2_stats = format!(
+                    ",\"order\":2,\"edge_nodes\":{},\"straight_edges\":{},\"elevate_s\":{:.6}",
+                    q.num_edge_nodes(),
+                    q.straight_edges,
+                    pipeline.elevate_seconds()
+                );
+            }
             if self.stats {
                 summary = Some((mesh.num_vertices(), mesh.num_triangles(), mesh.num_tetrahedra(), mesh.subdomains().len(), mesh.quality()));
                 fc.corners = mesh.num_corners();
@@ -730,7 +758,8 @@ impl Report {
             }
         }
         if let Some(s) = summary {
-            println!("{}", self.stats_json(pipeline, s, fc, output_s, patch_stats.as_deref().unwrap_or_default(), fixed_slivers));
+            let patches = patch_stats.as_deref().unwrap_or_default();
+            println!("{}", self.stats_json(pipeline, s, fc, (output_s, &order2_stats), patches, fixed_slivers));
         }
         Ok(())
     }
@@ -741,7 +770,7 @@ impl Report {
         pipeline: &delmesh::pipeline::Pipeline,
         (nv, ntri, ntet, nsub, q): (usize, usize, usize, usize, delmesh::mesh::Quality),
         fc: delmesh::refine::FeatureCounts,
-        output_s: Option<(f64, f64)>,
+        (output_s, order2_stats): (Option<(f64, f64)>, &str),
         patch_stats: &[delmesh::mesh::PatchStats],
         fixed_slivers: u64,
     ) -> String {
@@ -775,7 +804,7 @@ impl Report {
         }
         let rss = delmesh::sys::peak_rss_mb().map(|x| format!("{x:.1}")).unwrap_or_else(|| "null".into());
         let out_t = match output_s {
-            Some((extract, write)) => format!(",\"extract_s\":{},\"write_s\":{}", num(extract), num(write)),
+            Some((extract, write)) => format!(",\"extract_s\":{},\"write_s\":{}{order2_stats}", num(extract), num(write)),
             None => String::new(),
         };
         let kinds: Vec<String> = self.warning_kinds.iter().map(|k| format!("\"{}\"", k.code())).collect();

@@ -10,7 +10,11 @@
 //!    memory and time;
 //! 2. optimization ([`crate::optimize::Optimizer`]: Lloyd, ODT, perturbation, exudation, as
 //!    asked) of a complete volume mesh, with what the time limit leaves after refinement;
-//! 3. finished: the complex is kept for output ([`Pipeline::mesh`], [`Pipeline::take_mesh`]).
+//! 3. with [`Pipeline::set_order`] 2, the elevation to second-order elements
+//!    ([`crate::elevate::elevate`]: edge nodes on the surface and the feature curves, every
+//!    element's Jacobian positive at its ten nodes) of a complete run;
+//! 4. finished: the complex is kept for output ([`Pipeline::mesh`], [`Pipeline::take_mesh`],
+//!    [`Pipeline::order2`]).
 //!
 //! A budget stop (vertices, time or memory during refinement) or an abort ends the run with
 //! the partial mesh: [`Pipeline::stopped`] says why. The run's time limit covers refinement and
@@ -28,6 +32,7 @@ pub use observer::{NullObserver, Observer};
 use crate::complex::Complex;
 use crate::criteria::Criteria;
 use crate::domain::Domain;
+use crate::elevate::Order2;
 use crate::mesh::Mesh;
 use crate::optimize::{OptimizeError, OptimizeOptions, OptimizeProgress, Optimizer, StageStats};
 use crate::refine::{FeatureCounts, MeshError, MeshOptions, Mesher, Phase, PhaseTimes};
@@ -174,6 +179,14 @@ pub struct Pipeline {
     failed: Option<PipelineError>,
     /// How messages name the time limit (`time_limit`; `--time-limit` for the CLI).
     time_limit_name: String,
+    /// The element order of the output (1, or 2: the elevation stage runs at the end).
+    order: u8,
+    /// The features protected (for the elevation of feature edges onto their curves).
+    feature_graph: Option<crate::domain::features::FeatureGraph>,
+    /// The elevation stage's result: the mesh it was computed on (the complex's, extracted
+    /// once) and its second-order nodes, with the stage's seconds.
+    elevated: Option<(Mesh, Order2)>,
+    elevate_s: f64,
 }
 
 impl Pipeline {
@@ -191,6 +204,7 @@ impl Pipeline {
             abort: None,
         };
         let surface_only = options.surface_only;
+        let feature_graph = options.features.clone();
         let mesher = Mesher::new(domain, criteria, options)?;
         if !surface_only {
             optimize.validate().map_err(OptimizeError::Options)?;
@@ -214,6 +228,10 @@ impl Pipeline {
             stopped: None,
             failed: None,
             time_limit_name: "time_limit".into(),
+            order: 1,
+            feature_graph,
+            elevated: None,
+            elevate_s: 0.0,
         })
     }
 
@@ -232,6 +250,17 @@ impl Pipeline {
         if let State::Refine(m) = &mut self.state {
             m.set_init_slice(seconds);
         }
+    }
+
+    /// The element order of the output: 1 (the default) or 2 (10-node tetrahedra and 6-node
+    /// triangles: the elevation stage, [`crate::elevate::elevate`], runs after the others;
+    /// [`Pipeline::order2`] gives its nodes and [`Pipeline::take_mesh`] the mesh they number).
+    ///
+    /// # Panics
+    /// If `order` is not 1 or 2 (callers check the option).
+    pub fn set_order(&mut self, order: u8) {
+        assert!(order == 1 || order == 2, "element order {order}: 1 or 2");
+        self.order = order;
     }
 
     /// How messages name the time limit, as the caller spells the option (default
@@ -351,23 +380,47 @@ impl Pipeline {
                         self.state = State::Optimize { complex: cx, domain, optimizer };
                         r?;
                     }
-                    cx => {
-                        drop(domain);
-                        self.state = State::Done(cx);
-                    }
+                    cx => self.finish(cx, domain, stop)?,
                 }
             }
             State::Optimize { complex, domain, optimizer } => {
-                drop(domain);
                 self.keep_optimizer(&optimizer);
                 if let (true, Some(t)) = (optimizer.stopped_at_deadline(), self.budget.time_limit) {
                     self.warnings.push(crate::optimize::deadline_warning(&self.time_limit_name, t));
                 }
-                self.state = State::Done(Some(complex));
+                self.finish(Some(complex), domain, stop)?;
             }
             done @ State::Done(_) => self.state = done,
         }
         Ok(())
+    }
+
+    /// The last stage: with order 2 (and a complete run), the elevation to second-order
+    /// elements on the domain's surface and feature curves; then the run is done.
+    fn finish(&mut self, complex: Option<Complex>, domain: Box<dyn Domain>, stop: bool) -> Result<(), PipelineError> {
+        if let (2, false, Some(cx)) = (self.order, stop, &complex) {
+            let t0 = crate::sys::now_seconds();
+            let mesh = Mesh::from_complex(cx);
+            let q = crate::elevate::elevate(&mesh, domain.as_ref(), self.feature_graph.as_ref()).map_err(MeshError::Domain)?;
+            if let Some(w) = q.warning() {
+                self.warnings.push(Warning::new(WarningKind::StraightEdges, w));
+            }
+            self.elevated = Some((mesh, q));
+            self.elevate_s = crate::sys::now_seconds() - t0;
+        }
+        drop(domain);
+        self.state = State::Done(complex);
+        Ok(())
+    }
+
+    /// The second-order nodes of the elevation stage (order 2, once the run is done).
+    pub fn order2(&self) -> Option<&Order2> {
+        self.elevated.as_ref().map(|(_, q)| q)
+    }
+
+    /// Seconds of the elevation stage (0 without it).
+    pub fn elevate_seconds(&self) -> f64 {
+        self.elevate_s
     }
 
     fn keep_optimizer(&mut self, o: &Optimizer) {
@@ -520,6 +573,13 @@ impl Pipeline {
     /// Extracts the finished run's mesh and frees the complex (so that memory holds the
     /// complex and the output arrays at most); empty before the end or once taken.
     pub fn take_mesh(&mut self) -> Mesh {
+        if self.elevated.is_some() {
+            // The elevation stage extracted it already (its nodes number after its vertices).
+            drop(self.take_complex());
+            if let Some((mesh, _)) = &mut self.elevated {
+                return std::mem::take(mesh);
+            }
+        }
         match self.take_complex() {
             Some(c) => Mesh::from_complex(&c),
             None => Mesh::default(),
