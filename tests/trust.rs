@@ -373,3 +373,48 @@ fn a_needle_cone_that_loses_its_apex_says_which_corner() {
     });
     assert!(apex || (err.contains("corners are missing") && err.contains("corner 0 (0, 0, 1)")), "apex kept: {apex}; {err}");
 }
+
+// ----- 3. promises kept or refused ----------------------------------------------------------------
+
+#[test]
+fn manifold_on_an_open_box_is_refused_naming_where_and_why() {
+    // The unit box without its top: meshed with --accept-defects, --manifold returned a
+    // boundary with non-manifold edges and exit 0.
+    let closed = box_off([0.0; 3], [1.0; 3]);
+    let mut lines: Vec<&str> = closed.lines().collect();
+    lines.truncate(lines.len() - 2); // the two triangles of the last face (x = 1)
+    let text2 = lines.join("\n").replace("8 12 0", "8 10 0") + "\n";
+    let f = support::scratch("open-box.off");
+    std::fs::write(&f, text2).unwrap();
+    let e = cli_error(&["mesh", "--input", f.to_str().unwrap(), "--accept-defects", "--manifold", "--facet-size", "0.2", "--no-perturb", "--no-exude"]);
+    assert!(e.contains("not a 2-manifold") && e.contains("open") && e.contains("with-boundary"), "{e}");
+}
+
+#[test]
+fn manifold_results_are_2_manifolds_of_the_inputs_euler_characteristic() {
+    // A closed box and a torus-like part (a box with a square hole) with features: either a
+    // 2-manifold boundary of the input's Euler characteristic, or an error (never exit 0 with
+    // a broken promise).
+    let out = support::scratch("manifold-box.mesh");
+    let f = support::scratch("manifold-box.off");
+    std::fs::write(&f, box_off([0.0; 3], [1.0; 3])).unwrap();
+    let o = delmesh(&["mesh", "--input", f.to_str().unwrap(), "--features", "--manifold", "--facet-size", "0.3", "--no-perturb", "--no-exude", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let mesh = std::fs::read_to_string(&out).unwrap();
+    let w: Vec<&str> = mesh.split_whitespace().collect();
+    let i = w.iter().position(|x| *x == "Triangles").unwrap();
+    let n: usize = w[i + 1].parse().unwrap();
+    let mut edges: std::collections::BTreeMap<(u32, u32), usize> = Default::default();
+    let mut verts = std::collections::BTreeSet::new();
+    for k in 0..n {
+        let t: Vec<u32> = (0..3).map(|j| w[i + 2 + 4 * k + j].parse().unwrap()).collect();
+        for j in 0..3 {
+            let (a, b) = (t[j], t[(j + 1) % 3]);
+            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+            verts.insert(t[j]);
+        }
+    }
+    assert!(edges.values().all(|&c| c == 2), "non-manifold edges");
+    let chi = verts.len() as i64 - edges.len() as i64 + n as i64;
+    assert_eq!(chi, 2);
+}

@@ -20,8 +20,17 @@ impl Mesher {
             return Ok(false);
         }
         self.manifold_rounds += 1;
+        // Rounds in a row that did not lower the number of defects: past STALL_ROUNDS the
+        // repair is not converging (an open rim, features holding the surface apart).
+        const STALL_ROUNDS: usize = 12;
+        let defects = report.edges + report.vertices;
+        if defects < self.manifold_best.0 {
+            self.manifold_best = (defects, 0);
+        } else {
+            self.manifold_best.1 += 1;
+        }
         let mut queued = false;
-        if self.manifold_rounds <= MAX_ROUNDS {
+        if self.manifold_rounds <= MAX_ROUNDS && self.manifold_best.1 <= STALL_ROUNDS {
             for id in report.facets {
                 let f = cx.facet(id);
                 if !f.stuck {
@@ -33,7 +42,11 @@ impl Mesher {
         if !queued {
             // The promise cannot be kept: an error that says where and why.
             let with_boundary = self.options.manifold == Manifold::WithBoundary;
-            let rounds = if self.manifold_rounds > MAX_ROUNDS { ", after too many rounds of repair" } else { "" };
+            let rounds = if self.manifold_rounds > MAX_ROUNDS || self.manifold_best.1 > STALL_ROUNDS {
+                ", as rounds of repair no longer lower the number of defects"
+            } else {
+                ""
+            };
             return Err(manifold_failure(cx, with_boundary, self.protection_near_miss.as_deref(), rounds).unwrap_or(
                 MeshError::NotManifold {
                     edges: report.edges,

@@ -147,6 +147,9 @@ pub struct Mesher {
     protection_near_miss: Option<String>,
     /// Rounds of the manifold repair so far, and whether a round refined nothing new.
     manifold_rounds: usize,
+    /// The fewest manifold defects seen by a repair round, and the rounds since (the repair
+    /// gives up when they stop falling: an open surface's rim never closes).
+    manifold_best: (usize, usize),
     /// The subdomain volumes estimated by the initial grid probe, when the domain probed
     /// (for the check of the result of a domain that does not know its volumes).
     probe_volumes: Option<crate::domain::ProbeVolumes>,
@@ -247,6 +250,7 @@ impl Mesher {
             feature_counts: FeatureCounts::default(),
             protection_near_miss: None,
             manifold_rounds: 0,
+            manifold_best: (usize::MAX, 0),
             probe_volumes: None,
         })
     }
