@@ -16,7 +16,7 @@ mod shapes;
 mod support;
 
 use delmesh::criteria::Criteria;
-use delmesh::domain::build::{build_domain, Caller, DomainSpec, SurfaceInput, SurfaceSource};
+use delmesh::input::{build_domain, Caller, DomainSpec, SurfaceInput, SurfaceSource};
 use delmesh::geometry::DVec3;
 use delmesh::mesh::Mesh;
 use delmesh::model::TriangleMesh;

@@ -70,7 +70,8 @@ fn surface(data: &[u8], f: SurfaceFormat) -> u64 {
             signature(&e.message)
         }
         Ok(m) => {
-            assert_eq!(m.patches.len(), m.triangles.len(), "one patch per triangle");
+            // Face ids: none (a format or file without groups), or one per triangle.
+            assert!(m.patches.is_empty() || m.patches.len() == m.triangles.len(), "one patch per triangle, or none");
             for t in &m.triangles {
                 for &v in t {
                     assert!((v as usize) < m.vertices.len(), "triangle {t:?} indexes past {} vertices", m.vertices.len());
