@@ -130,7 +130,10 @@ pub fn clean(polylines: &[Polyline]) -> Result<Cleaned, FeatureError> {
         // later, as before); between pieces only where it turns by at most the limit.
         let (si, sk, ni, nk) = (segs[s].2, segs[s].3, segs[n].2, segs[n].3);
         let last = polylines[si as usize].points.len() as u32 - 1;
-        let loop_close = polylines[si as usize].points.first() == polylines[si as usize].points.last() && sk.min(nk) == 1 && sk.max(nk) == last;
+        let loop_close = polylines[si as usize].points.first()
+            == polylines[si as usize].points.last()
+            && sk.min(nk) == 1
+            && sk.max(nk) == last;
         if si == ni && (sk.abs_diff(nk) == 1 || loop_close) {
             return Some(n);
         }
@@ -147,7 +150,12 @@ pub fn clean(polylines: &[Polyline]) -> Result<Cleaned, FeatureError> {
                 if folds(pos[p as usize], pos[a as usize], pos[b as usize]) {
                     let (ss, tt) = (&segs[s as usize], &segs[t as usize]);
                     let what = if ss.2 == tt.2 {
-                        format!("polyline {} folds back over itself (segments {} and {})", ss.2 + 1, ss.3, tt.3)
+                        format!(
+                            "polyline {} folds back over itself (segments {} and {})",
+                            ss.2 + 1,
+                            ss.3,
+                            tt.3
+                        )
                     } else {
                         format!(
                             "polylines {} and {} overlap (segment {} of {} and segment {} of {})",
@@ -235,13 +243,19 @@ pub fn clean(polylines: &[Polyline]) -> Result<Cleaned, FeatureError> {
             joined += distinct.len();
             chains_joined += 1;
         }
-        out.polylines.push(Polyline { points: back.iter().map(|&q| pos[q as usize]).collect() });
+        out.polylines.push(Polyline {
+            points: back.iter().map(|&q| pos[q as usize]).collect(),
+        });
         out.sources.push(sources);
     }
     if !repeated.is_empty() {
         let (i, k, pi, pk, rev) = repeated[0];
         let first = if i == pi {
-            format!("segment {k} of polyline {} repeats its segment {pk}{}", i + 1, if rev { " reversed" } else { "" })
+            format!(
+                "segment {k} of polyline {} repeats its segment {pk}{}",
+                i + 1,
+                if rev { " reversed" } else { "" }
+            )
         } else {
             format!(
                 "segment {k} of polyline {} repeats segment {pk} of polyline {}{}",
@@ -284,7 +298,9 @@ mod tests {
     use super::*;
 
     fn pl(p: &[[f64; 3]]) -> Polyline {
-        Polyline { points: p.iter().map(|&a| DVec3::from_array(a)).collect() }
+        Polyline {
+            points: p.iter().map(|&a| DVec3::from_array(a)).collect(),
+        }
     }
 
     #[test]
@@ -302,11 +318,19 @@ mod tests {
         let r = pl(&[[1., 1., 0.], [1., 0., 0.], [0., 0., 0.]]);
         let c = clean(&[a.clone(), a.clone(), r]).unwrap();
         assert_eq!(c.polylines, vec![a.clone()]);
-        assert!(c.notes[0].contains("merged") && c.notes[0].contains("polyline 2"), "{:?}", c.notes);
+        assert!(
+            c.notes[0].contains("merged") && c.notes[0].contains("polyline 2"),
+            "{:?}",
+            c.notes
+        );
         // A smooth curve as shuffled, reversed two-point pieces: one chain. Pieces meeting at
         // a sharp turn stay apart (the point is a corner).
         let s = pl(&[[0., 0., 0.], [1., 0., 0.], [2., 0.2, 0.], [3., 0.5, 0.]]);
-        let pieces = vec![pl(&[[2., 0.2, 0.], [1., 0., 0.]]), pl(&[[2., 0.2, 0.], [3., 0.5, 0.]]), pl(&[[0., 0., 0.], [1., 0., 0.]])];
+        let pieces = vec![
+            pl(&[[2., 0.2, 0.], [1., 0., 0.]]),
+            pl(&[[2., 0.2, 0.], [3., 0.5, 0.]]),
+            pl(&[[0., 0., 0.], [1., 0., 0.]]),
+        ];
         let c = clean(&pieces).unwrap();
         assert_eq!(c.polylines.len(), 1);
         let mut pts = c.polylines[0].points.clone();
@@ -314,8 +338,16 @@ mod tests {
             pts.reverse();
         }
         assert_eq!(pts, s.points);
-        assert!(c.notes[0].contains("3 polylines meeting end to end were chained into 1 curves"), "{:?}", c.notes);
-        let c = clean(&[pl(&[[1., 1., 0.], [1., 0., 0.]]), pl(&[[0., 0., 0.], [1., 0., 0.]])]).unwrap();
+        assert!(
+            c.notes[0].contains("3 polylines meeting end to end were chained into 1 curves"),
+            "{:?}",
+            c.notes
+        );
+        let c = clean(&[
+            pl(&[[1., 1., 0.], [1., 0., 0.]]),
+            pl(&[[0., 0., 0.], [1., 0., 0.]]),
+        ])
+        .unwrap();
         assert_eq!(c.polylines.len(), 2);
     }
 
@@ -324,6 +356,10 @@ mod tests {
         let a = pl(&[[0., 0., 0.], [1., 0., 0.]]);
         let b = pl(&[[0., 0., 0.], [0.5, 0., 0.], [0.5, 1., 0.]]);
         let e = clean(&[a, b]).unwrap_err();
-        assert!(e.message.contains("polylines 1 and 2 overlap"), "{}", e.message);
+        assert!(
+            e.message.contains("polylines 1 and 2 overlap"),
+            "{}",
+            e.message
+        );
     }
 }

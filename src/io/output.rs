@@ -150,7 +150,11 @@ fn resolve(p: &Path) -> PathBuf {
     for _ in 0..40 {
         match std::fs::read_link(&cur) {
             Ok(t) => {
-                cur = if t.is_absolute() { t } else { cur.parent().unwrap_or(Path::new(".")).join(t) };
+                cur = if t.is_absolute() {
+                    t
+                } else {
+                    cur.parent().unwrap_or(Path::new(".")).join(t)
+                };
             }
             Err(_) => break,
         }
@@ -170,12 +174,19 @@ static TEMP_COUNTER: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32
 /// A fresh temporary file next to `target`, created exclusively.
 fn create_temp(target: &Path) -> std::io::Result<(PathBuf, std::fs::File)> {
     let dir = folder_of(target);
-    let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
     let mut last = None;
     for _ in 0..100 {
         let n = TEMP_COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let tmp = dir.join(format!(".{name}.delmesh-{}-{n}.tmp", std::process::id()));
-        match std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp) {
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+        {
             Ok(f) => return Ok((tmp, f)),
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last = Some(e),
             Err(e) => return Err(e),
@@ -217,16 +228,25 @@ impl OutputTarget {
             if let Some(id) = identity(m, &resolved) {
                 for &input in inputs {
                     let ip = Path::new(input);
-                    let same = std::fs::metadata(ip).ok().and_then(|im| identity(&im, ip)).is_some_and(|iid| iid == id);
+                    let same = std::fs::metadata(ip)
+                        .ok()
+                        .and_then(|im| identity(&im, ip))
+                        .is_some_and(|iid| iid == id);
                     if same && (m.is_file() || input == path) {
-                        return Err(OutputError::SameAsInput { path: given, input: input.to_string() });
+                        return Err(OutputError::SameAsInput {
+                            path: given,
+                            input: input.to_string(),
+                        });
                     }
                 }
             }
         }
         // The same path as an input even where the file cannot be inspected.
         if let Some(&input) = inputs.iter().find(|&&i| i == path) {
-            return Err(OutputError::SameAsInput { path: given, input: input.to_string() });
+            return Err(OutputError::SameAsInput {
+                path: given,
+                input: input.to_string(),
+            });
         }
         let device = meta.as_ref().is_some_and(|m| !m.is_file());
         if device {
@@ -235,21 +255,38 @@ impl OutputTarget {
             std::fs::OpenOptions::new()
                 .write(true)
                 .open(&resolved)
-                .map_err(|e| OutputError::Create { path: given.clone(), source: e })?;
-            return Ok(OutputTarget { given, resolved, device: true });
+                .map_err(|e| OutputError::Create {
+                    path: given.clone(),
+                    source: e,
+                })?;
+            return Ok(OutputTarget {
+                given,
+                resolved,
+                device: true,
+            });
         }
         let dir = folder_of(&resolved);
         if !dir.is_dir() {
-            return Err(OutputError::NoFolder { path: given, folder: folder_of(p) });
+            return Err(OutputError::NoFolder {
+                path: given,
+                folder: folder_of(p),
+            });
         }
         if meta.as_ref().is_some_and(|m| m.permissions().readonly()) {
             return Err(OutputError::ReadOnly { path: given });
         }
         // The folder must take the temporary file: tried now, removed at once.
-        let (tmp, f) = create_temp(&resolved).map_err(|e| OutputError::Create { path: given.clone(), source: e })?;
+        let (tmp, f) = create_temp(&resolved).map_err(|e| OutputError::Create {
+            path: given.clone(),
+            source: e,
+        })?;
         drop(f);
         let _ = std::fs::remove_file(tmp);
-        Ok(OutputTarget { given, resolved, device: false })
+        Ok(OutputTarget {
+            given,
+            resolved,
+            device: false,
+        })
     }
 
     /// The path as given.
@@ -270,32 +307,59 @@ impl OutputTarget {
     /// [`OutputError::Write`] when writing, flushing or syncing fails (the temporary file is
     /// removed; an existing target keeps its old content), [`OutputError::Create`],
     /// [`OutputError::Rename`].
-    pub fn write(self, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<Written, OutputError> {
-        let werr = |e: std::io::Error| OutputError::Write { path: self.given.clone(), source: e };
+    pub fn write(
+        self,
+        write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+    ) -> Result<Written, OutputError> {
+        let werr = |e: std::io::Error| OutputError::Write {
+            path: self.given.clone(),
+            source: e,
+        };
         if self.device {
             let f = std::fs::OpenOptions::new()
                 .write(true)
                 .open(&self.resolved)
-                .map_err(|e| OutputError::Create { path: self.given.clone(), source: e })?;
-            let mut w = Counting { inner: std::io::BufWriter::with_capacity(1 << 16, f), bytes: 0 };
+                .map_err(|e| OutputError::Create {
+                    path: self.given.clone(),
+                    source: e,
+                })?;
+            let mut w = Counting {
+                inner: std::io::BufWriter::with_capacity(1 << 16, f),
+                bytes: 0,
+            };
             write(&mut w).map_err(werr)?;
             w.inner.flush().map_err(werr)?;
-            return Ok(Written { bytes: w.bytes, not_a_file: true });
+            return Ok(Written {
+                bytes: w.bytes,
+                not_a_file: true,
+            });
         }
-        let (tmp, f) = create_temp(&self.resolved).map_err(|e| OutputError::Create { path: self.given.clone(), source: e })?;
+        let (tmp, f) = create_temp(&self.resolved).map_err(|e| OutputError::Create {
+            path: self.given.clone(),
+            source: e,
+        })?;
         let mut guard = TempGuard(Some(tmp.clone()));
         // An existing file's permissions carry over to its replacement.
         if let Ok(m) = std::fs::metadata(&self.resolved) {
             let _ = f.set_permissions(m.permissions());
         }
-        let mut w = Counting { inner: std::io::BufWriter::with_capacity(1 << 16, f), bytes: 0 };
+        let mut w = Counting {
+            inner: std::io::BufWriter::with_capacity(1 << 16, f),
+            bytes: 0,
+        };
         write(&mut w).map_err(werr)?;
         let f = w.inner.into_inner().map_err(|e| werr(e.into_error()))?;
         f.sync_all().map_err(werr)?;
         drop(f);
-        std::fs::rename(&tmp, &self.resolved).map_err(|e| OutputError::Rename { path: self.given.clone(), source: e })?;
+        std::fs::rename(&tmp, &self.resolved).map_err(|e| OutputError::Rename {
+            path: self.given.clone(),
+            source: e,
+        })?;
         guard.0 = None;
-        Ok(Written { bytes: w.bytes, not_a_file: false })
+        Ok(Written {
+            bytes: w.bytes,
+            not_a_file: false,
+        })
     }
 }
 
@@ -328,7 +392,11 @@ mod tests {
     }
 
     fn leftovers(d: &Path) -> Vec<String> {
-        std::fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).filter(|n| n.ends_with(".tmp")).collect()
+        std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".tmp"))
+            .collect()
     }
 
     #[test]
@@ -367,7 +435,11 @@ mod tests {
         let i = input.to_str().unwrap();
         for out in [input.clone(), hard, soft, d.join(".").join("in.off")] {
             let e = OutputTarget::check(out.to_str().unwrap(), &[i]).unwrap_err();
-            assert!(matches!(e, OutputError::SameAsInput { .. }), "{}: {e}", out.display());
+            assert!(
+                matches!(e, OutputError::SameAsInput { .. }),
+                "{}: {e}",
+                out.display()
+            );
         }
         assert!(OutputTarget::check(d.join("other.mesh").to_str().unwrap(), &[i]).is_ok());
     }
@@ -384,7 +456,10 @@ mod tests {
             let e = o.write(|w| w.write_all(&[b'x'; 1 << 20])).unwrap_err();
             assert!(matches!(e, OutputError::Write { .. }), "{e}");
             // The link is still the link.
-            assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+            assert!(std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink());
         }
         let o = OutputTarget::check("/dev/null", &[]).unwrap();
         let w = o.write(|w| w.write_all(b"abc")).unwrap();

@@ -115,11 +115,8 @@ pub const BYTES_PER_BALL: f64 = 700.0;
 
 /// Places the protecting balls of `graph` with no budget (see [`protect_bounded`]).
 pub fn protect(graph: &FeatureGraph, edge_size: &SizingField, edge_distance: Option<&SizingField>, min_size: f64) -> Protection {
-    match protect_bounded(graph, edge_size, edge_distance, min_size, None) {
-        Ok(p) => p,
-        // Without a memory budget, only the call deadline (which the caller set) stops it.
-        Err(_) => Protection::default(),
-    }
+    // Without a memory budget, only the call deadline (which the caller set) stops it.
+    protect_bounded(graph, edge_size, edge_distance, min_size, None).unwrap_or_default()
 }
 
 /// The budgets' checks of the protection, in one place: the time limit through the call
@@ -323,10 +320,10 @@ fn required_params(c: &Curve, edge_distance: Option<&SizingField>, min_size: f64
     let len = c.length();
     let mut bends: Vec<usize> = Vec::new();
     let mut last = 0.0;
-    for k in 1..n - 1 {
-        if c.turning_angle(k) > BEND_EPS && arc[k] - last >= 2.0 * min_size && len - arc[k] >= 2.0 * min_size {
+    for (k, &a) in arc.iter().enumerate().take(n - 1).skip(1) {
+        if c.turning_angle(k) > BEND_EPS && a - last >= 2.0 * min_size && len - a >= 2.0 * min_size {
             bends.push(k);
-            last = arc[k];
+            last = a;
         }
     }
     let mut keep: Vec<usize> = vec![0];
