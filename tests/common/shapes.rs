@@ -12,24 +12,14 @@ use std::path::Path;
 /// A box [0, a] x [0, b] x [0, c] with outward triangles (12 creases, 8 corners).
 pub fn boxed(a: f64, b: f64, c: f64) -> TriangleMesh {
     let v: Vec<DVec3> = (0..8)
-        .map(|i| {
-            DVec3::new(
-                a * (i & 1) as f64,
-                b * ((i >> 1) & 1) as f64,
-                c * ((i >> 2) & 1) as f64,
-            )
-        })
+        .map(|i| DVec3::new(a * (i & 1) as f64, b * ((i >> 1) & 1) as f64, c * ((i >> 2) & 1) as f64))
         .collect();
     let mut t = Vec::new();
     for q in CUBE_QUADS {
         t.push([q[0], q[1], q[2]]);
         t.push([q[0], q[2], q[3]]);
     }
-    TriangleMesh {
-        vertices: v,
-        triangles: t,
-        patches: Vec::new(),
-    }
+    TriangleMesh { vertices: v, triangles: t, patches: Vec::new() }
 }
 
 /// A closed cylinder of radius r, height h, n sides (the two rims are creases, closed curves
@@ -50,11 +40,7 @@ pub fn cylinder(r: f64, h: f64, n: usize) -> TriangleMesh {
         t.push([a0, b0, b1]);
         t.push([a0, b1, a1]);
     }
-    TriangleMesh {
-        vertices: v,
-        triangles: t,
-        patches: Vec::new(),
-    }
+    TriangleMesh { vertices: v, triangles: t, patches: Vec::new() }
 }
 
 /// A cone: apex at height h above a base disc of radius r, n sides.
@@ -70,11 +56,7 @@ pub fn cone(r: f64, h: f64, n: usize) -> TriangleMesh {
         t.push([0, a, b]);
         t.push([1, b, a]);
     }
-    TriangleMesh {
-        vertices: v,
-        triangles: t,
-        patches: Vec::new(),
-    }
+    TriangleMesh { vertices: v, triangles: t, patches: Vec::new() }
 }
 
 /// A prism over the triangle (0,0), (l,0), (l cos a, l sin a), of height h: its edge along z
@@ -82,28 +64,11 @@ pub fn cone(r: f64, h: f64, n: usize) -> TriangleMesh {
 /// have a face angle `a` between two creases.
 pub fn wedge(a_deg: f64, l: f64, h: f64) -> TriangleMesh {
     let a = a_deg.to_radians();
-    let base = [
-        DVec3::ZERO,
-        DVec3::new(l, 0.0, 0.0),
-        DVec3::new(l * a.cos(), l * a.sin(), 0.0),
-    ];
+    let base = [DVec3::ZERO, DVec3::new(l, 0.0, 0.0), DVec3::new(l * a.cos(), l * a.sin(), 0.0)];
     let mut v: Vec<DVec3> = base.to_vec();
     v.extend(base.iter().map(|p| *p + DVec3::new(0.0, 0.0, h)));
-    let t = vec![
-        [0, 2, 1],
-        [3, 4, 5],
-        [0, 1, 4],
-        [0, 4, 3],
-        [1, 2, 5],
-        [1, 5, 4],
-        [2, 0, 3],
-        [2, 3, 5],
-    ];
-    TriangleMesh {
-        vertices: v,
-        triangles: t,
-        patches: Vec::new(),
-    }
+    let t = vec![[0, 2, 1], [3, 4, 5], [0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4], [2, 0, 3], [2, 3, 5]];
+    TriangleMesh { vertices: v, triangles: t, patches: Vec::new() }
 }
 
 /// A box whose top face is folded up along its middle by `bend` degrees (a crease of dihedral
@@ -145,11 +110,7 @@ pub fn folded(bend_deg: f64) -> TriangleMesh {
         [3, 0, 4],
         [3, 4, 7],
     ];
-    TriangleMesh {
-        vertices: v,
-        triangles: t,
-        patches: Vec::new(),
-    }
+    TriangleMesh { vertices: v, triangles: t, patches: Vec::new() }
 }
 
 /// The triangle mesh of a surface file (OFF, STL, ...), read as the command line reads it.

@@ -21,19 +21,13 @@ pub fn criteria(angle: f64, fsize: f64, fdist: f64, rer: f64, csize: f64) -> Cri
 /// The criteria of the sharp-feature tests: facet angle 25, facet and cell size `size`, facet
 /// distance `dist`, radius-edge ratio 3, and `edge` between protecting balls.
 pub fn feature_criteria(edge: f64, size: f64, dist: f64) -> Criteria {
-    Criteria {
-        edge_size: Some(SizingField::Constant(edge)),
-        ..criteria(25.0, size, dist, 3.0, size)
-    }
+    Criteria { edge_size: Some(SizingField::Constant(edge)), ..criteria(25.0, size, dist, 3.0, size) }
 }
 
 /// A unique scratch path for this test binary's run.
 pub fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!(
-        "{}-tests-{}",
-        env!("CARGO_CRATE_NAME"),
-        std::process::id()
-    ));
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("{}-tests-{}", env!("CARGO_CRATE_NAME"), std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
 }
@@ -83,35 +77,19 @@ pub fn text_of(f: impl FnOnce(&mut Vec<u8>) -> std::io::Result<()>) -> String {
 pub fn medit_volume(path: &std::path::Path) -> f64 {
     let s = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let words: Vec<&str> = s.split_whitespace().collect();
-    let section = |name: &str| {
-        words
-            .iter()
-            .position(|w| *w == name)
-            .unwrap_or_else(|| panic!("no {name} in {}", path.display()))
-    };
-    let num = |i: usize| -> f64 {
-        words[i]
-            .parse()
-            .unwrap_or_else(|_| panic!("not a number: {}", words[i]))
-    };
+    let section = |name: &str| words.iter().position(|w| *w == name).unwrap_or_else(|| panic!("no {name} in {}", path.display()));
+    let num = |i: usize| -> f64 { words[i].parse().unwrap_or_else(|_| panic!("not a number: {}", words[i])) };
     let v = section("Vertices");
     let nv = num(v + 1) as usize;
-    let pts: Vec<[f64; 3]> = (0..nv)
-        .map(|k| [num(v + 2 + 4 * k), num(v + 3 + 4 * k), num(v + 4 + 4 * k)])
-        .collect();
+    let pts: Vec<[f64; 3]> = (0..nv).map(|k| [num(v + 2 + 4 * k), num(v + 3 + 4 * k), num(v + 4 + 4 * k)]).collect();
     let t = section("Tetrahedra");
     let nt = num(t + 1) as usize;
     let mut vol = 0.0;
     for k in 0..nt {
-        let q: Vec<[f64; 3]> = (0..4)
-            .map(|j| pts[num(t + 2 + 5 * k + j) as usize - 1])
-            .collect();
+        let q: Vec<[f64; 3]> = (0..4).map(|j| pts[num(t + 2 + 5 * k + j) as usize - 1]).collect();
         let d = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
         let (u, w, x) = (d(q[1], q[0]), d(q[2], q[0]), d(q[3], q[0]));
-        vol += (u[0] * (w[1] * x[2] - w[2] * x[1]) - u[1] * (w[0] * x[2] - w[2] * x[0])
-            + u[2] * (w[0] * x[1] - w[1] * x[0]))
-            .abs()
-            / 6.0;
+        vol += (u[0] * (w[1] * x[2] - w[2] * x[1]) - u[1] * (w[0] * x[2] - w[2] * x[0]) + u[2] * (w[0] * x[1] - w[1] * x[0])).abs() / 6.0;
     }
     vol
 }
@@ -121,12 +99,7 @@ pub fn medit_volume(path: &std::path::Path) -> f64 {
 pub fn cli_error(args: &[&str]) -> String {
     let o = delmesh(args);
     let err = text(&o.stderr);
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "{args:?}: exit {:?}, stderr: {err}",
-        o.status.code()
-    );
+    assert_eq!(o.status.code(), Some(2), "{args:?}: exit {:?}, stderr: {err}", o.status.code());
     assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
     err.lines()
         .find(|l| l.starts_with("delmesh: error: "))
