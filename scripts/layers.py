@@ -75,8 +75,8 @@ LAYERS = [
 
 # Edges tolerated until the change that removes them lands: (from, to) -> who removes them.
 ALLOWED = {
-    ("error", "refine"): "pipeline (issue 20: MeshError's code beside refine)",
-    ("error", "criteria"): "pipeline (issue 20: CriteriaError's code beside criteria)",
+    # (from, to): "owner (why)" for a known edge against the order, tolerated until it is
+    # fixed. Empty: every edge points down.
 }
 
 FILE_LIMIT = 1000

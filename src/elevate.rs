@@ -20,6 +20,7 @@
 //! elements, with applications to finite element methods" (1972) for the isoparametric
 //! elements.
 
+use crate::util::sort::CompactSort;
 use crate::domain::features::{point_segment_distance, Curve, FeatureGraph};
 use crate::domain::{Domain, DomainError, Label, SegmentQuery};
 use crate::geometry::DVec3;
@@ -132,7 +133,7 @@ impl EdgeTable {
         let mut first = Vec::new();
         for v in 0..nv {
             let (lo, hi) = (start[v] as usize, start[v + 1] as usize);
-            other[lo..hi].sort_unstable();
+            other[lo..hi].compact_sort();
             start[v] = w as u32;
             let mut prev = None;
             for k in lo..hi {
@@ -349,7 +350,7 @@ pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>
                 (mesh.vertex(a) + mesh.vertex(b)) * 0.5
             };
             let mut order: Vec<usize> = ek.iter().copied().filter(|&k| curved[k]).collect();
-            order.sort_by(|&x, &y| (nodes[y] - mid(y)).length_squared().total_cmp(&(nodes[x] - mid(x)).length_squared()).then(x.cmp(&y)));
+            order.compact_sort_by(|&x, &y| (nodes[y] - mid(y)).length_squared().total_cmp(&(nodes[x] - mid(x)).length_squared()).then(x.cmp(&y)));
             order.dedup();
             for k in order {
                 nodes[k] = mid(k);

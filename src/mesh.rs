@@ -17,6 +17,7 @@
 //!   names (a CAD model's face names: OBJ groups, STL solids, JavaScript `patchNames`); the
 //!   writers name the others `patch_ID` and `subdomain_ID` ([`group_names`]).
 
+use crate::util::sort::CompactSort;
 use crate::domain::Label;
 use crate::geometry::{construct, DVec3};
 use crate::complex::Complex;
@@ -163,7 +164,7 @@ impl Mesh {
         } else {
             self.tetrahedron_labels.clone()
         };
-        s.sort_unstable();
+        s.compact_sort();
         s.dedup();
         s
     }

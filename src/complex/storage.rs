@@ -1,6 +1,7 @@
 //! The complex's storage: construction, accessors, the slab of surface facets (keyed by
 //! their sorted vertex triple) and the feature edges.
 
+use crate::util::sort::CompactSort;
 use super::{face_key, sorted3, Changes, Complex, SurfaceFacet, DIM_VOLUME};
 use crate::delaunay::{CellId, Triangulation, VertexId};
 use crate::domain::{Label, SurfacePoint};
@@ -179,7 +180,7 @@ impl Complex {
     /// The feature edges (sorted pairs) with their curve ids, sorted by pair.
     pub fn feature_edges_sorted(&self) -> Vec<((u32, u32), i32)> {
         let mut v: Vec<((u32, u32), i32)> = self.feature_edges.iter().map(|(&k, &c)| (k, c)).collect();
-        v.sort_unstable();
+        v.compact_sort();
         v
     }
 

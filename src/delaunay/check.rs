@@ -1,5 +1,6 @@
 //! Structural and geometric validation of a triangulation.
 
+use crate::util::sort::CompactSort;
 use super::*;
 use crate::geometry::predicates::{orient3d, Sign};
 
@@ -132,7 +133,7 @@ impl Triangulation {
                 }
             }
         }
-        edges.sort_unstable();
+        edges.compact_sort();
         edges.dedup();
         let e = edges.len() as i64;
         let v = nv as i64 + 1;

@@ -37,6 +37,7 @@ mod remove;
 
 pub use bulk::{brio_order, hilbert_sort, random_order, random_points};
 
+use crate::util::sort::CompactSort;
 use crate::error::TriangulationError;
 use crate::geometry::{construct, DVec3};
 
@@ -700,7 +701,7 @@ impl Triangulation {
             .flat_map(|&c| self.cells[c as usize].v)
             .filter(|&u| u != v.0 && u != INFINITE)
             .collect();
-        out.sort_unstable();
+        out.compact_sort();
         out.dedup();
         Ok(out.into_iter().map(VertexId).collect())
     }

@@ -1,5 +1,6 @@
 //! Vertex removal and vertex move.
 
+use crate::util::sort::CompactSort;
 use super::insert::Outcome;
 use super::*;
 use crate::geometry::predicates::{orient3d, Sign};
@@ -124,7 +125,7 @@ impl Triangulation {
             .flat_map(|&c| self.cells[c as usize].v)
             .filter(|&x| x != v && x != INFINITE)
             .collect();
-        link.sort_unstable();
+        link.compact_sort();
         link.dedup();
         let mut small = Triangulation::with_capacity(link.len());
         for &x in &link {
@@ -156,7 +157,7 @@ impl Triangulation {
                 faces.push((oriented_face(tb, k), c as u32, k as u8));
             }
         }
-        faces.sort_unstable_by_key(|f| f.0);
+        faces.compact_sort_by_key(|f| f.0);
         // Boundary facets of the hole: faces of star cells opposite v.
         // For each: (outer cell link, the small cell on the hole side and its face index).
         let ns = small.cells.len();

@@ -15,6 +15,7 @@
 //! the ids, unchanged (a crease inside one face is protected but does not split it). Each
 //! curve records the patches around it.
 
+use crate::util::sort::CompactSort;
 use super::features::{Curve, FeatureGraph, CORNER_TURN_DEG};
 use crate::geometry::DVec3;
 
@@ -87,7 +88,7 @@ fn key(p: DVec3) -> [u64; 3] {
 fn weld_positions(verts: &[DVec3], tris: &[[u32; 3]]) -> (Vec<DVec3>, Vec<[u32; 3]>) {
     let pos_keys: Vec<[u64; 3]> = verts.iter().map(|&p| key(p)).collect();
     let mut order: Vec<u32> = (0..verts.len() as u32).collect();
-    order.sort_unstable_by(|&i, &j| pos_keys[i as usize].cmp(&pos_keys[j as usize]).then(i.cmp(&j)));
+    order.compact_sort_by(|&i, &j| pos_keys[i as usize].cmp(&pos_keys[j as usize]).then(i.cmp(&j)));
     let mut rep: Vec<u32> = vec![0; verts.len()];
     for (k, &i) in order.iter().enumerate() {
         rep[i as usize] = if k > 0 && pos_keys[order[k - 1] as usize] == pos_keys[i as usize] {
@@ -131,7 +132,7 @@ impl Edges {
                 }
             }
         }
-        ed.sort_unstable();
+        ed.compact_sort();
         let mut groups: Vec<u32> = Vec::new();
         for k in 0..ed.len() {
             if k == 0 || (ed[k].0, ed[k].1) != (ed[k - 1].0, ed[k - 1].1) {
@@ -170,7 +171,7 @@ fn feature_edges(edges: &Edges, normals: &[DVec3], sides: &[(i32, i32)], cos_lim
                 // measured with the normals as given. More than two subdomains around the
                 // edge make it a feature too.
                 let mut subs = [sides[t0].0, sides[t0].1, sides[t1].0, sides[t1].1];
-                subs.sort_unstable();
+                subs.compact_sort();
                 let distinct = 1 + subs.windows(2).filter(|w| w[0] != w[1]).count();
                 let border = faces.is_some_and(|f| f.borders && f.ids[t0] != f.ids[t1]);
                 cos_limit.is_some_and(|c| n0.dot(n1) < c) || distinct > 2 || border
@@ -328,7 +329,7 @@ impl Chains<'_> {
             .windows(2)
             .flat_map(|w| self.edges.tris_of(self.feature[self.feature_index(w[0], w[1])].1 as usize).iter().map(|x| self.patches[x.2 as usize]))
             .collect();
-        ps.sort_unstable();
+        ps.compact_sort();
         ps.dedup();
         ps
     }
@@ -371,7 +372,7 @@ impl Chains<'_> {
                 continue;
             }
             let mut nb = self.adj.of(v).to_vec();
-            nb.sort_unstable();
+            nb.compact_sort();
             for w in nb {
                 if used[self.feature_index(v, w)] {
                     continue;

@@ -14,6 +14,7 @@
 //! non-manifold edges, subdomain junctions and face borders, chained into curves between
 //! corners.
 
+use crate::util::sort::CompactSort;
 use crate::geometry::DVec3;
 use crate::model::Polyline;
 use std::collections::BTreeMap;
@@ -321,7 +322,7 @@ impl FeatureGraph {
                 let mut rot: Vec<DVec3> = pts[s0..n - 1].to_vec();
                 rot.extend_from_slice(&pts[..=s0]);
                 idx = sharp.iter().map(|&k| (k + n - 1 - s0) % (n - 1)).collect();
-                idx.sort_unstable();
+                idx.compact_sort();
                 pts = rot;
                 let cid = self.corners.len() as u32;
                 self.corners.push(pts[0]);
@@ -412,7 +413,7 @@ fn check_crossings(polylines: &[Polyline], names: &[String]) -> Result<(), Featu
         }
     }
     let mut keys: Vec<&(i64, i64, i64)> = grid.keys().collect();
-    keys.sort_unstable();
+    keys.compact_sort();
     for kk in keys {
         let list = &grid[kk];
         for (x, &m) in list.iter().enumerate() {
@@ -488,7 +489,7 @@ mod tests {
         assert_eq!(d.graph.curves.len(), 12);
         assert_eq!(d.feature_edges, 12);
         let mut p = d.patches.clone();
-        p.sort_unstable();
+        p.compact_sort();
         p.dedup();
         assert_eq!(p.len(), 6);
         for c in &d.graph.curves {

@@ -23,6 +23,7 @@
 //! Crossings away from the points are found later (`check_crossings` in
 //! [`super::features`]).
 
+use crate::util::sort::CompactSort;
 use super::features::FeatureError;
 use crate::geometry::DVec3;
 use crate::model::Polyline;
@@ -237,7 +238,7 @@ pub fn clean(polylines: &[Polyline]) -> Result<Cleaned, FeatureError> {
             }
         }
         let mut distinct = sources.clone();
-        distinct.sort_unstable();
+        distinct.compact_sort();
         distinct.dedup();
         if distinct.len() > 1 {
             joined += distinct.len();
@@ -265,7 +266,7 @@ pub fn clean(polylines: &[Polyline]) -> Result<Cleaned, FeatureError> {
             )
         };
         let mut dup: Vec<u32> = repeated.iter().map(|r| r.0 + 1).collect();
-        dup.sort_unstable();
+        dup.compact_sort();
         dup.dedup();
         out.notes.push(format!(
             "{} polyline segment(s) were given more than once and were merged ({first}; polylines with repeated \

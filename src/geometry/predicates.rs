@@ -23,6 +23,7 @@
 //! Because the perturbation depends only on a point's rank, all decisions of one triangulation
 //! are consistent with one perturbed (generic) point set.
 
+use crate::util::sort::CompactSort;
 use super::bigint::Big;
 use super::expansion::{Dd, Expansion};
 use glam::DVec3;
@@ -479,7 +480,7 @@ fn lifted_det_sos(p: &[DVec3; 5], w: &[f64; 5], rank: &[u32; 5]) -> Sign {
     }
     // Positions sorted by decreasing rank: the largest rank has the dominant perturbation.
     let mut order = [0usize, 1, 2, 3, 4];
-    order.sort_unstable_by(|&i, &j| rank[j].cmp(&rank[i]));
+    order.compact_sort_by(|&i, &j| rank[j].cmp(&rank[i]));
     for &i in &order {
         // Cofactor of h_i: (-1)^i * orient3d(the other four, in order).
         let mut q = [DVec3::ZERO; 4];

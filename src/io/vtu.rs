@@ -163,7 +163,7 @@ const VTK_TET10_FROM_GMSH: [usize; 10] = [0, 1, 2, 3, 4, 5, 6, 7, 9, 8];
 /// `q`; cells = quadratic tetrahedra (VTK type 24), quadratic triangles (22: corners, then the
 /// nodes of edges (0,1), (1,2), (2,0)) and the feature edges as quadratic edges (21: ends,
 /// then the edge node); the same cell and point data as [`write_vtu`] (`dimension` of an
-/// edge node: 1 on a feature curve, 2 on a surface, 3 inside).
+/// edge node: 1 on a feature curve, 2 on a surface, 3 inside) and the names' field data.
 ///
 /// Preconditions: `q` is [`crate::elevate::elevate`]'s result for `m`.
 ///
@@ -173,6 +173,7 @@ pub fn write_vtu_order2<W: Write>(w: W, m: &Mesh, q: &crate::elevate::Order2) ->
     let (nt, nf, ne) = (m.num_tetrahedra(), m.num_triangles(), m.num_feature_edges());
     let mut o = Out::new(w);
     o.str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
+    field_data(&mut o, m);
     o.str("<Piece NumberOfPoints=\"");
     o.uint((m.num_vertices() + q.num_edge_nodes()) as u64);
     o.str("\" NumberOfCells=\"");

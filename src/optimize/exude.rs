@@ -14,6 +14,7 @@
 //! protecting ball, is not used. Worst cells first, in rounds of rising bounds
 //! ([`super::Rounds`]).
 
+use crate::util::sort::CompactSort;
 use super::local::{label_near, Engine, Rules, NO_CELL_COS};
 use super::quality::cos_min_dihedral;
 use super::{MoveCount, OptimizeError, Rounds, StageOptions};
@@ -160,14 +161,14 @@ impl Exuder {
             let tri = cx.triangulation();
             outer.clear();
             let mut zone_ids: Vec<u32> = zone.cells.iter().map(|c| c.0).collect();
-            zone_ids.sort_unstable();
+            zone_ids.compact_sort();
             // The new link: boundary faces; the cells beyond them are the next candidates.
             let mut link: Vec<[u32; 3]> = Vec::with_capacity(zone.boundary.len());
             for &(c, i) in &zone.boundary {
                 link.push(face_key(tri.cell_raw(c.0), i as usize));
                 outer.push(tri.neighbor(c, i as usize).0 .0);
             }
-            link.sort_unstable();
+            link.compact_sort();
             // Facets of Del|S inside the zone must survive.
             if !facets_survive(cx, &zone_ids, &link, v) {
                 continue;

@@ -29,6 +29,7 @@
 //! every dihedral angle reaches the sliver bound. A move is undone when a new cell is worse
 //! than the mesh's worst cell at the stage's start, so the smallest angle never goes down.
 
+use crate::util::sort::CompactSort;
 use super::local::{Engine, Rules};
 use super::perturb::project_onto_surface;
 use super::quality::{complex_quality, cos_deg};
@@ -231,7 +232,7 @@ impl Smoother {
     /// once the mesh as a whole has settled.
     fn big_moves(&mut self) -> f64 {
         let k = ((self.targets.len() as f64 * BIG_MOVES).ceil() as usize).max(1);
-        self.rel_moves.sort_unstable_by(|a, b| b.total_cmp(a));
+        self.rel_moves.compact_sort_by(|a, b| b.total_cmp(a));
         let top = &self.rel_moves[..k.min(self.rel_moves.len())];
         top.iter().sum::<f64>() / k as f64
     }
@@ -309,7 +310,7 @@ impl Smoother {
         let mut sacc = vec![DVec3::ZERO; n];
         let mut sn = vec![DVec3::ZERO; n];
         let mut ids: Vec<u32> = cx.facet_ids().collect();
-        ids.sort_unstable();
+        ids.compact_sort();
         for id in ids {
             let f = cx.facet(id);
             let p = f.verts.map(pt);
@@ -387,7 +388,7 @@ impl Smoother {
                 self.targets.push((v, q));
             }
         }
-        self.targets.sort_unstable_by_key(|&(v, _)| v);
+        self.targets.compact_sort_by_key(|&(v, _)| v);
         Ok(())
     }
 }

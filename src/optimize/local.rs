@@ -21,6 +21,7 @@
 //! ([`Probe`]): the new cells are the candidate joined to the zone's boundary, plus the
 //! cells of the hole's fill that the candidate does not destroy.
 
+use crate::util::sort::CompactSort;
 use super::quality::cos_min_dihedral;
 use crate::complex::{face_key, Complex, DIM_CURVE, DIM_VOLUME};
 use crate::util::FixedMap;
@@ -180,7 +181,7 @@ impl Engine {
             .filter(|(&c, &(d, first))| first != u32::MAX && d + tri.is_cell(CellId(c)) as i32 == 1)
             .map(|(_, &(_, first))| first)
             .collect();
-        firsts.sort_unstable();
+        firsts.compact_sort();
         for k in firsts {
             let (c, verts) = j.destroyed[k as usize];
             self.old.push(OldCell { verts, label: cx.cell_label(c), flags: cx.surface_faces(c) });
@@ -196,9 +197,9 @@ impl Engine {
                 }
             }
         }
-        self.old_facets.sort_unstable_by_key(|f| f.0);
+        self.old_facets.compact_sort_by_key(|f| f.0);
         self.old_facets.dedup_by_key(|f| f.0);
-        self.old_faces.sort_unstable();
+        self.old_faces.compact_sort();
         true
     }
 
@@ -283,9 +284,9 @@ impl Engine {
                 }
             }
         }
-        self.new_facets.sort_unstable_by_key(|f| f.0);
+        self.new_facets.compact_sort_by_key(|f| f.0);
         self.new_facets.dedup_by_key(|f| f.0);
-        self.new_faces.sort_unstable();
+        self.new_faces.compact_sort();
         self.old_facet_pairs();
         if rules.improve && !(new_cos < old_cos) || new_cos > rules.ceiling {
             self.rejects[Reject::Quality as usize] += 1;
@@ -361,7 +362,7 @@ impl Engine {
             return true;
         }
         let mut verts: Vec<u32> = self.old.iter().flat_map(|o| o.verts).filter(|&x| x != INFINITE).collect();
-        verts.sort_unstable();
+        verts.compact_sort();
         verts.dedup();
         for &a in &verts {
             let Some(partners) = self.features.get(&a) else { continue };
@@ -438,7 +439,7 @@ impl Engine {
             return Some(Reject::Manifold);
         }
         let mut touched: Vec<((u32, u32), i32)> = self.counts.iter().map(|(&k, &d)| (k, d)).collect();
-        touched.sort_unstable();
+        touched.compact_sort();
         let mut fan: Vec<FacetRec> = Vec::new();
         let mut fan_of = u32::MAX;
         for ((u, l), delta) in touched {
@@ -491,7 +492,7 @@ impl Engine {
                 }
             }
         }
-        out.sort_unstable_by_key(|f| f.0);
+        out.compact_sort_by_key(|f| f.0);
         out.dedup_by_key(|f| f.0);
     }
 }
@@ -514,7 +515,7 @@ fn subdomain_volumes(cx: &Complex) -> Vec<(Label, f64)> {
             add_volume(&mut v, l, construct::tet_volume(p[0], p[1], p[2], p[3]));
         }
     }
-    v.sort_by_key(|e| e.0);
+    v.compact_sort_by_key(|e| e.0);
     v
 }
 
@@ -688,7 +689,7 @@ impl Probe {
             return Ok(None);
         }
         let mut fill_ids: Vec<u32> = tri.journal().created[mark..].iter().copied().filter(|&c| tri.is_cell(CellId(c))).collect();
-        fill_ids.sort_unstable();
+        fill_ids.compact_sort();
         fill_ids.dedup();
         let mut probe = Probe {
             v,
@@ -744,7 +745,7 @@ impl Probe {
                 old_cos = old_cos.max(cos_min_dihedral(super::quality::cell_points(cx, c.0)));
             }
         }
-        destroyed_fill.sort_unstable();
+        destroyed_fill.compact_sort();
         // Deep inside one subdomain every finite new cell is in the domain: a candidate
         // stops counting as soon as one of them is no better than the cells it replaces
         // (the caller keeps only candidates with `new_cos < old_cos`).

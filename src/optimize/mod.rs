@@ -28,6 +28,7 @@ mod local;
 mod perturb;
 pub mod quality;
 
+use crate::util::sort::CompactSort;
 use crate::complex::Complex;
 use crate::criteria::Criteria;
 use crate::domain::{Domain, DomainError};
@@ -434,7 +435,7 @@ impl BadCells {
 
     fn sorted(v: [u32; 4]) -> [u32; 4] {
         let mut v = v;
-        v.sort_unstable();
+        v.compact_sort();
         v
     }
 

@@ -14,6 +14,7 @@
 //!
 //! Cells are taken in rounds of rising bounds ([`super::Rounds`]).
 
+use crate::util::sort::CompactSort;
 use super::local::{Engine, Probe, Rules};
 use super::quality::{cos_deg, cos_min_dihedral};
 use super::{MoveCount, OptimizeError, Rounds, StageOptions};
@@ -57,7 +58,7 @@ impl Perturber {
             let mut done = false;
             // Volume vertices first (their moves do not touch the boundary), then by id.
             let mut order: Vec<u32> = verts.iter().copied().filter(|&v| Engine::is_free(cx, v)).collect();
-            order.sort_by_key(|&v| (std::cmp::Reverse(cx.vertex_dimension(v)), v));
+            order.compact_sort_by_key(|&v| (std::cmp::Reverse(cx.vertex_dimension(v)), v));
             let bound_cos = cos_deg(self.rounds.bound);
             for v in order {
                 attempts += 1;
@@ -103,7 +104,7 @@ impl Perturber {
             }
         }
         self.cands = cands;
-        good.sort_by(|a, b| a.0.total_cmp(&b.0));
+        good.compact_sort_by(|a, b| a.0.total_cmp(&b.0));
         let target = good.first().map_or(old, |&(_, p)| p);
         let moved = probe.finish(cx, target)?;
         if !moved {

@@ -1,6 +1,7 @@
 //! The manifold guarantee: where the boundary is not a 2-manifold ([`manifold_defects`]), and
 //! the repair that refines the facets there.
 
+use crate::util::sort::CompactSort;
 use super::{Manifold, MeshError, Mesher};
 use crate::complex::Complex;
 
@@ -144,7 +145,7 @@ pub struct ManifoldReport {
 pub fn manifold_defects(cx: &Complex, with_boundary: bool) -> ManifoldReport {
     use std::collections::BTreeMap;
     let mut ids: Vec<u32> = cx.facet_ids().collect();
-    ids.sort_unstable();
+    ids.compact_sort();
     // Per (subdomain, edge): facets; per (subdomain, vertex): the opposite edges.
     let mut edges: BTreeMap<(i32, u32, u32), Vec<u32>> = BTreeMap::new();
     let mut links: BTreeMap<(i32, u32), Vec<(u32, u32)>> = BTreeMap::new();
@@ -221,7 +222,7 @@ pub fn manifold_defects(cx: &Complex, with_boundary: bool) -> ManifoldReport {
             }
         }
     }
-    report.facets.sort_unstable();
+    report.facets.compact_sort();
     report.facets.dedup();
     report
 }

@@ -14,3 +14,4 @@ pub use heap::IndexedHeap;
 /// A face's outward orientation: `(j, k, l)` such that the triangle `(v_j, v_k, v_l)` of a
 /// positively oriented cell has its normal pointing away from `v_i`.
 pub const OUTWARD: [[usize; 3]; 4] = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
+pub mod sort;

@@ -1,5 +1,6 @@
 //! Names as the JavaScript API spells them.
 
+use crate::util::sort::CompactSort;
 use crate::refine::Phase;
 
 /// The run's budget options: (core name, JavaScript name). The criteria's names are in
@@ -12,7 +13,7 @@ const BUDGET_NAMES: [(&str, &str); 3] = [("max_vertices", "maxVertices"), ("time
 pub(crate) fn js_names(s: &str) -> String {
     let mut names: Vec<(&str, &str)> = super::sizing::criterion_name_pairs().chain(BUDGET_NAMES).collect();
     // Longer names first, so that no name is replaced inside a longer one.
-    names.sort_by_key(|&(core, _)| std::cmp::Reverse(core.len()));
+    names.compact_sort_by_key(|&(core, _)| std::cmp::Reverse(core.len()));
     let mut s = s.to_string();
     for (core, js) in names {
         s = s.replace(core, js);

@@ -24,6 +24,7 @@
 //! that with an `unsafe impl`, and a build with `atomics` (where wasm threads exist) is
 //! refused at compile time below.
 
+use crate::util::sort::CompactSort;
 use super::errors::JsFailure;
 use super::get;
 use crate::criteria::{Criteria, SizingField};
@@ -253,7 +254,7 @@ fn size_field(v: &JsValue, name: &'static str, failure: &FailureSlot) -> Result<
             values.push((l, x));
         }
     }
-    values.sort_by_key(|&(l, _)| l);
+    values.compact_sort_by_key(|&(l, _)| l);
     Ok(Some(SizingField::PerSubdomain { values, default }))
 }
 

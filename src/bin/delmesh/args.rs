@@ -2,6 +2,7 @@
 //! reading or writing any file (what the fuzz target `cli_options` runs on arbitrary
 //! arguments, through `check_command_line`); the commands themselves are in `delmesh.rs`.
 
+use delmesh::util::sort::CompactSort;
 use super::UsageError;
 
 /// Flags of one subcommand, consumed as they are read; leftovers are errors.
@@ -281,7 +282,7 @@ fn edge_size_polylines(f: &mut Flags, edge_size: Option<f64>) -> Result<Vec<(i32
     if !edge_size_polylines.is_empty() && edge_size.is_none() {
         return Err(UsageError("--edge-size-polyline needs --edge-size (the size along the other polylines)".into()));
     }
-    edge_size_polylines.sort_by_key(|&(id, _)| id);
+    edge_size_polylines.compact_sort_by_key(|&(id, _)| id);
     Ok(edge_size_polylines)
 }
 

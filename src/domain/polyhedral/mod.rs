@@ -16,6 +16,7 @@
 //!   triangles and self-intersections; inconsistent orientation is fixed by propagation across
 //!   edges, inside-out components by their signed volume.
 
+use crate::util::sort::CompactSort;
 use super::*;
 use crate::geometry::predicates::{orient3d, Sign};
 use crate::geometry::{fclamp, fmax, fmin, vmax, vmin};
@@ -252,7 +253,7 @@ impl PolyhedralDomain {
     /// The distinct face ids (patches), sorted.
     pub fn distinct_patches(&self) -> Vec<i32> {
         let mut p = self.patches.clone();
-        p.sort_unstable();
+        p.compact_sort();
         p.dedup();
         p
     }

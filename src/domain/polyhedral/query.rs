@@ -2,6 +2,7 @@
 //! triangles (nearest to its first end), the cache of recent segment answers, label
 //! inheritance along empty segments and ray casting with a majority vote.
 
+use crate::util::sort::CompactSort;
 use super::*;
 
 /// What a segment touches nearest to its first end: everything the two segment queries
@@ -145,7 +146,7 @@ impl PolyhedralDomain {
         );
         let idx = &self.bvh.primitive_indices;
         self.bvh.ray_traverse_anyhit(ray, |_, prim| out.push(idx[prim]));
-        out.sort_unstable();
+        out.compact_sort();
         out.dedup();
     }
 
@@ -272,7 +273,7 @@ impl PolyhedralDomain {
         if votes.is_empty() {
             return 0;
         }
-        votes.sort_unstable();
+        votes.compact_sort();
         // Majority (or the median of what we have).
         votes[votes.len() / 2]
     }

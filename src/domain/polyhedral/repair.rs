@@ -3,6 +3,7 @@
 //! orientation by propagation, signed volume and nesting parity, and the consistency of the
 //! subdomains given on the surfaces' sides.
 
+use crate::util::sort::CompactSort;
 use super::*;
 
 
@@ -130,7 +131,7 @@ pub fn check_and_orient(mesh: &mut TriangleMesh) -> SurfaceDefects {
             edges.push((ekey(t[k], t[(k + 1) % 3]), i as u32));
         }
     }
-    edges.sort_unstable();
+    edges.compact_sort();
     // Triangle adjacency across manifold edges.
     let mut adj: Vec<Vec<u32>> = vec![Vec::new(); nt];
     let mut i = 0;
@@ -336,7 +337,7 @@ pub(super) fn check_sides(verts: &[DVec3], tris: &[[u32; 3]], sides: &[(Label, L
         let (k, odd) = key(t);
         (k, odd, i)
     }).collect();
-    keyed.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.2.cmp(&b.2)));
+    keyed.compact_sort_by(|a, b| a.0.cmp(&b.0).then(a.2.cmp(&b.2)));
     for w in keyed.windows(2) {
         if w[0].0 != w[1].0 {
             continue;
