@@ -222,6 +222,15 @@ export interface MeshOptions {
   /** Refine until the boundary is a 2-manifold (`'withBoundary'`: open boundaries allowed). */
   manifold?: boolean | 'withBoundary';
   /**
+   * Element order (default 1). 2: after refinement and optimization, every edge gets a node
+   * (on the domain's surface for boundary edges, on its curve for feature edges, at the
+   * midpoint inside): the result's `edgeNodes`, `tetrahedra10`, `triangles6`, `lines3`, and
+   * second-order files (`toMsh()`, `toVtu()`, `toMedit()`). Curved edges that would invert an
+   * element stay straight (`stats.straightEdges`, with a warning). A run stopped by a budget
+   * keeps its first-order mesh (`result.order` 1).
+   */
+  order?: 1 | 2;
+  /**
    * Mesh optimization after refinement (CGAL's `make_mesh_3` defaults: perturb, then
    * exude; ODT and Lloyd off). Each stage: `true`, `false`, or its parameters. Stages run in
    * the order Lloyd, ODT, perturb, exude.
@@ -329,7 +338,7 @@ export interface MeshStats {
   /** Per patch id (sorted): its name (null where the input gives none), triangle count and area. */
   patches: { id: number; name: string | null; triangles: number; area: number }[];
   /** Seconds per phase and optimization stage. */
-  timeS: { domain: number; init: number; surface: number; cellScan?: number; volume?: number; lloyd?: number; odt?: number; perturb?: number; exude?: number };
+  timeS: { domain: number; init: number; surface: number; cellScan?: number; volume?: number; lloyd?: number; odt?: number; perturb?: number; exude?: number; elevate?: number };
   refineS: number;
   /** Seconds of optimization (all stages). */
   optimizeS: number;
@@ -364,6 +373,12 @@ export interface MeshStats {
   complete: boolean;
   /** The mesh's volume differs from the domain's known one (a warning says by how much). */
   volumeMismatch: boolean;
+  /** The element order of the result (see {@link MeshOptions.order}). */
+  order: 1 | 2;
+  /** Order 2: the number of edge nodes. */
+  edgeNodes?: number;
+  /** Order 2: boundary and feature edges left straight (curved, they would invert an element). */
+  straightEdges?: number;
 }
 
 /** What an optimization stage did. */
@@ -439,6 +454,12 @@ export interface MeshData {
   /** Optional (empty when absent). */
   featureEdges?: Uint32Array<ArrayBuffer>;
   edgeLabels?: Int32Array<ArrayBuffer>;
+  /** Optional (1, with empty second-order arrays, when absent). */
+  order?: 1 | 2;
+  edgeNodes?: Float64Array<ArrayBuffer>;
+  tetrahedra10?: Uint32Array<ArrayBuffer>;
+  triangles6?: Uint32Array<ArrayBuffer>;
+  lines3?: Uint32Array<ArrayBuffer>;
   /** Optional (`{}` when absent). */
   patchNames?: Record<number, string>;
   subdomainNames?: Record<number, string>;
@@ -472,6 +493,16 @@ export class MeshResult {
   subdomainNames: Record<number, string>;
   /** One polyline id (1, 2, ...) per feature edge. */
   edgeLabels: Int32Array<ArrayBuffer>;
+  /** The element order: 2 for a complete run with `order: 2`, else 1. */
+  order: 1 | 2;
+  /** Order 2: the edge nodes' coordinates, stride 3; edge node `k` is node `V + k` (`V` vertices). Empty at order 1. */
+  edgeNodes: Float64Array<ArrayBuffer>;
+  /** Order 2: 10-node tetrahedra in Gmsh's node order (corners, then the nodes of edges 01 12 02 03 23 13), stride 10, one per tetrahedron. */
+  tetrahedra10: Uint32Array<ArrayBuffer>;
+  /** Order 2: 6-node triangles (corners, then the nodes of edges 01 12 20), stride 6, one per triangle. */
+  triangles6: Uint32Array<ArrayBuffer>;
+  /** Order 2: 3-node lines (ends, then the edge node), stride 3, one per feature edge. */
+  lines3: Uint32Array<ArrayBuffer>;
   stats: MeshStats;
   /** The warnings also given to `onWarning`. */
   warnings: string[];
@@ -490,7 +521,8 @@ export class MeshResult {
   /**
    * Gmsh MSH 4.1 bytes (ASCII, or gmsh's binary variant with `binary: true`): physical groups
    * are the subdomain labels (tetrahedra, `subdomain_L`) and the patch ids (triangles,
-   * `patch_P`), as the CLI's `--out FILE.msh [--msh-binary]` writes them.
+   * `patch_P`), as the CLI's `--out FILE.msh [--msh-binary]` writes them; at order 2 the
+   * second-order elements (types 11, 9, 8), as `--order 2` writes them.
    */
   toMsh(options?: { binary?: boolean }): Uint8Array<ArrayBuffer>;
 }

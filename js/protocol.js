@@ -67,8 +67,8 @@ export function transferListOfSnapshot(s) {
 export function transferListOf(data) {
   const list = [];
   for (const k of ARRAY_KEYS) {
-    const b = data[k].buffer;
-    if (!list.includes(b)) list.push(b);
+    const b = data[k] && data[k].buffer;
+    if (b && !list.includes(b)) list.push(b);
   }
   return list;
 }

@@ -19,6 +19,10 @@ export const ARRAY_KEYS = [
   'triangleLabels',
   'featureEdges',
   'edgeLabels',
+  'edgeNodes',
+  'tetrahedra10',
+  'triangles6',
+  'lines3',
 ];
 
 /** The names of a snapshot's typed arrays (a partial mesh during a run: js/run.js). */
@@ -49,7 +53,8 @@ export class MeshResult {
    * @param {{ positions: Float64Array, vertexDimensions: Uint8Array, tetrahedra: Uint32Array,
    *   tetrahedronLabels: Int32Array, triangles: Uint32Array, triangleSubdomains: Int32Array,
    *   triangleLabels: Int32Array, featureEdges: Uint32Array, edgeLabels: Int32Array,
-   *   stats: object, warnings: string[] }} data
+   *   order?: 1 | 2, edgeNodes?: Float64Array, tetrahedra10?: Uint32Array,
+   *   triangles6?: Uint32Array, lines3?: Uint32Array, stats: object, warnings: string[] }} data
    */
   constructor(data) {
     /** Vertex coordinates, stride 3. */
@@ -70,6 +75,16 @@ export class MeshResult {
     this.featureEdges = data.featureEdges ?? new Uint32Array(0);
     /** One polyline id (1, 2, ...) per feature edge. */
     this.edgeLabels = data.edgeLabels ?? new Int32Array(0);
+    /** The element order: 2 for a run with `order: 2` that completed, else 1. */
+    this.order = data.order ?? 1;
+    /** Order 2: the edge nodes, stride 3, numbered after the vertices (node `V + k`). */
+    this.edgeNodes = data.edgeNodes ?? new Float64Array(0);
+    /** Order 2: 10-node tetrahedra (Gmsh order: corners, then edges 01 12 02 03 23 13), stride 10. */
+    this.tetrahedra10 = data.tetrahedra10 ?? new Uint32Array(0);
+    /** Order 2: 6-node triangles (corners, then edges 01 12 20), stride 6. */
+    this.triangles6 = data.triangles6 ?? new Uint32Array(0);
+    /** Order 2: 3-node lines of the feature edges (ends, then the edge node), stride 3. */
+    this.lines3 = data.lines3 ?? new Uint32Array(0);
     /** Names of patch ids the input names (a CAD model's faces), `{ id: name }`. */
     this.patchNames = data.patchNames ?? {};
     /** Names of subdomains the input names, `{ id: name }`. */
@@ -96,12 +111,12 @@ export class MeshResult {
     return surfaceGeometry(this, options);
   }
 
-  /** Medit `.mesh` bytes (ASCII). */
+  /** Medit `.mesh` bytes (ASCII; `TetrahedraP2`, `TrianglesP2`, `EdgesP2` at order 2). */
   toMedit() {
     return writeFile(this, 'mesh');
   }
 
-  /** VTK `.vtu` bytes (XML, ASCII). */
+  /** VTK `.vtu` bytes (XML, ASCII; cell types 24, 22 and 21 at order 2). */
   toVtu() {
     return writeFile(this, 'vtu');
   }
@@ -118,7 +133,8 @@ export class MeshResult {
 
   /**
    * Gmsh MSH 4.1 bytes: physical groups = subdomain labels (tetrahedra) and patch ids
-   * (triangles), named by `patchNames` and `subdomainNames` (else `patch_ID`, `subdomain_ID`).
+   * (triangles), named by `patchNames` and `subdomainNames` (else `patch_ID`, `subdomain_ID`);
+   * at order 2, 10-node tetrahedra (type 11), 6-node triangles (9) and 3-node lines (8).
    * @param {{ binary?: boolean }} [options] `binary: true` for gmsh's binary variant
    */
   toMsh(options = {}) {

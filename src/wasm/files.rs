@@ -77,14 +77,79 @@ pub fn mesh_file(mesh: JsValue, format: &str, binary: bool) -> Result<js_sys::Ar
         subdomain_names: super::inputs::names_option(&get(&mesh, "subdomainNames"), "mesh.subdomainNames")?,
     };
     crate::io::check_mesh(&m, surface).map_err(|e| JsFailure::new(crate::error::ErrorCode::InvalidInput, format!("meshFile: {e}")))?;
+    // A second-order result (`order: 2`) is written with its edge nodes (not OFF and STL,
+    // which have no such elements: their corners only).
+    let q = match get(&mesh, "order") {
+        v if v.is_undefined() || v.as_f64() == Some(1.0) => None,
+        v if v.as_f64() == Some(2.0) => {
+            if surface {
+                None
+            } else {
+                Some(order2_of(&mesh, &m)?)
+            }
+        }
+        v => return Err(JsFailure::new(crate::error::ErrorCode::InvalidInput, format!("mesh.order must be 1 or 2, got {}", super::js::shown(&v)))),
+    };
     let mut out = JsChunks(js_sys::Array::new());
-    let r = match format {
-        "mesh" => medit::write_medit(&mut out, &m),
-        "vtu" => vtu::write_vtu(&mut out, &m),
-        "msh" => msh::write_msh(&mut out, &m, binary),
-        "off" => off::write_off(&mut out, &m),
+    let r = match (format, &q) {
+        ("mesh", Some(q)) => medit::write_medit_order2(&mut out, &m, q),
+        ("vtu", Some(q)) => vtu::write_vtu_order2(&mut out, &m, q),
+        ("msh", Some(q)) => msh::write_msh_order2(&mut out, &m, q, binary),
+        ("mesh", None) => medit::write_medit(&mut out, &m),
+        ("vtu", None) => vtu::write_vtu(&mut out, &m),
+        ("msh", None) => msh::write_msh(&mut out, &m, binary),
+        ("off", _) => off::write_off(&mut out, &m),
         _ => off::write_stl(&mut out, &m),
     };
     r.map_err(|e| JsFailure::new(crate::error::ErrorCode::Internal, e.to_string()))?;
     Ok(out.0)
+}
+
+/// The second-order nodes and elements of a result with `order: 2` (`edgeNodes`,
+/// `tetrahedra10`, `triangles6`, `lines3`), checked against its first-order arrays `m`: the
+/// strides and counts, the corners equal to `m`'s elements, every index a node. The edge
+/// nodes' dimensions are found again as [`crate::elevate::elevate`] sets them: 1 for the
+/// nodes of `lines3`, 2 of `triangles6`, else 3.
+fn order2_of(mesh: &JsValue, m: &Mesh) -> Result<crate::elevate::Order2, JsFailure> {
+    let bad = |msg: String| JsFailure::new(crate::error::ErrorCode::InvalidInput, format!("meshFile: {msg}"));
+    let f64s = |v: &JsValue| v.dyn_ref::<js_sys::Float64Array>().map(|a| a.to_vec());
+    let u32s = |v: &JsValue| v.dyn_ref::<js_sys::Uint32Array>().map(|a| a.to_vec());
+    let edge_nodes = array_of(mesh, "edgeNodes", true, f64s)?;
+    let tetrahedra10 = array_of(mesh, "tetrahedra10", true, u32s)?;
+    let triangles6 = array_of(mesh, "triangles6", true, u32s)?;
+    let lines3 = if m.feature_edges.is_empty() && get(mesh, "lines3").is_undefined() { Vec::new() } else { array_of(mesh, "lines3", true, u32s)? };
+    if edge_nodes.len() % 3 != 0 {
+        return Err(bad(format!("edgeNodes: {} values, not a multiple of 3 (stride 3)", edge_nodes.len())));
+    }
+    let nv = m.num_vertices();
+    let n = nv + edge_nodes.len() / 3;
+    for (name, a, k, corners, of, first) in [
+        ("tetrahedra10", &tetrahedra10, 10, 4, "tetrahedra", &m.tetrahedra),
+        ("triangles6", &triangles6, 6, 3, "triangles", &m.triangles),
+        ("lines3", &lines3, 3, 2, "featureEdges", &m.feature_edges),
+    ] {
+        let count = first.len() / corners;
+        if a.len() != k * count {
+            return Err(bad(format!("{name}: {} values for {count} {of} ({k} each)", a.len())));
+        }
+        for (i, (e, c)) in a.chunks_exact(k).zip(first.chunks_exact(corners)).enumerate() {
+            if e[..corners] != *c {
+                return Err(bad(format!("{name}[{}..{}] does not start with the corners of {of}[{}..{}]", k * i, k * i + corners, corners * i, corners * i + corners)));
+            }
+            if let Some(j) = e[corners..].iter().position(|&v| (v as usize) < nv || v as usize >= n) {
+                let v = e[corners + j];
+                return Err(bad(format!("{name}[{}] = {v} is not an edge node (those are {nv}..{n})", k * i + corners + j)));
+            }
+        }
+    }
+    let mut edge_dimensions = vec![3u8; n - nv];
+    for t in triangles6.chunks_exact(6) {
+        for &v in &t[3..] {
+            edge_dimensions[v as usize - nv] = 2;
+        }
+    }
+    for l in lines3.chunks_exact(3) {
+        edge_dimensions[l[2] as usize - nv] = 1;
+    }
+    Ok(crate::elevate::Order2 { edge_nodes, edge_dimensions, tetrahedra10, triangles6, lines3, ..Default::default() })
 }

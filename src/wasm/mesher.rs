@@ -73,8 +73,9 @@ impl WasmMesher {
         check_keys(
             &options,
             "options",
-            &["domain", "criteria", "seed", "surfaceOnly", "maxVertices", "timeLimit", "maxMemoryMb", "relativeErrorBound", "features", "manifold", "optimize"],
+            &["domain", "criteria", "seed", "surfaceOnly", "maxVertices", "timeLimit", "maxMemoryMb", "relativeErrorBound", "features", "manifold", "optimize", "order"],
         )?;
+        let order = order_option(&get(&options, "order"))?;
         // A loaded domain (`{ loaded: id }`, see `loaded`) comes with its features.
         let mut loaded = loaded::run_domain(&options)?;
         let loaded_s = loaded.as_ref().map(|l| l.domain_s);
@@ -188,6 +189,7 @@ impl WasmMesher {
         let mut pipeline = Pipeline::new(domain, criteria, options, optimize_options).map_err(pipeline_error)?;
         // Initialization runs in slices of INIT_SLICE_S: a step returns to JavaScript then.
         pipeline.set_init_slice(Some(INIT_SLICE_S));
+        pipeline.set_order(order);
         Ok(WasmMesher { pipeline, mesh: None, polylines, domain_s, sizing_failure, failed: None, domain_warnings, names })
     }
 
@@ -354,6 +356,47 @@ impl WasmMesher {
         self.mesh().edge_labels.clone()
     }
 
+    /// The element order of the result: 2 once the elevation stage ran (`order: 2` and a
+    /// complete run), else 1 (a run stopped by a budget keeps its first-order mesh).
+    pub fn order(&self) -> u8 {
+        if self.pipeline.order2().is_some() {
+            2
+        } else {
+            1
+        }
+    }
+
+    /// The second-order nodes added to the vertices (numbered after them), stride 3; empty
+    /// at order 1.
+    #[wasm_bindgen(js_name = edgeNodes)]
+    pub fn edge_nodes(&self) -> js_sys::Float64Array {
+        js_sys::Float64Array::from(self.pipeline.order2().map_or(&[][..], |q| &q.edge_nodes[..]))
+    }
+
+    /// 10-node tetrahedra (Gmsh node order: corners, then the nodes of edges 01 12 02 03 23
+    /// 13), stride 10, in the order of `tetrahedra`; empty at order 1.
+    pub fn tetrahedra10(&self) -> js_sys::Uint32Array {
+        js_sys::Uint32Array::from(self.pipeline.order2().map_or(&[][..], |q| &q.tetrahedra10[..]))
+    }
+
+    /// 6-node triangles (corners, then the nodes of edges 01 12 20), stride 6, in the order of
+    /// `triangles`; empty at order 1.
+    pub fn triangles6(&self) -> js_sys::Uint32Array {
+        js_sys::Uint32Array::from(self.pipeline.order2().map_or(&[][..], |q| &q.triangles6[..]))
+    }
+
+    /// 3-node lines of the feature edges (ends, then the edge node), stride 3, in the order of
+    /// `featureEdges`; empty at order 1.
+    pub fn lines3(&self) -> js_sys::Uint32Array {
+        js_sys::Uint32Array::from(self.pipeline.order2().map_or(&[][..], |q| &q.lines3[..]))
+    }
+
+    /// Boundary and feature edges the elevation left straight (0 at order 1).
+    #[wasm_bindgen(js_name = straightEdges)]
+    pub fn straight_edges(&self) -> u32 {
+        self.pipeline.order2().map_or(0, |q| q.straight_edges as u32)
+    }
+
     /// Statistics with the CLI's `--stats` keys in camelCase (`wasmMemoryMb` in place of
     /// RSS).
     pub fn stats(&mut self) -> JsValue {
@@ -366,6 +409,8 @@ impl WasmMesher {
         let volume_mismatch = self.pipeline.has_warning(WarningKind::VolumeMismatch);
         let delaunay = self.pipeline.is_delaunay();
         let patch_names = self.names.0.clone();
+        let elevated = self.pipeline.order2().map(|q| (q.num_edge_nodes(), q.straight_edges));
+        let elevate_s = self.pipeline.elevate_seconds();
         let m: &Mesh = self.mesh();
         let q = m.quality();
         let o = Object::new();
@@ -385,6 +430,13 @@ impl WasmMesher {
         }
         Object::assign(&o, &stage_stats);
         Object::assign(&ts, &stage_times);
+        // As the CLI's `--order 2` keys (order, edge_nodes, straight_edges, elevate_s).
+        set(&o, "order", if elevated.is_some() { 2.0 } else { 1.0 });
+        if let Some((nodes, straight)) = elevated {
+            set(&o, "edgeNodes", nodes as f64);
+            set(&o, "straightEdges", straight as f64);
+            set(&ts, "elevate", elevate_s);
+        }
         set(&o, "timeS", ts);
         let refine = t.init + t.surface + t.cell_scan + t.volume;
         set(&o, "refineS", refine);
@@ -413,16 +465,28 @@ impl WasmMesher {
         o.into()
     }
 
-    /// The mesh as Medit `.mesh` bytes.
-    #[wasm_bindgen(js_name = toMedit)]
-    pub fn to_medit(&mut self) -> Vec<u8> {
-        to_bytes(|w| crate::io::medit::write_medit(w, self.mesh()))
+    /// The mesh and its second-order nodes, if the elevation stage ran.
+    fn mesh_and_order2(&mut self) -> (&Mesh, Option<&crate::elevate::Order2>) {
+        let pipeline = &self.pipeline;
+        (self.mesh.get_or_insert_with(|| pipeline.mesh()), pipeline.order2())
     }
 
-    /// The mesh as `.vtu` bytes.
+    /// The mesh as Medit `.mesh` bytes (`TetrahedraP2`, `TrianglesP2` at order 2).
+    #[wasm_bindgen(js_name = toMedit)]
+    pub fn to_medit(&mut self) -> Vec<u8> {
+        match self.mesh_and_order2() {
+            (m, Some(q)) => to_bytes(|w| crate::io::medit::write_medit_order2(w, m, q)),
+            (m, None) => to_bytes(|w| crate::io::medit::write_medit(w, m)),
+        }
+    }
+
+    /// The mesh as `.vtu` bytes (VTK types 24 and 22 at order 2).
     #[wasm_bindgen(js_name = toVtu)]
     pub fn to_vtu(&mut self) -> Vec<u8> {
-        to_bytes(|w| crate::io::vtu::write_vtu(w, self.mesh()))
+        match self.mesh_and_order2() {
+            (m, Some(q)) => to_bytes(|w| crate::io::vtu::write_vtu_order2(w, m, q)),
+            (m, None) => to_bytes(|w| crate::io::vtu::write_vtu(w, m)),
+        }
     }
 
     /// The surface as `.off` bytes.
@@ -437,10 +501,28 @@ impl WasmMesher {
         to_bytes(|w| crate::io::off::write_stl(w, self.mesh()))
     }
 
-    /// The mesh as Gmsh MSH 4.1 bytes (`binary`: the binary variant).
+    /// The mesh as Gmsh MSH 4.1 bytes (`binary`: the binary variant; types 11, 9 and 8 at
+    /// order 2).
     #[wasm_bindgen(js_name = toMsh)]
     pub fn to_msh(&mut self, binary: bool) -> Vec<u8> {
-        to_bytes(|w| crate::io::msh::write_msh(w, self.mesh(), binary))
+        match self.mesh_and_order2() {
+            (m, Some(q)) => to_bytes(|w| crate::io::msh::write_msh_order2(w, m, q, binary)),
+            (m, None) => to_bytes(|w| crate::io::msh::write_msh(w, m, binary)),
+        }
+    }
+}
+
+/// The `order` option: 1 (the default) or 2.
+fn order_option(v: &JsValue) -> Result<u8, JsFailure> {
+    if v.is_undefined() {
+        return Ok(1);
+    }
+    match v.as_f64() {
+        Some(x) if x == 1.0 || x == 2.0 => Ok(x as u8),
+        _ => Err(JsFailure::option(format!(
+            "options.order must be 1 or 2 (2: 10-node tetrahedra and 6-node triangles, their edge nodes on the surface), got {}",
+            super::js::shown(v)
+        ))),
     }
 }
 

@@ -42,6 +42,10 @@ pub(crate) struct OptionsJs {
     #[serde(default)]
     #[allow(dead_code)]
     optimize: serde::de::IgnoredAny,
+    /// Read separately (1 or 2, see `mesher::order_option`).
+    #[serde(default)]
+    #[allow(dead_code)]
+    order: serde::de::IgnoredAny,
 }
 
 /// The default of `maxMemoryMb`: under the 4 GiB (4096 MiB) of wasm32 memory, with room for

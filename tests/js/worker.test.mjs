@@ -44,8 +44,9 @@ test('the transfer list holds every array buffer, and posting detaches them', as
   const data = { ...r };
   const list = transferListOf(data);
   // positions, vertexDimensions, tetrahedra, tetrahedronLabels, triangles,
-  // triangleSubdomains, triangleLabels, featureEdges, edgeLabels.
-  assert.equal(list.length, 9);
+  // triangleSubdomains, triangleLabels, featureEdges, edgeLabels, and the second-order
+  // edgeNodes, tetrahedra10, triangles6, lines3 (empty at order 1).
+  assert.equal(list.length, 13);
   const { port1, port2 } = new MessageChannel();
   const received = new Promise((ok) => port2.once('message', ok));
   port1.postMessage({ data }, list);

@@ -132,6 +132,14 @@ async function main(): Promise<void> {
   const handle: DomainHandle = await m.load({ surface: bytes, name: 'part.off' }, { features: { angle: 50 }, relativeErrorBound: 1e-4 });
   const again = await m.mesh({ domain: handle, criteria: { facetSize: coded[0], cellSize: coded[2] } });
   console.log(handle.id, handle.timeS.domain, handle.warnings.length, handle.polylines, handle.disposed, again.stats.timeS.domain);
+  // Second-order elements: the edge nodes, 10-node tetrahedra and 6-node triangles.
+  const q: MeshResult = await m.mesh({ domain: { implicit: 'sphere' }, order: 2 });
+  const order: 1 | 2 = q.order;
+  const nodes: Float64Array<ArrayBuffer> = q.edgeNodes;
+  const t10: Uint32Array<ArrayBuffer> = q.tetrahedra10;
+  const t6: Uint32Array<ArrayBuffer> = q.triangles6;
+  const l3: Uint32Array<ArrayBuffer> = q.lines3;
+  console.log(order, nodes.length, t10.length, t6.length, l3.length, q.stats.order, q.stats.straightEdges, q.stats.edgeNodes, q.stats.timeS.elevate, q.toMsh());
   handle.dispose();
   m.terminate();
   console.log(await version(), await implicitShapes(), ERROR_CODES.length);
