@@ -67,7 +67,7 @@ function installForm() {
       updateUrl();
     });
   }
-  for (const input of [el.surfaceOnly, el.seed, el.maxVertices, el.timeLimit, el.optimizeTimeLimit, el.featureAngle, ...Object.values(el.stages)]) input.addEventListener('input', updateUrl);
+  for (const input of [el.surfaceOnly, el.order2, el.seed, el.maxVertices, el.timeLimit, el.optimizeTimeLimit, el.featureAngle, ...Object.values(el.stages)]) input.addEventListener('input', updateUrl);
   el.features.addEventListener('input', () => {
     updateFeaturesUi();
     updateUrl();

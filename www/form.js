@@ -65,7 +65,7 @@ export function readForm() {
   const optimize = Object.fromEntries(S.STAGES.map(([stage]) => [stage, el.stages[stage].checked]));
   const optimizeTimeLimit = readNumber(el.optimizeTimeLimit, problems);
   if (optimizeTimeLimit !== null && !(optimizeTimeLimit > 0)) problems.push('the time per optimization stage must be a positive number of seconds');
-  const settings = { domain, criteria, features, surfaceOnly: el.surfaceOnly.checked, seed: seed || 0, maxVertices, timeLimit, optimize, optimizeTimeLimit };
+  const settings = { domain, criteria, features, surfaceOnly: el.surfaceOnly.checked, order: el.order2.checked ? 2 : 1, seed: seed || 0, maxVertices, timeLimit, optimize, optimizeTimeLimit };
   return { settings, problems };
 }
 
@@ -83,6 +83,9 @@ export function writeForm(settings) {
   writeCriteria(settings.criteria);
   setFeatures(settings.features);
   el.surfaceOnly.checked = settings.surfaceOnly;
+  el.order2.checked = settings.order === 2;
+  // A link with second order shows its toggle.
+  if (settings.order === 2) el.order2.closest('details').open = true;
   for (const [stage, on] of S.STAGES) el.stages[stage].checked = settings.optimize ? settings.optimize[stage] : on;
   el.seed.value = String(settings.seed || 0);
   el.maxVertices.value = settings.maxVertices ? String(settings.maxVertices) : '';

@@ -6,6 +6,7 @@
 import { BudgetExceededError } from 'delmesh';
 import * as S from './settings.js';
 import { histogramSvg } from './histogram.js';
+import { secondOrderView } from './order2.js';
 import { $, addWarning, clearError, clearResult, clearWarnings, el, fail, fmt, messageOf, page, setState } from './state.js';
 import { checkSourceNow, readFileOptions, readForm, updateStartButton, updateUrl } from './form.js';
 
@@ -197,11 +198,12 @@ async function showResult(r, run) {
   el.progress.dataset.vertices = String(s.vertices);
   el.progress.dataset.cells = String(s.cells);
   if (page.viewer) {
-    page.viewer.setMesh(r, { fit: !run.fitted, quality: true });
+    // Second order: the boundary triangles drawn through their edge nodes (www/order2.js).
+    page.viewer.setMesh(secondOrderView(r), { fit: !run.fitted, quality: true });
     el.viewerMessage.textContent = r.triangles.length === 0 && r.tetrahedra.length === 0 ? 'The mesh is empty.' : '';
     await page.viewer.drawn();
   }
-  showStats(s);
+  showStats(s, r);
 }
 
 const deg = (v) => (v === null ? '—' : `${v.toFixed(2)}°`);
@@ -225,6 +227,9 @@ const STAT_ROWS = [
   ['totalS', 'Total time', (v) => `${v.toFixed(3)} s`, 'reading the domain, refinement and optimization'],
   ['verticesPerS', 'Vertices per second', (v) => fmt(Math.round(v))],
   ['wasmMemoryMb', 'WebAssembly memory', (v) => `${v.toFixed(1)} MiB`],
+  ['order', 'Element order', (v) => (v === 2 ? '2 (10-node tetrahedra, 6-node triangles)' : '1'), 'order: 2 adds a node on every edge, on the surface for boundary edges'],
+  ['edgeNodes', 'Edge nodes', fmt, 'order 2: the nodes added on the edges (edgeNodes)'],
+  ['straightEdges', 'Straight boundary edges', fmt, 'order 2: boundary and feature edges left straight (curved, they would invert an element)'],
   ['complete', 'Complete', (v) => (v ? 'yes' : 'no (partial mesh)'), 'false when a budget stopped the run'],
 ];
 
@@ -241,17 +246,27 @@ function statLabel(label, key, tip) {
 
 const FEATURE_STATS = ['corners', 'featureEdges', 'polylines'];
 
-function showStats(s) {
+function showStats(s, r) {
   const rows = [];
   const features = FEATURE_STATS.some((k) => s[k] > 0);
   for (const [key, label, show, tip] of STAT_ROWS) {
-    if (!(key in s) || (!features && FEATURE_STATS.includes(key))) continue;
+    if (!(key in s) || (!features && FEATURE_STATS.includes(key)) || (key === 'order' && s.order !== 2)) continue;
     const dd = document.createElement('dd');
     dd.dataset.stat = key;
     dd.dataset.value = String(s[key]);
     dd.textContent = show(s[key]);
     if (tip) dd.title = tip;
     rows.push(statLabel(label, key, tip), dd);
+  }
+  // The input's face names (surface.patchNames, OBJ groups, STL solids): per patch id.
+  const names = r && r.patchNames ? r.patchNames : {};
+  if (Object.keys(names).length > 0 && Array.isArray(s.patches)) {
+    const dd = document.createElement('dd');
+    dd.dataset.stat = 'patches';
+    dd.dataset.value = String(s.patches.length);
+    dd.dataset.names = JSON.stringify(s.patches.map((p) => p.name));
+    dd.textContent = s.patches.map((p) => `${p.name ?? `patch ${p.id}`} (${p.id}): ${fmt(p.triangles)}`).join(', ');
+    rows.push(statLabel('Patches', 'patchNames', 'the named faces of the input and their triangles in the mesh (patch id in brackets)'), dd);
   }
   if (s.timeS) {
     const dd = document.createElement('dd');

@@ -138,6 +138,7 @@ export function defaultSettings() {
     criteria: defaultCriteria(domainRadius(domain)),
     features: null,
     surfaceOnly: false,
+    order: 1,
     seed: 0,
     maxVertices: null,
     timeLimit: null,
@@ -197,7 +198,7 @@ function parseFeatures(params, problems) {
 
 /**
  * Settings from a URL query (`location.search`): `implicit` or `source` (+ `boundingRadius`),
- * the criteria, `features`, `surfaceOnly`, `seed`, `maxVertices`, `timeLimit`, the
+ * the criteria, `features`, `surfaceOnly`, `order` (1 or 2), `seed`, `maxVertices`, `timeLimit`, the
  * optimization stages `lloyd`, `odt`, `perturb`, `exude` (flags; absent: the default), the
  * seconds per optimization stage `optimizeTimeLimit`, and `run`. A criterion given as `none`
  * (or empty, as older links wrote it) is not used; one not given gets its default (`edgeSize`:
@@ -229,6 +230,11 @@ export function fromQuery(search, shapes) {
   if (features !== undefined) settings.features = features;
   const so = parseFlag(params, 'surfaceOnly', problems);
   if (so !== undefined) settings.surfaceOnly = so;
+  const order = params.get('order');
+  if (order !== null) {
+    if (order.trim() === '1' || order.trim() === '2') settings.order = Number(order.trim());
+    else problems.push(`the link's order=${order} is not 1 or 2: ignored`);
+  }
   const seed = parseNumber(params, 'seed', problems, { integer: true });
   if (seed !== undefined) settings.seed = seed ?? 0;
   const mv = parseNumber(params, 'maxVertices', problems, { integer: true, positive: true });
@@ -267,6 +273,7 @@ export function toQuery(settings, { run = false } = {}) {
   }
   if (typeof settings.features === 'number') p.set('features', settings.features === FEATURE_ANGLE ? '' : String(settings.features));
   if (settings.surfaceOnly) p.set('surfaceOnly', '');
+  if (settings.order === 2) p.set('order', '2');
   if (settings.seed) p.set('seed', String(settings.seed));
   if (settings.maxVertices) p.set('maxVertices', String(settings.maxVertices));
   if (settings.timeLimit) p.set('timeLimit', String(settings.timeLimit));
@@ -350,6 +357,7 @@ export function meshOptions(settings, file) {
   const o = { domain, criteria, seed: settings.seed || 0 };
   if (features) o.features = settings.features === FEATURE_ANGLE ? true : { angle: settings.features };
   if (settings.surfaceOnly) o.surfaceOnly = true;
+  if (settings.order === 2) o.order = 2;
   if (settings.maxVertices) o.maxVertices = settings.maxVertices;
   if (settings.timeLimit) o.timeLimit = settings.timeLimit;
   if (settings.optimize) {

@@ -20,6 +20,7 @@ export const el = {
   featureAngle: $('featureAngle'),
   featuresRow: $('features-row'),
   surfaceOnly: $('surfaceOnly'),
+  order2: $('order2'),
   /** The optimization stages' checkboxes, by stage. */
   stages: Object.fromEntries(S.STAGES.map(([stage]) => [stage, $(`opt-${stage}`)])),
   seed: $('seed'),

@@ -11,7 +11,9 @@
 // size in the URL); a cancel during optimization that keeps the mesh (statistics, downloads,
 // the .msh read back by meshio); after a cancel in refinement, the progress line and the
 // viewer agree; every frame draws the whole surface; the progress `fraction` runs from 0 to 1;
-// a time per optimization stage. With DEMO_SCREENSHOT=1 the gallery test writes docs/demo.png.
+// a time per optimization stage; second order (`order=2`: 4 drawn triangles per 6-node
+// triangle, a tetra10 .msh) and an OBJ's group names in the statistics. With
+// DEMO_SCREENSHOT=1 the gallery test writes docs/demo.png.
 // Chromium renders with SwiftShader (no GPU), as in CI.
 //
 // Run by `bash scripts/test.sh demo` (node --test tests/browser/demo.spec.mjs). Not named
@@ -987,4 +989,54 @@ test('the URL holds sharp features and the edge size: features=45 and edgeSize r
   assert.match(warnings, /edgeSize=-1 is not a positive number/);
   await p4.close();
   assertNoPageErrors();
+});
+
+test('second order and patch names: order=2 from the URL meshes with order: 2, draws 4 triangles per 6-node triangle, downloads tetra10; an OBJ\'s groups are named in the statistics', async () => {
+  const page = await open('?implicit=sphere&facetSize=0.3&cellSize=0.3&order=2&run', ['done', 'error']);
+  assert.equal(await state(page), 'done', await errorText(page));
+  assert.equal(await page.isChecked('#order2'), true, 'the toggle follows the URL');
+  const s = await stats(page);
+  assert.equal(s.order, 2, JSON.stringify(s));
+  assert.ok(s.edgeNodes > 0 && s.straightEdges >= 0, JSON.stringify(s));
+  const view = await page.evaluate(() => {
+    const d = window.__delmeshDemo;
+    return { counts: d.viewer.counts, nv: d.result.positions.length / 3, ne: d.result.edgeNodes.length / 3, nt: d.result.triangles.length / 3 };
+  });
+  assert.equal(view.counts.triangles, 4 * view.nt, 'each 6-node triangle drawn as 4');
+  assert.equal(view.counts.vertices, view.nv + view.ne, 'the edge nodes are drawn');
+  assert.equal(view.nt, s.boundaryFacets);
+  await assertDrawn(page, 'the second-order sphere');
+  await page.screenshot({ path: join(SHOTS, 'sphere-order2.png') });
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('[data-download=msh]')]);
+  const py = 'import sys, json, meshio\nm = meshio.read(sys.argv[1], file_format="gmsh")\n' +
+    'print(json.dumps({c.type: len(c.data) for c in m.cells}))';
+  const r = spawnSync('python3', ['-c', py, await dl.path()], { encoding: 'utf8' });
+  assert.equal(r.status, 0, r.stderr);
+  const cells = JSON.parse(r.stdout);
+  assert.equal(cells.tetra10, s.cells, `the .msh has 10-node tetrahedra: ${r.stdout}`);
+  assert.equal(cells.triangle6, s.boundaryFacets, r.stdout);
+  // Off again: the URL loses order, the next run is first order.
+  await page.uncheck('#order2');
+  assert.doesNotMatch(await page.evaluate(() => location.search), /order=/);
+  await page.click('[data-testid=start]');
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  assert.equal((await stats(page)).order, undefined, 'no order row at order 1');
+
+  // A cube whose faces are OBJ groups: the names are in the statistics.
+  const v = [];
+  for (const z of [0, 1]) for (const y of [0, 1]) for (const x of [0, 1]) v.push(`v ${x} ${y} ${z}`);
+  const quads = { bottom: [[1, 3, 4, 2]], top: [[5, 6, 8, 7]], walls: [[1, 2, 6, 5], [2, 4, 8, 6], [4, 3, 7, 8], [3, 1, 5, 7]] };
+  const lines = [...v];
+  for (const [name, qs] of Object.entries(quads)) {
+    lines.push(`g ${name}`);
+    for (const [a, b, c, d] of qs) lines.push(`f ${a} ${b} ${c}`, `f ${a} ${c} ${d}`);
+  }
+  await page.selectOption('#domain-kind', 'file');
+  await page.setInputFiles('#file', { name: 'cube.obj', mimeType: 'text/plain', buffer: Buffer.from(lines.join('\n') + '\n') });
+  assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
+  const names = JSON.parse(await page.getAttribute('[data-stat=patches]', 'data-names'));
+  assert.deepEqual(names, ['bottom', 'top', 'walls']);
+  assert.match(await page.textContent('[data-stat=patches]'), /bottom \(1\): \d+.*top \(2\): \d+.*walls \(3\): \d+/);
+  assertNoPageErrors();
+  await page.close();
 });
