@@ -130,6 +130,7 @@ function checkAgainstNative(r, opts, what) {
   assert.ok(Buffer.from(r.toMedit()).equals(bytes), `${what}: toMedit() differs from the CLI's --order 2 .mesh`);
   const msh = native(opts, '.msh').bytes;
   assert.ok(Buffer.from(r.toMsh()).equals(msh), `${what}: toMsh() differs from the CLI's --order 2 .msh`);
+  assert.ok(Buffer.from(r.toVtu()).equals(native(opts, '.vtu').bytes), `${what}: toVtu() differs from the CLI's --order 2 .vtu`);
   // Rebuilt from its arrays (a stored result), the same file.
   const again = new MeshResult({ ...r });
   assert.ok(Buffer.from(again.toMsh()).equals(msh), `${what}: a MeshResult rebuilt from the arrays writes another MSH`);
@@ -199,6 +200,12 @@ test('order 2 in a worker: the same arrays as in the calling thread, transferred
       assert.equal(w[k].byteLength, w[k].buffer.byteLength, `${k} is a view into a larger buffer`);
     }
     assert.ok(Buffer.from(w.toMsh()).equals(Buffer.from(here.toMsh())));
+    // A loaded domain meshes at order 2 the same.
+    const h = await m.load(SPHERE.domain);
+    const l = await m.mesh({ ...SPHERE, domain: h, order: 2 });
+    h.dispose();
+    assert.equal(l.order, 2);
+    assert.ok(bytesOf(l.tetrahedra10).equals(bytesOf(here.tetrahedra10)) && bytesOf(l.edgeNodes).equals(bytesOf(here.edgeNodes)), 'a loaded domain at order 2');
     // Bad values are refused in the worker too.
     const e = await rejection(m.mesh({ ...SPHERE, order: 3 }));
     assert.equal(e.code, 'INVALID_OPTION');
