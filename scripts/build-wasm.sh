@@ -24,10 +24,11 @@ WASM_OPT=target/tools/binaryen/node_modules/binaryen/bin/wasm-opt
 [ -x "$WASM_OPT" ] || { echo "build-wasm: $WASM_OPT not found: run bash scripts/setup.sh --for main" >&2; exit 1; }
 "$WASM_OPT" -O3 --enable-reference-types --enable-bulk-memory --enable-simd --enable-nontrapping-float-to-int \
     --enable-sign-ext --enable-mutable-globals --enable-multivalue pkg/delmesh_bg.wasm -o pkg/delmesh_bg.wasm
-# The size check: gzip -9 of the module, against a ratchet (the size reached, plus a margin):
-# a change that makes it grow past that fails the build. The goal is 300 KB (issue: a smaller
-# wasm); lower WASM_GZIP_LIMIT as the module shrinks.
-WASM_GZIP_LIMIT=${WASM_GZIP_LIMIT:-__LIMIT__}
+# The size check: gzip -9 of the module against a ratchet, the size reached (552,717 bytes
+# on 2026-12-24) plus 3%: a change that makes it grow past that fails the build. The goal
+# is 300 KB (350 KB as the hard limit): lower WASM_GZIP_LIMIT as the module shrinks
+# (benches/README.md, "wasm size", says what it is made of).
+WASM_GZIP_LIMIT=${WASM_GZIP_LIMIT:-570000}
 raw=$(wc -c <pkg/delmesh_bg.wasm)
 gz=$(gzip -9 -c pkg/delmesh_bg.wasm | wc -c)
 echo "build-wasm: pkg/delmesh_bg.wasm $raw bytes, $gz gzipped (gzip -9; limit $WASM_GZIP_LIMIT)"
