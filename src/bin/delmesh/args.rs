@@ -290,7 +290,17 @@ fn edge_size_polylines(f: &mut Flags, edge_size: Option<f64>) -> Result<Vec<(i32
 ///
 /// # Errors
 /// A [`UsageError`] naming the flag.
-pub(crate) fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
+pub(crate) fn mesh_args(f: Flags) -> Result<MeshArgs, UsageError> {
+    let a = parse_mesh_flags(f)?;
+    check_bounds(&a)?;
+    check_output(&a)?;
+    check_domain(&a)?;
+    Ok(a)
+}
+
+/// Reads every flag of `delmesh mesh` (values parsed, unknown flags refused); the checks
+/// across flags are in [`check_bounds`], [`check_output`] and [`check_domain`].
+fn parse_mesh_flags(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let implicit = f.value("--implicit")?;
     let inputs = f.values("--input")?;
     let image = f.value("--image")?;
@@ -338,79 +348,6 @@ pub(crate) fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
     let stats = f.switch("--stats")?;
     let optimize = optimize_options(&mut f, seed)?;
     f.finish()?;
-    if let Err(e) = optimize.check_bounded(time_limit) {
-        let stage = e.stage().name();
-        return Err(UsageError(format!(
-            "--{stage} with --convergence 0 and no --max-iterations, --optimize-time-limit or --time-limit never stops \
-             (the moves never fall below 0): give one of them, or a positive --convergence (default 0.02)"
-        )));
-    }
-    if let Some(e) = reb {
-        let min = delmesh::domain::labeled::MIN_RELATIVE_ERROR;
-        if !(min..1.0).contains(&e) {
-            return Err(UsageError(format!(
-                "--relative-error-bound {e:e} is out of range: give a value in [{min:e}, 1) (finer than doubles \
-                 resolve, bisection could not reach it; the default is 1e-3)"
-            )));
-        }
-    }
-    if let Some(r) = rer {
-        let min = delmesh::criteria::MIN_RADIUS_EDGE_RATIO;
-        if r < min {
-            return Err(UsageError(format!(
-                "--cell-radius-edge-ratio {r} is impossible: no tetrahedron has a ratio below the regular \
-                 tetrahedron's {min:.4} (sqrt(6)/4); give 2 or more (termination is guaranteed from 2)"
-            )));
-        }
-    }
-    if let Some(a) = facet_angle {
-        if !(a.is_finite() && a > 0.0 && a < 90.0) {
-            return Err(UsageError(format!("--facet-angle must be in (0, 90) degrees, got {a}")));
-        }
-    }
-    if let Some(o) = &out {
-        let ok = [".mesh", ".vtu", ".off", ".stl", ".msh"].iter().any(|e| o.ends_with(e));
-        if !ok {
-            return Err(UsageError(format!("--out {o}: the extension must be .mesh, .vtu, .off, .stl or .msh")));
-        }
-    }
-    if msh_binary && !out.as_deref().is_some_and(|o| o.ends_with(".msh")) {
-        return Err(UsageError("--msh-binary applies to --out FILE.msh".into()));
-    }
-    if !(1..=2).contains(&order) {
-        return Err(UsageError(format!("--order expects 1 or 2, got {order}")));
-    }
-    if order == 2 && !out.as_deref().is_some_and(|o| [".mesh", ".vtu", ".msh"].iter().any(|e| o.ends_with(e))) {
-        return Err(UsageError("--order 2 applies to --out FILE.msh, FILE.vtu or FILE.mesh".into()));
-    }
-    if let Some(w) = weld {
-        if !(w.is_finite() && w >= 0.0) {
-            return Err(UsageError(format!("--weld must be a non-negative length, got {w}")));
-        }
-    }
-    let image_only = iso.is_some() || inside.is_some() || interpolation.is_some();
-    if image_only && image.is_none() {
-        return Err(UsageError("--iso, --inside and --label-interpolation apply to --image".into()));
-    }
-    if (accept_defects || weld.is_some()) && inputs.is_empty() {
-        return Err(UsageError("--accept-defects and --weld apply to --input".into()));
-    }
-    let given = implicit.is_some() as u8 + (!inputs.is_empty()) as u8 + image.is_some() as u8;
-    if given == 0 {
-        return Err(UsageError("give a domain: --implicit NAME, --input FILE or --image FILE".into()));
-    }
-    if given > 1 {
-        return Err(UsageError("give only one kind of domain: --implicit, --input or --image".into()));
-    }
-    for spec in &inputs {
-        let (_, labels) = parse_input_spec(spec)?;
-        if labels.is_none() && inputs.len() > 1 {
-            return Err(UsageError(format!(
-                "--input {spec}: with several surfaces give each the subdomains on its two sides, \
-                 FILE:INSIDE,OUTSIDE (e.g. --input outer.off:1,0 --input inner.off:2,1)"
-            )));
-        }
-    }
     Ok(MeshArgs {
         implicit,
         inputs,
@@ -447,4 +384,97 @@ pub(crate) fn mesh_args(mut f: Flags) -> Result<MeshArgs, UsageError> {
         stats,
         optimize,
     })
+}
+
+/// Checks the ranges of the criteria, the bisection bound and the optimizers' stop.
+fn check_bounds(a: &MeshArgs) -> Result<(), UsageError> {
+    let &MeshArgs { facet_angle, rer, time_limit, reb, ref optimize, .. } = a;
+    if let Err(e) = optimize.check_bounded(time_limit) {
+        let stage = e.stage().name();
+        return Err(UsageError(format!(
+            "--{stage} with --convergence 0 and no --max-iterations, --optimize-time-limit or --time-limit never stops \
+             (the moves never fall below 0): give one of them, or a positive --convergence (default 0.02)"
+        )));
+    }
+    if let Some(e) = reb {
+        let min = delmesh::domain::labeled::MIN_RELATIVE_ERROR;
+        if !(min..1.0).contains(&e) {
+            return Err(UsageError(format!(
+                "--relative-error-bound {e:e} is out of range: give a value in [{min:e}, 1) (finer than doubles \
+                 resolve, bisection could not reach it; the default is 1e-3)"
+            )));
+        }
+    }
+    if let Some(r) = rer {
+        let min = delmesh::criteria::MIN_RADIUS_EDGE_RATIO;
+        if r < min {
+            return Err(UsageError(format!(
+                "--cell-radius-edge-ratio {r} is impossible: no tetrahedron has a ratio below the regular \
+                 tetrahedron's {min:.4} (sqrt(6)/4); give 2 or more (termination is guaranteed from 2)"
+            )));
+        }
+    }
+    if let Some(a) = facet_angle {
+        if !(a.is_finite() && a > 0.0 && a < 90.0) {
+            return Err(UsageError(format!("--facet-angle must be in (0, 90) degrees, got {a}")));
+        }
+    }
+    Ok(())
+}
+
+/// Checks `--out`'s extension against `--msh-binary` and `--order`.
+fn check_output(a: &MeshArgs) -> Result<(), UsageError> {
+    let &MeshArgs { ref out, msh_binary, order, .. } = a;
+    if let Some(o) = out {
+        let ok = [".mesh", ".vtu", ".off", ".stl", ".msh"].iter().any(|e| o.ends_with(e));
+        if !ok {
+            return Err(UsageError(format!("--out {o}: the extension must be .mesh, .vtu, .off, .stl or .msh")));
+        }
+    }
+    if msh_binary && !out.as_deref().is_some_and(|o| o.ends_with(".msh")) {
+        return Err(UsageError("--msh-binary applies to --out FILE.msh".into()));
+    }
+    if !(1..=2).contains(&order) {
+        return Err(UsageError(format!("--order expects 1 or 2, got {order}")));
+    }
+    if order == 2 && !out.as_deref().is_some_and(|o| [".mesh", ".vtu", ".msh"].iter().any(|e| o.ends_with(e))) {
+        return Err(UsageError("--order 2 applies to --out FILE.msh, FILE.vtu or FILE.mesh".into()));
+    }
+    Ok(())
+}
+
+/// Checks that one kind of domain is given, with only the flags that apply to it.
+fn check_domain(a: &MeshArgs) -> Result<(), UsageError> {
+    let &MeshArgs {
+        ref implicit, ref inputs, ref image, accept_defects, weld, iso, ref inside, ref interpolation, ..
+    } = a;
+    if let Some(w) = weld {
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(UsageError(format!("--weld must be a non-negative length, got {w}")));
+        }
+    }
+    let image_only = iso.is_some() || inside.is_some() || interpolation.is_some();
+    if image_only && image.is_none() {
+        return Err(UsageError("--iso, --inside and --label-interpolation apply to --image".into()));
+    }
+    if (accept_defects || weld.is_some()) && inputs.is_empty() {
+        return Err(UsageError("--accept-defects and --weld apply to --input".into()));
+    }
+    let given = implicit.is_some() as u8 + (!inputs.is_empty()) as u8 + image.is_some() as u8;
+    if given == 0 {
+        return Err(UsageError("give a domain: --implicit NAME, --input FILE or --image FILE".into()));
+    }
+    if given > 1 {
+        return Err(UsageError("give only one kind of domain: --implicit, --input or --image".into()));
+    }
+    for spec in inputs {
+        let (_, labels) = parse_input_spec(spec)?;
+        if labels.is_none() && inputs.len() > 1 {
+            return Err(UsageError(format!(
+                "--input {spec}: with several surfaces give each the subdomains on its two sides, \
+                 FILE:INSIDE,OUTSIDE (e.g. --input outer.off:1,0 --input inner.off:2,1)"
+            )));
+        }
+    }
+    Ok(())
 }
