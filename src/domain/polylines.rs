@@ -57,6 +57,13 @@ fn folds(p: DVec3, a: DVec3, b: DVec3) -> bool {
     u.dot(v) > 0.0 && c < 1e-9
 }
 
+/// A unique segment: its two point ids, and its origin (polyline index, segment number from 1).
+type Seg = (u32, u32, u32, u32);
+
+/// A repeated segment: (polyline, segment) of the repeat, (polyline, segment) of the first
+/// one, and whether it is reversed.
+type Repeat = (u32, u32, u32, u32, bool);
+
 /// Merges repeated segments, chains the pieces and refuses overlaps. The points must be
 /// finite and consecutive points distinct (checked by the caller).
 ///
@@ -64,6 +71,53 @@ fn folds(p: DVec3, a: DVec3, b: DVec3) -> bool {
 /// A [`FeatureError`] naming the two polylines (1-based) and segments that overlap along one
 /// line.
 pub fn clean(polylines: &[Polyline]) -> Result<Cleaned, FeatureError> {
+    let (pos, segs, repeated) = unique_segments(polylines);
+    let g = Graph::new(polylines, pos, segs);
+    g.check_overlaps()?;
+    // Chains: from every unvisited segment in input order, extended backwards and forwards
+    // through points where exactly two segments meet.
+    let mut used = vec![false; g.segs.len()];
+    let mut out = Cleaned::default();
+    let (mut joined, mut chains_joined) = (0usize, 0usize);
+    for s0 in 0..g.segs.len() {
+        if used[s0] {
+            continue;
+        }
+        let (points, bsrc) = g.chain(s0, &mut used);
+        let mut sources: Vec<u32> = Vec::new();
+        for x in bsrc {
+            if sources.last() != Some(&(x + 1)) {
+                sources.push(x + 1);
+            }
+        }
+        let mut distinct = sources.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        if distinct.len() > 1 {
+            joined += distinct.len();
+            chains_joined += 1;
+        }
+        out.polylines.push(Polyline {
+            points: points.iter().map(|&q| g.pos[q as usize]).collect(),
+        });
+        out.sources.push(sources);
+    }
+    if !repeated.is_empty() {
+        out.notes.push(repeated_note(&repeated));
+    }
+    if joined > 0 {
+        out.notes.push(format!(
+            "{joined} polylines meeting end to end were chained into {} curves (a curve goes on where exactly two \
+             pieces meet; the output's polyline ids number the curves)",
+            chains_joined
+        ));
+    }
+    Ok(out)
+}
+
+/// The points by exact position (in order of first appearance), the unique segments in input
+/// order, and the segments given again.
+fn unique_segments(polylines: &[Polyline]) -> (Vec<DVec3>, Vec<Seg>, Vec<Repeat>) {
     // Point ids by exact position, in order of first appearance.
     let mut ids: BTreeMap<[u64; 3], u32> = BTreeMap::new();
     let mut pos: Vec<DVec3> = Vec::new();
@@ -74,9 +128,9 @@ pub fn clean(polylines: &[Polyline]) -> Result<Cleaned, FeatureError> {
         })
     };
     // Unique segments (a, b) with their origin (polyline, segment), in input order.
-    let mut segs: Vec<(u32, u32, u32, u32)> = Vec::new();
+    let mut segs: Vec<Seg> = Vec::new();
     let mut seen: BTreeMap<(u32, u32), usize> = BTreeMap::new();
-    let mut repeated: Vec<(u32, u32, u32, u32, bool)> = Vec::new();
+    let mut repeated: Vec<Repeat> = Vec::new();
     for (i, pl) in polylines.iter().enumerate() {
         let mut prev = id(pl.points[0]);
         for k in 1..pl.points.len() {
@@ -95,36 +149,98 @@ pub fn clean(polylines: &[Polyline]) -> Result<Cleaned, FeatureError> {
             prev = cur;
         }
     }
-    let np = pos.len();
-    // Incidence lists (segment indices) per point.
-    let mut deg = vec![0u32; np + 1];
-    for &(a, b, _, _) in &segs {
-        deg[a as usize] += 1;
-        deg[b as usize] += 1;
+    (pos, segs, repeated)
+}
+
+/// The note for the user about the repeated segments (`repeated` not empty).
+fn repeated_note(repeated: &[Repeat]) -> String {
+    let (i, k, pi, pk, rev) = repeated[0];
+    let first = if i == pi {
+        format!(
+            "segment {k} of polyline {} repeats its segment {pk}{}",
+            i + 1,
+            if rev { " reversed" } else { "" }
+        )
+    } else {
+        format!(
+            "segment {k} of polyline {} repeats segment {pk} of polyline {}{}",
+            i + 1,
+            pi + 1,
+            if rev { " reversed" } else { "" }
+        )
+    };
+    let mut dup: Vec<u32> = repeated.iter().map(|r| r.0 + 1).collect();
+    dup.sort_unstable();
+    dup.dedup();
+    format!(
+        "{} polyline segment(s) were given more than once and were merged ({first}; polylines with repeated \
+         segments: {}): give each curve once",
+        repeated.len(),
+        list(&dup)
+    )
+}
+
+/// The unique segments with the incidence lists (segment indices) of their points.
+struct Graph<'a> {
+    polylines: &'a [Polyline],
+    pos: Vec<DVec3>,
+    segs: Vec<Seg>,
+    /// The number of segments at each point.
+    deg: Vec<u32>,
+    /// Point `p`'s segments are `inc[start[p]..start[p + 1]]`.
+    start: Vec<u32>,
+    inc: Vec<u32>,
+    /// `CORNER_TURN_DEG` in radians.
+    limit: f64,
+}
+
+impl<'a> Graph<'a> {
+    fn new(polylines: &'a [Polyline], pos: Vec<DVec3>, segs: Vec<Seg>) -> Self {
+        let np = pos.len();
+        // Incidence lists (segment indices) per point.
+        let mut deg = vec![0u32; np + 1];
+        for &(a, b, _, _) in &segs {
+            deg[a as usize] += 1;
+            deg[b as usize] += 1;
+        }
+        let mut start = vec![0u32; np + 1];
+        for p in 0..np {
+            start[p + 1] = start[p] + deg[p];
+        }
+        let mut inc = vec![0u32; segs.len() * 2];
+        let mut fill = start.clone();
+        for (s, &(a, b, _, _)) in segs.iter().enumerate() {
+            for p in [a, b] {
+                inc[fill[p as usize] as usize] = s as u32;
+                fill[p as usize] += 1;
+            }
+        }
+        let limit = super::features::CORNER_TURN_DEG.to_radians();
+        Graph { polylines, pos, segs, deg, start, inc, limit }
     }
-    let mut start = vec![0u32; np + 1];
-    for p in 0..np {
-        start[p + 1] = start[p] + deg[p];
+
+    fn incident(&self, p: u32) -> &[u32] {
+        &self.inc[self.start[p as usize] as usize..self.start[p as usize + 1] as usize]
     }
-    let mut inc = vec![0u32; segs.len() * 2];
-    let mut fill = start.clone();
-    for (s, &(a, b, _, _)) in segs.iter().enumerate() {
-        for p in [a, b] {
-            inc[fill[p as usize] as usize] = s as u32;
-            fill[p as usize] += 1;
+
+    /// The other end of segment `s` than `p`.
+    fn other(&self, s: usize, p: u32) -> u32 {
+        if self.segs[s].0 == p {
+            self.segs[s].1
+        } else {
+            self.segs[s].0
         }
     }
-    let incident = |p: u32| &inc[start[p as usize] as usize..start[p as usize + 1] as usize];
-    let other = |s: usize, p: u32| if segs[s].0 == p { segs[s].1 } else { segs[s].0 };
-    // The segment after `s` at `p` when the chain goes on there: exactly two segments meet
-    // and the curve turns by at most CORNER_TURN_DEG (as `Curve::turning_angle` measures it:
-    // a sharper turn would become a corner again).
-    let limit = super::features::CORNER_TURN_DEG.to_radians();
-    let next = |s: usize, p: u32| -> Option<usize> {
-        if deg[p as usize] != 2 {
+
+    /// The segment after `s` at `p` when the chain goes on there: exactly two segments meet
+    /// and the curve turns by at most CORNER_TURN_DEG (as `Curve::turning_angle` measures it:
+    /// a sharper turn would become a corner again).
+    fn next(&self, s: usize, p: u32) -> Option<usize> {
+        let (polylines, pos, segs) = (self.polylines, &self.pos, &self.segs);
+        if self.deg[p as usize] != 2 {
             return None;
         }
-        let l = incident(p);
+        let l = self.incident(p);
         let n = if l[0] as usize == s { l[1] } else { l[0] } as usize;
         // Within one input polyline the curve always goes on (its sharp turns become corners
         // later, as before); between pieces only where it turns by at most the limit.
@@ -137,57 +253,58 @@ pub fn clean(polylines: &[Polyline]) -> Result<Cleaned, FeatureError> {
         if si == ni && (sk.abs_diff(nk) == 1 || loop_close) {
             return Some(n);
         }
-        let u = (pos[p as usize] - pos[other(s, p) as usize]).normalize_or_zero();
-        let v = (pos[other(n, p) as usize] - pos[p as usize]).normalize_or_zero();
-        (u.dot(v).clamp(-1.0, 1.0).acos() <= limit).then_some(n)
-    };
-    // Overlaps: two segments from one point along one line in the same direction.
-    for p in 0..np as u32 {
-        let list = incident(p);
-        for (x, &s) in list.iter().enumerate() {
-            for &t in &list[x + 1..] {
-                let (a, b) = (other(s as usize, p), other(t as usize, p));
-                if folds(pos[p as usize], pos[a as usize], pos[b as usize]) {
-                    let (ss, tt) = (&segs[s as usize], &segs[t as usize]);
-                    let what = if ss.2 == tt.2 {
-                        format!(
-                            "polyline {} folds back over itself (segments {} and {})",
-                            ss.2 + 1,
-                            ss.3,
-                            tt.3
-                        )
-                    } else {
-                        format!(
-                            "polylines {} and {} overlap (segment {} of {} and segment {} of {})",
-                            ss.2 + 1,
-                            tt.2 + 1,
-                            ss.3,
-                            ss.2 + 1,
-                            tt.3,
-                            tt.2 + 1
-                        )
-                    };
-                    let q = pos[p as usize];
-                    return Err(FeatureError {
-                        message: format!(
-                            "{what} along one line from ({}, {}, {}): give each piece of a curve once (split the \
-                             polylines at the points where they meet)",
-                            q.x, q.y, q.z
-                        ),
-                    });
+        let u = (pos[p as usize] - pos[self.other(s, p) as usize]).normalize_or_zero();
+        let v = (pos[self.other(n, p) as usize] - pos[p as usize]).normalize_or_zero();
+        (u.dot(v).clamp(-1.0, 1.0).acos() <= self.limit).then_some(n)
+    }
+
+    /// Overlaps: two segments from one point along one line in the same direction.
+    fn check_overlaps(&self) -> Result<(), FeatureError> {
+        let (pos, segs) = (&self.pos, &self.segs);
+        for p in 0..pos.len() as u32 {
+            let list = self.incident(p);
+            for (x, &s) in list.iter().enumerate() {
+                for &t in &list[x + 1..] {
+                    let (a, b) = (self.other(s as usize, p), self.other(t as usize, p));
+                    if folds(pos[p as usize], pos[a as usize], pos[b as usize]) {
+                        let (ss, tt) = (&segs[s as usize], &segs[t as usize]);
+                        let what = if ss.2 == tt.2 {
+                            format!(
+                                "polyline {} folds back over itself (segments {} and {})",
+                                ss.2 + 1,
+                                ss.3,
+                                tt.3
+                            )
+                        } else {
+                            format!(
+                                "polylines {} and {} overlap (segment {} of {} and segment {} of {})",
+                                ss.2 + 1,
+                                tt.2 + 1,
+                                ss.3,
+                                ss.2 + 1,
+                                tt.3,
+                                tt.2 + 1
+                            )
+                        };
+                        let q = pos[p as usize];
+                        return Err(FeatureError {
+                            message: format!(
+                                "{what} along one line from ({}, {}, {}): give each piece of a curve once (split \
+                                 the polylines at the points where they meet)",
+                                q.x, q.y, q.z
+                            ),
+                        });
+                    }
                 }
             }
         }
+        Ok(())
     }
-    // Chains: from every unvisited segment in input order, extended backwards and forwards
-    // through points where exactly two segments meet.
-    let mut used = vec![false; segs.len()];
-    let mut out = Cleaned::default();
-    let (mut joined, mut chains_joined) = (0usize, 0usize);
-    for s0 in 0..segs.len() {
-        if used[s0] {
-            continue;
-        }
+
+    /// The chain through unvisited segment `s0` (marked used with the others it takes): its
+    /// point ids, and for each of its segments the input polyline (0-based) it comes from.
+    fn chain(&self, s0: usize, used: &mut [bool]) -> (Vec<u32>, Vec<u32>) {
+        let segs = &self.segs;
         used[s0] = true;
         let (a0, b0, _, _) = segs[s0];
         let mut fwd: Vec<u32> = vec![a0, b0];
@@ -196,13 +313,13 @@ pub fn clean(polylines: &[Polyline]) -> Result<Cleaned, FeatureError> {
         // Forwards from b0.
         let mut p = b0;
         let mut s = s0;
-        while let Some(n) = next(s, p) {
+        while let Some(n) = self.next(s, p) {
             if used[n] {
                 closed = n == s0 || closed;
                 break;
             }
             used[n] = true;
-            p = other(n, p);
+            p = self.other(n, p);
             fwd.push(p);
             src.push(segs[n].2);
             s = n;
@@ -215,12 +332,12 @@ pub fn clean(polylines: &[Polyline]) -> Result<Cleaned, FeatureError> {
         if !closed {
             let mut p = a0;
             let mut s = s0;
-            while let Some(n) = next(s, p) {
+            while let Some(n) = self.next(s, p) {
                 if used[n] {
                     break;
                 }
                 used[n] = true;
-                p = other(n, p);
+                p = self.other(n, p);
                 back.push(p);
                 bsrc.push(segs[n].2);
                 s = n;
@@ -230,58 +347,8 @@ pub fn clean(polylines: &[Polyline]) -> Result<Cleaned, FeatureError> {
         bsrc.reverse();
         back.extend(fwd);
         bsrc.extend(src);
-        let mut sources: Vec<u32> = Vec::new();
-        for x in bsrc {
-            if sources.last() != Some(&(x + 1)) {
-                sources.push(x + 1);
-            }
-        }
-        let mut distinct = sources.clone();
-        distinct.sort_unstable();
-        distinct.dedup();
-        if distinct.len() > 1 {
-            joined += distinct.len();
-            chains_joined += 1;
-        }
-        out.polylines.push(Polyline {
-            points: back.iter().map(|&q| pos[q as usize]).collect(),
-        });
-        out.sources.push(sources);
+        (back, bsrc)
     }
-    if !repeated.is_empty() {
-        let (i, k, pi, pk, rev) = repeated[0];
-        let first = if i == pi {
-            format!(
-                "segment {k} of polyline {} repeats its segment {pk}{}",
-                i + 1,
-                if rev { " reversed" } else { "" }
-            )
-        } else {
-            format!(
-                "segment {k} of polyline {} repeats segment {pk} of polyline {}{}",
-                i + 1,
-                pi + 1,
-                if rev { " reversed" } else { "" }
-            )
-        };
-        let mut dup: Vec<u32> = repeated.iter().map(|r| r.0 + 1).collect();
-        dup.sort_unstable();
-        dup.dedup();
-        out.notes.push(format!(
-            "{} polyline segment(s) were given more than once and were merged ({first}; polylines with repeated \
-             segments: {}): give each curve once",
-            repeated.len(),
-            list(&dup)
-        ));
-    }
-    if joined > 0 {
-        out.notes.push(format!(
-            "{joined} polylines meeting end to end were chained into {} curves (a curve goes on where exactly two \
-             pieces meet; the output's polyline ids number the curves)",
-            chains_joined
-        ));
-    }
-    Ok(out)
 }
 
 /// "1, 2, 3" (at most 10, then "...").
