@@ -218,6 +218,10 @@ pub fn tet10_jacobians(x: &[DVec3; 10]) -> [f64; 10] {
 /// this fraction of the straight element's (six times its volume).
 pub const MIN_JACOBIAN_RATIO: f64 = 1e-6;
 
+/// The side pair of a boundary edge whose triangles have different side pairs (a junction:
+/// it stays straight).
+const JUNCTION: (Label, Label) = (Label::MIN, Label::MIN);
+
 /// The mesh's second-order nodes and elements (see the module documentation). `features`:
 /// the feature graph the mesh was protected with (its curves are the polylines of the
 /// feature edges' `edge_labels`); without it feature edges stay straight.
@@ -225,32 +229,41 @@ pub const MIN_JACOBIAN_RATIO: f64 = 1e-6;
 /// # Errors
 /// A [`DomainError`] from the domain's oracle.
 pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>) -> Result<Order2, DomainError> {
-    let nv = mesh.num_vertices() as u32;
     // Every edge, numbered in sorted order of its vertex pair: the larger vertices of the
     // edges of each smaller vertex, sorted and distinct (compressed rows by smaller vertex).
     let edges = EdgeTable::new(mesh);
     let ne = edges.len();
     let index = |a: u32, b: u32| edges.index(a, b);
-    let ends = |k: usize| edges.ends(k);
     // The edges of each tetrahedron, in Gmsh's order.
     let tet_edge_ids: Vec<[u32; 6]> = mesh.tetrahedra.chunks_exact(4).map(|t| TET10_EDGES.map(|(i, j)| index(t[i], t[j]))).collect();
-    let mut nodes: Vec<DVec3> = (0..ne)
-        .map(|k| {
-            let (a, b) = ends(k);
-            (mesh.vertex(a) + mesh.vertex(b)) * 0.5
-        })
-        .collect();
+    let mut nodes: Vec<DVec3> = (0..ne).map(|k| edge_midpoint(mesh, &edges, k)).collect();
     let mut dims = vec![3u8; ne];
-    // Boundary edges: the sum of their triangles' area normals (out of the first side) and
-    // their side pair; a junction (triangles of different side pairs) stays straight.
-    const JUNCTION: (Label, Label) = (Label::MIN, Label::MIN);
+    let (normal, sides) = boundary_edges(mesh, &edges, &mut dims);
+    let mut curved = vec![false; ne];
+    place_feature_nodes(mesh, &edges, features, &mut dims, &mut nodes, &mut curved);
+    let unplaced = place_surface_nodes(mesh, domain, &edges, &dims, &normal, &sides, &mut nodes, &mut curved)?;
+    let straight = straighten_invalid(mesh, &edges, &tet_edge_ids, &mut nodes, &mut curved);
+    Ok(assemble(mesh, &edges, &tet_edge_ids, &nodes, dims, straight, unplaced))
+}
+
+/// The midpoint of edge `k`'s chord.
+fn edge_midpoint(mesh: &Mesh, edges: &EdgeTable, k: usize) -> DVec3 {
+    let (a, b) = edges.ends(k);
+    (mesh.vertex(a) + mesh.vertex(b)) * 0.5
+}
+
+/// Marks the boundary edges (dimension 2) and gives, per edge, the sum of its triangles'
+/// area normals (out of the first side) and its side pair ([`JUNCTION`] where triangles of
+/// different side pairs meet).
+fn boundary_edges(mesh: &Mesh, edges: &EdgeTable, dims: &mut [u8]) -> (Vec<DVec3>, Vec<Option<(Label, Label)>>) {
+    let ne = edges.len();
     let mut normal = vec![DVec3::ZERO; ne];
     let mut sides: Vec<Option<(Label, Label)>> = vec![None; ne];
     for (t, s) in mesh.triangles.chunks_exact(3).zip(mesh.triangle_subdomains.chunks_exact(2)) {
         let p = [mesh.vertex(t[0]), mesh.vertex(t[1]), mesh.vertex(t[2])];
         let n = (p[1] - p[0]).cross(p[2] - p[0]);
         for &(i, j) in &TRI6_EDGES {
-            let k = index(t[i], t[j]) as usize;
+            let k = edges.index(t[i], t[j]) as usize;
             dims[k] = 2;
             normal[k] += n;
             let pair = (s[0], s[1]);
@@ -261,10 +274,20 @@ pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>
             };
         }
     }
-    let mut curved = vec![false; ne];
-    // Feature edges on their polylines.
+    (normal, sides)
+}
+
+/// Feature edges (dimension 1): their nodes at the arc midpoint of their polylines.
+fn place_feature_nodes(
+    mesh: &Mesh,
+    edges: &EdgeTable,
+    features: Option<&FeatureGraph>,
+    dims: &mut [u8],
+    nodes: &mut [DVec3],
+    curved: &mut [bool],
+) {
     for (e, &label) in mesh.feature_edges.chunks_exact(2).zip(&mesh.edge_labels) {
-        let k = index(e[0], e[1]) as usize;
+        let k = edges.index(e[0], e[1]) as usize;
         dims[k] = 1;
         let curve = features.and_then(|g| usize::try_from(label - 1).ok().and_then(|c| g.curves.get(c)));
         if let Some(c) = curve {
@@ -274,13 +297,28 @@ pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>
             }
         }
     }
-    // Boundary edges on the surface: one label batch (bipolar domains) and one segment batch.
+}
+
+/// Boundary edges on the surface: one label batch (bipolar domains) and one segment batch
+/// along the edges' normals. Returns the number of boundary edges left unplaced.
+#[allow(clippy::too_many_arguments)]
+fn place_surface_nodes(
+    mesh: &Mesh,
+    domain: &dyn Domain,
+    edges: &EdgeTable,
+    dims: &[u8],
+    normal: &[DVec3],
+    sides: &[Option<(Label, Label)>],
+    nodes: &mut [DVec3],
+    curved: &mut [bool],
+) -> Result<usize, DomainError> {
+    let ne = edges.len();
     let boundary: Vec<usize> = (0..ne).filter(|&k| dims[k] == 2 && sides[k].is_some_and(|s| s != JUNCTION)).collect();
     let bipolar = domain.bipolar();
     let mut probe = Vec::with_capacity(3 * boundary.len());
     let mut reach = Vec::with_capacity(boundary.len());
     for &k in &boundary {
-        let (a, b) = ends(k);
+        let (a, b) = edges.ends(k);
         let r = 0.5 * (mesh.vertex(b) - mesh.vertex(a)).length();
         let n = normal[k].normalize_or_zero();
         let m = nodes[k];
@@ -325,9 +363,18 @@ pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>
             None => unplaced += 1,
         }
     }
+    Ok(unplaced)
+}
 
-    // Validity: straighten the curved edges of elements whose Jacobian determinant is not
-    // positive at a node, until none is left.
+/// Validity: straightens the curved edges of elements whose Jacobian determinant is not
+/// positive at a node, until none is left. Returns the number of edges straightened.
+fn straighten_invalid(
+    mesh: &Mesh,
+    edges: &EdgeTable,
+    tet_edge_ids: &[[u32; 6]],
+    nodes: &mut [DVec3],
+    curved: &mut [bool],
+) -> usize {
     let tet_edges = |c: usize| -> [usize; 6] { tet_edge_ids[c].map(|k| k as usize) };
     let mut suspects: Vec<usize> = (0..mesh.num_tetrahedra()).filter(|&c| tet_edges(c).iter().any(|&k| curved[k])).collect();
     let mut straight = 0;
@@ -339,15 +386,12 @@ pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>
             if !ek.iter().any(|&k| curved[k]) {
                 return false;
             }
-            if element_is_valid(mesh, t, &ek, &nodes) {
+            if element_is_valid(mesh, t, &ek, nodes) {
                 return true;
             }
             // Straighten its curved edges one at a time, the farthest from its chord first,
             // until it is valid (its neighbours along those edges are checked again).
-            let mid = |k: usize| {
-                let (a, b) = ends(k);
-                (mesh.vertex(a) + mesh.vertex(b)) * 0.5
-            };
+            let mid = |k: usize| edge_midpoint(mesh, edges, k);
             let mut order: Vec<usize> = ek.iter().copied().filter(|&k| curved[k]).collect();
             order.sort_by(|&x, &y| (nodes[y] - mid(y)).length_squared().total_cmp(&(nodes[x] - mid(x)).length_squared()).then(x.cmp(&y)));
             order.dedup();
@@ -355,7 +399,7 @@ pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>
                 nodes[k] = mid(k);
                 curved[k] = false;
                 straight += 1;
-                if element_is_valid(mesh, t, &ek, &nodes) {
+                if element_is_valid(mesh, t, &ek, nodes) {
                     break;
                 }
             }
@@ -366,7 +410,21 @@ pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>
             break;
         }
     }
+    straight
+}
 
+/// The [`Order2`] of the mesh from its edges' nodes.
+fn assemble(
+    mesh: &Mesh,
+    edges: &EdgeTable,
+    tet_edge_ids: &[[u32; 6]],
+    nodes: &[DVec3],
+    dims: Vec<u8>,
+    straight: usize,
+    unplaced: usize,
+) -> Order2 {
+    let (nv, ne) = (mesh.num_vertices() as u32, edges.len());
+    let index = |a: u32, b: u32| edges.index(a, b);
     let mut out = Order2 {
         edges: Vec::with_capacity(2 * ne),
         edge_nodes: Vec::with_capacity(3 * ne),
@@ -378,11 +436,11 @@ pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>
         unplaced_edges: unplaced,
     };
     for (k, p) in nodes.iter().enumerate() {
-        let (a, b) = ends(k);
+        let (a, b) = edges.ends(k);
         out.edges.extend_from_slice(&[a, b]);
         out.edge_nodes.extend_from_slice(&[p.x, p.y, p.z]);
     }
-    for (t, e) in mesh.tetrahedra.chunks_exact(4).zip(&tet_edge_ids) {
+    for (t, e) in mesh.tetrahedra.chunks_exact(4).zip(tet_edge_ids) {
         out.tetrahedra10.extend_from_slice(t);
         out.tetrahedra10.extend(e.iter().map(|&k| nv + k));
     }
@@ -393,7 +451,7 @@ pub fn elevate(mesh: &Mesh, domain: &dyn Domain, features: Option<&FeatureGraph>
     for e in mesh.feature_edges.chunks_exact(2) {
         out.lines3.extend_from_slice(&[e[0], e[1], nv + index(e[0], e[1])]);
     }
-    Ok(out)
+    out
 }
 
 /// Is the element with corners `t` and edge nodes `nodes[ek[..]]` valid: its Jacobian
