@@ -247,11 +247,62 @@ impl Smoother {
             self.frozen.resize(n, false);
             self.moved.resize(n, false);
         }
+        let (wsum, acc, outside) = self.volume_sums(cx);
+        let (swsum, sacc, sn) = self.surface_sums(cx);
+        self.targets.clear();
+        let mut surface_moves: Vec<(u32, DVec3, DVec3, f64)> = Vec::new();
+        for x in tri.vertices() {
+            let i = x.0 as usize;
+            if self.frozen[i] || !Engine::is_free(cx, x.0) {
+                continue;
+            }
+            match cx.vertex_dimension(x.0) {
+                DIM_VOLUME => {
+                    if outside[i] || !(wsum[i] > 0.0) {
+                        continue;
+                    }
+                    let t = acc[i] / wsum[i];
+                    if t.is_finite() {
+                        self.targets.push((x.0, t));
+                    }
+                }
+                _ => {
+                    if !(swsum[i] > 0.0) || sn[i] == DVec3::ZERO {
+                        continue;
+                    }
+                    let t = sacc[i] / swsum[i];
+                    let nrm = sn[i].normalize();
+                    let p = tri.point(x);
+                    // Keep the tangential part of the move; the oracle finds the surface.
+                    let t = p + (t - p) - nrm * (t - p).dot(nrm);
+                    if t.is_finite() {
+                        surface_moves.push((x.0, t, nrm, self.size[i]));
+                    }
+                }
+            }
+        }
+        for (v, t, nrm, h) in surface_moves {
+            let mut pts = vec![t];
+            project_onto_surface(domain, &mut pts, nrm, h.max(1e-12))?;
+            if let Some(&q) = pts.first() {
+                self.targets.push((v, q));
+            }
+        }
+        self.targets.sort_unstable_by_key(|&(v, _)| v);
+        Ok(())
+    }
+
+    /// The volume sums of every vertex over its cells inside the domain: the weights, the
+    /// weighted points (the cells' circumcenters for ODT, the centroids of the vertex's part
+    /// of the cell for Lloyd), and whether a cell outside the domain (or infinite) is around it.
+    fn volume_sums(&self, cx: &Complex) -> (Vec<f64>, Vec<DVec3>, Vec<bool>) {
+        let tri = cx.triangulation();
+        let n = tri.num_points();
+        let pt = |x: u32| tri.point(VertexId(x));
         let mut wsum = vec![0.0f64; n];
         let mut acc = vec![DVec3::ZERO; n];
         // Vertices with a cell outside the domain (or infinite) around them.
         let mut outside = vec![false; n];
-        let pt = |x: u32| tri.point(VertexId(x));
         for c in tri.cells() {
             let v = tri.cell_raw(c.0);
             if v.contains(&INFINITE) || cx.cell_label(c.0) == 0 {
@@ -304,7 +355,15 @@ impl Smoother {
                 }
             }
         }
-        // Surface vertices: their facets of Del|S.
+        (wsum, acc, outside)
+    }
+
+    /// The surface sums of every vertex over its facets of Del|S: the weights, the weighted
+    /// points and the sum of the oriented area normals.
+    fn surface_sums(&self, cx: &Complex) -> (Vec<f64>, Vec<DVec3>, Vec<DVec3>) {
+        let tri = cx.triangulation();
+        let n = tri.num_points();
+        let pt = |x: u32| tri.point(VertexId(x));
         let mut swsum = vec![0.0f64; n];
         let mut sacc = vec![DVec3::ZERO; n];
         let mut sn = vec![DVec3::ZERO; n];
@@ -348,46 +407,6 @@ impl Smoother {
                 }
             }
         }
-        self.targets.clear();
-        let mut surface_moves: Vec<(u32, DVec3, DVec3, f64)> = Vec::new();
-        for x in tri.vertices() {
-            let i = x.0 as usize;
-            if self.frozen[i] || !Engine::is_free(cx, x.0) {
-                continue;
-            }
-            match cx.vertex_dimension(x.0) {
-                DIM_VOLUME => {
-                    if outside[i] || !(wsum[i] > 0.0) {
-                        continue;
-                    }
-                    let t = acc[i] / wsum[i];
-                    if t.is_finite() {
-                        self.targets.push((x.0, t));
-                    }
-                }
-                _ => {
-                    if !(swsum[i] > 0.0) || sn[i] == DVec3::ZERO {
-                        continue;
-                    }
-                    let t = sacc[i] / swsum[i];
-                    let nrm = sn[i].normalize();
-                    let p = tri.point(x);
-                    // Keep the tangential part of the move; the oracle finds the surface.
-                    let t = p + (t - p) - nrm * (t - p).dot(nrm);
-                    if t.is_finite() {
-                        surface_moves.push((x.0, t, nrm, self.size[i]));
-                    }
-                }
-            }
-        }
-        for (v, t, nrm, h) in surface_moves {
-            let mut pts = vec![t];
-            project_onto_surface(domain, &mut pts, nrm, h.max(1e-12))?;
-            if let Some(&q) = pts.first() {
-                self.targets.push((v, q));
-            }
-        }
-        self.targets.sort_unstable_by_key(|&(v, _)| v);
-        Ok(())
+        (swsum, sacc, sn)
     }
 }
