@@ -46,7 +46,7 @@ stage_setup() {
 
 # Native unit and integration tests. The test profile in Cargo.toml is optimised already.
 stage_native() {
-    python3 scripts/layers.py --self-test --quiet --fail-on cycles,upward
+    python3 scripts/layers.py --self-test --quiet --fail-on all
     cargo test
 }
 
