@@ -296,10 +296,13 @@ usage: delmesh mesh (--implicit NAME | --input FILE[:IN,OUT]... [--accept-defect
                     vertices_per_s, peak_rss_mb, min_dihedral_deg, max_dihedral_deg,
                     dihedral_lt_5, dihedral_lt_10, min_facet_angle_deg, corners,
                     feature_edges, polylines, complete, volume_mismatch (the mesh's
-                    volume differs from the input's), warnings, patches (per patch id:
-                    id, name, triangles, area), stages (per stage: seconds, vertices
-                    moved, min dihedral before and after); with --out also
-                    extract_s and write_s (seconds extracting the mesh and writing the file)
+                    volume differs from the input's), warnings (their count),
+                    warning_kinds (each warning's kind), patches (per patch id: id, name,
+                    triangles, area), delaunay (still a Delaunay/regular triangulation),
+                    fixed_slivers (angles below 10 degrees at protected vertices), stages
+                    (per stage: seconds, vertices moved, min dihedral before and after);
+                    with --out also extract_s and write_s (seconds extracting the mesh and
+                    writing the file)
 optimization (after refinement, as CGAL's make_mesh_3: sliver perturbation, then exudation):
   --odt, --lloyd    also smooth globally first (Lloyd, then ODT)
   --no-perturb      skip the sliver perturbation

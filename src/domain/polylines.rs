@@ -424,10 +424,7 @@ mod tests {
         let a = pl(&[[0., 0., 0.], [1., 0., 0.]]);
         let b = pl(&[[0., 0., 0.], [0.5, 0., 0.], [0.5, 1., 0.]]);
         let e = clean(&[a, b]).unwrap_err();
-        assert!(
-            e.message.contains("polylines 1 and 2 overlap"),
-            "{}",
-            e.message
-        );
+        let m = &e.message;
+        assert!(m.contains("polylines 1 and 2 overlap"), "{m}");
     }
 }
