@@ -50,28 +50,38 @@ pub fn write_vtu<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
         }
         o.nl();
     }
+    cells_and_data(&mut o, m, [4, 3, 2], ["10\n", "5\n", "3\n"], &[]);
+    o.finish()
+}
+
+/// The part both writers share after the connectivity: the cells' offsets and types (`nodes`
+/// and `types` per cell kind: tetrahedra, triangles, feature edges), the cell data
+/// `subdomain`, `patch` and `polyline`, and the point data `dimension` of the vertices then
+/// of `extra_dims` (the edge nodes of a second-order mesh).
+fn cells_and_data<W: Write>(o: &mut Out<W>, m: &Mesh, nodes: [u64; 3], types: [&str; 3], extra_dims: &[u8]) {
+    let (nt, nf, ne) = (m.num_tetrahedra(), m.num_triangles(), m.num_feature_edges());
     o.str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
     let mut off = 0u64;
     for k in 0..nt + nf + ne {
         off += if k < nt {
-            4
+            nodes[0]
         } else if k < nt + nf {
-            3
+            nodes[1]
         } else {
-            2
+            nodes[2]
         };
         o.uint(off);
         o.nl();
     }
     o.str("</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
     for _ in 0..nt {
-        o.str("10\n");
+        o.str(types[0]);
     }
     for _ in 0..nf {
-        o.str("5\n");
+        o.str(types[1]);
     }
     for _ in 0..ne {
-        o.str("3\n");
+        o.str(types[2]);
     }
     o.str("</DataArray>\n</Cells>\n<CellData Scalars=\"subdomain\">\n<DataArray type=\"Int32\" Name=\"subdomain\" format=\"ascii\">\n");
     for &x in m.tetrahedron_labels.iter().chain(m.triangle_subdomains.iter().step_by(2)) {
@@ -104,12 +114,11 @@ pub fn write_vtu<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
         }
     }
     o.str("</DataArray>\n</CellData>\n<PointData>\n<DataArray type=\"UInt8\" Name=\"dimension\" format=\"ascii\">\n");
-    for &d in &m.vertex_dimensions {
+    for &d in m.vertex_dimensions.iter().chain(extra_dims) {
         o.uint(d as u64);
         o.nl();
     }
     o.str("</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
-    o.finish()
 }
 
 /// The names of the patches and subdomains the input names, as field data (see the module
@@ -204,63 +213,6 @@ pub fn write_vtu_order2<W: Write>(w: W, m: &Mesh, q: &crate::elevate::Order2) ->
     for t in q.triangles6.chunks_exact(6).chain(q.lines3.chunks_exact(3)) {
         line(&mut o, &mut t.iter().copied());
     }
-    o.str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n");
-    let mut off = 0u64;
-    for k in 0..nt + nf + ne {
-        off += if k < nt {
-            10
-        } else if k < nt + nf {
-            6
-        } else {
-            3
-        };
-        o.uint(off);
-        o.nl();
-    }
-    o.str("</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
-    for _ in 0..nt {
-        o.str("24\n");
-    }
-    for _ in 0..nf {
-        o.str("22\n");
-    }
-    for _ in 0..ne {
-        o.str("21\n");
-    }
-    o.str("</DataArray>\n</Cells>\n<CellData Scalars=\"subdomain\">\n<DataArray type=\"Int32\" Name=\"subdomain\" format=\"ascii\">\n");
-    for &x in m.tetrahedron_labels.iter().chain(m.triangle_subdomains.iter().step_by(2)) {
-        o.int(x as i64);
-        o.nl();
-    }
-    for _ in 0..ne {
-        o.str("0\n");
-    }
-    o.str("</DataArray>\n<DataArray type=\"Int32\" Name=\"patch\" format=\"ascii\">\n");
-    for _ in 0..nt {
-        o.str("0\n");
-    }
-    for &x in &m.triangle_labels {
-        o.int(x as i64);
-        o.nl();
-    }
-    for _ in 0..ne {
-        o.str("0\n");
-    }
-    if ne > 0 {
-        o.str("</DataArray>\n<DataArray type=\"Int32\" Name=\"polyline\" format=\"ascii\">\n");
-        for _ in 0..nt + nf {
-            o.str("0\n");
-        }
-        for &x in &m.edge_labels {
-            o.int(x as i64);
-            o.nl();
-        }
-    }
-    o.str("</DataArray>\n</CellData>\n<PointData>\n<DataArray type=\"UInt8\" Name=\"dimension\" format=\"ascii\">\n");
-    for &d in m.vertex_dimensions.iter().chain(&q.edge_dimensions) {
-        o.uint(d as u64);
-        o.nl();
-    }
-    o.str("</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    cells_and_data(&mut o, m, [10, 6, 3], ["24\n", "22\n", "21\n"], &q.edge_dimensions);
     o.finish()
 }
