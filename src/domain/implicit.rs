@@ -11,17 +11,8 @@ use super::*;
 
 /// Wraps a scalar function: label 1 where `f < 0`. A NaN value is an error naming the point.
 pub fn sign_label(f: impl Fn(DVec3) -> f64) -> impl Fn(DVec3) -> Result<Label, DomainError> {
-    move |p: DVec3| {
-        let v = f(p);
-        if v.is_nan() {
-            Err(DomainError::new(format!(
-                "the implicit function returned NaN at ({}, {}, {})",
-                p.x, p.y, p.z
-            )))
-        } else {
-            Ok((v < 0.0) as Label)
-        }
-    }
+    let value = checked_value(f);
+    move |p: DVec3| value(p).map(|v| (v < 0.0) as Label)
 }
 
 /// Wraps a scalar function as a value function: a NaN value is an error naming the point.

@@ -59,43 +59,11 @@ pub fn write_medit<W: Write>(w: W, m: &Mesh) -> io::Result<()> {
     for (p, &d) in m.positions.chunks_exact(3).zip(&m.vertex_dimensions) {
         vertex(&mut o, [p[0], p[1], p[2]], d as i64);
     }
-    if m.num_feature_edges() > 0 {
-        // The protected sharp features: edges with their polyline ids.
-        o.str("Edges\n");
-        o.uint(m.num_feature_edges() as u64);
-        o.nl();
-        for (e, &r) in m.feature_edges.chunks_exact(2).zip(&m.edge_labels) {
-            element(&mut o, e, r);
-        }
-    }
-    if m.num_triangles() > 0 {
-        o.str("Triangles\n");
-        o.uint(m.num_triangles() as u64);
-        o.nl();
-        for (t, &r) in m.triangles.chunks_exact(3).zip(&m.triangle_labels) {
-            element(&mut o, t, r);
-        }
-    }
-    if m.num_tetrahedra() > 0 {
-        o.str("Tetrahedra\n");
-        o.uint(m.num_tetrahedra() as u64);
-        o.nl();
-        for (t, &r) in m.tetrahedra.chunks_exact(4).zip(&m.tetrahedron_labels) {
-            element(&mut o, t, r);
-        }
-    }
-    let corners = m.num_corners();
-    if corners > 0 {
-        o.str("Corners\n");
-        o.uint(corners as u64);
-        o.nl();
-        for (i, &d) in m.vertex_dimensions.iter().enumerate() {
-            if d == 0 {
-                o.uint(i as u64 + 1);
-                o.nl();
-            }
-        }
-    }
+    // The protected sharp features: edges with their polyline ids.
+    elements(&mut o, "Edges", &m.feature_edges, &m.edge_labels, &[0, 1]);
+    elements(&mut o, "Triangles", &m.triangles, &m.triangle_labels, &[0, 1, 2]);
+    elements(&mut o, "Tetrahedra", &m.tetrahedra, &m.tetrahedron_labels, &[0, 1, 2, 3]);
+    corners(&mut o, m);
     o.str("End\n");
     o.finish()
 }
@@ -125,30 +93,37 @@ pub fn write_medit_order2<W: Write>(w: W, m: &Mesh, q: &Order2) -> io::Result<()
     for (p, &d) in q.edge_nodes.chunks_exact(3).zip(&q.edge_dimensions) {
         vertex(&mut o, [p[0], p[1], p[2]], d as i64);
     }
-    if m.num_feature_edges() > 0 {
-        o.str("EdgesP2\n");
-        o.uint(m.num_feature_edges() as u64);
-        o.nl();
-        for (e, &r) in q.lines3.chunks_exact(3).zip(&m.edge_labels) {
-            element(&mut o, e, r);
-        }
+    elements(&mut o, "EdgesP2", &q.lines3, &m.edge_labels, &[0, 1, 2]);
+    elements(&mut o, "TrianglesP2", &q.triangles6, &m.triangle_labels, &[0, 1, 2, 3, 4, 5]);
+    elements(&mut o, "TetrahedraP2", &q.tetrahedra10, &m.tetrahedron_labels, &MEDIT_TET10_FROM_GMSH);
+    corners(&mut o, m);
+    o.str("End\n");
+    o.finish()
+}
+
+/// A section of elements, left out when there is none: `keyword`, the count, then one line
+/// per element of `nodes` (stride `order.len()`, its nodes written in `order`) with its
+/// reference from `refs`.
+fn elements<W: Write>(o: &mut Out<W>, keyword: &str, nodes: &[u32], refs: &[i32], order: &[usize]) {
+    let count = nodes.len() / order.len();
+    if count == 0 {
+        return;
     }
-    if m.num_triangles() > 0 {
-        o.str("TrianglesP2\n");
-        o.uint(m.num_triangles() as u64);
-        o.nl();
-        for (t, &r) in q.triangles6.chunks_exact(6).zip(&m.triangle_labels) {
-            element(&mut o, t, r);
+    o.str(keyword);
+    o.nl();
+    o.uint(count as u64);
+    o.nl();
+    let mut line = [0u32; 10];
+    for (e, &r) in nodes.chunks_exact(order.len()).zip(refs) {
+        for (slot, &k) in line.iter_mut().zip(order) {
+            *slot = e[k];
         }
+        element(o, &line[..order.len()], r);
     }
-    if m.num_tetrahedra() > 0 {
-        o.str("TetrahedraP2\n");
-        o.uint(m.num_tetrahedra() as u64);
-        o.nl();
-        for (t, &r) in q.tetrahedra10.chunks_exact(10).zip(&m.tetrahedron_labels) {
-            element(&mut o, &MEDIT_TET10_FROM_GMSH.map(|k| t[k]), r);
-        }
-    }
+}
+
+/// `Corners`: the vertices of dimension 0, left out when there is none.
+fn corners<W: Write>(o: &mut Out<W>, m: &Mesh) {
     let corners = m.num_corners();
     if corners > 0 {
         o.str("Corners\n");
@@ -161,8 +136,6 @@ pub fn write_medit_order2<W: Write>(w: W, m: &Mesh, q: &Order2) -> io::Result<()
             }
         }
     }
-    o.str("End\n");
-    o.finish()
 }
 
 /// A vertex line: `x y z reference`.

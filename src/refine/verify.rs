@@ -144,20 +144,7 @@ pub fn polylines_left_out(cx: &Complex, polylines: usize) -> Option<String> {
     if polylines == 0 {
         return None;
     }
-    let tri = cx.triangulation();
-    let mut used = vec![false; tri.num_points()];
-    for (c, v) in tri.finite_cells() {
-        let inside = cx.cell_label(c.0) != 0;
-        for i in 0..4 {
-            if inside || cx.surface_facet(c.0, i).is_some() {
-                for (k, &x) in v.iter().enumerate() {
-                    if inside || k != i {
-                        used[x as usize] = true;
-                    }
-                }
-            }
-        }
-    }
+    let used = used_vertices(cx);
     let mut kept = vec![false; polylines + 1];
     for ((a, b), curve) in cx.feature_edges_sorted() {
         if (1..=polylines as i32).contains(&curve) && used[a as usize] && used[b as usize] && cx.is_edge(a, b) {
