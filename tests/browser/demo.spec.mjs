@@ -1033,6 +1033,9 @@ test('second order and patch names: order=2 from the URL meshes with order: 2, d
   }
   await page.selectOption('#domain-kind', 'file');
   await page.setInputFiles('#file', { name: 'cube.obj', mimeType: 'text/plain', buffer: Buffer.from(lines.join('\n') + '\n') });
+  // The file starts a run of its own while the state still says 'done' from the last one:
+  // wait for that run's patch names (the sphere before has none), then for its end.
+  await page.waitForSelector('[data-stat=patches][data-names]', { timeout: RUN_MS }).catch(() => {});
   assert.equal(await waitState(page, ['done', 'error']), 'done', await errorText(page));
   const names = JSON.parse(await page.getAttribute('[data-stat=patches]', 'data-names'));
   assert.deepEqual(names, ['bottom', 'top', 'walls']);
